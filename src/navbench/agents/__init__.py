@@ -1,0 +1,1 @@
+"""Controllers that choose actions from observations: scripted ones here, learned ones later."""

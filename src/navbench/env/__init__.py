@@ -1,0 +1,1 @@
+"""The navigation environment: configuration, compiled dynamics, batching and rendering."""

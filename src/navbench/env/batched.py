@@ -1,0 +1,143 @@
+"""N navigation environments stepped in one compiled call.
+
+:class:`BatchedNavigationEnv` is a Gymnasium :class:`~gymnasium.vector.VectorEnv`; the
+Stable-Baselines3 adapter :class:`navbench.env.sb3.NavigationVecEnv` wraps it as an SB3
+``VecEnv``. Both run the same kernel as the single :class:`~navbench.env.navigation.NavigationEnv`
+(a batch of one), and sub-environment ``i`` keeps its own random generator, seeded exactly as a
+single environment would be. So the batch with seeds ``s_0 .. s_{N-1}`` reproduces, step for step,
+N single environments reset with those seeds and reset again (without a seed) whenever an
+episode ends.
+
+Episodes reset in the same step they end (Gymnasium's ``AutoresetMode.SAME_STEP``, SB3's
+convention): the returned observation is the new episode's first, and the last observation of
+the finished episode is in ``infos["final_obs"]``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from navbench.config import InputError
+from navbench.env.config import REWARD_TERMS, EnvConfig
+from navbench.env.dynamics import GOAL, OUTCOME_NAMES, RobotBatch
+from navbench.env.navigation import new_scenario, observation_space
+from navbench.scenario import Profile, Scenario, get_profile
+
+
+class BatchedNavigationEnv(VectorEnv):
+    """``num_envs`` copies of ``navbench/Navigation-v0`` advanced together.
+
+    Args:
+        num_envs: Number of sub-environments.
+        difficulty: Profile name of generated maps.
+        config: Environment configuration shared by all sub-environments.
+        profile: A custom profile (overrides ``difficulty``).
+
+    ``reset(seed=s)`` seeds sub-environment ``i`` with ``s + i`` (Gymnasium's convention); a
+    list of seeds sets each one. ``reset(options={"scenarios": [...]})`` starts every
+    sub-environment on the given scenario (one per sub-environment).
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        num_envs: int,
+        difficulty: str = "hard",
+        config: EnvConfig | None = None,
+        profile: Profile | None = None,
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
+            raise InputError(f"num_envs must be a positive integer, got {num_envs!r}")
+        self.num_envs = num_envs
+        self.config = config if config is not None else EnvConfig()
+        self.profile = get_profile(profile if profile is not None else difficulty)
+        self.single_observation_space = observation_space(self.config)
+        self.single_action_space = spaces.Discrete(3)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.robots = RobotBatch(num_envs, self.config)
+        self.scenarios: list[Scenario | None] = [None] * num_envs
+        self._generators = [seeding.np_random()[0] for _ in range(num_envs)]
+        self._actions = np.zeros(num_envs, dtype=np.int64)
+        self._started = False
+
+    def reset(
+        self, *, seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        seeds = self._seeds(seed)
+        for i, s in enumerate(seeds):
+            if s is not None:
+                self._generators[i], _ = seeding.np_random(s)
+        given = (options or {}).get("scenarios")
+        if given is not None and len(given) != self.num_envs:
+            raise InputError(
+                f"options['scenarios'] must hold {self.num_envs} scenarios, got {len(given)}"
+            )
+        for i in range(self.num_envs):
+            self._load(i, given[i] if given is not None else None)
+        self._started = True
+        return self.robots.obs.copy(), {}
+
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        if not self._started:
+            raise RuntimeError("call reset() before step()")
+        actions = np.asarray(actions)
+        if actions.shape != (self.num_envs,):
+            raise InputError(f"actions must have shape ({self.num_envs},), got {actions.shape}")
+        if actions.dtype.kind not in "iu" or actions.min() < 0 or actions.max() > 2:
+            raise InputError("actions must be integers 0 (forward), 1 (left) or 2 (right)")
+        self._actions[:] = actions
+        robots = self.robots
+        robots.step(self._actions)
+        terminated = robots.terminated.copy()
+        truncated = robots.truncated.copy()
+        rewards = robots.reward.copy()
+        terms = robots.terms.copy()
+        infos: dict[str, Any] = {
+            "reward_terms": {name: terms[:, k] for k, name in enumerate(REWARD_TERMS)},
+            "is_success": robots.outcome == GOAL,
+            "clearance": robots.clearances.copy(),
+        }
+        done = np.flatnonzero(terminated | truncated)
+        if done.size:
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            outcome = np.full(self.num_envs, None, dtype=object)
+            for i in done:
+                final_obs[i] = robots.obs[i].copy()
+                outcome[i] = OUTCOME_NAMES[int(robots.outcome[i])]
+            infos["final_obs"] = final_obs
+            infos["_final_obs"] = terminated | truncated
+            infos["outcome"] = outcome
+            infos["_outcome"] = terminated | truncated
+            for i in done:
+                self._load(int(i), None)
+        return robots.obs.copy(), rewards, terminated, truncated, infos
+
+    def _load(self, i: int, scenario: Scenario | None) -> None:
+        if scenario is None:
+            scenario = new_scenario(self.profile, self.config, self._generators[i])
+        elif not isinstance(scenario, Scenario):
+            raise InputError(f"scenario {i} must be a Scenario, got {type(scenario).__name__}")
+        self.scenarios[i] = scenario
+        self.robots.load(i, scenario)
+
+    def _seeds(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
+        if seed is None:
+            return [None] * self.num_envs
+        if isinstance(seed, int | np.integer):
+            return [int(seed) + i for i in range(self.num_envs)]
+        seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise InputError(f"seed must hold {self.num_envs} seeds, got {len(seeds)}")
+        return seeds

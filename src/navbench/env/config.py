@@ -1,0 +1,113 @@
+"""Configuration of the navigation environment: dynamics, sensing, reward and episode length.
+
+Defaults are the thesis reference implementation's (DESIGN §2). Arena size and the robot's and
+goal's radii live on the scenario (they are part of what makes two methods' runs comparable);
+the values here are what the scenario generator uses when it makes new maps.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from navbench.config import InputError, check_non_negative, check_positive
+
+#: Names of the reward terms, in the order of ``info["reward_terms"]``.
+REWARD_TERMS: tuple[str, ...] = (
+    "progress",
+    "time",
+    "alignment",
+    "safety",
+    "directional",
+    "oscillation",
+    "terminal",
+)
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """Weights of the reward terms. Every term is reported in ``info["reward_terms"]``."""
+
+    progress: float = 0.25
+    """Reward per pixel of distance gained toward the goal; the same penalty per pixel lost."""
+    time_forward: float = 0.01
+    """Penalty for a forward step."""
+    time_turn: float = 0.005
+    """Penalty for a turn."""
+    alignment: float = 0.02
+    """Bonus times the cosine of the angle between heading and the direction to the goal."""
+    safety: float = 0.05
+    """Largest penalty for closeness; it ramps linearly from 0 at ``safety_threshold`` to this
+    value when the nearest ray reads 0."""
+    safety_threshold: float = 0.1
+    """Nearest-ray reading, as a fraction of the ray range, under which the safety term applies."""
+    directional: float = 0.02
+    """Penalty for driving forward into a blocked front; the same bonus for turning toward the
+    freer side while the front is blocked (and the penalty for turning toward the other)."""
+    directional_threshold: float = 0.25
+    """Front-ray reading, as a fraction of the range, under which the front counts as blocked."""
+    oscillation: float = 0.02
+    """Penalty for a turn that undoes the previous action's turn (left-right dithering)."""
+    goal: float = 1.0
+    """Terminal reward on reaching the goal."""
+    collision: float = 1.0
+    """Terminal penalty on a collision."""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            check_non_negative(f"reward.{f.name}", getattr(self, f.name))
+        for name in ("safety_threshold", "directional_threshold"):
+            if getattr(self, name) > 1:
+                raise InputError(f"reward.{name} is a fraction of the ray range and must be <= 1")
+
+    def as_array(self) -> np.ndarray:
+        """The weights in field order, as the compiled step expects them."""
+        return np.array([getattr(self, f.name) for f in dataclasses.fields(self)], np.float64)
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Everything that defines the environment's dynamics, sensing and reward."""
+
+    arena_width: float = 768.0
+    """Arena width in px for generated maps."""
+    arena_height: float = 576.0
+    """Arena height in px for generated maps."""
+    robot_radius: float = 12.0
+    """Radius of the disc robot in px for generated maps."""
+    goal_radius: float = 18.0
+    """The goal is reached when the robot's centre is within this many px of the goal point."""
+    forward_step: float = 6.0
+    """Distance in px travelled by action 0 (forward)."""
+    turn_angle: float = math.pi / 14
+    """Heading change in radians of action 1 (left, +) and action 2 (right, -)."""
+    n_rays: int = 24
+    """Number of range rays, evenly spaced over 360 degrees starting at the heading."""
+    ray_range: float = 240.0
+    """Maximum range of a ray in px, measured from the robot's centre."""
+    max_steps: int = 400
+    """Episodes are truncated after this many steps."""
+    reward: RewardWeights = field(default_factory=RewardWeights)
+    """Weights of the reward terms."""
+
+    def __post_init__(self) -> None:
+        for name in ("arena_width", "arena_height", "robot_radius", "goal_radius",
+                     "forward_step", "turn_angle", "ray_range"):
+            check_positive(name, getattr(self, name))
+        for name in ("n_rays", "max_steps"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise InputError(f"{name} must be a positive integer, got {value!r}")
+        if 2 * self.robot_radius >= min(self.arena_width, self.arena_height):
+            raise InputError(
+                f"robot_radius {self.robot_radius} does not fit in a "
+                f"{self.arena_width} x {self.arena_height} arena"
+            )
+
+    @property
+    def observation_size(self) -> int:
+        """Length of the observation vector: 7 pose and goal features, then the rays."""
+        return 7 + self.n_rays

@@ -1,0 +1,259 @@
+"""The compiled step: dynamics, sensing and reward for N robots at once.
+
+This is the environment's one hot path. :class:`RobotBatch` keeps the state of N robots as
+arrays, and :func:`step_batch` advances all of them in one numba call. The single environment is
+a batch of one, so single and batched environments share every line of physics and give
+bit-identical results.
+
+Forward motion is swept: the disc travels along its heading until it would touch a rectangle or a
+wall (an exact time of impact, see :func:`navbench.geometry.disc_travel`). If the contact comes
+before the full step, the robot stops at the contact point and the episode ends in a collision;
+it never overlaps an obstacle and never tunnels through one, whatever the step length. The
+thesis instead clamped forward motion when clearance was short, which hides collisions.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from navbench.env.config import REWARD_TERMS, EnvConfig
+from navbench.geometry import clearance, disc_travel, ray_distance
+from navbench.scenario import Scenario
+
+#: Outcome codes of :attr:`RobotBatch.outcome`.
+RUNNING, GOAL, COLLISION, TIMEOUT = 0, 1, 2, 3
+OUTCOME_NAMES = {GOAL: "goal", COLLISION: "collision", TIMEOUT: "timeout"}
+
+#: A robot that makes contact is left this far short of it, so floating point never puts the
+#: disc a hair inside an obstacle.
+CONTACT_GAP = 1e-6
+
+# Indices into the parameter vector and the reward-weight vector (RewardWeights field order).
+_P_FORWARD, _P_TURN, _P_RANGE, _P_MAX_STEPS = 0, 1, 2, 3
+(_W_PROGRESS, _W_TIME_FORWARD, _W_TIME_TURN, _W_ALIGNMENT, _W_SAFETY, _W_SAFETY_THRESHOLD,
+ _W_DIRECTIONAL, _W_DIRECTIONAL_THRESHOLD, _W_OSCILLATION, _W_GOAL, _W_COLLISION) = range(11)
+N_TERMS = len(REWARD_TERMS)
+TWO_PI = 2.0 * math.pi
+
+
+@numba.njit(cache=True)
+def _observe(i, pose, goal, geom, boxes, n_boxes, ray_range, obs):
+    """Write robot ``i``'s observation row; returns its distance to the goal."""
+    x = pose[i, 0]
+    y = pose[i, 1]
+    heading = pose[i, 2]
+    width = geom[i, 0]
+    height = geom[i, 1]
+    gx = goal[i, 0] - x
+    gy = goal[i, 1] - y
+    dist = math.sqrt(gx * gx + gy * gy)
+    obs[i, 0] = 2.0 * x / width - 1.0
+    obs[i, 1] = 2.0 * y / height - 1.0
+    obs[i, 2] = math.cos(heading)
+    obs[i, 3] = math.sin(heading)
+    obs[i, 4] = min(dist / math.sqrt(width * width + height * height), 1.0)
+    if dist > 0.0:
+        obs[i, 5] = gx / dist
+        obs[i, 6] = gy / dist
+    else:
+        obs[i, 5] = 0.0
+        obs[i, 6] = 0.0
+    n_rays = obs.shape[1] - 7
+    spacing = TWO_PI / n_rays
+    for k in range(n_rays):
+        angle = heading + k * spacing
+        d = ray_distance(x, y, math.cos(angle), math.sin(angle), boxes[i], n_boxes[i],
+                         width, height, ray_range)
+        obs[i, 7 + k] = min(d / ray_range, 1.0)
+    return dist
+
+
+@numba.njit(cache=True)
+def observe_row(i, pose, goal, geom, boxes, n_boxes, params, obs, prev_dist, clearances):
+    """Compute robot ``i``'s observation, goal distance and clearance (after a reset)."""
+    prev_dist[i] = _observe(i, pose, goal, geom, boxes, n_boxes, params[_P_RANGE], obs)
+    clearances[i] = clearance(pose[i, 0], pose[i, 1], geom[i, 2], boxes[i], n_boxes[i],
+                              geom[i, 0], geom[i, 1])
+
+
+@numba.njit(cache=True)
+def _side_freedom(obs, i, first, last):
+    total = 0.0
+    for k in range(first, last + 1):
+        total += obs[i, 7 + k]
+    return total
+
+
+@numba.njit(cache=True)
+def step_batch(actions, pose, steps, prev_action, prev_dist, boxes, n_boxes, goal, geom, params,
+               weights, obs, reward, terms, terminated, truncated, outcome, clearances,
+               travelled):
+    """Advance every robot by its action; write observations, rewards and terms in place."""
+    n_rays = obs.shape[1] - 7
+    side = max(1, n_rays // 4)
+    for i in range(actions.shape[0]):
+        action = actions[i]
+        x = pose[i, 0]
+        y = pose[i, 1]
+        heading = pose[i, 2]
+        radius = geom[i, 2]
+        # The directional heuristic judges the action against what the robot saw before it.
+        front = obs[i, 7]
+        left = _side_freedom(obs, i, 1, side)
+        right = _side_freedom(obs, i, n_rays - side, n_rays - 1)
+
+        collided = False
+        moved = 0.0
+        if action == 0:
+            dx = math.cos(heading)
+            dy = math.sin(heading)
+            free = disc_travel(x, y, dx, dy, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
+            moved = params[_P_FORWARD]
+            if free <= moved:
+                collided = True
+                moved = max(free - CONTACT_GAP, 0.0)
+            x += moved * dx
+            y += moved * dy
+        else:
+            heading += params[_P_TURN] if action == 1 else -params[_P_TURN]
+            if heading >= math.pi:
+                heading -= TWO_PI
+            elif heading < -math.pi:
+                heading += TWO_PI
+        pose[i, 0] = x
+        pose[i, 1] = y
+        pose[i, 2] = heading
+        steps[i] += 1
+        travelled[i] = moved
+
+        dist = _observe(i, pose, goal, geom, boxes, n_boxes, params[_P_RANGE], obs)
+        reached = dist <= geom[i, 3]
+
+        t_progress = weights[_W_PROGRESS] * (prev_dist[i] - dist)
+        t_time = -(weights[_W_TIME_FORWARD] if action == 0 else weights[_W_TIME_TURN])
+        cos_error = 1.0
+        if dist > 0.0:
+            cos_error = obs[i, 2] * obs[i, 5] + obs[i, 3] * obs[i, 6]
+        t_alignment = weights[_W_ALIGNMENT] * cos_error
+        nearest = 1.0
+        for k in range(n_rays):
+            nearest = min(nearest, obs[i, 7 + k])
+        threshold = weights[_W_SAFETY_THRESHOLD]
+        t_safety = 0.0
+        if nearest < threshold:
+            t_safety = -weights[_W_SAFETY] * (threshold - nearest) / threshold
+        t_directional = 0.0
+        if front < weights[_W_DIRECTIONAL_THRESHOLD]:
+            if action == 0:
+                t_directional = -weights[_W_DIRECTIONAL]
+            elif left != right:
+                toward_freer = (action == 1) == (left > right)
+                t_directional = weights[_W_DIRECTIONAL] if toward_freer else -weights[_W_DIRECTIONAL]
+        t_oscillation = 0.0
+        previous = prev_action[i]
+        if (action == 1 and previous == 2) or (action == 2 and previous == 1):
+            t_oscillation = -weights[_W_OSCILLATION]
+        t_terminal = 0.0
+        if reached:
+            t_terminal = weights[_W_GOAL]
+        elif collided:
+            t_terminal = -weights[_W_COLLISION]
+
+        terms[i, 0] = t_progress
+        terms[i, 1] = t_time
+        terms[i, 2] = t_alignment
+        terms[i, 3] = t_safety
+        terms[i, 4] = t_directional
+        terms[i, 5] = t_oscillation
+        terms[i, 6] = t_terminal
+        reward[i] = (t_progress + t_time + t_alignment + t_safety + t_directional
+                     + t_oscillation + t_terminal)
+
+        terminated[i] = reached or collided
+        truncated[i] = (not terminated[i]) and steps[i] >= params[_P_MAX_STEPS]
+        if reached:
+            outcome[i] = GOAL
+        elif collided:
+            outcome[i] = COLLISION
+        elif truncated[i]:
+            outcome[i] = TIMEOUT
+        else:
+            outcome[i] = RUNNING
+        prev_action[i] = action
+        prev_dist[i] = dist
+        clearances[i] = clearance(x, y, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
+
+
+class RobotBatch:
+    """The state of N robots, each in its own scenario, as arrays the compiled step updates.
+
+    Attributes (N robots, K the largest obstacle count loaded so far, R rays):
+        pose: ``(N, 3)`` centre x, y and heading.
+        obs: ``(N, 7 + R)`` float32 observations.
+        reward, terms: ``(N,)`` and ``(N, 7)`` reward of the last step and its terms.
+        terminated, truncated, outcome: end-of-episode flags and outcome codes.
+        clearances: ``(N,)`` free distance from the robot's surface to the nearest obstacle.
+        travelled: ``(N,)`` distance driven in the last step.
+    """
+
+    def __init__(self, num_robots: int, config: EnvConfig) -> None:
+        n = num_robots
+        self.config = config
+        self.params = np.array(
+            [config.forward_step, config.turn_angle, config.ray_range, config.max_steps],
+            dtype=np.float64,
+        )
+        self.weights = config.reward.as_array()
+        self.pose = np.zeros((n, 3))
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.prev_action = np.full(n, -1, dtype=np.int64)
+        self.prev_dist = np.zeros(n)
+        self.boxes = np.zeros((n, 8, 4))
+        self.n_boxes = np.zeros(n, dtype=np.int64)
+        self.goal = np.zeros((n, 2))
+        self.geom = np.ones((n, 4))
+        self.obs = np.zeros((n, config.observation_size), dtype=np.float32)
+        self.reward = np.zeros(n)
+        self.terms = np.zeros((n, N_TERMS))
+        self.terminated = np.zeros(n, dtype=np.bool_)
+        self.truncated = np.zeros(n, dtype=np.bool_)
+        self.outcome = np.zeros(n, dtype=np.int8)
+        self.clearances = np.zeros(n)
+        self.travelled = np.zeros(n)
+
+    def load(self, row: int, scenario: Scenario) -> None:
+        """Place robot ``row`` at the start of ``scenario`` and compute its first observation."""
+        boxes = scenario.boxes
+        if boxes.shape[0] > self.boxes.shape[1]:
+            grown = np.zeros((self.boxes.shape[0], boxes.shape[0], 4))
+            grown[:, : self.boxes.shape[1]] = self.boxes
+            self.boxes = grown
+        self.boxes[row, : boxes.shape[0]] = boxes
+        self.n_boxes[row] = boxes.shape[0]
+        heading = math.remainder(scenario.start_heading, 2 * math.pi)
+        if heading >= math.pi:
+            heading -= 2 * math.pi
+        self.pose[row] = (scenario.start[0], scenario.start[1], heading)
+        self.goal[row] = scenario.goal
+        self.geom[row] = scenario.arena_width, scenario.arena_height, scenario.robot_radius, \
+            scenario.goal_radius
+        self.steps[row] = 0
+        self.prev_action[row] = -1
+        self.terminated[row] = False
+        self.truncated[row] = False
+        self.outcome[row] = RUNNING
+        self.terms[row] = 0.0
+        self.reward[row] = 0.0
+        self.travelled[row] = 0.0
+        observe_row(row, self.pose, self.goal, self.geom, self.boxes, self.n_boxes, self.params,
+                    self.obs, self.prev_dist, self.clearances)
+
+    def step(self, actions: np.ndarray) -> None:
+        """Advance every robot by one action (``0`` forward, ``1`` left, ``2`` right)."""
+        step_batch(actions, self.pose, self.steps, self.prev_action, self.prev_dist, self.boxes,
+                   self.n_boxes, self.goal, self.geom, self.params, self.weights, self.obs,
+                   self.reward, self.terms, self.terminated, self.truncated, self.outcome,
+                   self.clearances, self.travelled)

@@ -1,0 +1,227 @@
+"""The navigation environment ``navbench/Navigation-v0``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from navbench.config import InputError
+from navbench.env.config import REWARD_TERMS, EnvConfig
+from navbench.env.dynamics import OUTCOME_NAMES, RobotBatch
+from navbench.scenario import Profile, Scenario, generate_scenario, get_profile
+
+#: Actions of ``Discrete(3)``.
+FORWARD, LEFT, RIGHT = 0, 1, 2
+
+
+def observation_space(config: EnvConfig) -> spaces.Box:
+    """The observation box for ``config``: 7 pose and goal features, then the rays."""
+    low = np.array([-1, -1, -1, -1, 0, -1, -1] + [0] * config.n_rays, dtype=np.float32)
+    high = np.ones(config.observation_size, dtype=np.float32)
+    return spaces.Box(low, high, dtype=np.float32)
+
+
+def new_scenario(profile: Profile, config: EnvConfig, rng: np.random.Generator) -> Scenario:
+    """A fresh map whose own seed is drawn from ``rng``, so that every map can be regenerated
+    from the seed recorded on it."""
+    return generate_scenario(profile, int(rng.integers(0, 2**31 - 1)), config)
+
+
+class NavigationEnv(gym.Env):
+    """A disc robot drives among rectangles to a goal, sensing with range rays.
+
+    ## Description
+
+    The robot is a disc (radius 12 px) in a 768 x 576 px arena with rectangular obstacles,
+    generated from a difficulty profile (``warmup``: 4, ``medium``: 6, ``hard``: 8 rectangles)
+    or given as a :class:`~navbench.scenario.Scenario`. It starts near the left wall and must
+    reach the goal disc (radius 18 px) near the right wall. Coordinates are pixels, x right,
+    y down; heading 0 points along +x and angles are radians. This is the environment of the
+    thesis reference implementation, with its flaws fixed (see DESIGN §3 and §8).
+
+    ## Action Space
+
+    ``Discrete(3)``:
+
+    | action | motion |
+    |---|---|
+    | 0 | forward ``forward_step`` (6 px) along the heading |
+    | 1 | turn left: heading + ``turn_angle`` (pi/14) |
+    | 2 | turn right: heading - ``turn_angle`` |
+
+    A forward move is swept: the disc travels along the segment and stops at the first contact
+    with a rectangle or wall. Contact before the full step is a **collision**: the robot is left
+    at the contact point (never overlapping) and the episode terminates. Turns never collide.
+
+    ## Observation Space
+
+    ``Box(31,)`` of float32 (with the default 24 rays):
+
+    | index | observation | range |
+    |---|---|---|
+    | 0 | x, scaled to [-1, 1] by the arena width | [-1, 1] |
+    | 1 | y, scaled to [-1, 1] by the arena height | [-1, 1] |
+    | 2 | cos(heading) | [-1, 1] |
+    | 3 | sin(heading) | [-1, 1] |
+    | 4 | distance to the goal point / arena diagonal, clipped | [0, 1] |
+    | 5 | x of the unit vector to the goal | [-1, 1] |
+    | 6 | y of the unit vector to the goal | [-1, 1] |
+    | 7 + i | ray i at heading + i * 2pi/24, distance from the centre to the nearest rectangle or wall / 240 px, clipped | [0, 1] |
+
+    ## Rewards
+
+    The sum of seven terms, each reported every step in ``info["reward_terms"]`` and each
+    weighted by :class:`~navbench.env.config.RewardWeights`:
+
+    - ``progress``: 0.25 per px of distance gained toward the goal (negative when moving away);
+    - ``time``: -0.01 for a forward step, -0.005 for a turn;
+    - ``alignment``: 0.02 x cos(angle between heading and the direction to the goal);
+    - ``safety``: up to -0.05, ramping in as the nearest ray falls under 0.1 of the range;
+    - ``directional``: while the front ray is under 0.25 of the range, -0.02 for driving forward,
+      +0.02 for turning toward the side whose rays read farther (-0.02 toward the other);
+    - ``oscillation``: -0.02 for a turn that undoes the previous turn;
+    - ``terminal``: +1 on reaching the goal, -1 on a collision.
+
+    ## Starting State
+
+    The start pose and goal come from the scenario. Generated scenarios start at (22, 288)
+    heading 0 with the goal at (740, 288), unless the profile randomises them in bands.
+
+    ## Episode End
+
+    Terminated when the robot's centre is within ``goal_radius`` of the goal (success; checked at
+    the end of each step) or on a collision. Truncated after ``max_steps`` (400) steps.
+    ``info["outcome"]`` is ``"goal"``, ``"collision"``, ``"timeout"`` or ``None`` while running;
+    ``info["is_success"]`` is true on reaching the goal.
+
+    ## Arguments
+
+    ``gymnasium.make("navbench/Navigation-v0", difficulty="hard", config=None, profile=None,
+    render_mode=None)``
+
+    - ``difficulty``: ``"warmup"``, ``"medium"`` or ``"hard"``, the profile of generated maps;
+    - ``profile``: a custom :class:`~navbench.scenario.Profile` (overrides ``difficulty``);
+    - ``config``: an :class:`~navbench.env.config.EnvConfig` (dynamics, sensing, reward, limits);
+    - ``render_mode``: ``"human"`` (a pygame window) or ``"rgb_array"``.
+
+    ``reset(seed=s)`` draws a new map from the seeded generator; ``reset(options={"scenario":
+    scenario})`` plays the given scenario. ``info["scenario"]`` is the scenario being played.
+
+    ## Version History
+
+    - v0: initial version.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+
+    def __init__(
+        self,
+        difficulty: str = "hard",
+        config: EnvConfig | None = None,
+        profile: Profile | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        self.config = config if config is not None else EnvConfig()
+        if not isinstance(self.config, EnvConfig):
+            raise InputError(f"config must be an EnvConfig, got {type(self.config).__name__}")
+        self.profile = get_profile(profile if profile is not None else difficulty)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise InputError(
+                f"render_mode must be one of {', '.join(self.metadata['render_modes'])}, "
+                f"got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        self.action_space = spaces.Discrete(3)
+        self.observation_space = observation_space(self.config)
+        self.scenario: Scenario | None = None
+        self.trail: list[tuple[float, float]] = []
+        self._robots = RobotBatch(1, self.config)
+        self._action = np.zeros(1, dtype=np.int64)
+        self._renderer: Any = None
+
+    # -- Gymnasium API -------------------------------------------------------------------
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        scenario = (options or {}).get("scenario")
+        if scenario is None:
+            scenario = new_scenario(self.profile, self.config, self.np_random)
+        elif not isinstance(scenario, Scenario):
+            raise InputError(
+                f"options['scenario'] must be a Scenario, got {type(scenario).__name__}"
+            )
+        self.scenario = scenario
+        self._robots.load(0, scenario)
+        self.trail = [scenario.start]
+        if self.render_mode == "human":
+            self.render()
+        return self._robots.obs[0].copy(), {"scenario": scenario}
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self.scenario is None:
+            raise RuntimeError("call reset() before step()")
+        try:
+            index = int(action)
+        except (TypeError, ValueError):
+            index = -1
+        if index != action or not 0 <= index <= 2:
+            raise InputError(f"action must be 0 (forward), 1 (left) or 2 (right), got {action!r}")
+        self._action[0] = index
+        robots = self._robots
+        robots.step(self._action)
+        pose = robots.pose[0]
+        self.trail.append((float(pose[0]), float(pose[1])))
+        info = self._info()
+        if self.render_mode == "human":
+            self.render()
+        return (robots.obs[0].copy(), float(robots.reward[0]), bool(robots.terminated[0]),
+                bool(robots.truncated[0]), info)
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode to make()")
+            return None
+        if self.scenario is None:
+            raise RuntimeError("call reset() before render()")
+        from navbench.env.rendering import Renderer
+
+        size = Renderer.size_of(self.scenario)
+        if self._renderer is None or self._renderer.size != size:
+            self.close()
+            self._renderer = Renderer(size, self.render_mode, self.metadata["render_fps"])
+        return self._renderer.draw(self.scenario, self.pose, self.rays, self.trail,
+                                   self.config.ray_range)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # -- state for planners, trackers and renderers --------------------------------------
+
+    @property
+    def pose(self) -> tuple[float, float, float]:
+        """The robot's centre and heading."""
+        x, y, heading = self._robots.pose[0]
+        return (float(x), float(y), float(heading))
+
+    @property
+    def rays(self) -> np.ndarray:
+        """Current ray distances in px."""
+        return self._robots.obs[0, 7:].astype(np.float64) * self.config.ray_range
+
+    def _info(self) -> dict[str, Any]:
+        robots = self._robots
+        code = int(robots.outcome[0])
+        return {
+            "reward_terms": dict(zip(REWARD_TERMS, robots.terms[0].tolist())),
+            "outcome": OUTCOME_NAMES.get(code),
+            "is_success": code == 1,
+            "clearance": float(robots.clearances[0]),
+            "distance": float(robots.travelled[0]),
+        }

@@ -1,0 +1,86 @@
+"""The batched environment as a Stable-Baselines3 ``VecEnv`` (imports stable_baselines3)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
+
+from navbench.env.batched import BatchedNavigationEnv
+from navbench.env.config import EnvConfig
+from navbench.scenario import Profile
+
+
+class NavigationVecEnv(VecEnv):
+    """``num_envs`` navigation environments behind SB3's ``VecEnv`` interface.
+
+    SB3 conventions apply: ``reset()`` returns only observations (seeds come from ``seed()``),
+    ``step_wait()`` returns ``dones = terminated | truncated`` and one info dict per
+    sub-environment; an ended episode's info holds ``terminal_observation``,
+    ``TimeLimit.truncated``, ``is_success`` and ``outcome``. Per-step reward terms are left out
+    of the infos unless ``reward_terms=True``, because building them costs more than the step.
+    """
+
+    def __init__(
+        self,
+        num_envs: int,
+        difficulty: str = "hard",
+        config: EnvConfig | None = None,
+        profile: Profile | None = None,
+        reward_terms: bool = False,
+    ) -> None:
+        self.batch = BatchedNavigationEnv(num_envs, difficulty, config, profile)
+        super().__init__(num_envs, self.batch.single_observation_space,
+                         self.batch.single_action_space)
+        self.reward_terms = reward_terms
+        self._actions: np.ndarray | None = None
+
+    def reset(self) -> np.ndarray:
+        seeds = self._seeds if any(s is not None for s in self._seeds) else None
+        obs, _ = self.batch.reset(seed=seeds)
+        self._reset_seeds()
+        self._reset_options()
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions).reshape(self.num_envs).astype(np.int64, copy=False)
+
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        if self._actions is None:
+            raise RuntimeError("step_async() must be called before step_wait()")
+        obs, rewards, terminated, truncated, info = self.batch.step(self._actions)
+        self._actions = None
+        dones = terminated | truncated
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        if self.reward_terms:
+            for name, values in info["reward_terms"].items():
+                for i in range(self.num_envs):
+                    infos[i].setdefault("reward_terms", {})[name] = float(values[i])
+        for i in np.flatnonzero(dones):
+            infos[i]["terminal_observation"] = info["final_obs"][i]
+            infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+            infos[i]["is_success"] = bool(info["is_success"][i])
+            infos[i]["outcome"] = info["outcome"][i]
+        return obs, rewards.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        self.batch.close()
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        return [getattr(self.batch, attr_name) for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        setattr(self.batch, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None,
+                   **method_kwargs: Any) -> list[Any]:
+        method = getattr(self.batch, method_name)
+        return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        return [None] * self.num_envs

@@ -1,0 +1,171 @@
+"""Planar geometry for a disc robot among axis-aligned rectangles.
+
+Everything here is plain numpy arrays and numba-compiled scalar kernels; nothing knows about
+Gymnasium. Rectangles are stored as *boxes* ``(x0, y0, x1, y1)`` with ``x0 < x1`` and ``y0 < y1``
+(pixel coordinates, y down); suite files use ``(x, y, width, height)`` and :func:`boxes_from_rects`
+converts. The arena is the box ``[0, width] x [0, height]`` and its walls bound both the robot and
+the rays.
+
+Two questions are answered exactly, in closed form, rather than by marching:
+
+* how far a ray travels before it enters a box (the slab method), used for range sensing;
+* how far a disc of radius ``r`` can translate along a direction before it touches a box, which is
+  the ray test against the box grown by ``r`` with rounded corners (two crossed boxes and four
+  corner circles). This is what makes a forward move *swept*: no step length can tunnel through
+  an obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+INF = math.inf
+
+
+def boxes_from_rects(rects: np.ndarray) -> np.ndarray:
+    """Convert ``(x, y, width, height)`` rows to ``(x0, y0, x1, y1)`` rows (float64)."""
+    rects = np.asarray(rects, dtype=np.float64).reshape(-1, 4)
+    return np.column_stack(
+        [rects[:, 0], rects[:, 1], rects[:, 0] + rects[:, 2], rects[:, 1] + rects[:, 3]]
+    )
+
+
+@numba.njit(cache=True, inline="always")
+def ray_box_entry(ox, oy, dx, dy, x0, y0, x1, y1):
+    """Distance along the unit direction ``(dx, dy)`` at which the ray from ``(ox, oy)`` enters
+    the closed box; 0 if the origin is inside it, ``inf`` if the ray misses."""
+    t_near = 0.0
+    t_far = INF
+    if dx == 0.0:
+        if ox < x0 or ox > x1:
+            return INF
+    else:
+        ta = (x0 - ox) / dx
+        tb = (x1 - ox) / dx
+        if ta > tb:
+            ta, tb = tb, ta
+        t_near = max(t_near, ta)
+        t_far = min(t_far, tb)
+    if dy == 0.0:
+        if oy < y0 or oy > y1:
+            return INF
+    else:
+        ta = (y0 - oy) / dy
+        tb = (y1 - oy) / dy
+        if ta > tb:
+            ta, tb = tb, ta
+        t_near = max(t_near, ta)
+        t_far = min(t_far, tb)
+    if t_near > t_far:
+        return INF
+    return t_near
+
+
+@numba.njit(cache=True, inline="always")
+def ray_circle_entry(ox, oy, dx, dy, cx, cy, r):
+    """Distance along the unit direction at which the ray enters the closed disc; 0 if the
+    origin is inside, ``inf`` if the ray misses or the disc is behind."""
+    px = ox - cx
+    py = oy - cy
+    c = px * px + py * py - r * r
+    if c <= 0.0:
+        return 0.0
+    b = px * dx + py * dy
+    if b >= 0.0:
+        return INF
+    disc = b * b - c
+    if disc < 0.0:
+        return INF
+    return -b - math.sqrt(disc)
+
+
+@numba.njit(cache=True, inline="always")
+def ray_exit_box(ox, oy, dx, dy, x0, y0, x1, y1):
+    """Distance along the unit direction at which a ray starting inside the box leaves it."""
+    t = INF
+    if dx > 0.0:
+        t = min(t, (x1 - ox) / dx)
+    elif dx < 0.0:
+        t = min(t, (x0 - ox) / dx)
+    if dy > 0.0:
+        t = min(t, (y1 - oy) / dy)
+    elif dy < 0.0:
+        t = min(t, (y0 - oy) / dy)
+    return max(t, 0.0)
+
+
+#: Stands in for 1/0 in the slab test: finite, so that 0 * _HUGE is 0 rather than NaN.
+_HUGE = 1e300
+
+
+@numba.njit(cache=True)
+def ray_distance(ox, oy, dx, dy, boxes, n_boxes, width, height, max_range):
+    """Distance from ``(ox, oy)`` along the unit direction to the nearest box or wall, capped at
+    ``max_range``. The origin is assumed outside every box (the robot never overlaps one)."""
+    t = min(ray_exit_box(ox, oy, dx, dy, 0.0, 0.0, width, height), max_range)
+    # The slab test with the reciprocal direction computed once per ray, not once per box.
+    inv_x = 1.0 / dx if dx != 0.0 else _HUGE
+    inv_y = 1.0 / dy if dy != 0.0 else _HUGE
+    for k in range(n_boxes):
+        ta = (boxes[k, 0] - ox) * inv_x
+        tb = (boxes[k, 2] - ox) * inv_x
+        t_near = min(ta, tb)
+        t_far = max(ta, tb)
+        ta = (boxes[k, 1] - oy) * inv_y
+        tb = (boxes[k, 3] - oy) * inv_y
+        t_near = max(t_near, min(ta, tb), 0.0)
+        t_far = min(t_far, max(ta, tb))
+        if t_near <= t_far and t_near < t:
+            t = t_near
+    return t
+
+
+@numba.njit(cache=True)
+def disc_travel(ox, oy, dx, dy, radius, boxes, n_boxes, width, height):
+    """How far a disc centred at ``(ox, oy)`` can translate along the unit direction before it
+    touches a box or a wall (``inf`` if never). 0 means it is already in contact."""
+    t = ray_exit_box(ox, oy, dx, dy, radius, radius, width - radius, height - radius)
+    for k in range(n_boxes):
+        x0 = boxes[k, 0]
+        y0 = boxes[k, 1]
+        x1 = boxes[k, 2]
+        y1 = boxes[k, 3]
+        # The box grown by the radius with rounded corners: two crossed boxes, four circles.
+        t = min(t, ray_box_entry(ox, oy, dx, dy, x0 - radius, y0, x1 + radius, y1))
+        t = min(t, ray_box_entry(ox, oy, dx, dy, x0, y0 - radius, x1, y1 + radius))
+        t = min(t, ray_circle_entry(ox, oy, dx, dy, x0, y0, radius))
+        t = min(t, ray_circle_entry(ox, oy, dx, dy, x1, y0, radius))
+        t = min(t, ray_circle_entry(ox, oy, dx, dy, x0, y1, radius))
+        t = min(t, ray_circle_entry(ox, oy, dx, dy, x1, y1, radius))
+    return t
+
+
+@numba.njit(cache=True, inline="always")
+def point_box_distance(px, py, x0, y0, x1, y1):
+    """Euclidean distance from a point to a closed box (0 inside)."""
+    gx = max(x0 - px, 0.0, px - x1)
+    gy = max(y0 - py, 0.0, py - y1)
+    return math.sqrt(gx * gx + gy * gy)
+
+
+@numba.njit(cache=True)
+def clearance(px, py, radius, boxes, n_boxes, width, height):
+    """Free distance from the surface of a disc at ``(px, py)`` to the nearest box or wall;
+    negative when the disc overlaps one."""
+    d = min(px, py, width - px, height - py)
+    for k in range(n_boxes):
+        d = min(d, point_box_distance(px, py, boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3]))
+    return d - radius
+
+
+def disc_clearance(point: tuple[float, float], radius: float, boxes: np.ndarray,
+                   arena: tuple[float, float]) -> float:
+    """Python entry point for :func:`clearance` with a ``(K, 4)`` box array."""
+    boxes = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4)
+    return float(
+        clearance(float(point[0]), float(point[1]), float(radius), boxes, boxes.shape[0],
+                  float(arena[0]), float(arena[1]))
+    )
