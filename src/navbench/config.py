@@ -52,9 +52,7 @@ def from_mapping(cls: type[T], data: Mapping[str, Any], where: str = "") -> T:
     names = [f.name for f in dataclasses.fields(cls) if f.init]
     unknown = sorted(set(data) - set(names))
     if unknown:
-        raise InputError(
-            f"{label}: unknown key {unknown[0]!r}; known keys are {', '.join(names)}"
-        )
+        raise InputError(f"{label}: unknown key {unknown[0]!r}; known keys are {', '.join(names)}")
     values = {name: _coerce(hints[name], data[name], f"{label}.{name}") for name in data}
     return cls(**values)
 

@@ -161,11 +161,19 @@ def clearance(px, py, radius, boxes, n_boxes, width, height):
     return d - radius
 
 
-def disc_clearance(point: tuple[float, float], radius: float, boxes: np.ndarray,
-                   arena: tuple[float, float]) -> float:
+def disc_clearance(
+    point: tuple[float, float], radius: float, boxes: np.ndarray, arena: tuple[float, float]
+) -> float:
     """Python entry point for :func:`clearance` with a ``(K, 4)`` box array."""
     boxes = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4)
     return float(
-        clearance(float(point[0]), float(point[1]), float(radius), boxes, boxes.shape[0],
-                  float(arena[0]), float(arena[1]))
+        clearance(
+            float(point[0]),
+            float(point[1]),
+            float(radius),
+            boxes,
+            boxes.shape[0],
+            float(arena[0]),
+            float(arena[1]),
+        )
     )

@@ -106,7 +106,9 @@ class Profile:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-data form, as written into suite files and results."""
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()}
+        return {
+            k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()
+        }
 
 
 #: The thesis difficulty profiles (DESIGN §3).
@@ -218,8 +220,11 @@ def _floats(value: Any) -> Any:
 
 def _is_number(value: Any) -> bool:
     """A finite real number (bool excluded)."""
-    return (isinstance(value, int | float | np.integer | np.floating)
-            and not isinstance(value, bool) and math.isfinite(value))
+    return (
+        isinstance(value, int | float | np.integer | np.floating)
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+    )
 
 
 def _validate_scenario(s: Scenario) -> np.ndarray:
@@ -288,8 +293,9 @@ def _rect_array(obstacles: Any) -> np.ndarray:
         pass
     for k, rect in enumerate(obstacles):
         if not isinstance(rect, tuple | list) or len(rect) != 4 or not all(map(_is_number, rect)):
-            raise InputError(f"obstacles[{k}] must be four finite numbers [x, y, width, height], "
-                             f"got {rect!r}")
+            raise InputError(
+                f"obstacles[{k}] must be four finite numbers [x, y, width, height], got {rect!r}"
+            )
     raise InputError(f"obstacles must be a list of [x, y, width, height], got {obstacles!r}")
 
 
@@ -315,8 +321,9 @@ def _in_band(rng, centre, half_width):
 
 
 @numba.njit(cache=True)
-def _place_boxes(rng, count, w_lo, w_hi, h_lo, h_hi, margin, width, height, endpoints,
-                 endpoint_gap, tries, out):
+def _place_boxes(
+    rng, count, w_lo, w_hi, h_lo, h_hi, margin, width, height, endpoints, endpoint_gap, tries, out
+):
     """Random sequential placement of ``count`` boxes into ``out``; returns how many fit.
 
     Sizes and corners are whole pixels. Two boxes are accepted when they are at least ``margin``
@@ -339,8 +346,12 @@ def _place_boxes(rng, count, w_lo, w_hi, h_lo, h_hi, margin, width, height, endp
             y1 = y0 + bh
             fits = True
             for j in range(i):
-                if not (x0 >= out[j, 2] + margin or out[j, 0] >= x1 + margin
-                        or y0 >= out[j, 3] + margin or out[j, 1] >= y1 + margin):
+                if not (
+                    x0 >= out[j, 2] + margin
+                    or out[j, 0] >= x1 + margin
+                    or y0 >= out[j, 3] + margin
+                    or out[j, 1] >= y1 + margin
+                ):
                     fits = False
                     break
             if fits:
@@ -363,8 +374,21 @@ def _place_boxes(rng, count, w_lo, w_hi, h_lo, h_hi, margin, width, height, endp
 
 
 @numba.njit(cache=True)
-def _generate_map(rng, sizes, margin, arena, robot_radius, goal_radius, bands, endpoint_gap,
-                  tries, restarts, cell, out, endpoints):
+def _generate_map(
+    rng,
+    sizes,
+    margin,
+    arena,
+    robot_radius,
+    goal_radius,
+    bands,
+    endpoint_gap,
+    tries,
+    restarts,
+    cell,
+    out,
+    endpoints,
+):
     """Draw endpoints and rectangles until a map is proven solvable.
 
     ``sizes`` is ``(w_lo, w_hi, h_lo, h_hi)``; ``bands`` holds the start, goal and heading
@@ -380,12 +404,36 @@ def _generate_map(rng, sizes, margin, arena, robot_radius, goal_radius, bands, e
         points[1, 0] = _in_band(rng, bands[4], bands[6])
         points[1, 1] = _in_band(rng, bands[5], bands[7])
         heading = _in_band(rng, bands[8], bands[9])
-        placed = _place_boxes(rng, count, sizes[0], sizes[1], sizes[2], sizes[3], margin,
-                              arena[0], arena[1], points, endpoint_gap, tries, out)
+        placed = _place_boxes(
+            rng,
+            count,
+            sizes[0],
+            sizes[1],
+            sizes[2],
+            sizes[3],
+            margin,
+            arena[0],
+            arena[1],
+            points,
+            endpoint_gap,
+            tries,
+            out,
+        )
         if placed < count:
             continue
-        if path_exists(out, count, arena[0], arena[1], robot_radius, points[0, 0],
-                       points[0, 1], points[1, 0], points[1, 1], goal_radius, cell):
+        if path_exists(
+            out,
+            count,
+            arena[0],
+            arena[1],
+            robot_radius,
+            points[0, 0],
+            points[0, 1],
+            points[1, 0],
+            points[1, 1],
+            goal_radius,
+            cell,
+        ):
             endpoints[0] = points[0, 0]
             endpoints[1] = points[0, 1]
             endpoints[2] = points[1, 0]
@@ -419,13 +467,19 @@ def _check_room(profile: Profile, config: EnvConfig) -> None:
         )
 
 
-def _endpoint_band(name: str, centre: tuple[float, float], band: tuple[float, float],
-                   config: EnvConfig, where: str) -> None:
+def _endpoint_band(
+    name: str, centre: tuple[float, float], band: tuple[float, float], config: EnvConfig, where: str
+) -> None:
     """Refuse a start or goal band that reaches outside the robot's free arena."""
     r = config.robot_radius
     x, y = centre
     bx, by = band
-    if x - bx < r or x + bx > config.arena_width - r or y - by < r or y + by > config.arena_height - r:
+    if (
+        x - bx < r
+        or x + bx > config.arena_width - r
+        or y - by < r
+        or y + by > config.arena_height - r
+    ):
         raise InputError(
             f"{where}: {name} {list(centre)} with band {list(band)} reaches outside the "
             f"{config.arena_width} x {config.arena_height} arena for a robot of radius {r}"
@@ -461,11 +515,26 @@ def _recipe(profile: Profile, config: EnvConfig) -> _Recipe:
     goal_centre = profile.goal or default_goal(config)
     _endpoint_band("start", start_centre, profile.start_band, config, where)
     _endpoint_band("goal", goal_centre, profile.goal_band, config, where)
-    sizes = np.array([math.ceil(profile.width_range[0]), math.floor(profile.width_range[1]),
-                      math.ceil(profile.height_range[0]), math.floor(profile.height_range[1])],
-                     dtype=np.int64)
-    bands = np.array([*start_centre, *profile.start_band, *goal_centre, *profile.goal_band,
-                      profile.start_heading, profile.heading_band], dtype=np.float64)
+    sizes = np.array(
+        [
+            math.ceil(profile.width_range[0]),
+            math.floor(profile.width_range[1]),
+            math.ceil(profile.height_range[0]),
+            math.floor(profile.height_range[1]),
+        ],
+        dtype=np.int64,
+    )
+    bands = np.array(
+        [
+            *start_centre,
+            *profile.start_band,
+            *goal_centre,
+            *profile.goal_band,
+            profile.start_heading,
+            profile.heading_band,
+        ],
+        dtype=np.float64,
+    )
     arena = np.array([config.arena_width, config.arena_height])
     for array in (sizes, bands, arena):
         array.flags.writeable = False
@@ -495,9 +564,19 @@ def generate_scenario(
     boxes = np.zeros((profile.obstacle_count, 4), dtype=np.float64)
     endpoints = np.zeros(5)
     attempts = _generate_map(
-        rng, recipe.sizes, float(profile.min_margin), recipe.arena, config.robot_radius,
-        config.goal_radius, recipe.bands, recipe.endpoint_gap, profile.tries_per_obstacle,
-        profile.max_restarts, PROOF_RESOLUTION, boxes, endpoints,
+        rng,
+        recipe.sizes,
+        float(profile.min_margin),
+        recipe.arena,
+        config.robot_radius,
+        config.goal_radius,
+        recipe.bands,
+        recipe.endpoint_gap,
+        profile.tries_per_obstacle,
+        profile.max_restarts,
+        PROOF_RESOLUTION,
+        boxes,
+        endpoints,
     )
     if attempts < 0:
         raise InputError(
@@ -514,9 +593,7 @@ def generate_scenario(
         start=(sx, sy),
         goal=(gx, gy),
         start_heading=heading,
-        obstacles=tuple(
-            (x0, y0, x1 - x0, y1 - y0) for x0, y0, x1, y1 in boxes.tolist()
-        ),
+        obstacles=tuple((x0, y0, x1 - x0, y1 - y0) for x0, y0, x1, y1 in boxes.tolist()),
         arena_width=config.arena_width,
         arena_height=config.arena_height,
         robot_radius=config.robot_radius,
@@ -662,7 +739,7 @@ def suite_from_dict(data: Any) -> Suite:
         raise InputError(f"name must be a string, got {data['name']!r}")
     arena = data["arena"]
     if not isinstance(arena, dict) or set(arena) != {"width", "height"}:
-        raise InputError(f"arena must be {{\"width\": ..., \"height\": ...}}, got {arena!r}")
+        raise InputError(f'arena must be {{"width": ..., "height": ...}}, got {arena!r}')
     geometry = {
         "arena_width": _number(arena["width"], "arena.width"),
         "arena_height": _number(arena["height"], "arena.height"),

@@ -115,8 +115,9 @@ def _reachable(free, cell, start_x, start_y, goal_x, goal_y, goal_radius):
 
 
 @numba.njit(cache=True)
-def path_exists(boxes, n_boxes, width, height, radius, start_x, start_y, goal_x, goal_y,
-                goal_radius, cell):
+def path_exists(
+    boxes, n_boxes, width, height, radius, start_x, start_y, goal_x, goal_y, goal_radius, cell
+):
     """Compiled core of :func:`proven_solvable`, callable from other compiled code."""
     free = _free_cells(boxes, n_boxes, width, height, radius, cell)
     return _reachable(free, cell, start_x, start_y, goal_x, goal_y, goal_radius) > 0
@@ -146,7 +147,17 @@ def proven_solvable(
         raise ValueError(f"resolution must be a positive number, got {resolution!r}")
     boxes = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4)
     return bool(
-        path_exists(boxes, boxes.shape[0], float(arena[0]), float(arena[1]),
-                    float(robot_radius), float(start[0]), float(start[1]), float(goal[0]),
-                    float(goal[1]), float(goal_radius), float(resolution))
+        path_exists(
+            boxes,
+            boxes.shape[0],
+            float(arena[0]),
+            float(arena[1]),
+            float(robot_radius),
+            float(start[0]),
+            float(start[1]),
+            float(goal[0]),
+            float(goal[1]),
+            float(goal_radius),
+            float(resolution),
+        )
     )

@@ -30,8 +30,9 @@ class GapFollower:
         persistence: Score bonus for a direction on the side the robot is already turning to.
     """
 
-    def __init__(self, config: EnvConfig | None = None, lookahead: float = 40.0,
-                 persistence: float = 1.0) -> None:
+    def __init__(
+        self, config: EnvConfig | None = None, lookahead: float = 40.0, persistence: float = 1.0
+    ) -> None:
         self.config = config or EnvConfig()
         self.lookahead = lookahead
         self.persistence = persistence
@@ -58,8 +59,7 @@ class GapFollower:
         actions = np.array([self._act(i, row) for i, row in enumerate(batch)], dtype=np.int64)
         return (actions[0] if single else actions), None
 
-    def _corridors_clear(self, rays: np.ndarray, length: float, margin: float = 4.0
-                         ) -> np.ndarray:
+    def _corridors_clear(self, rays: np.ndarray, length: float, margin: float = 4.0) -> np.ndarray:
         """For each ray direction, whether the disc can drive ``length`` px along it without
         any ray hit entering its swept corridor (widened by ``margin``)."""
         radius = self.config.robot_radius
@@ -78,8 +78,10 @@ class GapFollower:
         cfg = self.config
         heading = (obs[2], obs[3])
         to_goal = (obs[5], obs[6])
-        goal_angle = math.atan2(heading[0] * to_goal[1] - heading[1] * to_goal[0],
-                                heading[0] * to_goal[0] + heading[1] * to_goal[1])
+        goal_angle = math.atan2(
+            heading[0] * to_goal[1] - heading[1] * to_goal[0],
+            heading[0] * to_goal[0] + heading[1] * to_goal[1],
+        )
         rays = obs[7:] * cfg.ray_range
         goal_px = obs[4] * math.hypot(cfg.arena_width, cfg.arena_height)
         clear = self._corridors_clear(rays, min(self.lookahead, goal_px))

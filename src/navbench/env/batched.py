@@ -70,7 +70,9 @@ class BatchedNavigationEnv(VectorEnv):
         self._started = False
 
     def reset(
-        self, *, seed: int | Sequence[int | None] | None = None,
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
         options: dict[str, Any] | None = None,
     ) -> tuple[np.ndarray, dict[str, Any]]:
         seeds = self._seeds(seed)

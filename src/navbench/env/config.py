@@ -94,8 +94,15 @@ class EnvConfig:
     """Weights of the reward terms."""
 
     def __post_init__(self) -> None:
-        for name in ("arena_width", "arena_height", "robot_radius", "goal_radius",
-                     "forward_step", "turn_angle", "ray_range"):
+        for name in (
+            "arena_width",
+            "arena_height",
+            "robot_radius",
+            "goal_radius",
+            "forward_step",
+            "turn_angle",
+            "ray_range",
+        ):
             check_positive(name, getattr(self, name))
         for name in ("n_rays", "max_steps"):
             value = getattr(self, name)

@@ -33,8 +33,19 @@ CONTACT_GAP = 1e-6
 
 # Indices into the parameter vector and the reward-weight vector (RewardWeights field order).
 _P_FORWARD, _P_TURN, _P_RANGE, _P_MAX_STEPS = 0, 1, 2, 3
-(_W_PROGRESS, _W_TIME_FORWARD, _W_TIME_TURN, _W_ALIGNMENT, _W_SAFETY, _W_SAFETY_THRESHOLD,
- _W_DIRECTIONAL, _W_DIRECTIONAL_THRESHOLD, _W_OSCILLATION, _W_GOAL, _W_COLLISION) = range(11)
+(
+    _W_PROGRESS,
+    _W_TIME_FORWARD,
+    _W_TIME_TURN,
+    _W_ALIGNMENT,
+    _W_SAFETY,
+    _W_SAFETY_THRESHOLD,
+    _W_DIRECTIONAL,
+    _W_DIRECTIONAL_THRESHOLD,
+    _W_OSCILLATION,
+    _W_GOAL,
+    _W_COLLISION,
+) = range(11)
 N_TERMS = len(REWARD_TERMS)
 TWO_PI = 2.0 * math.pi
 
@@ -65,8 +76,9 @@ def _observe(i, pose, goal, geom, boxes, n_boxes, ray_range, obs):
     spacing = TWO_PI / n_rays
     for k in range(n_rays):
         angle = heading + k * spacing
-        d = ray_distance(x, y, math.cos(angle), math.sin(angle), boxes[i], n_boxes[i],
-                         width, height, ray_range)
+        d = ray_distance(
+            x, y, math.cos(angle), math.sin(angle), boxes[i], n_boxes[i], width, height, ray_range
+        )
         obs[i, 7 + k] = min(d / ray_range, 1.0)
     return dist
 
@@ -75,8 +87,9 @@ def _observe(i, pose, goal, geom, boxes, n_boxes, ray_range, obs):
 def observe_row(i, pose, goal, geom, boxes, n_boxes, params, obs, prev_dist, clearances):
     """Compute robot ``i``'s observation, goal distance and clearance (after a reset)."""
     prev_dist[i] = _observe(i, pose, goal, geom, boxes, n_boxes, params[_P_RANGE], obs)
-    clearances[i] = clearance(pose[i, 0], pose[i, 1], geom[i, 2], boxes[i], n_boxes[i],
-                              geom[i, 0], geom[i, 1])
+    clearances[i] = clearance(
+        pose[i, 0], pose[i, 1], geom[i, 2], boxes[i], n_boxes[i], geom[i, 0], geom[i, 1]
+    )
 
 
 @numba.njit(cache=True)
@@ -88,9 +101,27 @@ def _side_freedom(obs, i, first, last):
 
 
 @numba.njit(cache=True)
-def step_batch(actions, pose, steps, prev_action, prev_dist, boxes, n_boxes, goal, geom, params,
-               weights, obs, reward, terms, terminated, truncated, outcome, clearances,
-               travelled):
+def step_batch(
+    actions,
+    pose,
+    steps,
+    prev_action,
+    prev_dist,
+    boxes,
+    n_boxes,
+    goal,
+    geom,
+    params,
+    weights,
+    obs,
+    reward,
+    terms,
+    terminated,
+    truncated,
+    outcome,
+    clearances,
+    travelled,
+):
     """Advance every robot by its action; write observations, rewards and terms in place."""
     n_rays = obs.shape[1] - 7
     side = max(1, n_rays // 4)
@@ -151,7 +182,9 @@ def step_batch(actions, pose, steps, prev_action, prev_dist, boxes, n_boxes, goa
                 t_directional = -weights[_W_DIRECTIONAL]
             elif left != right:
                 toward_freer = (action == 1) == (left > right)
-                t_directional = weights[_W_DIRECTIONAL] if toward_freer else -weights[_W_DIRECTIONAL]
+                t_directional = (
+                    weights[_W_DIRECTIONAL] if toward_freer else -weights[_W_DIRECTIONAL]
+                )
         t_oscillation = 0.0
         previous = prev_action[i]
         if (action == 1 and previous == 2) or (action == 2 and previous == 1):
@@ -169,8 +202,15 @@ def step_batch(actions, pose, steps, prev_action, prev_dist, boxes, n_boxes, goa
         terms[i, 4] = t_directional
         terms[i, 5] = t_oscillation
         terms[i, 6] = t_terminal
-        reward[i] = (t_progress + t_time + t_alignment + t_safety + t_directional
-                     + t_oscillation + t_terminal)
+        reward[i] = (
+            t_progress
+            + t_time
+            + t_alignment
+            + t_safety
+            + t_directional
+            + t_oscillation
+            + t_terminal
+        )
 
         terminated[i] = reached or collided
         truncated[i] = (not terminated[i]) and steps[i] >= params[_P_MAX_STEPS]
@@ -238,8 +278,12 @@ class RobotBatch:
             heading -= 2 * math.pi
         self.pose[row] = (scenario.start[0], scenario.start[1], heading)
         self.goal[row] = scenario.goal
-        self.geom[row] = scenario.arena_width, scenario.arena_height, scenario.robot_radius, \
-            scenario.goal_radius
+        self.geom[row] = (
+            scenario.arena_width,
+            scenario.arena_height,
+            scenario.robot_radius,
+            scenario.goal_radius,
+        )
         self.steps[row] = 0
         self.prev_action[row] = -1
         self.terminated[row] = False
@@ -248,12 +292,39 @@ class RobotBatch:
         self.terms[row] = 0.0
         self.reward[row] = 0.0
         self.travelled[row] = 0.0
-        observe_row(row, self.pose, self.goal, self.geom, self.boxes, self.n_boxes, self.params,
-                    self.obs, self.prev_dist, self.clearances)
+        observe_row(
+            row,
+            self.pose,
+            self.goal,
+            self.geom,
+            self.boxes,
+            self.n_boxes,
+            self.params,
+            self.obs,
+            self.prev_dist,
+            self.clearances,
+        )
 
     def step(self, actions: np.ndarray) -> None:
         """Advance every robot by one action (``0`` forward, ``1`` left, ``2`` right)."""
-        step_batch(actions, self.pose, self.steps, self.prev_action, self.prev_dist, self.boxes,
-                   self.n_boxes, self.goal, self.geom, self.params, self.weights, self.obs,
-                   self.reward, self.terms, self.terminated, self.truncated, self.outcome,
-                   self.clearances, self.travelled)
+        step_batch(
+            actions,
+            self.pose,
+            self.steps,
+            self.prev_action,
+            self.prev_dist,
+            self.boxes,
+            self.n_boxes,
+            self.goal,
+            self.geom,
+            self.params,
+            self.weights,
+            self.obs,
+            self.reward,
+            self.terms,
+            self.terminated,
+            self.truncated,
+            self.outcome,
+            self.clearances,
+            self.travelled,
+        )

@@ -69,7 +69,9 @@ class NavigationEnv(gym.Env):
     | 4 | distance to the goal point / arena diagonal, clipped | [0, 1] |
     | 5 | x of the unit vector to the goal | [-1, 1] |
     | 6 | y of the unit vector to the goal | [-1, 1] |
-    | 7 + i | ray i at heading + i * 2pi/24, distance from the centre to the nearest rectangle or wall / 240 px, clipped | [0, 1] |
+    | 7 + i | ray i, at heading + i * 2pi/24: distance to the nearest rectangle or wall | [0, 1] |
+
+    Rays start at the robot's centre; a reading is the distance / 240 px, clipped to 1.
 
     ## Rewards
 
@@ -179,8 +181,13 @@ class NavigationEnv(gym.Env):
         info = self._info()
         if self.render_mode == "human":
             self.render()
-        return (robots.obs[0].copy(), float(robots.reward[0]), bool(robots.terminated[0]),
-                bool(robots.truncated[0]), info)
+        return (
+            robots.obs[0].copy(),
+            float(robots.reward[0]),
+            bool(robots.terminated[0]),
+            bool(robots.truncated[0]),
+            info,
+        )
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -194,8 +201,9 @@ class NavigationEnv(gym.Env):
         if self._renderer is None or self._renderer.size != size:
             self.close()
             self._renderer = Renderer(size, self.render_mode, self.metadata["render_fps"])
-        return self._renderer.draw(self.scenario, self.pose, self.rays, self.trail,
-                                   self.config.ray_range)
+        return self._renderer.draw(
+            self.scenario, self.pose, self.rays, self.trail, self.config.ray_range
+        )
 
     def close(self) -> None:
         if self._renderer is not None:

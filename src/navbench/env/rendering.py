@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Sequence
@@ -139,16 +140,21 @@ def draw_scene(
     pygame.draw.line(surface, HEADING, (x, y), nose, 3)
 
 
-def _dashed(surface: pygame.Surface, points: Sequence[tuple[float, float]], dash: float = 8.0
-            ) -> None:
-    for (x0, y0), (x1, y1) in zip(points[:-1], points[1:]):
+def _dashed(
+    surface: pygame.Surface, points: Sequence[tuple[float, float]], dash: float = 8.0
+) -> None:
+    for (x0, y0), (x1, y1) in itertools.pairwise(points):
         length = math.hypot(x1 - x0, y1 - y0)
         for start in np.arange(0.0, length, 2 * dash):
             a = start / length
             b = min(start + dash, length) / length
-            pygame.draw.line(surface, (200, 80, 160),
-                             (x0 + a * (x1 - x0), y0 + a * (y1 - y0)),
-                             (x0 + b * (x1 - x0), y0 + b * (y1 - y0)), 2)
+            pygame.draw.line(
+                surface,
+                (200, 80, 160),
+                (x0 + a * (x1 - x0), y0 + a * (y1 - y0)),
+                (x0 + b * (x1 - x0), y0 + b * (y1 - y0)),
+                2,
+            )
 
 
 def save_png(frame: np.ndarray, path: str | os.PathLike[str]) -> Path:

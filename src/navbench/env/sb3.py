@@ -32,8 +32,9 @@ class NavigationVecEnv(VecEnv):
         reward_terms: bool = False,
     ) -> None:
         self.batch = BatchedNavigationEnv(num_envs, difficulty, config, profile)
-        super().__init__(num_envs, self.batch.single_observation_space,
-                         self.batch.single_action_space)
+        super().__init__(
+            num_envs, self.batch.single_observation_space, self.batch.single_action_space
+        )
         self.reward_terms = reward_terms
         self._actions: np.ndarray | None = None
 
@@ -74,8 +75,13 @@ class NavigationVecEnv(VecEnv):
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         setattr(self.batch, attr_name, value)
 
-    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None,
-                   **method_kwargs: Any) -> list[Any]:
+    def env_method(
+        self,
+        method_name: str,
+        *method_args: Any,
+        indices: VecEnvIndices = None,
+        **method_kwargs: Any,
+    ) -> list[Any]:
         method = getattr(self.batch, method_name)
         return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
 

@@ -1,0 +1,236 @@
+"""The ``navbench`` command line. Thin: it parses arguments and calls the library.
+
+Heavy modules are imported inside the subcommands so that ``navbench --help`` stays fast. Bad
+input of any kind ends in one line on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tomllib
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from navbench import __version__
+from navbench.config import InputError
+
+EXIT_BAD_INPUT = 2
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not hasattr(args, "run"):
+        parser.print_help()
+        return EXIT_BAD_INPUT
+    try:
+        return args.run(args) or 0
+    except InputError as exc:
+        print(f"navbench: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("navbench: interrupted", file=sys.stderr)
+        return 130
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="navbench",
+        description="Benchmark learned navigation policies against classical planners.",
+    )
+    parser.add_argument("--version", action="version", version=f"navbench {__version__}")
+    commands = parser.add_subparsers(title="commands", metavar="COMMAND")
+
+    demo = commands.add_parser(
+        "demo",
+        help="generate a suite, drive the scripted controller through it, draw one episode",
+        description="Generate a scenario suite, drive the scripted gap-following controller "
+        "through every scenario, print the outcomes and write a picture of one episode.",
+    )
+    _add_generation_options(demo, count=20)
+    demo.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results/demo"),
+        help="folder for suite.json and episode.png (default: results/demo)",
+    )
+    demo.set_defaults(run=_run_demo)
+
+    scenarios = commands.add_parser("scenarios", help="generate and inspect scenario suites")
+    scenario_commands = scenarios.add_subparsers(title="commands", metavar="COMMAND")
+    generate = scenario_commands.add_parser(
+        "generate",
+        help="write a suite of generated scenarios",
+        description="Generate COUNT scenarios with seeds SEED, SEED+1, ... into a suite file.",
+    )
+    _add_generation_options(generate, count=100)
+    generate.add_argument("-o", "--output", type=Path, required=True, help="suite file to write")
+    generate.set_defaults(run=_run_generate)
+
+    show = scenario_commands.add_parser(
+        "show",
+        help="describe one scenario of a suite and draw it",
+    )
+    show.add_argument("suite", type=Path, help="suite file (navbench.scenarios/1)")
+    show.add_argument("--index", type=int, default=0, help="scenario index (default: 0)")
+    show.add_argument("-o", "--output", type=Path, help="PNG file to draw the map into")
+    show.set_defaults(run=_run_show)
+    scenarios.set_defaults(run=lambda _args: _help(scenarios))
+    return parser
+
+
+def _help(parser: argparse.ArgumentParser) -> int:
+    parser.print_help()
+    return EXIT_BAD_INPUT
+
+
+def _add_generation_options(parser: argparse.ArgumentParser, count: int) -> None:
+    parser.add_argument(
+        "--difficulty", default="hard", help="warmup, medium or hard (default: hard)"
+    )
+    parser.add_argument(
+        "--profile",
+        type=Path,
+        help="a custom profile, as a TOML or JSON file (overrides --difficulty)",
+    )
+    parser.add_argument(
+        "--count", type=int, default=count, help=f"number of scenarios (default: {count})"
+    )
+    parser.add_argument(
+        "--seed", type=int, default=123, help="seed of the first scenario (default: 123)"
+    )
+
+
+def _profile(args: argparse.Namespace) -> Any:
+    from navbench.scenario import Profile, get_profile
+
+    if args.profile is None:
+        return get_profile(args.difficulty)
+    return Profile.from_dict(read_config_file(args.profile, section="profile"))
+
+
+def read_config_file(path: Path, section: str | None = None) -> dict[str, Any]:
+    """Read a TOML or JSON mapping; with ``section``, the table of that name if present."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    try:
+        data = json.loads(text) if path.suffix == ".json" else tomllib.loads(text)
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise InputError(f"{path}: not valid {path.suffix.lstrip('.') or 'TOML'}: {exc}") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: must hold a mapping of keys to values")
+    if section is not None and isinstance(data.get(section), dict):
+        data = data[section]
+    return data
+
+
+def _run_generate(args: argparse.Namespace) -> int:
+    from navbench.scenario import generate_suite, save_suite
+
+    suite = generate_suite(_profile(args), args.count, args.seed)
+    save_suite(suite, args.output)
+    counts = sorted({len(s.obstacles) for s in suite.scenarios})
+    print(
+        f"wrote {len(suite)} scenarios ({suite.name}, {'/'.join(map(str, counts))} "
+        f"obstacles each, all proven solvable) to {args.output}"
+    )
+    return 0
+
+
+def _run_show(args: argparse.Namespace) -> int:
+    from navbench.scenario import load_suite
+
+    suite = load_suite(args.suite)
+    if not 0 <= args.index < len(suite):
+        raise InputError(
+            f"--index {args.index} is out of range: {args.suite} holds "
+            f"{len(suite)} scenarios (0 to {len(suite) - 1})"
+        )
+    scenario = suite[args.index]
+    print(f"scenario {args.index}: {scenario.id}  hash {scenario.content_hash}")
+    print(
+        f"  arena {scenario.arena_width:g} x {scenario.arena_height:g} px, robot radius "
+        f"{scenario.robot_radius:g}, goal radius {scenario.goal_radius:g}"
+    )
+    print(
+        f"  start ({scenario.start[0]:g}, {scenario.start[1]:g}) heading "
+        f"{scenario.start_heading:.3f} rad, goal ({scenario.goal[0]:g}, {scenario.goal[1]:g})"
+    )
+    print(f"  {len(scenario.obstacles)} obstacles [x, y, width, height]:")
+    for rect in scenario.obstacles:
+        print("    " + ", ".join(f"{v:g}" for v in rect))
+    if args.output is not None:
+        frame = _draw(scenario)
+        _save_png(frame, args.output)
+        print(f"drew the map to {args.output}")
+    return 0
+
+
+def _run_demo(args: argparse.Namespace) -> int:
+    from collections import Counter
+
+    from navbench.agents.scripted import GapFollower
+    from navbench.env.navigation import NavigationEnv
+    from navbench.scenario import generate_suite, save_suite
+
+    profile = _profile(args)
+    suite = generate_suite(profile, args.count, args.seed)
+    suite_path = save_suite(suite, args.out / "suite.json")
+    env = NavigationEnv(profile=profile, render_mode="rgb_array")
+    controller = GapFollower(env.config)
+    outcomes: Counter[str] = Counter()
+    shown: tuple[Any, list[tuple[float, float]], tuple[float, float, float], Any] | None = None
+    print(f"{'scenario':<14} {'outcome':<10} {'steps':>5} {'reward':>8} {'driven px':>9}")
+    for scenario in suite.scenarios:
+        obs, _ = env.reset(options={"scenario": scenario})
+        controller.reset()
+        total, steps, driven, done, info = 0.0, 0, 0.0, False, {}
+        while not done:
+            action, _ = controller.predict(obs)
+            obs, reward, terminated, truncated, info = env.step(action)
+            total += reward
+            steps += 1
+            driven += info["distance"]
+            done = terminated or truncated
+        outcomes[info["outcome"]] += 1
+        print(f"{scenario.id:<14} {info['outcome']:<10} {steps:>5} {total:>8.2f} {driven:>9.1f}")
+        if shown is None or (info["is_success"] and not shown[3]):
+            shown = (scenario, list(env.trail), env.pose, info["is_success"])
+    solved = outcomes["goal"]
+    print(
+        f"scripted gap follower on {suite.name}: {solved}/{len(suite)} reached the goal "
+        f"({', '.join(f'{k} {v}' for k, v in sorted(outcomes.items()))})"
+    )
+    assert shown is not None
+    scenario, trail, pose, _ = shown
+    picture = args.out / "episode.png"
+    _save_png(_draw(scenario, pose=pose, trail=trail), picture)
+    print(f"wrote {suite_path} and a picture of {scenario.id} to {picture}")
+    env.close()
+    return 0
+
+
+def _draw(scenario: Any, pose: Any = None, trail: Any = ()) -> Any:
+    """A frame of ``scenario`` with the robot at ``pose`` (default: its start)."""
+    from navbench.env.rendering import Renderer
+
+    renderer = Renderer(Renderer.size_of(scenario), "rgb_array")
+    return renderer.draw(scenario, pose, None, trail)
+
+
+def _save_png(frame: Any, path: Path) -> None:
+    from navbench.env.rendering import save_png
+
+    if path.suffix.lower() != ".png":
+        raise InputError(f"{path}: the picture is written as PNG; give a name ending in .png")
+    save_png(frame, path)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,246 @@
+"""The environment contract: checkers, determinism, dynamics, reward terms and the card."""
+
+import math
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import navbench
+from helpers import box_scenario, ray_march
+from navbench.config import InputError
+from navbench.env.config import REWARD_TERMS, EnvConfig, RewardWeights
+from navbench.env.navigation import NavigationEnv
+from navbench.scenario import PROFILES, generate_scenario
+
+PROFILE_NAMES = list(PROFILES)
+
+
+@pytest.mark.parametrize("difficulty", PROFILE_NAMES)
+def test_gymnasium_env_checker_passes_without_warnings(difficulty):
+    env = gym.make(navbench.ENV_ID, difficulty=difficulty)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped, skip_render_check=True)
+
+
+@pytest.mark.parametrize("difficulty", PROFILE_NAMES)
+def test_sb3_env_checker_passes_without_warnings(difficulty):
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_check_env(NavigationEnv(difficulty=difficulty), warn=True)
+
+
+def test_registered_id_builds_every_profile():
+    for difficulty in PROFILE_NAMES:
+        env = gym.make(navbench.ENV_ID, difficulty=difficulty)
+        obs, info = env.reset(seed=0)
+        assert obs.shape == (31,) and obs.dtype == np.float32
+        assert len(info["scenario"].obstacles) == PROFILES[difficulty].obstacle_count
+
+
+def rollout(env, seed, actions):
+    obs, info = env.reset(seed=seed)
+    frames = [(obs.copy(), 0.0, False, False, info["scenario"].content_hash)]
+    for a in actions:
+        obs, reward, terminated, truncated, info = env.step(int(a))
+        frames.append((obs.copy(), reward, terminated, truncated, None))
+        if terminated or truncated:
+            obs, info = env.reset()
+            frames.append((obs.copy(), 0.0, False, False, info["scenario"].content_hash))
+    return frames
+
+
+def test_same_seed_gives_identical_trajectories():
+    actions = np.random.default_rng(7).integers(0, 3, 600)
+    a = rollout(NavigationEnv(), 42, actions)
+    b = rollout(NavigationEnv(), 42, actions)
+    assert len(a) == len(b)
+    for fa, fb in zip(a, b):
+        assert np.array_equal(fa[0], fb[0]) and fa[1:] == fb[1:]
+    c = rollout(NavigationEnv(), 43, actions)
+    assert a[0][4] != c[0][4]
+
+
+def test_reset_scenario_option_plays_that_scenario(hard_suite):
+    env = NavigationEnv()
+    scenario = hard_suite[3]
+    obs, info = env.reset(options={"scenario": scenario})
+    assert info["scenario"] is scenario
+    assert env.pose == (*scenario.start, scenario.start_heading)
+    assert obs[0] == pytest.approx(2 * scenario.start[0] / 768 - 1)
+    with pytest.raises(InputError, match="Scenario"):
+        env.reset(options={"scenario": "hard-3"})
+
+
+def test_generated_maps_are_regenerated_from_their_recorded_seed():
+    env = NavigationEnv(difficulty="medium")
+    _, info = env.reset(seed=5)
+    scenario = info["scenario"]
+    assert generate_scenario("medium", scenario.seed) == scenario
+
+
+def test_observation_layout_follows_the_design():
+    env = NavigationEnv()
+    scenario = box_scenario(start=(100.0, 288.0), goal=(400.0, 288.0))
+    obs, _ = env.reset(options={"scenario": scenario})
+    assert obs[:7] == pytest.approx([2 * 100 / 768 - 1, 0.0, 1.0, 0.0, 300 / 960, 1.0, 0.0])
+    rays = obs[7:] * 240
+    assert rays[12] == pytest.approx(100.0)  # straight back to the left wall
+    assert rays[0] == pytest.approx(240.0)  # nothing within range ahead
+    assert rays[6] == pytest.approx(240.0)  # 90 degrees: y + 240 < 576
+    assert env.observation_space.contains(obs)
+
+
+def test_forward_moves_one_step_and_turns_rotate():
+    env = NavigationEnv()
+    env.reset(options={"scenario": box_scenario()})
+    env.step(0)
+    assert env.pose[:2] == pytest.approx((106.0, 288.0))
+    env.step(1)
+    assert env.pose[2] == pytest.approx(math.pi / 14)
+    env.step(2)
+    env.step(2)
+    assert env.pose[2] == pytest.approx(-math.pi / 14)
+
+
+def test_collision_stops_at_contact_and_terminates():
+    env = NavigationEnv()
+    env.reset(options={"scenario": box_scenario(obstacles=[(130, 250, 40, 80)])})
+    outcomes = []
+    for _ in range(10):
+        _, _, terminated, truncated, info = env.step(0)
+        outcomes.append(info["outcome"])
+        if terminated:
+            break
+    assert terminated and not truncated and info["outcome"] == "collision"
+    assert env.pose[0] == pytest.approx(130 - 12, abs=1e-5)
+    assert info["clearance"] >= 0 and info["clearance"] < 1e-5
+    assert info["reward_terms"]["terminal"] == -1.0
+    assert not info["is_success"]
+
+
+def test_reaching_the_goal_terminates_with_success():
+    env = NavigationEnv()
+    env.reset(options={"scenario": box_scenario(start=(100.0, 288.0), goal=(130.0, 288.0))})
+    steps = 0
+    while True:
+        steps += 1
+        _, _, terminated, truncated, info = env.step(0)
+        if terminated or truncated:
+            break
+    # The centre must come within 18 px of x = 130: after two 6 px steps it is at 112.
+    assert steps == 2 and terminated and info["is_success"] and info["outcome"] == "goal"
+    assert info["reward_terms"]["terminal"] == 1.0
+
+
+def test_truncated_at_the_step_limit():
+    env = NavigationEnv(config=EnvConfig(max_steps=5))
+    env.reset(options={"scenario": box_scenario()})
+    results = [env.step(1) for _ in range(5)]
+    assert [r[2:4] for r in results] == [(False, False)] * 4 + [(False, True)]
+    assert [r[4]["outcome"] for r in results] == [None] * 4 + ["timeout"]
+
+
+def test_reward_is_the_sum_of_its_reported_terms():
+    env = NavigationEnv()
+    env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        _, reward, terminated, truncated, info = env.step(int(rng.integers(3)))
+        assert tuple(info["reward_terms"]) == REWARD_TERMS
+        assert reward == pytest.approx(sum(info["reward_terms"].values()))
+        if terminated or truncated:
+            env.reset()
+
+
+def test_reward_terms_follow_their_weights():
+    env = NavigationEnv()
+    env.reset(options={"scenario": box_scenario()})
+    _, _, _, _, info = env.step(0)
+    terms = info["reward_terms"]
+    assert terms["progress"] == pytest.approx(0.25 * 6)
+    assert terms["time"] == pytest.approx(-0.01)
+    assert terms["alignment"] == pytest.approx(0.02)
+    assert terms["safety"] == 0 and terms["directional"] == 0 and terms["oscillation"] == 0
+    env.step(1)
+    _, _, _, _, info = env.step(2)
+    assert info["reward_terms"]["oscillation"] == pytest.approx(-0.02)
+    assert info["reward_terms"]["time"] == pytest.approx(-0.005)
+
+
+def test_directional_heuristic_penalises_driving_into_a_blocked_front():
+    env = NavigationEnv()
+    # A wall 40 px ahead (front ray reads 0.17 < 0.25) with free space above, blocked below.
+    env.reset(
+        options={"scenario": box_scenario(obstacles=[(140, 200, 30, 300)], start=(100.0, 420.0))}
+    )
+    _, _, _, _, info = env.step(0)
+    assert info["reward_terms"]["directional"] == pytest.approx(-0.02)
+
+
+def test_reward_weights_are_configurable():
+    config = EnvConfig(reward=RewardWeights(progress=1.0, time_forward=0.0, alignment=0.0))
+    env = NavigationEnv(config=config)
+    env.reset(options={"scenario": box_scenario()})
+    _, reward, _, _, _ = env.step(0)
+    assert reward == pytest.approx(6.0)
+
+
+def test_bad_actions_and_arguments_are_refused():
+    env = NavigationEnv()
+    env.reset(seed=0)
+    with pytest.raises(InputError, match="action"):
+        env.step(3)
+    with pytest.raises(InputError, match="difficulty"):
+        NavigationEnv(difficulty="extreme")
+    with pytest.raises(InputError, match="render_mode"):
+        NavigationEnv(render_mode="ascii")
+
+
+def test_the_class_opens_with_an_environment_card():
+    card = NavigationEnv.__doc__
+    for section in (
+        "## Description",
+        "## Action Space",
+        "## Observation Space",
+        "## Rewards",
+        "## Starting State",
+        "## Episode End",
+        "## Arguments",
+        "## Version History",
+    ):
+        assert section in card
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 2**31 - 2),
+    difficulty=st.sampled_from(PROFILE_NAMES),
+    actions=st.lists(st.sampled_from([0, 0, 0, 1, 2]), min_size=1, max_size=300),
+)
+def test_robot_never_overlaps_or_leaves_and_rays_match_a_march(seed, difficulty, actions):
+    env = NavigationEnv(difficulty=difficulty)
+    obs, info = env.reset(seed=seed)
+    scenario = info["scenario"]
+    boxes = scenario.boxes
+    r = scenario.robot_radius
+    for i, action in enumerate(actions):
+        obs, _, terminated, truncated, info = env.step(action)
+        x, y, heading = env.pose
+        assert info["clearance"] >= -1e-9
+        assert r - 1e-9 <= x <= 768 - r + 1e-9 and r - 1e-9 <= y <= 576 - r + 1e-9
+        assert np.all((obs[7:] >= 0) & (obs[7:] <= 1))
+        if i % 10 == 0 or terminated:
+            for k in range(0, 24, 3):
+                angle = heading + k * 2 * math.pi / 24
+                marched = ray_march(x, y, angle, boxes, 768.0, 576.0, 240.0)
+                assert abs(obs[7 + k] * 240 - marched) < 0.5
+        if terminated or truncated:
+            break
