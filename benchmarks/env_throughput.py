@@ -1,0 +1,102 @@
+"""Environment throughput: steps per second of one env and of a batch, against CartPole-v1.
+
+Both navbench and CartPole are stepped here, in the same process, with uniformly random
+actions from a fixed seed, resetting whenever an episode ends (for navbench every reset
+generates and proves a fresh hard map, which is part of the cost). The single env is built with
+``gymnasium.make`` (its standard wrappers included) for both; the batch is navbench's compiled
+``BatchedNavigationEnv`` against CartPole's own numpy-vectorised ``CartPoleVectorEnv``.
+
+Targets on the 2-core reference machine: one env at least 20,000 steps/s (the thesis
+environment ran at about 3,100) and a batch of 64 at least 200,000 env-steps/s.
+
+Usage: ``python benchmarks/env_throughput.py [--seconds 3] [--batch 64]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable
+
+import gymnasium as gym
+import numpy as np
+
+import navbench
+from navbench.env.batched import BatchedNavigationEnv
+
+SINGLE_TARGET = 20_000
+BATCH_TARGET = 200_000
+
+
+def rate(run: Callable[[int], int], seconds: float) -> float:
+    """Env-steps per second of ``run(chunk)`` (which returns the env-steps it took)."""
+    run(200)  # warm up: compile the kernels, fill caches
+    steps, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        steps += run(2_000)
+    return steps / (time.perf_counter() - start)
+
+
+def single_env_runner(env_id: str, n_actions: int, **kwargs: object) -> Callable[[int], int]:
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+
+    def run(chunk: int) -> int:
+        for action in rng.integers(0, n_actions, chunk).tolist():
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                env.reset()
+        return chunk
+
+    return run
+
+
+def vector_runner(env: gym.vector.VectorEnv, n_actions: int) -> Callable[[int], int]:
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    n = env.num_envs
+
+    def run(chunk: int) -> int:
+        batches = max(1, chunk // n)
+        for actions in rng.integers(0, n_actions, (batches, n)):
+            env.step(actions)
+        return batches * n
+
+    return run
+
+
+def report(label: str, value: float, reference: float, target: float) -> None:
+    verdict = "meets" if value >= target else "MISSES"
+    print(
+        f"{label:<34} {value:>12,.0f} steps/s   {value / reference:5.2f}x CartPole   "
+        f"({verdict} the {target:,} target)"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=3.0, help="time per measurement")
+    parser.add_argument("--batch", type=int, default=64, help="environments in the batch")
+    args = parser.parse_args()
+
+    cartpole = rate(single_env_runner("CartPole-v1", 2), args.seconds)
+    single = rate(single_env_runner(navbench.ENV_ID, 3, difficulty="hard"), args.seconds)
+    cartpole_vec = rate(
+        vector_runner(
+            gym.make_vec("CartPole-v1", args.batch, vectorization_mode="vector_entry_point"), 2
+        ),
+        args.seconds,
+    )
+    batch = rate(vector_runner(BatchedNavigationEnv(args.batch, "hard"), 3), args.seconds)
+
+    print(
+        f"CartPole-v1, one env (gymnasium.make): {cartpole:,.0f} steps/s; "
+        f"vectorised x{args.batch}: {cartpole_vec:,.0f} env-steps/s"
+    )
+    report("navbench hard, one env", single, cartpole, SINGLE_TARGET)
+    report(f"navbench hard, batch of {args.batch}", batch, cartpole_vec, BATCH_TARGET)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,123 @@
+"""The batched environment reproduces single environments exactly, as Gymnasium and SB3 envs."""
+
+import numpy as np
+import pytest
+
+from navbench.config import InputError
+from navbench.env.batched import BatchedNavigationEnv
+from navbench.env.navigation import NavigationEnv
+
+N = 6
+STEPS = 400
+
+
+def single_rollouts(seeds, actions):
+    """Obs, rewards and dones of N single envs that reset themselves when an episode ends."""
+    envs = [NavigationEnv() for _ in seeds]
+    obs = np.stack([env.reset(seed=s)[0] for env, s in zip(envs, seeds)])
+    trace = [obs]
+    rewards, dones, final = [], [], []
+    for step_actions in actions:
+        row_obs, row_rew, row_done = [], [], []
+        for i, (env, a) in enumerate(zip(envs, step_actions)):
+            o, r, terminated, truncated, _ = env.step(int(a))
+            if terminated or truncated:
+                final.append((len(rewards), i, o))
+                o, _ = env.reset()
+            row_obs.append(o)
+            row_rew.append(r)
+            row_done.append(terminated or truncated)
+        trace.append(np.stack(row_obs))
+        rewards.append(row_rew)
+        dones.append(row_done)
+    return np.stack(trace), np.array(rewards), np.array(dones), final
+
+
+def test_batch_matches_single_environments_step_for_step():
+    seeds = [11 * i + 3 for i in range(N)]
+    actions = np.random.default_rng(1).integers(0, 3, (STEPS, N))
+    expected_obs, expected_rew, expected_done, expected_final = single_rollouts(seeds, actions)
+
+    batch = BatchedNavigationEnv(N)
+    obs, _ = batch.reset(seed=seeds)
+    trace, rewards, dones, final = [obs], [], [], []
+    for t, step_actions in enumerate(actions):
+        obs, reward, terminated, truncated, info = batch.step(step_actions)
+        for i in np.flatnonzero(terminated | truncated):
+            final.append((t, int(i), info["final_obs"][i]))
+        trace.append(obs)
+        rewards.append(reward)
+        dones.append(terminated | truncated)
+    assert expected_done.sum() > N  # several episodes ended and were reset
+    assert np.array_equal(np.stack(trace), expected_obs)
+    assert np.array_equal(np.array(rewards), expected_rew)
+    assert np.array_equal(np.array(dones), expected_done)
+    assert len(final) == len(expected_final)
+    for (t, i, o), (te, ie, oe) in zip(final, expected_final):
+        assert (t, i) == (te, ie) and np.array_equal(o, oe)
+
+
+def test_integer_seed_seeds_each_sub_environment_like_gymnasium():
+    batch = BatchedNavigationEnv(3)
+    obs, _ = batch.reset(seed=100)
+    for i in range(3):
+        single, _ = NavigationEnv().reset(seed=100 + i)
+        assert np.array_equal(obs[i], single)
+
+
+def test_batch_infos_report_terms_success_and_final_observations():
+    batch = BatchedNavigationEnv(4)
+    batch.reset(seed=0)
+    rng = np.random.default_rng(0)
+    seen_final = False
+    for _ in range(200):
+        obs, reward, terminated, truncated, info = batch.step(rng.integers(0, 3, 4))
+        total = sum(info["reward_terms"].values())
+        assert np.allclose(total, reward)
+        if (terminated | truncated).any():
+            seen_final = True
+            assert set(info["outcome"][info["_outcome"]]) <= {"goal", "collision", "timeout"}
+            assert batch.observation_space.contains(obs)
+    assert seen_final
+
+
+def test_batch_refuses_bad_actions():
+    batch = BatchedNavigationEnv(2)
+    batch.reset(seed=0)
+    with pytest.raises(InputError, match="shape"):
+        batch.step(np.zeros(3, dtype=int))
+    with pytest.raises(InputError, match="0 \\(forward\\)"):
+        batch.step(np.array([0, 5]))
+
+
+def test_sb3_vec_env_matches_single_environments():
+    from navbench.env.sb3 import NavigationVecEnv
+
+    seeds = [5, 6, 7]
+    actions = np.random.default_rng(3).integers(0, 3, (150, 3))
+    expected_obs, expected_rew, expected_done, _ = single_rollouts(seeds, actions)
+    venv = NavigationVecEnv(3)
+    venv.seed(5)
+    trace = [venv.reset()]
+    for t, step_actions in enumerate(actions):
+        obs, reward, done, infos = venv.step(step_actions)
+        trace.append(obs)
+        assert np.allclose(reward, expected_rew[t]) and np.array_equal(done, expected_done[t])
+        for i in np.flatnonzero(done):
+            assert infos[i]["terminal_observation"].shape == (31,)
+            assert infos[i]["outcome"] in {"goal", "collision", "timeout"}
+    assert np.array_equal(np.stack(trace), expected_obs)
+
+
+def test_sb3_ppo_trains_on_the_batched_vec_env():
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from navbench.env.sb3 import NavigationVecEnv
+
+    venv = VecMonitor(NavigationVecEnv(4, difficulty="warmup"))
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(total_timesteps=256)
+    assert model.num_timesteps == 256
+    action, _ = model.predict(venv.reset(), deterministic=True)
+    assert action.shape == (4,)

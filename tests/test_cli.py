@@ -1,0 +1,129 @@
+"""The command line: real runs, and bad input ending in exit code 2 with a clear message."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from navbench.cli import main
+from navbench.scenario import load_suite
+
+
+def test_generate_and_show(tmp_path, capsys):
+    suite_path = tmp_path / "suite.json"
+    assert (
+        main(
+            [
+                "scenarios",
+                "generate",
+                "--difficulty",
+                "hard",
+                "--count",
+                "5",
+                "--seed",
+                "123",
+                "-o",
+                str(suite_path),
+            ]
+        )
+        == 0
+    )
+    suite = load_suite(suite_path)
+    assert [s.id for s in suite] == [f"hard-{s}" for s in range(123, 128)]
+    assert (
+        main(
+            ["scenarios", "show", str(suite_path), "--index", "3", "-o", str(tmp_path / "map.png")]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "hard-126" in out and suite[3].content_hash in out
+    assert (tmp_path / "map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_custom_profile_file(tmp_path):
+    (tmp_path / "sparse.toml").write_text(
+        '[profile]\nname = "sparse"\nobstacle_count = 3\nwidth_range = [40, 60]\n'
+        "height_range = [40, 60]\nmin_margin = 30\n"
+    )
+    out = tmp_path / "s.json"
+    assert (
+        main(
+            [
+                "scenarios",
+                "generate",
+                "--profile",
+                str(tmp_path / "sparse.toml"),
+                "--count",
+                "2",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    assert [len(s.obstacles) for s in load_suite(out)] == [3, 3]
+
+
+def test_demo_drives_the_controller_and_draws_an_episode(tmp_path, capsys):
+    assert main(["demo", "--count", "4", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "reached the goal" in out
+    assert len(load_suite(tmp_path / "suite.json")) == 4
+    assert (tmp_path / "episode.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (
+            ["scenarios", "generate", "--difficulty", "extreme", "-o", "x.json"],
+            "unknown difficulty 'extreme'",
+        ),
+        (["scenarios", "generate", "--count", "0", "-o", "x.json"], "count must be a positive"),
+        (["scenarios", "show", "missing.json"], "no such suite file"),
+        (["scenarios", "generate", "--profile", "nope.toml", "-o", "x.json"], "cannot read"),
+    ],
+)
+def test_bad_input_exits_2_with_a_message(tmp_path, monkeypatch, capsys, argv, message):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert not (tmp_path / "x.json").exists()
+
+
+def test_show_refuses_an_index_out_of_range_and_a_malformed_suite(tmp_path, capsys):
+    path = tmp_path / "suite.json"
+    main(["scenarios", "generate", "--count", "2", "-o", str(path)])
+    assert main(["scenarios", "show", str(path), "--index", "5"]) == 2
+    assert "out of range" in capsys.readouterr().err
+    data = json.loads(path.read_text())
+    data["scenarios"][1]["obstacles"][0][2] = -4
+    path.write_text(json.dumps(data))
+    assert main(["scenarios", "show", str(path)]) == 2
+    assert "scenario 1 (hard-124): obstacles[0]" in capsys.readouterr().err
+
+
+def test_argparse_errors_exit_2():
+    with pytest.raises(SystemExit) as exc:
+        main(["scenarios", "generate", "--count", "many", "-o", "x.json"])
+    assert exc.value.code == 2
+
+
+def test_import_and_help_stay_light():
+    code = (
+        "import sys, navbench, navbench.cli\n"
+        "heavy = [m for m in ('torch', 'numba', 'pygame', 'matplotlib', 'ompl', 'ray',"
+        " 'stable_baselines3') if m in sys.modules]\n"
+        "print(heavy)\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
+    assert result.stdout.strip() == "[]"
+    help_run = subprocess.run(
+        [sys.executable, "-m", "navbench.cli", "--help"], capture_output=True, text=True, check=True
+    )
+    assert "scenarios" in help_run.stdout and "demo" in help_run.stdout
