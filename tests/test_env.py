@@ -20,12 +20,13 @@ from navbench.scenario import PROFILES, generate_scenario
 PROFILE_NAMES = list(PROFILES)
 
 
+@pytest.mark.parametrize("render_mode", [None, "rgb_array"])
 @pytest.mark.parametrize("difficulty", PROFILE_NAMES)
-def test_gymnasium_env_checker_passes_without_warnings(difficulty):
-    env = gym.make(navbench.ENV_ID, difficulty=difficulty)
+def test_gymnasium_env_checker_passes_without_warnings(difficulty, render_mode):
+    env = gym.make(navbench.ENV_ID, difficulty=difficulty, render_mode=render_mode)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        check_env(env.unwrapped, skip_render_check=True)
+        check_env(env.unwrapped)
 
 
 @pytest.mark.parametrize("difficulty", PROFILE_NAMES)
@@ -183,6 +184,25 @@ def test_directional_heuristic_penalises_driving_into_a_blocked_front():
     )
     _, _, _, _, info = env.step(0)
     assert info["reward_terms"]["directional"] == pytest.approx(-0.02)
+
+
+def test_configuration_and_profile_can_be_plain_mappings():
+    env = gym.make(
+        navbench.ENV_ID,
+        config={"max_steps": 50, "n_rays": 12, "reward": {"progress": 1.0}},
+        profile={
+            "name": "pair",
+            "obstacle_count": 2,
+            "width_range": [40, 60],
+            "height_range": [40, 60],
+            "min_margin": 30,
+        },
+    )
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (19,) and len(info["scenario"].obstacles) == 2
+    assert env.unwrapped.config.reward.progress == 1.0
+    with pytest.raises(InputError, match="config: unknown key 'max_step'"):
+        NavigationEnv(config={"max_step": 50})
 
 
 def test_reward_weights_are_configurable():

@@ -119,10 +119,13 @@ PROFILES: dict[str, Profile] = {
 }
 
 
-def get_profile(difficulty: str | Profile) -> Profile:
-    """The profile named ``difficulty`` (or ``difficulty`` itself if it already is one)."""
+def get_profile(difficulty: str | Profile | Mapping[str, Any]) -> Profile:
+    """The profile named ``difficulty``, ``difficulty`` itself if it is a :class:`Profile`, or a
+    custom profile built from a mapping."""
     if isinstance(difficulty, Profile):
         return difficulty
+    if isinstance(difficulty, Mapping):
+        return Profile.from_dict(difficulty)
     try:
         return PROFILES[difficulty]
     except (KeyError, TypeError):

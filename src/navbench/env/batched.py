@@ -15,7 +15,7 @@ the finished episode is in ``infos["final_obs"]``.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -25,7 +25,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from navbench.config import InputError
-from navbench.env.config import REWARD_TERMS, EnvConfig
+from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
 from navbench.env.dynamics import GOAL, OUTCOME_NAMES, RobotBatch
 from navbench.env.navigation import new_scenario, observation_space
 from navbench.scenario import Profile, Scenario, get_profile
@@ -51,13 +51,13 @@ class BatchedNavigationEnv(VectorEnv):
         self,
         num_envs: int,
         difficulty: str = "hard",
-        config: EnvConfig | None = None,
-        profile: Profile | None = None,
+        config: EnvConfig | Mapping[str, Any] | None = None,
+        profile: Profile | Mapping[str, Any] | None = None,
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise InputError(f"num_envs must be a positive integer, got {num_envs!r}")
         self.num_envs = num_envs
-        self.config = config if config is not None else EnvConfig()
+        self.config = resolve_config(config)
         self.profile = get_profile(profile if profile is not None else difficulty)
         self.single_observation_space = observation_space(self.config)
         self.single_action_space = spaces.Discrete(3)

@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from navbench.config import InputError, check_non_negative, check_positive
+from navbench.config import InputError, check_non_negative, check_positive, from_mapping
 
 #: Names of the reward terms, in the order of ``info["reward_terms"]``.
 REWARD_TERMS: tuple[str, ...] = (
@@ -118,3 +120,15 @@ class EnvConfig:
     def observation_size(self) -> int:
         """Length of the observation vector: 7 pose and goal features, then the rays."""
         return 7 + self.n_rays
+
+
+def resolve_config(config: EnvConfig | Mapping[str, Any] | None) -> EnvConfig:
+    """``config`` itself, the defaults for ``None``, or an :class:`EnvConfig` built strictly
+    from a mapping (as read from a YAML, TOML or JSON file)."""
+    if config is None:
+        return EnvConfig()
+    if isinstance(config, EnvConfig):
+        return config
+    if isinstance(config, Mapping):
+        return from_mapping(EnvConfig, config, "config")
+    raise InputError(f"config must be an EnvConfig or a mapping, got {type(config).__name__}")

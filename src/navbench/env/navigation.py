@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -9,7 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from navbench.config import InputError
-from navbench.env.config import REWARD_TERMS, EnvConfig
+from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
 from navbench.env.dynamics import OUTCOME_NAMES, RobotBatch
 from navbench.scenario import Profile, Scenario, generate_scenario, get_profile
 
@@ -105,8 +106,10 @@ class NavigationEnv(gym.Env):
     render_mode=None)``
 
     - ``difficulty``: ``"warmup"``, ``"medium"`` or ``"hard"``, the profile of generated maps;
-    - ``profile``: a custom :class:`~navbench.scenario.Profile` (overrides ``difficulty``);
-    - ``config``: an :class:`~navbench.env.config.EnvConfig` (dynamics, sensing, reward, limits);
+    - ``profile``: a custom :class:`~navbench.scenario.Profile`, or a mapping of its fields
+      (overrides ``difficulty``);
+    - ``config``: an :class:`~navbench.env.config.EnvConfig` (dynamics, sensing, reward, limits),
+      or a mapping of its fields; unknown keys are errors;
     - ``render_mode``: ``"human"`` (a pygame window) or ``"rgb_array"``.
 
     ``reset(seed=s)`` draws a new map from the seeded generator; ``reset(options={"scenario":
@@ -122,13 +125,11 @@ class NavigationEnv(gym.Env):
     def __init__(
         self,
         difficulty: str = "hard",
-        config: EnvConfig | None = None,
-        profile: Profile | None = None,
+        config: EnvConfig | Mapping[str, Any] | None = None,
+        profile: Profile | Mapping[str, Any] | None = None,
         render_mode: str | None = None,
     ) -> None:
-        self.config = config if config is not None else EnvConfig()
-        if not isinstance(self.config, EnvConfig):
-            raise InputError(f"config must be an EnvConfig, got {type(self.config).__name__}")
+        self.config = resolve_config(config)
         self.profile = get_profile(profile if profile is not None else difficulty)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InputError(
