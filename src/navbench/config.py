@@ -15,6 +15,8 @@ import typing
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
+import numpy as np
+
 T = TypeVar("T")
 
 
@@ -32,6 +34,13 @@ def check_non_negative(where: str, value: float) -> None:
     """Refuse a weight or distance that is negative or not finite."""
     if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
         raise InputError(f"{where} must be a non-negative finite number, got {value!r}")
+
+
+def check_count(where: str, value: object, minimum: int = 1) -> None:
+    """Refuse a count or seed that is not an integer of at least ``minimum``."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
+        kind = "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
+        raise InputError(f"{where} must be {kind}, got {value!r}")
 
 
 def from_mapping(cls: type[T], data: Mapping[str, Any], where: str = "") -> T:

@@ -31,7 +31,13 @@ from typing import Any
 import numba
 import numpy as np
 
-from navbench.config import InputError, check_non_negative, check_positive, from_mapping
+from navbench.config import (
+    InputError,
+    check_count,
+    check_non_negative,
+    check_positive,
+    from_mapping,
+)
 from navbench.env.config import EnvConfig
 from navbench.geometry import boxes_from_rects
 from navbench.solvability import PROOF_RESOLUTION, path_exists
@@ -81,9 +87,7 @@ class Profile:
         if not isinstance(self.name, str) or not self.name:
             raise InputError("profile name must be a non-empty string")
         for name in ("obstacle_count", "tries_per_obstacle", "max_restarts"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise InputError(f"{where}: {name} must be a non-negative integer, got {value!r}")
+            check_count(f"{where}: {name}", getattr(self, name), minimum=0)
         for name in ("width_range", "height_range"):
             lo, hi = getattr(self, name)
             check_positive(f"{where}: {name}[0]", lo)
@@ -559,8 +563,7 @@ def generate_scenario(
     """
     profile = get_profile(difficulty)
     config = config if config is not None else _DEFAULT_CONFIG
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise InputError(f"seed must be a non-negative integer, got {seed!r}")
+    check_count("seed", seed, minimum=0)
     recipe = _recipe(profile, config)
     where = f"profile {profile.name!r}"
     rng = np.random.Generator(np.random.PCG64(int(seed)))
@@ -657,10 +660,8 @@ def generate_suite(
 ) -> Suite:
     """``count`` scenarios of ``difficulty`` with seeds ``seed, seed + 1, ...``."""
     profile = get_profile(difficulty)
-    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-        raise InputError(f"count must be a positive integer, got {count!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise InputError(f"seed must be a non-negative integer, got {seed!r}")
+    check_count("count", count)
+    check_count("seed", seed, minimum=0)
     scenarios = tuple(generate_scenario(profile, seed + i, config) for i in range(count))
     extras = {"difficulty": profile.name, "profile": profile.to_dict()}
     return Suite(name=f"{profile.name}-seed{seed}", scenarios=scenarios, extras=extras)

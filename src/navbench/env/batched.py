@@ -24,7 +24,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from navbench.config import InputError
+from navbench.config import InputError, check_count
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
 from navbench.env.dynamics import GOAL, OUTCOME_NAMES, RobotBatch
 from navbench.env.navigation import new_scenario, observation_space
@@ -54,8 +54,7 @@ class BatchedNavigationEnv(VectorEnv):
         config: EnvConfig | Mapping[str, Any] | None = None,
         profile: Profile | Mapping[str, Any] | None = None,
     ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
-            raise InputError(f"num_envs must be a positive integer, got {num_envs!r}")
+        check_count("num_envs", num_envs)
         self.num_envs = num_envs
         self.config = resolve_config(config)
         self.profile = get_profile(profile if profile is not None else difficulty)

@@ -15,7 +15,13 @@ from typing import Any
 
 import numpy as np
 
-from navbench.config import InputError, check_non_negative, check_positive, from_mapping
+from navbench.config import (
+    InputError,
+    check_count,
+    check_non_negative,
+    check_positive,
+    from_mapping,
+)
 
 #: Names of the reward terms, in the order of ``info["reward_terms"]``.
 REWARD_TERMS: tuple[str, ...] = (
@@ -107,9 +113,7 @@ class EnvConfig:
         ):
             check_positive(name, getattr(self, name))
         for name in ("n_rays", "max_steps"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise InputError(f"{name} must be a positive integer, got {value!r}")
+            check_count(name, getattr(self, name))
         if 2 * self.robot_radius >= min(self.arena_width, self.arena_height):
             raise InputError(
                 f"robot_radius {self.robot_radius} does not fit in a "
