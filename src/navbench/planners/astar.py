@@ -1,0 +1,248 @@
+"""Grid A*, the thesis baseline, on an occupancy grid of the rectangles inflated by the robot.
+
+The arena is cut into square cells of ``resolution`` px. A cell is blocked when its centre is a
+forbidden position for the robot's centre: inside a rectangle grown by the robot radius (with
+rounded corners, exactly; or as the thesis did, a square grown box) or closer than the radius
+to a wall. The search is 8-connected: straight moves cost one cell side, diagonal ones sqrt(2)
+sides, and the octile distance is the (admissible, consistent) heuristic. With corner cutting
+forbidden, a diagonal move needs both cells it passes between to be free, as in the MovingAI
+benchmark; allowed, it needs only its target cell.
+
+``nodes_expanded`` is the number of cells taken from the open list and expanded, each counted
+once: the start included, the goal (where the search stops) not. ``collision_checks`` counts the
+occupancy look-ups made while generating successors.
+
+The search itself (:func:`grid_astar`) is numba-compiled, with a binary heap and lazy deletion.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Literal
+
+import numba
+import numpy as np
+
+from navbench.config import InputError, check_positive
+from navbench.planners.base import PlanResult, length_to_goal_disc
+from navbench.scenario import Scenario
+
+SQRT2 = math.sqrt(2.0)
+Inflation = Literal["round", "square"]
+
+
+def occupancy_grid(
+    scenario: Scenario, resolution: float, inflation: Inflation = "round"
+) -> np.ndarray:
+    """``(rows, cols)`` boolean grid, True where the robot's centre may be (cell centres)."""
+    check_positive("resolution", resolution)
+    if inflation not in ("round", "square"):
+        raise InputError(f"inflation must be 'round' or 'square', got {inflation!r}")
+    width, height = scenario.arena
+    r = scenario.robot_radius
+    cols = math.ceil(width / resolution)
+    rows = math.ceil(height / resolution)
+    xs = (np.arange(cols) + 0.5) * resolution
+    ys = (np.arange(rows) + 0.5) * resolution
+    free = np.ones((rows, cols), dtype=bool)
+    free[:, (xs < r) | (xs > width - r)] = False
+    free[(ys < r) | (ys > height - r), :] = False
+    for x0, y0, x1, y1 in scenario.boxes:
+        gx = np.maximum(np.maximum(x0 - xs, xs - x1), 0.0)
+        gy = np.maximum(np.maximum(y0 - ys, ys - y1), 0.0)
+        if inflation == "round":
+            blocked = gy[:, None] ** 2 + gx[None, :] ** 2 < r * r
+        else:
+            blocked = (gy[:, None] < r) & (gx[None, :] < r)
+        free &= ~blocked
+    return free
+
+
+@numba.njit(cache=True)
+def _heap_push(keys, items, size, key, item):
+    i = size
+    keys[i] = key
+    items[i] = item
+    while i > 0:
+        parent = (i - 1) >> 1
+        if keys[parent] <= keys[i]:
+            break
+        keys[parent], keys[i] = keys[i], keys[parent]
+        items[parent], items[i] = items[i], items[parent]
+        i = parent
+    return size + 1
+
+
+@numba.njit(cache=True)
+def _heap_pop(keys, items, size):
+    item = items[0]
+    size -= 1
+    keys[0] = keys[size]
+    items[0] = items[size]
+    i = 0
+    while True:
+        left = 2 * i + 1
+        if left >= size:
+            break
+        child = left
+        if left + 1 < size and keys[left + 1] < keys[left]:
+            child = left + 1
+        if keys[i] <= keys[child]:
+            break
+        keys[child], keys[i] = keys[i], keys[child]
+        items[child], items[i] = items[i], items[child]
+        i = child
+    return item, size
+
+
+@numba.njit(cache=True)
+def grid_astar(free, start_row, start_col, goal_row, goal_col, corner_cutting):
+    """A* on an 8-connected grid, costs 1 and sqrt(2) per move.
+
+    Returns ``(cost, path, expanded, checks)``: the path cost in cell sides (``inf`` when the goal
+    is unreachable), the ``(n, 2)`` row/column path from start to goal, the number of cells
+    expanded and the number of occupancy look-ups.
+    """
+    rows, cols = free.shape
+    n = rows * cols
+    g = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.int64)
+    closed = np.zeros(n, dtype=np.bool_)
+    capacity = 8 * n + 1
+    keys = np.empty(capacity)
+    items = np.empty(capacity, dtype=np.int64)
+    start = start_row * cols + start_col
+    goal = goal_row * cols + goal_col
+    empty_path = np.zeros((0, 2), dtype=np.int64)
+    if not free[start_row, start_col] or not free[goal_row, goal_col]:
+        return np.inf, empty_path, 0, 2
+    g[start] = 0.0
+    size = _heap_push(keys, items, 0, 0.0, start)
+    expanded = 0
+    checks = 0
+    drs = (-1, 1, 0, 0, -1, -1, 1, 1)
+    dcs = (0, 0, -1, 1, -1, 1, -1, 1)
+    while size > 0:
+        node, size = _heap_pop(keys, items, size)
+        if closed[node]:
+            continue
+        if node == goal:
+            break
+        closed[node] = True
+        expanded += 1
+        row = node // cols
+        col = node - row * cols
+        base = g[node]
+        for m in range(8):
+            r = row + drs[m]
+            c = col + dcs[m]
+            if r < 0 or r >= rows or c < 0 or c >= cols:
+                continue
+            checks += 1
+            if not free[r, c]:
+                continue
+            if m >= 4:
+                if not corner_cutting:
+                    checks += 2
+                    if not free[row, c] or not free[r, col]:
+                        continue
+                step = SQRT2
+            else:
+                step = 1.0
+            nxt = r * cols + c
+            candidate = base + step
+            if candidate < g[nxt]:
+                g[nxt] = candidate
+                parent[nxt] = node
+                dr = abs(r - goal_row)
+                dc = abs(c - goal_col)
+                h = (SQRT2 - 1.0) * min(dr, dc) + max(dr, dc)
+                size = _heap_push(keys, items, size, candidate + h, nxt)
+    if not np.isfinite(g[goal]):
+        return np.inf, empty_path, expanded, checks
+    length = 1
+    node = goal
+    while node != start:
+        node = parent[node]
+        length += 1
+    path = np.empty((length, 2), dtype=np.int64)
+    node = goal
+    for i in range(length - 1, -1, -1):
+        path[i, 0] = node // cols
+        path[i, 1] = node % cols
+        node = parent[node]
+    return g[goal], path, expanded, checks
+
+
+class GridAStar:
+    """The thesis baseline planner ``astar``.
+
+    Args:
+        resolution: Cell side in px (12 in the thesis).
+        inflation: ``"round"`` grows the rectangles exactly (rounded corners); ``"square"`` as the
+            thesis did, by the radius along both axes.
+        corner_cutting: Whether a diagonal move may pass between two cells when one is blocked.
+
+    The plan runs from the start through the cell centres to the goal point; ``planned_length``
+    is its length up to the goal disc.
+    """
+
+    name = "astar"
+
+    def __init__(
+        self, resolution: float = 12.0, inflation: Inflation = "round", corner_cutting: bool = False
+    ) -> None:
+        check_positive("resolution", resolution)
+        if inflation not in ("round", "square"):
+            raise InputError(f"inflation must be 'round' or 'square', got {inflation!r}")
+        self.resolution = float(resolution)
+        self.inflation = inflation
+        self.corner_cutting = bool(corner_cutting)
+
+    def options(self) -> dict[str, Any]:
+        return {
+            "resolution": self.resolution,
+            "inflation": self.inflation,
+            "corner_cutting": self.corner_cutting,
+        }
+
+    def plan(self, scenario: Scenario, seed: int, budget: int | None = None) -> PlanResult:
+        started = time.perf_counter()
+        free = occupancy_grid(scenario, self.resolution, self.inflation)
+        res = self.resolution
+        rows, cols = free.shape
+        start = (
+            min(int(scenario.start[1] // res), rows - 1),
+            min(int(scenario.start[0] // res), cols - 1),
+        )
+        goal = (
+            min(int(scenario.goal[1] // res), rows - 1),
+            min(int(scenario.goal[0] // res), cols - 1),
+        )
+        cost, cells, expanded, checks = grid_astar(free, *start, *goal, self.corner_cutting)
+        elapsed = time.perf_counter() - started
+        if not math.isfinite(cost):
+            where = "start" if not free[start] else "goal" if not free[goal] else None
+            reason = (
+                f"the {where} cell is blocked at {res:g} px resolution"
+                if where
+                else f"no path on the {res:g} px grid"
+            )
+            return PlanResult(
+                "no_path",
+                nodes_expanded=int(expanded),
+                collision_checks=int(checks),
+                planning_time_s=elapsed,
+                reason=reason,
+            )
+        centres = (cells[:, ::-1] + 0.5) * res
+        path = [scenario.start, *map(tuple, centres[1:-1].tolist()), scenario.goal]
+        return PlanResult(
+            "planned",
+            path=tuple((float(x), float(y)) for x, y in path),
+            planned_length=length_to_goal_disc(path, scenario.goal, scenario.goal_radius),
+            nodes_expanded=int(expanded),
+            collision_checks=int(checks),
+            planning_time_s=elapsed,
+        )

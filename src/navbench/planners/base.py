@@ -1,0 +1,91 @@
+"""The one protocol every planner answers, and the one result type it returns."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal, Protocol, runtime_checkable
+
+import numpy as np
+
+from navbench.scenario import Scenario
+
+#: How a planning query can end. ``budget``: the planner stopped at its budget without a path;
+#: ``no_path``: it proved (or decided) there is none; ``infeasible``: the exact solver proved no
+#: path exists at all; ``error``: the planner raised.
+PlanOutcome = Literal["planned", "no_path", "budget", "infeasible", "error"]
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """What a planner reports about one query, before anything is executed."""
+
+    outcome: PlanOutcome
+    """``planned`` when a path was found, else why not."""
+    path: tuple[tuple[float, float], ...] = ()
+    """Waypoints of the robot's centre from the start to (into) the goal disc, in px."""
+    planned_length: float | None = None
+    """Length of ``path`` up to where it first enters the goal disc, in px."""
+    nodes_expanded: int | None = None
+    """Search effort; each planner's docstring says exactly what it counts."""
+    collision_checks: int | None = None
+    """Number of state validity checks the planner made."""
+    planning_time_s: float | None = None
+    """Wall time of the query (measured by :func:`timed_plan`)."""
+    reason: str | None = None
+    """Why the query failed, in words; ``None`` on success."""
+    details: dict[str, Any] = field(default_factory=dict)
+    """Planner-specific extras (e.g. the exact solver's lower bound)."""
+
+    @property
+    def success(self) -> bool:
+        return self.outcome == "planned"
+
+
+@runtime_checkable
+class Planner(Protocol):
+    """A planner answers ``plan(scenario, seed, budget)`` with a :class:`PlanResult`.
+
+    ``seed`` feeds every random choice of the query; ``budget`` is a planner-specific count
+    (iterations for sampling planners; ``None`` for the planner's default).
+    """
+
+    name: str
+
+    def plan(self, scenario: Scenario, seed: int, budget: int | None = None) -> PlanResult: ...
+
+    def options(self) -> dict[str, Any]:
+        """The planner's settings, recorded with every result it produces."""
+        ...
+
+
+def length_to_goal_disc(
+    path: Sequence[tuple[float, float]], goal: tuple[float, float], goal_radius: float
+) -> float:
+    """Length of a polyline up to the point where it first enters the goal disc.
+
+    The whole length when it never enters; 0 when it starts inside.
+    """
+    points = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    if points.shape[0] == 0:
+        return math.nan
+    g = np.asarray(goal, dtype=np.float64)
+    if np.linalg.norm(points[0] - g) <= goal_radius:
+        return 0.0
+    total = 0.0
+    for a, b in zip(points[:-1], points[1:]):
+        d = b - a
+        seg = float(np.hypot(*d))
+        # Smallest t in [0, 1] with |a + t d - g| = R, if the segment reaches the disc.
+        f = a - g
+        qa = float(d @ d)
+        qb = 2.0 * float(f @ d)
+        qc = float(f @ f) - goal_radius * goal_radius
+        disc = qb * qb - 4 * qa * qc
+        if qa > 0 and disc >= 0:
+            t = (-qb - math.sqrt(disc)) / (2 * qa)
+            if 0.0 <= t <= 1.0:
+                return total + t * seg
+        total += seg
+    return total

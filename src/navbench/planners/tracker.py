@@ -1,0 +1,119 @@
+"""Driving a plan with the robot's three motion primitives.
+
+Planners are measured *executed*, under the same dynamics as a learned policy: the tracker turns
+a geometric plan into actions, one step at a time, through the same episode loop a policy runs
+in. Like the planner, it knows the map and the robot's exact pose (a planner is assumed to be
+localised; the observation's float32 position is too coarse to slide along an obstacle at zero
+clearance). It is a pure-pursuit follower on a quantised heading: it aims at the point of the
+plan ``lookahead`` px beyond its closest point, and of the headings it can reach by whole turns
+it picks the one nearest that aim for which a forward step is collision-free (it knows the map,
+as the planner did). It drives forward when it faces that heading and turns toward it otherwise.
+So it never drives into an obstacle; where a plan hugs a corner more tightly than the discrete
+headings allow, it swings a little wide instead.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from navbench.env.config import EnvConfig
+from navbench.geometry import disc_travel
+from navbench.scenario import Scenario
+
+#: A forward step is taken only with this much room to spare beyond the step (px).
+SAFETY = 1e-6
+
+
+class PathTracker:
+    """Follow ``path`` in ``scenario``: ``act(pose)`` gives the next action.
+
+    Args:
+        path: Waypoints of the robot's centre, from the start toward the goal.
+        scenario: The map the plan was made for.
+        config: The environment configuration (step, turn angle, ray range).
+        lookahead: Distance along the plan, beyond the robot's closest point, to aim at.
+    """
+
+    def __init__(
+        self,
+        path: Sequence[tuple[float, float]],
+        scenario: Scenario,
+        config: EnvConfig | None = None,
+        lookahead: float = 18.0,
+    ) -> None:
+        self.config = config or EnvConfig()
+        self.scenario = scenario
+        self.lookahead = lookahead
+        points = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+        if points.shape[0] == 0:
+            raise ValueError("a plan to track needs at least one waypoint")
+        # A plan may end on the rim of the goal disc; aim through it at the goal point, or the
+        # robot would circle the rim a hair outside.
+        points = np.vstack([points, np.asarray(scenario.goal, dtype=np.float64)])
+        self._points = points
+        seg = np.diff(points, axis=0)
+        self._seg_len = np.hypot(seg[:, 0], seg[:, 1])
+        self._cum = np.concatenate([[0.0], np.cumsum(self._seg_len)])
+        self._progress = 0.0
+        self._boxes = np.ascontiguousarray(scenario.boxes)
+        turns = math.ceil(math.pi / self.config.turn_angle)
+        self._turns = np.arange(-turns, turns + 1)
+
+    def act(self, pose: tuple[float, float, float]) -> int:
+        """The action for the robot at ``pose`` = ``(x, y, heading)``."""
+        x, y, heading = pose
+        tx, ty = self._target(x, y)
+        aim = math.atan2(ty - y, tx - x)
+        cfg = self.config
+        best_turn, best_error = None, math.inf
+        for k in self._turns:
+            h = heading + k * cfg.turn_angle
+            error = abs(math.remainder(h - aim, 2 * math.pi))
+            # Prefer fewer turns on (near) ties, so that the choice is stable step to step.
+            score = error + 1e-9 * abs(k)
+            if score >= best_error:
+                continue
+            room = disc_travel(
+                x,
+                y,
+                math.cos(h),
+                math.sin(h),
+                self.scenario.robot_radius,
+                self._boxes,
+                self._boxes.shape[0],
+                self.scenario.arena_width,
+                self.scenario.arena_height,
+            )
+            if room > cfg.forward_step + SAFETY:
+                best_turn, best_error = int(k), score
+        if best_turn is None:
+            # Boxed in on every heading: turn toward the aim and let the episode run out.
+            return 1 if math.remainder(aim - heading, 2 * math.pi) > 0 else 2
+        if best_turn == 0:
+            return 0
+        return 1 if best_turn > 0 else 2
+
+    def _target(self, x: float, y: float) -> tuple[float, float]:
+        """The plan's point ``lookahead`` px beyond the closest point at or after the progress
+        made so far (progress never goes back, so loops in a plan are followed in order)."""
+        p = np.array([x, y])
+        a = self._points[:-1]
+        d = np.diff(self._points, axis=0)
+        length2 = np.maximum(self._seg_len**2, 1e-12)
+        t = np.clip(np.einsum("ij,ij->i", p - a, d) / length2, 0.0, 1.0)
+        closest = a + t[:, None] * d
+        dist = np.hypot(*(closest - p).T)
+        along = self._cum[:-1] + t * self._seg_len
+        # Only look ahead of the progress so far, and not further than one lookahead beyond it.
+        window = (along >= self._progress - 1e-9) & (along <= self._progress + 2 * self.lookahead)
+        if window.any():
+            i = np.flatnonzero(window)[np.argmin(dist[window])]
+            self._progress = max(self._progress, along[i])
+        s = min(self._progress + self.lookahead, self._cum[-1])
+        j = min(int(np.searchsorted(self._cum, s, side="right")) - 1, len(self._seg_len) - 1)
+        u = 0.0 if self._seg_len[j] == 0 else (s - self._cum[j]) / self._seg_len[j]
+        point = self._points[j] + u * (self._points[j + 1] - self._points[j])
+        return float(point[0]), float(point[1])
