@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -74,7 +75,7 @@ def length_to_goal_disc(
     if np.linalg.norm(points[0] - g) <= goal_radius:
         return 0.0
     total = 0.0
-    for a, b in zip(points[:-1], points[1:]):
+    for a, b in itertools.pairwise(points):
         d = b - a
         seg = float(np.hypot(*d))
         # Smallest t in [0, 1] with |a + t d - g| = R, if the segment reaches the disc.
