@@ -80,6 +80,75 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("-o", "--output", type=Path, help="PNG file to draw the map into")
     show.set_defaults(run=_run_show)
     scenarios.set_defaults(run=lambda _args: _help(scenarios))
+
+    evaluate = commands.add_parser(
+        "evaluate",
+        help="run methods over a suite into episodes.csv and baselines.csv",
+        description="Run each algorithm on the same scenarios through one episode loop. "
+        "Episode rows go to OUT/episodes.csv, one summary row per algorithm to "
+        "OUT/baselines.csv (or --csv).",
+    )
+    evaluate.add_argument(
+        "--algo",
+        required=True,
+        help="comma-separated: astar, optimal, rrt, rrtconnect, rrtstar, "
+        "informed_rrtstar, bitstar, prmstar",
+    )
+    evaluate.add_argument(
+        "--difficulty", default="hard", help="warmup, medium or hard (default: hard)"
+    )
+    evaluate.add_argument(
+        "--profile",
+        type=Path,
+        help="a custom profile, as a TOML or JSON file (overrides --difficulty)",
+    )
+    evaluate.add_argument(
+        "--episodes", type=int, default=100, help="number of generated scenarios (default: 100)"
+    )
+    evaluate.add_argument(
+        "--seed", type=int, default=123, help="seed of the first generated scenario (default: 123)"
+    )
+    evaluate.add_argument(
+        "--scenarios", type=Path, help="a suite file to run instead of generated scenarios"
+    )
+    evaluate.add_argument(
+        "--out", type=Path, default=Path("results"), help="results folder (default: results)"
+    )
+    evaluate.add_argument("--csv", type=Path, help="send the summary rows here instead")
+    evaluate.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="processes; the rows are identical for any number (default: 1)",
+    )
+    evaluate.add_argument("--budget", type=int, help="iteration budget of the sampling planners")
+    evaluate.add_argument(
+        "--resolution", type=float, default=12.0, help="A* grid cell in px (default: 12)"
+    )
+    evaluate.add_argument(
+        "--inflation",
+        choices=("round", "square"),
+        default="round",
+        help="A* inflation of the rectangles (default: round)",
+    )
+    evaluate.add_argument(
+        "--corner-cutting", action="store_true", help="A*: allow diagonal moves past a blocked cell"
+    )
+    evaluate.add_argument(
+        "--simplify", action="store_true", help="OMPL planners: simplify the path after planning"
+    )
+    evaluate.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    evaluate.set_defaults(run=_run_evaluate)
+
+    movingai = commands.add_parser(
+        "movingai",
+        help="check grid A* against a MovingAI benchmark file",
+        description="Solve every problem of a MovingAI .scen file with corner cutting "
+        "forbidden; exit 0 only if every length matches the published optimum within 1e-4.",
+    )
+    movingai.add_argument("scen", type=Path, help="a MovingAI .scen file")
+    movingai.add_argument("--map", type=Path, help="its .map file (default: named in the file)")
+    movingai.set_defaults(run=_run_movingai)
     return parser
 
 
@@ -214,6 +283,102 @@ def _run_demo(args: argparse.Namespace) -> int:
     print(f"wrote {suite_path} and a picture of {scenario.id} to {picture}")
     env.close()
     return 0
+
+
+def _run_movingai(args: argparse.Namespace) -> int:
+    from navbench.planners.movingai import check_scen
+
+    result = check_scen(args.scen, args.map)
+    print(f"{args.scen.name}: {result.summary()}")
+    return 0 if result.passed else 1
+
+
+def _run_evaluate(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from navbench.evaluation.methods import MethodOptions, parse_algorithms
+    from navbench.evaluation.records import (
+        BASELINE_COLUMNS,
+        BASELINE_KEY,
+        EPISODE_COLUMNS,
+        EPISODE_KEY,
+        merge_rows,
+        read_rows,
+        summarise,
+    )
+    from navbench.evaluation.runner import Evaluation, evaluate
+    from navbench.scenario import generate_suite, load_suite, write_atomic
+
+    algorithms = parse_algorithms(args.algo)
+    if args.workers < 1:
+        raise InputError(f"--workers must be at least 1, got {args.workers}")
+    if args.budget is not None and args.budget < 1:
+        raise InputError(f"--budget must be a positive number of iterations, got {args.budget}")
+    options = MethodOptions(
+        resolution=args.resolution,
+        inflation=args.inflation,
+        corner_cutting=args.corner_cutting,
+        simplify=args.simplify,
+    )
+    episodes_path = args.out / "episodes.csv"
+    summary_path = args.csv or args.out / "baselines.csv"
+    # Refuse a results file of another schema before any work is done.
+    read_rows(episodes_path, EPISODE_COLUMNS)
+    read_rows(summary_path, BASELINE_COLUMNS)
+    if args.scenarios is not None:
+        suite = load_suite(args.scenarios)
+    else:
+        if args.episodes < 1:
+            raise InputError(f"--episodes must be at least 1, got {args.episodes}")
+        suite = generate_suite(_profile(args), args.episodes, args.seed)
+    run = Evaluation(algorithms, suite, seed=args.seed, budget=args.budget, options=options)
+    with tqdm(
+        total=len(suite),
+        desc=f"{','.join(algorithms)} on {suite.name}",
+        unit="scenario",
+        disable=args.no_progress,
+        file=sys.stderr,
+    ) as bar:
+        rows = evaluate(run, workers=args.workers, on_scenario=lambda done: bar.update(1))
+    summaries = [summarise([r for r in rows if r["algorithm"] == a]) for a in algorithms]
+    merge_rows(episodes_path, EPISODE_COLUMNS, rows, EPISODE_KEY)
+    merge_rows(summary_path, BASELINE_COLUMNS, summaries, BASELINE_KEY)
+    write_atomic(args.out / f"run-{run.run_id()}.json", json.dumps(run.resolved(), indent=2) + "\n")
+    print(_summary_table(summaries))
+    print(
+        f"wrote {len(rows)} episode rows to {episodes_path} and {len(summaries)} summary "
+        f"rows to {summary_path}"
+    )
+    return 0
+
+
+def _summary_table(summaries: list[dict[str, Any]]) -> str:
+    columns = [
+        ("algorithm", "algorithm", "{}"),
+        ("episodes", "episodes", "{}"),
+        ("success", "success_rate", "{:.2f}"),
+        ("mean px", "mean_path_length", "{:.1f}"),
+        ("median px", "median_path_length", "{:.1f}"),
+        ("ratio", "mean_optimality_ratio", "{:.3f}"),
+        ("steps", "mean_steps", "{:.1f}"),
+        ("reward", "mean_reward", "{:.1f}"),
+        ("nodes", "mean_nodes_expanded", "{:.1f}"),
+        ("plan ms", "mean_planning_time_s", "{:.1f}"),
+    ]
+    header = [c[0] for c in columns]
+    body = []
+    for s in summaries:
+        cells = []
+        for _, key, fmt in columns:
+            value = s.get(key)
+            if key == "mean_planning_time_s" and value is not None:
+                value *= 1000
+            cells.append("—" if value is None else fmt.format(value))
+        body.append(cells)
+    widths = [max(len(h), *(len(r[i]) for r in body)) for i, h in enumerate(header)]
+    lines = ["  ".join(h.rjust(w) for h, w in zip(header, widths))]
+    lines += ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in body]
+    return "\n".join(lines)
 
 
 def _draw(scenario: Any, pose: Any = None, trail: Any = ()) -> Any:

@@ -199,6 +199,8 @@ class GridAStar:
         self.resolution = float(resolution)
         self.inflation = inflation
         self.corner_cutting = bool(corner_cutting)
+        # Compile (or load) the search now, so that no query's planning time includes it.
+        grid_astar(np.ones((2, 2), dtype=bool), 0, 0, 1, 1, self.corner_cutting)
 
     def options(self) -> dict[str, Any]:
         return {

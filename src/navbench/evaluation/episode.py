@@ -1,0 +1,124 @@
+"""The one episode loop every method runs through.
+
+A method is either a *planner* (anything with ``plan(scenario, seed, budget)``), whose plan is
+then driven by the :class:`~navbench.planners.tracker.PathTracker`, or a *policy* (anything
+with ``predict(obs)``, as Stable-Baselines3's ``evaluate_policy`` accepts). Both drive the same
+environment with the same three actions; the loop measures the same things for both.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from navbench.env.config import EnvConfig
+from navbench.env.navigation import NavigationEnv
+from navbench.planners.base import PlanResult, length_to_goal_disc
+from navbench.planners.tracker import PathTracker
+from navbench.scenario import Scenario
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """What one method did on one scenario. ``None`` marks a value that does not apply."""
+
+    outcome: str
+    """``goal``, ``collision``, ``timeout``, or a planner's ``no_path``, ``budget``,
+    ``infeasible``, ``error``."""
+    path_length: float | None = None
+    """Length driven, up to the first entry into the goal disc on success."""
+    planned_length: float | None = None
+    steps: int | None = None
+    reward: float | None = None
+    nodes_expanded: int | None = None
+    collision_checks: int | None = None
+    planning_time_s: float | None = None
+    decision_time_s: float | None = None
+    """Mean wall time per step of ``predict``; policies only."""
+    min_clearance: float | None = None
+    total_turning: float | None = None
+    message: str | None = None
+
+    @property
+    def success(self) -> bool:
+        return self.outcome == "goal"
+
+
+def is_planner(method: Any) -> bool:
+    return callable(getattr(method, "plan", None))
+
+
+def run_episode(
+    method: Any, scenario: Scenario, seed: int, config: EnvConfig, budget: int | None = None
+) -> EpisodeResult:
+    """Run ``method`` on ``scenario`` once. A planner that raises yields an ``error`` result."""
+    plan: PlanResult | None = None
+    if is_planner(method):
+        try:
+            started = time.perf_counter()
+            plan = method.plan(scenario, seed, budget)
+            if plan.planning_time_s is None:
+                plan = _with_time(plan, time.perf_counter() - started)
+        except Exception as exc:
+            return EpisodeResult("error", message=f"{type(exc).__name__}: {exc}")
+        if not plan.success:
+            return EpisodeResult(
+                plan.outcome,
+                nodes_expanded=plan.nodes_expanded,
+                collision_checks=plan.collision_checks,
+                planning_time_s=plan.planning_time_s,
+                message=plan.reason,
+            )
+        tracker = PathTracker(plan.path, scenario, config)
+    env = NavigationEnv(config=config)
+    obs, _ = env.reset(options={"scenario": scenario})
+    reward, steps, turns, decision = 0.0, 0, 0, 0.0
+    min_clearance = math.inf
+    done, info = False, {}
+    while not done:
+        if plan is not None:
+            action = tracker.act(env.pose)
+        else:
+            started = time.perf_counter()
+            action, _ = method.predict(obs, deterministic=True)
+            decision += time.perf_counter() - started
+        action = int(np.asarray(action))
+        obs, step_reward, terminated, truncated, info = env.step(action)
+        reward += step_reward
+        steps += 1
+        turns += action != 0
+        min_clearance = min(min_clearance, info["clearance"])
+        done = terminated or truncated
+    trail = env.trail
+    driven = (
+        length_to_goal_disc(trail, scenario.goal, scenario.goal_radius)
+        if info["is_success"]
+        else _polyline_length(trail)
+    )
+    return EpisodeResult(
+        info["outcome"],
+        path_length=driven,
+        planned_length=plan.planned_length if plan else None,
+        steps=steps,
+        reward=reward,
+        nodes_expanded=plan.nodes_expanded if plan else None,
+        collision_checks=plan.collision_checks if plan else None,
+        planning_time_s=plan.planning_time_s if plan else None,
+        decision_time_s=None if plan else decision / steps,
+        min_clearance=min_clearance,
+        total_turning=turns * config.turn_angle,
+    )
+
+
+def _with_time(plan: PlanResult, seconds: float) -> PlanResult:
+    return dataclasses.replace(plan, planning_time_s=seconds)
+
+
+def _polyline_length(points: list[tuple[float, float]]) -> float:
+    p = np.asarray(points, dtype=np.float64)
+    return float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) > 1 else 0.0

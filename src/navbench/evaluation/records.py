@@ -1,0 +1,198 @@
+"""Results files: long-format episode rows and thesis-style summary rows (DESIGN §6).
+
+Every value that does not apply is written as an empty field, never as 0. Files are replaced
+atomically (a temporary file, then a rename), and an existing file whose header differs from
+navbench's is refused before anything is written.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import statistics
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from navbench.config import InputError
+from navbench.scenario import write_atomic
+
+EPISODE_COLUMNS: tuple[str, ...] = (
+    "run_id",
+    "suite",
+    "scenario_id",
+    "scenario_hash",
+    "seed",
+    "algorithm",
+    "difficulty",
+    "success",
+    "outcome",
+    "path_length",
+    "planned_length",
+    "optimal_length",
+    "optimality_ratio",
+    "steps",
+    "reward",
+    "nodes_expanded",
+    "planning_time_s",
+    "decision_time_s",
+    "min_clearance",
+    "total_turning",
+    "config_hash",
+    "navbench_version",
+    # navbench's own columns follow the DESIGN ones.
+    "collision_checks",
+    "planned_ratio",
+    "optimal_lower_bound",
+    "message",
+)
+
+#: Columns that hold wall-clock measurements: the only ones two identical runs may differ in.
+TIMING_COLUMNS = ("planning_time_s", "decision_time_s")
+
+BASELINE_COLUMNS: tuple[str, ...] = (
+    # The thesis schema, in its order.
+    "algorithm",
+    "difficulty",
+    "episodes",
+    "success_rate",
+    "mean_path_length",
+    "median_path_length",
+    "mean_steps",
+    "mean_reward",
+    "mean_nodes_expanded",
+    # Then navbench's.
+    "suite",
+    "run_id",
+    "successes",
+    "collisions",
+    "timeouts",
+    "no_path",
+    "budget",
+    "infeasible",
+    "errors",
+    "mean_planned_length",
+    "mean_optimality_ratio",
+    "spl",
+    "mean_planning_time_s",
+    "mean_decision_time_s",
+    "config_hash",
+    "navbench_version",
+)
+
+#: Rows of the same (run, algorithm, scenario) replace each other, so re-running a command does
+#: not duplicate its rows.
+EPISODE_KEY = ("run_id", "algorithm", "scenario_id")
+BASELINE_KEY = ("run_id", "algorithm")
+
+
+def format_value(value: Any) -> str:
+    """CSV text of a value: empty for ``None`` or NaN, full precision for floats."""
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return "" if math.isnan(value) else repr(value)
+    return str(value)
+
+
+def read_rows(path: Path, columns: Sequence[str]) -> list[dict[str, str]]:
+    """The rows of an existing results file, refusing one whose header is not ``columns``."""
+    if not path.exists():
+        return []
+    with path.open(newline="", encoding="utf-8") as handle:
+        reader = csv.reader(handle)
+        header = next(reader, None)
+        if header is None:
+            return []
+        if tuple(header) != tuple(columns):
+            missing = [c for c in columns if c not in header]
+            extra = [c for c in header if c not in columns]
+            detail = "; ".join(
+                part
+                for part in (
+                    f"missing {', '.join(missing)}" if missing else "",
+                    f"unexpected {', '.join(extra)}" if extra else "",
+                    "columns in another order" if not missing and not extra else "",
+                )
+                if part
+            )
+            raise InputError(
+                f"{path} exists with a different header ({detail}); it was left untouched. "
+                "Write to another --out folder or move the file away"
+            )
+        return [dict(zip(header, row)) for row in reader]
+
+
+def merge_rows(
+    path: Path, columns: Sequence[str], new_rows: Iterable[Mapping[str, Any]], key: Sequence[str]
+) -> int:
+    """Add ``new_rows`` to the file at ``path`` (replacing rows with the same ``key``),
+    atomically. Returns the number of rows in the file afterwards."""
+    existing = read_rows(path, columns)
+    formatted = [{c: format_value(row.get(c)) for c in columns} for row in new_rows]
+    replaced = {tuple(r[k] for k in key) for r in formatted}
+    kept = [r for r in existing if tuple(r[k] for k in key) not in replaced]
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(kept + formatted)
+    write_atomic(path, buffer.getvalue())
+    return len(kept) + len(formatted)
+
+
+def summarise(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """One summary row over the episode rows of one (run, algorithm).
+
+    Path length, steps and optimality are averaged over *successful* episodes only; mixing
+    failed runs' short paths into a mean path length is what misled the thesis. Reward is
+    averaged over all episodes, nodes over all planning queries that report them.
+    """
+    first = rows[0]
+    solved = [r for r in rows if r["success"]]
+    outcomes = [r["outcome"] for r in rows]
+
+    def mean(values: Iterable[Any]) -> float | None:
+        values = [v for v in values if v is not None]
+        return statistics.fmean(values) if values else None
+
+    def median(values: Iterable[Any]) -> float | None:
+        values = [v for v in values if v is not None]
+        return statistics.median(values) if values else None
+
+    spl_terms = [
+        (r["optimal_length"] / max(r["path_length"], r["optimal_length"])) if r["success"] else 0.0
+        for r in rows
+        if r["optimal_length"] is not None and math.isfinite(r["optimal_length"])
+    ]
+    return {
+        "algorithm": first["algorithm"],
+        "difficulty": first["difficulty"],
+        "episodes": len(rows),
+        "success_rate": len(solved) / len(rows),
+        "mean_path_length": mean(r["path_length"] for r in solved),
+        "median_path_length": median(r["path_length"] for r in solved),
+        "mean_steps": mean(r["steps"] for r in solved),
+        "mean_reward": mean(r["reward"] for r in rows),
+        "mean_nodes_expanded": mean(r["nodes_expanded"] for r in rows),
+        "suite": first["suite"],
+        "run_id": first["run_id"],
+        "successes": len(solved),
+        "collisions": outcomes.count("collision"),
+        "timeouts": outcomes.count("timeout"),
+        "no_path": outcomes.count("no_path"),
+        "budget": outcomes.count("budget"),
+        "infeasible": outcomes.count("infeasible"),
+        "errors": outcomes.count("error"),
+        "mean_planned_length": mean(
+            r["planned_length"] for r in rows if r["outcome"] not in ("no_path", "budget", "error")
+        ),
+        "mean_optimality_ratio": mean(r["optimality_ratio"] for r in solved),
+        "spl": statistics.fmean(spl_terms) if spl_terms else None,
+        "mean_planning_time_s": mean(r["planning_time_s"] for r in rows),
+        "mean_decision_time_s": mean(r["decision_time_s"] for r in rows),
+        "config_hash": first["config_hash"],
+        "navbench_version": first["navbench_version"],
+    }

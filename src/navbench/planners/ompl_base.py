@@ -1,0 +1,199 @@
+"""What the OMPL planners share: the problem set-up, the validity checker, reproducible queries.
+
+The state space is the plane of the robot's centre, bounded a radius inside the walls; a state
+is valid when the robot's disc there has non-negative clearance (the environment's own
+:func:`navbench.geometry.clearance`). Motions are checked every pixel along the segment. The goal
+is the goal disc.
+
+Budgets are iteration counts: the query ends when the planner has evaluated its termination
+condition ``budget`` times (once per iteration of its main loop), never on wall-clock time.
+
+OMPL seeds its random numbers once per process: ``RNG.setSeed`` is refused after any sampling.
+So each query runs in a child process forked for it, which sets the seed, plans with a fresh
+``SimpleSetup`` and planner, and sends the result back. The same scenario and seed give the same
+path in any process and in any order, and a planner that crashes takes only its child down.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import time
+from typing import Any
+
+import numpy as np
+
+from navbench.geometry import clearance
+from navbench.planners.base import PlanResult, length_to_goal_disc
+from navbench.scenario import Scenario
+
+#: Default iteration budget of the sampling planners.
+DEFAULT_BUDGET = 3000
+
+
+class OmplPlanner:
+    """Base of the OMPL planners; subclasses name the OMPL class to build.
+
+    ``nodes_expanded`` is the number of vertices in the planner's graph (tree or roadmap) at the
+    end of the query; ``collision_checks`` the number of state validity checks.
+    """
+
+    name = "ompl"
+    #: Attribute of ``ompl.geometric`` that builds the planner.
+    ompl_class = ""
+
+    def __init__(self, simplify: bool = False, default_budget: int = DEFAULT_BUDGET) -> None:
+        self.simplify = bool(simplify)
+        self.default_budget = default_budget
+        # Compile the validity checker here, once, rather than in every forked query.
+        clearance(1.0, 1.0, 0.5, np.zeros((0, 4)), 0, 2.0, 2.0)
+
+    def options(self) -> dict[str, Any]:
+        return {
+            "planner": self.ompl_class,
+            "simplify": self.simplify,
+            "default_budget": self.default_budget,
+            "motion_resolution_px": 1.0,
+        }
+
+    def plan(self, scenario: Scenario, seed: int, budget: int | None = None) -> PlanResult:
+        iterations = self.default_budget if budget is None else budget
+        return run_forked(_solve, self, scenario, seed, iterations)
+
+    def configure(self, planner: Any) -> None:
+        """Hook for subclasses to set planner parameters before ``setup()``."""
+
+    def solve(
+        self, setup: Any, ompl_planner: Any, ptc: Any, scenario: Scenario
+    ) -> tuple[list[tuple[float, float]] | None, str]:
+        """Run the query: the path's points (``None`` when none reached the goal disc) and
+        OMPL's status. A planner whose ``solve`` spawns threads overrides this (PRM*)."""
+        status = setup.solve(ptc)
+        if not setup.haveExactSolutionPath():
+            return None, str(status)
+        if self.simplify:
+            setup.simplifySolution()
+        path = setup.getSolutionPath()
+        points = [
+            (float(path.getState(i)[0]), float(path.getState(i)[1]))
+            for i in range(path.getStateCount())
+        ]
+        return points, str(status)
+
+
+def run_forked(fn: Any, *args: Any) -> Any:
+    """Run ``fn(*args)`` in a forked child and return its result (or raise its error)."""
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child
+        os.close(read_end)
+        try:
+            payload = pickle.dumps(("ok", fn(*args)))
+        except BaseException as exc:
+            payload = pickle.dumps(("error", f"{type(exc).__name__}: {exc}"))
+        with os.fdopen(write_end, "wb") as out:
+            out.write(payload)
+        os._exit(0)
+    os.close(write_end)
+    with os.fdopen(read_end, "rb") as incoming:
+        data = incoming.read()
+    _, status = os.waitpid(pid, 0)
+    if not data:
+        raise RuntimeError(f"the OMPL planner's process died ({_describe(status)})")
+    kind, value = pickle.loads(data)
+    if kind == "error":
+        raise RuntimeError(value)
+    return value
+
+
+def _describe(status: int) -> str:
+    if os.WIFSIGNALED(status):
+        return f"signal {os.WTERMSIG(status)}"
+    return f"exit code {os.WEXITSTATUS(status)}"
+
+
+def _solve(planner: OmplPlanner, scenario: Scenario, seed: int, iterations: int) -> PlanResult:
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    ou.setLogLevel(ou.LOG_NONE)
+    ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)
+    started = time.perf_counter()
+    r = scenario.robot_radius
+    width, height = scenario.arena
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0, r)
+    bounds.setHigh(0, width - r)
+    bounds.setLow(1, r)
+    bounds.setHigh(1, height - r)
+    space.setBounds(bounds)
+    setup = og.SimpleSetup(space)
+    boxes = np.ascontiguousarray(scenario.boxes)
+    n_boxes = boxes.shape[0]
+    checks = [0]
+
+    def valid(state: Any) -> bool:
+        checks[0] += 1
+        return clearance(state[0], state[1], r, boxes, n_boxes, width, height) >= 0.0
+
+    setup.setStateValidityChecker(valid)
+    info = setup.getSpaceInformation()
+    info.setStateValidityCheckingResolution(1.0 / space.getMaximumExtent())
+    start, goal = space.allocState(), space.allocState()
+    start[0], start[1] = scenario.start
+    goal[0], goal[1] = scenario.goal
+    setup.setStartAndGoalStates(start, goal, scenario.goal_radius)
+    setup.getProblemDefinition().setOptimizationObjective(ob.PathLengthOptimizationObjective(info))
+    ompl_planner = getattr(og, planner.ompl_class)(info)
+    planner.configure(ompl_planner)
+    setup.setPlanner(ompl_planner)
+    setup.setup()
+    calls = [0]
+
+    def out_of_budget() -> bool:
+        calls[0] += 1
+        return calls[0] > iterations
+
+    points, status = planner.solve(
+        setup, ompl_planner, ob.PlannerTerminationCondition(out_of_budget), scenario
+    )
+    data = ob.PlannerData(info)
+    ompl_planner.getPlannerData(data)
+    nodes = int(data.numVertices())
+    if points is None:
+        return PlanResult(
+            "budget",
+            nodes_expanded=nodes,
+            collision_checks=checks[0],
+            planning_time_s=time.perf_counter() - started,
+            reason=f"no path into the goal disc within {iterations} iterations ({status})",
+        )
+    points = tuple(points)
+    return PlanResult(
+        "planned",
+        path=points,
+        planned_length=length_to_goal_disc(points, scenario.goal, scenario.goal_radius),
+        nodes_expanded=nodes,
+        collision_checks=checks[0],
+        planning_time_s=time.perf_counter() - started,
+    )
+
+
+def make_ompl_planner(name: str, simplify: bool = False) -> OmplPlanner:
+    """The OMPL planner registered as ``name``."""
+    from navbench.planners import bitstar, informed_rrtstar, prmstar, rrt, rrtconnect, rrtstar
+
+    classes = {
+        cls.name: cls
+        for cls in (
+            rrt.RRT,
+            rrtconnect.RRTConnect,
+            rrtstar.RRTStar,
+            informed_rrtstar.InformedRRTStar,
+            bitstar.BITStar,
+            prmstar.PRMStar,
+        )
+    }
+    return classes[name](simplify=simplify)
