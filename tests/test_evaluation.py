@@ -1,0 +1,221 @@
+"""The one episode loop, the records it writes, and identical rows for any number of workers."""
+
+import csv
+import json
+
+import pytest
+
+from helpers import box_scenario
+from navbench.agents.scripted import GapFollower
+from navbench.cli import main
+from navbench.config import InputError
+from navbench.env.config import EnvConfig
+from navbench.evaluation.episode import run_episode
+from navbench.evaluation.methods import parse_algorithms
+from navbench.evaluation.records import BASELINE_COLUMNS, EPISODE_COLUMNS, summarise
+from navbench.evaluation.runner import Evaluation, evaluate
+from navbench.planners.base import PlanResult
+from navbench.scenario import Suite, generate_suite, save_suite
+
+DESIGN_EPISODE_COLUMNS = [
+    "run_id",
+    "suite",
+    "scenario_id",
+    "scenario_hash",
+    "seed",
+    "algorithm",
+    "difficulty",
+    "success",
+    "outcome",
+    "path_length",
+    "planned_length",
+    "optimal_length",
+    "optimality_ratio",
+    "steps",
+    "reward",
+    "nodes_expanded",
+    "planning_time_s",
+    "decision_time_s",
+    "min_clearance",
+    "total_turning",
+    "config_hash",
+    "navbench_version",
+]
+THESIS_COLUMNS = [
+    "algorithm",
+    "difficulty",
+    "episodes",
+    "success_rate",
+    "mean_path_length",
+    "median_path_length",
+    "mean_steps",
+    "mean_reward",
+    "mean_nodes_expanded",
+]
+
+
+def test_results_schemas_start_with_the_design_columns():
+    assert list(EPISODE_COLUMNS[: len(DESIGN_EPISODE_COLUMNS)]) == DESIGN_EPISODE_COLUMNS
+    assert list(BASELINE_COLUMNS[: len(THESIS_COLUMNS)]) == THESIS_COLUMNS
+
+
+def test_a_policy_runs_through_the_same_loop(hard_suite):
+    result = run_episode(GapFollower(), hard_suite[0], 0, EnvConfig())
+    assert result.outcome in {"goal", "collision", "timeout"}
+    assert result.decision_time_s > 0 and result.planned_length is None
+    assert result.nodes_expanded is None and result.steps > 0
+
+
+class Exploding:
+    name = "exploding"
+
+    def plan(self, scenario, seed, budget=None):
+        raise ValueError("boom on " + scenario.id)
+
+    def options(self):
+        return {}
+
+
+class Hopeless:
+    name = "hopeless"
+
+    def plan(self, scenario, seed, budget=None):
+        return PlanResult("no_path", nodes_expanded=3, reason="gave up")
+
+    def options(self):
+        return {}
+
+
+def test_planner_failures_are_rows_not_crashes(hard_suite):
+    error = run_episode(Exploding(), hard_suite[0], 0, EnvConfig())
+    assert error.outcome == "error" and error.message == "ValueError: boom on hard-123"
+    no_path = run_episode(Hopeless(), hard_suite[0], 0, EnvConfig())
+    assert no_path.outcome == "no_path" and no_path.nodes_expanded == 3 and no_path.steps is None
+
+
+def small_run(**kwargs):
+    suite = generate_suite("hard", 6, 123)
+    return Evaluation(("optimal", "astar", "rrtconnect"), suite, **kwargs)
+
+
+def strip_timing(rows):
+    return [{k: v for k, v in r.items() if not k.endswith("time_s")} for r in rows]
+
+
+def test_rows_are_identical_for_one_and_two_workers_and_across_runs():
+    run = small_run()
+    serial = evaluate(run, workers=1)
+    parallel = evaluate(run, workers=2)
+    again = evaluate(small_run(), workers=1)
+    assert strip_timing(serial) == strip_timing(parallel) == strip_timing(again)
+    assert [r["algorithm"] for r in serial] == ["optimal"] * 6 + ["astar"] * 6 + ["rrtconnect"] * 6
+    optimal_rows = serial[:6]
+    assert all(r["planned_ratio"] == pytest.approx(1.0) for r in optimal_rows)
+    for r in serial:
+        assert r["optimal_length"] <= r["planned_length"] * (1 + 1e-3)
+        assert r["optimal_lower_bound"] <= r["optimal_length"]
+        assert r["decision_time_s"] is None  # planners have no per-step decision time
+
+
+def test_an_unsolvable_scenario_becomes_an_infeasible_row():
+    walled = box_scenario(obstacles=[(300, 0, 40, 576)])
+    run = Evaluation(("astar", "optimal"), Suite("walled", (walled,)))
+    rows = evaluate(run)
+    assert [r["outcome"] for r in rows] == ["infeasible", "infeasible"]
+    assert rows[0]["optimal_length"] is None and rows[0]["success"] is False
+
+
+def test_summary_means_only_successes_and_leaves_non_applicable_values_empty():
+    rows = evaluate(small_run())
+    astar = summarise([r for r in rows if r["algorithm"] == "astar"])
+    assert astar["episodes"] == 6 and astar["success_rate"] == 1.0
+    assert astar["mean_decision_time_s"] is None
+    fake = [dict(rows[0], success=False, outcome="timeout", path_length=5.0), *rows[1:6]]
+    summary = summarise(fake)
+    assert summary["mean_path_length"] == pytest.approx(
+        sum(r["path_length"] for r in rows[1:6]) / 5
+    )
+    assert summary["timeouts"] == 1 and summary["success_rate"] == pytest.approx(5 / 6)
+
+
+def test_unknown_algorithms_are_refused_listing_the_known_ones():
+    with pytest.raises(
+        InputError, match="unknown algorithm 'dijkstra'; known algorithms are astar, optimal, rrt"
+    ):
+        parse_algorithms("astar,dijkstra")
+
+
+def read_csv(path):
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_evaluate_command_writes_episodes_and_appends_baselines(tmp_path, capsys):
+    suite_path = tmp_path / "suite.json"
+    save_suite(generate_suite("hard", 4, 123), suite_path)
+    out = tmp_path / "results"
+    argv = [
+        "evaluate",
+        "--algo",
+        "astar,optimal",
+        "--scenarios",
+        str(suite_path),
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "astar" in printed and "optimal" in printed
+    episodes = read_csv(out / "episodes.csv")
+    assert len(episodes) == 8 and {r["algorithm"] for r in episodes} == {"astar", "optimal"}
+    assert all(r["decision_time_s"] == "" for r in episodes)  # empty, never 0
+    assert main([*argv[:2], "rrtconnect", *argv[3:]]) == 0
+    assert len(read_csv(out / "episodes.csv")) == 12
+    baselines = read_csv(out / "baselines.csv")
+    assert [b["algorithm"] for b in baselines] == ["astar", "optimal", "rrtconnect"]
+    assert baselines[0]["mean_decision_time_s"] == ""
+    assert main(argv) == 0  # re-running replaces its own rows rather than duplicating them
+    assert len(read_csv(out / "episodes.csv")) == 12 and len(read_csv(out / "baselines.csv")) == 3
+    runs = [json.loads(p.read_text()) for p in out.glob("run-*.json")]
+    assert len(runs) == 2  # the first run and the rrtconnect run; the re-run is the first
+    assert any(r["algorithms"].get("astar", {}).get("resolution") == 12.0 for r in runs)
+
+
+def test_evaluate_refuses_a_csv_with_another_header_and_leaves_it(tmp_path, capsys):
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "baselines.csv").write_text("algorithm,score\nppo,3\n")
+    assert (
+        main(["evaluate", "--algo", "astar", "--episodes", "2", "--out", str(out), "--no-progress"])
+        == 2
+    )
+    assert "different header" in capsys.readouterr().err
+    assert (out / "baselines.csv").read_text() == "algorithm,score\nppo,3\n"
+    assert not (out / "episodes.csv").exists()
+
+
+def test_evaluate_summary_to_another_file_and_bad_arguments(tmp_path, capsys):
+    target = tmp_path / "summary.csv"
+    assert (
+        main(
+            [
+                "evaluate",
+                "--algo",
+                "astar",
+                "--episodes",
+                "2",
+                "--out",
+                str(tmp_path / "r"),
+                "--csv",
+                str(target),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
+    assert read_csv(target)[0]["algorithm"] == "astar"
+    assert not (tmp_path / "r" / "baselines.csv").exists()
+    assert main(["evaluate", "--algo", "astra", "--episodes", "2", "--no-progress"]) == 2
+    assert "known algorithms are astar" in capsys.readouterr().err
+    assert main(["evaluate", "--algo", "astar", "--workers", "0", "--no-progress"]) == 2
