@@ -60,9 +60,10 @@ class PRMStar(OmplPlanner):
             edges += [(index, int(j)) for j in nearest if info.checkMotion(state, states[j])]
         a, b = np.array(edges, dtype=np.int64).reshape(-1, 2).T
         lengths = np.hypot(*(points[a] - points[b]).T)
-        graph = coo_matrix((np.concatenate([lengths, lengths]),
-                            (np.concatenate([a, b]), np.concatenate([b, a]))),
-                           shape=(n + 2, n + 2)).tocsr()
+        graph = coo_matrix(
+            (np.concatenate([lengths, lengths]), (np.concatenate([a, b]), np.concatenate([b, a]))),
+            shape=(n + 2, n + 2),
+        ).tocsr()
         distance, predecessor = dijkstra(graph, indices=n, return_predecessors=True)
         in_goal = np.hypot(*(points - np.array(scenario.goal)).T) <= scenario.goal_radius
         cost = np.where(in_goal & np.isfinite(distance), distance, np.inf)
