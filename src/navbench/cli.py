@@ -94,20 +94,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="comma-separated: astar, optimal, rrt, rrtconnect, rrtstar, "
         "informed_rrtstar, bitstar, prmstar",
     )
-    evaluate.add_argument(
-        "--difficulty", default="hard", help="warmup, medium or hard (default: hard)"
-    )
-    evaluate.add_argument(
-        "--profile",
-        type=Path,
-        help="a custom profile, as a TOML or JSON file (overrides --difficulty)",
-    )
-    evaluate.add_argument(
-        "--episodes", type=int, default=100, help="number of generated scenarios (default: 100)"
-    )
-    evaluate.add_argument(
-        "--seed", type=int, default=123, help="seed of the first generated scenario (default: 123)"
-    )
+    _add_generation_options(evaluate, count=100, count_flag="--episodes")
     evaluate.add_argument(
         "--scenarios", type=Path, help="a suite file to run instead of generated scenarios"
     )
@@ -157,7 +144,9 @@ def _help(parser: argparse.ArgumentParser) -> int:
     return EXIT_BAD_INPUT
 
 
-def _add_generation_options(parser: argparse.ArgumentParser, count: int) -> None:
+def _add_generation_options(
+    parser: argparse.ArgumentParser, count: int, count_flag: str = "--count"
+) -> None:
     parser.add_argument(
         "--difficulty", default="hard", help="warmup, medium or hard (default: hard)"
     )
@@ -167,7 +156,11 @@ def _add_generation_options(parser: argparse.ArgumentParser, count: int) -> None
         help="a custom profile, as a TOML or JSON file (overrides --difficulty)",
     )
     parser.add_argument(
-        "--count", type=int, default=count, help=f"number of scenarios (default: {count})"
+        count_flag,
+        dest="count",
+        type=int,
+        default=count,
+        help=f"number of generated scenarios (default: {count})",
     )
     parser.add_argument(
         "--seed", type=int, default=123, help="seed of the first scenario (default: 123)"
@@ -328,9 +321,9 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     if args.scenarios is not None:
         suite = load_suite(args.scenarios)
     else:
-        if args.episodes < 1:
-            raise InputError(f"--episodes must be at least 1, got {args.episodes}")
-        suite = generate_suite(_profile(args), args.episodes, args.seed)
+        if args.count < 1:
+            raise InputError(f"--episodes must be at least 1, got {args.count}")
+        suite = generate_suite(_profile(args), args.count, args.seed)
     run = Evaluation(algorithms, suite, seed=args.seed, budget=args.budget, options=options)
     with tqdm(
         total=len(suite),

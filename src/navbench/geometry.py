@@ -34,31 +34,25 @@ def boxes_from_rects(rects: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True, inline="always")
+def _slab(origin, direction, lo, hi, t_near, t_far):
+    """Clip the ray's parameter interval ``[t_near, t_far]`` to one axis slab ``[lo, hi]``."""
+    if direction == 0.0:
+        if origin < lo or origin > hi:
+            return INF, -INF
+        return t_near, t_far
+    ta = (lo - origin) / direction
+    tb = (hi - origin) / direction
+    if ta > tb:
+        ta, tb = tb, ta
+    return max(t_near, ta), min(t_far, tb)
+
+
+@numba.njit(cache=True, inline="always")
 def ray_box_entry(ox, oy, dx, dy, x0, y0, x1, y1):
     """Distance along the unit direction ``(dx, dy)`` at which the ray from ``(ox, oy)`` enters
     the closed box; 0 if the origin is inside it, ``inf`` if the ray misses."""
-    t_near = 0.0
-    t_far = INF
-    if dx == 0.0:
-        if ox < x0 or ox > x1:
-            return INF
-    else:
-        ta = (x0 - ox) / dx
-        tb = (x1 - ox) / dx
-        if ta > tb:
-            ta, tb = tb, ta
-        t_near = max(t_near, ta)
-        t_far = min(t_far, tb)
-    if dy == 0.0:
-        if oy < y0 or oy > y1:
-            return INF
-    else:
-        ta = (y0 - oy) / dy
-        tb = (y1 - oy) / dy
-        if ta > tb:
-            ta, tb = tb, ta
-        t_near = max(t_near, ta)
-        t_far = min(t_far, tb)
+    t_near, t_far = _slab(ox, dx, x0, x1, 0.0, INF)
+    t_near, t_far = _slab(oy, dy, y0, y1, t_near, t_far)
     if t_near > t_far:
         return INF
     return t_near
