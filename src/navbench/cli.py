@@ -124,8 +124,45 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument(
         "--simplify", action="store_true", help="OMPL planners: simplify the path after planning"
     )
+    evaluate.add_argument(
+        "--model", type=Path, help="ppo, a2c, dqn: the model file (default: the shipped model)"
+    )
     evaluate.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     evaluate.set_defaults(run=_run_evaluate)
+
+    train = commands.add_parser(
+        "train",
+        help="train a learned policy (Stable-Baselines3) on the batched env",
+        description="Train PPO, A2C or DQN with the hyperparameters of "
+        "navbench/agents/hyperparams/<algo>.yaml for the difficulty, overridden by --config "
+        "and --set. The run folder keeps the model, checkpoints, evaluations and the resolved "
+        "configuration; Ctrl-C saves the model first.",
+    )
+    train.add_argument("--algo", default="ppo", help="ppo, a2c or dqn (default: ppo)")
+    train.add_argument("--difficulty", default="hard", help="warmup, medium or hard")
+    train.add_argument("--config", type=Path, help="a YAML file in the format of ppo.yaml")
+    train.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one setting, e.g. --set hyperparams.learning_rate=1e-4",
+    )
+    train.add_argument("--timesteps", type=int, help="total environment steps")
+    train.add_argument("--n-envs", type=int, help="environments in the batched VecEnv")
+    train.add_argument("--seed", type=int, help="training seed")
+    train.add_argument(
+        "--curriculum",
+        action="store_true",
+        help="promote warmup -> medium -> difficulty on evaluation success",
+    )
+    train.add_argument(
+        "--randomise", action="store_true", help="randomise the start, goal and heading in bands"
+    )
+    train.add_argument("--out", type=Path, help="run folder (default: runs/<algo>_<difficulty>)")
+    train.add_argument("--resume", action="store_true", help="continue the run in --out")
+    train.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    train.set_defaults(run=_run_train)
 
     movingai = commands.add_parser(
         "movingai",
@@ -278,6 +315,39 @@ def _run_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_train(args: argparse.Namespace) -> int:
+    from navbench.agents.config import load_train_config
+    from navbench.agents.training import train
+
+    overrides = list(args.set)
+    for flag, key in (
+        (args.timesteps, "total_timesteps"),
+        (args.n_envs, "n_envs"),
+        (args.seed, "seed"),
+    ):
+        if flag is not None:
+            overrides.append(f"{key}={flag}")
+    if args.curriculum:
+        overrides.append("curriculum=true")
+    if args.randomise:
+        overrides.append("randomise=true")
+    config = load_train_config(args.algo, args.difficulty, args.config, overrides)
+    run_dir = args.out or Path("runs") / f"{args.algo}_{args.difficulty}"
+    command = "navbench " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["train"] else None
+    try:
+        path = train(
+            config, run_dir, resume=args.resume, command=command, progress_bar=not args.no_progress
+        )
+    except KeyboardInterrupt:
+        print(
+            f"navbench: interrupted; the model and a checkpoint are saved in {run_dir}",
+            file=sys.stderr,
+        )
+        return 130
+    print(f"trained {config.algo} for {config.total_timesteps} steps; model saved to {path}")
+    return 0
+
+
 def _run_movingai(args: argparse.Namespace) -> int:
     from navbench.planners.movingai import check_scen
 
@@ -312,6 +382,7 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         inflation=args.inflation,
         corner_cutting=args.corner_cutting,
         simplify=args.simplify,
+        model=str(args.model) if args.model is not None else None,
     )
     episodes_path = args.out / "episodes.csv"
     summary_path = args.csv or args.out / "baselines.csv"

@@ -25,10 +25,15 @@ def observation_space(config: EnvConfig) -> spaces.Box:
     return spaces.Box(low, high, dtype=np.float32)
 
 
+#: Maps drawn on reset have seeds of at least this, so that no training map is ever one of a
+#: test suite (test suites use small seeds, like the thesis's 123-222).
+TRAIN_SEED_MIN = 1_000_000
+
+
 def new_scenario(profile: Profile, config: EnvConfig, rng: np.random.Generator) -> Scenario:
     """A fresh map whose own seed is drawn from ``rng``, so that every map can be regenerated
     from the seed recorded on it."""
-    return generate_scenario(profile, int(rng.integers(0, 2**31 - 1)), config)
+    return generate_scenario(profile, int(rng.integers(TRAIN_SEED_MIN, 2**31 - 1)), config)
 
 
 class NavigationEnv(gym.Env):

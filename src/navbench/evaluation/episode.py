@@ -64,7 +64,7 @@ def run_episode(
             plan = method.plan(scenario, seed, budget)
             if plan.planning_time_s is None:
                 plan = _with_time(plan, time.perf_counter() - started)
-        except Exception as exc:
+        except Exception as exc:  # a failing planner is data, not a crash
             return EpisodeResult("error", message=f"{type(exc).__name__}: {exc}")
         if not plan.success:
             return EpisodeResult(

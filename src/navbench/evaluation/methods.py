@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -18,7 +19,9 @@ PLANNERS = (
     "bitstar",
     "prmstar",
 )
-ALGORITHMS = PLANNERS
+#: Learned policies (Stable-Baselines3 models).
+LEARNED = ("ppo", "a2c", "dqn")
+ALGORITHMS = PLANNERS + LEARNED
 
 
 @dataclass(frozen=True)
@@ -35,6 +38,8 @@ class MethodOptions:
     """Exact solver: polygon segments per quarter circle of a rounded corner."""
     simplify: bool = False
     """OMPL planners: shortcut and smooth the path after planning."""
+    model: str | None = None
+    """Learned policies: the model file (default: the model navbench ships)."""
 
 
 def parse_algorithms(text: str) -> tuple[str, ...]:
@@ -67,4 +72,14 @@ def make_method(name: str, options: MethodOptions) -> Any:
         from navbench.planners.ompl_base import make_ompl_planner
 
         return make_ompl_planner(name, simplify=options.simplify)
+    if name in LEARNED:
+        return _policy(name, options.model)
     raise InputError(f"unknown algorithm {name!r}; known algorithms are {', '.join(ALGORITHMS)}")
+
+
+@functools.lru_cache(maxsize=8)
+def _policy(name: str, model: str | None) -> Any:
+    """Load each model once per process (a worker runs many scenarios with it)."""
+    from navbench.agents.policies import load_policy
+
+    return load_policy(name, model)

@@ -118,7 +118,7 @@ def _run_task(task: _Task) -> tuple[int, float | None, float | None, list[Episod
             continue
         try:
             method = make_method(algorithm, task.options)
-        except Exception as exc:
+        except Exception as exc:  # a method that cannot be built is an error row
             results.append(EpisodeResult("error", message=f"{type(exc).__name__}: {exc}"))
             continue
         results.append(run_episode(method, task.scenario, task.seed, task.config, task.budget))

@@ -89,7 +89,7 @@ def run_forked(fn: Any, *args: Any) -> Any:
         os.close(read_end)
         try:
             payload = pickle.dumps(("ok", fn(*args)))
-        except BaseException as exc:
+        except BaseException as exc:  # everything goes back to the parent
             payload = pickle.dumps(("error", f"{type(exc).__name__}: {exc}"))
         with os.fdopen(write_end, "wb") as out:
             out.write(payload)

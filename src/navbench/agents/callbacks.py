@@ -1,0 +1,127 @@
+"""Training callbacks: evaluation on a fixed held-out suite, best model, curriculum promotion."""
+
+from __future__ import annotations
+
+import csv
+import io
+import statistics
+from pathlib import Path
+from typing import Any
+
+from stable_baselines3.common.callbacks import BaseCallback
+
+from navbench.agents.config import TrainConfig
+from navbench.agents.training import _save_state, eval_suite, stage_profile
+from navbench.evaluation.episode import run_episode
+from navbench.planners.optimal import shortest_path
+from navbench.scenario import write_atomic
+
+EVAL_COLUMNS = (
+    "timesteps",
+    "stage",
+    "difficulty",
+    "episodes",
+    "success_rate",
+    "collisions",
+    "timeouts",
+    "mean_reward",
+    "mean_optimality_ratio",
+    "promoted",
+)
+
+
+class SuiteEvalCallback(BaseCallback):
+    """Every ``eval_freq`` steps: run the model deterministically on the stage's held-out suite
+    through the one episode loop, log ``eval/*`` scalars (success rate included) to
+    TensorBoard, append a row to ``evaluations.csv``, keep ``best_model.zip`` (on the final
+    stage, by success rate then optimality), and promote the curriculum when the success rate
+    reaches the threshold."""
+
+    def __init__(self, config: TrainConfig, run_dir: Path, state: dict[str, Any]) -> None:
+        super().__init__()
+        self.config = config
+        self.run_dir = Path(run_dir)
+        self.state = state
+        self._suites: dict[str, tuple[Any, list[float]]] = {}
+        self._last = state.get("last_eval", state["timesteps"])
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps - self._last >= self.config.eval_freq:
+            self._last = self.num_timesteps
+            self.evaluate()
+        return True
+
+    def _suite(self, difficulty: str) -> tuple[Any, list[float]]:
+        if difficulty not in self._suites:
+            suite = eval_suite(self.config, difficulty)
+            self._suites[difficulty] = (suite, [shortest_path(s).length for s in suite])
+        return self._suites[difficulty]
+
+    def evaluate(self) -> dict[str, Any]:
+        stage = self.state["stage"]
+        difficulty = self.state["stages"][stage]
+        suite, optima = self._suite(difficulty)
+        results = [run_episode(self.model, s, 0, self.config.env) for s in suite]
+        solved = [(r, o) for r, o in zip(results, optima) if r.success]
+        row: dict[str, Any] = {
+            "timesteps": self.num_timesteps,
+            "stage": stage,
+            "difficulty": difficulty,
+            "episodes": len(results),
+            "success_rate": len(solved) / len(results),
+            "collisions": sum(r.outcome == "collision" for r in results),
+            "timeouts": sum(r.outcome == "timeout" for r in results),
+            "mean_reward": statistics.fmean(r.reward for r in results),
+            "mean_optimality_ratio": (
+                statistics.fmean(r.path_length / o for r, o in solved) if solved else None
+            ),
+            "promoted": False,
+        }
+        for key in ("success_rate", "mean_reward", "collisions", "timeouts"):
+            self.logger.record(f"eval/{key}", row[key])
+        if row["mean_optimality_ratio"] is not None:
+            self.logger.record("eval/optimality_ratio", row["mean_optimality_ratio"])
+        self.logger.record("curriculum/stage", stage)
+        final = stage == len(self.state["stages"]) - 1
+        if final:
+            self._keep_best(row)
+        elif self.config.curriculum and row["success_rate"] >= self.config.curriculum_threshold:
+            self._promote(row)
+        self.logger.dump(self.num_timesteps)
+        self.state["last_eval"] = self.num_timesteps
+        self._append(row)
+        _save_state(self.config, self.run_dir, self.state)
+        return row
+
+    def _keep_best(self, row: dict[str, Any]) -> None:
+        ratio = row["mean_optimality_ratio"] or float("inf")
+        score = (row["success_rate"], -ratio)
+        best = self.state.get("best")
+        if best is None or score > (best["success_rate"], -best["ratio"]):
+            self.state["best"] = {
+                "timesteps": self.num_timesteps,
+                "success_rate": row["success_rate"],
+                "ratio": ratio,
+            }
+            self.model.save(self.run_dir / "best_model.zip")
+
+    def _promote(self, row: dict[str, Any]) -> None:
+        stage = self.state["stage"] + 1
+        difficulty = self.state["stages"][stage]
+        self.training_env.set_attr("profile", stage_profile(self.config, difficulty))
+        self.state["stage"] = stage
+        self.state["promotions"].append(
+            {"timesteps": self.num_timesteps, "to": difficulty, "success_rate": row["success_rate"]}
+        )
+        row["promoted"] = True
+        self.logger.record("curriculum/promoted_to", stage)
+
+    def _append(self, row: dict[str, Any]) -> None:
+        path = self.run_dir / "evaluations.csv"
+        old = path.read_text() if path.exists() else ""
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=EVAL_COLUMNS, lineterminator="\n")
+        if not old:
+            writer.writeheader()
+        writer.writerow({k: "" if v is None else v for k, v in row.items()})
+        write_atomic(path, old + buffer.getvalue())

@@ -1,0 +1,211 @@
+"""Typed training configuration, read from the per-algorithm YAML files (rl-zoo3 style).
+
+``agents/hyperparams/<algo>.yaml`` holds one section per difficulty profile. A section sets the
+fields of :class:`TrainConfig` and, under ``hyperparams``, those of the algorithm's
+hyperparameter dataclass. Anything can be overridden from the command line with
+``--set key=value`` (``hyperparams.learning_rate=1e-4``). An unknown key or a value of the
+wrong type is an error that names the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from navbench.config import InputError, from_mapping
+from navbench.env.config import EnvConfig
+
+ALGORITHMS = ("ppo", "a2c", "dqn")
+
+
+@dataclass(frozen=True)
+class PPOHyperparams:
+    """Stable-Baselines3 PPO; the defaults are the thesis's."""
+
+    n_steps_total: int = 4096
+    """Rollout length summed over all environments (each env collects n_steps_total / n_envs)."""
+    batch_size: int = 1024
+    learning_rate: float = 3e-4
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.01
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    n_epochs: int = 10
+    policy_layers: tuple[int, ...] = (128, 128)
+    """Hidden layers of the policy network."""
+    value_layers: tuple[int, ...] = (128, 128)
+    """Hidden layers of the separate value network."""
+
+
+@dataclass(frozen=True)
+class A2CHyperparams:
+    """Stable-Baselines3 A2C."""
+
+    n_steps_total: int = 80
+    """Rollout length summed over all environments."""
+    learning_rate: float = 7e-4
+    gamma: float = 0.99
+    gae_lambda: float = 1.0
+    ent_coef: float = 0.01
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    policy_layers: tuple[int, ...] = (128, 128)
+    value_layers: tuple[int, ...] = (128, 128)
+
+
+@dataclass(frozen=True)
+class DQNHyperparams:
+    """Stable-Baselines3 DQN."""
+
+    learning_rate: float = 1e-4
+    buffer_size: int = 200_000
+    learning_starts: int = 10_000
+    batch_size: int = 256
+    gamma: float = 0.99
+    train_freq: int = 4
+    gradient_steps: int = 1
+    target_update_interval: int = 5_000
+    exploration_fraction: float = 0.2
+    exploration_final_eps: float = 0.05
+    q_layers: tuple[int, ...] = (128, 128)
+
+
+HYPERPARAMS: dict[str, type] = {"ppo": PPOHyperparams, "a2c": A2CHyperparams, "dqn": DQNHyperparams}
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Everything that defines a training run."""
+
+    algo: str = "ppo"
+    """``ppo``, ``a2c`` or ``dqn``."""
+    difficulty: str = "hard"
+    """Profile of the training maps (the last stage, with a curriculum)."""
+    total_timesteps: int = 1_000_000
+    n_envs: int = 16
+    """Environments in the batched VecEnv."""
+    seed: int = 0
+    torch_threads: int = 1
+    """PyTorch threads; on 2 cores one thread beats two for these small networks."""
+    eval_freq: int = 50_000
+    """Evaluate every this many environment steps (summed over envs)."""
+    eval_episodes: int = 50
+    """Size of the held-out evaluation suite (seeds from EVAL_SEED)."""
+    checkpoint_freq: int = 100_000
+    curriculum: bool = False
+    """Train warmup -> medium -> difficulty, promoting when evaluation success passes the
+    threshold."""
+    curriculum_threshold: float = 0.9
+    randomise: bool = False
+    """Domain randomisation: draw start, goal and heading from bands."""
+    start_band: tuple[float, float] = (8.0, 200.0)
+    goal_band: tuple[float, float] = (8.0, 200.0)
+    heading_band: float = 3.141592653589793
+    env: EnvConfig = field(default_factory=EnvConfig)
+    hyperparams: dict[str, Any] = field(default_factory=dict)
+    """Fields of the algorithm's hyperparameter dataclass (validated against it)."""
+
+    def __post_init__(self) -> None:
+        if self.algo not in ALGORITHMS:
+            raise InputError(f"algo must be one of {', '.join(ALGORITHMS)}, got {self.algo!r}")
+        for name in (
+            "total_timesteps",
+            "n_envs",
+            "eval_freq",
+            "eval_episodes",
+            "checkpoint_freq",
+            "torch_threads",
+        ):
+            if getattr(self, name) < 1:
+                raise InputError(f"{name} must be at least 1, got {getattr(self, name)}")
+        if not 0 <= self.curriculum_threshold <= 1:
+            raise InputError(
+                f"curriculum_threshold must be in [0, 1], got {self.curriculum_threshold}"
+            )
+        self.algo_params()  # validates hyperparams
+
+    def algo_params(self) -> Any:
+        """The hyperparameters as the algorithm's typed dataclass."""
+        return from_mapping(HYPERPARAMS[self.algo], self.hyperparams, "hyperparams")
+
+    def to_dict(self) -> dict[str, Any]:
+        data = dataclasses.asdict(self)
+        data["hyperparams"] = dataclasses.asdict(self.algo_params())
+        return _lists(data)
+
+
+def _lists(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _lists(v) for k, v in value.items()}
+    if isinstance(value, tuple | list):
+        return [_lists(v) for v in value]
+    return value
+
+
+def default_file(algo: str) -> Path:
+    """The YAML file shipped for ``algo``."""
+    return Path(str(resources.files("navbench.agents") / "hyperparams" / f"{algo}.yaml"))
+
+
+def read_yaml(path: Path) -> dict[str, Any]:
+    import yaml
+
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    except yaml.YAMLError as exc:
+        raise InputError(f"{path}: not valid YAML: {exc}") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: must hold a mapping")
+    return data
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """``"hyperparams.learning_rate=1e-4"`` -> ``(["hyperparams", "learning_rate"], 1e-4)``,
+    the value read as YAML (so numbers, booleans and lists have their types)."""
+    import yaml
+
+    if "=" not in text:
+        raise InputError(f"--set takes key=value, got {text!r}")
+    key, raw = text.split("=", 1)
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError:
+        value = raw
+    return key.strip().split("."), value
+
+
+def load_train_config(
+    algo: str, difficulty: str, path: Path | None = None, overrides: list[str] = ()
+) -> TrainConfig:
+    """The configuration for ``algo`` on ``difficulty``: the section of the YAML file, then the
+    overrides. Raises :class:`InputError` naming any unknown key or ill-typed value."""
+    if algo not in ALGORITHMS:
+        raise InputError(f"unknown algorithm {algo!r} to train; known: {', '.join(ALGORITHMS)}")
+    path = path or default_file(algo)
+    data = read_yaml(path)
+    section = data.get(difficulty, {})
+    if not isinstance(section, dict):
+        raise InputError(f"{path}: section {difficulty!r} must be a mapping")
+    merged: dict[str, Any] = {"algo": algo, "difficulty": difficulty, **section}
+    for text in overrides:
+        keys, value = parse_override(text)
+        target = merged
+        for k in keys[:-1]:
+            target = target.setdefault(k, {})
+            if not isinstance(target, dict):
+                raise InputError(f"--set {text}: {k} is not a section")
+        target[keys[-1]] = value
+    hyper = merged.pop("hyperparams", {}) or {}
+    if not isinstance(hyper, dict):
+        raise InputError(f"{path}: hyperparams must be a mapping")
+    where = f"{path.name}[{difficulty}]"
+    config = from_mapping(TrainConfig, merged, where)
+    from_mapping(HYPERPARAMS[algo], hyper, f"{where}.hyperparams")
+    return dataclasses.replace(config, hyperparams=hyper)

@@ -1,0 +1,94 @@
+"""Loading trained Stable-Baselines3 models as methods of the one episode loop."""
+
+from __future__ import annotations
+
+import hashlib
+import zipfile
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from navbench.config import InputError
+from navbench.env.config import EnvConfig
+from navbench.env.navigation import observation_space
+
+LEARNED = ("ppo", "a2c", "dqn")
+
+
+def shipped_model(algo: str = "ppo") -> Path:
+    """The model navbench ships for ``algo`` (trained by ``navbench train``; see its
+    ``.json`` beside it for the command, configuration and training curve)."""
+    return Path(str(resources.files("navbench") / "models" / f"{algo}_hard.zip"))
+
+
+class LearnedPolicy:
+    """A trained model answering ``predict(obs)`` deterministically."""
+
+    def __init__(self, algo: str, model: Any, path: Path) -> None:
+        self.algo = algo
+        self.model = model
+        self.path = path
+        self.name = algo
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[Any, Any]:
+        return self.model.predict(observation, deterministic=True)
+
+    def options(self) -> dict[str, Any]:
+        digest = hashlib.sha256(self.path.read_bytes()).hexdigest()[:16]
+        return {"model": str(self.path), "model_sha256": digest}
+
+
+def load_policy(
+    algo: str, path: str | Path | None = None, config: EnvConfig | None = None
+) -> LearnedPolicy:
+    """Load the ``algo`` model at ``path`` (default: the shipped one) and check its spaces.
+
+    Raises:
+        InputError: when the file is missing or not a model, or when its observation or action
+            space differs from the environment's (both are named).
+    """
+    import stable_baselines3 as sb3
+    from gymnasium import spaces
+
+    if algo not in LEARNED:
+        raise InputError(f"unknown learned algorithm {algo!r}; known: {', '.join(LEARNED)}")
+    path = Path(path) if path is not None else shipped_model(algo)
+    if not path.exists():
+        hint = "" if path != shipped_model(algo) else " (navbench ships no model for it)"
+        raise InputError(f"{path}: no such model file{hint}; train one with navbench train")
+    if not zipfile.is_zipfile(path):
+        raise InputError(f"{path}: not a Stable-Baselines3 model (not a zip archive)")
+    cls = {"ppo": sb3.PPO, "a2c": sb3.A2C, "dqn": sb3.DQN}[algo]
+    try:
+        model = cls.load(path, device="cpu")
+    except Exception as exc:  # any failure to load is the file's fault
+        raise InputError(f"{path}: cannot load it as a {algo} model: {exc}") from None
+    expected_obs = observation_space(config or EnvConfig())
+    expected_act = spaces.Discrete(3)
+    if model.observation_space != expected_obs or model.action_space != expected_act:
+        raise InputError(
+            f"{path}: the model's spaces do not match the environment's: observation "
+            f"{_brief(model.observation_space)} vs {_brief(expected_obs)}, action "
+            f"{_brief(model.action_space)} vs {_brief(expected_act)}"
+        )
+    return LearnedPolicy(algo, model, path)
+
+
+def _brief(space: Any) -> str:
+    """``Box(31,) float32 in [-1, 1]`` rather than the full bounds arrays."""
+    from gymnasium import spaces
+
+    if isinstance(space, spaces.Box):
+        return (
+            f"Box{space.shape} {space.dtype} in [{float(np.min(space.low)):g}, "
+            f"{float(np.max(space.high)):g}]"
+        )
+    return str(space)

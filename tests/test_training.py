@@ -1,0 +1,210 @@
+"""Training: typed configuration, every algorithm for a few hundred steps, resume, Ctrl-C,
+curriculum, and loading models back with clear errors."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from navbench.agents.config import load_train_config
+from navbench.agents.policies import load_policy
+from navbench.agents.training import latest_checkpoint, read_evaluations, train
+from navbench.cli import main
+from navbench.config import InputError
+from navbench.env.config import EnvConfig
+from navbench.evaluation.episode import run_episode
+
+TINY = ["n_envs=4", "eval_freq=200", "eval_episodes=2", "checkpoint_freq=128"]
+TINY_HYPER = {
+    "ppo": ["hyperparams.n_steps_total=64", "hyperparams.batch_size=32", "hyperparams.n_epochs=1"],
+    "a2c": ["hyperparams.n_steps_total=32"],
+    "dqn": ["hyperparams.learning_starts=50", "hyperparams.buffer_size=1000"],
+}
+
+
+def tiny_config(algo, steps=256, extra=()):
+    return load_train_config(
+        algo, "warmup", overrides=[f"total_timesteps={steps}", *TINY, *TINY_HYPER[algo], *extra]
+    )
+
+
+def test_defaults_are_the_thesis_hyperparameters():
+    config = load_train_config("ppo", "hard")
+    params = config.algo_params()
+    assert (params.n_steps_total, params.batch_size, params.learning_rate) == (4096, 1024, 3e-4)
+    assert (params.gamma, params.gae_lambda, params.clip_range) == (0.99, 0.95, 0.2)
+    assert (params.ent_coef, params.n_epochs) == (0.01, 10)
+    assert params.policy_layers == params.value_layers == (128, 128)
+
+
+def test_unknown_keys_and_wrong_types_are_errors_naming_the_key(tmp_path):
+    with pytest.raises(InputError, match="unknown key 'learning_rat'"):
+        load_train_config("ppo", "hard", overrides=["hyperparams.learning_rat=1"])
+    with pytest.raises(InputError, match="batch_size must be an integer"):
+        load_train_config("ppo", "hard", overrides=["hyperparams.batch_size=big"])
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("hard:\n  total_timestep: 5\n")
+    with pytest.raises(InputError, match="bad.yaml\\[hard\\]: unknown key 'total_timestep'"):
+        load_train_config("ppo", "hard", path=bad)
+    with pytest.raises(InputError, match="unknown algorithm 'sac'"):
+        load_train_config("sac", "hard")
+
+
+@pytest.mark.parametrize("algo", ["ppo", "a2c", "dqn"])
+def test_each_algorithm_trains_briefly_and_evaluates(algo, tmp_path):
+    path = train(tiny_config(algo), tmp_path / algo, progress_bar=False)
+    policy = load_policy(algo, path)
+    assert policy.model.num_timesteps >= 256
+    result = run_episode(policy, load_suite_scenario(), 0, EnvConfig())
+    assert result.outcome in {"goal", "collision", "timeout"}
+    assert result.decision_time_s > 0
+    saved = json.loads((tmp_path / algo / "config.json").read_text())
+    assert saved["config"]["algo"] == algo and saved["state"]["timesteps"] >= 256
+    assert read_evaluations(tmp_path / algo)[0]["difficulty"] == "warmup"
+    assert list((tmp_path / algo / "tb").iterdir())  # TensorBoard events were written
+
+
+def load_suite_scenario():
+    from navbench.scenario import generate_scenario
+
+    return generate_scenario("warmup", 5)
+
+
+def test_resume_continues_with_the_step_count_intact(tmp_path):
+    run = tmp_path / "run"
+    train(tiny_config("ppo", steps=256), run, progress_bar=False)
+    assert latest_checkpoint(run).name == "model_256_steps.zip"
+    with pytest.raises(InputError, match="already holds a run"):
+        train(tiny_config("ppo", steps=512), run, progress_bar=False)
+    path = train(tiny_config("ppo", steps=512), run, resume=True, progress_bar=False)
+    model = load_policy("ppo", path).model
+    assert model.num_timesteps == 512
+    state = json.loads((run / "config.json").read_text())["state"]
+    assert state["timesteps"] == 512 and state["resumes"] == 1
+    with pytest.raises(InputError, match="nothing to resume"):
+        train(tiny_config("ppo"), tmp_path / "empty", resume=True, progress_bar=False)
+
+
+def test_curriculum_promotes_on_a_toy_threshold(tmp_path):
+    config = load_train_config(
+        "ppo",
+        "hard",
+        overrides=[
+            "total_timesteps=640",
+            *TINY,
+            *TINY_HYPER["ppo"],
+            "curriculum=true",
+            "curriculum_threshold=0.0",
+        ],
+    )
+    train(config, tmp_path / "run", progress_bar=False)
+    state = json.loads((tmp_path / "run" / "config.json").read_text())["state"]
+    assert state["stages"] == ["warmup", "medium", "hard"]
+    assert [p["to"] for p in state["promotions"]] == ["medium", "hard"]
+    rows = read_evaluations(tmp_path / "run")
+    assert [r["difficulty"] for r in rows][:3] == ["warmup", "medium", "hard"]
+    assert rows[0]["promoted"] == "True"
+
+
+def test_ctrl_c_saves_the_model_before_exiting(tmp_path):
+    run = tmp_path / "run"
+    argv = [
+        sys.executable,
+        "-m",
+        "navbench.cli",
+        "train",
+        "--difficulty",
+        "warmup",
+        "--timesteps",
+        "10000000",
+        "--n-envs",
+        "4",
+        "--out",
+        str(run),
+        "--no-progress",
+        "--set",
+        "hyperparams.n_steps_total=64",
+        "--set",
+        "hyperparams.batch_size=32",
+        "--set",
+        "hyperparams.n_epochs=1",
+        "--set",
+        "eval_freq=100000000",
+    ]
+    process = subprocess.Popen(
+        argv, stderr=subprocess.PIPE, text=True, env={**os.environ, "SDL_VIDEODRIVER": "dummy"}
+    )
+    deadline = time.time() + 120
+    while not (run / "config.json").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(3)  # let it train for a moment
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    assert "interrupted" in err and (run / "model.zip").exists()
+    state = json.loads((run / "config.json").read_text())["state"]
+    assert state["interrupted"] and state["timesteps"] > 0
+    assert latest_checkpoint(run).name == f"model_{state['timesteps']}_steps.zip"
+
+
+def test_bad_model_files_get_clear_errors(tmp_path):
+    with pytest.raises(InputError, match="no such model file"):
+        load_policy("ppo", tmp_path / "missing.zip")
+    (tmp_path / "junk.zip").write_bytes(b"not a model")
+    with pytest.raises(InputError, match="not a Stable-Baselines3 model"):
+        load_policy("ppo", tmp_path / "junk.zip")
+    narrow = tiny_config("ppo", extra=["env.n_rays=12"])
+    path = train(narrow, tmp_path / "narrow", progress_bar=False)
+    with pytest.raises(
+        InputError, match=r"observation Box\(19,\) float32 in \[-1, 1\] vs Box\(31,\)"
+    ):
+        load_policy("ppo", path)
+
+
+def test_evaluate_runs_a_trained_policy_through_the_cli(tmp_path, capsys):
+    path = train(tiny_config("ppo"), tmp_path / "run", progress_bar=False)
+    out = tmp_path / "results"
+    assert (
+        main(
+            [
+                "evaluate",
+                "--algo",
+                "ppo,astar",
+                "--model",
+                str(path),
+                "--difficulty",
+                "warmup",
+                "--episodes",
+                "2",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
+    text = (out / "episodes.csv").read_text().splitlines()
+    ppo_rows = [line for line in text if ",ppo," in line]
+    assert len(ppo_rows) == 2
+    assert (
+        main(
+            [
+                "evaluate",
+                "--algo",
+                "ppo",
+                "--model",
+                str(tmp_path / "none.zip"),
+                "--episodes",
+                "1",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == 2
+    )
+    assert "no such model file" in capsys.readouterr().err
