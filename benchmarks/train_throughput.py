@@ -26,10 +26,22 @@ TARGET_RATIO = 6.0
 
 
 def steps_per_second(venv: VecEnv, steps: int) -> float:
-    model = PPO("MlpPolicy", venv, n_steps=4096 // venv.num_envs, batch_size=1024,
-                learning_rate=3e-4, gamma=0.99, gae_lambda=0.95, clip_range=0.2, ent_coef=0.01,
-                n_epochs=10, policy_kwargs={"net_arch": {"pi": [128, 128], "vf": [128, 128]}},
-                seed=0, device="cpu", verbose=0)
+    model = PPO(
+        "MlpPolicy",
+        venv,
+        n_steps=4096 // venv.num_envs,
+        batch_size=1024,
+        learning_rate=3e-4,
+        gamma=0.99,
+        gae_lambda=0.95,
+        clip_range=0.2,
+        ent_coef=0.01,
+        n_epochs=10,
+        policy_kwargs={"net_arch": {"pi": [128, 128], "vf": [128, 128]}},
+        seed=0,
+        device="cpu",
+        verbose=0,
+    )
     model.learn(4096)  # warm up: compile the kernels, allocate the buffers
     start = time.perf_counter()
     model.learn(steps, reset_num_timesteps=False)
@@ -47,8 +59,10 @@ def main() -> None:
     for n in (int(v) for v in args.n_envs.split(",")):
         rate = steps_per_second(NavigationVecEnv(n), args.steps)
         verdict = "meets" if rate >= TARGET_RATIO * reference else "MISSES"
-        print(f"batched NavigationVecEnv, {n:>3} envs: {rate:8,.0f} steps/s, "
-              f"{rate / reference:4.1f}x ({verdict} the {TARGET_RATIO:g}x target)")
+        print(
+            f"batched NavigationVecEnv, {n:>3} envs: {rate:8,.0f} steps/s, "
+            f"{rate / reference:4.1f}x ({verdict} the {TARGET_RATIO:g}x target)"
+        )
 
 
 if __name__ == "__main__":
