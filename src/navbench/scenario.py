@@ -23,7 +23,7 @@ import json
 import math
 import os
 import tempfile
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -809,7 +809,3 @@ def _pair(value: Any, where: str) -> tuple[float, float]:
         raise InputError(f"{where} must be [x, y], got {value!r}")
     return (_number(value[0], where), _number(value[1], where))
 
-
-def scenarios_of(source: Suite | Iterable[Scenario]) -> Sequence[Scenario]:
-    """The scenarios of a suite, or the given scenarios as a tuple."""
-    return source.scenarios if isinstance(source, Suite) else tuple(source)
