@@ -208,3 +208,31 @@ def test_evaluate_runs_a_trained_policy_through_the_cli(tmp_path, capsys):
         == 2
     )
     assert "no such model file" in capsys.readouterr().err
+
+
+def test_goal_frame_features_rotate_the_goal_into_the_robot_frame(tmp_path):
+    import math
+
+    import numpy as np
+    import torch
+
+    from navbench.agents.features import GoalFrameFeatures
+    from navbench.env.navigation import observation_space
+
+    space = observation_space(EnvConfig())
+    obs = np.zeros((2, 31), dtype=np.float32)
+    obs[0, [2, 3, 5, 6]] = [1, 0, 0, 1]  # heading +x, goal along +y: to the left (+angle)
+    h = math.pi / 2
+    obs[1, [2, 3, 5, 6]] = [math.cos(h), math.sin(h), 0, 1]  # facing the goal
+    features = GoalFrameFeatures(space)(torch.as_tensor(obs)).numpy()
+    assert features.shape == (2, 33) and np.array_equal(features[:, :31], obs)
+    assert features[0, 31:] == pytest.approx([0, 1]) and features[1, 31:] == pytest.approx([1, 0])
+    path = train(
+        tiny_config("ppo", extra=["hyperparams.features=goal_frame"]),
+        tmp_path / "r",
+        progress_bar=False,
+    )
+    policy = load_policy("ppo", path)
+    assert isinstance(policy.model.policy.features_extractor, GoalFrameFeatures)
+    with pytest.raises(InputError, match="features must be one of"):
+        tiny_config("ppo", extra=["hyperparams.features=pixels"])

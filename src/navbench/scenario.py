@@ -808,4 +808,3 @@ def _pair(value: Any, where: str) -> tuple[float, float]:
     if not isinstance(value, list) or len(value) != 2:
         raise InputError(f"{where} must be [x, y], got {value!r}")
     return (_number(value[0], where), _number(value[1], where))
-

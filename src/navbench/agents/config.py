@@ -13,12 +13,13 @@ import dataclasses
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from navbench.config import InputError, from_mapping
 from navbench.env.config import EnvConfig
 
 ALGORITHMS = ("ppo", "a2c", "dqn")
+Features = Literal["observation", "goal_frame"]
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,9 @@ class PPOHyperparams:
     """Hidden layers of the policy network."""
     value_layers: tuple[int, ...] = (128, 128)
     """Hidden layers of the separate value network."""
+    features: Features = "observation"
+    """What the networks see: the observation, or ``goal_frame``: the observation plus the goal
+    direction rotated into the robot's frame (see :mod:`navbench.agents.features`)."""
 
 
 @dataclass(frozen=True)
@@ -56,6 +60,7 @@ class A2CHyperparams:
     max_grad_norm: float = 0.5
     policy_layers: tuple[int, ...] = (128, 128)
     value_layers: tuple[int, ...] = (128, 128)
+    features: Features = "observation"
 
 
 @dataclass(frozen=True)
@@ -73,6 +78,7 @@ class DQNHyperparams:
     exploration_fraction: float = 0.2
     exploration_final_eps: float = 0.05
     q_layers: tuple[int, ...] = (128, 128)
+    features: Features = "observation"
 
 
 HYPERPARAMS: dict[str, type] = {"ppo": PPOHyperparams, "a2c": A2CHyperparams, "dqn": DQNHyperparams}

@@ -83,22 +83,25 @@ def build_model(config: TrainConfig, venv: Any, run_dir: Path) -> Any:
         "verbose": 0,
         "tensorboard_log": str(run_dir / "tb"),
     }
+    policy_kwargs: dict[str, Any] = {}
+    if params.features == "goal_frame":
+        from navbench.agents.features import GoalFrameFeatures
+
+        policy_kwargs["features_extractor_class"] = GoalFrameFeatures
+    structural = ("n_steps_total", "policy_layers", "value_layers", "q_layers", "features")
+    kwargs = {k: v for k, v in dataclasses.asdict(params).items() if k not in structural}
     if config.algo in ("ppo", "a2c"):
-        n_steps = max(1, params.n_steps_total // config.n_envs)
-        kwargs = {
-            k: v
-            for k, v in dataclasses.asdict(params).items()
-            if k not in ("n_steps_total", "policy_layers", "value_layers")
+        policy_kwargs["net_arch"] = {
+            "pi": list(params.policy_layers),
+            "vf": list(params.value_layers),
         }
-        net = {"pi": list(params.policy_layers), "vf": list(params.value_layers)}
         cls = sb3.PPO if config.algo == "ppo" else sb3.A2C
+        n_steps = max(1, params.n_steps_total // config.n_envs)
         return cls(
-            "MlpPolicy", venv, n_steps=n_steps, policy_kwargs={"net_arch": net}, **kwargs, **common
+            "MlpPolicy", venv, n_steps=n_steps, policy_kwargs=policy_kwargs, **kwargs, **common
         )
-    kwargs = {k: v for k, v in dataclasses.asdict(params).items() if k != "q_layers"}
-    return sb3.DQN(
-        "MlpPolicy", venv, policy_kwargs={"net_arch": list(params.q_layers)}, **kwargs, **common
-    )
+    policy_kwargs["net_arch"] = list(params.q_layers)
+    return sb3.DQN("MlpPolicy", venv, policy_kwargs=policy_kwargs, **kwargs, **common)
 
 
 def make_callbacks(config: TrainConfig, run_dir: Path, state: dict[str, Any]) -> list[Any]:

@@ -1,0 +1,27 @@
+"""A features extractor that hands the network the goal's bearing in the robot's own frame.
+
+The observation gives the heading (cos, sin) and the unit vector to the goal in the arena's
+frame; turning toward the goal needs their rotation, a product an MLP only approximates. The
+extractor appends the goal vector rotated into the robot's frame (ahead, left) and passes the
+observation through unchanged, so the policy still sees exactly the environment's observation.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import torch
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+
+class GoalFrameFeatures(BaseFeaturesExtractor):
+    """Observation (31) followed by the goal direction in the robot frame (2)."""
+
+    def __init__(self, observation_space: gym.spaces.Box) -> None:
+        super().__init__(observation_space, features_dim=int(observation_space.shape[0]) + 2)
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        cos_h, sin_h = observations[:, 2], observations[:, 3]
+        gx, gy = observations[:, 5], observations[:, 6]
+        ahead = cos_h * gx + sin_h * gy
+        left = cos_h * gy - sin_h * gx
+        return torch.cat([observations, ahead[:, None], left[:, None]], dim=1)
