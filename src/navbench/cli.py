@@ -275,43 +275,35 @@ def _run_demo(args: argparse.Namespace) -> int:
     from collections import Counter
 
     from navbench.agents.scripted import GapFollower
-    from navbench.env.navigation import NavigationEnv
+    from navbench.env.config import EnvConfig
+    from navbench.evaluation.episode import run_episode
     from navbench.scenario import generate_suite, save_suite
 
-    profile = _profile(args)
-    suite = generate_suite(profile, args.count, args.seed)
+    suite = generate_suite(_profile(args), args.count, args.seed)
     suite_path = save_suite(suite, args.out / "suite.json")
-    env = NavigationEnv(profile=profile, render_mode="rgb_array")
-    controller = GapFollower(env.config)
+    config = EnvConfig()
+    controller = GapFollower(config)
     outcomes: Counter[str] = Counter()
-    shown: tuple[Any, list[tuple[float, float]], tuple[float, float, float], Any] | None = None
+    shown = None
     print(f"{'scenario':<14} {'outcome':<10} {'steps':>5} {'reward':>8} {'driven px':>9}")
     for scenario in suite.scenarios:
-        obs, _ = env.reset(options={"scenario": scenario})
-        controller.reset()
-        total, steps, driven, done, info = 0.0, 0, 0.0, False, {}
-        while not done:
-            action, _ = controller.predict(obs)
-            obs, reward, terminated, truncated, info = env.step(action)
-            total += reward
-            steps += 1
-            driven += info["distance"]
-            done = terminated or truncated
-        outcomes[info["outcome"]] += 1
-        print(f"{scenario.id:<14} {info['outcome']:<10} {steps:>5} {total:>8.2f} {driven:>9.1f}")
-        if shown is None or (info["is_success"] and not shown[3]):
-            shown = (scenario, list(env.trail), env.pose, info["is_success"])
-    solved = outcomes["goal"]
+        result = run_episode(controller, scenario, scenario.seed or 0, config)
+        outcomes[result.outcome] += 1
+        print(
+            f"{scenario.id:<14} {result.outcome:<10} {result.steps:>5} "
+            f"{result.reward:>8.2f} {result.path_length:>9.1f}"
+        )
+        if shown is None or (result.success and not shown[1].success):
+            shown = (scenario, result)
     print(
-        f"scripted gap follower on {suite.name}: {solved}/{len(suite)} reached the goal "
-        f"({', '.join(f'{k} {v}' for k, v in sorted(outcomes.items()))})"
+        f"scripted gap follower on {suite.name}: {outcomes['goal']}/{len(suite)} reached the "
+        f"goal ({', '.join(f'{k} {v}' for k, v in sorted(outcomes.items()))})"
     )
     assert shown is not None
-    scenario, trail, pose, _ = shown
+    scenario, result = shown
     picture = args.out / "episode.png"
-    _save_png(_draw(scenario, pose=pose, trail=trail), picture)
+    _save_png(_draw(scenario, pose=result.final_pose, trail=result.trail), picture)
     print(f"wrote {suite_path} and a picture of {scenario.id} to {picture}")
-    env.close()
     return 0
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -43,6 +43,10 @@ class EpisodeResult:
     min_clearance: float | None = None
     total_turning: float | None = None
     message: str | None = None
+    trail: tuple[tuple[float, float], ...] = field(default=(), repr=False)
+    """Centres visited, from the start (not written to the results files)."""
+    final_pose: tuple[float, float, float] | None = None
+    """Where the robot ended, with its heading."""
 
     @property
     def success(self) -> bool:
@@ -85,7 +89,9 @@ def run_episode(
             action = tracker.act(env.pose)
         else:
             started = time.perf_counter()
-            action, _ = method.predict(obs, deterministic=True)
+            action, _ = method.predict(
+                obs, episode_start=np.array([steps == 0]), deterministic=True
+            )
             decision += time.perf_counter() - started
         action = int(np.asarray(action))
         obs, step_reward, terminated, truncated, info = env.step(action)
@@ -112,6 +118,8 @@ def run_episode(
         decision_time_s=None if plan else decision / steps,
         min_clearance=min_clearance,
         total_turning=turns * config.turn_angle,
+        trail=tuple(trail),
+        final_pose=env.pose,
     )
 
 
