@@ -164,6 +164,68 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     train.set_defaults(run=_run_train)
 
+    plot = commands.add_parser("plot", help="draw figures from results")
+    plots = plot.add_subparsers(title="figures", metavar="FIGURE")
+    comparison = plots.add_parser("comparison", help="bars per method and metric, with intervals")
+    comparison.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    comparison.add_argument("--difficulty", help="only rows of this difficulty")
+    comparison.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
+    comparison.set_defaults(run=_run_plot_comparison)
+    training_plot = plots.add_parser("training", help="training curves from TensorBoard logs")
+    training_plot.add_argument("--logdir", type=Path, required=True)
+    training_plot.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
+    training_plot.set_defaults(run=_run_plot_training)
+    trajectory = plots.add_parser("trajectory", help="methods' paths on scenarios of a suite")
+    trajectory.add_argument("--scenarios", type=Path, required=True, help="suite file")
+    trajectory.add_argument("--index", default="0", help="scenario indices, e.g. 0 or 0,3,7")
+    trajectory.add_argument("--algo", default="astar,optimal", help="comma-separated methods")
+    trajectory.add_argument(
+        "--failures-of",
+        metavar="ALGO",
+        help="instead of --index: scenarios where ALGO failed in --episodes",
+    )
+    trajectory.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    trajectory.add_argument("--max", type=int, default=6, help="at most this many scenarios")
+    trajectory.add_argument("--model", type=Path, help="model file of a learned method")
+    trajectory.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
+    trajectory.set_defaults(run=_run_plot_trajectory)
+    plot.set_defaults(run=lambda _args: _help(plot))
+
+    render = commands.add_parser("render", help="animate one episode into a GIF")
+    render.add_argument("--algo", required=True, help="the method to run")
+    render.add_argument("--scenarios", type=Path, required=True, help="suite file")
+    render.add_argument("--index", type=int, default=0)
+    render.add_argument("--model", type=Path, help="model file of a learned method")
+    render.add_argument("--fps", type=int, default=20)
+    render.add_argument("-o", "--output", type=Path, required=True, help="GIF file")
+    render.set_defaults(run=_run_render)
+
+    watch = commands.add_parser("watch", help="watch a method drive, live in a window")
+    watch.add_argument("--algo", required=True)
+    watch.add_argument("--difficulty", default="hard")
+    watch.add_argument("--seed", type=int, default=123)
+    watch.add_argument("--episodes", type=int, default=1)
+    watch.add_argument("--model", type=Path, help="model file of a learned method")
+    watch.set_defaults(run=_run_watch)
+
+    play = commands.add_parser("play", help="drive the robot yourself with the arrow keys")
+    play.add_argument("--difficulty", default="hard")
+    play.add_argument("--seed", type=int, default=123)
+    play.set_defaults(run=_run_play)
+
+    report = commands.add_parser("report", help="write a self-contained HTML report")
+    report.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    report.add_argument("--scenarios", type=Path, help="the suite file the rows were run on")
+    report.add_argument("--model", type=Path, help="model file of a learned method")
+    report.add_argument("--max-failures", type=int, default=12)
+    report.add_argument("-o", "--output", type=Path, default=Path("results/report.html"))
+    report.set_defaults(run=_run_report)
+
+    summary = commands.add_parser("summary", help="print the summary as a Markdown table")
+    summary.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    summary.add_argument("--difficulty", help="only rows of this difficulty")
+    summary.set_defaults(run=_run_summary)
+
     movingai = commands.add_parser(
         "movingai",
         help="check grid A* against a MovingAI benchmark file",
@@ -337,6 +399,193 @@ def _run_train(args: argparse.Namespace) -> int:
         )
         return 130
     print(f"trained {config.algo} for {config.total_timesteps} steps; model saved to {path}")
+    return 0
+
+
+def _save_figure(fig: Any, path: Path) -> None:
+    """Write a figure atomically; the format follows the file name."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    try:
+        fig.savefig(tmp, dpi=120)
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _run_plot_comparison(args: argparse.Namespace) -> int:
+    from navbench.plots.comparison import comparison_figure
+    from navbench.stats import load_episodes
+
+    rows = load_episodes(str(args.episodes), args.difficulty)
+    title = f"navbench comparison — {args.difficulty or 'all difficulties'}"
+    fig, _ = comparison_figure(rows, title)
+    _save_figure(fig, args.output)
+    print(f"drew {len(rows)} episode rows to {args.output}")
+    return 0
+
+
+def _run_plot_training(args: argparse.Namespace) -> int:
+    from navbench.plots.training import find_runs, training_figure
+
+    fig, _ = training_figure(args.logdir)
+    _save_figure(fig, args.output)
+    print(f"drew {len(find_runs(args.logdir))} runs to {args.output}")
+    return 0
+
+
+def _method_options(args: argparse.Namespace) -> Any:
+    from navbench.evaluation.methods import MethodOptions
+
+    model = getattr(args, "model", None)
+    return MethodOptions(model=str(model) if model is not None else None)
+
+
+def _run_plot_trajectory(args: argparse.Namespace) -> int:
+    from navbench.evaluation.methods import parse_algorithms
+    from navbench.evaluation.replay import replay
+    from navbench.plots.trajectory import trajectory_figure
+    from navbench.scenario import load_suite
+    from navbench.stats import load_episodes
+
+    algorithms = parse_algorithms(args.algo)
+    suite = load_suite(args.scenarios)
+    if args.failures_of:
+        rows = load_episodes(str(args.episodes))
+        failed = {
+            r["scenario_id"]
+            for r in rows
+            if r["algorithm"] == args.failures_of and not r["success"]
+        }
+        chosen = [s for s in suite if s.id in failed][: args.max]
+        if not chosen:
+            raise InputError(
+                f"{args.episodes}: {args.failures_of} failed on no scenario of {args.scenarios}"
+            )
+    else:
+        try:
+            indices = [int(i) for i in args.index.split(",")]
+        except ValueError:
+            raise InputError(f"--index takes numbers like 0 or 0,3,7, got {args.index!r}") from None
+        for i in indices:
+            if not 0 <= i < len(suite):
+                raise InputError(
+                    f"--index {i} is out of range: {args.scenarios} holds {len(suite)} scenarios"
+                )
+        chosen = [suite[i] for i in indices][: args.max]
+    runs = [replay(s, algorithms, _method_options(args)) for s in chosen]
+    fig, _ = trajectory_figure(chosen, runs)
+    _save_figure(fig, args.output)
+    print(f"drew {len(chosen)} scenarios with {', '.join(algorithms)} to {args.output}")
+    return 0
+
+
+def _run_render(args: argparse.Namespace) -> int:
+    from PIL import Image
+
+    from navbench.env.config import EnvConfig
+    from navbench.evaluation.episode import run_episode
+    from navbench.evaluation.methods import make_method, parse_algorithms
+    from navbench.scenario import load_suite
+
+    (algorithm,) = parse_algorithms(args.algo)[:1]
+    suite = load_suite(args.scenarios)
+    if not 0 <= args.index < len(suite):
+        raise InputError(
+            f"--index {args.index} is out of range: {args.scenarios} holds {len(suite)} scenarios"
+        )
+    if args.output.suffix.lower() != ".gif":
+        raise InputError(f"{args.output}: the animation is written as GIF; name it *.gif")
+    scenario = suite[args.index]
+    frames: list[Any] = []
+    result = run_episode(
+        make_method(algorithm, _method_options(args)),
+        scenario,
+        scenario.seed or 0,
+        EnvConfig(),
+        render_mode="rgb_array",
+        on_frame=frames.append,
+    )
+    images = [Image.fromarray(f) for f in frames]
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    tmp = args.output.with_name(f".{args.output.stem}.tmp.gif")
+    images[0].save(tmp, save_all=True, append_images=images[1:], duration=1000 // args.fps, loop=0)
+    tmp.replace(args.output)
+    print(
+        f"{algorithm} on {scenario.id}: {result.outcome} after {result.steps} steps; "
+        f"{len(frames)} frames written to {args.output}"
+    )
+    return 0
+
+
+def _run_watch(args: argparse.Namespace) -> int:
+    from navbench.env.config import EnvConfig
+    from navbench.evaluation.episode import run_episode
+    from navbench.evaluation.methods import make_method, parse_algorithms
+    from navbench.scenario import generate_suite
+
+    (algorithm,) = parse_algorithms(args.algo)[:1]
+    method = make_method(algorithm, _method_options(args))
+    for scenario in generate_suite(_profile_of(args.difficulty), args.episodes, args.seed):
+        result = run_episode(method, scenario, scenario.seed or 0, EnvConfig(), render_mode="human")
+        print(f"{algorithm} on {scenario.id}: {result.outcome} after {result.steps} steps")
+    return 0
+
+
+def _profile_of(difficulty: str) -> Any:
+    from navbench.scenario import get_profile
+
+    return get_profile(difficulty)
+
+
+def _run_play(args: argparse.Namespace) -> int:
+    from navbench.env.play import play
+
+    outcome = play(_profile_of(args.difficulty), args.seed)
+    print(f"you finished with: {outcome}")
+    return 0
+
+
+def _run_report(args: argparse.Namespace) -> int:
+    from navbench.evaluation.replay import replay, scenario_of_row
+    from navbench.plots.comparison import comparison_figure
+    from navbench.plots.trajectory import trajectory_figure
+    from navbench.report.html import build_report, figure_data_uri, provenance
+    from navbench.scenario import load_suite
+    from navbench.stats import load_episodes
+
+    rows = load_episodes(str(args.episodes))
+    suite = load_suite(args.scenarios).scenarios if args.scenarios else None
+    figures = {}
+    for difficulty in dict.fromkeys(str(r["difficulty"]) for r in rows):
+        subset = [r for r in rows if str(r["difficulty"]) == difficulty]
+        fig, _ = comparison_figure(subset, f"Comparison — {difficulty}")
+        figures[f"Comparison of methods, {difficulty}"] = figure_data_uri(fig)
+    methods = list(dict.fromkeys(r["algorithm"] for r in rows))
+    gallery = []
+    failed = [r for r in rows if not r["success"]][: args.max_failures]
+    for row in failed:
+        scenario = scenario_of_row(row, suite)
+        runs = replay(scenario, methods, _method_options(args))
+        fig, _ = trajectory_figure([scenario], [runs])
+        gallery.append(
+            (f"{row['algorithm']}: {row['outcome']} on {scenario.id}", figure_data_uri(fig))
+        )
+    page = build_report(rows, figures, gallery, provenance(args.episodes))
+    from navbench.scenario import write_atomic
+
+    write_atomic(args.output, page)
+    print(
+        f"wrote the report of {len(rows)} episodes ({len(gallery)} failures drawn) to {args.output}"
+    )
+    return 0
+
+
+def _run_summary(args: argparse.Namespace) -> int:
+    from navbench.report.summary import markdown_table
+    from navbench.stats import load_episodes
+
+    print(markdown_table(load_episodes(str(args.episodes), args.difficulty)))
     return 0
 
 

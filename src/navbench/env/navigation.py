@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -146,6 +146,8 @@ class NavigationEnv(gym.Env):
         self.observation_space = observation_space(self.config)
         self.scenario: Scenario | None = None
         self.trail: list[tuple[float, float]] = []
+        #: A planner's waypoints, drawn dashed by ``render()`` when set.
+        self.plan: Sequence[tuple[float, float]] | None = None
         self._robots = RobotBatch(1, self.config)
         self._action = np.zeros(1, dtype=np.int64)
         self._renderer: Any = None
@@ -208,7 +210,7 @@ class NavigationEnv(gym.Env):
             self.close()
             self._renderer = Renderer(size, self.render_mode, self.metadata["render_fps"])
         return self._renderer.draw(
-            self.scenario, self.pose, self.rays, self.trail, self.config.ray_range
+            self.scenario, self.pose, self.rays, self.trail, self.config.ray_range, self.plan
         )
 
     def close(self) -> None:

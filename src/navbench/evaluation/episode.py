@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -47,6 +48,8 @@ class EpisodeResult:
     """Centres visited, from the start (not written to the results files)."""
     final_pose: tuple[float, float, float] | None = None
     """Where the robot ended, with its heading."""
+    plan_path: tuple[tuple[float, float], ...] = field(default=(), repr=False)
+    """A planner's waypoints (empty for policies)."""
 
     @property
     def success(self) -> bool:
@@ -58,9 +61,19 @@ def is_planner(method: Any) -> bool:
 
 
 def run_episode(
-    method: Any, scenario: Scenario, seed: int, config: EnvConfig, budget: int | None = None
+    method: Any,
+    scenario: Scenario,
+    seed: int,
+    config: EnvConfig,
+    budget: int | None = None,
+    render_mode: str | None = None,
+    on_frame: Callable[[np.ndarray], None] | None = None,
 ) -> EpisodeResult:
-    """Run ``method`` on ``scenario`` once. A planner that raises yields an ``error`` result."""
+    """Run ``method`` on ``scenario`` once. A planner that raises yields an ``error`` result.
+
+    With ``render_mode`` the episode is drawn after the reset and after every step (with a
+    planner's plan); ``rgb_array`` frames go to ``on_frame``.
+    """
     plan: PlanResult | None = None
     if is_planner(method):
         try:
@@ -79,8 +92,10 @@ def run_episode(
                 message=plan.reason,
             )
         tracker = PathTracker(plan.path, scenario, config)
-    env = NavigationEnv(config=config)
+    env = NavigationEnv(config=config, render_mode=render_mode)
+    env.plan = plan.path if plan is not None else None
     obs, _ = env.reset(options={"scenario": scenario})
+    _show(env, on_frame)
     reward, steps, turns, decision = 0.0, 0, 0, 0.0
     min_clearance = math.inf
     done, info = False, {}
@@ -100,6 +115,8 @@ def run_episode(
         turns += action != 0
         min_clearance = min(min_clearance, info["clearance"])
         done = terminated or truncated
+        _show(env, on_frame)
+    env.close()
     trail = env.trail
     driven = (
         length_to_goal_disc(trail, scenario.goal, scenario.goal_radius)
@@ -120,7 +137,14 @@ def run_episode(
         total_turning=turns * config.turn_angle,
         trail=tuple(trail),
         final_pose=env.pose,
+        plan_path=plan.path if plan else (),
     )
+
+
+def _show(env: NavigationEnv, on_frame: Callable[[np.ndarray], None] | None) -> None:
+    # Human mode draws inside reset() and step() already.
+    if env.render_mode == "rgb_array" and on_frame is not None:
+        on_frame(env.render())
 
 
 def _with_time(plan: PlanResult, seconds: float) -> PlanResult:

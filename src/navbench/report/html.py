@@ -1,0 +1,208 @@
+"""A self-contained HTML report: figures embedded as data URIs, nothing loaded from the network.
+
+It holds the configuration and provenance, the summary table with intervals, the paired
+comparisons, the figures, a gallery of failures and a per-episode table that sorts on a click.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import html
+import io
+import json
+import platform
+from collections.abc import Mapping, Sequence
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from navbench import __version__
+from navbench.report.summary import COLUMNS, summary_rows
+from navbench.stats import paired_comparison
+
+EPISODE_TABLE_COLUMNS = (
+    "algorithm",
+    "difficulty",
+    "scenario_id",
+    "outcome",
+    "path_length",
+    "optimal_length",
+    "optimality_ratio",
+    "steps",
+    "reward",
+    "planning_time_s",
+    "min_clearance",
+)
+
+STYLE = """
+body { font: 14px/1.45 system-ui, sans-serif; margin: 2rem auto; max-width: 1200px;
+       color: #1d2230; padding: 0 1rem; }
+h1 { font-size: 1.6rem; } h2 { margin-top: 2.2rem; border-bottom: 1px solid #ccd; }
+table { border-collapse: collapse; margin: .6rem 0; font-size: 13px; }
+th, td { border: 1px solid #d4d7e0; padding: 3px 7px; text-align: right; }
+th { background: #eef0f5; } td:first-child, th:first-child { text-align: left; }
+table.sortable th { cursor: pointer; user-select: none; }
+table.sortable th.asc::after { content: " \\25B2"; } table.sortable th.desc::after {
+  content: " \\25BC"; }
+img { max-width: 100%; border: 1px solid #dde; margin: .4rem 0; }
+.gallery { display: grid; grid-template-columns: repeat(auto-fill, minmax(340px, 1fr));
+           gap: .8rem; }
+.gallery figure { margin: 0; } figcaption { font-size: 12px; color: #555; }
+code, pre { background: #f4f5f8; padding: 1px 4px; } pre { padding: .6rem; overflow: auto; }
+.scroll { max-height: 520px; overflow: auto; }
+"""
+
+SCRIPT = """
+document.querySelectorAll('table.sortable').forEach(function (table) {
+  table.querySelectorAll('th').forEach(function (th, column) {
+    th.addEventListener('click', function () {
+      var ascending = !th.classList.contains('asc');
+      table.querySelectorAll('th').forEach(function (h) { h.classList.remove('asc', 'desc'); });
+      th.classList.add(ascending ? 'asc' : 'desc');
+      var body = table.tBodies[0];
+      var rows = Array.prototype.slice.call(body.rows);
+      rows.sort(function (a, b) {
+        var x = a.cells[column].dataset.value, y = b.cells[column].dataset.value;
+        var nx = parseFloat(x), ny = parseFloat(y);
+        var order = (isNaN(nx) || isNaN(ny)) ? x.localeCompare(y) : nx - ny;
+        if (x === '' && y !== '') { order = 1; } else if (y === '' && x !== '') { order = -1; }
+        return ascending ? order : -order;
+      });
+      rows.forEach(function (row) { body.appendChild(row); });
+    });
+  });
+});
+"""
+
+
+def figure_data_uri(fig: Any) -> str:
+    """A matplotlib figure as an embedded PNG."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    return "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
+
+
+def _table(
+    header: Sequence[str],
+    body: Sequence[Sequence[str]],
+    sortable: bool = False,
+    raw: Sequence[Sequence[Any]] | None = None,
+) -> str:
+    cls = ' class="sortable"' if sortable else ""
+    out = [f"<table{cls}><thead><tr>"]
+    out += [f"<th>{html.escape(h)}</th>" for h in header]
+    out.append("</tr></thead><tbody>")
+    for i, row in enumerate(body):
+        values = raw[i] if raw is not None else row
+        cells = "".join(
+            f'<td data-value="{html.escape("" if v is None else str(v))}">{html.escape(c)}</td>'
+            for c, v in zip(row, values)
+        )
+        out.append(f"<tr>{cells}</tr>")
+    out.append("</tbody></table>")
+    return "".join(out)
+
+
+def _number(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
+
+def paired_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
+    """Every pair of methods on path length over the scenarios both solved."""
+    methods = list(dict.fromkeys(r["algorithm"] for r in rows))
+    out = []
+    for i, a in enumerate(methods):
+        for b in methods[i + 1 :]:
+            p = paired_comparison(rows, a, b)
+            est = p.mean_difference
+            diff = (
+                "n/a"
+                if est.value is None
+                else (f"{est.value:+.1f} [{est.low:+.1f}, {est.high:+.1f}]")
+            )
+            out.append(
+                [f"{a} - {b}", str(p.scenarios), diff, str(p.wins), str(p.ties), str(p.losses)]
+            )
+    return out
+
+
+def build_report(
+    rows: Sequence[Mapping[str, Any]],
+    figures: Mapping[str, str],
+    gallery: Sequence[tuple[str, str]],
+    provenance: Mapping[str, Any],
+    title: str = "navbench report",
+) -> str:
+    """The report page. ``figures`` maps captions to data URIs; ``gallery`` holds
+    ``(caption, data URI)`` of failed episodes."""
+    parts = [
+        '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">',
+        f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>",
+        f"<h1>{html.escape(title)}</h1>",
+        "<p>Means and medians are over <em>successful</em> episodes, with percentile bootstrap "
+        "95 % intervals; success rates carry Wilson 95 % intervals; paired differences are "
+        "taken over the scenarios both methods solved. n/a marks what does not apply.</p>",
+        "<h2>Summary</h2>",
+        _table(COLUMNS, summary_rows(rows)),
+        "<h2>Paired comparisons (path length, px)</h2>",
+        _table(
+            (
+                "A - B",
+                "scenarios both solved",
+                "mean difference [95 % CI]",
+                "A shorter",
+                "tie",
+                "A longer",
+            ),
+            paired_rows(rows),
+        ),
+        "<h2>Figures</h2>",
+    ]
+    for caption, uri in figures.items():
+        parts.append(
+            f'<figure><img src="{uri}" alt="{html.escape(caption)}">'
+            f"<figcaption>{html.escape(caption)}</figcaption></figure>"
+        )
+    parts.append("<h2>Failures</h2>")
+    if gallery:
+        parts.append('<div class="gallery">')
+        for caption, uri in gallery:
+            parts.append(
+                f'<figure><img src="{uri}" alt="{html.escape(caption)}">'
+                f"<figcaption>{html.escape(caption)}</figcaption></figure>"
+            )
+        parts.append("</div>")
+    else:
+        parts.append("<p>No method failed on any scenario.</p>")
+    parts.append('<h2>Episodes</h2><p>Click a column header to sort.</p><div class="scroll">')
+    raw = [[r.get(c) for c in EPISODE_TABLE_COLUMNS] for r in rows]
+    body = [[_number(v) for v in row] for row in raw]
+    parts.append(_table(EPISODE_TABLE_COLUMNS, body, sortable=True, raw=raw))
+    parts.append("</div><h2>Configuration and provenance</h2>")
+    parts.append(f"<pre>{html.escape(json.dumps(provenance, indent=2, default=str))}</pre>")
+    parts.append(f"<script>{SCRIPT}</script></body></html>")
+    return "\n".join(parts)
+
+
+def provenance(episodes_path: Path) -> dict[str, Any]:
+    """Where the rows came from: the file's hash, the run configurations beside it, versions."""
+    runs = {}
+    for path in sorted(episodes_path.parent.glob("run-*.json")):
+        try:
+            runs[path.name] = json.loads(path.read_text())
+        except (OSError, json.JSONDecodeError):
+            runs[path.name] = "unreadable"
+    return {
+        "episodes_file": str(episodes_path),
+        "episodes_sha256": hashlib.sha256(episodes_path.read_bytes()).hexdigest(),
+        "generated": datetime.now(UTC).isoformat(timespec="seconds"),
+        "navbench_version": __version__,
+        "python": platform.python_version(),
+        "host": platform.node(),
+        "runs": runs,
+    }

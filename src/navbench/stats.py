@@ -1,0 +1,211 @@
+"""Statistics of episode records: pure functions of the rows, with fixed random states.
+
+- success rates with Wilson 95 % intervals;
+- means and medians of the continuous metrics over *successful* episodes only, with percentile
+  bootstrap 95 % intervals (``scipy.stats.bootstrap``, a fixed random state);
+- SPL (Anderson et al. 2018): the mean over all episodes of success x optimal / max(path,
+  optimal);
+- paired comparisons of two methods over the scenarios both solved: the mean difference with
+  its interval, and win / tie / loss counts;
+- the breakdown of failures by outcome.
+
+A statistic with no episodes behind it is ``None`` (n/a), never 0.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy import stats as scipy_stats
+
+from navbench.config import InputError
+
+CONFIDENCE = 0.95
+RANDOM_STATE = 12345
+BOOTSTRAP_RESAMPLES = 2000
+#: Continuous metrics summarised over successful episodes.
+METRICS = ("path_length", "optimality_ratio", "steps", "planning_time_s")
+#: Columns every analysis needs in an episodes file.
+REQUIRED_COLUMNS = (
+    "algorithm",
+    "difficulty",
+    "scenario_id",
+    "success",
+    "outcome",
+    "path_length",
+    "optimal_length",
+    "optimality_ratio",
+    "steps",
+    "planning_time_s",
+)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A point estimate with its interval and the number of values behind it."""
+
+    value: float | None
+    low: float | None
+    high: float | None
+    n: int
+
+
+def wilson_interval(
+    successes: int, n: int, confidence: float = CONFIDENCE
+) -> tuple[float, float] | tuple[None, None]:
+    """Wilson score interval of a binomial proportion; ``(None, None)`` for no trials."""
+    if n == 0:
+        return (None, None)
+    ci = scipy_stats.binomtest(successes, n).proportion_ci(confidence, method="wilson")
+    return (float(ci.low), float(ci.high))
+
+
+def success_rate(successes: Sequence[bool], confidence: float = CONFIDENCE) -> Estimate:
+    n = len(successes)
+    k = int(sum(bool(s) for s in successes))
+    low, high = wilson_interval(k, n, confidence)
+    return Estimate(k / n if n else None, low, high, n)
+
+
+def bootstrap(
+    values: Sequence[float],
+    statistic: str = "mean",
+    confidence: float = CONFIDENCE,
+    random_state: int = RANDOM_STATE,
+) -> Estimate:
+    """``statistic`` (``mean`` or ``median``) of ``values`` with a percentile bootstrap
+    interval. One value has no interval; none has no estimate."""
+    data = np.asarray([v for v in values if v is not None and not _nan(v)], dtype=np.float64)
+    fn = {"mean": np.mean, "median": np.median}[statistic]
+    if data.size == 0:
+        return Estimate(None, None, None, 0)
+    point = float(fn(data))
+    if data.size == 1 or np.all(data == data[0]):
+        return Estimate(point, point, point, int(data.size))
+    result = scipy_stats.bootstrap(
+        (data,),
+        fn,
+        confidence_level=confidence,
+        n_resamples=BOOTSTRAP_RESAMPLES,
+        method="percentile",
+        random_state=np.random.default_rng(random_state),
+        vectorized=True,
+    )
+    ci = result.confidence_interval
+    return Estimate(point, float(ci.low), float(ci.high), int(data.size))
+
+
+def spl(rows: Sequence[Mapping[str, Any]]) -> float | None:
+    """Success weighted by path length over the episodes with a known optimum."""
+    terms = []
+    for r in rows:
+        optimal = r.get("optimal_length")
+        if optimal is None or _nan(optimal) or not math.isfinite(optimal):
+            continue
+        terms.append(optimal / max(r["path_length"], optimal) if r["success"] else 0.0)
+    return float(np.mean(terms)) if terms else None
+
+
+def failure_breakdown(rows: Sequence[Mapping[str, Any]]) -> dict[str, int]:
+    """Counts of every outcome other than ``goal``."""
+    return dict(sorted(Counter(r["outcome"] for r in rows if r["outcome"] != "goal").items()))
+
+
+def summarise_method(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Success, SPL, failures and the bootstrap estimates of :data:`METRICS` of one method."""
+    solved = [r for r in rows if r["success"]]
+    summary: dict[str, Any] = {
+        "episodes": len(rows),
+        "success": success_rate([r["success"] for r in rows]),
+        "spl": spl(rows),
+        "failures": failure_breakdown(rows),
+    }
+    for metric in METRICS:
+        values = [r.get(metric) for r in solved]
+        summary[f"{metric}_mean"] = bootstrap(values, "mean")
+        summary[f"{metric}_median"] = bootstrap(values, "median")
+    return summary
+
+
+@dataclass(frozen=True)
+class Paired:
+    """Method A against method B on the scenarios both solved (A minus B)."""
+
+    a: str
+    b: str
+    metric: str
+    scenarios: int
+    mean_difference: Estimate
+    wins: int
+    """Scenarios where A's value is lower (better for lengths, steps and times)."""
+    ties: int
+    losses: int
+
+
+def paired_comparison(
+    rows: Sequence[Mapping[str, Any]],
+    a: str,
+    b: str,
+    metric: str = "path_length",
+    tie_tolerance: float = 1e-9,
+) -> Paired:
+    """Compare methods ``a`` and ``b`` on ``metric`` over the scenarios both solved."""
+    by_method: dict[str, dict[str, float]] = {a: {}, b: {}}
+    for r in rows:
+        if r["algorithm"] in by_method and r["success"] and r.get(metric) is not None:
+            by_method[r["algorithm"]][r["scenario_id"]] = float(r[metric])
+    common = sorted(set(by_method[a]) & set(by_method[b]))
+    diffs = [by_method[a][s] - by_method[b][s] for s in common]
+    wins = sum(d < -tie_tolerance for d in diffs)
+    losses = sum(d > tie_tolerance for d in diffs)
+    return Paired(
+        a,
+        b,
+        metric,
+        len(common),
+        bootstrap(diffs, "mean"),
+        wins,
+        len(common) - wins - losses,
+        losses,
+    )
+
+
+def _nan(value: Any) -> bool:
+    return isinstance(value, float) and math.isnan(value)
+
+
+def load_episodes(path: str, difficulty: str | None = None) -> list[dict[str, Any]]:
+    """Episode rows of a results file as typed dicts, optionally of one difficulty.
+
+    Raises:
+        InputError: when the file is missing, lacks required columns (named), or the selection
+            is empty.
+    """
+    import pandas as pd
+
+    try:
+        frame = pd.read_csv(path, dtype={"scenario_id": str, "algorithm": str, "outcome": str})
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such episodes file") from None
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: not a CSV episodes file: {exc}") from None
+    missing = [c for c in REQUIRED_COLUMNS if c not in frame.columns]
+    if missing:
+        raise InputError(f"{path}: missing columns {', '.join(missing)}")
+    available = sorted(frame["difficulty"].astype(str).unique())
+    if difficulty is not None:
+        frame = frame[frame["difficulty"].astype(str) == difficulty]
+    if frame.empty:
+        where = f" for difficulty {difficulty!r}" if difficulty else ""
+        known = f"; it holds {', '.join(available)}" if available else ""
+        raise InputError(f"{path}: no episode rows{where}{known}")
+    frame = frame.astype(object).where(frame.notna(), None)
+    rows = frame.to_dict("records")
+    for r in rows:
+        r["success"] = str(r["success"]).lower() in ("true", "1")
+    return rows
