@@ -1,0 +1,239 @@
+"""The report and the other analysis commands, end to end; the page is checked in Chromium."""
+
+import shutil
+import tempfile
+from pathlib import Path
+
+import pytest
+
+from navbench.cli import main
+from navbench.scenario import generate_suite, save_suite
+
+CHROMIUM = shutil.which("chromium")
+CHROMEDRIVER = shutil.which("chromedriver")
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    """A small evaluation (two planners, six hard scenarios, one with a forced failure)."""
+    root = tmp_path_factory.mktemp("results")
+    suite_path = root / "suite.json"
+    save_suite(generate_suite("hard", 6, 123), suite_path)
+    out = root / "out"
+    # RRT with a budget too small to reach the goal on some maps gives real failures.
+    assert (
+        main(
+            [
+                "evaluate",
+                "--algo",
+                "astar,optimal,rrt",
+                "--scenarios",
+                str(suite_path),
+                "--budget",
+                "60",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
+    return suite_path, out
+
+
+def test_summary_prints_a_markdown_table(results, capsys):
+    _, out = results
+    assert main(["summary", "--episodes", str(out / "episodes.csv")]) == 0
+    table = capsys.readouterr().out.splitlines()
+    assert table[0].startswith("| method | difficulty | episodes | success (95 % CI)")
+    assert table[1].startswith("|---|") and len(table) == 2 + 3
+    assert table[3].startswith("| optimal | hard | 6 | 1.00 [")
+
+
+def test_bad_episode_files_and_empty_selections_get_clear_messages(results, tmp_path, capsys):
+    _, out = results
+    assert main(["summary", "--episodes", str(out / "episodes.csv"), "--difficulty", "warmup"]) == 2
+    err = capsys.readouterr().err
+    assert "no episode rows for difficulty 'warmup'; it holds hard" in err
+    (tmp_path / "thin.csv").write_text("algorithm,success\nastar,true\n")
+    assert (
+        main(
+            [
+                "plot",
+                "comparison",
+                "--episodes",
+                str(tmp_path / "thin.csv"),
+                "-o",
+                str(tmp_path / "x.png"),
+            ]
+        )
+        == 2
+    )
+    assert "missing columns difficulty, scenario_id" in capsys.readouterr().err
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_plot_commands_write_pictures(results, tmp_path):
+    suite_path, out = results
+    assert (
+        main(
+            [
+                "plot",
+                "comparison",
+                "--episodes",
+                str(out / "episodes.csv"),
+                "--difficulty",
+                "hard",
+                "-o",
+                str(tmp_path / "cmp.png"),
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "plot",
+                "trajectory",
+                "--scenarios",
+                str(suite_path),
+                "--index",
+                "0,2",
+                "--algo",
+                "astar,optimal",
+                "-o",
+                str(tmp_path / "traj.png"),
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "plot",
+                "trajectory",
+                "--scenarios",
+                str(suite_path),
+                "--failures-of",
+                "rrt",
+                "--episodes",
+                str(out / "episodes.csv"),
+                "--algo",
+                "rrt,astar",
+                "-o",
+                str(tmp_path / "fail.png"),
+            ]
+        )
+        == 0
+    )
+    for name in ("cmp.png", "traj.png", "fail.png"):
+        assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_render_writes_an_animated_gif(results, tmp_path):
+    from PIL import Image
+
+    suite_path, _ = results
+    assert (
+        main(
+            [
+                "render",
+                "--algo",
+                "astar",
+                "--scenarios",
+                str(suite_path),
+                "--index",
+                "1",
+                "-o",
+                str(tmp_path / "ep.gif"),
+            ]
+        )
+        == 0
+    )
+    with Image.open(tmp_path / "ep.gif") as gif:
+        assert gif.n_frames > 50 and gif.size == (768, 576)
+
+
+def test_watch_runs_headless_and_play_drives_with_keys(capsys):
+    assert main(["watch", "--algo", "astar", "--difficulty", "warmup", "--seed", "3"]) == 0
+    assert "astar on warmup-3: goal" in capsys.readouterr().out
+    import pygame
+
+    from navbench.env import play as play_module
+
+    pygame.display.init()
+    up = pygame.event.Event(pygame.KEYDOWN, key=pygame.K_UP)
+    steps = []
+    original = play_module.NavigationEnv.step
+
+    def counting_step(self, action):
+        steps.append(action)
+        return original(self, action)
+
+    play_module.NavigationEnv.step = counting_step
+    try:
+        for _ in range(3):
+            pygame.event.post(up)
+        pygame.event.post(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_LEFT))
+        assert play_module.play(play_module.NavigationEnv().profile, 0, max_events=4) == "quit"
+    finally:
+        play_module.NavigationEnv.step = original
+    assert steps == [0, 0, 0, 1]
+
+
+@pytest.mark.skipif(not (CHROMIUM and CHROMEDRIVER), reason="Debian's chromium is not installed")
+def test_report_loads_in_chromium_renders_its_images_and_sorts(results, tmp_path):
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+    from selenium.webdriver.common.by import By
+
+    _, out = results
+    page = tmp_path / "report.html"
+    assert main(["report", "--episodes", str(out / "episodes.csv"), "-o", str(page)]) == 0
+    text = page.read_text()
+    assert "http://" not in text and "https://" not in text  # nothing from the network
+    options = webdriver.ChromeOptions()
+    for flag in (
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={tempfile.mkdtemp()}",
+    ):
+        options.add_argument(flag)
+    options.binary_location = CHROMIUM
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+    try:
+        driver.get(page.as_uri())
+        assert driver.title == "navbench report"
+        errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+        assert errors == []
+        rendered = driver.execute_script(
+            "return Array.from(document.images).map(i => i.complete && i.naturalWidth > 0)"
+        )
+        assert rendered and all(rendered)
+        table = driver.find_element(By.CSS_SELECTOR, "table.sortable")
+        header = table.find_elements(By.TAG_NAME, "th")[4]  # path_length
+        assert header.text == "path_length"
+
+        def column():
+            cells = driver.execute_script(
+                "return Array.from(document.querySelectorAll('table.sortable tbody tr'))"
+                ".map(r => r.cells[4].dataset.value)"
+            )
+            return [float(c) for c in cells if c != ""]
+
+        header.click()
+        assert column() == sorted(column())
+        header.click()
+        assert column() == sorted(column(), reverse=True)
+        driver.set_window_size(1300, 1800)
+        shot = Path(tmp_path / "report.png")
+        driver.save_screenshot(str(shot))
+        assert shot.stat().st_size > 10_000
+    finally:
+        driver.quit()

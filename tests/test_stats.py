@@ -1,0 +1,98 @@
+"""Statistics against values computed by hand and an independent computation with scipy."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats as scipy_stats
+
+from navbench.stats import (
+    bootstrap,
+    failure_breakdown,
+    paired_comparison,
+    spl,
+    success_rate,
+    summarise_method,
+    wilson_interval,
+)
+
+
+def wilson_by_hand(k, n, z=1.959963984540054):
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return centre - half, centre + half
+
+
+@pytest.mark.parametrize(("k", "n"), [(94, 100), (100, 100), (0, 10), (7, 13)])
+def test_wilson_interval_matches_the_formula(k, n):
+    assert wilson_interval(k, n) == pytest.approx(wilson_by_hand(k, n), abs=1e-12)
+
+
+def test_success_rate_of_no_episodes_is_not_applicable():
+    assert success_rate([]).value is None and wilson_interval(0, 0) == (None, None)
+    est = success_rate([True] * 94 + [False] * 6)
+    assert est.value == 0.94 and est.n == 100 and est.low < 0.94 < est.high
+
+
+def test_bootstrap_matches_an_independent_resampling():
+    values = np.random.default_rng(0).normal(750, 30, 80)
+    est = bootstrap(values, "mean")
+    assert est.value == pytest.approx(values.mean())
+    # An independent percentile bootstrap written with numpy alone.
+    rng = np.random.default_rng(99)
+    means = rng.choice(values, (20000, values.size)).mean(axis=1)
+    low, high = np.percentile(means, [2.5, 97.5])
+    assert est.low == pytest.approx(low, abs=1.5) and est.high == pytest.approx(high, abs=1.5)
+    # And the textbook normal interval agrees for a mean of 80 normal values.
+    half = scipy_stats.norm.ppf(0.975) * values.std(ddof=1) / math.sqrt(values.size)
+    assert est.high - est.low == pytest.approx(2 * half, rel=0.15)
+    assert bootstrap(values, "mean") == est  # a fixed random state: the same interval again
+
+
+def test_bootstrap_edge_cases():
+    assert bootstrap([], "mean").value is None
+    assert bootstrap([5.0], "median") == bootstrap([5.0], "median")
+    one = bootstrap([5.0], "median")
+    assert (one.value, one.low, one.high, one.n) == (5.0, 5.0, 5.0, 1)
+    assert bootstrap([1.0, 2.0, 3.0, None], "median").value == 2.0
+
+
+def rows(algorithm, outcomes, lengths, optimal=100.0):
+    return [
+        {
+            "algorithm": algorithm,
+            "scenario_id": f"s{i}",
+            "success": o == "goal",
+            "outcome": o,
+            "path_length": length,
+            "optimal_length": optimal,
+            "optimality_ratio": length / optimal,
+            "steps": 10,
+            "planning_time_s": None,
+        }
+        for i, (o, length) in enumerate(zip(outcomes, lengths))
+    ]
+
+
+def test_spl_by_hand():
+    episodes = rows("m", ["goal", "goal", "timeout", "goal"], [100.0, 125.0, 30.0, 90.0])
+    # 1, 100/125, 0 (failed), 1 (a path shorter than the optimum counts as optimal)
+    assert spl(episodes) == pytest.approx((1 + 0.8 + 0 + 1) / 4)
+
+
+def test_summary_excludes_failed_episodes_from_path_length():
+    episodes = rows("m", ["goal", "timeout", "goal"], [110.0, 5.0, 130.0])
+    summary = summarise_method(episodes)
+    assert summary["path_length_mean"].value == pytest.approx(120.0)
+    assert summary["path_length_mean"].n == 2
+    assert summary["planning_time_s_mean"].value is None  # n/a, never 0
+    assert failure_breakdown(episodes) == {"timeout": 1}
+
+
+def test_paired_comparison_counts_wins_ties_and_losses_over_both_solved():
+    a = rows("a", ["goal", "goal", "goal", "collision"], [100.0, 120.0, 130.0, 10.0])
+    b = rows("b", ["goal", "goal", "timeout", "goal"], [110.0, 120.0, 90.0, 150.0])
+    p = paired_comparison(a + b, "a", "b")
+    assert p.scenarios == 2 and (p.wins, p.ties, p.losses) == (1, 1, 0)
+    assert p.mean_difference.value == pytest.approx(-5.0)
