@@ -37,8 +37,16 @@ def comparison_figure(rows: Sequence[Mapping[str, Any]], title: str) -> tuple[Fi
                 est = Estimate(spl([r for r in rows if r["algorithm"] == m]), None, None, n)
             values.append(est)
             if est.value is None:
-                ax.text(i, 0.03, "n/a", ha="center", va="bottom", fontsize=10, color="0.35",
-                        transform=ax.get_xaxis_transform())
+                ax.text(
+                    i,
+                    0.03,
+                    "n/a",
+                    ha="center",
+                    va="bottom",
+                    fontsize=10,
+                    color="0.35",
+                    transform=ax.get_xaxis_transform(),
+                )
                 continue
             err = None
             if est.low is not None and est.high is not None:
