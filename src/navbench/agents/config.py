@@ -20,6 +20,7 @@ from navbench.env.config import EnvConfig
 
 ALGORITHMS = ("ppo", "a2c", "dqn")
 Features = Literal["observation", "goal_frame"]
+Schedule = Literal["constant", "linear"]
 
 
 @dataclass(frozen=True)
@@ -30,6 +31,8 @@ class PPOHyperparams:
     """Rollout length summed over all environments (each env collects n_steps_total / n_envs)."""
     batch_size: int = 1024
     learning_rate: float = 3e-4
+    lr_schedule: Schedule = "constant"
+    """``constant``, or ``linear``: decay the learning rate to 0 over the run."""
     gamma: float = 0.99
     gae_lambda: float = 0.95
     clip_range: float = 0.2
@@ -53,6 +56,7 @@ class A2CHyperparams:
     n_steps_total: int = 80
     """Rollout length summed over all environments."""
     learning_rate: float = 7e-4
+    lr_schedule: Schedule = "constant"
     gamma: float = 0.99
     gae_lambda: float = 1.0
     ent_coef: float = 0.01
@@ -68,6 +72,7 @@ class DQNHyperparams:
     """Stable-Baselines3 DQN."""
 
     learning_rate: float = 1e-4
+    lr_schedule: Schedule = "constant"
     buffer_size: int = 200_000
     learning_starts: int = 10_000
     batch_size: int = 256

@@ -88,8 +88,17 @@ def build_model(config: TrainConfig, venv: Any, run_dir: Path) -> Any:
         from navbench.agents.features import GoalFrameFeatures
 
         policy_kwargs["features_extractor_class"] = GoalFrameFeatures
-    structural = ("n_steps_total", "policy_layers", "value_layers", "q_layers", "features")
+    structural = (
+        "n_steps_total",
+        "policy_layers",
+        "value_layers",
+        "q_layers",
+        "features",
+        "lr_schedule",
+    )
     kwargs = {k: v for k, v in dataclasses.asdict(params).items() if k not in structural}
+    if params.lr_schedule == "linear":
+        kwargs["learning_rate"] = LinearSchedule(params.learning_rate)
     if config.algo in ("ppo", "a2c"):
         policy_kwargs["net_arch"] = {
             "pi": list(params.policy_layers),
@@ -102,6 +111,17 @@ def build_model(config: TrainConfig, venv: Any, run_dir: Path) -> Any:
         )
     policy_kwargs["net_arch"] = list(params.q_layers)
     return sb3.DQN("MlpPolicy", venv, policy_kwargs=policy_kwargs, **kwargs, **common)
+
+
+@dataclasses.dataclass(frozen=True)
+class LinearSchedule:
+    """Learning rate falling linearly to 0 as SB3's ``progress_remaining`` goes 1 -> 0 (a class,
+    not a lambda, so that saved models can be loaded again)."""
+
+    initial: float
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.initial * progress_remaining
 
 
 def make_callbacks(config: TrainConfig, run_dir: Path, state: dict[str, Any]) -> list[Any]:
