@@ -136,7 +136,12 @@ def test_ctrl_c_saves_the_model_before_exiting(tmp_path):
         "eval_freq=100000000",
     ]
     process = subprocess.Popen(
-        argv, stderr=subprocess.PIPE, text=True, env={**os.environ, "SDL_VIDEODRIVER": "dummy"}
+        argv,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "SDL_VIDEODRIVER": "dummy"},
+        # A job started in the background ignores SIGINT, and so would this child.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.time() + 120
     while not (run / "config.json").exists() and time.time() < deadline:

@@ -127,6 +127,9 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument(
         "--model", type=Path, help="ppo, a2c, dqn: the model file (default: the shipped model)"
     )
+    evaluate.add_argument(
+        "--resume", action="store_true", help="continue an interrupted run of the same command"
+    )
     evaluate.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     evaluate.set_defaults(run=_run_evaluate)
 
@@ -598,20 +601,15 @@ def _run_movingai(args: argparse.Namespace) -> int:
 
 
 def _run_evaluate(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
 
     from navbench.evaluation.methods import MethodOptions, parse_algorithms
     from navbench.evaluation.records import (
         BASELINE_COLUMNS,
-        BASELINE_KEY,
         EPISODE_COLUMNS,
-        EPISODE_KEY,
-        merge_rows,
         read_rows,
-        summarise,
     )
-    from navbench.evaluation.runner import Evaluation, evaluate
-    from navbench.scenario import generate_suite, load_suite, write_atomic
+    from navbench.evaluation.runner import Evaluation
+    from navbench.scenario import generate_suite, load_suite
 
     algorithms = parse_algorithms(args.algo)
     if args.workers < 1:
@@ -637,24 +635,66 @@ def _run_evaluate(args: argparse.Namespace) -> int:
             raise InputError(f"--episodes must be at least 1, got {args.count}")
         suite = generate_suite(_profile(args), args.count, args.seed)
     run = Evaluation(algorithms, suite, seed=args.seed, budget=args.budget, options=options)
-    with tqdm(
-        total=len(suite),
-        desc=f"{','.join(algorithms)} on {suite.name}",
-        unit="scenario",
-        disable=args.no_progress,
-        file=sys.stderr,
-    ) as bar:
-        rows = evaluate(run, workers=args.workers, on_scenario=lambda done: bar.update(1))
-    summaries = [summarise([r for r in rows if r["algorithm"] == a]) for a in algorithms]
-    merge_rows(episodes_path, EPISODE_COLUMNS, rows, EPISODE_KEY)
-    merge_rows(summary_path, BASELINE_COLUMNS, summaries, BASELINE_KEY)
-    write_atomic(args.out / f"run-{run.run_id()}.json", json.dumps(run.resolved(), indent=2) + "\n")
+    rows, summaries = run_into(
+        run, args.out, summary_path, args.workers, args.resume, not args.no_progress
+    )
     print(_summary_table(summaries))
     print(
         f"wrote {len(rows)} episode rows to {episodes_path} and {len(summaries)} summary "
         f"rows to {summary_path}"
     )
     return 0
+
+
+def run_into(
+    run: Any, out: Path, summary_path: Path, workers: int, resume: bool, progress: bool
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Evaluate ``run`` into the results folder ``out``, journalled so that it can resume.
+
+    Each finished scenario goes to ``out/.journal-<run_id>.jsonl`` at once; the episode and
+    summary files are written (atomically) only when every scenario is done, then the journal
+    is removed. An interrupted run leaves its journal, and ``resume`` continues from it.
+    """
+    from tqdm import tqdm
+
+    from navbench.evaluation.records import (
+        BASELINE_COLUMNS,
+        BASELINE_KEY,
+        EPISODE_COLUMNS,
+        EPISODE_KEY,
+        merge_rows,
+        summarise,
+    )
+    from navbench.evaluation.runner import evaluate
+    from navbench.scenario import write_atomic
+
+    journal = out / f".journal-{run.run_id()}.jsonl"
+    if journal.exists() and not resume:
+        raise InputError(
+            f"{out} holds an interrupted run of this command ({journal.name}); "
+            "pass --resume to continue it, or delete the journal to start again"
+        )
+    if resume and not journal.exists():
+        raise InputError(f"{out}: no interrupted run of this command to resume")
+    with tqdm(
+        total=len(run.suite),
+        desc=f"{','.join(run.algorithms)} on {run.suite.name}",
+        unit="scenario",
+        disable=not progress,
+        file=sys.stderr,
+    ) as bar:
+
+        def advance(done: int) -> None:
+            bar.n = done
+            bar.refresh()
+
+        rows = evaluate(run, workers=workers, on_scenario=advance, journal=journal)
+    summaries = [summarise([r for r in rows if r["algorithm"] == a]) for a in run.algorithms]
+    merge_rows(out / "episodes.csv", EPISODE_COLUMNS, rows, EPISODE_KEY)
+    merge_rows(summary_path, BASELINE_COLUMNS, summaries, BASELINE_KEY)
+    write_atomic(out / f"run-{run.run_id()}.json", json.dumps(run.resolved(), indent=2) + "\n")
+    journal.unlink()
+    return rows, summaries
 
 
 def _summary_table(summaries: list[dict[str, Any]]) -> str:

@@ -13,13 +13,15 @@ import hashlib
 import json
 import math
 import multiprocessing
+import os
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from navbench import __version__
-from navbench.config import check_count
+from navbench.config import InputError, check_count
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.methods import MethodOptions, make_method
@@ -128,7 +130,10 @@ def _run_task(task: _Task) -> tuple[int, float | None, float | None, list[Episod
 
 
 def evaluate(
-    run: Evaluation, workers: int = 1, on_scenario: Callable[[int], None] | None = None
+    run: Evaluation,
+    workers: int = 1,
+    on_scenario: Callable[[int], None] | None = None,
+    journal: Path | None = None,
 ) -> list[dict[str, Any]]:
     """Episode rows of every (algorithm, scenario), in that order.
 
@@ -136,18 +141,26 @@ def evaluate(
         run: What to evaluate.
         workers: Processes to use; 1 runs in this process. Rows are identical either way.
         on_scenario: Called with the number of scenarios finished so far (for progress bars).
+        journal: A file that receives each scenario's results the moment they are finished
+            (one fsync'd line each). If it exists, the scenarios it holds are not run again:
+            an interrupted run resumes, and ends with exactly the rows of an uninterrupted one.
     """
     check_count("workers", workers)
     tasks = [
         _Task(i, s, run.episode_seed(i), run.algorithms, run.options, run.budget, run.config)
         for i, s in enumerate(run.suite.scenarios)
     ]
-    finished: dict[int, tuple[float | None, float | None, list[EpisodeResult]]] = {}
-    for done, (index, optimal, lower, results) in enumerate(_execute(tasks, workers), start=1):
-        finished[index] = (optimal, lower, results)
-        if on_scenario is not None:
-            on_scenario(done)
     run_id = run.run_id()
+    finished = read_journal(journal, run_id) if journal is not None else {}
+    pending = [t for t in tasks if t.index not in finished]
+    if on_scenario is not None and finished:
+        on_scenario(len(finished))
+    with _JournalWriter(journal, run_id) as writer:
+        for index, optimal, lower, results in _execute(pending, workers):
+            finished[index] = (optimal, lower, results)
+            writer.append(index, optimal, lower, results)
+            if on_scenario is not None:
+                on_scenario(len(finished))
     hashes = {a: run.config_hash(a) for a in run.algorithms}
     rows = []
     for k, algorithm in enumerate(run.algorithms):
@@ -159,14 +172,96 @@ def evaluate(
     return rows
 
 
+#: Fields of an EpisodeResult kept in the journal (what the rows are made of).
+_JOURNAL_FIELDS = tuple(
+    f.name
+    for f in dataclasses.fields(EpisodeResult)
+    if f.name not in ("trail", "final_pose", "plan_path")
+)
+
+
+class _JournalWriter:
+    """Appends one JSON line per finished scenario and syncs it to disk before going on."""
+
+    def __init__(self, path: Path | None, run_id: str) -> None:
+        self.path = path
+        self.run_id = run_id
+        self._handle: Any = None
+
+    def __enter__(self) -> _JournalWriter:
+        if self.path is not None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            fresh = not self.path.exists()
+            self._handle = self.path.open("a", encoding="utf-8")
+            if fresh:
+                self._write({"run_id": self.run_id})
+        return self
+
+    def append(
+        self,
+        index: int,
+        optimal: float | None,
+        lower: float | None,
+        results: Sequence[EpisodeResult],
+    ) -> None:
+        if self._handle is None:
+            return
+        self._write(
+            {
+                "index": index,
+                "optimal": optimal,
+                "lower": lower,
+                "results": [{k: getattr(r, k) for k in _JOURNAL_FIELDS} for r in results],
+            }
+        )
+
+    def _write(self, record: dict[str, Any]) -> None:
+        self._handle.write(json.dumps(record) + "\n")
+        self._handle.flush()
+        os.fsync(self._handle.fileno())
+
+    def __exit__(self, *exc: object) -> None:
+        if self._handle is not None:
+            self._handle.close()
+
+
+def read_journal(
+    path: Path | None, run_id: str
+) -> dict[int, tuple[float | None, float | None, list[EpisodeResult]]]:
+    """The finished scenarios recorded in a journal (a torn last line is ignored)."""
+    if path is None or not path.exists():
+        return {}
+    lines = path.read_text(encoding="utf-8").splitlines()
+    records = []
+    for number, line in enumerate(lines):
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:
+            if number == len(lines) - 1:
+                break  # killed mid-write: that scenario simply runs again
+            raise InputError(
+                f"{path}: line {number + 1} is corrupt; delete the journal to start the run afresh"
+            ) from None
+    if not records or records[0].get("run_id") != run_id:
+        raise InputError(f"{path} belongs to another run; delete it or use another --out")
+    finished = {}
+    for record in records[1:]:
+        results = [EpisodeResult(**r) for r in record["results"]]
+        finished[int(record["index"])] = (record["optimal"], record["lower"], results)
+    return finished
+
+
 def _execute(tasks: Sequence[_Task], workers: int) -> Iterator[tuple[Any, ...]]:
+    """Results of ``tasks`` as they finish (any order: rows are assembled by index)."""
     if workers == 1 or len(tasks) < 2:
         yield from map(_run_task, tasks)
         return
     # fork: workers inherit the compiled kernels instead of compiling them again.
     context = multiprocessing.get_context("fork")
     with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        yield from pool.map(_run_task, tasks, chunksize=1)
+        futures = [pool.submit(_run_task, task) for task in tasks]
+        for future in as_completed(futures):
+            yield future.result()
 
 
 def _row(

@@ -1,0 +1,99 @@
+"""A killed run resumes and ends with exactly the rows of an uninterrupted run."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from navbench.cli import main
+
+ARGS = [
+    "evaluate",
+    "--algo",
+    "astar,rrtstar",
+    "--budget",
+    "1500",
+    "--difficulty",
+    "hard",
+    "--episodes",
+    "10",
+    "--seed",
+    "300",
+    "--no-progress",
+]
+
+
+def rows_without_timing(path):
+    with open(path, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    for row in rows:
+        row.pop("planning_time_s")
+        row.pop("decision_time_s")
+    return rows
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    out = tmp_path_factory.mktemp("whole")
+    assert main([*ARGS, "--out", str(out)]) == 0
+    return rows_without_timing(out / "episodes.csv")
+
+
+def default_sigint():
+    # A shell that starts a job in the background makes it ignore SIGINT, and children inherit
+    # that; restore the default so that Python turns SIGINT into KeyboardInterrupt.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def journal_lines(out):
+    journals = list(out.glob(".journal-*.jsonl"))
+    return len(journals[0].read_text().splitlines()) if journals else 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("sig", "workers"), [(signal.SIGKILL, "1"), (signal.SIGINT, "1"), (signal.SIGKILL, "2")]
+)
+def test_killed_run_resumes_to_identical_rows(tmp_path, uninterrupted, sig, workers):
+    out = tmp_path / "out"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "navbench.cli", *ARGS, "--out", str(out), "--workers", workers],
+        env={**os.environ, "SDL_VIDEODRIVER": "dummy"},
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=default_sigint,
+    )
+    deadline = time.time() + 120
+    while journal_lines(out) < 4 and time.time() < deadline:  # the header and 3 scenarios
+        time.sleep(0.05)
+    os.killpg(process.pid, sig) if sig == signal.SIGKILL else process.send_signal(sig)
+    process.wait(timeout=60)
+    assert process.returncode != 0
+    assert not (out / "episodes.csv").exists()  # nothing half-written
+    done = journal_lines(out) - 1
+    assert 3 <= done < 10
+    assert main([*ARGS, "--out", str(out), "--workers", workers]) == 2  # refuses to start over
+    assert main([*ARGS, "--out", str(out), "--workers", workers, "--resume"]) == 0
+    assert rows_without_timing(out / "episodes.csv") == uninterrupted
+    assert not list(out.glob(".journal-*.jsonl"))
+
+
+def test_a_torn_last_line_is_dropped_and_a_foreign_journal_refused(tmp_path, uninterrupted):
+    out = tmp_path / "out"
+    assert main([*ARGS, "--out", str(out)]) == 0
+    run_file = next(out.glob("run-*.json"))
+    run_id = json.loads(run_file.read_text())["run_id"]
+    journal = out / f".journal-{run_id}.jsonl"
+    journal.write_text(json.dumps({"run_id": run_id}) + "\n" + '{"index": 0, "optim')
+    (out / "episodes.csv").unlink()
+    assert main([*ARGS, "--out", str(out), "--resume"]) == 0
+    assert rows_without_timing(out / "episodes.csv") == uninterrupted
+    journal.write_text(json.dumps({"run_id": "someone-else"}) + "\n")
+    assert main([*ARGS, "--out", str(out), "--resume"]) == 2
+    assert main([*ARGS, "--out", str(tmp_path / "fresh"), "--resume"]) == 2
