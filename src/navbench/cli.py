@@ -45,6 +45,27 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"navbench {__version__}")
     commands = parser.add_subparsers(title="commands", metavar="COMMAND")
 
+    benchmark = commands.add_parser(
+        "benchmark",
+        help="run the benchmark (the thesis comparison by default) into results/",
+        description="With no file: the hard profile, 100 scenarios from seed 123, the shipped "
+        "PPO model against A*, the exact optimum, RRT* and RRT-Connect. A benchmark file "
+        "(TOML or YAML) describes a larger grid. Writes episodes.csv, baselines.csv, figures, "
+        "the report and a manifest, and prints the summary.",
+    )
+    benchmark.add_argument("file", type=Path, nargs="?", help="a benchmark file (TOML or YAML)")
+    benchmark.add_argument("--out", type=Path, default=Path("results"))
+    benchmark.add_argument("--workers", type=int, help="local processes (default: the file's, 2)")
+    benchmark.add_argument("--backend", choices=("local", "ray"), default="local")
+    benchmark.add_argument("--address", help="Ray cluster address (default: start a local Ray)")
+    benchmark.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue an interrupted benchmark into the same --out",
+    )
+    benchmark.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    benchmark.set_defaults(run=_run_benchmark)
+
     demo = commands.add_parser(
         "demo",
         help="generate a suite, drive the scripted controller through it, draw one episode",
@@ -647,7 +668,14 @@ def _run_evaluate(args: argparse.Namespace) -> int:
 
 
 def run_into(
-    run: Any, out: Path, summary_path: Path, workers: int, resume: bool, progress: bool
+    run: Any,
+    out: Path,
+    summary_path: Path,
+    workers: int,
+    resume: bool,
+    progress: bool,
+    backend: str = "local",
+    address: str | None = None,
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """Evaluate ``run`` into the results folder ``out``, journalled so that it can resume.
 
@@ -688,13 +716,73 @@ def run_into(
             bar.n = done
             bar.refresh()
 
-        rows = evaluate(run, workers=workers, on_scenario=advance, journal=journal)
+        rows = evaluate(
+            run,
+            workers=workers,
+            on_scenario=advance,
+            journal=journal,
+            backend=backend,
+            address=address,
+        )
     summaries = [summarise([r for r in rows if r["algorithm"] == a]) for a in run.algorithms]
     merge_rows(out / "episodes.csv", EPISODE_COLUMNS, rows, EPISODE_KEY)
     merge_rows(summary_path, BASELINE_COLUMNS, summaries, BASELINE_KEY)
     write_atomic(out / f"run-{run.run_id()}.json", json.dumps(run.resolved(), indent=2) + "\n")
     journal.unlink()
     return rows, summaries
+
+
+def _run_benchmark(args: argparse.Namespace) -> int:
+    from navbench.evaluation.benchmark import evaluations, load_spec, manifest
+    from navbench.evaluation.records import BASELINE_COLUMNS, EPISODE_COLUMNS, read_rows
+    from navbench.plots.comparison import comparison_figure
+    from navbench.report.html import build_report, figure_data_uri, provenance
+    from navbench.report.summary import markdown_table
+    from navbench.scenario import write_atomic
+    from navbench.stats import load_episodes
+
+    spec, base = load_spec(args.file)
+    workers = args.workers if args.workers is not None else spec.workers
+    if workers < 1:
+        raise InputError(f"--workers must be at least 1, got {workers}")
+    read_rows(args.out / "episodes.csv", EPISODE_COLUMNS)
+    read_rows(args.out / "baselines.csv", BASELINE_COLUMNS)
+    runs = evaluations(spec, base)
+    write_atomic(args.out / "manifest.json", json.dumps(manifest(spec, runs), indent=2) + "\n")
+    for label, run in runs:
+        done = (args.out / f"run-{run.run_id()}.json").exists()
+        journal = args.out / f".journal-{run.run_id()}.jsonl"
+        if args.resume and done and not journal.exists():
+            print(f"{label}: already complete")
+            continue
+        run_into(
+            run,
+            args.out,
+            args.out / "baselines.csv",
+            workers,
+            resume=args.resume and journal.exists(),
+            progress=not args.no_progress,
+            backend=args.backend,
+            address=args.address,
+        )
+    rows = load_episodes(str(args.out / "episodes.csv"))
+    run_ids = {run.run_id() for _, run in runs}
+    rows = [r for r in rows if r["run_id"] in run_ids]
+    figures = {}
+    for difficulty in dict.fromkeys(str(r["difficulty"]) for r in rows):
+        subset = [r for r in rows if str(r["difficulty"]) == difficulty]
+        fig, _ = comparison_figure(subset, f"navbench comparison — {difficulty}")
+        _save_figure(fig, args.out / "figures" / f"comparison_{difficulty}.png")
+        figures[f"Comparison of methods, {difficulty}"] = figure_data_uri(fig)
+    page = build_report(
+        rows, figures, [], provenance(args.out / "episodes.csv"), title="navbench benchmark"
+    )
+    write_atomic(args.out / "report.html", page)
+    print(markdown_table(rows))
+    print(
+        f"wrote {len(rows)} episode rows, the figures, report.html and manifest.json to {args.out}"
+    )
+    return 0
 
 
 def _summary_table(summaries: list[dict[str, Any]]) -> str:

@@ -46,6 +46,7 @@ EPISODE_COLUMNS: tuple[str, ...] = (
     "planned_ratio",
     "optimal_lower_bound",
     "message",
+    "variation",
 )
 
 #: Columns that hold wall-clock measurements: the only ones two identical runs may differ in.

@@ -41,6 +41,8 @@ class Evaluation:
     """Iteration budget of sampling planners (``None``: each planner's default)."""
     options: MethodOptions = field(default_factory=MethodOptions)
     config: EnvConfig = field(default_factory=EnvConfig)
+    variation: str = "default"
+    """Name of the environment variation (a benchmark grid's axis)."""
 
     @property
     def difficulty(self) -> str:
@@ -82,6 +84,7 @@ class Evaluation:
             "difficulty": self.difficulty,
             "seed": self.seed,
             "budget": self.budget,
+            "variation": self.variation,
             "env": dataclasses.asdict(self.config),
             "navbench_version": __version__,
         }
@@ -134,6 +137,8 @@ def evaluate(
     workers: int = 1,
     on_scenario: Callable[[int], None] | None = None,
     journal: Path | None = None,
+    backend: str = "local",
+    address: str | None = None,
 ) -> list[dict[str, Any]]:
     """Episode rows of every (algorithm, scenario), in that order.
 
@@ -144,8 +149,12 @@ def evaluate(
         journal: A file that receives each scenario's results the moment they are finished
             (one fsync'd line each). If it exists, the scenarios it holds are not run again:
             an interrupted run resumes, and ends with exactly the rows of an uninterrupted one.
+        backend: ``local`` (a process pool of ``workers``) or ``ray`` (tasks on a Ray cluster:
+            the one at ``address``, or a local one started for the run).
     """
     check_count("workers", workers)
+    if backend not in ("local", "ray"):
+        raise InputError(f"backend must be 'local' or 'ray', got {backend!r}")
     tasks = [
         _Task(i, s, run.episode_seed(i), run.algorithms, run.options, run.budget, run.config)
         for i, s in enumerate(run.suite.scenarios)
@@ -156,7 +165,10 @@ def evaluate(
     if on_scenario is not None and finished:
         on_scenario(len(finished))
     with _JournalWriter(journal, run_id) as writer:
-        for index, optimal, lower, results in _execute(pending, workers):
+        results_stream = (
+            _execute_ray(pending, address) if backend == "ray" else _execute(pending, workers)
+        )
+        for index, optimal, lower, results in results_stream:
             finished[index] = (optimal, lower, results)
             writer.append(index, optimal, lower, results)
             if on_scenario is not None:
@@ -264,6 +276,31 @@ def _execute(tasks: Sequence[_Task], workers: int) -> Iterator[tuple[Any, ...]]:
             yield future.result()
 
 
+def _execute_ray(tasks: Sequence[_Task], address: str | None) -> Iterator[tuple[Any, ...]]:
+    """Results of ``tasks`` run as Ray tasks, as they finish."""
+    try:
+        import ray
+    except ImportError:
+        raise InputError("--backend ray needs Ray: pip install 'navbench[ray]'") from None
+    if not tasks:
+        return
+    if not ray.is_initialized():
+        try:
+            ray.init(
+                address=address,
+                include_dashboard=False,
+                log_to_driver=False,
+                configure_logging=False,
+            )
+        except ConnectionError as exc:
+            raise InputError(f"cannot reach the Ray cluster at {address}: {exc}") from None
+    remote = ray.remote(_run_task)
+    pending = [remote.remote(task) for task in tasks]
+    while pending:
+        done, pending = ray.wait(pending, num_returns=1)
+        yield ray.get(done[0])
+
+
 def _row(
     run: Evaluation,
     run_id: str,
@@ -306,4 +343,5 @@ def _row(
         "planned_ratio": ratio(result.planned_length),
         "optimal_lower_bound": lower,
         "message": result.message,
+        "variation": run.variation,
     }

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import os
 import pickle
+import signal
 import time
 from typing import Any
 
@@ -86,6 +87,8 @@ def run_forked(fn: Any, *args: Any) -> Any:
     read_end, write_end = os.pipe()
     pid = os.fork()
     if pid == 0:  # the child
+        # Ctrl-C is the parent's to handle; the child finishes its (bounded) query either way.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         os.close(read_end)
         try:
             payload = pickle.dumps(("ok", fn(*args)))

@@ -21,6 +21,8 @@ def fmt(est: Estimate | None, digits: int = 1, scale: float = 1.0) -> str:
 COLUMNS = (
     "method",
     "difficulty",
+    "suite",
+    "variation",
     "episodes",
     "success (95 % CI)",
     "path px (solved)",
@@ -32,20 +34,31 @@ COLUMNS = (
 )
 
 
+def group_key(row: Mapping[str, Any]) -> tuple[str, str, str, str]:
+    """Rows of one method on one suite under one environment variation belong together."""
+    return (
+        row["algorithm"],
+        str(row["difficulty"]),
+        str(row.get("suite") or ""),
+        str(row.get("variation") or "default"),
+    )
+
+
 def summary_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
-    """One table row per (method, difficulty), in the order they first appear."""
-    keys = list(dict.fromkeys((r["algorithm"], str(r["difficulty"])) for r in rows))
+    """One table row per (method, suite, variation), in the order they first appear."""
+    groups: dict[tuple[str, str, str, str], list[Mapping[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault(group_key(r), []).append(r)
     table = []
-    for method, difficulty in keys:
-        subset = [
-            r for r in rows if r["algorithm"] == method and str(r["difficulty"]) == difficulty
-        ]
+    for (method, difficulty, suite, variation), subset in groups.items():
         s = summarise_method(subset)
         failures = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "none"
         table.append(
             [
                 method,
                 difficulty,
+                suite,
+                variation,
                 str(s["episodes"]),
                 fmt(s["success"], 2),
                 fmt(s["path_length_mean"], 1),
