@@ -96,3 +96,8 @@ def test_paired_comparison_counts_wins_ties_and_losses_over_both_solved():
     p = paired_comparison(a + b, "a", "b")
     assert p.scenarios == 2 and (p.wins, p.ties, p.losses) == (1, 1, 0)
     assert p.mean_difference.value == pytest.approx(-5.0)
+
+
+def test_spl_of_a_start_inside_the_goal_disc_is_one():
+    episodes = rows("m", ["goal"], [0.0], optimal=0.0)
+    assert spl(episodes) == 1.0

@@ -107,7 +107,12 @@ def spl(rows: Sequence[Mapping[str, Any]]) -> float | None:
         optimal = r.get("optimal_length")
         if optimal is None or _nan(optimal) or not math.isfinite(optimal):
             continue
-        terms.append(optimal / max(r["path_length"], optimal) if r["success"] else 0.0)
+        if not r["success"]:
+            terms.append(0.0)
+        else:
+            longest = max(r["path_length"], optimal)
+            # A start inside the goal disc: nothing to drive, and nothing driven is optimal.
+            terms.append(optimal / longest if longest > 0 else 1.0)
     return float(np.mean(terms)) if terms else None
 
 

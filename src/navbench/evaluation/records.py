@@ -17,6 +17,7 @@ from typing import Any
 
 from navbench.config import InputError
 from navbench.scenario import write_atomic
+from navbench.stats import spl
 
 EPISODE_COLUMNS: tuple[str, ...] = (
     "run_id",
@@ -163,11 +164,6 @@ def summarise(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         values = [v for v in values if v is not None]
         return statistics.median(values) if values else None
 
-    spl_terms = [
-        (r["optimal_length"] / max(r["path_length"], r["optimal_length"])) if r["success"] else 0.0
-        for r in rows
-        if r["optimal_length"] is not None and math.isfinite(r["optimal_length"])
-    ]
     return {
         "algorithm": first["algorithm"],
         "difficulty": first["difficulty"],
@@ -191,7 +187,7 @@ def summarise(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
             r["planned_length"] for r in rows if r["outcome"] not in ("no_path", "budget", "error")
         ),
         "mean_optimality_ratio": mean(r["optimality_ratio"] for r in solved),
-        "spl": statistics.fmean(spl_terms) if spl_terms else None,
+        "spl": spl(rows),
         "mean_planning_time_s": mean(r["planning_time_s"] for r in rows),
         "mean_decision_time_s": mean(r["decision_time_s"] for r in rows),
         "config_hash": first["config_hash"],
