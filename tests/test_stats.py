@@ -67,7 +67,7 @@ def rows(algorithm, outcomes, lengths, optimal=100.0):
             "outcome": o,
             "path_length": length,
             "optimal_length": optimal,
-            "optimality_ratio": length / optimal,
+            "optimality_ratio": length / optimal if optimal else None,
             "steps": 10,
             "planning_time_s": None,
         }
