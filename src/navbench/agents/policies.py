@@ -56,7 +56,12 @@ def load_policy(
             space differs from the environment's (both are named).
     """
     import stable_baselines3 as sb3
+    import torch
     from gymnasium import spaces
+
+    # One observation at a time through a small network: extra threads only cost (and two
+    # workers' thread pools would fight over two cores).
+    torch.set_num_threads(1)
 
     if algo not in LEARNED:
         raise InputError(f"unknown learned algorithm {algo!r}; known: {', '.join(LEARNED)}")

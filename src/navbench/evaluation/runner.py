@@ -24,7 +24,7 @@ from navbench import __version__
 from navbench.config import InputError, check_count
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import EpisodeResult, run_episode
-from navbench.evaluation.methods import MethodOptions, make_method
+from navbench.evaluation.methods import LEARNED, MethodOptions, make_method
 from navbench.planners.optimal import shortest_path
 from navbench.scenario import Scenario, Suite
 
@@ -268,8 +268,11 @@ def _execute(tasks: Sequence[_Task], workers: int) -> Iterator[tuple[Any, ...]]:
     if workers == 1 or len(tasks) < 2:
         yield from map(_run_task, tasks)
         return
-    # fork: workers inherit the compiled kernels instead of compiling them again.
-    context = multiprocessing.get_context("fork")
+    # fork: workers inherit the compiled kernels instead of compiling them again. But a parent
+    # that has loaded PyTorch (a learned method) may hold its thread pool's locks, which a
+    # forked child inherits and can deadlock on; such runs start clean workers instead.
+    learned = any(a in LEARNED for a in tasks[0].algorithms)
+    context = multiprocessing.get_context("forkserver" if learned else "fork")
     with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
         futures = [pool.submit(_run_task, task) for task in tasks]
         for future in as_completed(futures):
