@@ -571,9 +571,7 @@ def _run_play(args: argparse.Namespace) -> int:
 
 
 def _run_report(args: argparse.Namespace) -> int:
-    from navbench.evaluation.replay import replay, scenario_of_row
     from navbench.plots.comparison import comparison_figure
-    from navbench.plots.trajectory import trajectory_figure
     from navbench.report.html import build_report, figure_data_uri, provenance
     from navbench.scenario import load_suite
     from navbench.stats import load_episodes
@@ -585,16 +583,7 @@ def _run_report(args: argparse.Namespace) -> int:
         subset = [r for r in rows if str(r["difficulty"]) == difficulty]
         fig, _ = comparison_figure(subset, f"Comparison — {difficulty}")
         figures[f"Comparison of methods, {difficulty}"] = figure_data_uri(fig)
-    methods = list(dict.fromkeys(r["algorithm"] for r in rows))
-    gallery = []
-    failed = [r for r in rows if not r["success"]][: args.max_failures]
-    for row in failed:
-        scenario = scenario_of_row(row, suite)
-        runs = replay(scenario, methods, _method_options(args))
-        fig, _ = trajectory_figure([scenario], [runs])
-        gallery.append(
-            (f"{row['algorithm']}: {row['outcome']} on {scenario.id}", figure_data_uri(fig))
-        )
+    gallery = failure_gallery(rows, suite, _method_options(args), args.max_failures)
     page = build_report(rows, figures, gallery, provenance(args.episodes))
     from navbench.scenario import write_atomic
 
@@ -603,6 +592,31 @@ def _run_report(args: argparse.Namespace) -> int:
         f"wrote the report of {len(rows)} episodes ({len(gallery)} failures drawn) to {args.output}"
     )
     return 0
+
+
+def failure_gallery(
+    rows: list[dict[str, Any]], suite: Any, options: Any, limit: int
+) -> list[tuple[str, str]]:
+    """``(caption, picture)`` of up to ``limit`` failed episodes, every method re-run on each
+    scenario (the runs are deterministic, so the pictures show what the rows record)."""
+    from navbench.evaluation.replay import replay, scenario_of_row
+    from navbench.plots.trajectory import trajectory_figure
+    from navbench.report.html import figure_data_uri
+
+    methods = list(dict.fromkeys(r["algorithm"] for r in rows))
+    gallery = []
+    # Re-runs use the default environment, so only rows of the default variation are drawn.
+    failed = [r for r in rows if not r["success"] and r.get("variation", "default") == "default"]
+    for row in failed[:limit]:
+        try:
+            scenario = scenario_of_row(row, suite)
+        except InputError:
+            continue  # a scenario that cannot be recovered is left out of the gallery
+        fig, _ = trajectory_figure([scenario], [replay(scenario, methods, options)])
+        gallery.append(
+            (f"{row['algorithm']}: {row['outcome']} on {scenario.id}", figure_data_uri(fig))
+        )
+    return gallery
 
 
 def _run_summary(args: argparse.Namespace) -> int:
@@ -774,8 +788,11 @@ def _run_benchmark(args: argparse.Namespace) -> int:
         fig, _ = comparison_figure(subset, f"navbench comparison — {difficulty}")
         _save_figure(fig, args.out / "figures" / f"comparison_{difficulty}.png")
         figures[f"Comparison of methods, {difficulty}"] = figure_data_uri(fig)
+    from navbench.evaluation.methods import MethodOptions
+
+    gallery = failure_gallery(rows, None, MethodOptions(model=spec.model), 12)
     page = build_report(
-        rows, figures, [], provenance(args.out / "episodes.csv"), title="navbench benchmark"
+        rows, figures, gallery, provenance(args.out / "episodes.csv"), title="navbench benchmark"
     )
     write_atomic(args.out / "report.html", page)
     print(markdown_table(rows))
