@@ -16,7 +16,6 @@ Usage: ``python benchmarks/run_all.py [--quick]``
 from __future__ import annotations
 
 import argparse
-import resource
 import subprocess
 import sys
 import tempfile
@@ -27,16 +26,22 @@ HERE = Path(__file__).resolve().parent
 BENCHMARK_BUDGET_S = 180.0
 
 
+#: Runs a command and prints the peak RSS (KiB) of the largest process it waited for: a fresh
+#: helper per measurement, so that no earlier run's peak is counted.
+PEAK = (
+    "import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True); "
+    "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+)
+
+
 def run(argv: list[str]) -> tuple[float, float]:
-    """Wall time (s) and peak RSS (MiB) of a child process, which must succeed."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    """Wall time (s) and peak RSS (MiB) of a command, which must succeed."""
     start = time.perf_counter()
-    subprocess.run(argv, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", PEAK, *argv], check=True, text=True, stdout=subprocess.PIPE
+    )
     seconds = time.perf_counter() - start
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    # ru_maxrss of children is the largest so far; a child smaller than an earlier one reads
-    # as the earlier one, so the heavy runs go last.
-    return seconds, max(peak, before) / 1024
+    return seconds, int(out.stdout.strip().splitlines()[-1]) / 1024
 
 
 def section(title: str) -> None:

@@ -241,3 +241,100 @@ def test_goal_frame_features_rotate_the_goal_into_the_robot_frame(tmp_path):
     assert isinstance(policy.model.policy.features_extractor, GoalFrameFeatures)
     with pytest.raises(InputError, match="features must be one of"):
         tiny_config("ppo", extra=["hyperparams.features=pixels"])
+
+
+SWEEP_COMMON = [
+    "--set",
+    "total_timesteps=128",
+    "--set",
+    "n_envs=2",
+    "--set",
+    "eval_freq=64",
+    "--set",
+    "eval_episodes=1",
+    "--set",
+    "checkpoint_freq=64",
+    "--set",
+    "hyperparams.n_steps_total=32",
+    "--set",
+    "hyperparams.batch_size=16",
+    "--set",
+    "hyperparams.n_epochs=1",
+]
+
+
+def test_sweep_trains_one_run_per_seed_and_combination(tmp_path, capsys):
+    from navbench.agents.sweep import members
+
+    plan = members([0, 1], ["hyperparams.learning_rate=1e-4,3e-4"])
+    assert [name for name, _ in plan] == [
+        "seed0_learning_rate-1e-4",
+        "seed0_learning_rate-3e-4",
+        "seed1_learning_rate-1e-4",
+        "seed1_learning_rate-3e-4",
+    ]
+    out = tmp_path / "sweep"
+    assert (
+        main(
+            [
+                "sweep",
+                "--difficulty",
+                "warmup",
+                "--seeds",
+                "0,1",
+                "--grid",
+                "hyperparams.learning_rate=1e-4,3e-4",
+                "--out",
+                str(out),
+                *SWEEP_COMMON,
+            ]
+        )
+        == 0
+    )
+    rows = (out / "sweep.csv").read_text().splitlines()
+    assert len(rows) == 5 and rows[0].startswith("run,overrides,timesteps")
+    saved = json.loads((out / "seed1_learning_rate-3e-4" / "config.json").read_text())
+    assert saved["config"]["seed"] == 1
+    assert saved["config"]["hyperparams"]["learning_rate"] == 3e-4
+    assert (
+        main(
+            [
+                "sweep",
+                "--seeds",
+                "0",
+                "--grid",
+                "hyperparams.learning_rat=1",
+                "--out",
+                str(tmp_path / "bad"),
+            ]
+        )
+        == 2
+    )
+    assert "unknown key 'learning_rat'" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_sweep_runs_on_ray(tmp_path):
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
+    try:
+        assert (
+            main(
+                [
+                    "sweep",
+                    "--difficulty",
+                    "warmup",
+                    "--seeds",
+                    "3,4",
+                    "--backend",
+                    "ray",
+                    "--out",
+                    str(tmp_path),
+                    *SWEEP_COMMON,
+                ]
+            )
+            == 0
+        )
+    finally:
+        ray.shutdown()
+    assert sorted(p.name for p in tmp_path.iterdir() if p.is_dir()) == ["seed3", "seed4"]

@@ -250,6 +250,32 @@ def build_parser() -> argparse.ArgumentParser:
     summary.add_argument("--difficulty", help="only rows of this difficulty")
     summary.set_defaults(run=_run_summary)
 
+    sweep = commands.add_parser(
+        "sweep", help="train one run per seed and hyperparameter combination (local or Ray)"
+    )
+    sweep.add_argument("--algo", default="ppo")
+    sweep.add_argument("--difficulty", default="hard")
+    sweep.add_argument("--seeds", default="0,1,2", help="comma-separated training seeds")
+    sweep.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        metavar="KEY=V1,V2",
+        help="a hyperparameter axis, e.g. hyperparams.learning_rate=1e-4,3e-4",
+    )
+    sweep.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a setting shared by every member",
+    )
+    sweep.add_argument("--out", type=Path, default=Path("runs/sweep"))
+    sweep.add_argument("--backend", choices=("local", "ray"), default="local")
+    sweep.add_argument("--address", help="Ray cluster address (default: a local Ray)")
+    sweep.add_argument("--workers", type=int, default=2, help="local processes")
+    sweep.set_defaults(run=_run_sweep)
+
     movingai = commands.add_parser(
         "movingai",
         help="check grid A* against a MovingAI benchmark file",
@@ -624,6 +650,35 @@ def _run_summary(args: argparse.Namespace) -> int:
     from navbench.stats import load_episodes
 
     print(markdown_table(load_episodes(str(args.episodes), args.difficulty)))
+    return 0
+
+
+def _run_sweep(args: argparse.Namespace) -> int:
+    from navbench.agents.sweep import members, run_sweep
+
+    try:
+        seeds = [int(v) for v in args.seeds.split(",")]
+    except ValueError:
+        raise InputError(f"--seeds takes integers like 0,1,2, got {args.seeds!r}") from None
+    if args.workers < 1:
+        raise InputError(f"--workers must be at least 1, got {args.workers}")
+    plan = members(seeds, args.grid)
+    results = run_sweep(
+        args.algo,
+        args.difficulty,
+        plan,
+        args.out,
+        args.backend,
+        args.workers,
+        args.address,
+        common=args.set,
+    )
+    for r in results:
+        print(
+            f"{r['run']}: {r['timesteps']} steps, best held-out success "
+            f"{r['best_success_rate']} at {r['best_at']}"
+        )
+    print(f"wrote {len(results)} runs and sweep.csv to {args.out}")
     return 0
 
 

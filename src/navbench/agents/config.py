@@ -189,6 +189,14 @@ def parse_override(text: str) -> tuple[list[str], Any]:
         value = yaml.safe_load(raw)
     except yaml.YAMLError:
         value = raw
+    if isinstance(value, str):
+        # YAML 1.1 reads 1e-4 (no dot) as a string; a command line means the number.
+        for number in (int, float):
+            try:
+                value = number(value)
+                break
+            except ValueError:
+                pass
     return key.strip().split("."), value
 
 

@@ -16,6 +16,7 @@ import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -263,6 +264,10 @@ def read_journal(
     return finished
 
 
+class WorkerCrashedError(InputError):
+    """A worker of the pool died; the journal keeps what was finished."""
+
+
 def _execute(tasks: Sequence[_Task], workers: int) -> Iterator[tuple[Any, ...]]:
     """Results of ``tasks`` as they finish (any order: rows are assembled by index)."""
     if workers == 1 or len(tasks) < 2:
@@ -275,8 +280,14 @@ def _execute(tasks: Sequence[_Task], workers: int) -> Iterator[tuple[Any, ...]]:
     context = multiprocessing.get_context("forkserver" if learned else "fork")
     with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
         futures = [pool.submit(_run_task, task) for task in tasks]
-        for future in as_completed(futures):
-            yield future.result()
+        try:
+            for future in as_completed(futures):
+                yield future.result()
+        except BrokenProcessPool:
+            raise WorkerCrashedError(
+                "a worker process died (killed, or crashed in native code); every scenario "
+                "finished before it is kept: run the same command with --resume"
+            ) from None
 
 
 def _execute_ray(tasks: Sequence[_Task], address: str | None) -> Iterator[tuple[Any, ...]]:
