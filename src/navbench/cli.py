@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from navbench import __version__
+from navbench import __version__, interrupt
 from navbench.config import InputError
 
 EXIT_BAD_INPUT = 2
@@ -24,6 +24,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    interrupt.install()
     if not hasattr(args, "run"):
         parser.print_help()
         return EXIT_BAD_INPUT

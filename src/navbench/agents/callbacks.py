@@ -10,6 +10,7 @@ from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback
 
+from navbench import interrupt
 from navbench.agents.config import TrainConfig
 from navbench.agents.training import _save_state, eval_suite, stage_profile
 from navbench.evaluation.episode import run_episode
@@ -46,6 +47,7 @@ class SuiteEvalCallback(BaseCallback):
         self._last = state.get("last_eval", state["timesteps"])
 
     def _on_step(self) -> bool:
+        interrupt.check()  # a Ctrl-C swallowed somewhere in a step still stops (and saves)
         if self.num_timesteps - self._last >= self.config.eval_freq:
             self._last = self.num_timesteps
             self.evaluate()

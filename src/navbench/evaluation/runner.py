@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from navbench import __version__
+from navbench import __version__, interrupt
 from navbench.config import InputError, check_count
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import EpisodeResult, run_episode
@@ -172,6 +172,7 @@ def evaluate(
         for index, optimal, lower, results in results_stream:
             finished[index] = (optimal, lower, results)
             writer.append(index, optimal, lower, results)
+            interrupt.check()
             if on_scenario is not None:
                 on_scenario(len(finished))
     hashes = {a: run.config_hash(a) for a in run.algorithms}
