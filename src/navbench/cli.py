@@ -598,18 +598,13 @@ def _run_play(args: argparse.Namespace) -> int:
 
 
 def _run_report(args: argparse.Namespace) -> int:
-    from navbench.plots.comparison import comparison_figure
-    from navbench.report.html import build_report, figure_data_uri, provenance
+    from navbench.report.html import build_report, provenance
     from navbench.scenario import load_suite
     from navbench.stats import load_episodes
 
     rows = load_episodes(str(args.episodes))
     suite = load_suite(args.scenarios).scenarios if args.scenarios else None
-    figures = {}
-    for difficulty in dict.fromkeys(str(r["difficulty"]) for r in rows):
-        subset = [r for r in rows if str(r["difficulty"]) == difficulty]
-        fig, _ = comparison_figure(subset, f"Comparison — {difficulty}")
-        figures[f"Comparison of methods, {difficulty}"] = figure_data_uri(fig)
+    figures = comparison_figures(rows)
     gallery = failure_gallery(rows, suite, _method_options(args), args.max_failures)
     page = build_report(rows, figures, gallery, provenance(args.episodes))
     from navbench.scenario import write_atomic
@@ -619,6 +614,30 @@ def _run_report(args: argparse.Namespace) -> int:
         f"wrote the report of {len(rows)} episodes ({len(gallery)} failures drawn) to {args.output}"
     )
     return 0
+
+
+def comparison_figures(rows: list[dict[str, Any]], folder: Path | None = None) -> dict[str, str]:
+    """One comparison chart per (difficulty, variation), as embedded pictures; also saved as
+    ``comparison_<difficulty>[_<variation>].png`` in ``folder`` when given."""
+    from navbench.plots.comparison import comparison_figure
+    from navbench.report.html import figure_data_uri
+
+    figures = {}
+    keys = dict.fromkeys((str(r["difficulty"]), str(r.get("variation") or "default")) for r in rows)
+    for difficulty, variation in keys:
+        subset = [
+            r
+            for r in rows
+            if (str(r["difficulty"]), str(r.get("variation") or "default"))
+            == (difficulty, variation)
+        ]
+        label = difficulty if variation == "default" else f"{difficulty}, {variation}"
+        fig, _ = comparison_figure(subset, f"navbench comparison — {label}")
+        if folder is not None:
+            name = label.replace(", ", "_").replace(" ", "-")
+            _save_figure(fig, folder / f"comparison_{name}.png")
+        figures[f"Comparison of methods, {label}"] = figure_data_uri(fig)
+    return figures
 
 
 def failure_gallery(
@@ -805,8 +824,7 @@ def run_into(
 def _run_benchmark(args: argparse.Namespace) -> int:
     from navbench.evaluation.benchmark import evaluations, load_spec, manifest
     from navbench.evaluation.records import BASELINE_COLUMNS, EPISODE_COLUMNS, read_rows
-    from navbench.plots.comparison import comparison_figure
-    from navbench.report.html import build_report, figure_data_uri, provenance
+    from navbench.report.html import build_report, provenance
     from navbench.report.summary import markdown_table
     from navbench.scenario import write_atomic
     from navbench.stats import load_episodes
@@ -838,12 +856,7 @@ def _run_benchmark(args: argparse.Namespace) -> int:
     rows = load_episodes(str(args.out / "episodes.csv"))
     run_ids = {run.run_id() for _, run in runs}
     rows = [r for r in rows if r["run_id"] in run_ids]
-    figures = {}
-    for difficulty in dict.fromkeys(str(r["difficulty"]) for r in rows):
-        subset = [r for r in rows if str(r["difficulty"]) == difficulty]
-        fig, _ = comparison_figure(subset, f"navbench comparison — {difficulty}")
-        _save_figure(fig, args.out / "figures" / f"comparison_{difficulty}.png")
-        figures[f"Comparison of methods, {difficulty}"] = figure_data_uri(fig)
+    figures = comparison_figures(rows, args.out / "figures")
     from navbench.evaluation.methods import MethodOptions
 
     gallery = failure_gallery(rows, None, MethodOptions(model=spec.model), 12)
