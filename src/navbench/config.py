@@ -24,6 +24,10 @@ class InputError(ValueError):
     """Bad user input. The message names the input and says what is wrong with it."""
 
 
+class WorkerCrashedError(InputError):
+    """A worker process of a run died; what it had finished is kept in the run's journal."""
+
+
 def check_positive(where: str, value: float) -> None:
     """Refuse a size or count that is not a finite number above zero."""
     if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench import __version__, interrupt
-from navbench.config import InputError, check_count
+from navbench.config import InputError, WorkerCrashedError, check_count
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.methods import LEARNED, MethodOptions, make_method
@@ -263,10 +263,6 @@ def read_journal(
         results = [EpisodeResult(**r) for r in record["results"]]
         finished[int(record["index"])] = (record["optimal"], record["lower"], results)
     return finished
-
-
-class WorkerCrashedError(InputError):
-    """A worker of the pool died; the journal keeps what was finished."""
 
 
 def _execute(tasks: Sequence[_Task], workers: int) -> Iterator[tuple[Any, ...]]:
