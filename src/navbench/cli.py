@@ -366,12 +366,7 @@ def _run_show(args: argparse.Namespace) -> int:
     from navbench.scenario import load_suite
 
     suite = load_suite(args.suite)
-    if not 0 <= args.index < len(suite):
-        raise InputError(
-            f"--index {args.index} is out of range: {args.suite} holds "
-            f"{len(suite)} scenarios (0 to {len(suite) - 1})"
-        )
-    scenario = suite[args.index]
+    scenario = _scenario_at(suite, args.index, args.suite)
     print(f"scenario {args.index}: {scenario.id}  hash {scenario.content_hash}")
     print(
         f"  arena {scenario.arena_width:g} x {scenario.arena_height:g} px, robot radius "
@@ -492,6 +487,16 @@ def _run_plot_training(args: argparse.Namespace) -> int:
     return 0
 
 
+def _scenario_at(suite: Any, index: int, path: Path) -> Any:
+    """Scenario ``index`` of ``suite`` (read from ``path``), or an error naming the range."""
+    if not 0 <= index < len(suite):
+        raise InputError(
+            f"--index {index} is out of range: {path} holds {len(suite)} "
+            f"scenarios (0 to {len(suite) - 1})"
+        )
+    return suite[index]
+
+
 def _method_options(args: argparse.Namespace) -> Any:
     from navbench.evaluation.methods import MethodOptions
 
@@ -525,12 +530,7 @@ def _run_plot_trajectory(args: argparse.Namespace) -> int:
             indices = [int(i) for i in args.index.split(",")]
         except ValueError:
             raise InputError(f"--index takes numbers like 0 or 0,3,7, got {args.index!r}") from None
-        for i in indices:
-            if not 0 <= i < len(suite):
-                raise InputError(
-                    f"--index {i} is out of range: {args.scenarios} holds {len(suite)} scenarios"
-                )
-        chosen = [suite[i] for i in indices][: args.max]
+        chosen = [_scenario_at(suite, i, args.scenarios) for i in indices][: args.max]
     runs = [replay(s, algorithms, _method_options(args)) for s in chosen]
     fig, _ = trajectory_figure(chosen, runs)
     _save_figure(fig, args.output)
@@ -548,13 +548,9 @@ def _run_render(args: argparse.Namespace) -> int:
 
     (algorithm,) = parse_algorithms(args.algo)[:1]
     suite = load_suite(args.scenarios)
-    if not 0 <= args.index < len(suite):
-        raise InputError(
-            f"--index {args.index} is out of range: {args.scenarios} holds {len(suite)} scenarios"
-        )
+    scenario = _scenario_at(suite, args.index, args.scenarios)
     if args.output.suffix.lower() != ".gif":
         raise InputError(f"{args.output}: the animation is written as GIF; name it *.gif")
-    scenario = suite[args.index]
     frames: list[Any] = []
     result = run_episode(
         make_method(algorithm, _method_options(args)),
