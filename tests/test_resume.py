@@ -97,3 +97,101 @@ def test_a_torn_last_line_is_dropped_and_a_foreign_journal_refused(tmp_path, uni
     journal.write_text(json.dumps({"run_id": "someone-else"}) + "\n")
     assert main([*ARGS, "--out", str(out), "--resume"]) == 2
     assert main([*ARGS, "--out", str(tmp_path / "fresh"), "--resume"]) == 2
+
+
+def _stat(pid):
+    """(state, parent pid) of a process from /proc, or None when it is gone."""
+    try:
+        with open(f"/proc/{pid}/stat") as handle:
+            fields = handle.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return fields[0], int(fields[1])
+
+
+def alive(pid):
+    stat = _stat(pid)
+    return stat is not None and stat[0] != "Z"
+
+
+def children(pid):
+    found = []
+    for entry in filter(str.isdigit, os.listdir("/proc")):
+        stat = _stat(entry)
+        if stat is not None and stat[0] != "Z" and stat[1] == pid:
+            found.append(int(entry))
+    return found
+
+
+def command_line(pid):
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as handle:
+            return handle.read().decode(errors="replace")
+    except OSError:
+        return ""
+
+
+def pool_workers(pid):
+    """The pool's worker processes under ``pid``: its children, less multiprocessing's
+    resource tracker, or the forkserver's children when the pool starts workers from one."""
+    kids = [c for c in children(pid) if "resource_tracker" not in command_line(c)]
+    servers = [c for c in kids if "forkserver" in command_line(c)]
+    return children(servers[0]) if servers else kids
+
+
+def planner_queries(pid):
+    """The OMPL planners' per-query processes: the children of the pool's workers."""
+    return [q for w in pool_workers(pid) for q in children(w)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("algorithms", "episodes", "victim"),
+    [
+        ("astar,rrtstar", 10, pool_workers),
+        ("ppo", 40, pool_workers),
+        ("rrtstar", 10, planner_queries),
+    ],
+)
+def test_a_killed_worker_ends_the_run_cleanly_and_it_resumes(
+    tmp_path, algorithms, episodes, victim
+):
+    # The last --algo and --episodes win over those in ARGS.
+    args = [*ARGS, "--algo", algorithms, "--episodes", str(episodes)]
+    reference = tmp_path / "reference"
+    assert main([*args, "--out", str(reference)]) == 0
+    out = tmp_path / "out"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "navbench.cli", *args, "--out", str(out), "--workers", "2"],
+        env={**os.environ, "SDL_VIDEODRIVER": "dummy"},
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        targets = []
+        deadline = time.time() + 120
+        while not targets and time.time() < deadline:
+            if journal_lines(out) >= 3:  # the header and 2 scenarios
+                targets = victim(process.pid)
+            time.sleep(0.01)
+        assert targets, "found no process to kill"
+        workers = pool_workers(process.pid)
+        os.kill(targets[0], signal.SIGKILL)
+        _, stderr = process.communicate(timeout=60)
+        assert process.returncode == 2, stderr
+        assert "killed" in stderr or "died" in stderr
+        assert "--resume" in stderr and "Traceback" not in stderr
+        deadline = time.time() + 10
+        while any(map(alive, workers)) and time.time() < deadline:
+            time.sleep(0.05)
+        assert not any(map(alive, workers)), "workers left behind"
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    assert not (out / "episodes.csv").exists()
+    assert 2 <= journal_lines(out) - 1 < episodes
+    assert main([*args, "--out", str(out), "--workers", "2", "--resume"]) == 0
+    assert rows_without_timing(out / "episodes.csv") == rows_without_timing(
+        reference / "episodes.csv"
+    )

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import tomllib
 from collections.abc import Sequence
@@ -16,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench import __version__, interrupt
-from navbench.config import InputError, WorkerCrashedError
+from navbench.config import InputError
 
 EXIT_BAD_INPUT = 2
 
@@ -31,12 +30,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     try:
         return args.run(args) or 0
-    except WorkerCrashedError as exc:
-        print(f"navbench: error: {exc}", file=sys.stderr, flush=True)
-        sys.stdout.flush()
-        # A pool whose worker was killed can hang the interpreter's exit (its queue feeder
-        # waits on a pipe nobody reads); the journal is on disk, so leave at once.
-        os._exit(EXIT_BAD_INPUT)
     except InputError as exc:
         print(f"navbench: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from navbench.config import WorkerCrashedError
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.planners.base import PlanResult, length_to_goal_disc
@@ -81,6 +82,8 @@ def run_episode(
             plan = method.plan(scenario, seed, budget)
             if plan.planning_time_s is None:
                 plan = _with_time(plan, time.perf_counter() - started)
+        except WorkerCrashedError:
+            raise  # killed from outside: not the planner's result, the run stops to resume
         except Exception as exc:  # a failing planner is data, not a crash
             return EpisodeResult("error", message=f"{type(exc).__name__}: {exc}")
         if not plan.success:

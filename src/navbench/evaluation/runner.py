@@ -275,16 +275,22 @@ def _execute(tasks: Sequence[_Task], workers: int) -> Iterator[tuple[Any, ...]]:
     # forked child inherits and can deadlock on; such runs start clean workers instead.
     learned = any(a in LEARNED for a in tasks[0].algorithms)
     context = multiprocessing.get_context("forkserver" if learned else "fork")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    finished = False
+    try:
         futures = [pool.submit(_run_task, task) for task in tasks]
-        try:
-            for future in as_completed(futures):
-                yield future.result()
-        except BrokenProcessPool:
-            raise WorkerCrashedError(
-                "a worker process died (killed, or crashed in native code); every scenario "
-                "finished before it is kept: run the same command with --resume"
-            ) from None
+        for future in as_completed(futures):
+            yield future.result()
+        finished = True
+    except BrokenProcessPool:
+        raise WorkerCrashedError(
+            "a worker process died (killed, or crashed in native code); every scenario "
+            "finished before it is kept: run the same command with --resume"
+        ) from None
+    finally:
+        # On any way out but the normal one (a crash, Ctrl-C, a closed generator), drop the
+        # queued scenarios rather than wait for the pool to run them all.
+        pool.shutdown(wait=finished, cancel_futures=not finished)
 
 
 def _execute_ray(tasks: Sequence[_Task], address: str | None) -> Iterator[tuple[Any, ...]]:

@@ -16,6 +16,7 @@ path in any process and in any order, and a planner that crashes takes only its 
 
 from __future__ import annotations
 
+import ctypes
 import os
 import pickle
 import signal
@@ -24,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from navbench.config import WorkerCrashedError
 from navbench.geometry import clearance
 from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.scenario import Scenario
@@ -85,28 +87,62 @@ class OmplPlanner:
 def run_forked(fn: Any, *args: Any) -> Any:
     """Run ``fn(*args)`` in a forked child and return its result (or raise its error)."""
     read_end, write_end = os.pipe()
+    parent = os.getpid()
     pid = os.fork()
-    if pid == 0:  # the child
-        # Ctrl-C is the parent's to handle; the child finishes its (bounded) query either way.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        os.close(read_end)
+    if pid == 0:  # the child: it must leave by os._exit whatever happens
+        # Otherwise an error (say, a broken pipe because the parent was killed) would unwind
+        # into the parent's stack, and a copy of a pool worker would go on taking its tasks.
         try:
-            payload = pickle.dumps(("ok", fn(*args)))
-        except BaseException as exc:  # everything goes back to the parent
-            payload = pickle.dumps(("error", f"{type(exc).__name__}: {exc}"))
-        with os.fdopen(write_end, "wb") as out:
-            out.write(payload)
-        os._exit(0)
+            _child(fn, args, parent, read_end, write_end)
+        finally:
+            os._exit(0)
     os.close(write_end)
     with os.fdopen(read_end, "rb") as incoming:
         data = incoming.read()
     _, status = os.waitpid(pid, 0)
     if not data:
+        if os.WIFSIGNALED(status) and os.WTERMSIG(status) in _KILLED_FROM_OUTSIDE:
+            # The OOM killer or a user, not the planner: recording an error row would make the
+            # run's rows depend on what else happened on the machine.
+            raise WorkerCrashedError(
+                f"the OMPL planner's process was killed ({_describe(status)}); every scenario "
+                "finished before it is kept: run the same command with --resume"
+            )
         raise RuntimeError(f"the OMPL planner's process died ({_describe(status)})")
     kind, value = pickle.loads(data)
     if kind == "error":
         raise RuntimeError(value)
     return value
+
+
+#: Signals that end a query from outside; a planner's own crash (SIGSEGV, SIGABRT, ...) is an
+#: ``error`` row instead, since it happens again on the same scenario and seed.
+_KILLED_FROM_OUTSIDE = (signal.SIGKILL, signal.SIGTERM, signal.SIGHUP)
+
+
+def _child(fn: Any, args: tuple[Any, ...], parent: int, read_end: int, write_end: int) -> None:
+    # Ctrl-C is the parent's to handle; the child finishes its (bounded) query either way.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
+    if os.getppid() != parent:
+        return  # the parent died before the request above took effect
+    os.close(read_end)
+    try:
+        payload = pickle.dumps(("ok", fn(*args)))
+    except BaseException as exc:  # everything goes back to the parent
+        payload = pickle.dumps(("error", f"{type(exc).__name__}: {exc}"))
+    with os.fdopen(write_end, "wb") as out:
+        out.write(payload)
+
+
+def _die_with_parent() -> None:
+    """Ask Linux to kill this process when its parent dies (prctl PR_SET_PDEATHSIG): a query
+    whose worker was killed has nobody to answer to. Elsewhere it runs to its bounded end."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # 1 is PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
 
 
 def _describe(status: int) -> str:
