@@ -11,7 +11,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -63,17 +63,43 @@ class RewardWeights:
     """Terminal reward on reaching the goal."""
     collision: float = 1.0
     """Terminal penalty on a collision."""
+    progress_distance: Literal["euclidean", "geodesic"] = "euclidean"
+    """What ``progress`` measures the distance to the goal in: the straight line (the thesis's),
+    or the shortest collision-free path (:mod:`navbench.env.geodesic`), which pays no step
+    toward a dead end. Only the reward sees it; the observation is the same either way."""
+    geodesic_cell: float = 8.0
+    """Grid spacing in px of the geodesic distance field (within 2 % of the exact shortest
+    path on hard maps at 8 px; one field per scenario, 2 ms at 8 px, 7 ms at 4 px)."""
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            check_non_negative(f"reward.{f.name}", getattr(self, f.name))
+        for name in WEIGHT_FIELDS:
+            check_non_negative(f"reward.{name}", getattr(self, name))
+        check_positive("reward.geodesic_cell", self.geodesic_cell)
+        if self.progress_distance not in ("euclidean", "geodesic"):
+            raise InputError(
+                "reward.progress_distance must be 'euclidean' or 'geodesic', "
+                f"got {self.progress_distance!r}"
+            )
         for name in ("safety_threshold", "directional_threshold"):
             if getattr(self, name) > 1:
                 raise InputError(f"reward.{name} is a fraction of the ray range and must be <= 1")
 
     def as_array(self) -> np.ndarray:
         """The weights in field order, as the compiled step expects them."""
-        return np.array([getattr(self, f.name) for f in dataclasses.fields(self)], np.float64)
+        return np.array([getattr(self, name) for name in WEIGHT_FIELDS], np.float64)
+
+    @property
+    def geodesic(self) -> bool:
+        """Whether progress is measured along the shortest collision-free path."""
+        return self.progress_distance == "geodesic"
+
+
+#: The weights of :class:`RewardWeights`, in the order of the compiled step's vector.
+WEIGHT_FIELDS: tuple[str, ...] = tuple(
+    f.name
+    for f in dataclasses.fields(RewardWeights)
+    if f.name not in ("progress_distance", "geodesic_cell")
+)
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ import numba
 import numpy as np
 
 from navbench.env.config import REWARD_TERMS, EnvConfig
+from navbench.env.geodesic import distance_field, field_distance
 from navbench.geometry import clearance, disc_travel, ray_distance
 from navbench.scenario import Scenario
 
@@ -32,7 +33,7 @@ OUTCOME_NAMES = {GOAL: "goal", COLLISION: "collision", TIMEOUT: "timeout"}
 CONTACT_GAP = 1e-6
 
 # Indices into the parameter vector and the reward-weight vector (RewardWeights field order).
-_P_FORWARD, _P_TURN, _P_RANGE, _P_MAX_STEPS = 0, 1, 2, 3
+_P_FORWARD, _P_TURN, _P_RANGE, _P_MAX_STEPS, _P_GEODESIC, _P_CELL = 0, 1, 2, 3, 4, 5
 (
     _W_PROGRESS,
     _W_TIME_FORWARD,
@@ -84,9 +85,21 @@ def _observe(i, pose, goal, geom, boxes, n_boxes, ray_range, obs):
 
 
 @numba.njit(cache=True)
-def observe_row(i, pose, goal, geom, boxes, n_boxes, params, obs, prev_dist, clearances):
-    """Compute robot ``i``'s observation, goal distance and clearance (after a reset)."""
-    prev_dist[i] = _observe(i, pose, goal, geom, boxes, n_boxes, params[_P_RANGE], obs)
+def _potential(i, dist, pose, fields, params, previous):
+    """The distance to the goal that the progress term measures: ``dist`` (straight), or the
+    geodesic distance when it is on; ``previous`` where the field has no value (so a robot
+    squeezed between grid cells gets no progress, rather than an infinite one)."""
+    if params[_P_GEODESIC] == 0.0:
+        return dist
+    value = field_distance(fields[i], params[_P_CELL], pose[i, 0], pose[i, 1])
+    return value if value < np.inf else previous
+
+
+@numba.njit(cache=True)
+def observe_row(i, pose, goal, geom, boxes, n_boxes, params, obs, fields, potential, clearances):
+    """Compute robot ``i``'s observation, goal potential and clearance (after a reset)."""
+    dist = _observe(i, pose, goal, geom, boxes, n_boxes, params[_P_RANGE], obs)
+    potential[i] = _potential(i, dist, pose, fields, params, dist)
     clearances[i] = clearance(
         pose[i, 0], pose[i, 1], geom[i, 2], boxes[i], n_boxes[i], geom[i, 0], geom[i, 1]
     )
@@ -106,13 +119,14 @@ def step_batch(
     pose,
     steps,
     prev_action,
-    prev_dist,
+    potential,
     boxes,
     n_boxes,
     goal,
     geom,
     params,
     weights,
+    fields,
     obs,
     reward,
     terms,
@@ -163,7 +177,8 @@ def step_batch(
         dist = _observe(i, pose, goal, geom, boxes, n_boxes, params[_P_RANGE], obs)
         reached = dist <= geom[i, 3]
 
-        t_progress = weights[_W_PROGRESS] * (prev_dist[i] - dist)
+        now = _potential(i, dist, pose, fields, params, potential[i])
+        t_progress = weights[_W_PROGRESS] * (potential[i] - now)
         t_time = -(weights[_W_TIME_FORWARD] if action == 0 else weights[_W_TIME_TURN])
         cos_error = 1.0
         if dist > 0.0:
@@ -223,7 +238,7 @@ def step_batch(
         else:
             outcome[i] = RUNNING
         prev_action[i] = action
-        prev_dist[i] = dist
+        potential[i] = now
         clearances[i] = clearance(x, y, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
 
 
@@ -243,14 +258,21 @@ class RobotBatch:
         n = num_robots
         self.config = config
         self.params = np.array(
-            [config.forward_step, config.turn_angle, config.ray_range, config.max_steps],
+            [
+                config.forward_step,
+                config.turn_angle,
+                config.ray_range,
+                config.max_steps,
+                float(config.reward.geodesic),
+                config.reward.geodesic_cell,
+            ],
             dtype=np.float64,
         )
         self.weights = config.reward.as_array()
         self.pose = np.zeros((n, 3))
         self.steps = np.zeros(n, dtype=np.int64)
         self.prev_action = np.full(n, -1, dtype=np.int64)
-        self.prev_dist = np.zeros(n)
+        self.potential = np.zeros(n)
         self.boxes = np.zeros((n, 8, 4))
         self.n_boxes = np.zeros(n, dtype=np.int64)
         self.goal = np.zeros((n, 2))
@@ -263,6 +285,28 @@ class RobotBatch:
         self.outcome = np.zeros(n, dtype=np.int8)
         self.clearances = np.zeros(n)
         self.travelled = np.zeros(n)
+        # One geodesic distance field per robot when progress is geodesic (see _load_field).
+        self.fields = np.zeros((n, 1, 1))
+
+    def _load_field(self, row: int, scenario: Scenario) -> None:
+        field = distance_field(
+            scenario.boxes,
+            scenario.arena,
+            scenario.goal,
+            scenario.robot_radius,
+            scenario.goal_radius,
+            self.config.reward.geodesic_cell,
+        )
+        rows = max(field.shape[0], self.fields.shape[1])
+        cols = max(field.shape[1], self.fields.shape[2])
+        if (rows, cols) != self.fields.shape[1:]:
+            # A larger arena than any loaded so far: grow, keeping the other rows' fields. A
+            # smaller one sits in the corner, padded with inf, which lookups skip.
+            grown = np.full((self.fields.shape[0], rows, cols), np.inf)
+            grown[:, : self.fields.shape[1], : self.fields.shape[2]] = self.fields
+            self.fields = grown
+        self.fields[row] = np.inf
+        self.fields[row, : field.shape[0], : field.shape[1]] = field
 
     def load(self, row: int, scenario: Scenario) -> None:
         """Place robot ``row`` at the start of ``scenario`` and compute its first observation."""
@@ -292,6 +336,8 @@ class RobotBatch:
         self.terms[row] = 0.0
         self.reward[row] = 0.0
         self.travelled[row] = 0.0
+        if self.config.reward.geodesic:
+            self._load_field(row, scenario)
         observe_row(
             row,
             self.pose,
@@ -301,7 +347,8 @@ class RobotBatch:
             self.n_boxes,
             self.params,
             self.obs,
-            self.prev_dist,
+            self.fields,
+            self.potential,
             self.clearances,
         )
 
@@ -312,13 +359,14 @@ class RobotBatch:
             self.pose,
             self.steps,
             self.prev_action,
-            self.prev_dist,
+            self.potential,
             self.boxes,
             self.n_boxes,
             self.goal,
             self.geom,
             self.params,
             self.weights,
+            self.fields,
             self.obs,
             self.reward,
             self.terms,

@@ -84,7 +84,11 @@ class NavigationEnv(gym.Env):
     The sum of seven terms, each reported every step in ``info["reward_terms"]`` and each
     weighted by :class:`~navbench.env.config.RewardWeights`:
 
-    - ``progress``: 0.25 per px of distance gained toward the goal (negative when moving away);
+    - ``progress``: 0.25 per px of distance gained toward the goal (negative when moving away).
+      The distance is the straight line's (the thesis's), or with ``progress_distance =
+      "geodesic"`` the shortest collision-free path's (:mod:`navbench.env.geodesic`), which
+      pays nothing for driving into a dead end. Only the reward changes; the observation is
+      the same either way;
     - ``time``: -0.01 for a forward step, -0.005 for a turn;
     - ``alignment``: 0.02 x cos(angle between heading and the direction to the goal);
     - ``safety``: up to -0.05, ramping in as the nearest ray falls under 0.1 of the range;

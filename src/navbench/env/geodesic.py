@@ -1,0 +1,191 @@
+"""Geodesic distance to the goal: the length of the shortest collision-free way there.
+
+The thesis rewards progress in straight-line distance, which pays a robot for driving into the
+face of an obstacle that stands between it and the goal and charges it for the detour around.
+That is a local optimum a reactive policy learns to sit in. The geodesic option rewards progress
+along the shortest collision-free path instead, so every step that follows such a path pays and
+no dead end does. Only the reward uses it; the observation keeps the thesis's straight-line goal
+distance and direction, so a policy trained this way sees nothing at test time that others do not.
+
+The distance field is computed once per scenario, by Dijkstra on a grid of ``cell`` px over the
+free space of the robot's centre (a cell is free when a disc of the robot's radius at its centre
+touches nothing), with the 16 moves of the 8 neighbours and the 8 knight moves. Knight moves
+bring the worst-case overestimate of a straight line from 8 % (8-connected) down to under 3 %.
+A point's distance is the smallest (cell value + straight distance to the cell centre) over the
+free cells around it, which is continuous in the point.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from navbench.geometry import clearance
+
+#: Grid spacing, px. The hard profile's narrowest passage leaves the robot's centre 32 px.
+DEFAULT_CELL = 4.0
+
+# The 16 moves and, for each, the two cells a straight segment between the centres crosses
+# (both must be free, so no move cuts a blocked corner).
+_MOVES = np.array(
+    [
+        # di, dj, first crossed (di, dj), second crossed (di, dj)
+        [1, 0, 1, 0, 1, 0],
+        [-1, 0, -1, 0, -1, 0],
+        [0, 1, 0, 1, 0, 1],
+        [0, -1, 0, -1, 0, -1],
+        [1, 1, 1, 0, 0, 1],
+        [1, -1, 1, 0, 0, -1],
+        [-1, 1, -1, 0, 0, 1],
+        [-1, -1, -1, 0, 0, -1],
+        [2, 1, 1, 0, 1, 1],
+        [2, -1, 1, 0, 1, -1],
+        [-2, 1, -1, 0, -1, 1],
+        [-2, -1, -1, 0, -1, -1],
+        [1, 2, 0, 1, 1, 1],
+        [-1, 2, 0, 1, -1, 1],
+        [1, -2, 0, -1, 1, -1],
+        [-1, -2, 0, -1, -1, -1],
+    ],
+    dtype=np.int64,
+)
+
+
+@numba.njit(cache=True)
+def _free_cells(boxes, n_boxes, width, height, radius, cell, rows, cols):
+    free = np.zeros((rows, cols), dtype=np.bool_)
+    for r in range(rows):
+        y = (r + 0.5) * cell
+        for c in range(cols):
+            x = (c + 0.5) * cell
+            free[r, c] = clearance(x, y, radius, boxes, n_boxes, width, height) >= 0.0
+    return free
+
+
+@numba.njit(cache=True)
+def _push(keys, items, size, key, item):
+    """Push onto the binary min-heap held in ``keys[:size]``/``items[:size]``; the new size."""
+    k = size
+    while k > 0:
+        parent = (k - 1) // 2
+        if keys[parent] <= key:
+            break
+        keys[k] = keys[parent]
+        items[k] = items[parent]
+        k = parent
+    keys[k] = key
+    items[k] = item
+    return size + 1
+
+
+@numba.njit(cache=True)
+def _pop(keys, items, size):
+    """Remove the heap's least entry (read it from ``keys[0]``/``items[0]`` first); the new size."""
+    size -= 1
+    key = keys[size]
+    item = items[size]
+    k = 0
+    while True:
+        child = 2 * k + 1
+        if child >= size:
+            break
+        if child + 1 < size and keys[child + 1] < keys[child]:
+            child += 1
+        if key <= keys[child]:
+            break
+        keys[k] = keys[child]
+        items[k] = items[child]
+        k = child
+    keys[k] = key
+    items[k] = item
+    return size
+
+
+@numba.njit(cache=True)
+def _dijkstra(free, goal_x, goal_y, goal_radius, cell, moves, field):
+    rows, cols = free.shape
+    field[:, :] = np.inf
+    # A lazy heap (stale entries are skipped when popped) on flat arrays: numba's heapq on a
+    # list of tuples is several times slower. A cell is pushed at most once per move into it.
+    capacity = rows * cols * (moves.shape[0] + 1)
+    keys = np.empty(capacity)
+    items = np.empty(capacity, dtype=np.int64)
+    size = 0
+    # Seed every free cell whose centre lies within the goal disc plus one diagonal, at its
+    # straight distance from the goal point: the field is zero at the goal, as it should be.
+    reach = goal_radius + 1.5 * cell
+    r0 = max(0, int((goal_y - reach) / cell))
+    r1 = min(rows - 1, int((goal_y + reach) / cell))
+    c0 = max(0, int((goal_x - reach) / cell))
+    c1 = min(cols - 1, int((goal_x + reach) / cell))
+    for r in range(r0, r1 + 1):
+        for c in range(c0, c1 + 1):
+            if free[r, c]:
+                d = math.hypot((c + 0.5) * cell - goal_x, (r + 0.5) * cell - goal_y)
+                if d <= reach:
+                    field[r, c] = d
+                    size = _push(keys, items, size, d, r * cols + c)
+    lengths = np.empty(moves.shape[0])
+    for m in range(moves.shape[0]):
+        lengths[m] = cell * math.hypot(moves[m, 0], moves[m, 1])
+    while size > 0:
+        d = keys[0]
+        r, c = divmod(items[0], cols)
+        size = _pop(keys, items, size)
+        if d > field[r, c]:
+            continue
+        for m in range(moves.shape[0]):
+            nr = r + moves[m, 0]
+            nc = c + moves[m, 1]
+            if nr < 0 or nr >= rows or nc < 0 or nc >= cols or not free[nr, nc]:
+                continue
+            if not free[r + moves[m, 2], c + moves[m, 3]]:
+                continue
+            if not free[r + moves[m, 4], c + moves[m, 5]]:
+                continue
+            nd = d + lengths[m]
+            if nd < field[nr, nc]:
+                field[nr, nc] = nd
+                size = _push(keys, items, size, nd, nr * cols + nc)
+
+
+@numba.njit(cache=True)
+def field_distance(field, cell, x, y):
+    """Geodesic distance of the point ``(x, y)``: the least (cell value + straight distance to
+    the cell centre) over the free cells within two cells of it; ``inf`` when there are none."""
+    rows, cols = field.shape
+    u = x / cell - 0.5
+    v = y / cell - 0.5
+    c0 = int(math.floor(u))
+    r0 = int(math.floor(v))
+    best = np.inf
+    for r in range(max(0, r0 - 1), min(rows, r0 + 3)):
+        for c in range(max(0, c0 - 1), min(cols, c0 + 3)):
+            value = field[r, c]
+            if value < np.inf:
+                d = value + math.hypot((c + 0.5) * cell - x, (r + 0.5) * cell - y)
+                if d < best:
+                    best = d
+    return best
+
+
+def distance_field(
+    boxes: np.ndarray,
+    arena: tuple[float, float],
+    goal: tuple[float, float],
+    robot_radius: float,
+    goal_radius: float,
+    cell: float = DEFAULT_CELL,
+) -> np.ndarray:
+    """The ``(rows, cols)`` grid of geodesic distances to ``goal`` (``inf`` where blocked or cut
+    off); the value of row ``r``, column ``c`` belongs to the point ``((c + .5) cell, (r + .5)
+    cell)``."""
+    boxes = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4)
+    width, height = float(arena[0]), float(arena[1])
+    rows, cols = int(math.ceil(height / cell)), int(math.ceil(width / cell))
+    free = _free_cells(boxes, boxes.shape[0], width, height, float(robot_radius), cell, rows, cols)
+    field = np.empty((rows, cols))
+    _dijkstra(free, float(goal[0]), float(goal[1]), float(goal_radius), float(cell), _MOVES, field)
+    return field
