@@ -19,6 +19,7 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
+from navbench.agents.config import load_train_config
 from navbench.env.navigation import NavigationEnv
 from navbench.env.sb3 import NavigationVecEnv
 
@@ -56,12 +57,14 @@ def main() -> None:
     torch.set_num_threads(1)
     reference = steps_per_second(DummyVecEnv([NavigationEnv]), args.steps)
     print(f"thesis set-up (DummyVecEnv, 1 env): {reference:8,.0f} steps/s (reference)")
+    default = load_train_config("ppo", "hard").n_envs
     for n in (int(v) for v in args.n_envs.split(",")):
         rate = steps_per_second(NavigationVecEnv(n), args.steps)
         verdict = "meets" if rate >= TARGET_RATIO * reference else "MISSES"
+        mark = "  <- navbench train's default" if n == default else ""
         print(
             f"batched NavigationVecEnv, {n:>3} envs: {rate:8,.0f} steps/s, "
-            f"{rate / reference:4.1f}x ({verdict} the {TARGET_RATIO:g}x target)"
+            f"{rate / reference:4.1f}x ({verdict} the {TARGET_RATIO:g}x target){mark}"
         )
 
 

@@ -338,3 +338,42 @@ def test_sweep_runs_on_ray(tmp_path):
     finally:
         ray.shutdown()
     assert sorted(p.name for p in tmp_path.iterdir() if p.is_dir()) == ["seed3", "seed4"]
+
+
+def test_demonstrations_teach_the_teacher_and_warm_start_a_run(tmp_path):
+    import numpy as np
+    import torch
+
+    from navbench.agents.demonstrations import DEMO_SEED_OFFSET, clone, collect
+    from navbench.agents.training import build_model
+    from navbench.env.navigation import TRAIN_SEED_MIN
+    from navbench.env.sb3 import NavigationVecEnv
+    from navbench.scenario import get_profile
+
+    config = tiny_config("ppo")
+    demos = collect(get_profile("warmup"), config.env, 12, seed=1, gamma=0.99, noise=0.0)
+    assert demos.successes == 12  # the noiseless teacher drives every map to the goal
+    assert demos.observations.shape == (demos.actions.shape[0], 31)
+    assert set(np.unique(demos.actions)) == {0, 1, 2}
+    # Returns are discounted sums of the recorded rewards: the last step's is its reward.
+    assert demos.returns.shape == demos.actions.shape
+    assert TRAIN_SEED_MIN + DEMO_SEED_OFFSET > 10**8  # far from every test and eval seed
+
+    model = build_model(config, NavigationVecEnv(2), tmp_path / "clone")
+
+    def agreement():
+        with torch.no_grad():
+            chosen, _ = model.predict(demos.observations, deterministic=True)
+        return float(np.mean(chosen == demos.actions))
+
+    before = agreement()
+    history = clone(model, demos, epochs=30, batch_size=128)
+    assert history[-1] < 0.75 * history[0]
+    assert agreement() > max(0.7, before + 0.3)  # from about 0.13 to about 0.75
+
+    run = tiny_config("ppo", extra=["demonstrations=3", "clone_epochs=2"])
+    train(run, tmp_path / "run", progress_bar=False)
+    cloned = json.loads((tmp_path / "run" / "config.json").read_text())["state"]["cloned"]
+    assert cloned["episodes"] == 3 and len(cloned["cross_entropy"]) == 2
+    with pytest.raises(InputError, match="not dqn"):
+        tiny_config("dqn", extra=["demonstrations=3"])

@@ -117,6 +117,11 @@ class TrainConfig:
     start_band: tuple[float, float] = (8.0, 200.0)
     goal_band: tuple[float, float] = (8.0, 200.0)
     heading_band: float = 3.141592653589793
+    demonstrations: int = 0
+    """Before PPO or A2C, clone this many episodes of the exact solver's driven path into the
+    policy (:mod:`navbench.agents.demonstrations`); 0 starts from random weights."""
+    clone_epochs: int = 20
+    """Passes over the demonstrations when cloning."""
     env: EnvConfig = field(default_factory=EnvConfig)
     hyperparams: dict[str, Any] = field(default_factory=dict)
     """Fields of the algorithm's hyperparameter dataclass (validated against it)."""
@@ -131,9 +136,14 @@ class TrainConfig:
             "eval_episodes",
             "checkpoint_freq",
             "torch_threads",
+            "clone_epochs",
         ):
             if getattr(self, name) < 1:
                 raise InputError(f"{name} must be at least 1, got {getattr(self, name)}")
+        if self.demonstrations < 0:
+            raise InputError(f"demonstrations must be at least 0, got {self.demonstrations}")
+        if self.demonstrations and self.algo == "dqn":
+            raise InputError("demonstrations warm-start a policy network: ppo or a2c, not dqn")
         if not 0 <= self.curriculum_threshold <= 1:
             raise InputError(
                 f"curriculum_threshold must be in [0, 1], got {self.curriculum_threshold}"

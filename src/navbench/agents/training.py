@@ -175,6 +175,9 @@ def train(
     remaining = config.total_timesteps - model.num_timesteps
     model_path = run_dir / "model.zip"
     started = time.perf_counter()
+    if config.demonstrations and not resume:
+        state["cloned"] = warm_start(model, config, difficulty)
+        _save_state(config, run_dir, state)
     try:
         if remaining > 0:
             model.learn(
@@ -189,6 +192,29 @@ def train(
         raise
     _finish(model, run_dir, state, config, time.perf_counter() - started, interrupted=False)
     return model_path
+
+
+def warm_start(model: Any, config: TrainConfig, difficulty: str) -> dict[str, Any]:
+    """Clone the teacher's demonstrations into ``model``'s policy; what happened, for the
+    run's record."""
+    from navbench.agents import demonstrations
+
+    started = time.perf_counter()
+    demos = demonstrations.collect(
+        stage_profile(config, difficulty),
+        config.env,
+        config.demonstrations,
+        seed=config.seed,
+        gamma=config.algo_params().gamma,
+    )
+    history = demonstrations.clone(model, demos, config.clone_epochs, seed=config.seed)
+    return {
+        "episodes": demos.episodes,
+        "teacher_successes": demos.successes,
+        "samples": int(demos.actions.shape[0]),
+        "cross_entropy": [round(h, 4) for h in history],
+        "seconds": round(time.perf_counter() - started, 1),
+    }
 
 
 def _finish(

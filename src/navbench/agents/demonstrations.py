@@ -1,0 +1,151 @@
+"""Warm-starting a policy by cloning the exact solver's driven path (behaviour cloning).
+
+A reactive policy left to PPO alone learns safe habits first, such as following the arena's
+walls around the obstacles, and gives them up slowly. Cloning a near-optimal driver first
+starts PPO from shortest paths instead. The teacher is the exact shortest path (planned with a
+few px of extra radius, so that imitation's small errors have room) driven by the same path
+tracker the planners use. Demonstrations are collected with noise injection: a share of the
+steps take a random action while the label is still the teacher's, so that the clone also
+learns how to get back onto the path (after Laskey et al., DART, 2017).
+
+Only the policy's starting weights come from this; what is trained and shipped is a PPO model,
+and it sees the observation alone at test time. Demonstration maps are training maps (seeds of
+at least :data:`navbench.env.navigation.TRAIN_SEED_MIN`), disjoint from every test suite.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from navbench.env.config import EnvConfig
+from navbench.env.navigation import TRAIN_SEED_MIN, NavigationEnv
+from navbench.planners.optimal import shortest_path
+from navbench.planners.tracker import PathTracker
+from navbench.scenario import Profile, generate_scenario
+
+#: Demonstration maps are drawn from seeds this far above the start of training seeds, with
+#: their own generator, so a run's demonstrations never depend on its training maps.
+DEMO_SEED_OFFSET = 500_000_000
+
+
+@dataclass(frozen=True)
+class Demonstrations:
+    """Observations, the teacher's actions there, and the discounted returns that followed."""
+
+    observations: np.ndarray
+    actions: np.ndarray
+    returns: np.ndarray
+    episodes: int
+    successes: int
+
+
+def collect(
+    profile: Profile,
+    config: EnvConfig,
+    episodes: int,
+    seed: int,
+    gamma: float,
+    noise: float = 0.2,
+    margin: float = 4.0,
+) -> Demonstrations:
+    """Drive ``episodes`` training maps of ``profile`` with the teacher.
+
+    Args:
+        noise: Probability of a random action instead of the teacher's (the label stays the
+            teacher's).
+        margin: Extra robot radius, px, of the teacher's plan and its collision checks.
+    """
+    rng = np.random.default_rng(seed)
+    env = NavigationEnv(config=config, profile=profile)
+    observations, actions, returns = [], [], []
+    successes = 0
+    for _ in range(episodes):
+        map_seed = int(rng.integers(TRAIN_SEED_MIN + DEMO_SEED_OFFSET, 2**31 - 1))
+        scenario = generate_scenario(profile, map_seed, config)
+        teacher = _teacher(scenario, config, margin)
+        if teacher is None:
+            continue
+        obs, _ = env.reset(options={"scenario": scenario})
+        rewards = []
+        while True:
+            label = teacher.act(env.pose)
+            action = int(rng.integers(3)) if rng.random() < noise else label
+            observations.append(obs)
+            actions.append(label)
+            obs, reward, terminated, truncated, info = env.step(action)
+            rewards.append(reward)
+            if terminated or truncated:
+                successes += info["outcome"] == "goal"
+                break
+        returns.append(_discounted(np.asarray(rewards), gamma))
+    return Demonstrations(
+        observations=np.asarray(observations, dtype=np.float32),
+        actions=np.asarray(actions, dtype=np.int64),
+        returns=np.concatenate(returns).astype(np.float32),
+        episodes=episodes,
+        successes=successes,
+    )
+
+
+def _teacher(scenario: Any, config: EnvConfig, margin: float) -> PathTracker | None:
+    wider = dataclasses.replace(scenario, robot_radius=scenario.robot_radius + margin)
+    try:
+        plan = shortest_path(wider)
+    except Exception:  # a start too close to a wall for the wider disc: skip the map
+        return None
+    if not plan.feasible:
+        return None
+    return PathTracker(plan.path, wider, config)
+
+
+def _discounted(rewards: np.ndarray, gamma: float) -> np.ndarray:
+    out = np.empty_like(rewards)
+    running = 0.0
+    for t in range(rewards.shape[0] - 1, -1, -1):
+        running = rewards[t] + gamma * running
+        out[t] = running
+    return out
+
+
+def clone(
+    model: Any,
+    demos: Demonstrations,
+    epochs: int,
+    batch_size: int = 1024,
+    learning_rate: float = 1e-3,
+    seed: int = 0,
+) -> list[float]:
+    """Fit ``model``'s policy to the teacher's actions (cross-entropy) and its value network to
+    the returns (so that PPO's first advantages are not noise); returns each epoch's mean
+    cross-entropy."""
+    import torch
+
+    policy = model.policy
+    optimiser = torch.optim.Adam(policy.parameters(), lr=learning_rate)
+    obs = torch.as_tensor(demos.observations)
+    actions = torch.as_tensor(demos.actions)
+    returns = torch.as_tensor(demos.returns)
+    generator = torch.Generator().manual_seed(seed)
+    history = []
+    policy.set_training_mode(True)
+    for _ in range(epochs):
+        order = torch.randperm(obs.shape[0], generator=generator)
+        total, batches = 0.0, 0
+        for start in range(0, obs.shape[0], batch_size):
+            index = order[start : start + batch_size]
+            values, log_prob, _ = policy.evaluate_actions(obs[index], actions[index])
+            imitation = -log_prob.mean()
+            value_loss = torch.nn.functional.mse_loss(values.flatten(), returns[index])
+            loss = imitation + 0.5 * value_loss
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+            total += float(imitation.detach())
+            batches += 1
+        history.append(total / batches)
+    policy.set_training_mode(False)
+    return history
