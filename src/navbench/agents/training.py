@@ -124,16 +124,28 @@ class LinearSchedule:
         return self.initial * progress_remaining
 
 
-def make_callbacks(config: TrainConfig, run_dir: Path, state: dict[str, Any]) -> list[Any]:
+def make_callbacks(
+    config: TrainConfig,
+    run_dir: Path,
+    state: dict[str, Any],
+    model: Any = None,
+    demos: Any = None,
+) -> list[Any]:
     from stable_baselines3.common.callbacks import CheckpointCallback
 
-    from navbench.agents.callbacks import SuiteEvalCallback
+    from navbench.agents.callbacks import ImitationCallback, SuiteEvalCallback
 
     every = max(1, config.checkpoint_freq // config.n_envs)
-    return [
+    callbacks = [
         CheckpointCallback(every, str(run_dir / "checkpoints"), name_prefix="model"),
         SuiteEvalCallback(config, run_dir, state),
     ]
+    if demos is not None and config.imitation_steps:
+        from navbench.agents.demonstrations import Imitation
+
+        imitation = Imitation(model, demos, seed=config.seed)
+        callbacks.append(ImitationCallback(imitation, config.imitation_steps))
+    return callbacks
 
 
 def train(
@@ -175,14 +187,18 @@ def train(
     remaining = config.total_timesteps - model.num_timesteps
     model_path = run_dir / "model.zip"
     started = time.perf_counter()
-    if config.demonstrations and not resume:
-        state["cloned"] = warm_start(model, config, difficulty)
-        _save_state(config, run_dir, state)
+    demos = None
+    if config.demonstrations and (not resume or config.imitation_steps):
+        # A resumed run collects the same demonstrations again (same seed) to keep imitating.
+        demos = collect_demonstrations(config, difficulty)
+        if not resume:
+            state["cloned"] = warm_start(model, config, demos)
+            _save_state(config, run_dir, state)
     try:
         if remaining > 0:
             model.learn(
                 total_timesteps=remaining,
-                callback=make_callbacks(config, run_dir, state),
+                callback=make_callbacks(config, run_dir, state, model, demos),
                 reset_num_timesteps=not resume,
                 tb_log_name=config.algo,
                 progress_bar=progress_bar,
@@ -194,26 +210,31 @@ def train(
     return model_path
 
 
-def warm_start(model: Any, config: TrainConfig, difficulty: str) -> dict[str, Any]:
-    """Clone the teacher's demonstrations into ``model``'s policy; what happened, for the
-    run's record."""
+def collect_demonstrations(config: TrainConfig, difficulty: str) -> Any:
+    """The teacher's demonstrations for ``config`` on the stage ``difficulty``."""
     from navbench.agents import demonstrations
 
-    started = time.perf_counter()
-    demos = demonstrations.collect(
+    return demonstrations.collect(
         stage_profile(config, difficulty),
         config.env,
         config.demonstrations,
         seed=config.seed,
         gamma=config.algo_params().gamma,
     )
+
+
+def warm_start(model: Any, config: TrainConfig, demos: Any) -> dict[str, Any]:
+    """Clone ``demos`` into ``model``'s policy; what happened, for the run's record."""
+    from navbench.agents import demonstrations
+
+    started = time.perf_counter()
     history = demonstrations.clone(model, demos, config.clone_epochs, seed=config.seed)
     return {
         "episodes": demos.episodes,
         "teacher_successes": demos.successes,
         "samples": int(demos.actions.shape[0]),
         "cross_entropy": [round(h, 4) for h in history],
-        "seconds": round(time.perf_counter() - started, 1),
+        "clone_seconds": round(time.perf_counter() - started, 1),
     }
 
 
