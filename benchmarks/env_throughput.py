@@ -26,6 +26,7 @@ from navbench.env.batched import BatchedNavigationEnv
 
 SINGLE_TARGET = 20_000
 BATCH_TARGET = 200_000
+GEODESIC = {"reward": {"progress_distance": "geodesic"}}
 
 
 def rate(run: Callable[[int], int], seconds: float) -> float:
@@ -89,6 +90,10 @@ def main() -> None:
         args.seconds,
     )
     batch = rate(vector_runner(BatchedNavigationEnv(args.batch, "hard"), 3), args.seconds)
+    # The geodesic progress option adds a distance field per reset (not a target, a cost).
+    geodesic = rate(
+        vector_runner(BatchedNavigationEnv(args.batch, "hard", config=GEODESIC), 3), args.seconds
+    )
 
     print(
         f"CartPole-v1, one env (gymnasium.make): {cartpole:,.0f} steps/s; "
@@ -96,6 +101,10 @@ def main() -> None:
     )
     report("navbench hard, one env", single, cartpole, SINGLE_TARGET)
     report(f"navbench hard, batch of {args.batch}", batch, cartpole_vec, BATCH_TARGET)
+    print(
+        f"{'  the same, geodesic progress':<34} {geodesic:>12,.0f} steps/s   "
+        f"{geodesic / batch:5.2f}x the default reward"
+    )
 
 
 if __name__ == "__main__":

@@ -90,3 +90,21 @@ def test_bad_geodesic_settings_are_refused_by_name():
         resolve_config({"reward": {"progress_distance": "manhattan"}})
     with pytest.raises(InputError, match="geodesic_cell"):
         RewardWeights(geodesic_cell=0.0)
+
+
+def test_geodesic_heading_pays_for_turning_toward_the_shortest_path():
+    # A wall straight ahead with a gap below: the shortest path leaves down and to the right
+    # (+y), so a left turn (+angle) turns toward it and a right turn away.
+    scenario = box_scenario(obstacles=[(200, 60, 40, 300)], start=(100.0, 288.0))
+    weights = RewardWeights(progress_distance="geodesic", geodesic_heading=1.0, alignment=0.0)
+    env = NavigationEnv(config=EnvConfig(reward=weights))
+    env.reset(options={"scenario": scenario})
+    terms = [env.step(action)[4]["reward_terms"]["alignment"] for action in (1, 1, 2, 2)]
+    assert terms[0] > 0.01 and terms[1] > 0.01
+    assert terms[2] < -0.01 and terms[3] < -0.01
+    assert sum(terms) == pytest.approx(0.0, abs=1e-9)  # potential-based: back where it began
+    plain = NavigationEnv(
+        config=EnvConfig(reward=RewardWeights(alignment=0.0, geodesic_heading=1.0))
+    )
+    plain.reset(options={"scenario": scenario})
+    assert plain.step(1)[4]["reward_terms"]["alignment"] == 0.0  # off unless geodesic

@@ -70,6 +70,11 @@ class RewardWeights:
     geodesic_cell: float = 8.0
     """Grid spacing in px of the geodesic distance field (within 2 % of the exact shortest
     path on hard maps at 8 px; one field per scenario, 2 ms at 8 px, 7 ms at 4 px)."""
+    geodesic_heading: float = 0.0
+    """With geodesic progress: reward per unit gained in the cosine of the angle between the
+    heading and the direction the shortest path leaves the robot's position (the same penalty
+    for a loss). It is potential-based, like ``progress``, so it changes which turn pays now,
+    not which path is best; it is reported in the ``alignment`` term."""
 
     def __post_init__(self) -> None:
         for name in WEIGHT_FIELDS:

@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 from navbench.env.config import REWARD_TERMS, EnvConfig
-from navbench.env.geodesic import distance_field, field_distance
+from navbench.env.geodesic import distance_field, field_direction, field_distance
 from navbench.geometry import clearance, disc_travel, ray_distance
 from navbench.scenario import Scenario
 
@@ -46,7 +46,8 @@ _P_FORWARD, _P_TURN, _P_RANGE, _P_MAX_STEPS, _P_GEODESIC, _P_CELL = 0, 1, 2, 3, 
     _W_OSCILLATION,
     _W_GOAL,
     _W_COLLISION,
-) = range(11)
+    _W_GEODESIC_HEADING,
+) = range(12)
 N_TERMS = len(REWARD_TERMS)
 TWO_PI = 2.0 * math.pi
 
@@ -96,10 +97,23 @@ def _potential(i, dist, pose, fields, params, previous):
 
 
 @numba.njit(cache=True)
+def _aim(i, pose, fields, params, previous):
+    """Cosine of the angle between robot ``i``'s heading and the way its shortest path to the
+    goal leaves (geodesic progress only; ``previous`` where that way is undefined)."""
+    if params[_P_GEODESIC] == 0.0:
+        return 0.0
+    dx, dy = field_direction(fields[i], params[_P_CELL], pose[i, 0], pose[i, 1])
+    if dx == 0.0 and dy == 0.0:
+        return previous
+    return math.cos(pose[i, 2]) * dx + math.sin(pose[i, 2]) * dy
+
+
+@numba.njit(cache=True)
 def observe_row(i, pose, goal, geom, boxes, n_boxes, params, obs, fields, potential, clearances):
     """Compute robot ``i``'s observation, goal potential and clearance (after a reset)."""
     dist = _observe(i, pose, goal, geom, boxes, n_boxes, params[_P_RANGE], obs)
-    potential[i] = _potential(i, dist, pose, fields, params, dist)
+    potential[i, 0] = _potential(i, dist, pose, fields, params, dist)
+    potential[i, 1] = _aim(i, pose, fields, params, 0.0)
     clearances[i] = clearance(
         pose[i, 0], pose[i, 1], geom[i, 2], boxes[i], n_boxes[i], geom[i, 0], geom[i, 1]
     )
@@ -177,13 +191,15 @@ def step_batch(
         dist = _observe(i, pose, goal, geom, boxes, n_boxes, params[_P_RANGE], obs)
         reached = dist <= geom[i, 3]
 
-        now = _potential(i, dist, pose, fields, params, potential[i])
-        t_progress = weights[_W_PROGRESS] * (potential[i] - now)
+        now = _potential(i, dist, pose, fields, params, potential[i, 0])
+        t_progress = weights[_W_PROGRESS] * (potential[i, 0] - now)
+        aim = _aim(i, pose, fields, params, potential[i, 1])
         t_time = -(weights[_W_TIME_FORWARD] if action == 0 else weights[_W_TIME_TURN])
         cos_error = 1.0
         if dist > 0.0:
             cos_error = obs[i, 2] * obs[i, 5] + obs[i, 3] * obs[i, 6]
         t_alignment = weights[_W_ALIGNMENT] * cos_error
+        t_alignment += weights[_W_GEODESIC_HEADING] * (aim - potential[i, 1])
         nearest = 1.0
         for k in range(n_rays):
             nearest = min(nearest, obs[i, 7 + k])
@@ -238,7 +254,8 @@ def step_batch(
         else:
             outcome[i] = RUNNING
         prev_action[i] = action
-        potential[i] = now
+        potential[i, 0] = now
+        potential[i, 1] = aim
         clearances[i] = clearance(x, y, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
 
 
@@ -272,7 +289,8 @@ class RobotBatch:
         self.pose = np.zeros((n, 3))
         self.steps = np.zeros(n, dtype=np.int64)
         self.prev_action = np.full(n, -1, dtype=np.int64)
-        self.potential = np.zeros(n)
+        # Per robot: the goal distance progress is measured in, and the cosine _aim gives.
+        self.potential = np.zeros((n, 2))
         self.boxes = np.zeros((n, 8, 4))
         self.n_boxes = np.zeros(n, dtype=np.int64)
         self.goal = np.zeros((n, 2))

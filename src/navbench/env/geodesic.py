@@ -171,6 +171,41 @@ def field_distance(field, cell, x, y):
     return best
 
 
+@numba.njit(cache=True)
+def _slope(minus, here, plus, h):
+    if plus < np.inf and minus < np.inf:
+        return (plus - minus) / (2.0 * h)
+    if plus < np.inf and here < np.inf:
+        return (plus - here) / h
+    if minus < np.inf and here < np.inf:
+        return (here - minus) / h
+    return 0.0
+
+
+@numba.njit(cache=True)
+def field_direction(field, cell, x, y):
+    """Unit vector of steepest descent of the geodesic distance at ``(x, y)`` (the way the
+    shortest path leaves the point), by differences over one cell; ``(0, 0)`` where the field
+    has no value around the point."""
+    here = field_distance(field, cell, x, y)
+    gx = _slope(
+        field_distance(field, cell, x - cell, y),
+        here,
+        field_distance(field, cell, x + cell, y),
+        cell,
+    )
+    gy = _slope(
+        field_distance(field, cell, x, y - cell),
+        here,
+        field_distance(field, cell, x, y + cell),
+        cell,
+    )
+    norm = math.hypot(gx, gy)
+    if norm == 0.0:
+        return 0.0, 0.0
+    return -gx / norm, -gy / norm
+
+
 def distance_field(
     boxes: np.ndarray,
     arena: tuple[float, float],
