@@ -383,3 +383,43 @@ def test_demonstrations_teach_the_teacher_and_warm_start_a_run(tmp_path):
     assert len(events.Scalars("train/imitation_loss")) >= 2
     with pytest.raises(InputError, match="not dqn"):
         tiny_config("dqn", extra=["demonstrations=3"])
+
+
+def test_frame_stack_feeds_the_policy_what_vec_frame_stack_fed_it_in_training(tmp_path):
+    import numpy as np
+    import torch
+    from stable_baselines3.common.vec_env import VecFrameStack
+
+    from navbench.agents.features import GoalFrameFeatures
+    from navbench.agents.policies import FrameStack
+    from navbench.env.navigation import NavigationEnv
+    from navbench.env.sb3 import NavigationVecEnv
+    from navbench.scenario import generate_scenario
+
+    # Training sees SB3's wrapper on the batched env; evaluation, navbench's FrameStack fed
+    # one observation at a time. They agree step by step, across episode ends.
+    venv = VecFrameStack(NavigationVecEnv(1, "warmup"), 2)
+    venv.seed(4)
+    stacked = venv.reset()
+    frames = FrameStack(2, 31)
+    np.testing.assert_array_equal(frames.push(stacked[0, 31:], True), stacked[0])
+    assert not stacked[0, :31].any()  # nothing before the first observation
+    rng = np.random.default_rng(0)
+    ends = 0
+    for _ in range(600):
+        stacked, _, dones, _ = venv.step(rng.integers(3, size=1))
+        np.testing.assert_array_equal(frames.push(stacked[0, 31:], bool(dones[0])), stacked[0])
+        ends += bool(dones[0])
+    assert ends >= 2
+
+    # The goal-frame features read the newest of the stacked observations.
+    features = GoalFrameFeatures(venv.observation_space, frame_size=31)
+    single = GoalFrameFeatures(NavigationEnv().observation_space)
+    batch = torch.as_tensor(stacked)
+    assert torch.allclose(features(batch)[:, -2:], single(batch[:, 31:])[:, -2:])
+
+    run = tiny_config("ppo", extra=["frame_stack=2", "hyperparams.features=goal_frame"])
+    policy = load_policy("ppo", train(run, tmp_path / "stacked", progress_bar=False))
+    assert policy.frames == 2 and policy.model.observation_space.shape == (62,)
+    result = run_episode(policy, generate_scenario("warmup", 1), 0, EnvConfig())
+    assert result.steps > 0

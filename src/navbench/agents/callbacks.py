@@ -12,6 +12,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from navbench import interrupt
 from navbench.agents.config import TrainConfig
+from navbench.agents.policies import LearnedPolicy
 from navbench.agents.training import _save_state, eval_suite, stage_profile
 from navbench.evaluation.episode import run_episode
 from navbench.planners.optimal import shortest_path
@@ -63,7 +64,8 @@ class SuiteEvalCallback(BaseCallback):
         stage = self.state["stage"]
         difficulty = self.state["stages"][stage]
         suite, optima = self._suite(difficulty)
-        results = [run_episode(self.model, s, 0, self.config.env) for s in suite]
+        policy = LearnedPolicy(self.config.algo, self.model, None, self.config.frame_stack)
+        results = [run_episode(policy, s, 0, self.config.env) for s in suite]
         solved = [(r, o) for r, o in zip(results, optima) if r.success]
         row: dict[str, Any] = {
             "timesteps": self.num_timesteps,

@@ -122,6 +122,10 @@ class TrainConfig:
     policy (:mod:`navbench.agents.demonstrations`); 0 starts from random weights."""
     clone_epochs: int = 20
     """Passes over the demonstrations when cloning."""
+    frame_stack: int = 1
+    """The policy sees the last this many observations (SB3's ``VecFrameStack``). With 2 a
+    memoryless policy can tell which way it just turned, and so learn not to undo it: the
+    left-right dithering a policy of one observation falls into where two ways look alike."""
     imitation_steps: int = 0
     """With demonstrations: cross-entropy steps on them after every rollout during RL, at a
     learning rate falling to 0 over the run (0: clone once, then RL alone)."""
@@ -140,6 +144,7 @@ class TrainConfig:
             "checkpoint_freq",
             "torch_threads",
             "clone_epochs",
+            "frame_stack",
         ):
             if getattr(self, name) < 1:
                 raise InputError(f"{name} must be at least 1, got {getattr(self, name)}")

@@ -51,6 +51,7 @@ def collect(
     gamma: float,
     noise: float = 0.2,
     margin: float = 4.0,
+    frames: int = 1,
 ) -> Demonstrations:
     """Drive ``episodes`` training maps of ``profile`` with the teacher.
 
@@ -58,7 +59,10 @@ def collect(
         noise: Probability of a random action instead of the teacher's (the label stays the
             teacher's).
         margin: Extra robot radius, px, of the teacher's plan and its collision checks.
+        frames: Observations per sample, stacked as the policy will see them.
     """
+    from navbench.agents.policies import FrameStack
+
     rng = np.random.default_rng(seed)
     env = NavigationEnv(config=config, profile=profile)
     observations, actions, returns = [], [], []
@@ -70,11 +74,12 @@ def collect(
         if teacher is None:
             continue
         obs, _ = env.reset(options={"scenario": scenario})
+        stack = FrameStack(frames, obs.shape[0])
         rewards = []
         while True:
             label = teacher.act(env.pose)
             action = int(rng.integers(3)) if rng.random() < noise else label
-            observations.append(obs)
+            observations.append(stack.push(obs, not rewards))
             actions.append(label)
             obs, reward, terminated, truncated, info = env.step(action)
             rewards.append(reward)

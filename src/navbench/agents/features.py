@@ -14,14 +14,20 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 
 class GoalFrameFeatures(BaseFeaturesExtractor):
-    """Observation (31) followed by the goal direction in the robot frame (2)."""
+    """Observation (31) followed by the goal direction in the robot frame (2).
 
-    def __init__(self, observation_space: gym.spaces.Box) -> None:
-        super().__init__(observation_space, features_dim=int(observation_space.shape[0]) + 2)
+    With stacked observations (``frame_size`` the length of one), the direction is the newest
+    observation's, which comes last."""
+
+    def __init__(self, observation_space: gym.spaces.Box, frame_size: int | None = None) -> None:
+        size = int(observation_space.shape[0])
+        super().__init__(observation_space, features_dim=size + 2)
+        self.newest = size - (frame_size or size)
 
     def forward(self, observations: torch.Tensor) -> torch.Tensor:
-        cos_h, sin_h = observations[:, 2], observations[:, 3]
-        gx, gy = observations[:, 5], observations[:, 6]
+        newest = observations[:, self.newest :]
+        cos_h, sin_h = newest[:, 2], newest[:, 3]
+        gx, gy = newest[:, 5], newest[:, 6]
         ahead = cos_h * gx + sin_h * gy
         left = cos_h * gy - sin_h * gx
         return torch.cat([observations, ahead[:, None], left[:, None]], dim=1)

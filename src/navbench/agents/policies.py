@@ -23,14 +23,35 @@ def shipped_model(algo: str = "ppo") -> Path:
     return Path(str(resources.files("navbench") / "models" / f"{algo}_hard.zip"))
 
 
-class LearnedPolicy:
-    """A trained model answering ``predict(obs)`` deterministically."""
+class FrameStack:
+    """The last ``frames`` observations side by side, oldest first, zeros before the episode's
+    first: exactly what SB3's ``VecFrameStack`` feeds a model during training."""
 
-    def __init__(self, algo: str, model: Any, path: Path) -> None:
+    def __init__(self, frames: int, size: int) -> None:
+        self.size = size
+        self.stacked = np.zeros(frames * size, dtype=np.float32)
+
+    def push(self, observation: np.ndarray, episode_start: bool) -> np.ndarray:
+        if episode_start:
+            self.stacked[:] = 0.0
+        else:
+            self.stacked = np.roll(self.stacked, -self.size)
+        self.stacked[-self.size :] = observation
+        return self.stacked.copy()
+
+
+class LearnedPolicy:
+    """A trained model answering ``predict(obs)`` deterministically (stacking the last
+    ``frames`` observations first when it was trained on a stack)."""
+
+    def __init__(self, algo: str, model: Any, path: Path | None, frames: int = 1) -> None:
         self.algo = algo
         self.model = model
         self.path = path
         self.name = algo
+        self.frames = frames
+        size = model.observation_space.shape[0] // frames
+        self._stack = FrameStack(frames, size) if frames > 1 else None
 
     def predict(
         self,
@@ -39,6 +60,9 @@ class LearnedPolicy:
         episode_start: Any = None,
         deterministic: bool = True,
     ) -> tuple[Any, Any]:
+        if self._stack is not None:
+            start = episode_start is None or bool(np.asarray(episode_start).any())
+            observation = self._stack.push(np.asarray(observation), start)
         return self.model.predict(observation, deterministic=True)
 
     def options(self) -> dict[str, Any]:
@@ -76,7 +100,9 @@ def load_policy(
         model = cls.load(path, device="cpu")
     except Exception as exc:  # any failure to load is the file's fault
         raise InputError(f"{path}: cannot load it as a {algo} model: {exc}") from None
-    expected_obs = observation_space(config or EnvConfig())
+    single = observation_space(config or EnvConfig())
+    frames = max(1, model.observation_space.shape[0] // single.shape[0])
+    expected_obs = stacked_space(single, frames)
     expected_act = spaces.Discrete(3)
     if model.observation_space != expected_obs or model.action_space != expected_act:
         raise InputError(
@@ -84,7 +110,20 @@ def load_policy(
             f"{_brief(model.observation_space)} vs {_brief(expected_obs)}, action "
             f"{_brief(model.action_space)} vs {_brief(expected_act)}"
         )
-    return LearnedPolicy(algo, model, path)
+    return LearnedPolicy(algo, model, path, frames)
+
+
+def stacked_space(space: Any, frames: int) -> Any:
+    """The observation space of ``frames`` stacked observations of ``space``."""
+    from gymnasium import spaces
+
+    if frames == 1:
+        return space
+    # As VecFrameStack declares it: bounds repeated element by element (np.repeat), although
+    # the data are whole observations side by side.
+    return spaces.Box(
+        low=np.repeat(space.low, frames), high=np.repeat(space.high, frames), dtype=space.dtype
+    )
 
 
 def _brief(space: Any) -> str:

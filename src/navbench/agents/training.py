@@ -88,6 +88,7 @@ def build_model(config: TrainConfig, venv: Any, run_dir: Path) -> Any:
         from navbench.agents.features import GoalFrameFeatures
 
         policy_kwargs["features_extractor_class"] = GoalFrameFeatures
+        policy_kwargs["features_extractor_kwargs"] = {"frame_size": config.env.observation_size}
     structural = (
         "n_steps_total",
         "policy_layers",
@@ -178,6 +179,10 @@ def train(
     start = state["timesteps"]
     # VecMonitor adds ".monitor.csv"; one file per (re)start, as SB3 would overwrite it.
     venv = VecMonitor(base, filename=str(run_dir / f"monitor_{start}"))
+    if config.frame_stack > 1:
+        from stable_baselines3.common.vec_env import VecFrameStack
+
+        venv = VecFrameStack(venv, config.frame_stack)
     if resume:
         model = _load_for_resume(config, run_dir, venv)
     else:
@@ -220,6 +225,7 @@ def collect_demonstrations(config: TrainConfig, difficulty: str) -> Any:
         config.demonstrations,
         seed=config.seed,
         gamma=config.algo_params().gamma,
+        frames=config.frame_stack,
     )
 
 
