@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import navbench
-from helpers import box_scenario, ray_march
+from helpers import box_scenario, ray_grazes, ray_march
 from navbench.config import InputError
 from navbench.env.config import REWARD_TERMS, EnvConfig, RewardWeights
 from navbench.env.navigation import NavigationEnv
@@ -260,7 +260,27 @@ def test_robot_never_overlaps_or_leaves_and_rays_match_a_march(seed, difficulty,
         if i % 10 == 0 or terminated:
             for k in range(0, 24, 3):
                 angle = heading + k * 2 * math.pi / 24
+                if ray_grazes(x, y, angle, boxes, 240.0):
+                    continue  # touching a corner or an edge: hit or miss is rounding
                 marched = ray_march(x, y, angle, boxes, 768.0, 576.0, 240.0)
                 assert abs(obs[7 + k] * 240 - marched) < 0.5
         if terminated or truncated:
             break
+
+
+def test_clearance_margin_adds_a_penalty_from_the_exact_clearance():
+    # The robot drives along a box's top edge with 3 px to spare. The clearance ramp adds
+    # 0.1 * (6 - 3) / 6 to whatever the rays' term says (rays can pass a corner by).
+    scenario = box_scenario(obstacles=[(200, 303, 40, 40)], start=(200.0, 288.0))
+    margin = EnvConfig(reward=RewardWeights(safety=0.1, clearance_margin=6.0))
+    env = NavigationEnv(config=margin)
+    env.reset(options={"scenario": scenario})
+    _, _, _, _, info = env.step(0)
+    assert info["clearance"] == pytest.approx(3.0, abs=0.05)
+    assert info["reward_terms"]["safety"] <= -0.05 + 1e-9
+    plain = NavigationEnv(config=EnvConfig(reward=RewardWeights(safety=0.1)))
+    plain.reset(options={"scenario": scenario})
+    _, _, _, _, info_plain = plain.step(0)
+    assert info["reward_terms"]["safety"] - info_plain["reward_terms"]["safety"] == (
+        pytest.approx(-0.05)
+    )

@@ -63,3 +63,14 @@ def test_clearance_measures_surface_to_nearest_obstacle_or_wall():
     assert disc_clearance((80.0, 120.0), 10.0, BOX, (768.0, 576.0)) == pytest.approx(10.0)
     assert disc_clearance((20.0, 300.0), 10.0, BOX, (768.0, 576.0)) == pytest.approx(10.0)
     assert disc_clearance((150.0, 120.0), 10.0, BOX, (768.0, 576.0)) < 0
+
+
+def test_a_ray_along_a_box_edge_hits_it_as_one_at_an_angle_does():
+    # The default start (22, 288) looks along y = 288; a box whose bottom edge is y = 288 is
+    # touched by that ray, as the closed box it is (a ray at any other angle that touches an
+    # edge counts as a hit too).
+    boxes = np.array([[195.0, 213.0, 270.0, 288.0]])
+    assert ray_distance(28.0, 288.0, 1.0, 0.0, boxes, 1, 768.0, 576.0, 240.0) == 167.0
+    assert ray_distance(28.0, 288.0001, 1.0, 0.0, boxes, 1, 768.0, 576.0, 240.0) == 240.0
+    up = np.array([[20.0, 100.0, 28.0, 150.0]])  # its right edge is x = 28
+    assert ray_distance(28.0, 288.0, 0.0, -1.0, up, 1, 768.0, 576.0, 240.0) == 138.0

@@ -91,27 +91,34 @@ def ray_exit_box(ox, oy, dx, dy, x0, y0, x1, y1):
     return max(t, 0.0)
 
 
-#: Stands in for 1/0 in the slab test: finite, so that 0 * _HUGE is 0 rather than NaN.
-_HUGE = 1e300
-
-
 @numba.njit(cache=True)
 def ray_distance(ox, oy, dx, dy, boxes, n_boxes, width, height, max_range):
     """Distance from ``(ox, oy)`` along the unit direction to the nearest box or wall, capped at
     ``max_range``. The origin is assumed outside every box (the robot never overlaps one)."""
     t = min(ray_exit_box(ox, oy, dx, dy, 0.0, 0.0, width, height), max_range)
     # The slab test with the reciprocal direction computed once per ray, not once per box.
-    inv_x = 1.0 / dx if dx != 0.0 else _HUGE
-    inv_y = 1.0 / dy if dy != 0.0 else _HUGE
+    inv_x = 1.0 / dx if dx != 0.0 else 0.0  # unused when 0: see below
+    inv_y = 1.0 / dy if dy != 0.0 else 0.0
     for k in range(n_boxes):
-        ta = (boxes[k, 0] - ox) * inv_x
-        tb = (boxes[k, 2] - ox) * inv_x
-        t_near = min(ta, tb)
-        t_far = max(ta, tb)
-        ta = (boxes[k, 1] - oy) * inv_y
-        tb = (boxes[k, 3] - oy) * inv_y
-        t_near = max(t_near, min(ta, tb), 0.0)
-        t_far = min(t_far, max(ta, tb))
+        t_near, t_far = 0.0, INF
+        # An axis the ray runs parallel to constrains nothing if the origin lies within the
+        # box's closed extent on it, and excludes the box otherwise. (Multiplying by the huge
+        # reciprocal instead would make 0 * huge = 0 of an origin exactly on the edge, and
+        # miss a ray that runs along the edge, as one from the default start can.)
+        if dx != 0.0:
+            ta = (boxes[k, 0] - ox) * inv_x
+            tb = (boxes[k, 2] - ox) * inv_x
+            t_near = max(t_near, min(ta, tb))
+            t_far = min(t_far, max(ta, tb))
+        elif ox < boxes[k, 0] or ox > boxes[k, 2]:
+            continue
+        if dy != 0.0:
+            ta = (boxes[k, 1] - oy) * inv_y
+            tb = (boxes[k, 3] - oy) * inv_y
+            t_near = max(t_near, min(ta, tb))
+            t_far = min(t_far, max(ta, tb))
+        elif oy < boxes[k, 1] or oy > boxes[k, 3]:
+            continue
         if t_near <= t_far and t_near < t:
             t = t_near
     return t

@@ -70,6 +70,10 @@ class RewardWeights:
     geodesic_cell: float = 8.0
     """Grid spacing in px of the geodesic distance field (within 2 % of the exact shortest
     path on hard maps at 8 px; one field per scenario, 2 ms at 8 px, 7 ms at 4 px)."""
+    clearance_margin: float = 0.0
+    """Surface clearance in px under which the safety term also applies, measured exactly (a
+    ray can pass a corner by); it ramps from 0 at the margin to ``safety`` at contact. 0 (the
+    thesis's) leaves safety to the rays."""
     geodesic_heading: float = 0.0
     """With geodesic progress: reward per unit gained in the cosine of the angle between the
     heading and the direction the shortest path leaves the robot's position (the same penalty

@@ -46,8 +46,9 @@ _P_FORWARD, _P_TURN, _P_RANGE, _P_MAX_STEPS, _P_GEODESIC, _P_CELL = 0, 1, 2, 3, 
     _W_OSCILLATION,
     _W_GOAL,
     _W_COLLISION,
+    _W_CLEARANCE_MARGIN,
     _W_GEODESIC_HEADING,
-) = range(12)
+) = range(13)
 N_TERMS = len(REWARD_TERMS)
 TWO_PI = 2.0 * math.pi
 
@@ -207,6 +208,11 @@ def step_batch(
         t_safety = 0.0
         if nearest < threshold:
             t_safety = -weights[_W_SAFETY] * (threshold - nearest) / threshold
+        # The exact clearance sees a corner between two rays, which the rays may not.
+        room = clearance(x, y, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
+        margin = weights[_W_CLEARANCE_MARGIN]
+        if room < margin:
+            t_safety -= weights[_W_SAFETY] * (margin - max(room, 0.0)) / margin
         t_directional = 0.0
         if front < weights[_W_DIRECTIONAL_THRESHOLD]:
             if action == 0:
@@ -256,7 +262,7 @@ def step_batch(
         prev_action[i] = action
         potential[i, 0] = now
         potential[i, 1] = aim
-        clearances[i] = clearance(x, y, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
+        clearances[i] = room
 
 
 class RobotBatch:
