@@ -371,16 +371,10 @@ def test_demonstrations_teach_the_teacher_and_warm_start_a_run(tmp_path):
     assert history[-1] < 0.75 * history[0]
     assert agreement() > max(0.7, before + 0.3)  # from about 0.13 to about 0.75
 
-    run = tiny_config("ppo", extra=["demonstrations=3", "clone_epochs=2", "imitation_steps=3"])
+    run = tiny_config("ppo", extra=["demonstrations=3", "clone_epochs=2"])
     train(run, tmp_path / "run", progress_bar=False)
     cloned = json.loads((tmp_path / "run" / "config.json").read_text())["state"]["cloned"]
     assert cloned["episodes"] == 3 and len(cloned["cross_entropy"]) == 2
-    # Imitation went on during RL: its loss is logged after every rollout but the first.
-    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
-
-    events = EventAccumulator(str(next((tmp_path / "run" / "tb").iterdir())))
-    events.Reload()
-    assert len(events.Scalars("train/imitation_loss")) >= 2
     with pytest.raises(InputError, match="not dqn"):
         tiny_config("dqn", extra=["demonstrations=3"])
 

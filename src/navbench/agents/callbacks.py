@@ -129,25 +129,3 @@ class SuiteEvalCallback(BaseCallback):
             writer.writeheader()
         writer.writerow({k: "" if v is None else v for k, v in row.items()})
         write_atomic(path, old + buffer.getvalue())
-
-
-class ImitationCallback(BaseCallback):
-    """After every rollout's update, ``steps`` cross-entropy steps on the demonstrations (see
-    :class:`navbench.agents.demonstrations.Imitation`); the mean loss is logged as
-    ``train/imitation_loss``."""
-
-    def __init__(self, imitation: Any, steps: int) -> None:
-        super().__init__()
-        self.imitation = imitation
-        self.steps = steps
-
-    def _on_step(self) -> bool:
-        return True
-
-    def _on_rollout_start(self) -> None:
-        # Called before each rollout, so after the previous rollout's PPO update.
-        if self.model.num_timesteps == 0:
-            return
-        fraction = self.model._current_progress_remaining
-        losses = [self.imitation.step(fraction) for _ in range(self.steps)]
-        self.logger.record("train/imitation_loss", statistics.fmean(losses))

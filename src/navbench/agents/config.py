@@ -126,9 +126,6 @@ class TrainConfig:
     """The policy sees the last this many observations (SB3's ``VecFrameStack``). With 2 a
     memoryless policy can tell which way it just turned, and so learn not to undo it: the
     left-right dithering a policy of one observation falls into where two ways look alike."""
-    imitation_steps: int = 0
-    """With demonstrations: cross-entropy steps on them after every rollout during RL, at a
-    learning rate falling to 0 over the run (0: clone once, then RL alone)."""
     env: EnvConfig = field(default_factory=EnvConfig)
     hyperparams: dict[str, Any] = field(default_factory=dict)
     """Fields of the algorithm's hyperparameter dataclass (validated against it)."""
@@ -148,9 +145,8 @@ class TrainConfig:
         ):
             if getattr(self, name) < 1:
                 raise InputError(f"{name} must be at least 1, got {getattr(self, name)}")
-        for name in ("demonstrations", "imitation_steps"):
-            if getattr(self, name) < 0:
-                raise InputError(f"{name} must be at least 0, got {getattr(self, name)}")
+        if self.demonstrations < 0:
+            raise InputError(f"demonstrations must be at least 0, got {self.demonstrations}")
         if self.demonstrations and self.algo == "dqn":
             raise InputError("demonstrations warm-start a policy network: ppo or a2c, not dqn")
         if not 0 <= self.curriculum_threshold <= 1:

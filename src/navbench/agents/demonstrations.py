@@ -116,46 +116,6 @@ def _discounted(rewards: np.ndarray, gamma: float) -> np.ndarray:
     return out
 
 
-class Imitation:
-    """Keeps a policy near the teacher while RL trains it: ``step(fraction)`` takes one
-    cross-entropy step on a random batch of demonstrations, with a learning rate that falls
-    with ``fraction`` (the share of training left), so RL has the last word (after Rajeswaran
-    et al., DAPG, 2018)."""
-
-    def __init__(
-        self,
-        model: Any,
-        demos: Demonstrations,
-        batch_size: int = 1024,
-        learning_rate: float = 3e-4,
-        seed: int = 0,
-    ) -> None:
-        import torch
-
-        self.policy = model.policy
-        self.learning_rate = learning_rate
-        self.batch_size = batch_size
-        self.optimiser = torch.optim.Adam(self.policy.parameters(), lr=learning_rate)
-        self.obs = torch.as_tensor(demos.observations)
-        self.actions = torch.as_tensor(demos.actions)
-        self.generator = torch.Generator().manual_seed(seed)
-
-    def step(self, fraction: float) -> float:
-        import torch
-
-        for group in self.optimiser.param_groups:
-            group["lr"] = self.learning_rate * max(fraction, 0.0)
-        index = torch.randint(0, self.obs.shape[0], (self.batch_size,), generator=self.generator)
-        self.policy.set_training_mode(True)
-        log_prob = self.policy.get_distribution(self.obs[index]).log_prob(self.actions[index])
-        loss = -log_prob.mean()
-        self.optimiser.zero_grad()
-        loss.backward()
-        self.optimiser.step()
-        self.policy.set_training_mode(False)
-        return float(loss.detach())
-
-
 def clone(
     model: Any,
     demos: Demonstrations,

@@ -125,28 +125,16 @@ class LinearSchedule:
         return self.initial * progress_remaining
 
 
-def make_callbacks(
-    config: TrainConfig,
-    run_dir: Path,
-    state: dict[str, Any],
-    model: Any = None,
-    demos: Any = None,
-) -> list[Any]:
+def make_callbacks(config: TrainConfig, run_dir: Path, state: dict[str, Any]) -> list[Any]:
     from stable_baselines3.common.callbacks import CheckpointCallback
 
-    from navbench.agents.callbacks import ImitationCallback, SuiteEvalCallback
+    from navbench.agents.callbacks import SuiteEvalCallback
 
     every = max(1, config.checkpoint_freq // config.n_envs)
-    callbacks = [
+    return [
         CheckpointCallback(every, str(run_dir / "checkpoints"), name_prefix="model"),
         SuiteEvalCallback(config, run_dir, state),
     ]
-    if demos is not None and config.imitation_steps:
-        from navbench.agents.demonstrations import Imitation
-
-        imitation = Imitation(model, demos, seed=config.seed)
-        callbacks.append(ImitationCallback(imitation, config.imitation_steps))
-    return callbacks
 
 
 def train(
@@ -192,18 +180,15 @@ def train(
     remaining = config.total_timesteps - model.num_timesteps
     model_path = run_dir / "model.zip"
     started = time.perf_counter()
-    demos = None
-    if config.demonstrations and (not resume or config.imitation_steps):
-        # A resumed run collects the same demonstrations again (same seed) to keep imitating.
+    if config.demonstrations and not resume:
         demos = collect_demonstrations(config, difficulty)
-        if not resume:
-            state["cloned"] = warm_start(model, config, demos)
-            _save_state(config, run_dir, state)
+        state["cloned"] = warm_start(model, config, demos)
+        _save_state(config, run_dir, state)
     try:
         if remaining > 0:
             model.learn(
                 total_timesteps=remaining,
-                callback=make_callbacks(config, run_dir, state, model, demos),
+                callback=make_callbacks(config, run_dir, state),
                 reset_num_timesteps=not resume,
                 tb_log_name=config.algo,
                 progress_bar=progress_bar,
