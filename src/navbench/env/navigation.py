@@ -90,8 +90,12 @@ class NavigationEnv(gym.Env):
       pays nothing for driving into a dead end. Only the reward changes; the observation is
       the same either way;
     - ``time``: -0.01 for a forward step, -0.005 for a turn;
-    - ``alignment``: 0.02 x cos(angle between heading and the direction to the goal);
-    - ``safety``: up to -0.05, ramping in as the nearest ray falls under 0.1 of the range;
+    - ``alignment``: 0.02 x cos(angle between heading and the direction to the goal); with
+      geodesic progress, ``geodesic_heading`` adds a potential-based reward for turning toward
+      the way the shortest path leaves (off by default);
+    - ``safety``: up to -0.05, ramping in as the nearest ray falls under 0.1 of the range; with
+      ``clearance_margin`` (px, off by default) a second ramp from the exact clearance, which
+      sees the corner a ray passes by;
     - ``directional``: while the front ray is under 0.25 of the range, -0.02 for driving forward,
       +0.02 for turning toward the side whose rays read farther (-0.02 toward the other);
     - ``oscillation``: -0.02 for a turn that undoes the previous turn;
