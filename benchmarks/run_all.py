@@ -63,7 +63,8 @@ def main() -> None:
         [python, str(HERE / "planners.py"), "--scenarios", "8" if args.quick else "20"], check=True
     )
     section("training throughput")
-    steps = ["--steps", "16384", "--n-envs", "16"] if args.quick else []
+    # --quick measures navbench train's default batch (32 envs) only.
+    steps = ["--steps", "16384", "--n-envs", "32"] if args.quick else []
     subprocess.run([python, str(HERE / "train_throughput.py"), *steps], check=True)
 
     section("peak memory and benchmark wall time")
