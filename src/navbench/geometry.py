@@ -48,6 +48,21 @@ def _slab(origin, direction, lo, hi, t_near, t_far):
 
 
 @numba.njit(cache=True, inline="always")
+def _slab_reciprocal(origin, direction, inverse, lo, hi, t_near, t_far):
+    """:func:`_slab` with ``inverse = 1 / direction`` computed once per ray rather than once per
+    box. A parallel axis is tested on the origin, as in :func:`_slab`: multiplying by a huge
+    stand-in for 1/0 would make 0 * huge = 0 of an origin exactly on an edge, and miss a ray
+    that runs along the edge, as one from the default start can."""
+    if direction == 0.0:
+        if origin < lo or origin > hi:
+            return INF, -INF
+        return t_near, t_far
+    ta = (lo - origin) * inverse
+    tb = (hi - origin) * inverse
+    return max(t_near, min(ta, tb)), min(t_far, max(ta, tb))
+
+
+@numba.njit(cache=True, inline="always")
 def ray_box_entry(ox, oy, dx, dy, x0, y0, x1, y1):
     """Distance along the unit direction ``(dx, dy)`` at which the ray from ``(ox, oy)`` enters
     the closed box; 0 if the origin is inside it, ``inf`` if the ray misses."""
@@ -97,28 +112,11 @@ def ray_distance(ox, oy, dx, dy, boxes, n_boxes, width, height, max_range):
     ``max_range``. The origin is assumed outside every box (the robot never overlaps one)."""
     t = min(ray_exit_box(ox, oy, dx, dy, 0.0, 0.0, width, height), max_range)
     # The slab test with the reciprocal direction computed once per ray, not once per box.
-    inv_x = 1.0 / dx if dx != 0.0 else 0.0  # unused when 0: see below
+    inv_x = 1.0 / dx if dx != 0.0 else 0.0  # unused when 0 (see _slab_reciprocal)
     inv_y = 1.0 / dy if dy != 0.0 else 0.0
     for k in range(n_boxes):
-        t_near, t_far = 0.0, INF
-        # An axis the ray runs parallel to constrains nothing if the origin lies within the
-        # box's closed extent on it, and excludes the box otherwise. (Multiplying by the huge
-        # reciprocal instead would make 0 * huge = 0 of an origin exactly on the edge, and
-        # miss a ray that runs along the edge, as one from the default start can.)
-        if dx != 0.0:
-            ta = (boxes[k, 0] - ox) * inv_x
-            tb = (boxes[k, 2] - ox) * inv_x
-            t_near = max(t_near, min(ta, tb))
-            t_far = min(t_far, max(ta, tb))
-        elif ox < boxes[k, 0] or ox > boxes[k, 2]:
-            continue
-        if dy != 0.0:
-            ta = (boxes[k, 1] - oy) * inv_y
-            tb = (boxes[k, 3] - oy) * inv_y
-            t_near = max(t_near, min(ta, tb))
-            t_far = min(t_far, max(ta, tb))
-        elif oy < boxes[k, 1] or oy > boxes[k, 3]:
-            continue
+        t_near, t_far = _slab_reciprocal(ox, dx, inv_x, boxes[k, 0], boxes[k, 2], 0.0, INF)
+        t_near, t_far = _slab_reciprocal(oy, dy, inv_y, boxes[k, 1], boxes[k, 3], t_near, t_far)
         if t_near <= t_far and t_near < t:
             t = t_near
     return t
