@@ -33,7 +33,7 @@ OUTCOME_NAMES = {GOAL: "goal", COLLISION: "collision", TIMEOUT: "timeout"}
 CONTACT_GAP = 1e-6
 
 # Indices into the parameter vector and the reward-weight vector (RewardWeights field order).
-_P_FORWARD, _P_TURN, _P_RANGE, _P_MAX_STEPS, _P_GEODESIC, _P_CELL = 0, 1, 2, 3, 4, 5
+_P_FORWARD, _P_TURN, _P_RANGE, _P_MAX_STEPS, _P_GEODESIC, _P_CELL, _P_HEADING = range(7)
 (
     _W_PROGRESS,
     _W_TIME_FORWARD,
@@ -100,8 +100,9 @@ def _potential(i, dist, pose, fields, params, previous):
 @numba.njit(cache=True)
 def _aim(i, pose, fields, params, previous):
     """Cosine of the angle between robot ``i``'s heading and the way its shortest path to the
-    goal leaves (geodesic progress only; ``previous`` where that way is undefined)."""
-    if params[_P_GEODESIC] == 0.0:
+    goal leaves (only when the geodesic heading term is on: five field lookups a step are not
+    free; ``previous`` where that way is undefined)."""
+    if params[_P_HEADING] == 0.0:
         return 0.0
     dx, dy = field_direction(fields[i], params[_P_CELL], pose[i, 0], pose[i, 1])
     if dx == 0.0 and dy == 0.0:
@@ -288,6 +289,7 @@ class RobotBatch:
                 config.max_steps,
                 float(config.reward.geodesic),
                 config.reward.geodesic_cell,
+                float(config.reward.geodesic and config.reward.geodesic_heading != 0.0),
             ],
             dtype=np.float64,
         )
