@@ -181,8 +181,7 @@ def train(
     model_path = run_dir / "model.zip"
     started = time.perf_counter()
     if config.demonstrations and not resume:
-        demos = collect_demonstrations(config, difficulty)
-        state["cloned"] = warm_start(model, config, demos)
+        state["cloned"] = warm_start(model, config, difficulty)
         _save_state(config, run_dir, state)
     try:
         if remaining > 0:
@@ -200,11 +199,12 @@ def train(
     return model_path
 
 
-def collect_demonstrations(config: TrainConfig, difficulty: str) -> Any:
-    """The teacher's demonstrations for ``config`` on the stage ``difficulty``."""
+def warm_start(model: Any, config: TrainConfig, difficulty: str) -> dict[str, Any]:
+    """Collect the teacher's demonstrations on the stage ``difficulty`` and clone them into
+    ``model``'s policy; what happened, for the run's record."""
     from navbench.agents import demonstrations
 
-    return demonstrations.collect(
+    demos = demonstrations.collect(
         stage_profile(config, difficulty),
         config.env,
         config.demonstrations,
@@ -212,12 +212,6 @@ def collect_demonstrations(config: TrainConfig, difficulty: str) -> Any:
         gamma=config.algo_params().gamma,
         frames=config.frame_stack,
     )
-
-
-def warm_start(model: Any, config: TrainConfig, demos: Any) -> dict[str, Any]:
-    """Clone ``demos`` into ``model``'s policy; what happened, for the run's record."""
-    from navbench.agents import demonstrations
-
     started = time.perf_counter()
     history = demonstrations.clone(model, demos, config.clone_epochs, seed=config.seed)
     return {
