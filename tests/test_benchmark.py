@@ -83,26 +83,21 @@ def test_resume_of_a_finished_benchmark_runs_nothing_again(local_run, capsys):
 
 
 @pytest.mark.slow
-def test_ray_backend_writes_the_rows_of_the_local_backend(local_run, tmp_path):
-    ray = pytest.importorskip("ray")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
-    try:
-        assert (
-            main(
-                [
-                    "benchmark",
-                    str(local_run / "grid.toml"),
-                    "--out",
-                    str(tmp_path),
-                    "--backend",
-                    "ray",
-                    "--no-progress",
-                ]
-            )
-            == 0
+def test_ray_backend_writes_the_rows_of_the_local_backend(local_run, tmp_path, local_ray):
+    assert (
+        main(
+            [
+                "benchmark",
+                str(local_run / "grid.toml"),
+                "--out",
+                str(tmp_path),
+                "--backend",
+                "ray",
+                "--no-progress",
+            ]
         )
-    finally:
-        ray.shutdown()
+        == 0
+    )
     assert rows(tmp_path / "episodes.csv") == rows(local_run / "out" / "episodes.csv")
 
 

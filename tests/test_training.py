@@ -314,29 +314,24 @@ def test_sweep_trains_one_run_per_seed_and_combination(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_sweep_runs_on_ray(tmp_path):
-    ray = pytest.importorskip("ray")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
-    try:
-        assert (
-            main(
-                [
-                    "sweep",
-                    "--difficulty",
-                    "warmup",
-                    "--seeds",
-                    "3,4",
-                    "--backend",
-                    "ray",
-                    "--out",
-                    str(tmp_path),
-                    *SWEEP_COMMON,
-                ]
-            )
-            == 0
+def test_sweep_runs_on_ray(tmp_path, local_ray):
+    assert (
+        main(
+            [
+                "sweep",
+                "--difficulty",
+                "warmup",
+                "--seeds",
+                "3,4",
+                "--backend",
+                "ray",
+                "--out",
+                str(tmp_path),
+                *SWEEP_COMMON,
+            ]
         )
-    finally:
-        ray.shutdown()
+        == 0
+    )
     assert sorted(p.name for p in tmp_path.iterdir() if p.is_dir()) == ["seed3", "seed4"]
 
 
