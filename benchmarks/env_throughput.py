@@ -7,7 +7,11 @@ generates and proves a fresh hard map, which is part of the cost). The single en
 ``BatchedNavigationEnv`` against CartPole's own numpy-vectorised ``CartPoleVectorEnv``.
 
 Targets on the 2-core reference machine: one env at least 20,000 steps/s (the thesis
-environment ran at about 3,100) and a batch of 64 at least 200,000 env-steps/s.
+environment ran at about 3,100) and a batch of 64 at least 200,000 env-steps/s; one env on a
+256 x 256 street map (hundreds of rectangles, stepped through its near sets) at least 20,000
+steps/s. No MovingAI street map ships with navbench, so the street map is generated here: a
+grid of streets 4-6 cells wide with ragged building fronts, 8 px per cell, converted by the same
+code as ``navbench scenarios from-movingai``.
 
 Usage: ``python benchmarks/env_throughput.py [--seconds 3] [--batch 64]``
 """
@@ -23,9 +27,13 @@ import numpy as np
 
 import navbench
 from navbench.env.batched import BatchedNavigationEnv
+from navbench.geometry import boxes_from_rects, disc_clearance
+from navbench.scenarios import Scenario
+from navbench.scenarios.movingai import blocked_rectangles
 
 SINGLE_TARGET = 20_000
 BATCH_TARGET = 200_000
+STREET_TARGET = 20_000
 GEODESIC = {"reward": {"progress_distance": "geodesic"}}
 
 
@@ -48,6 +56,54 @@ def single_env_runner(env_id: str, n_actions: int, **kwargs: object) -> Callable
             _, _, terminated, truncated, _ = env.step(action)
             if terminated or truncated:
                 env.reset()
+        return chunk
+
+    return run
+
+
+def street_scenario(size: int = 256, cell: float = 8.0, seed: int = 0) -> Scenario:
+    """A street-like ``size`` x ``size`` grid map as a scenario: the robot starts in a street."""
+    rng = np.random.default_rng(seed)
+    passable = np.zeros((size, size), dtype=bool)
+    for axis in (0, 1):
+        at = int(rng.integers(0, 8))
+        while at < size:
+            width = int(rng.integers(4, 7))
+            if axis == 0:
+                passable[at : at + width, :] = True
+            else:
+                passable[:, at : at + width] = True
+            at += width + int(rng.integers(12, 28))
+    # Ragged building fronts: about a third of the cells along a street are set back.
+    front = ~passable & (np.roll(passable, 1, 0) | np.roll(passable, -1, 0))
+    passable |= front & (rng.random(passable.shape) < 0.35)
+    obstacles = tuple(
+        (c * cell, r * cell, w * cell, h * cell) for c, r, w, h in blocked_rectangles(passable)
+    )
+    boxes = boxes_from_rects(np.array(obstacles))
+    arena = (size * cell, size * cell)
+    centres = [((c + 0.5) * cell, (r + 0.5) * cell) for r, c in zip(*np.nonzero(passable))]
+    # The robot's disc must fit where it starts and ends.
+    roomy = [
+        p for p in centres[:: len(centres) // 400] if disc_clearance(p, 12.0, boxes, arena) > 0
+    ]
+    return Scenario(
+        "street-256", roomy[0], roomy[-1], obstacles, arena_width=arena[0], arena_height=arena[1]
+    )
+
+
+def scenario_runner(scenario: Scenario) -> Callable[[int], int]:
+    """One ``gymnasium.make`` env that plays ``scenario`` on every reset."""
+    env = gym.make(navbench.ENV_ID)
+    options = {"scenario": scenario}
+    env.reset(seed=0, options=options)
+    rng = np.random.default_rng(0)
+
+    def run(chunk: int) -> int:
+        for action in rng.integers(0, 3, chunk).tolist():
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                env.reset(options=options)
         return chunk
 
     return run
@@ -101,6 +157,15 @@ def main() -> None:
     )
     report("navbench hard, one env", single, cartpole, SINGLE_TARGET)
     report(f"navbench hard, batch of {args.batch}", batch, cartpole_vec, BATCH_TARGET)
+    street_map = street_scenario()
+    street = rate(scenario_runner(street_map), args.seconds)
+    report(
+        f"street 256x256 ({len(street_map.obstacles)} rectangles), one env",
+        street,
+        cartpole,
+        STREET_TARGET,
+    )
+    print(f"{'  the same, against the hard maps':<34} {street / single:5.2f}x")
     print(
         f"{'  the same, geodesic progress':<34} {geodesic:>12,.0f} steps/s   "
         f"{geodesic / batch:5.2f}x the default reward"

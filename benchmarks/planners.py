@@ -18,9 +18,9 @@ from collections.abc import Callable
 import numpy as np
 
 from navbench.planners.astar import grid_astar, occupancy_grid
-from navbench.planners.ompl_base import make_ompl_planner
 from navbench.planners.optimal import shortest_path
-from navbench.scenario import Scenario, generate_suite
+from navbench.registry import MethodOptions, make_method
+from navbench.scenarios import Scenario, generate_suite
 
 A_STAR_TARGET = 2.0  # at most this many times pyastar2d's time
 OPTIMAL_TARGET_MS = 20.0
@@ -81,7 +81,7 @@ def exact_solver(suite: list[Scenario]) -> None:
 
 def ompl(suite: list[Scenario]) -> None:
     for name in ("rrt", "rrtconnect", "rrtstar", "informed_rrtstar", "bitstar", "prmstar"):
-        planner = make_ompl_planner(name)
+        planner = make_method(name, MethodOptions())
         times, lengths = [], []
         for s in suite:
             start = time.perf_counter()

@@ -19,9 +19,9 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
-from navbench.agents.config import load_train_config
 from navbench.env.navigation import NavigationEnv
 from navbench.env.sb3 import NavigationVecEnv
+from navbench.training.config import load_train_config
 
 TARGET_RATIO = 6.0
 

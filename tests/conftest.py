@@ -7,7 +7,7 @@ os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
 import pytest
 
-from navbench.scenario import generate_suite
+from navbench.scenarios import generate_suite
 
 
 @pytest.fixture

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from navbench.scenario import Scenario
+from navbench.scenarios import Scenario
 
 
 def box_scenario(

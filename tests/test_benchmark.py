@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from navbench.cli import main
-from navbench.scenario import generate_suite
+from navbench.scenarios import generate_suite
 
 GRID = """
 algorithms = ["astar", "optimal"]

@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from navbench.cli import main
-from navbench.scenario import load_suite
+from navbench.scenarios import load_suite
 
 
 def test_generate_and_show(tmp_path, capsys):

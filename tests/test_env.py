@@ -15,7 +15,7 @@ from helpers import box_scenario, ray_grazes, ray_march
 from navbench.config import InputError
 from navbench.env.config import REWARD_TERMS, EnvConfig, RewardWeights
 from navbench.env.navigation import NavigationEnv
-from navbench.scenario import PROFILES, generate_scenario
+from navbench.scenarios import PROFILES, generate_scenario
 
 PROFILE_NAMES = list(PROFILES)
 

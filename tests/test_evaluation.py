@@ -11,11 +11,12 @@ from navbench.cli import main
 from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import run_episode
-from navbench.evaluation.methods import parse_algorithms
-from navbench.evaluation.records import BASELINE_COLUMNS, EPISODE_COLUMNS, summarise
+from navbench.evaluation.records import summarise
 from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.planners.base import PlanResult
-from navbench.scenario import Suite, generate_suite, save_suite
+from navbench.registry import parse_algorithms
+from navbench.scenarios import Suite, generate_suite, save_suite
+from navbench.schema import BASELINE_COLUMNS, EPISODE_COLUMNS
 
 DESIGN_EPISODE_COLUMNS = [
     "run_id",

@@ -11,7 +11,7 @@ from navbench.env.config import EnvConfig, RewardWeights, resolve_config
 from navbench.env.geodesic import distance_field, field_distance
 from navbench.env.navigation import NavigationEnv
 from navbench.planners.optimal import shortest_path
-from navbench.scenario import generate_suite
+from navbench.scenarios import generate_suite
 
 GEODESIC = EnvConfig(reward=RewardWeights(progress_distance="geodesic"))
 

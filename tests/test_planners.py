@@ -14,8 +14,8 @@ from navbench.evaluation.episode import run_episode
 from navbench.planners.astar import GridAStar, grid_astar, occupancy_grid
 from navbench.planners.base import Planner, length_to_goal_disc
 from navbench.planners.movingai import check_scen, load_scen
-from navbench.planners.ompl_base import make_ompl_planner
 from navbench.planners.optimal import OptimalPlanner, shortest_path
+from navbench.registry import MethodOptions, make_method
 
 MOVINGAI = Path(__file__).resolve().parents[2] / "shared" / "movingai"
 OMPL_NAMES = ["rrt", "rrtconnect", "rrtstar", "informed_rrtstar", "bitstar", "prmstar"]
@@ -29,7 +29,11 @@ def test_length_to_goal_disc_stops_at_the_rim():
 
 
 def test_every_planner_answers_the_one_protocol():
-    for planner in [GridAStar(), OptimalPlanner(), *map(make_ompl_planner, OMPL_NAMES)]:
+    for planner in [
+        GridAStar(),
+        OptimalPlanner(),
+        *(make_method(n, MethodOptions()) for n in OMPL_NAMES),
+    ]:
         assert isinstance(planner, Planner)
 
 
@@ -112,7 +116,7 @@ def test_exact_optimum_in_open_space_and_proof_of_infeasibility():
 
 @pytest.fixture(scope="module")
 def suite_and_optima():
-    from navbench.scenario import generate_suite
+    from navbench.scenarios import generate_suite
 
     suite = generate_suite("hard", 30, 500)
     return suite, [shortest_path(s) for s in suite]
@@ -135,7 +139,7 @@ def test_exact_optimum_bounds_every_planner_and_astar_lands_3_to_7_percent_above
 @pytest.mark.slow
 def test_rrtstar_with_a_generous_budget_lands_within_2_percent(suite_and_optima):
     suite, optima = suite_and_optima
-    planner = make_ompl_planner("rrtstar")
+    planner = make_method("rrtstar", MethodOptions())
     for s, opt in list(zip(suite, optima))[:4]:
         plan = planner.plan(s, s.seed, budget=6000)
         assert plan.success and opt.lower_bound <= plan.planned_length <= 1.02 * opt.length
@@ -144,7 +148,7 @@ def test_rrtstar_with_a_generous_budget_lands_within_2_percent(suite_and_optima)
 @pytest.mark.parametrize("name", OMPL_NAMES)
 def test_ompl_planners_solve_and_are_reproducible_per_seed(name, suite_and_optima):
     suite, optima = suite_and_optima
-    planner = make_ompl_planner(name)
+    planner = make_method(name, MethodOptions())
     budget = 400 if name == "prmstar" else 1500
     first = planner.plan(suite[0], 7, budget)
     again = planner.plan(suite[0], 7, budget)
@@ -156,7 +160,9 @@ def test_ompl_planners_solve_and_are_reproducible_per_seed(name, suite_and_optim
 
 
 def test_ompl_budget_exhaustion_is_a_budget_outcome():
-    plan = make_ompl_planner("rrt").plan(box_scenario(obstacles=[(300, 0, 40, 560)]), 1, 30)
+    plan = make_method("rrt", MethodOptions()).plan(
+        box_scenario(obstacles=[(300, 0, 40, 560)]), 1, 30
+    )
     assert plan.outcome == "budget" and "30 iterations" in plan.reason
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from navbench.cli import main
-from navbench.scenario import generate_suite, save_suite
+from navbench.scenarios import generate_suite, save_suite
 
 CHROMIUM = shutil.which("chromium")
 CHROMEDRIVER = shutil.which("chromedriver")

@@ -12,8 +12,9 @@ import pytest
 from helpers import box_scenario
 from navbench.config import InputError
 from navbench.env.config import EnvConfig
-from navbench.scenario import (
+from navbench.scenarios import (
     PROFILES,
+    Arena,
     Profile,
     Scenario,
     dumps_suite,
@@ -22,7 +23,7 @@ from navbench.scenario import (
     load_suite,
     save_suite,
 )
-from navbench.solvability import proven_solvable
+from navbench.scenarios.solvability import proven_solvable
 
 
 def test_profiles_hold_the_thesis_values():
@@ -115,7 +116,7 @@ def test_an_arena_too_small_is_refused_naming_the_constraint():
     with pytest.raises(InputError, match="too small for obstacle_count 40"):
         generate_scenario(crowded, 0)
     with pytest.raises(InputError, match="too small for one"):
-        generate_scenario("hard", 0, EnvConfig(arena_width=150, arena_height=576))
+        generate_scenario("hard", 0, Arena(width=150, height=576))
 
 
 def test_unmeetable_placement_stops_with_an_error_naming_the_margin():

@@ -10,13 +10,13 @@ import time
 
 import pytest
 
-from navbench.agents.config import load_train_config
-from navbench.agents.policies import load_policy
-from navbench.agents.training import latest_checkpoint, read_evaluations, train
 from navbench.cli import main
 from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import run_episode
+from navbench.registry import load_learned
+from navbench.training.config import load_train_config
+from navbench.training.loop import latest_checkpoint, read_evaluations, train
 
 TINY = ["n_envs=4", "eval_freq=200", "eval_episodes=2", "checkpoint_freq=128"]
 TINY_HYPER = {
@@ -57,7 +57,7 @@ def test_unknown_keys_and_wrong_types_are_errors_naming_the_key(tmp_path):
 @pytest.mark.parametrize("algo", ["ppo", "a2c", "dqn"])
 def test_each_algorithm_trains_briefly_and_evaluates(algo, tmp_path):
     path = train(tiny_config(algo), tmp_path / algo, progress_bar=False)
-    policy = load_policy(algo, path)
+    policy = load_learned(algo, path)
     assert policy.model.num_timesteps >= 256
     result = run_episode(policy, load_suite_scenario(), 0, EnvConfig())
     assert result.outcome in {"goal", "collision", "timeout"}
@@ -69,7 +69,7 @@ def test_each_algorithm_trains_briefly_and_evaluates(algo, tmp_path):
 
 
 def load_suite_scenario():
-    from navbench.scenario import generate_scenario
+    from navbench.scenarios import generate_scenario
 
     return generate_scenario("warmup", 5)
 
@@ -81,7 +81,7 @@ def test_resume_continues_with_the_step_count_intact(tmp_path):
     with pytest.raises(InputError, match="already holds a run"):
         train(tiny_config("ppo", steps=512), run, progress_bar=False)
     path = train(tiny_config("ppo", steps=512), run, resume=True, progress_bar=False)
-    model = load_policy("ppo", path).model
+    model = load_learned("ppo", path).model
     assert model.num_timesteps == 512
     state = json.loads((run / "config.json").read_text())["state"]
     assert state["timesteps"] == 512 and state["resumes"] == 1
@@ -158,16 +158,16 @@ def test_ctrl_c_saves_the_model_before_exiting(tmp_path):
 
 def test_bad_model_files_get_clear_errors(tmp_path):
     with pytest.raises(InputError, match="no such model file"):
-        load_policy("ppo", tmp_path / "missing.zip")
+        load_learned("ppo", tmp_path / "missing.zip")
     (tmp_path / "junk.zip").write_bytes(b"not a model")
     with pytest.raises(InputError, match="not a Stable-Baselines3 model"):
-        load_policy("ppo", tmp_path / "junk.zip")
+        load_learned("ppo", tmp_path / "junk.zip")
     narrow = tiny_config("ppo", extra=["env.n_rays=12"])
     path = train(narrow, tmp_path / "narrow", progress_bar=False)
     with pytest.raises(
         InputError, match=r"observation Box\(19,\) float32 in \[-1, 1\] vs Box\(31,\)"
     ):
-        load_policy("ppo", path)
+        load_learned("ppo", path)
 
 
 def test_evaluate_runs_a_trained_policy_through_the_cli(tmp_path, capsys):
@@ -237,7 +237,7 @@ def test_goal_frame_features_rotate_the_goal_into_the_robot_frame(tmp_path):
         tmp_path / "r",
         progress_bar=False,
     )
-    policy = load_policy("ppo", path)
+    policy = load_learned("ppo", path)
     assert isinstance(policy.model.policy.features_extractor, GoalFrameFeatures)
     with pytest.raises(InputError, match="features must be one of"):
         tiny_config("ppo", extra=["hyperparams.features=pixels"])
@@ -264,7 +264,7 @@ SWEEP_COMMON = [
 
 
 def test_sweep_trains_one_run_per_seed_and_combination(tmp_path, capsys):
-    from navbench.agents.sweep import members
+    from navbench.training.sweep import members
 
     plan = members([0, 1], ["hyperparams.learning_rate=1e-4,3e-4"])
     assert [name for name, _ in plan] == [
@@ -339,11 +339,11 @@ def test_demonstrations_teach_the_teacher_and_warm_start_a_run(tmp_path):
     import numpy as np
     import torch
 
-    from navbench.agents.demonstrations import DEMO_SEED_OFFSET, clone, collect
-    from navbench.agents.training import build_model
     from navbench.env.navigation import TRAIN_SEED_MIN
     from navbench.env.sb3 import NavigationVecEnv
-    from navbench.scenario import get_profile
+    from navbench.scenarios import get_profile
+    from navbench.training.demonstrations import DEMO_SEED_OFFSET, clone, collect
+    from navbench.training.loop import build_model
 
     config = tiny_config("ppo")
     demos = collect(get_profile("warmup"), config.env, 12, seed=1, gamma=0.99, noise=0.0)
@@ -383,7 +383,7 @@ def test_frame_stack_feeds_the_policy_what_vec_frame_stack_fed_it_in_training(tm
     from navbench.agents.policies import FrameStack
     from navbench.env.navigation import NavigationEnv
     from navbench.env.sb3 import NavigationVecEnv
-    from navbench.scenario import generate_scenario
+    from navbench.scenarios import generate_scenario
 
     # Training sees SB3's wrapper on the batched env; evaluation, navbench's FrameStack fed
     # one observation at a time. They agree step by step, across episode ends.
@@ -408,7 +408,7 @@ def test_frame_stack_feeds_the_policy_what_vec_frame_stack_fed_it_in_training(tm
     assert torch.allclose(features(batch)[:, -2:], single(batch[:, 31:])[:, -2:])
 
     run = tiny_config("ppo", extra=["frame_stack=2", "hyperparams.features=goal_frame"])
-    policy = load_policy("ppo", train(run, tmp_path / "stacked", progress_bar=False))
+    policy = load_learned("ppo", train(run, tmp_path / "stacked", progress_bar=False))
     assert policy.frames == 2 and policy.model.observation_space.shape == (62,)
     result = run_episode(policy, generate_scenario("warmup", 1), 0, EnvConfig())
     assert result.steps > 0

@@ -23,26 +23,11 @@ from typing import Any
 import numpy as np
 from scipy import stats as scipy_stats
 
-from navbench.config import InputError
-
 CONFIDENCE = 0.95
 RANDOM_STATE = 12345
 BOOTSTRAP_RESAMPLES = 2000
 #: Continuous metrics summarised over successful episodes.
 METRICS = ("path_length", "optimality_ratio", "steps", "planning_time_s")
-#: Columns every analysis needs in an episodes file.
-REQUIRED_COLUMNS = (
-    "algorithm",
-    "difficulty",
-    "scenario_id",
-    "success",
-    "outcome",
-    "path_length",
-    "optimal_length",
-    "optimality_ratio",
-    "steps",
-    "planning_time_s",
-)
 
 
 @dataclass(frozen=True)
@@ -182,35 +167,3 @@ def paired_comparison(
 
 def _nan(value: Any) -> bool:
     return isinstance(value, float) and math.isnan(value)
-
-
-def load_episodes(path: str, difficulty: str | None = None) -> list[dict[str, Any]]:
-    """Episode rows of a results file as typed dicts, optionally of one difficulty.
-
-    Raises:
-        InputError: when the file is missing, lacks required columns (named), or the selection
-            is empty.
-    """
-    import pandas as pd
-
-    try:
-        frame = pd.read_csv(path, dtype={"scenario_id": str, "algorithm": str, "outcome": str})
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such episodes file") from None
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: not a CSV episodes file: {exc}") from None
-    missing = [c for c in REQUIRED_COLUMNS if c not in frame.columns]
-    if missing:
-        raise InputError(f"{path}: missing columns {', '.join(missing)}")
-    available = sorted(frame["difficulty"].astype(str).unique())
-    if difficulty is not None:
-        frame = frame[frame["difficulty"].astype(str) == difficulty]
-    if frame.empty:
-        where = f" for difficulty {difficulty!r}" if difficulty else ""
-        known = f"; it holds {', '.join(available)}" if available else ""
-        raise InputError(f"{path}: no episode rows{where}{known}")
-    frame = frame.astype(object).where(frame.notna(), None)
-    rows = frame.to_dict("records")
-    for r in rows:
-        r["success"] = str(r["success"]).lower() in ("true", "1")
-    return rows

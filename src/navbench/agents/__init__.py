@@ -1,1 +1,2 @@
-"""Controllers that choose actions from observations: scripted ones here, learned ones later."""
+"""Controllers that choose actions from observations: the scripted gap follower, and learned
+policies loaded for evaluation (their training is in :mod:`navbench.training`)."""

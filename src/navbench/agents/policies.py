@@ -14,8 +14,6 @@ from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import observation_space
 
-LEARNED = ("ppo", "a2c", "dqn")
-
 
 def shipped_model(algo: str = "ppo") -> Path:
     """The model navbench ships for ``algo`` (trained by ``navbench train``; see its
@@ -71,15 +69,15 @@ class LearnedPolicy:
 
 
 def load_policy(
-    algo: str, path: str | Path | None = None, config: EnvConfig | None = None
+    algo: str, model_class: Any, path: str | Path | None = None, config: EnvConfig | None = None
 ) -> LearnedPolicy:
-    """Load the ``algo`` model at ``path`` (default: the shipped one) and check its spaces.
+    """Load the ``algo`` model at ``path`` (default: the shipped one) as a ``model_class``
+    (the Stable-Baselines3 class the registry names for it) and check its spaces.
 
     Raises:
         InputError: when the file is missing or not a model, or when its observation or action
             space differs from the environment's (both are named).
     """
-    import stable_baselines3 as sb3
     import torch
     from gymnasium import spaces
 
@@ -87,17 +85,16 @@ def load_policy(
     # workers' thread pools would fight over two cores).
     torch.set_num_threads(1)
 
-    if algo not in LEARNED:
-        raise InputError(f"unknown learned algorithm {algo!r}; known: {', '.join(LEARNED)}")
     path = Path(path) if path is not None else shipped_model(algo)
     if not path.exists():
         hint = "" if path != shipped_model(algo) else " (navbench ships no model for it)"
         raise InputError(f"{path}: no such model file{hint}; train one with navbench train")
     if not zipfile.is_zipfile(path):
         raise InputError(f"{path}: not a Stable-Baselines3 model (not a zip archive)")
-    cls = {"ppo": sb3.PPO, "a2c": sb3.A2C, "dqn": sb3.DQN}[algo]
     try:
-        model = cls.load(path, device="cpu")
+        # Evaluation needs the weights, not the training schedules, whose pickles name
+        # the module that defined them (which may since have moved).
+        model = model_class.load(path, device="cpu", custom_objects=_INFERENCE_ONLY)
     except Exception as exc:  # any failure to load is the file's fault
         raise InputError(f"{path}: cannot load it as a {algo} model: {exc}") from None
     single = observation_space(config or EnvConfig())
@@ -111,6 +108,10 @@ def load_policy(
             f"{_brief(model.action_space)} vs {_brief(expected_act)}"
         )
     return LearnedPolicy(algo, model, path, frames)
+
+
+#: Objects of a saved model that only training uses, replaced on loading for evaluation.
+_INFERENCE_ONLY = {"learning_rate": 0.0, "lr_schedule": None}
 
 
 def stacked_space(space: Any, frames: int) -> Any:

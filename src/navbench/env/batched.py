@@ -28,7 +28,7 @@ from navbench.config import InputError, check_count
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
 from navbench.env.dynamics import GOAL, OUTCOME_NAMES, RobotBatch
 from navbench.env.navigation import new_scenario, observation_space
-from navbench.scenario import Profile, Scenario, get_profile
+from navbench.scenarios import Profile, Scenario, get_profile
 
 
 class BatchedNavigationEnv(VectorEnv):

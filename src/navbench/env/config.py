@@ -22,6 +22,7 @@ from navbench.config import (
     check_positive,
     from_mapping,
 )
+from navbench.scenarios.model import Arena
 
 #: Names of the reward terms, in the order of ``info["reward_terms"]``.
 REWARD_TERMS: tuple[str, ...] = (
@@ -154,6 +155,11 @@ class EnvConfig:
                 f"robot_radius {self.robot_radius} does not fit in a "
                 f"{self.arena_width} x {self.arena_height} arena"
             )
+
+    @property
+    def arena(self) -> Arena:
+        """The arena and radii that generated maps are made for."""
+        return Arena(self.arena_width, self.arena_height, self.robot_radius, self.goal_radius)
 
     @property
     def observation_size(self) -> int:

@@ -19,10 +19,10 @@ import math
 import numba
 import numpy as np
 
-from navbench.env.config import REWARD_TERMS, EnvConfig
+from navbench.env.config import REWARD_TERMS, WEIGHT_FIELDS, EnvConfig
 from navbench.env.geodesic import distance_field, field_direction, field_distance
-from navbench.geometry import clearance, disc_travel, ray_distance
-from navbench.scenario import Scenario
+from navbench.geometry import clearance, disc_travel, point_box_distance, ray_distance
+from navbench.scenarios import Scenario
 
 #: Outcome codes of :attr:`RobotBatch.outcome`.
 RUNNING, GOAL, COLLISION, TIMEOUT = 0, 1, 2, 3
@@ -32,25 +32,79 @@ OUTCOME_NAMES = {GOAL: "goal", COLLISION: "collision", TIMEOUT: "timeout"}
 #: disc a hair inside an obstacle.
 CONTACT_GAP = 1e-6
 
-# Indices into the parameter vector and the reward-weight vector (RewardWeights field order).
+# Indices into the parameter vector.
 _P_FORWARD, _P_TURN, _P_RANGE, _P_MAX_STEPS, _P_GEODESIC, _P_CELL, _P_HEADING = range(7)
-(
-    _W_PROGRESS,
-    _W_TIME_FORWARD,
-    _W_TIME_TURN,
-    _W_ALIGNMENT,
-    _W_SAFETY,
-    _W_SAFETY_THRESHOLD,
-    _W_DIRECTIONAL,
-    _W_DIRECTIONAL_THRESHOLD,
-    _W_OSCILLATION,
-    _W_GOAL,
-    _W_COLLISION,
-    _W_CLEARANCE_MARGIN,
-    _W_GEODESIC_HEADING,
-) = range(13)
+# Indices into the reward-weight vector, derived from RewardWeights' fields so that reordering
+# or adding a field can never swap two weights (numba reads them as compile-time constants).
+_WEIGHT_INDEX = {name: index for index, name in enumerate(WEIGHT_FIELDS)}
+_W_PROGRESS = _WEIGHT_INDEX["progress"]
+_W_TIME_FORWARD = _WEIGHT_INDEX["time_forward"]
+_W_TIME_TURN = _WEIGHT_INDEX["time_turn"]
+_W_ALIGNMENT = _WEIGHT_INDEX["alignment"]
+_W_SAFETY = _WEIGHT_INDEX["safety"]
+_W_SAFETY_THRESHOLD = _WEIGHT_INDEX["safety_threshold"]
+_W_DIRECTIONAL = _WEIGHT_INDEX["directional"]
+_W_DIRECTIONAL_THRESHOLD = _WEIGHT_INDEX["directional_threshold"]
+_W_OSCILLATION = _WEIGHT_INDEX["oscillation"]
+_W_GOAL = _WEIGHT_INDEX["goal"]
+_W_COLLISION = _WEIGHT_INDEX["collision"]
+_W_CLEARANCE_MARGIN = _WEIGHT_INDEX["clearance_margin"]
+_W_GEODESIC_HEADING = _WEIGHT_INDEX["geodesic_heading"]
 N_TERMS = len(REWARD_TERMS)
 TWO_PI = 2.0 * math.pi
+
+#: Maps with more rectangles than this are culled: the kernel tests only the robot's *near
+#: set*, the rectangles within reach of an anchor point, rebuilt when the robot has moved more
+#: than :data:`NEAR_SLACK` px from the anchor. Below it every rectangle is tested, as before.
+CULL_ABOVE = 32
+#: How far (px) a robot may move from its near set's anchor before the set is rebuilt.
+NEAR_SLACK = 48.0
+
+
+@numba.njit(cache=True)
+def _near_reach(i, geom, params):
+    """Distance from the anchor within which every rectangle that can matter this step lies:
+    the ray range (rays), the step and the radius (the swept disc), plus the slack."""
+    return params[_P_RANGE] + params[_P_FORWARD] + geom[i, 2] + 2.0 * NEAR_SLACK
+
+
+@numba.njit(cache=True)
+def refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, force):
+    """Rebuild robot ``i``'s near set around its position if it has left the anchor's slack
+    (or ``force``). The near set keeps the rectangles' order, so every minimum over it is the
+    same number as over all rectangles: culling never changes a result, only its cost."""
+    if n_all[i] <= CULL_ABOVE:
+        return
+    dx = pose[i, 0] - anchor[i, 0]
+    dy = pose[i, 1] - anchor[i, 1]
+    if not force and dx * dx + dy * dy <= NEAR_SLACK * NEAR_SLACK:
+        return
+    anchor[i, 0] = pose[i, 0]
+    anchor[i, 1] = pose[i, 1]
+    reach = _near_reach(i, geom, params)
+    count = 0
+    for k in range(n_all[i]):
+        b = all_boxes[i, k]
+        if point_box_distance(pose[i, 0], pose[i, 1], b[0], b[1], b[2], b[3]) <= reach:
+            boxes[i, count] = b
+            count += 1
+    n_boxes[i] = count
+
+
+@numba.njit(cache=True)
+def exact_clearance(i, x, y, geom, params, all_boxes, n_all, boxes, n_boxes, anchor):
+    """Robot ``i``'s clearance at ``(x, y)``: over its near set when the nearest rectangle there
+    is close enough to be the nearest of all, else over every rectangle."""
+    radius = geom[i, 2]
+    room = clearance(x, y, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
+    if n_all[i] > CULL_ABOVE:
+        dx = x - anchor[i, 0]
+        dy = y - anchor[i, 1]
+        # Every rectangle within this distance of (x, y) is in the near set.
+        sure = _near_reach(i, geom, params) - math.sqrt(dx * dx + dy * dy)
+        if room + radius > sure:
+            room = clearance(x, y, radius, all_boxes[i], n_all[i], geom[i, 0], geom[i, 1])
+    return room
 
 
 @numba.njit(cache=True)
@@ -111,13 +165,30 @@ def _aim(i, pose, fields, params, previous):
 
 
 @numba.njit(cache=True)
-def observe_row(i, pose, goal, geom, boxes, n_boxes, params, obs, fields, potential, clearances):
-    """Compute robot ``i``'s observation, goal potential and clearance (after a reset)."""
+def observe_row(
+    i,
+    pose,
+    goal,
+    geom,
+    all_boxes,
+    n_all,
+    boxes,
+    n_boxes,
+    anchor,
+    params,
+    obs,
+    fields,
+    potential,
+    clearances,
+):
+    """Compute robot ``i``'s near set, observation, goal potential and clearance (after a
+    reset)."""
+    refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, True)
     dist = _observe(i, pose, goal, geom, boxes, n_boxes, params[_P_RANGE], obs)
     potential[i, 0] = _potential(i, dist, pose, fields, params, dist)
     potential[i, 1] = _aim(i, pose, fields, params, 0.0)
-    clearances[i] = clearance(
-        pose[i, 0], pose[i, 1], geom[i, 2], boxes[i], n_boxes[i], geom[i, 0], geom[i, 1]
+    clearances[i] = exact_clearance(
+        i, pose[i, 0], pose[i, 1], geom, params, all_boxes, n_all, boxes, n_boxes, anchor
     )
 
 
@@ -136,8 +207,11 @@ def step_batch(
     steps,
     prev_action,
     potential,
+    all_boxes,
+    n_all,
     boxes,
     n_boxes,
+    anchor,
     goal,
     geom,
     params,
@@ -166,6 +240,7 @@ def step_batch(
         left = _side_freedom(obs, i, 1, side)
         right = _side_freedom(obs, i, n_rays - side, n_rays - 1)
 
+        refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, False)
         collided = False
         moved = 0.0
         if action == 0:
@@ -210,7 +285,7 @@ def step_batch(
         if nearest < threshold:
             t_safety = -weights[_W_SAFETY] * (threshold - nearest) / threshold
         # The exact clearance sees a corner between two rays, which the rays may not.
-        room = clearance(x, y, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
+        room = exact_clearance(i, x, y, geom, params, all_boxes, n_all, boxes, n_boxes, anchor)
         margin = weights[_W_CLEARANCE_MARGIN]
         if room < margin:
             t_safety -= weights[_W_SAFETY] * (margin - max(room, 0.0)) / margin
@@ -299,8 +374,13 @@ class RobotBatch:
         self.prev_action = np.full(n, -1, dtype=np.int64)
         # Per robot: the goal distance progress is measured in, and the cosine _aim gives.
         self.potential = np.zeros((n, 2))
+        # Every rectangle of each robot's map, and the near set the kernel tests (the same
+        # rectangles on small maps; see refresh_near).
+        self.all_boxes = np.zeros((n, 8, 4))
+        self.n_all = np.zeros(n, dtype=np.int64)
         self.boxes = np.zeros((n, 8, 4))
         self.n_boxes = np.zeros(n, dtype=np.int64)
+        self.anchor = np.zeros((n, 2))
         self.goal = np.zeros((n, 2))
         self.geom = np.ones((n, 4))
         self.obs = np.zeros((n, config.observation_size), dtype=np.float32)
@@ -337,10 +417,11 @@ class RobotBatch:
     def load(self, row: int, scenario: Scenario) -> None:
         """Place robot ``row`` at the start of ``scenario`` and compute its first observation."""
         boxes = scenario.boxes
-        if boxes.shape[0] > self.boxes.shape[1]:
-            grown = np.zeros((self.boxes.shape[0], boxes.shape[0], 4))
-            grown[:, : self.boxes.shape[1]] = self.boxes
-            self.boxes = grown
+        if boxes.shape[0] > self.all_boxes.shape[1]:
+            self.all_boxes = _grown(self.all_boxes, boxes.shape[0])
+            self.boxes = _grown(self.boxes, boxes.shape[0])
+        self.all_boxes[row, : boxes.shape[0]] = boxes
+        self.n_all[row] = boxes.shape[0]
         self.boxes[row, : boxes.shape[0]] = boxes
         self.n_boxes[row] = boxes.shape[0]
         heading = math.remainder(scenario.start_heading, 2 * math.pi)
@@ -369,8 +450,11 @@ class RobotBatch:
             self.pose,
             self.goal,
             self.geom,
+            self.all_boxes,
+            self.n_all,
             self.boxes,
             self.n_boxes,
+            self.anchor,
             self.params,
             self.obs,
             self.fields,
@@ -386,8 +470,11 @@ class RobotBatch:
             self.steps,
             self.prev_action,
             self.potential,
+            self.all_boxes,
+            self.n_all,
             self.boxes,
             self.n_boxes,
+            self.anchor,
             self.goal,
             self.geom,
             self.params,
@@ -402,3 +489,10 @@ class RobotBatch:
             self.clearances,
             self.travelled,
         )
+
+
+def _grown(boxes: np.ndarray, count: int) -> np.ndarray:
+    """``boxes`` (N, K, 4) with room for ``count`` rectangles per robot, rows kept."""
+    grown = np.zeros((boxes.shape[0], count, 4))
+    grown[:, : boxes.shape[1]] = boxes
+    return grown

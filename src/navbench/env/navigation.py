@@ -12,7 +12,7 @@ from gymnasium import spaces
 from navbench.config import InputError
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
 from navbench.env.dynamics import OUTCOME_NAMES, RobotBatch
-from navbench.scenario import Profile, Scenario, generate_scenario, get_profile
+from navbench.scenarios import Profile, Scenario, generate_scenario, get_profile
 
 #: Actions of ``Discrete(3)``.
 FORWARD, LEFT, RIGHT = 0, 1, 2
@@ -33,7 +33,7 @@ TRAIN_SEED_MIN = 1_000_000
 def new_scenario(profile: Profile, config: EnvConfig, rng: np.random.Generator) -> Scenario:
     """A fresh map whose own seed is drawn from ``rng``, so that every map can be regenerated
     from the seed recorded on it."""
-    return generate_scenario(profile, int(rng.integers(TRAIN_SEED_MIN, 2**31 - 1)), config)
+    return generate_scenario(profile, int(rng.integers(TRAIN_SEED_MIN, 2**31 - 1)), config.arena)
 
 
 class NavigationEnv(gym.Env):
@@ -43,7 +43,7 @@ class NavigationEnv(gym.Env):
 
     The robot is a disc (radius 12 px) in a 768 x 576 px arena with rectangular obstacles,
     generated from a difficulty profile (``warmup``: 4, ``medium``: 6, ``hard``: 8 rectangles)
-    or given as a :class:`~navbench.scenario.Scenario`. It starts near the left wall and must
+    or given as a :class:`~navbench.scenarios.Scenario`. It starts near the left wall and must
     reach the goal disc (radius 18 px) near the right wall. Coordinates are pixels, x right,
     y down; heading 0 points along +x and angles are radians. This is the environment of the
     thesis reference implementation, with its flaws fixed (see DESIGN §3 and §8).
@@ -119,7 +119,7 @@ class NavigationEnv(gym.Env):
     render_mode=None)``
 
     - ``difficulty``: ``"warmup"``, ``"medium"`` or ``"hard"``, the profile of generated maps;
-    - ``profile``: a custom :class:`~navbench.scenario.Profile`, or a mapping of its fields
+    - ``profile``: a custom :class:`~navbench.scenarios.Profile`, or a mapping of its fields
       (overrides ``difficulty``);
     - ``config``: an :class:`~navbench.env.config.EnvConfig` (dynamics, sensing, reward, limits),
       or a mapping of its fields; unknown keys are errors;

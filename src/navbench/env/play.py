@@ -7,7 +7,7 @@ Each key press is one environment step, so a person moves exactly as a policy do
 from __future__ import annotations
 
 from navbench.env.navigation import FORWARD, LEFT, RIGHT, NavigationEnv
-from navbench.scenario import Profile
+from navbench.scenarios import Profile
 
 try:
     import pygame

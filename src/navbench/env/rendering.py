@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from navbench.scenario import Scenario
+from navbench.scenarios import Scenario
 
 try:
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")

@@ -10,7 +10,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from navbench.env.batched import BatchedNavigationEnv
 from navbench.env.config import EnvConfig
-from navbench.scenario import Profile
+from navbench.scenarios import Profile
 
 
 class NavigationVecEnv(VecEnv):

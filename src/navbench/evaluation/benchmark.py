@@ -32,9 +32,9 @@ from typing import Any
 from navbench import __version__
 from navbench.config import InputError, from_mapping
 from navbench.env.config import EnvConfig
-from navbench.evaluation.methods import MethodOptions, parse_algorithms
 from navbench.evaluation.runner import Evaluation
-from navbench.scenario import generate_suite, load_suite
+from navbench.registry import MethodOptions, parse_algorithms
+from navbench.scenarios import generate_suite, load_suite
 
 DEFAULT_ALGORITHMS = ("ppo", "astar", "optimal", "rrtstar", "rrtconnect")
 
@@ -110,7 +110,7 @@ def evaluations(spec: BenchmarkSpec, base: Path) -> list[tuple[str, Evaluation]]
     for variation in spec.variations:
         config = from_mapping(EnvConfig, variation.env, f"variations[{variation.name}].env")
         suites = [
-            generate_suite(d, spec.episodes, s, config)
+            generate_suite(d, spec.episodes, s, config.arena)
             for d in spec.difficulties
             for s in spec.seeds
         ]

@@ -22,7 +22,7 @@ from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.planners.tracker import PathTracker
-from navbench.scenario import Scenario
+from navbench.scenarios import Scenario
 
 
 @dataclass(frozen=True)

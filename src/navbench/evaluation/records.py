@@ -1,4 +1,4 @@
-"""Results files: long-format episode rows and thesis-style summary rows (DESIGN §6).
+"""Results files: long-format episode rows and thesis-style summary rows (docs/results.md).
 
 Every value that does not apply is written as an empty field, never as 0. Files are replaced
 atomically (a temporary file, then a rename), and an existing file whose header differs from
@@ -16,77 +16,8 @@ from pathlib import Path
 from typing import Any
 
 from navbench.config import InputError
-from navbench.scenario import write_atomic
+from navbench.io import write_atomic
 from navbench.stats import spl
-
-EPISODE_COLUMNS: tuple[str, ...] = (
-    "run_id",
-    "suite",
-    "scenario_id",
-    "scenario_hash",
-    "seed",
-    "algorithm",
-    "difficulty",
-    "success",
-    "outcome",
-    "path_length",
-    "planned_length",
-    "optimal_length",
-    "optimality_ratio",
-    "steps",
-    "reward",
-    "nodes_expanded",
-    "planning_time_s",
-    "decision_time_s",
-    "min_clearance",
-    "total_turning",
-    "config_hash",
-    "navbench_version",
-    # navbench's own columns follow the DESIGN ones.
-    "collision_checks",
-    "planned_ratio",
-    "optimal_lower_bound",
-    "message",
-    "variation",
-)
-
-#: Columns that hold wall-clock measurements: the only ones two identical runs may differ in.
-TIMING_COLUMNS = ("planning_time_s", "decision_time_s")
-
-BASELINE_COLUMNS: tuple[str, ...] = (
-    # The thesis schema, in its order.
-    "algorithm",
-    "difficulty",
-    "episodes",
-    "success_rate",
-    "mean_path_length",
-    "median_path_length",
-    "mean_steps",
-    "mean_reward",
-    "mean_nodes_expanded",
-    # Then navbench's.
-    "suite",
-    "run_id",
-    "successes",
-    "collisions",
-    "timeouts",
-    "no_path",
-    "budget",
-    "infeasible",
-    "errors",
-    "mean_planned_length",
-    "mean_optimality_ratio",
-    "spl",
-    "mean_planning_time_s",
-    "mean_decision_time_s",
-    "config_hash",
-    "navbench_version",
-)
-
-#: Rows of the same (run, algorithm, scenario) replace each other, so re-running a command does
-#: not duplicate its rows.
-EPISODE_KEY = ("run_id", "algorithm", "scenario_id")
-BASELINE_KEY = ("run_id", "algorithm")
 
 
 def format_value(value: Any) -> str:

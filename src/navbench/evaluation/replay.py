@@ -8,8 +8,8 @@ from typing import Any
 from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import EpisodeResult, run_episode
-from navbench.evaluation.methods import MethodOptions, make_method
-from navbench.scenario import Scenario, generate_scenario
+from navbench.registry import MethodOptions, make_method
+from navbench.scenarios import Scenario, generate_scenario
 
 
 def scenario_of_row(row: Mapping[str, Any], suite: Sequence[Scenario] | None = None) -> Scenario:

@@ -25,9 +25,10 @@ from navbench import __version__, interrupt
 from navbench.config import InputError, WorkerCrashedError, check_count
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import EpisodeResult, run_episode
-from navbench.evaluation.methods import LEARNED, MethodOptions, make_method
 from navbench.planners.optimal import shortest_path
-from navbench.scenario import Scenario, Suite
+from navbench.registry import MethodOptions, is_learned, make_method
+from navbench.scenarios import Scenario, Suite
+from navbench.schema import EpisodeRow
 
 
 @dataclass(frozen=True)
@@ -273,7 +274,7 @@ def _execute(tasks: Sequence[_Task], workers: int) -> Iterator[tuple[Any, ...]]:
     # fork: workers inherit the compiled kernels instead of compiling them again. But a parent
     # that has loaded PyTorch (a learned method) may hold its thread pool's locks, which a
     # forked child inherits and can deadlock on; such runs start clean workers instead.
-    learned = any(a in LEARNED for a in tasks[0].algorithms)
+    learned = any(is_learned(a) for a in tasks[0].algorithms)
     context = multiprocessing.get_context("forkserver" if learned else "fork")
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
     finished = False
@@ -333,32 +334,32 @@ def _row(
             return None
         return length / optimal
 
-    return {
-        "run_id": run_id,
-        "suite": run.suite.name,
-        "scenario_id": task.scenario.id,
-        "scenario_hash": task.scenario.content_hash,
-        "seed": task.seed,
-        "algorithm": algorithm,
-        "difficulty": run.difficulty,
-        "success": result.success,
-        "outcome": result.outcome,
-        "path_length": result.path_length,
-        "planned_length": result.planned_length,
-        "optimal_length": optimal,
-        "optimality_ratio": ratio(result.path_length) if result.success else None,
-        "steps": result.steps,
-        "reward": result.reward,
-        "nodes_expanded": result.nodes_expanded,
-        "planning_time_s": result.planning_time_s,
-        "decision_time_s": result.decision_time_s,
-        "min_clearance": result.min_clearance,
-        "total_turning": result.total_turning,
-        "config_hash": config_hash,
-        "navbench_version": __version__,
-        "collision_checks": result.collision_checks,
-        "planned_ratio": ratio(result.planned_length),
-        "optimal_lower_bound": lower,
-        "message": result.message,
-        "variation": run.variation,
-    }
+    return EpisodeRow(
+        run_id=run_id,
+        suite=run.suite.name,
+        scenario_id=task.scenario.id,
+        scenario_hash=task.scenario.content_hash,
+        seed=task.seed,
+        algorithm=algorithm,
+        difficulty=run.difficulty,
+        success=result.success,
+        outcome=result.outcome,
+        path_length=result.path_length,
+        planned_length=result.planned_length,
+        optimal_length=optimal,
+        optimality_ratio=ratio(result.path_length) if result.success else None,
+        steps=result.steps,
+        reward=result.reward,
+        nodes_expanded=result.nodes_expanded,
+        planning_time_s=result.planning_time_s,
+        decision_time_s=result.decision_time_s,
+        min_clearance=result.min_clearance,
+        total_turning=result.total_turning,
+        config_hash=config_hash,
+        navbench_version=__version__,
+        collision_checks=result.collision_checks,
+        planned_ratio=ratio(result.planned_length),
+        optimal_lower_bound=lower,
+        message=result.message,
+        variation=run.variation,
+    ).to_dict()

@@ -26,7 +26,7 @@ import numpy as np
 
 from navbench.config import InputError, check_positive
 from navbench.planners.base import PlanResult, length_to_goal_disc
-from navbench.scenario import Scenario
+from navbench.scenarios import Scenario
 
 SQRT2 = math.sqrt(2.0)
 Inflation = Literal["round", "square"]

@@ -10,7 +10,7 @@ from typing import Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
 
-from navbench.scenario import Scenario
+from navbench.scenarios import Scenario
 
 #: How a planning query can end. ``budget``: the planner stopped at its budget without a path;
 #: ``no_path``: it proved (or decided) there is none; ``infeasible``: the exact solver proved no

@@ -1,35 +1,30 @@
-"""MovingAI grid benchmark files (Sturtevant 2012), the published ground truth for grid A*.
+"""MovingAI grid benchmark files (Sturtevant 2012): the published ground truth for grid A*, and
+suites of the problems the disc robot can solve on their maps.
 
 ``.map`` files hold an octile grid; ``.scen`` files list problems with their optimal lengths
 under 8-connected moves (cost 1 and sqrt(2)) with corner cutting forbidden. :func:`check_scen`
-solves every problem with :func:`navbench.planners.astar.grid_astar` and compares.
+solves every problem with :func:`navbench.planners.astar.grid_astar` and compares;
+:func:`suite_from_movingai` turns a map and its problems into a suite for every method.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from navbench.config import InputError
+from navbench.config import InputError, check_count, check_positive
+from navbench.geometry import disc_clearance
 from navbench.planners.astar import grid_astar
-
-#: Terrain letters a MovingAI agent may stand on; every other letter is blocked.
-PASSABLE = frozenset(".GS")
-
-
-@dataclass(frozen=True)
-class Problem:
-    """One line of a ``.scen`` file."""
-
-    bucket: int
-    map_name: str
-    start: tuple[int, int]
-    """``(x, y)``: column and row."""
-    goal: tuple[int, int]
-    optimal_length: float
+from navbench.planners.optimal import shortest_path
+from navbench.scenarios import Scenario, Suite
+from navbench.scenarios.movingai import blocked_rectangles, load_map, load_scen
 
 
 @dataclass(frozen=True)
@@ -51,54 +46,6 @@ class ScenCheck:
             f"within {self.tolerance:g} relative, largest relative error "
             f"{self.max_relative_error:.2e}"
         )
-
-
-def load_map(path: str | Path) -> np.ndarray:
-    """``(height, width)`` boolean grid, True where passable."""
-    path = Path(path)
-    try:
-        lines = path.read_text(encoding="ascii").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: cannot read the map: {exc}") from None
-    header: dict[str, str] = {}
-    i = 0
-    while i < len(lines) and lines[i].strip() != "map":
-        parts = lines[i].split()
-        if len(parts) == 2:
-            header[parts[0]] = parts[1]
-        i += 1
-    try:
-        height, width = int(header["height"]), int(header["width"])
-    except (KeyError, ValueError):
-        raise InputError(f"{path}: a MovingAI map needs 'height N' and 'width N' lines") from None
-    rows = lines[i + 1 : i + 1 + height]
-    if i >= len(lines) or len(rows) != height or any(len(r) < width for r in rows):
-        raise InputError(f"{path}: expected {height} map rows of {width} characters")
-    return np.array([[c in PASSABLE for c in row[:width]] for row in rows], dtype=bool)
-
-
-def load_scen(path: str | Path) -> list[Problem]:
-    """The problems of a ``.scen`` file (version 1)."""
-    path = Path(path)
-    try:
-        lines = path.read_text(encoding="ascii").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: cannot read the scenario file: {exc}") from None
-    if not lines or not lines[0].startswith("version"):
-        raise InputError(f"{path}: a MovingAI .scen file starts with a 'version' line")
-    problems = []
-    for number, line in enumerate(lines[1:], start=2):
-        if not line.strip():
-            continue
-        fields = line.split("\t") if "\t" in line else line.split()
-        try:
-            bucket, name, _, _, sx, sy, gx, gy, optimal = fields
-            problems.append(
-                Problem(int(bucket), name, (int(sx), int(sy)), (int(gx), int(gy)), float(optimal))
-            )
-        except ValueError:
-            raise InputError(f"{path}: line {number} is not a MovingAI problem: {line!r}") from None
-    return problems
 
 
 def check_scen(
@@ -133,3 +80,97 @@ def check_scen(
         worst = max(worst, error)
         matches += error <= tolerance
     return ScenCheck(len(problems), matches, worst, tolerance)
+
+
+def suite_from_movingai(
+    map_path: str | Path,
+    scen_path: str | Path | None = None,
+    cell: float = 32.0,
+    count: int = 100,
+    seed: int = 0,
+    robot_radius: float = 12.0,
+    goal_radius: float = 18.0,
+) -> tuple[Suite, int]:
+    """A suite of up to ``count`` solvable problems on the MovingAI map at ``map_path``, and how
+    many problems were tried.
+
+    Problems come from ``scen_path`` in file order, or, without one, as pairs of passable cells
+    drawn with ``seed``. Each start and goal is its cell's centre; the start heading faces the
+    goal. A problem is kept when the robot's disc fits at the start and the exact solver finds
+    a path into the goal disc; its length is kept in the scenario as ``optimal_length``.
+
+    Raises:
+        InputError: for an unreadable or empty map, a cell size or count out of range, a
+            problem outside the map, or when no problem is solvable.
+    """
+    map_path = Path(map_path)
+    check_positive("--cell", cell)
+    check_count("--count", count)
+    passable = load_map(map_path)
+    rows, cols = passable.shape
+    obstacles = tuple(
+        (c * cell, r * cell, w * cell, h * cell) for c, r, w, h in blocked_rectangles(passable)
+    )
+    candidates = (
+        _scen_pairs(Path(scen_path), passable) if scen_path else _drawn_pairs(passable, seed)
+    )
+    scenarios, tried = [], 0
+    for index, (start_cell, goal_cell) in candidates:
+        if len(scenarios) == count:
+            break
+        tried += 1
+        start = ((start_cell[0] + 0.5) * cell, (start_cell[1] + 0.5) * cell)
+        goal = ((goal_cell[0] + 0.5) * cell, (goal_cell[1] + 0.5) * cell)
+        scenario = Scenario(
+            id=f"{map_path.stem}-{index}",
+            seed=index,
+            start=start,
+            goal=goal,
+            start_heading=math.atan2(goal[1] - start[1], goal[0] - start[0]),
+            obstacles=obstacles,
+            arena_width=cols * cell,
+            arena_height=rows * cell,
+            robot_radius=robot_radius,
+            goal_radius=goal_radius,
+        )
+        if disc_clearance(start, robot_radius, scenario.boxes, scenario.arena) < 0:
+            continue
+        optimum = shortest_path(scenario)
+        if not optimum.feasible:
+            continue
+        extras = {"optimal_length": optimum.length, "movingai_problem": index}
+        scenarios.append(dataclasses.replace(scenario, extras=extras))
+    if not scenarios:
+        raise InputError(
+            f"{map_path}: none of the {tried} problems tried is solvable for a robot of radius "
+            f"{robot_radius} px at {cell:g} px per cell; use a larger --cell"
+        )
+    digest = hashlib.sha256(map_path.read_bytes()).hexdigest()
+    extras = {
+        "difficulty": f"movingai-{map_path.stem}",
+        "source": {"movingai_map": map_path.name, "sha256": digest, "cell_px": cell},
+    }
+    return Suite(f"movingai-{map_path.stem}", tuple(scenarios), extras), tried
+
+
+def _scen_pairs(path: Path, passable: np.ndarray) -> Iterator[tuple[int, Any]]:
+    rows, cols = passable.shape
+    for index, problem in enumerate(load_scen(path)):
+        for x, y in (problem.start, problem.goal):
+            if not (0 <= x < cols and 0 <= y < rows):
+                raise InputError(
+                    f"{path}: problem {index} has the cell ({x}, {y}) outside the "
+                    f"{cols} x {rows} map"
+                )
+        yield index, (problem.start, problem.goal)
+
+
+def _drawn_pairs(passable: np.ndarray, seed: int) -> Iterator[tuple[int, Any]]:
+    """Pairs of distinct passable cells, drawn uniformly with ``seed`` (a bounded number)."""
+    rows, cols = np.nonzero(passable)
+    if rows.size < 2:
+        return
+    rng = np.random.default_rng(seed)
+    for index in range(100 * rows.size):
+        a, b = rng.choice(rows.size, size=2, replace=False)
+        yield index, ((int(cols[a]), int(rows[a])), (int(cols[b]), int(rows[b])))

@@ -30,7 +30,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from navbench.config import check_count
 from navbench.planners.base import PlanResult
-from navbench.scenario import Scenario
+from navbench.scenarios import Scenario
 
 #: Segments per quarter circle of a rounded corner.
 SEGMENTS_PER_CORNER = 8

@@ -21,7 +21,7 @@ import numpy as np
 
 from navbench.env.config import EnvConfig
 from navbench.geometry import disc_travel
-from navbench.scenario import Scenario
+from navbench.scenarios import Scenario
 
 #: A forward step is taken only with this much room to spare beyond the step (px).
 SAFETY = 1e-6

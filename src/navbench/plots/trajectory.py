@@ -11,7 +11,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyBboxPatch, Rectangle
 
 from navbench.evaluation.episode import EpisodeResult
-from navbench.scenario import Scenario
+from navbench.scenarios import Scenario
 
 
 def draw_map(ax: Any, scenario: Scenario) -> None:

@@ -77,3 +77,33 @@ def markdown_table(rows: Sequence[Mapping[str, Any]]) -> str:
     lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
     lines += ["| " + " | ".join(r) + " |" for r in summary_rows(rows)]
     return "\n".join(lines)
+
+
+def summary_rows_table(summaries: Sequence[Mapping[str, Any]]) -> str:
+    """A plain-text table of summary rows (``baselines.csv`` rows), as ``evaluate`` prints."""
+    columns = [
+        ("algorithm", "algorithm", "{}"),
+        ("episodes", "episodes", "{}"),
+        ("success", "success_rate", "{:.2f}"),
+        ("mean px", "mean_path_length", "{:.1f}"),
+        ("median px", "median_path_length", "{:.1f}"),
+        ("ratio", "mean_optimality_ratio", "{:.3f}"),
+        ("steps", "mean_steps", "{:.1f}"),
+        ("reward", "mean_reward", "{:.1f}"),
+        ("nodes", "mean_nodes_expanded", "{:.1f}"),
+        ("plan ms", "mean_planning_time_s", "{:.1f}"),
+    ]
+    header = [c[0] for c in columns]
+    body = []
+    for s in summaries:
+        cells = []
+        for _, key, fmt in columns:
+            value = s.get(key)
+            if key == "mean_planning_time_s" and value is not None:
+                value *= 1000
+            cells.append("—" if value is None else fmt.format(value))
+        body.append(cells)
+    widths = [max(len(h), *(len(r[i]) for r in body)) for i, h in enumerate(header)]
+    lines = ["  ".join(h.rjust(w) for h, w in zip(header, widths))]
+    lines += ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in body]
+    return "\n".join(lines)

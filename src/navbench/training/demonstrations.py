@@ -25,7 +25,7 @@ from navbench.env.config import EnvConfig
 from navbench.env.navigation import TRAIN_SEED_MIN, NavigationEnv
 from navbench.planners.optimal import shortest_path
 from navbench.planners.tracker import PathTracker
-from navbench.scenario import Profile, generate_scenario
+from navbench.scenarios import Profile, generate_scenario
 
 #: Demonstration maps are drawn from seeds this far above the start of training seeds, with
 #: their own generator, so a run's demonstrations never depend on its training maps.
@@ -69,7 +69,7 @@ def collect(
     successes = 0
     for _ in range(episodes):
         map_seed = int(rng.integers(TRAIN_SEED_MIN + DEMO_SEED_OFFSET, 2**31 - 1))
-        scenario = generate_scenario(profile, map_seed, config)
+        scenario = generate_scenario(profile, map_seed, config.arena)
         teacher = _teacher(scenario, config, margin)
         if teacher is None:
             continue

@@ -16,51 +16,19 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import json
 import re
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
-from navbench import __version__
-from navbench.agents.config import TrainConfig
 from navbench.config import InputError
-from navbench.scenario import Profile, Suite, generate_suite, get_profile, write_atomic
+from navbench.registry import sb3_class
+from navbench.training.config import TrainConfig
+from navbench.training.state import RunState
+from navbench.training.suites import stage_profile, stages
 
-#: Seeds of the held-out evaluation suites: disjoint from test suites (small seeds, like 123)
-#: and from training maps (seeds of at least a million).
-EVAL_SEED = 900_000
 CHECKPOINT = re.compile(r"model_(\d+)_steps\.zip$")
-
-
-def stages(config: TrainConfig) -> list[str]:
-    """Difficulties trained in order: the curriculum's warmup -> medium -> target, or just the
-    target."""
-    if not config.curriculum:
-        return [config.difficulty]
-    order = ["warmup", "medium", "hard"]
-    if config.difficulty in order:
-        return order[: order.index(config.difficulty) + 1]
-    return [*order, config.difficulty]
-
-
-def stage_profile(config: TrainConfig, difficulty: str) -> Profile:
-    """The training profile of one stage, with the domain randomisation bands if asked."""
-    profile = get_profile(difficulty)
-    if config.randomise:
-        profile = dataclasses.replace(
-            profile,
-            start_band=config.start_band,
-            goal_band=config.goal_band,
-            heading_band=config.heading_band,
-        )
-    return profile
-
-
-def eval_suite(config: TrainConfig, difficulty: str) -> Suite:
-    """The fixed held-out suite of one stage (the fixed start and goal, no randomisation)."""
-    return generate_suite(difficulty, config.eval_episodes, EVAL_SEED)
 
 
 def latest_checkpoint(run_dir: Path) -> Path | None:
@@ -74,7 +42,7 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
 
 def build_model(config: TrainConfig, venv: Any, run_dir: Path) -> Any:
     """A fresh SB3 model for ``config`` on ``venv``."""
-    import stable_baselines3 as sb3
+    from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 
     params = config.algo_params()
     common = {
@@ -98,20 +66,19 @@ def build_model(config: TrainConfig, venv: Any, run_dir: Path) -> Any:
         "lr_schedule",
     )
     kwargs = {k: v for k, v in dataclasses.asdict(params).items() if k not in structural}
-    if params.lr_schedule == "linear":
-        kwargs["learning_rate"] = LinearSchedule(params.learning_rate)
-    if config.algo in ("ppo", "a2c"):
+    kwargs["learning_rate"] = learning_rate(config)
+    cls = sb3_class(config.algo)
+    if issubclass(cls, OnPolicyAlgorithm):
         policy_kwargs["net_arch"] = {
             "pi": list(params.policy_layers),
             "vf": list(params.value_layers),
         }
-        cls = sb3.PPO if config.algo == "ppo" else sb3.A2C
         n_steps = max(1, params.n_steps_total // config.n_envs)
         return cls(
             "MlpPolicy", venv, n_steps=n_steps, policy_kwargs=policy_kwargs, **kwargs, **common
         )
     policy_kwargs["net_arch"] = list(params.q_layers)
-    return sb3.DQN("MlpPolicy", venv, policy_kwargs=policy_kwargs, **kwargs, **common)
+    return cls("MlpPolicy", venv, policy_kwargs=policy_kwargs, **kwargs, **common)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -125,10 +92,18 @@ class LinearSchedule:
         return self.initial * progress_remaining
 
 
-def make_callbacks(config: TrainConfig, run_dir: Path, state: dict[str, Any]) -> list[Any]:
+def learning_rate(config: TrainConfig) -> float | LinearSchedule:
+    """The learning rate SB3 is given: a number, or a schedule over the run."""
+    params = config.algo_params()
+    if params.lr_schedule == "linear":
+        return LinearSchedule(params.learning_rate)
+    return params.learning_rate
+
+
+def make_callbacks(config: TrainConfig, run_dir: Path, state: RunState) -> list[Any]:
     from stable_baselines3.common.callbacks import CheckpointCallback
 
-    from navbench.agents.callbacks import SuiteEvalCallback
+    from navbench.training.callbacks import SuiteEvalCallback
 
     every = max(1, config.checkpoint_freq // config.n_envs)
     return [
@@ -159,12 +134,12 @@ def train(
     run_dir = Path(run_dir)
     state = _load_state(config, run_dir, resume)
     torch.set_num_threads(config.torch_threads)
-    difficulty = state["stages"][state["stage"]]
+    difficulty = state.difficulty
     base = NavigationVecEnv(
         config.n_envs, profile=stage_profile(config, difficulty), config=config.env
     )
-    base.seed(config.seed + state["resumes"] * 7919)
-    start = state["timesteps"]
+    base.seed(config.seed + state.resumes * 7919)
+    start = state.timesteps
     # VecMonitor adds ".monitor.csv"; one file per (re)start, as SB3 would overwrite it.
     venv = VecMonitor(base, filename=str(run_dir / f"monitor_{start}"))
     if config.frame_stack > 1:
@@ -175,14 +150,14 @@ def train(
         model = _load_for_resume(config, run_dir, venv)
     else:
         model = build_model(config, venv, run_dir)
-    state["command"] = command or " ".join(sys.argv)
-    _save_state(config, run_dir, state)
+    state.command = command or " ".join(sys.argv)
+    state.save(run_dir, config.to_dict())
     remaining = config.total_timesteps - model.num_timesteps
     model_path = run_dir / "model.zip"
     started = time.perf_counter()
     if config.demonstrations and not resume:
-        state["cloned"] = warm_start(model, config, difficulty)
-        _save_state(config, run_dir, state)
+        state.cloned = warm_start(model, config, difficulty)
+        state.save(run_dir, config.to_dict())
     try:
         if remaining > 0:
             model.learn(
@@ -202,7 +177,7 @@ def train(
 def warm_start(model: Any, config: TrainConfig, difficulty: str) -> dict[str, Any]:
     """Collect the teacher's demonstrations on the stage ``difficulty`` and clone them into
     ``model``'s policy; what happened, for the run's record."""
-    from navbench.agents import demonstrations
+    from navbench.training import demonstrations
 
     demos = demonstrations.collect(
         stage_profile(config, difficulty),
@@ -226,48 +201,49 @@ def warm_start(model: Any, config: TrainConfig, difficulty: str) -> dict[str, An
 def _finish(
     model: Any,
     run_dir: Path,
-    state: dict[str, Any],
+    state: RunState,
     config: TrainConfig,
     seconds: float,
     interrupted: bool,
 ) -> None:
     model.save(run_dir / "model.zip")
     model.save(run_dir / "checkpoints" / f"model_{model.num_timesteps}_steps.zip")
-    state["timesteps"] = int(model.num_timesteps)
-    state["wall_clock_s"] = state.get("wall_clock_s", 0.0) + seconds
-    state["interrupted"] = interrupted
-    _save_state(config, run_dir, state)
+    state.timesteps = int(model.num_timesteps)
+    state.wall_clock_s += seconds
+    state.interrupted = interrupted
+    state.save(run_dir, config.to_dict())
 
 
-def _load_state(config: TrainConfig, run_dir: Path, resume: bool) -> dict[str, Any]:
+def _load_state(config: TrainConfig, run_dir: Path, resume: bool) -> RunState:
     path = run_dir / "config.json"
     if resume:
         if not path.exists() or latest_checkpoint(run_dir) is None:
             raise InputError(f"{run_dir}: nothing to resume (no config.json or checkpoint)")
-        state = json.loads(path.read_text())["state"]
+        state = RunState.load(run_dir)
         checkpoint = latest_checkpoint(run_dir)
-        state["timesteps"] = int(CHECKPOINT.search(checkpoint.name).group(1))
-        state["resumes"] = state.get("resumes", 0) + 1
+        state.timesteps = int(CHECKPOINT.search(checkpoint.name).group(1))
+        state.resumes += 1
         return state
     if path.exists():
         raise InputError(
             f"{run_dir} already holds a run; pass --resume to continue it or choose another --out"
         )
     run_dir.mkdir(parents=True, exist_ok=True)
-    return {"stages": stages(config), "stage": 0, "promotions": [], "timesteps": 0, "resumes": 0}
-
-
-def _save_state(config: TrainConfig, run_dir: Path, state: dict[str, Any]) -> None:
-    blob = {"navbench_version": __version__, "config": config.to_dict(), "state": state}
-    write_atomic(run_dir / "config.json", json.dumps(blob, indent=2) + "\n")
+    return RunState(stages=stages(config))
 
 
 def _load_for_resume(config: TrainConfig, run_dir: Path, venv: Any) -> Any:
-    import stable_baselines3 as sb3
-
-    cls = {"ppo": sb3.PPO, "a2c": sb3.A2C, "dqn": sb3.DQN}[config.algo]
     checkpoint = latest_checkpoint(run_dir)
-    model = cls.load(checkpoint, env=venv, device="cpu", tensorboard_log=str(run_dir / "tb"))
+    # The schedule is rebuilt from the configuration rather than unpickled: a checkpoint's
+    # pickled schedule names the module that defined it, which a later release may move.
+    model = sb3_class(config.algo).load(
+        checkpoint,
+        env=venv,
+        device="cpu",
+        tensorboard_log=str(run_dir / "tb"),
+        # SB3 rebuilds lr_schedule from learning_rate while loading.
+        custom_objects={"learning_rate": learning_rate(config), "lr_schedule": None},
+    )
     return model
 
 

@@ -1,6 +1,6 @@
 """Typed training configuration, read from the per-algorithm YAML files (rl-zoo3 style).
 
-``agents/hyperparams/<algo>.yaml`` holds one section per difficulty profile. A section sets the
+``training/hyperparams/<algo>.yaml`` holds one section per difficulty profile. A section sets the
 fields of :class:`TrainConfig` and, under ``hyperparams``, those of the algorithm's
 hyperparameter dataclass. Anything can be overridden from the command line with
 ``--set key=value`` (``hyperparams.learning_rate=1e-4``). An unknown key or a value of the
@@ -17,8 +17,8 @@ from typing import Any, Literal
 
 from navbench.config import InputError, from_mapping
 from navbench.env.config import EnvConfig
+from navbench.registry import BUILTIN_METHODS, get_method
 
-ALGORITHMS = ("ppo", "a2c", "dqn")
 Features = Literal["observation", "goal_frame"]
 Schedule = Literal["constant", "linear"]
 
@@ -86,7 +86,23 @@ class DQNHyperparams:
     features: Features = "observation"
 
 
-HYPERPARAMS: dict[str, type] = {"ppo": PPOHyperparams, "a2c": A2CHyperparams, "dqn": DQNHyperparams}
+#: Hyperparameters by Stable-Baselines3 class: a learned method of the registry can be trained
+#: when its class is one of these.
+HYPERPARAMS: dict[str, type] = {"PPO": PPOHyperparams, "A2C": A2CHyperparams, "DQN": DQNHyperparams}
+
+
+def trainable() -> tuple[str, ...]:
+    """The registered methods that ``navbench train`` can train."""
+    return tuple(
+        m.name for m in BUILTIN_METHODS if m.kind == "learned" and m.sb3_class in HYPERPARAMS
+    )
+
+
+def hyperparams_class(algo: str) -> type:
+    """The hyperparameter dataclass of the trainable method ``algo``."""
+    if algo not in trainable():
+        raise InputError(f"unknown algorithm {algo!r} to train; known: {', '.join(trainable())}")
+    return HYPERPARAMS[get_method(algo).sb3_class]
 
 
 @dataclass(frozen=True)
@@ -119,7 +135,7 @@ class TrainConfig:
     heading_band: float = 3.141592653589793
     demonstrations: int = 0
     """Before PPO or A2C, clone this many episodes of the exact solver's driven path into the
-    policy (:mod:`navbench.agents.demonstrations`); 0 starts from random weights."""
+    policy (:mod:`navbench.training.demonstrations`); 0 starts from random weights."""
     clone_epochs: int = 20
     """Passes over the demonstrations when cloning."""
     frame_stack: int = 1
@@ -131,8 +147,8 @@ class TrainConfig:
     """Fields of the algorithm's hyperparameter dataclass (validated against it)."""
 
     def __post_init__(self) -> None:
-        if self.algo not in ALGORITHMS:
-            raise InputError(f"algo must be one of {', '.join(ALGORITHMS)}, got {self.algo!r}")
+        if self.algo not in trainable():
+            raise InputError(f"algo must be one of {', '.join(trainable())}, got {self.algo!r}")
         for name in (
             "total_timesteps",
             "n_envs",
@@ -157,7 +173,7 @@ class TrainConfig:
 
     def algo_params(self) -> Any:
         """The hyperparameters as the algorithm's typed dataclass."""
-        return from_mapping(HYPERPARAMS[self.algo], self.hyperparams, "hyperparams")
+        return from_mapping(hyperparams_class(self.algo), self.hyperparams, "hyperparams")
 
     def to_dict(self) -> dict[str, Any]:
         data = dataclasses.asdict(self)
@@ -175,7 +191,7 @@ def _lists(value: Any) -> Any:
 
 def default_file(algo: str) -> Path:
     """The YAML file shipped for ``algo``."""
-    return Path(str(resources.files("navbench.agents") / "hyperparams" / f"{algo}.yaml"))
+    return Path(str(resources.files("navbench.training") / "hyperparams" / f"{algo}.yaml"))
 
 
 def read_yaml(path: Path) -> dict[str, Any]:
@@ -220,8 +236,7 @@ def load_train_config(
 ) -> TrainConfig:
     """The configuration for ``algo`` on ``difficulty``: the section of the YAML file, then the
     overrides. Raises :class:`InputError` naming any unknown key or ill-typed value."""
-    if algo not in ALGORITHMS:
-        raise InputError(f"unknown algorithm {algo!r} to train; known: {', '.join(ALGORITHMS)}")
+    hyperparams_class(algo)  # refuses an algorithm that cannot be trained
     path = path or default_file(algo)
     data = read_yaml(path)
     section = data.get(difficulty, {})
@@ -241,5 +256,5 @@ def load_train_config(
         raise InputError(f"{path}: hyperparams must be a mapping")
     where = f"{path.name}[{difficulty}]"
     config = from_mapping(TrainConfig, merged, where)
-    from_mapping(HYPERPARAMS[algo], hyper, f"{where}.hyperparams")
+    from_mapping(hyperparams_class(algo), hyper, f"{where}.hyperparams")
     return dataclasses.replace(config, hyperparams=hyper)

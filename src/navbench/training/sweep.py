@@ -10,16 +10,16 @@ from __future__ import annotations
 import csv
 import io
 import itertools
-import json
 import multiprocessing
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from navbench.agents.config import load_train_config, parse_override
 from navbench.config import InputError
-from navbench.scenario import write_atomic
+from navbench.io import write_atomic
+from navbench.training.config import load_train_config, parse_override
+from navbench.training.state import RunState
 
 
 def members(seeds: Sequence[int], grid: Sequence[str]) -> list[tuple[str, list[str]]]:
@@ -44,19 +44,19 @@ def members(seeds: Sequence[int], grid: Sequence[str]) -> list[tuple[str, list[s
 
 def train_member(algo: str, difficulty: str, overrides: list[str], run_dir: str) -> dict[str, Any]:
     """Train one member (in a worker process or a Ray task)."""
-    from navbench.agents.training import train
+    from navbench.training.loop import train
 
     config = load_train_config(algo, difficulty, overrides=overrides)
     train(config, Path(run_dir), progress_bar=False)
-    state = json.loads((Path(run_dir) / "config.json").read_text())["state"]
-    best = state.get("best") or {}
+    state = RunState.load(Path(run_dir))
+    best = state.best or {}
     return {
         "run": Path(run_dir).name,
         "overrides": " ".join(overrides),
-        "timesteps": state["timesteps"],
+        "timesteps": state.timesteps,
         "best_success_rate": best.get("success_rate"),
         "best_at": best.get("timesteps"),
-        "wall_clock_s": round(state["wall_clock_s"], 1),
+        "wall_clock_s": round(state.wall_clock_s, 1),
     }
 
 

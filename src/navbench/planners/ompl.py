@@ -28,26 +28,35 @@ import numpy as np
 from navbench.config import WorkerCrashedError
 from navbench.geometry import clearance
 from navbench.planners.base import PlanResult, length_to_goal_disc
-from navbench.scenario import Scenario
+from navbench.scenarios import Scenario
 
 #: Default iteration budget of the sampling planners.
 DEFAULT_BUDGET = 3000
 
 
 class OmplPlanner:
-    """Base of the OMPL planners; subclasses name the OMPL class to build.
+    """An OMPL geometric planner behind the planner protocol; the registry's OMPL table names
+    the OMPL class of each (``rrt`` is ``ompl.geometric.RRT``, and so on).
 
     ``nodes_expanded`` is the number of vertices in the planner's graph (tree or roadmap) at the
     end of the query; ``collision_checks`` the number of state validity checks.
     """
 
-    name = "ompl"
-    #: Attribute of ``ompl.geometric`` that builds the planner.
-    ompl_class = ""
-
-    def __init__(self, simplify: bool = False, default_budget: int = DEFAULT_BUDGET) -> None:
+    def __init__(
+        self,
+        name: str,
+        ompl_class: str,
+        simplify: bool = False,
+        default_budget: int = DEFAULT_BUDGET,
+        roadmap: bool = False,
+    ) -> None:
+        self.name = name
+        self.ompl_class = ompl_class
+        """Attribute of ``ompl.geometric`` that builds the planner."""
         self.simplify = bool(simplify)
         self.default_budget = default_budget
+        self.roadmap = roadmap
+        """Grow a roadmap and answer the query on this thread (PRM*: see its module)."""
         # Compile the validity checker here, once, rather than in every forked query.
         clearance(1.0, 1.0, 0.5, np.zeros((0, 4)), 0, 2.0, 2.0)
 
@@ -63,14 +72,15 @@ class OmplPlanner:
         iterations = self.default_budget if budget is None else budget
         return run_forked(_solve, self, scenario, seed, iterations)
 
-    def configure(self, planner: Any) -> None:
-        """Hook for subclasses to set planner parameters before ``setup()``."""
-
     def solve(
         self, setup: Any, ompl_planner: Any, ptc: Any, scenario: Scenario
     ) -> tuple[list[tuple[float, float]] | None, str]:
         """Run the query: the path's points (``None`` when none reached the goal disc) and
-        OMPL's status. A planner whose ``solve`` spawns threads overrides this (PRM*)."""
+        OMPL's status."""
+        if self.roadmap:
+            from navbench.planners.prmstar import solve_on_roadmap
+
+            return solve_on_roadmap(setup, ompl_planner, ptc, scenario)
         status = setup.solve(ptc)
         if not setup.haveExactSolutionPath():
             return None, str(status)
@@ -186,7 +196,6 @@ def _solve(planner: OmplPlanner, scenario: Scenario, seed: int, iterations: int)
     setup.setStartAndGoalStates(start, goal, scenario.goal_radius)
     setup.getProblemDefinition().setOptimizationObjective(ob.PathLengthOptimizationObjective(info))
     ompl_planner = getattr(og, planner.ompl_class)(info)
-    planner.configure(ompl_planner)
     setup.setPlanner(ompl_planner)
     setup.setup()
     calls = [0]
@@ -218,21 +227,3 @@ def _solve(planner: OmplPlanner, scenario: Scenario, seed: int, iterations: int)
         collision_checks=checks[0],
         planning_time_s=time.perf_counter() - started,
     )
-
-
-def make_ompl_planner(name: str, simplify: bool = False) -> OmplPlanner:
-    """The OMPL planner registered as ``name``."""
-    from navbench.planners import bitstar, informed_rrtstar, prmstar, rrt, rrtconnect, rrtstar
-
-    classes = {
-        cls.name: cls
-        for cls in (
-            rrt.RRT,
-            rrtconnect.RRTConnect,
-            rrtstar.RRTStar,
-            informed_rrtstar.InformedRRTStar,
-            bitstar.BITStar,
-            prmstar.PRMStar,
-        )
-    }
-    return classes[name](simplify=simplify)

@@ -11,12 +11,13 @@ from typing import Any
 from stable_baselines3.common.callbacks import BaseCallback
 
 from navbench import interrupt
-from navbench.agents.config import TrainConfig
 from navbench.agents.policies import LearnedPolicy
-from navbench.agents.training import _save_state, eval_suite, stage_profile
 from navbench.evaluation.episode import run_episode
+from navbench.io import write_atomic
 from navbench.planners.optimal import shortest_path
-from navbench.scenario import write_atomic
+from navbench.training.config import TrainConfig
+from navbench.training.state import RunState
+from navbench.training.suites import eval_suite, stage_profile
 
 EVAL_COLUMNS = (
     "timesteps",
@@ -39,13 +40,13 @@ class SuiteEvalCallback(BaseCallback):
     stage, by success rate then optimality), and promote the curriculum when the success rate
     reaches the threshold."""
 
-    def __init__(self, config: TrainConfig, run_dir: Path, state: dict[str, Any]) -> None:
+    def __init__(self, config: TrainConfig, run_dir: Path, state: RunState) -> None:
         super().__init__()
         self.config = config
         self.run_dir = Path(run_dir)
         self.state = state
         self._suites: dict[str, tuple[Any, list[float]]] = {}
-        self._last = state.get("last_eval", state["timesteps"])
+        self._last = state.last_eval if state.last_eval is not None else state.timesteps
 
     def _on_step(self) -> bool:
         interrupt.check()  # a Ctrl-C swallowed somewhere in a step still stops (and saves)
@@ -61,8 +62,8 @@ class SuiteEvalCallback(BaseCallback):
         return self._suites[difficulty]
 
     def evaluate(self) -> dict[str, Any]:
-        stage = self.state["stage"]
-        difficulty = self.state["stages"][stage]
+        stage = self.state.stage
+        difficulty = self.state.difficulty
         suite, optima = self._suite(difficulty)
         policy = LearnedPolicy(self.config.algo, self.model, None, self.config.frame_stack)
         results = [run_episode(policy, s, 0, self.config.env) for s in suite]
@@ -86,23 +87,23 @@ class SuiteEvalCallback(BaseCallback):
         if row["mean_optimality_ratio"] is not None:
             self.logger.record("eval/optimality_ratio", row["mean_optimality_ratio"])
         self.logger.record("curriculum/stage", stage)
-        final = stage == len(self.state["stages"]) - 1
+        final = stage == len(self.state.stages) - 1
         if final:
             self._keep_best(row)
         elif self.config.curriculum and row["success_rate"] >= self.config.curriculum_threshold:
             self._promote(row)
         self.logger.dump(self.num_timesteps)
-        self.state["last_eval"] = self.num_timesteps
+        self.state.last_eval = self.num_timesteps
         self._append(row)
-        _save_state(self.config, self.run_dir, self.state)
+        self.state.save(self.run_dir, self.config.to_dict())
         return row
 
     def _keep_best(self, row: dict[str, Any]) -> None:
         ratio = row["mean_optimality_ratio"] or float("inf")
         score = (row["success_rate"], -ratio)
-        best = self.state.get("best")
+        best = self.state.best
         if best is None or score > (best["success_rate"], -best["ratio"]):
-            self.state["best"] = {
+            self.state.best = {
                 "timesteps": self.num_timesteps,
                 "success_rate": row["success_rate"],
                 "ratio": ratio,
@@ -110,11 +111,11 @@ class SuiteEvalCallback(BaseCallback):
             self.model.save(self.run_dir / "best_model.zip")
 
     def _promote(self, row: dict[str, Any]) -> None:
-        stage = self.state["stage"] + 1
-        difficulty = self.state["stages"][stage]
+        stage = self.state.stage + 1
+        difficulty = self.state.stages[stage]
         self.training_env.set_attr("profile", stage_profile(self.config, difficulty))
-        self.state["stage"] = stage
-        self.state["promotions"].append(
+        self.state.stage = stage
+        self.state.promotions.append(
             {"timesteps": self.num_timesteps, "to": difficulty, "success_rate": row["success_rate"]}
         )
         row["promoted"] = True

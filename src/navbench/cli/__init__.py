@@ -1,0 +1,54 @@
+"""The ``navbench`` command line. Thin: each command group's module owns its parser and calls
+the library; nothing here decides anything a library function could.
+
+Heavy modules are imported inside the commands so that ``navbench --help`` stays fast. Bad
+input of any kind ends in one line on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from navbench import __version__, interrupt
+from navbench.cli import analysis, benchmark, evaluate, figures, live, scenarios, training
+from navbench.cli.common import EXIT_BAD_INPUT
+from navbench.config import InputError
+
+#: The command groups, in the order ``navbench --help`` lists them; each adds its commands.
+COMMAND_GROUPS = (benchmark, live, scenarios, evaluate, training, figures, analysis)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    interrupt.install()
+    if not hasattr(args, "run"):
+        parser.print_help()
+        return EXIT_BAD_INPUT
+    try:
+        return args.run(args) or 0
+    except InputError as exc:
+        print(f"navbench: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("navbench: interrupted", file=sys.stderr)
+        return 130
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="navbench",
+        description="Benchmark learned navigation policies against classical planners.",
+    )
+    parser.add_argument("--version", action="version", version=f"navbench {__version__}")
+    commands = parser.add_subparsers(title="commands", metavar="COMMAND")
+    for group in COMMAND_GROUPS:
+        group.add_commands(commands)
+    return parser
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

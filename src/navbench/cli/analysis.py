@@ -1,0 +1,46 @@
+"""``navbench summary`` and ``navbench report``: tables and pages from an episodes file."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from navbench.cli.common import method_options
+
+
+def add_commands(commands: Any) -> None:
+    report = commands.add_parser("report", help="write a self-contained HTML report")
+    report.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    report.add_argument("--scenarios", type=Path, help="the suite file the rows were run on")
+    report.add_argument("--model", type=Path, help="model file of a learned method")
+    report.add_argument("--max-failures", type=int, default=12)
+    report.add_argument("-o", "--output", type=Path, default=Path("results/report.html"))
+    report.set_defaults(run=run_report)
+
+    summary = commands.add_parser("summary", help="print the summary as a Markdown table")
+    summary.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    summary.add_argument("--difficulty", help="only rows of this difficulty")
+    summary.set_defaults(run=run_summary)
+
+
+def run_report(args: argparse.Namespace) -> int:
+    from navbench.io import load_episodes
+    from navbench.report.figures import write_report
+    from navbench.scenarios import load_suite
+
+    rows = load_episodes(str(args.episodes))
+    suite = load_suite(args.scenarios).scenarios if args.scenarios else None
+    drawn = write_report(
+        rows, args.episodes, args.output, method_options(args), suite, args.max_failures
+    )
+    print(f"wrote the report of {len(rows)} episodes ({drawn} failures drawn) to {args.output}")
+    return 0
+
+
+def run_summary(args: argparse.Namespace) -> int:
+    from navbench.io import load_episodes
+    from navbench.report.summary import markdown_table
+
+    print(markdown_table(load_episodes(str(args.episodes), args.difficulty)))
+    return 0

@@ -1,0 +1,70 @@
+"""``navbench benchmark``: the main job, a grid of evaluations into one results folder."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from navbench.cli.common import progress_bar
+from navbench.config import InputError
+
+
+def add_commands(commands: Any) -> None:
+    benchmark = commands.add_parser(
+        "benchmark",
+        help="run the benchmark (the thesis comparison by default) into results/",
+        description="With no file: the hard profile, 100 scenarios from seed 123, the shipped "
+        "PPO model against A*, the exact optimum, RRT* and RRT-Connect. A benchmark file "
+        "(TOML or YAML, see examples/grid.toml) describes a larger grid. Writes episodes.csv, "
+        "baselines.csv, figures, the report and a manifest, and prints the summary.",
+    )
+    benchmark.add_argument("file", type=Path, nargs="?", help="a benchmark file (TOML or YAML)")
+    benchmark.add_argument("--out", type=Path, default=Path("results"))
+    benchmark.add_argument("--workers", type=int, help="local processes (default: the file's, 2)")
+    benchmark.add_argument("--backend", choices=("local", "ray"), default="local")
+    benchmark.add_argument("--address", help="Ray cluster address (default: start a local Ray)")
+    benchmark.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue an interrupted benchmark into the same --out",
+    )
+    benchmark.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    benchmark.set_defaults(run=run_benchmark_command)
+
+
+def run_benchmark_command(args: argparse.Namespace) -> int:
+    from navbench.evaluation.benchmark import load_spec
+    from navbench.evaluation.orchestration import run_benchmark
+    from navbench.registry import MethodOptions
+    from navbench.report.figures import write_report
+    from navbench.report.summary import markdown_table
+
+    spec, base = load_spec(args.file)
+    workers = args.workers if args.workers is not None else spec.workers
+    if workers < 1:
+        raise InputError(f"--workers must be at least 1, got {workers}")
+    rows = run_benchmark(
+        spec,
+        base,
+        args.out,
+        workers,
+        resume=args.resume,
+        progress=progress_bar(not args.no_progress),
+        backend=args.backend,
+        address=args.address,
+        on_skip=lambda label: print(f"{label}: already complete"),
+    )
+    write_report(
+        rows,
+        args.out / "episodes.csv",
+        args.out / "report.html",
+        MethodOptions(model=spec.model),
+        figures_folder=args.out / "figures",
+        title="navbench benchmark",
+    )
+    print(markdown_table(rows))
+    print(
+        f"wrote {len(rows)} episode rows, the figures, report.html and manifest.json to {args.out}"
+    )
+    return 0

@@ -1,0 +1,138 @@
+"""What several commands share: generation options, reading option files, choosing a scenario,
+the methods' options, pictures and the progress bar."""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import sys
+import tomllib
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+from navbench.config import InputError
+
+EXIT_BAD_INPUT = 2
+
+
+def print_help(parser: argparse.ArgumentParser) -> int:
+    """Print a command group's help (run with no command) and end as bad input."""
+    parser.print_help()
+    return EXIT_BAD_INPUT
+
+
+def add_generation_options(
+    parser: argparse.ArgumentParser, count: int, count_flag: str = "--count"
+) -> None:
+    parser.add_argument(
+        "--difficulty", default="hard", help="warmup, medium or hard (default: hard)"
+    )
+    parser.add_argument(
+        "--profile",
+        type=Path,
+        help="a custom profile, as a TOML or JSON file (overrides --difficulty)",
+    )
+    parser.add_argument(
+        count_flag,
+        dest="count",
+        type=int,
+        default=count,
+        help=f"number of generated scenarios (default: {count})",
+    )
+    parser.add_argument(
+        "--seed", type=int, default=123, help="seed of the first scenario (default: 123)"
+    )
+
+
+def profile_of(args: argparse.Namespace) -> Any:
+    """The profile the generation options name: ``--profile``'s file, else ``--difficulty``."""
+    from navbench.scenarios import Profile, get_profile
+
+    if getattr(args, "profile", None) is None:
+        return get_profile(args.difficulty)
+    return Profile.from_dict(read_config_file(args.profile, section="profile"))
+
+
+def read_config_file(path: Path, section: str | None = None) -> dict[str, Any]:
+    """Read a TOML or JSON mapping; with ``section``, the table of that name if present."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    try:
+        data = json.loads(text) if path.suffix == ".json" else tomllib.loads(text)
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise InputError(f"{path}: not valid {path.suffix.lstrip('.') or 'TOML'}: {exc}") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: must hold a mapping of keys to values")
+    if section is not None and isinstance(data.get(section), dict):
+        data = data[section]
+    return data
+
+
+def scenario_at(suite: Any, index: int, path: Path) -> Any:
+    """Scenario ``index`` of ``suite`` (read from ``path``), or an error naming the range."""
+    if not 0 <= index < len(suite):
+        raise InputError(
+            f"--index {index} is out of range: {path} holds {len(suite)} "
+            f"scenarios (0 to {len(suite) - 1})"
+        )
+    return suite[index]
+
+
+def method_options(args: argparse.Namespace) -> Any:
+    """The methods' options of a command that takes only ``--model``."""
+    from navbench.registry import MethodOptions
+
+    model = getattr(args, "model", None)
+    return MethodOptions(model=str(model) if model is not None else None)
+
+
+def algorithm_help() -> str:
+    """``--algo``'s help: every registered method, plug-ins included."""
+    from navbench.registry import method_names
+
+    return "comma-separated, of: " + ", ".join(method_names())
+
+
+def draw(scenario: Any, pose: Any = None, trail: Any = ()) -> Any:
+    """A frame of ``scenario`` with the robot at ``pose`` (default: its start)."""
+    from navbench.env.rendering import Renderer
+
+    renderer = Renderer(Renderer.size_of(scenario), "rgb_array")
+    return renderer.draw(scenario, pose, None, trail)
+
+
+def save_png(frame: Any, path: Path) -> None:
+    from navbench.env.rendering import save_png as write_png
+
+    if path.suffix.lower() != ".png":
+        raise InputError(f"{path}: the picture is written as PNG; give a name ending in .png")
+    write_png(frame, path)
+
+
+def progress_bar(enabled: bool) -> Callable[[Any], contextlib.AbstractContextManager[Any]]:
+    """A progress display for :func:`navbench.evaluation.orchestration.run_into`: a tqdm bar
+    on stderr per run, counting scenarios."""
+
+    @contextlib.contextmanager
+    def bar(run: Any) -> Iterator[Callable[[int], None]]:
+        from tqdm import tqdm
+
+        with tqdm(
+            total=len(run.suite),
+            desc=f"{','.join(run.algorithms)} on {run.suite.name}",
+            unit="scenario",
+            disable=not enabled,
+            file=sys.stderr,
+        ) as display:
+
+            def advance(done: int) -> None:
+                display.n = done
+                display.refresh()
+
+            yield advance
+
+    return bar

@@ -1,0 +1,104 @@
+"""``navbench evaluate``: methods over one suite into a results folder."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from navbench.cli.common import add_generation_options, algorithm_help, profile_of, progress_bar
+from navbench.config import InputError
+
+
+def add_commands(commands: Any) -> None:
+    evaluate = commands.add_parser(
+        "evaluate",
+        help="run methods over a suite into episodes.csv and baselines.csv",
+        description="Run each algorithm on the same scenarios through one episode loop. "
+        "Episode rows go to OUT/episodes.csv, one summary row per algorithm to "
+        "OUT/baselines.csv (or --csv).",
+    )
+    evaluate.add_argument("--algo", required=True, help=algorithm_help())
+    add_generation_options(evaluate, count=100, count_flag="--episodes")
+    evaluate.add_argument(
+        "--scenarios", type=Path, help="a suite file to run instead of generated scenarios"
+    )
+    evaluate.add_argument(
+        "--out", type=Path, default=Path("results"), help="results folder (default: results)"
+    )
+    evaluate.add_argument("--csv", type=Path, help="send the summary rows here instead")
+    evaluate.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="processes; the rows are identical for any number (default: 1)",
+    )
+    evaluate.add_argument("--budget", type=int, help="iteration budget of the sampling planners")
+    evaluate.add_argument(
+        "--resolution", type=float, default=12.0, help="A* grid cell in px (default: 12)"
+    )
+    evaluate.add_argument(
+        "--inflation",
+        choices=("round", "square"),
+        default="round",
+        help="A* inflation of the rectangles (default: round)",
+    )
+    evaluate.add_argument(
+        "--corner-cutting", action="store_true", help="A*: allow diagonal moves past a blocked cell"
+    )
+    evaluate.add_argument(
+        "--simplify", action="store_true", help="OMPL planners: simplify the path after planning"
+    )
+    evaluate.add_argument(
+        "--model", type=Path, help="ppo, a2c, dqn: the model file (default: the shipped model)"
+    )
+    evaluate.add_argument(
+        "--resume", action="store_true", help="continue an interrupted run of the same command"
+    )
+    evaluate.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    evaluate.set_defaults(run=run_evaluate)
+
+
+def run_evaluate(args: argparse.Namespace) -> int:
+    from navbench.evaluation.orchestration import check_results_folder, run_into
+    from navbench.evaluation.runner import Evaluation
+    from navbench.registry import MethodOptions, parse_algorithms
+    from navbench.report.summary import summary_rows_table
+    from navbench.scenarios import generate_suite, load_suite
+
+    algorithms = parse_algorithms(args.algo)
+    if args.workers < 1:
+        raise InputError(f"--workers must be at least 1, got {args.workers}")
+    if args.budget is not None and args.budget < 1:
+        raise InputError(f"--budget must be a positive number of iterations, got {args.budget}")
+    options = MethodOptions(
+        resolution=args.resolution,
+        inflation=args.inflation,
+        corner_cutting=args.corner_cutting,
+        simplify=args.simplify,
+        model=str(args.model) if args.model is not None else None,
+    )
+    episodes_path = args.out / "episodes.csv"
+    summary_path = args.csv or args.out / "baselines.csv"
+    check_results_folder(args.out, summary_path)
+    if args.scenarios is not None:
+        suite = load_suite(args.scenarios)
+    else:
+        if args.count < 1:
+            raise InputError(f"--episodes must be at least 1, got {args.count}")
+        suite = generate_suite(profile_of(args), args.count, args.seed)
+    run = Evaluation(algorithms, suite, seed=args.seed, budget=args.budget, options=options)
+    rows, summaries = run_into(
+        run,
+        args.out,
+        summary_path,
+        args.workers,
+        args.resume,
+        progress=progress_bar(not args.no_progress),
+    )
+    print(summary_rows_table(summaries))
+    print(
+        f"wrote {len(rows)} episode rows to {episodes_path} and {len(summaries)} summary "
+        f"rows to {summary_path}"
+    )
+    return 0

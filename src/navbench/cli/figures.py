@@ -1,0 +1,143 @@
+"""``navbench plot`` (comparison, training, trajectory) and ``navbench render``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from navbench.cli.common import method_options, print_help, scenario_at
+from navbench.config import InputError
+
+
+def add_commands(commands: Any) -> None:
+    plot = commands.add_parser("plot", help="draw figures from results")
+    plots = plot.add_subparsers(title="figures", metavar="FIGURE")
+    comparison = plots.add_parser("comparison", help="bars per method and metric, with intervals")
+    comparison.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    comparison.add_argument("--difficulty", help="only rows of this difficulty")
+    comparison.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
+    comparison.set_defaults(run=run_plot_comparison)
+    training_plot = plots.add_parser("training", help="training curves from TensorBoard logs")
+    training_plot.add_argument("--logdir", type=Path, required=True)
+    training_plot.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
+    training_plot.set_defaults(run=run_plot_training)
+    trajectory = plots.add_parser("trajectory", help="methods' paths on scenarios of a suite")
+    trajectory.add_argument("--scenarios", type=Path, required=True, help="suite file")
+    trajectory.add_argument("--index", default="0", help="scenario indices, e.g. 0 or 0,3,7")
+    trajectory.add_argument("--algo", default="astar,optimal", help="comma-separated methods")
+    trajectory.add_argument(
+        "--failures-of",
+        metavar="ALGO",
+        help="instead of --index: scenarios where ALGO failed in --episodes",
+    )
+    trajectory.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    trajectory.add_argument("--max", type=int, default=6, help="at most this many scenarios")
+    trajectory.add_argument("--model", type=Path, help="model file of a learned method")
+    trajectory.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
+    trajectory.set_defaults(run=run_plot_trajectory)
+    plot.set_defaults(run=lambda _args: print_help(plot))
+
+    render = commands.add_parser("render", help="animate one episode into a GIF")
+    render.add_argument("--algo", required=True, help="the method to run")
+    render.add_argument("--scenarios", type=Path, required=True, help="suite file")
+    render.add_argument("--index", type=int, default=0)
+    render.add_argument("--model", type=Path, help="model file of a learned method")
+    render.add_argument("--fps", type=int, default=20)
+    render.add_argument("-o", "--output", type=Path, required=True, help="GIF file")
+    render.set_defaults(run=run_render)
+
+
+def run_plot_comparison(args: argparse.Namespace) -> int:
+    from navbench.io import load_episodes, save_figure
+    from navbench.plots.comparison import comparison_figure
+
+    rows = load_episodes(str(args.episodes), args.difficulty)
+    title = f"navbench comparison — {args.difficulty or 'all difficulties'}"
+    fig, _ = comparison_figure(rows, title)
+    save_figure(fig, args.output)
+    print(f"drew {len(rows)} episode rows to {args.output}")
+    return 0
+
+
+def run_plot_training(args: argparse.Namespace) -> int:
+    from navbench.io import save_figure
+    from navbench.plots.training import find_runs, training_figure
+
+    fig, _ = training_figure(args.logdir)
+    save_figure(fig, args.output)
+    print(f"drew {len(find_runs(args.logdir))} runs to {args.output}")
+    return 0
+
+
+def _chosen_scenarios(args: argparse.Namespace, suite: Any) -> list[Any]:
+    """The scenarios ``plot trajectory`` draws: by ``--index``, or ``--failures-of``'s."""
+    from navbench.io import load_episodes
+
+    if not args.failures_of:
+        try:
+            indices = [int(i) for i in args.index.split(",")]
+        except ValueError:
+            raise InputError(f"--index takes numbers like 0 or 0,3,7, got {args.index!r}") from None
+        return [scenario_at(suite, i, args.scenarios) for i in indices][: args.max]
+    rows = load_episodes(str(args.episodes))
+    failed = {
+        r["scenario_id"] for r in rows if r["algorithm"] == args.failures_of and not r["success"]
+    }
+    chosen = [s for s in suite if s.id in failed][: args.max]
+    if not chosen:
+        raise InputError(
+            f"{args.episodes}: {args.failures_of} failed on no scenario of {args.scenarios}"
+        )
+    return chosen
+
+
+def run_plot_trajectory(args: argparse.Namespace) -> int:
+    from navbench.evaluation.replay import replay
+    from navbench.io import save_figure
+    from navbench.plots.trajectory import trajectory_figure
+    from navbench.registry import parse_algorithms
+    from navbench.scenarios import load_suite
+
+    algorithms = parse_algorithms(args.algo)
+    suite = load_suite(args.scenarios)
+    chosen = _chosen_scenarios(args, suite)
+    runs = [replay(s, algorithms, method_options(args)) for s in chosen]
+    fig, _ = trajectory_figure(chosen, runs)
+    save_figure(fig, args.output)
+    print(f"drew {len(chosen)} scenarios with {', '.join(algorithms)} to {args.output}")
+    return 0
+
+
+def run_render(args: argparse.Namespace) -> int:
+    from PIL import Image
+
+    from navbench.env.config import EnvConfig
+    from navbench.evaluation.episode import run_episode
+    from navbench.registry import make_method, parse_algorithms
+    from navbench.scenarios import load_suite
+
+    (algorithm,) = parse_algorithms(args.algo)[:1]
+    suite = load_suite(args.scenarios)
+    scenario = scenario_at(suite, args.index, args.scenarios)
+    if args.output.suffix.lower() != ".gif":
+        raise InputError(f"{args.output}: the animation is written as GIF; name it *.gif")
+    frames: list[Any] = []
+    result = run_episode(
+        make_method(algorithm, method_options(args)),
+        scenario,
+        scenario.seed or 0,
+        EnvConfig(),
+        render_mode="rgb_array",
+        on_frame=frames.append,
+    )
+    images = [Image.fromarray(f) for f in frames]
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    tmp = args.output.with_name(f".{args.output.stem}.tmp.gif")
+    images[0].save(tmp, save_all=True, append_images=images[1:], duration=1000 // args.fps, loop=0)
+    tmp.replace(args.output)
+    print(
+        f"{algorithm} on {scenario.id}: {result.outcome} after {result.steps} steps; "
+        f"{len(frames)} frames written to {args.output}"
+    )
+    return 0

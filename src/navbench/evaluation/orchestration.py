@@ -1,0 +1,127 @@
+"""Evaluations into a results folder: journalled, resumable, merged into the results files.
+
+:func:`run_into` runs one :class:`~navbench.evaluation.runner.Evaluation` into a folder, and
+:func:`run_benchmark` every evaluation of a benchmark grid into one. Both check the folder's
+existing results files before any work, so that a file of another schema is refused up front
+and left untouched.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+from collections.abc import Callable, Sequence
+from contextlib import AbstractContextManager
+from pathlib import Path
+from typing import Any
+
+from navbench.config import InputError
+from navbench.evaluation.benchmark import BenchmarkSpec, evaluations, manifest
+from navbench.evaluation.records import merge_rows, read_rows, summarise
+from navbench.evaluation.runner import Evaluation, evaluate
+from navbench.io import load_episodes, write_atomic
+from navbench.schema import BASELINE_COLUMNS, BASELINE_KEY, EPISODE_COLUMNS, EPISODE_KEY
+
+#: Makes the progress display of one run: a context manager yielding a function that takes the
+#: number of scenarios finished so far.
+Progress = Callable[[Evaluation], AbstractContextManager[Callable[[int], None]]]
+
+
+def no_progress(_run: Evaluation) -> AbstractContextManager[Callable[[int], None]]:
+    return contextlib.nullcontext(lambda _done: None)
+
+
+def check_results_folder(out: Path, summary_path: Path | None = None) -> None:
+    """Refuse, before any work, results files in ``out`` whose header is not navbench's."""
+    read_rows(out / "episodes.csv", EPISODE_COLUMNS)
+    read_rows(summary_path or out / "baselines.csv", BASELINE_COLUMNS)
+
+
+def journal_path(out: Path, run: Evaluation) -> Path:
+    return out / f".journal-{run.run_id()}.jsonl"
+
+
+def run_into(
+    run: Evaluation,
+    out: Path,
+    summary_path: Path,
+    workers: int,
+    resume: bool,
+    progress: Progress = no_progress,
+    backend: str = "local",
+    address: str | None = None,
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Evaluate ``run`` into the results folder ``out``, journalled so that it can resume.
+
+    Each finished scenario goes to ``out/.journal-<run_id>.jsonl`` at once; the episode and
+    summary files are written (atomically) only when every scenario is done, then the journal
+    is removed. An interrupted run leaves its journal, and ``resume`` continues from it.
+    Returns the run's episode rows and its summary rows (one per algorithm).
+    """
+    journal = journal_path(out, run)
+    if journal.exists() and not resume:
+        raise InputError(
+            f"{out} holds an interrupted run of this command ({journal.name}); "
+            "pass --resume to continue it, or delete the journal to start again"
+        )
+    if resume and not journal.exists():
+        raise InputError(f"{out}: no interrupted run of this command to resume")
+    with progress(run) as advance:
+        rows = evaluate(
+            run,
+            workers=workers,
+            on_scenario=advance,
+            journal=journal,
+            backend=backend,
+            address=address,
+        )
+    summaries = [summarise([r for r in rows if r["algorithm"] == a]) for a in run.algorithms]
+    merge_rows(out / "episodes.csv", EPISODE_COLUMNS, rows, EPISODE_KEY)
+    merge_rows(summary_path, BASELINE_COLUMNS, summaries, BASELINE_KEY)
+    write_atomic(out / f"run-{run.run_id()}.json", json.dumps(run.resolved(), indent=2) + "\n")
+    journal.unlink()
+    return rows, summaries
+
+
+def run_benchmark(
+    spec: BenchmarkSpec,
+    base: Path,
+    out: Path,
+    workers: int,
+    resume: bool = False,
+    progress: Progress = no_progress,
+    backend: str = "local",
+    address: str | None = None,
+    on_skip: Callable[[str], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Run every evaluation of ``spec`` (suite files relative to ``base``) into ``out`` and
+    write its manifest; returns the episode rows of this benchmark's runs (other runs' rows in
+    the folder are kept in the files but not returned). With ``resume``, runs already complete
+    are skipped (``on_skip`` is told their labels) and interrupted ones continue."""
+    check_results_folder(out)
+    runs = evaluations(spec, base)
+    write_atomic(out / "manifest.json", json.dumps(manifest(spec, runs), indent=2) + "\n")
+    for label, run in runs:
+        done = (out / f"run-{run.run_id()}.json").exists()
+        journal = journal_path(out, run)
+        if resume and done and not journal.exists():
+            if on_skip is not None:
+                on_skip(label)
+            continue
+        run_into(
+            run,
+            out,
+            out / "baselines.csv",
+            workers,
+            resume=resume and journal.exists(),
+            progress=progress,
+            backend=backend,
+            address=address,
+        )
+    return rows_of_runs(out / "episodes.csv", [run for _, run in runs])
+
+
+def rows_of_runs(episodes: Path, runs: Sequence[Evaluation]) -> list[dict[str, Any]]:
+    """The rows of ``episodes`` that belong to ``runs``."""
+    run_ids = {run.run_id() for run in runs}
+    return [r for r in load_episodes(str(episodes)) if r["run_id"] in run_ids]

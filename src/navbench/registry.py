@@ -1,0 +1,225 @@
+"""The method registry: every method navbench can run, by name, and the only place names live.
+
+A method is either a *planner* (it answers ``plan(scenario, seed, budget)`` and the path tracker
+drives its plan) or a *learned* policy (it answers ``predict(observation)``); both run through
+the one episode loop into the same rows. The built-in methods are the rows of
+:data:`BUILTIN_METHODS`; the OMPL planners among them differ only in the OMPL class they build.
+
+Other packages add methods through the entry-point group ``navbench.methods``: the entry
+point's name is the method's name, and its object is a :class:`MethodSpec`, or a class whose
+instances have ``plan`` (a planner) or ``predict`` (a policy), built as ``cls(options)`` with
+the run's :class:`MethodOptions`. ``examples/plugin`` is a complete plug-in package.
+
+Listing names (:func:`method_names`) reads the installed packages' metadata only; a plug-in's
+code is imported the first time one of its methods is looked up.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass
+from importlib.metadata import EntryPoint, entry_points
+from typing import Any, Literal
+
+from navbench.config import InputError
+
+ENTRY_POINT_GROUP = "navbench.methods"
+
+MethodKind = Literal["planner", "learned"]
+
+
+@dataclass(frozen=True)
+class MethodOptions:
+    """Settings of the methods; each method reads the ones that concern it."""
+
+    resolution: float = 12.0
+    """A*: grid cell side in px."""
+    inflation: Literal["round", "square"] = "round"
+    """A*: exact rounded inflation of the rectangles, or the thesis's square one."""
+    corner_cutting: bool = False
+    """A*: allow a diagonal move past a blocked cell."""
+    segments: int = 8
+    """Exact solver: polygon segments per quarter circle of a rounded corner."""
+    simplify: bool = False
+    """OMPL planners: shortcut and smooth the path after planning."""
+    model: str | None = None
+    """Learned policies: the model file (default: the model navbench ships)."""
+
+
+@dataclass(frozen=True)
+class MethodSpec:
+    """One registered method."""
+
+    name: str
+    """The name ``--algo`` takes and the results' ``algorithm`` column holds."""
+    kind: MethodKind
+    """``planner`` or ``learned``: learned methods run in clean (forkserver) workers, since
+    a forked copy of a process that loaded PyTorch can deadlock on its thread pool."""
+    summary: str
+    """One line for ``--algo``'s help and the documentation."""
+    build: Callable[[MethodOptions], Any]
+    """A fresh method from the run's options."""
+    sb3_class: str | None = None
+    """Learned methods: the Stable-Baselines3 class that trains and loads the model."""
+    source: str = "navbench"
+    """``navbench``, or the entry point a plug-in registered it with."""
+
+
+def _astar(options: MethodOptions) -> Any:
+    from navbench.planners.astar import GridAStar
+
+    return GridAStar(options.resolution, options.inflation, options.corner_cutting)
+
+
+def _optimal(options: MethodOptions) -> Any:
+    from navbench.planners.optimal import OptimalPlanner
+
+    return OptimalPlanner(options.segments)
+
+
+def _ompl(
+    name: str, ompl_class: str, summary: str, budget: int = 3000, roadmap: bool = False
+) -> MethodSpec:
+    """A row of the OMPL table: ``ompl.geometric.<ompl_class>`` behind the planner protocol."""
+
+    def build(options: MethodOptions) -> Any:
+        from navbench.planners.ompl import OmplPlanner
+
+        return OmplPlanner(name, ompl_class, options.simplify, budget, roadmap)
+
+    return MethodSpec(name, "planner", summary, build)
+
+
+def _learned(name: str, sb3_class: str, summary: str) -> MethodSpec:
+    def build(options: MethodOptions) -> Any:
+        return _load_policy(name, options.model)
+
+    return MethodSpec(name, "learned", summary, build, sb3_class=sb3_class)
+
+
+@functools.lru_cache(maxsize=8)
+def _load_policy(name: str, model: str | None) -> Any:
+    """Load each model once per process (a worker runs many scenarios with it)."""
+    return load_learned(name, model)
+
+
+def load_learned(name: str, path: Any = None, config: Any = None) -> Any:
+    """The learned method ``name`` with the model at ``path`` (default: the shipped one), its
+    spaces checked against the environment of ``config``
+    (:func:`navbench.agents.policies.load_policy`)."""
+    from navbench.agents.policies import load_policy
+
+    return load_policy(name, sb3_class(name), path, config)
+
+
+#: The built-in methods, in the order summaries list them.
+BUILTIN_METHODS: tuple[MethodSpec, ...] = (
+    MethodSpec("astar", "planner", "8-connected grid A* (the thesis baseline)", _astar),
+    MethodSpec("optimal", "planner", "the exact shortest path (a visibility graph)", _optimal),
+    _ompl("rrt", "RRT", "RRT (LaValle 1998), the first path found"),
+    _ompl("rrtconnect", "RRTConnect", "RRT-Connect (Kuffner and LaValle 2000), two trees"),
+    _ompl("rrtstar", "RRTstar", "RRT* (Karaman and Frazzoli 2011), rewired until the budget"),
+    _ompl(
+        "informed_rrtstar",
+        "InformedRRTstar",
+        "Informed RRT* (Gammell et al. 2014), samples the improving ellipse",
+    ),
+    _ompl("bitstar", "BITstar", "BIT* (Gammell et al. 2015), batches of informed samples"),
+    # Each roadmap milestone connects to many neighbours, so an iteration costs several of an
+    # RRT's; 1000 iterations give paths within about 2 % of the optimum.
+    _ompl("prmstar", "PRMstar", "PRM* (Karaman and Frazzoli 2011), a roadmap", 1000, True),
+    _learned("ppo", "PPO", "a Stable-Baselines3 PPO model (default: the shipped one)"),
+    _learned("a2c", "A2C", "a Stable-Baselines3 A2C model"),
+    _learned("dqn", "DQN", "a Stable-Baselines3 DQN model"),
+)
+
+
+def _plugin_entry_points() -> dict[str, EntryPoint]:
+    builtin = {m.name for m in BUILTIN_METHODS}
+    # A plug-in cannot replace a built-in method: rows named "astar" always mean navbench's A*.
+    return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP) if ep.name not in builtin}
+
+
+def method_names(kind: MethodKind | None = None) -> tuple[str, ...]:
+    """Names of the registered methods (built-in first), optionally of one ``kind``. Plug-ins
+    are listed without importing them, except when ``kind`` asks for theirs."""
+    builtin = tuple(m.name for m in BUILTIN_METHODS if kind in (None, m.kind))
+    plugins = tuple(_plugin_entry_points())
+    if kind is not None:
+        plugins = tuple(n for n in plugins if get_method(n).kind == kind)
+    return builtin + plugins
+
+
+@functools.cache
+def get_method(name: str) -> MethodSpec:
+    """The method registered as ``name``.
+
+    Raises:
+        InputError: for an unknown name (listing the known ones), or a plug-in that cannot be
+            imported or is not a method.
+    """
+    for spec in BUILTIN_METHODS:
+        if spec.name == name:
+            return spec
+    entry = _plugin_entry_points().get(name)
+    if entry is None:
+        raise InputError(
+            f"unknown algorithm {name!r}; known algorithms are {', '.join(method_names())}"
+        )
+    try:
+        target = entry.load()
+    except Exception as exc:  # a broken plug-in is the plug-in's fault, named as such
+        raise InputError(
+            f"the plug-in method {name!r} ({entry.value}) cannot be imported: "
+            f"{type(exc).__name__}: {exc}"
+        ) from None
+    return _plugin_spec(name, entry, target)
+
+
+def _plugin_spec(name: str, entry: EntryPoint, target: Any) -> MethodSpec:
+    where = f"the plug-in method {name!r} ({entry.value})"
+    if isinstance(target, MethodSpec):
+        if target.name != name:
+            raise InputError(f"{where} is registered as {name!r} but names itself {target.name!r}")
+        return target
+    if isinstance(target, type) and (hasattr(target, "plan") or hasattr(target, "predict")):
+        kind: MethodKind = "planner" if hasattr(target, "plan") else "learned"
+        summary = (target.__doc__ or "").strip().splitlines()[0:1] or [f"plug-in {kind}"]
+        return MethodSpec(name, kind, summary[0], target, source=entry.value)
+    raise InputError(
+        f"{where} is neither a MethodSpec nor a class with a plan() or predict() method"
+    )
+
+
+def make_method(name: str, options: MethodOptions) -> Any:
+    """A fresh method ``name`` configured by ``options``."""
+    return get_method(name).build(options)
+
+
+def parse_algorithms(text: str) -> tuple[str, ...]:
+    """``"astar,rrtstar"`` -> ``("astar", "rrtstar")``; an unknown name is an error listing
+    the known ones."""
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names:
+        raise InputError(f"--algo needs at least one algorithm; known: {', '.join(method_names())}")
+    for name in names:
+        get_method(name)
+    if len(set(names)) != len(names):
+        raise InputError(f"--algo names an algorithm twice: {text!r}")
+    return names
+
+
+def is_learned(name: str) -> bool:
+    return get_method(name).kind == "learned"
+
+
+def sb3_class(name: str) -> Any:
+    """The Stable-Baselines3 class of the learned method ``name`` (imports SB3)."""
+    spec = get_method(name)
+    if spec.sb3_class is None:
+        known = ", ".join(m.name for m in BUILTIN_METHODS if m.sb3_class)
+        raise InputError(f"{name!r} is not a Stable-Baselines3 method; those are {known}")
+    import stable_baselines3
+
+    return getattr(stable_baselines3, spec.sb3_class)

@@ -1,0 +1,106 @@
+"""The results schema: one definition of an episode row, and the summary row's columns.
+
+An episode row is one (method, scenario) run; :class:`EpisodeRow` lists its columns in file
+order, the DESIGN columns first and navbench's own after them (``docs/results.md`` describes each).
+The runner builds rows with it, the records module writes them, and the reader, the
+statistics and the report take their column names from it, so the schema is spelled out once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+
+@dataclass(frozen=True)
+class EpisodeRow:
+    """One row of ``episodes.csv``. ``None`` is written as an empty field, never as 0."""
+
+    run_id: str
+    suite: str
+    scenario_id: str
+    scenario_hash: str
+    seed: int
+    algorithm: str
+    difficulty: str
+    success: bool
+    outcome: str
+    path_length: float | None
+    planned_length: float | None
+    optimal_length: float | None
+    optimality_ratio: float | None
+    steps: int | None
+    reward: float | None
+    nodes_expanded: int | None
+    planning_time_s: float | None
+    decision_time_s: float | None
+    min_clearance: float | None
+    total_turning: float | None
+    config_hash: str
+    navbench_version: str
+    # navbench's own columns follow the DESIGN ones.
+    collision_checks: int | None
+    planned_ratio: float | None
+    optimal_lower_bound: float | None
+    message: str | None
+    variation: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The row as a mapping of column to value, in column order."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
+EPISODE_COLUMNS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(EpisodeRow))
+
+#: Columns that hold wall-clock measurements: the only ones two identical runs may differ in.
+TIMING_COLUMNS = ("planning_time_s", "decision_time_s")
+
+#: Columns every analysis needs in an episodes file.
+REQUIRED_COLUMNS = (
+    "algorithm",
+    "difficulty",
+    "scenario_id",
+    "success",
+    "outcome",
+    "path_length",
+    "optimal_length",
+    "optimality_ratio",
+    "steps",
+    "planning_time_s",
+)
+
+BASELINE_COLUMNS: tuple[str, ...] = (
+    # The thesis schema, in its order.
+    "algorithm",
+    "difficulty",
+    "episodes",
+    "success_rate",
+    "mean_path_length",
+    "median_path_length",
+    "mean_steps",
+    "mean_reward",
+    "mean_nodes_expanded",
+    # Then navbench's.
+    "suite",
+    "run_id",
+    "successes",
+    "collisions",
+    "timeouts",
+    "no_path",
+    "budget",
+    "infeasible",
+    "errors",
+    "mean_planned_length",
+    "mean_optimality_ratio",
+    "spl",
+    "mean_planning_time_s",
+    "mean_decision_time_s",
+    "config_hash",
+    "navbench_version",
+)
+
+#: Rows of the same (run, algorithm, scenario) replace each other, so re-running a command does
+#: not duplicate its rows.
+EPISODE_KEY = ("run_id", "algorithm", "scenario_id")
+BASELINE_KEY = ("run_id", "algorithm")
