@@ -1,6 +1,9 @@
 """Shared fixtures. pygame runs headless in every test."""
 
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
@@ -23,3 +26,45 @@ def local_ray():
 def hard_suite():
     """Ten generated hard scenarios (seeds 123-132)."""
     return generate_suite("hard", 10, 123)
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def plugin_path(tmp_path_factory):
+    """``examples/plugin`` installed, as pip installs it, into a folder of its own: put it on
+    PYTHONPATH and its entry point registers the method ``straight``."""
+    target = tmp_path_factory.mktemp("plugin")
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--no-deps",
+            "--no-build-isolation",
+            "--target",
+            str(target),
+            str(ROOT / "examples" / "plugin"),
+        ],
+        check=True,
+        capture_output=True,
+    )
+    return target
+
+
+def run_navbench(args, cwd, extra_path=None, timeout=600):
+    """``navbench ARGS`` in a fresh interpreter (optionally with ``extra_path`` importable)."""
+    env = dict(os.environ)
+    if extra_path is not None:
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(extra_path), env.get("PYTHONPATH")]))
+    return subprocess.run(
+        [sys.executable, "-m", "navbench.cli", *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )

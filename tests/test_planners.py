@@ -13,11 +13,12 @@ from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import run_episode
 from navbench.planners.astar import GridAStar, grid_astar, occupancy_grid
 from navbench.planners.base import Planner, length_to_goal_disc
-from navbench.planners.movingai import check_scen, load_scen
+from navbench.planners.movingai import check_scen
 from navbench.planners.optimal import OptimalPlanner, shortest_path
 from navbench.registry import MethodOptions, make_method
+from navbench.scenarios.movingai import load_scen
 
-MOVINGAI = Path(__file__).resolve().parents[2] / "shared" / "movingai"
+MOVINGAI = Path(__file__).resolve().parents[1] / "data" / "movingai"
 OMPL_NAMES = ["rrt", "rrtconnect", "rrtstar", "informed_rrtstar", "bitstar", "prmstar"]
 
 
@@ -59,8 +60,7 @@ def test_occupancy_grid_inflates_round_or_square():
     assert not round_grid[:, 2].any()  # centre 10 px from the left wall: too close
 
 
-@pytest.mark.skipif(not MOVINGAI.exists(), reason="../shared/movingai is not beside the project")
-@pytest.mark.parametrize("scen", sorted(p.name for p in MOVINGAI.glob("*.scen")) or ["none"])
+@pytest.mark.parametrize("scen", sorted(p.name for p in MOVINGAI.glob("*.scen")))
 def test_movingai_command_matches_every_published_length(scen, capsys):
     assert main(["movingai", str(MOVINGAI / scen)]) == 0
     out = capsys.readouterr().out

@@ -8,6 +8,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from navbench.config import InputError
@@ -137,3 +138,31 @@ def _brief(space: Any) -> str:
             f"{float(np.max(space.high)):g}]"
         )
     return str(space)
+
+
+def wrap_for_model(env: gym.Env, model: Any) -> gym.Env:
+    """``env`` (one navigation env) presented in a model's observation layout: its last
+    ``frames`` observations side by side, oldest first, zeros before the episode's first, as
+    SB3's ``VecFrameStack`` fed it in training. ``model`` is an SB3 model or a
+    :class:`LearnedPolicy`. Then ``stable_baselines3.common.evaluation.evaluate_policy(model,
+    wrap_for_model(env, model))`` evaluates a shipped model with SB3's own loop."""
+    from gymnasium.wrappers import FlattenObservation, FrameStackObservation
+
+    sb3_model = getattr(model, "model", model)
+    frames = max(1, sb3_model.observation_space.shape[0] // env.observation_space.shape[0])
+    if frames == 1:
+        return env
+    stacked = FlattenObservation(FrameStackObservation(env, frames, padding_type="zero"))
+    return DeclaredSpace(stacked, stacked_space(env.observation_space, frames))
+
+
+class DeclaredSpace(gym.ObservationWrapper):
+    """Declares ``space`` for the same observations: VecFrameStack repeats a stack's bounds
+    element by element, Gymnasium's stack frame by frame, and SB3 compares declared spaces."""
+
+    def __init__(self, env: gym.Env, space: gym.spaces.Box) -> None:
+        super().__init__(env)
+        self.observation_space = space
+
+    def observation(self, observation: np.ndarray) -> np.ndarray:
+        return observation

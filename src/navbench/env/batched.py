@@ -15,6 +15,7 @@ the finished episode is in ``infos["final_obs"]``.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -39,10 +40,14 @@ class BatchedNavigationEnv(VectorEnv):
         difficulty: Profile name of generated maps.
         config: Environment configuration shared by all sub-environments.
         profile: A custom profile (overrides ``difficulty``).
+        max_episode_steps: The step limit, overriding ``config.max_steps`` (``gym.make_vec``
+            passes the registered spec's).
 
-    ``reset(seed=s)`` seeds sub-environment ``i`` with ``s + i`` (Gymnasium's convention); a
-    list of seeds sets each one. ``reset(options={"scenarios": [...]})`` starts every
-    sub-environment on the given scenario (one per sub-environment).
+    ``gym.make_vec("navbench/Navigation-v0", num_envs=N, vectorization_mode=
+    "vector_entry_point")`` builds one. ``reset(seed=s)`` seeds sub-environment ``i`` with
+    ``s + i`` (Gymnasium's convention); a list of seeds sets each one.
+    ``reset(options={"scenarios": [...]})`` starts every sub-environment on the given scenario
+    (one per sub-environment).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
@@ -53,10 +58,14 @@ class BatchedNavigationEnv(VectorEnv):
         difficulty: str = "hard",
         config: EnvConfig | Mapping[str, Any] | None = None,
         profile: Profile | Mapping[str, Any] | None = None,
+        max_episode_steps: int | None = None,
     ) -> None:
         check_count("num_envs", num_envs)
         self.num_envs = num_envs
         self.config = resolve_config(config)
+        if max_episode_steps is not None and max_episode_steps != self.config.max_steps:
+            check_count("max_episode_steps", max_episode_steps)
+            self.config = dataclasses.replace(self.config, max_steps=max_episode_steps)
         self.profile = get_profile(profile if profile is not None else difficulty)
         self.single_observation_space = observation_space(self.config)
         self.single_action_space = spaces.Discrete(3)

@@ -125,6 +125,14 @@ class NavigationEnv(gym.Env):
       or a mapping of its fields; unknown keys are errors;
     - ``render_mode``: ``"human"`` (a pygame window) or ``"rgb_array"``.
 
+    The registered spec carries ``max_episode_steps=400``, so ``gymnasium.make`` adds its
+    ``TimeLimit`` at the default ``max_steps``; with another ``max_steps``, pass the same number
+    as ``max_episode_steps`` to ``gymnasium.make``. ``gymnasium.make_vec(...,
+    vectorization_mode="vector_entry_point")`` returns the compiled
+    :class:`~navbench.env.batched.BatchedNavigationEnv`, whose step limit is the spec's.
+    :func:`navbench.agents.policies.wrap_for_model` adds a model's frame stack, so that SB3's
+    ``evaluate_policy`` can drive a shipped model on the environment.
+
     ``reset(seed=s)`` draws a new map from the seeded generator; ``reset(options={"scenario":
     scenario})`` plays the given scenario. ``info["scenario"]`` is the scenario being played.
 

@@ -77,23 +77,9 @@ def run_episode(
     """
     plan: PlanResult | None = None
     if is_planner(method):
-        try:
-            started = time.perf_counter()
-            plan = method.plan(scenario, seed, budget)
-            if plan.planning_time_s is None:
-                plan = _with_time(plan, time.perf_counter() - started)
-        except WorkerCrashedError:
-            raise  # killed from outside: not the planner's result, the run stops to resume
-        except Exception as exc:  # a failing planner is data, not a crash
-            return EpisodeResult("error", message=f"{type(exc).__name__}: {exc}")
+        plan = _plan(method, scenario, seed, budget)
         if not plan.success:
-            return EpisodeResult(
-                plan.outcome,
-                nodes_expanded=plan.nodes_expanded,
-                collision_checks=plan.collision_checks,
-                planning_time_s=plan.planning_time_s,
-                message=plan.reason,
-            )
+            return _plan_failure(plan)
         tracker = PathTracker(plan.path, scenario, config)
     env = NavigationEnv(config=config, render_mode=render_mode)
     env.plan = plan.path if plan is not None else None
@@ -141,6 +127,30 @@ def run_episode(
         trail=tuple(trail),
         final_pose=env.pose,
         plan_path=plan.path if plan else (),
+    )
+
+
+def _plan(method: Any, scenario: Scenario, seed: int, budget: int | None) -> PlanResult:
+    """The planner's answer, timed; a planner that raises answers ``error``."""
+    try:
+        started = time.perf_counter()
+        plan = method.plan(scenario, seed, budget)
+    except WorkerCrashedError:
+        raise  # killed from outside: not the planner's result, the run stops to resume
+    except Exception as exc:  # a failing planner is data, not a crash
+        return PlanResult("error", reason=f"{type(exc).__name__}: {exc}")
+    if plan.planning_time_s is None:
+        plan = _with_time(plan, time.perf_counter() - started)
+    return plan
+
+
+def _plan_failure(plan: PlanResult) -> EpisodeResult:
+    return EpisodeResult(
+        plan.outcome,
+        nodes_expanded=plan.nodes_expanded,
+        collision_checks=plan.collision_checks,
+        planning_time_s=plan.planning_time_s,
+        message=plan.reason,
     )
 
 

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from navbench.config import InputError, check_count, check_positive
-from navbench.geometry import disc_clearance
+from navbench.geometry import boxes_from_rects, disc_clearance
 from navbench.planners.astar import grid_astar
 from navbench.planners.optimal import shortest_path
 from navbench.scenarios import Scenario, Suite
@@ -114,6 +114,8 @@ def suite_from_movingai(
     candidates = (
         _scen_pairs(Path(scen_path), passable) if scen_path else _drawn_pairs(passable, seed)
     )
+    boxes = boxes_from_rects(np.array(obstacles, dtype=np.float64).reshape(-1, 4))
+    arena = (cols * cell, rows * cell)
     scenarios, tried = [], 0
     for index, (start_cell, goal_cell) in candidates:
         if len(scenarios) == count:
@@ -121,6 +123,8 @@ def suite_from_movingai(
         tried += 1
         start = ((start_cell[0] + 0.5) * cell, (start_cell[1] + 0.5) * cell)
         goal = ((goal_cell[0] + 0.5) * cell, (goal_cell[1] + 0.5) * cell)
+        if disc_clearance(start, robot_radius, boxes, arena) < 0:
+            continue  # the disc does not fit in the start cell
         scenario = Scenario(
             id=f"{map_path.stem}-{index}",
             seed=index,
@@ -128,13 +132,11 @@ def suite_from_movingai(
             goal=goal,
             start_heading=math.atan2(goal[1] - start[1], goal[0] - start[0]),
             obstacles=obstacles,
-            arena_width=cols * cell,
-            arena_height=rows * cell,
+            arena_width=arena[0],
+            arena_height=arena[1],
             robot_radius=robot_radius,
             goal_radius=goal_radius,
         )
-        if disc_clearance(start, robot_radius, scenario.boxes, scenario.arena) < 0:
-            continue
         optimum = shortest_path(scenario)
         if not optimum.feasible:
             continue

@@ -152,7 +152,20 @@ def _solve(
     ).tocsr()
     distance, predecessor = dijkstra(graph, indices=0, return_predecessors=True)
 
-    # The last leg: from a node straight to the nearest point of the goal disc.
+    return _into_goal_disc(scenario, tree, coords, distance, predecessor)
+
+
+def _into_goal_disc(
+    scenario: Scenario,
+    tree: shapely.STRtree,
+    coords: np.ndarray,
+    distance: np.ndarray,
+    predecessor: np.ndarray,
+) -> tuple[float, tuple[tuple[float, float], ...], int]:
+    """The last leg: from a graph node straight to the nearest point of the goal disc; the
+    shortest total over the nodes, its waypoints and the number of nodes."""
+    goal = np.array(scenario.goal, dtype=np.float64)
+    n = coords.shape[0]
     offset = coords - goal
     to_goal = np.hypot(offset[:, 0], offset[:, 1])
     within = to_goal <= scenario.goal_radius

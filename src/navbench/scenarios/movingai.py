@@ -49,6 +49,8 @@ def load_map(path: str | Path) -> np.ndarray:
         height, width = int(header["height"]), int(header["width"])
     except (KeyError, ValueError):
         raise InputError(f"{path}: a MovingAI map needs 'height N' and 'width N' lines") from None
+    if height < 1 or width < 1:
+        raise InputError(f"{path}: a map of {width} x {height} cells holds no cell")
     rows = lines[i + 1 : i + 1 + height]
     if i >= len(lines) or len(rows) != height or any(len(r) < width for r in rows):
         raise InputError(f"{path}: expected {height} map rows of {width} characters")

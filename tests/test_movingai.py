@@ -1,0 +1,130 @@
+"""MovingAI maps as suites: blocked cells merged into rectangles, solvable problems kept with
+their exact optima, and the environment's near sets on maps of hundreds of rectangles."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from navbench.cli import main
+from navbench.config import InputError
+from navbench.env.config import EnvConfig
+from navbench.env.dynamics import COLLISION, CULL_ABOVE, GOAL, RobotBatch
+from navbench.geometry import clearance, disc_travel, ray_distance
+from navbench.planners.movingai import suite_from_movingai
+from navbench.planners.optimal import shortest_path
+from navbench.planners.tracker import PathTracker
+from navbench.scenarios import load_suite
+from navbench.scenarios.movingai import blocked_rectangles, load_map
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "movingai"
+
+
+@settings(max_examples=200, deadline=None)
+@given(arrays(np.bool_, st.tuples(st.integers(1, 12), st.integers(1, 12))))
+def test_rectangles_cover_exactly_the_blocked_cells_without_overlap(passable):
+    count = np.zeros(passable.shape, dtype=int)
+    for col, row, width, height in blocked_rectangles(passable):
+        assert width > 0 and height > 0
+        count[row : row + height, col : col + width] += 1
+    assert np.array_equal(count, (~passable).astype(int))
+
+
+def test_merging_makes_far_fewer_rectangles_than_blocked_cells():
+    for name, fewer in (("arena", 5), ("maze-32-32-2", 5), ("room-32-32-4", 2)):
+        grid = load_map(DATA / f"{name}.map")
+        assert len(blocked_rectangles(grid)) < (~grid).sum() / fewer
+    # A blocked row is one rectangle, a blocked block one rectangle.
+    solid = np.ones((4, 6), dtype=bool)
+    solid[1:3, 1:5] = False
+    assert blocked_rectangles(solid) == [(1, 1, 4, 2)]
+
+
+def test_from_movingai_keeps_solvable_problems_with_their_exact_optimum(tmp_path, capsys):
+    out = tmp_path / "room.json"
+    argv = ["scenarios", "from-movingai", str(DATA / "room-32-32-4.map")]
+    scen = str(DATA / "room-32-32-4-even-10.scen")
+    assert main([*argv, scen, "--cell", "32", "--count", "5", "-o", str(out)]) == 0
+    assert "wrote 5 solvable scenarios" in capsys.readouterr().out
+    suite = load_suite(out)
+    assert [s.extras["movingai_problem"] for s in suite] == [0, 1, 2, 3, 4]
+    first = suite[0]
+    assert (first.arena_width, first.arena_height) == (1024.0, 1024.0)
+    assert suite.extras["source"]["cell_px"] == 32.0
+    problem = (DATA / "room-32-32-4-even-10.scen").read_text().splitlines()[1].split("\t")
+    assert first.start == ((int(problem[4]) + 0.5) * 32, (int(problem[5]) + 0.5) * 32)
+    for scenario in suite:
+        optimum = shortest_path(scenario)
+        assert optimum.feasible
+        assert scenario.extras["optimal_length"] == pytest.approx(optimum.length)
+
+
+def test_without_a_scen_file_pairs_are_drawn_from_the_seed_and_a_tiny_cell_is_refused(tmp_path):
+    drawn = [suite_from_movingai(DATA / "maze-32-32-2.map", count=3, seed=7)[0] for _ in range(2)]
+    assert drawn[0] == drawn[1]
+    assert len(drawn[0]) == 3
+    # 8 px corridors are narrower than the robot: nothing is solvable, and the message says why.
+    with pytest.raises(InputError, match="use a larger --cell"):
+        suite_from_movingai(DATA / "maze-32-32-2.map", count=3, cell=8.0)
+
+
+def test_from_movingai_refuses_bad_input_and_writes_nothing(tmp_path, capsys):
+    (tmp_path / "flat.map").write_text("type octile\nheight 0\nwidth 4\nmap\n")
+    out = tmp_path / "x.json"
+    for args in (
+        [str(tmp_path / "flat.map")],
+        [str(DATA / "arena.map"), "--cell", "0"],
+        [str(tmp_path / "missing.map")],
+    ):
+        assert main(["scenarios", "from-movingai", *args, "-o", str(out)]) == 2
+        assert "navbench: error:" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_near_sets_give_the_same_rays_collisions_and_clearance_as_every_rectangle():
+    suite, _ = suite_from_movingai(DATA / "room-32-32-4.map", count=1, seed=3)
+    scenario = suite[0]
+    boxes = np.ascontiguousarray(scenario.boxes)
+    assert boxes.shape[0] > CULL_ABOVE
+    config = EnvConfig(max_steps=100_000)
+    robots = RobotBatch(1, config)
+    robots.load(0, scenario)
+    width, height = scenario.arena
+    # Follow the shortest path with a random action now and then, across many near sets.
+    tracker = PathTracker(shortest_path(scenario).path, scenario, config)
+    rng = np.random.default_rng(0)
+    rebuilt, goals = set(), 0
+    for _ in range(1500):
+        action = tracker.act(tuple(robots.pose[0])) if rng.random() < 0.9 else rng.integers(3)
+        x, y, heading = robots.pose[0]
+        dx, dy = np.cos(heading), np.sin(heading)
+        free = disc_travel(x, y, dx, dy, 12.0, boxes, len(boxes), width, height)
+        robots.step(np.array([action]))
+        rebuilt.add(tuple(robots.anchor[0]))
+        assert robots.n_boxes[0] < len(boxes)
+        if action == 0:
+            assert (robots.outcome[0] == COLLISION) == (free <= config.forward_step)
+        x, y, heading = robots.pose[0]
+        for k in range(config.n_rays):
+            angle = heading + k * 2 * np.pi / config.n_rays
+            expected = ray_distance(
+                x, y, np.cos(angle), np.sin(angle), boxes, len(boxes), width, height, 240.0
+            )
+            assert robots.obs[0, 7 + k] == np.float32(min(expected / 240.0, 1.0))
+        assert robots.clearances[0] == clearance(x, y, 12.0, boxes, len(boxes), width, height)
+        if robots.terminated[0]:
+            goals += robots.outcome[0] == GOAL
+            robots.load(0, scenario)
+            tracker = PathTracker(shortest_path(scenario).path, scenario, config)
+    assert len(rebuilt) > 10  # the near set moved with the robot
+    assert goals > 0
+
+
+def test_example_suites_are_the_converter_output():
+    for name in ("room-32-32-4", "maze-32-32-2"):
+        path = Path(__file__).resolve().parents[1] / "examples" / "suites" / f"{name}.json"
+        made, _ = suite_from_movingai(DATA / f"{name}.map", DATA / f"{name}-even-10.scen", count=8)
+        assert [s.content_hash for s in made] == [s.content_hash for s in load_suite(path)]

@@ -1,0 +1,99 @@
+"""The method registry: built-in names, plug-ins through the ``navbench.methods`` entry points,
+and clear errors for unknown or broken methods."""
+
+import csv
+from importlib.metadata import EntryPoint
+
+import pytest
+
+from conftest import run_navbench
+from navbench import registry
+from navbench.config import InputError
+from navbench.registry import MethodOptions, get_method, make_method, method_names
+
+
+def test_builtin_methods_are_listed_once_with_their_kinds():
+    names = method_names()
+    assert len(names) == len(set(names))
+    assert set(method_names("planner")) >= {"astar", "optimal", "rrt", "rrtstar", "prmstar"}
+    assert set(method_names("learned")) >= {"ppo", "a2c", "dqn"}
+    assert get_method("ppo").sb3_class == "PPO"
+
+
+def test_ompl_planners_are_table_rows_with_their_own_budgets_and_names():
+    rrt = make_method("rrt", MethodOptions(simplify=True))
+    prm = make_method("prmstar", MethodOptions())
+    assert (rrt.name, rrt.ompl_class, rrt.simplify, rrt.default_budget) == (
+        "rrt",
+        "RRT",
+        True,
+        3000,
+    )
+    assert (prm.name, prm.ompl_class, prm.roadmap, prm.default_budget) == (
+        "prmstar",
+        "PRMstar",
+        True,
+        1000,
+    )
+
+
+def test_an_unknown_name_lists_the_known_ones():
+    with pytest.raises(InputError, match="unknown algorithm 'nope'; known algorithms are astar"):
+        get_method("nope")
+
+
+def fake_entry_points(*points):
+    def entry_points(group):
+        assert group == registry.ENTRY_POINT_GROUP
+        return [EntryPoint(name, value, group) for name, value in points]
+
+    return entry_points
+
+
+def test_a_broken_plugin_and_a_non_method_are_refused_by_name(monkeypatch):
+    monkeypatch.setattr(
+        registry,
+        "entry_points",
+        fake_entry_points(("ghost", "no_such_module:Thing"), ("number", "math:pi")),
+    )
+    registry.get_method.cache_clear()
+    try:
+        assert "ghost" in method_names()  # listed without importing it
+        with pytest.raises(InputError, match=r"plug-in method 'ghost' \(no_such_module:Thing\)"):
+            get_method("ghost")
+        with pytest.raises(InputError, match="neither a MethodSpec nor a class"):
+            get_method("number")
+    finally:
+        registry.get_method.cache_clear()
+
+
+def test_a_plugin_cannot_take_a_builtin_name(monkeypatch):
+    monkeypatch.setattr(registry, "entry_points", fake_entry_points(("astar", "math:pi")))
+    assert method_names().count("astar") == 1
+    assert get_method("astar").source == "navbench"
+
+
+def test_the_example_plugin_runs_through_evaluate_into_the_same_rows(plugin_path, tmp_path):
+    help_text = run_navbench(["evaluate", "--help"], tmp_path, plugin_path).stdout
+    assert "straight" in help_text and "rrtconnect" in help_text
+    out = tmp_path / "results"
+    args = ["evaluate", "--algo", "straight,astar", "--difficulty", "warmup", "--episodes", "6"]
+    result = run_navbench([*args, "--out", str(out), "--no-progress"], tmp_path, plugin_path)
+    assert result.returncode == 0, result.stderr
+    with (out / "episodes.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    straight = [r for r in rows if r["algorithm"] == "straight"]
+    astar = [r for r in rows if r["algorithm"] == "astar"]
+    assert len(straight) == len(astar) == 6
+    assert [r["scenario_hash"] for r in straight] == [r["scenario_hash"] for r in astar]
+    for row in straight:
+        # Either the free straight line, driven to the goal, or no path at all.
+        assert row["outcome"] in ("goal", "no_path"), row
+        if row["outcome"] == "goal":
+            assert float(row["planned_length"]) == pytest.approx(
+                float(row["optimal_length"]), rel=1e-3
+            )
+    # Without the plug-in on the path the name is unknown, and nothing is written.
+    missing = run_navbench([*args, "--out", str(tmp_path / "none")], tmp_path)
+    assert missing.returncode == 2 and "unknown algorithm 'straight'" in missing.stderr
+    assert not (tmp_path / "none").exists()

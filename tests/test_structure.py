@@ -1,0 +1,92 @@
+"""The house rules of the layout: no import cycle (in-function imports included), no module
+over 500 lines, no function over 80 lines apart from the numba-compiled kernels."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "src" / "navbench"
+MODULES = sorted(PACKAGE.rglob("*.py"))
+
+
+def module_name(path: Path, package: Path = PACKAGE) -> str:
+    parts = list(path.relative_to(package.parent).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def imported_modules(path: Path, known: set[str]) -> set[str]:
+    """The package's modules that ``path`` imports anywhere in its body, functions included
+    (``from a import b`` counts ``a.b`` when that is a module, else ``a``)."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            base = node.module
+            names = [
+                f"{base}.{a.name}" if f"{base}.{a.name}" in known else base for a in node.names
+            ]
+        else:
+            continue
+        found.update(n for n in names if n in known)
+    return found
+
+
+def cycles(package: Path = PACKAGE) -> list[list[str]]:
+    """The import cycles among the modules of ``package``, each as its sorted modules."""
+    modules = sorted(package.rglob("*.py"))
+    known = {module_name(p, package) for p in modules}
+    graph = {module_name(p, package): imported_modules(p, known) for p in modules}
+    found, index, low, stack, on_stack = [], {}, {}, [], set()
+
+    def visit(node: str) -> None:  # Tarjan's strongly connected components
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for target in graph[node]:
+            if target not in index:
+                visit(target)
+                low[node] = min(low[node], low[target])
+            elif target in on_stack:
+                low[node] = min(low[node], index[target])
+        if low[node] == index[node]:
+            component = []
+            while True:
+                member = stack.pop()
+                on_stack.discard(member)
+                component.append(member)
+                if member == node:
+                    break
+            if len(component) > 1 or node in graph[node]:
+                found.append(sorted(component))
+
+    for node in graph:
+        if node not in index:
+            visit(node)
+    return found
+
+
+def test_no_import_cycle_even_through_function_level_imports():
+    assert cycles() == []
+
+
+def test_the_cycle_check_sees_a_cycle_through_a_function_level_import(tmp_path):
+    package = tmp_path / "navbench"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "a.py").write_text("from navbench.b import thing\n")
+    (package / "b.py").write_text("def thing():\n    from navbench.a import other\n")
+    (package / "c.py").write_text("import navbench.a\n")
+    assert cycles(package) == [["navbench.a", "navbench.b"]]
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_modules_and_functions_stay_small(path):
+    lines = path.read_text(encoding="utf-8").splitlines()
+    assert len(lines) <= 500, f"{path.name} has {len(lines)} lines"
+    for node in ast.walk(ast.parse("\n".join(lines))):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            compiled = any("njit" in ast.unparse(d) for d in node.decorator_list)
+            length = node.end_lineno - node.lineno + 1
+            assert compiled or length <= 80, f"{node.name} has {length} lines"
