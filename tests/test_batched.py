@@ -121,3 +121,25 @@ def test_sb3_ppo_trains_on_the_batched_vec_env():
     assert model.num_timesteps == 256
     action, _ = model.predict(venv.reset(), deterministic=True)
     assert action.shape == (4,)
+
+
+def test_make_vec_builds_the_batched_env_with_the_spec_step_limit():
+    import gymnasium as gym
+
+    import navbench
+
+    vec = gym.make_vec(navbench.ENV_ID, num_envs=N, vectorization_mode="vector_entry_point")
+    assert isinstance(vec, BatchedNavigationEnv) and vec.num_envs == N
+    assert vec.config.max_steps == gym.spec(navbench.ENV_ID).max_episode_steps == 400
+    seeds = [11 * i + 3 for i in range(N)]
+    actions = np.random.default_rng(1).integers(0, 3, (50, N))
+    direct = BatchedNavigationEnv(N)
+    for env in (vec, direct):
+        env.reset(seed=seeds)
+    for step_actions in actions:
+        assert np.array_equal(vec.step(step_actions)[0], direct.step(step_actions)[0])
+    short = gym.make_vec(navbench.ENV_ID, 2, "vector_entry_point", max_episode_steps=5)
+    short.reset(seed=0)
+    for _ in range(4):
+        assert not short.step(np.array([1, 2]))[3].any()
+    assert short.step(np.array([1, 2]))[3].all()  # truncated at the fifth turn

@@ -67,11 +67,26 @@ def test_custom_profile_file(tmp_path):
 
 
 def test_demo_drives_the_controller_and_draws_an_episode(tmp_path, capsys):
+    from PIL import Image
+
+    from navbench.agents.scripted import GapFollower
+    from navbench.env.config import EnvConfig
+    from navbench.evaluation.episode import run_episode
+
     assert main(["demo", "--count", "4", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "reached the goal" in out
-    assert len(load_suite(tmp_path / "suite.json")) == 4
-    assert (tmp_path / "episode.png").stat().st_size > 1000
+    suite = load_suite(tmp_path / "suite.json")
+    assert [s.id for s in suite] == [f"hard-{s}" for s in range(123, 127)]
+    # The table and the tally say what the controller really did on each scenario.
+    results = [run_episode(GapFollower(EnvConfig()), s, s.seed, EnvConfig()) for s in suite]
+    for scenario, result in zip(suite, results):
+        assert f"{scenario.id:<14} {result.outcome:<10} {result.steps:>5}" in out
+    reached = sum(r.success for r in results)
+    assert f"{reached}/4 reached the goal" in out
+    # The picture is the arena, drawn with the robot's trail on it.
+    picture = Image.open(tmp_path / "episode.png")
+    assert picture.size == (768, 576)
+    assert len(picture.getcolors(maxcolors=100_000)) > 5
 
 
 @pytest.mark.parametrize(

@@ -1,5 +1,6 @@
 """The environment contract: checkers, determinism, dynamics, reward terms and the card."""
 
+import dataclasses
 import math
 import warnings
 
@@ -284,3 +285,36 @@ def test_clearance_margin_adds_a_penalty_from_the_exact_clearance():
     assert info["reward_terms"]["safety"] - info_plain["reward_terms"]["safety"] == (
         pytest.approx(-0.05)
     )
+
+
+def test_reward_weight_indices_follow_the_dataclass_fields():
+    from navbench.env import dynamics
+    from navbench.env.config import WEIGHT_FIELDS, RewardWeights
+
+    # Distinct weights: a swapped index would read another field's value.
+    weights = RewardWeights(**{name: 0.01 * (k + 1) for k, name in enumerate(WEIGHT_FIELDS)})
+    vector = weights.as_array()
+    indices = {n[3:].lower(): getattr(dynamics, n) for n in dir(dynamics) if n.startswith("_W_")}
+    assert set(indices) == set(WEIGHT_FIELDS)
+    for name, index in indices.items():
+        assert vector[index] == getattr(weights, name), name
+    # And the kernel pays each term by its own weight.
+    env = NavigationEnv(config={"reward": dataclasses.asdict(weights)})
+    env.reset(options={"scenario": box_scenario()})
+    terms = env.step(0)[4]["reward_terms"]
+    assert terms["progress"] == pytest.approx(weights.progress * 6)
+    assert terms["time"] == pytest.approx(-weights.time_forward)
+    assert terms["alignment"] == pytest.approx(weights.alignment)
+    env.step(1)
+    terms = env.step(2)[4]["reward_terms"]
+    assert terms["time"] == pytest.approx(-weights.time_turn)
+    assert terms["oscillation"] == pytest.approx(-weights.oscillation)
+
+
+def test_gymnasium_make_carries_the_spec_step_limit():
+    env = gym.make(navbench.ENV_ID)
+    assert env.spec.max_episode_steps == 400
+    env.reset(seed=1, options={"scenario": box_scenario()})
+    for step in range(1, 401):
+        _, _, terminated, truncated, _ = env.step(1)  # turning in place never ends otherwise
+        assert truncated == (step == 400) and not terminated

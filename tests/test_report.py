@@ -1,10 +1,12 @@
 """The report and the other analysis commands, end to end; the page is checked in Chromium."""
 
+import csv
 import shutil
 import tempfile
 from pathlib import Path
 
 import pytest
+from PIL import Image
 
 from navbench.cli import main
 from navbench.scenarios import generate_suite, save_suite
@@ -73,7 +75,7 @@ def test_bad_episode_files_and_empty_selections_get_clear_messages(results, tmp_
     assert not (tmp_path / "x.png").exists()
 
 
-def test_plot_commands_write_pictures(results, tmp_path):
+def test_plot_commands_write_pictures(results, tmp_path, capsys):
     suite_path, out = results
     assert (
         main(
@@ -126,8 +128,23 @@ def test_plot_commands_write_pictures(results, tmp_path):
         )
         == 0
     )
+    out_text = capsys.readouterr().out
+    rows = list(csv.DictReader((out / "episodes.csv").open()))
+    failed = {r["scenario_id"] for r in rows if r["algorithm"] == "rrt" and r["success"] != "true"}
+    assert failed  # the small budget gives real failures
+    assert f"drew {len(rows)} episode rows to {tmp_path / 'cmp.png'}" in out_text
+    assert f"drew 2 scenarios with astar, optimal to {tmp_path / 'traj.png'}" in out_text
+    assert f"drew {len(failed)} scenarios with rrt, astar to {tmp_path / 'fail.png'}" in out_text
+    sizes = {}
     for name in ("cmp.png", "traj.png", "fail.png"):
-        assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
+        picture = Image.open(tmp_path / name).convert("RGB")
+        sizes[name] = picture.size
+        # A drawn figure, not a blank canvas: many colours, most of them not white.
+        colours = picture.getcolors(maxcolors=1_000_000)
+        assert len(colours) > 50, name
+    # One panel per scenario: two scenarios side by side are wider than one.
+    if len(failed) == 1:
+        assert sizes["traj.png"][0] > sizes["fail.png"][0]
 
 
 def test_render_writes_an_animated_gif(results, tmp_path):

@@ -412,3 +412,47 @@ def test_frame_stack_feeds_the_policy_what_vec_frame_stack_fed_it_in_training(tm
     assert policy.frames == 2 and policy.model.observation_space.shape == (62,)
     result = run_episode(policy, generate_scenario("warmup", 1), 0, EnvConfig())
     assert result.steps > 0
+
+
+def test_sb3_evaluate_policy_drives_the_shipped_model_as_the_episode_loop_does():
+    import gymnasium as gym
+    from stable_baselines3.common.evaluation import evaluate_policy
+
+    import navbench
+    from navbench.agents.policies import wrap_for_model
+
+    policy = load_learned("ppo")
+    assert policy.frames == 2
+    played = []
+
+    class RecordScenario(gym.Wrapper):
+        def reset(self, **kwargs):
+            result = super().reset(**kwargs)
+            played.append(self.unwrapped.scenario)
+            return result
+
+    env = wrap_for_model(RecordScenario(gym.make(navbench.ENV_ID)), policy)
+    assert env.observation_space == policy.model.observation_space
+    env.reset(seed=5)
+    rewards, lengths = evaluate_policy(
+        policy.model, env, n_eval_episodes=3, return_episode_rewards=True, warn=False
+    )
+    # evaluate_policy resets once more before its first episode.
+    for scenario, reward, length in zip(played[1:], rewards, lengths):
+        result = run_episode(policy, scenario, 0, EnvConfig())
+        assert result.steps == length
+        assert result.reward == pytest.approx(reward, rel=1e-5)  # SB3 sums float32 rewards
+
+
+def test_run_state_round_trips_and_refuses_unknown_keys(tmp_path):
+    from navbench.training.state import RunState
+
+    state = RunState(stages=["warmup", "hard"], stage=1, timesteps=4096, best={"ratio": 1.1})
+    state.save(tmp_path, {"algo": "ppo"})
+    assert RunState.load(tmp_path) == state
+    assert RunState.load(tmp_path).difficulty == "hard"
+    blob = json.loads((tmp_path / "config.json").read_text())
+    blob["state"]["stray"] = 1
+    (tmp_path / "config.json").write_text(json.dumps(blob))
+    with pytest.raises(InputError, match="unknown key 'stray'"):
+        RunState.load(tmp_path)

@@ -1,7 +1,8 @@
 """The results schema: one definition of an episode row, and the summary row's columns.
 
 An episode row is one (method, scenario) run; :class:`EpisodeRow` lists its columns in file
-order, the DESIGN columns first and navbench's own after them (``docs/results.md`` describes each).
+order: the design's columns first, navbench's own after them (``docs/results.md`` describes
+each).
 The runner builds rows with it, the records module writes them, and the reader, the
 statistics and the report take their column names from it, so the schema is spelled out once.
 """
@@ -39,7 +40,7 @@ class EpisodeRow:
     total_turning: float | None
     config_hash: str
     navbench_version: str
-    # navbench's own columns follow the DESIGN ones.
+    # navbench's own columns follow the design's.
     collision_checks: int | None
     planned_ratio: float | None
     optimal_lower_bound: float | None

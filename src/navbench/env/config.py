@@ -1,6 +1,6 @@
 """Configuration of the navigation environment: dynamics, sensing, reward and episode length.
 
-Defaults are the thesis reference implementation's (DESIGN §2). Arena size and the robot's and
+Defaults are the thesis reference implementation's (docs/design.md). Arena size and the robot's and
 goal's radii live on the scenario (they are part of what makes two methods' runs comparable);
 the values here are what the scenario generator uses when it makes new maps.
 """

@@ -46,7 +46,7 @@ class NavigationEnv(gym.Env):
     or given as a :class:`~navbench.scenarios.Scenario`. It starts near the left wall and must
     reach the goal disc (radius 18 px) near the right wall. Coordinates are pixels, x right,
     y down; heading 0 points along +x and angles are radians. This is the environment of the
-    thesis reference implementation, with its flaws fixed (see DESIGN §3 and §8).
+    thesis reference implementation, with its flaws fixed (see docs/design.md).
 
     ## Action Space
 

@@ -85,7 +85,7 @@ class Profile:
         }
 
 
-#: The thesis difficulty profiles (DESIGN §3).
+#: The thesis difficulty profiles (docs/design.md).
 PROFILES: dict[str, Profile] = {
     "warmup": Profile("warmup", 4, (36, 84), (60, 144), 44),
     "medium": Profile("medium", 6, (42, 108), (72, 192), 48),
