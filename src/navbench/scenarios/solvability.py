@@ -7,8 +7,8 @@ form a free rectangle, so the straight segment between their centres is a collis
 a chain of such cells from the start's cell to a cell whose centre lies in the goal disc is
 therefore a real path for the disc. The test is sound (it never calls an unsolvable map
 solvable) but conservative: a gap narrower than the disc's diameter plus about two cells may be
-missed. With every gap at least ``min_margin`` wide (docs/design.md) and a 4 px grid, every generated
-map with a path is proven.
+missed. With every gap at least ``min_margin`` wide (docs/design.md) and a 4 px grid, every
+generated map with a path is proven.
 
 The exact visibility-graph solver (a later planner) gives the shortest path itself; this check
 only has to be fast, because it runs on every newly generated map.
