@@ -79,7 +79,7 @@ def _optimal(options: MethodOptions) -> Any:
 
 
 def _ompl(
-    name: str, ompl_class: str, summary: str, budget: int = 3000, roadmap: bool = False
+    name: str, ompl_class: str, summary: str, budget: int | None = None, roadmap: bool = False
 ) -> MethodSpec:
     """A row of the OMPL table: ``ompl.geometric.<ompl_class>`` behind the planner protocol."""
 

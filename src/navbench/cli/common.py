@@ -90,11 +90,12 @@ def method_options(args: argparse.Namespace) -> Any:
     return MethodOptions(model=str(model) if model is not None else None)
 
 
-def algorithm_help() -> str:
-    """``--algo``'s help: every registered method, plug-ins included."""
+def algorithm_help(count: int | None = None) -> str:
+    """``--algo``'s help: every registered method, plug-ins included (``count=1``: one)."""
     from navbench.registry import method_names
 
-    return "comma-separated, of: " + ", ".join(method_names())
+    lead = "one of" if count == 1 else "comma-separated, of"
+    return f"{lead}: {', '.join(method_names())}"
 
 
 def draw(scenario: Any, pose: Any = None, trail: Any = ()) -> Any:

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from navbench.cli.common import method_options, print_help, scenario_at
+from navbench.cli.common import algorithm_help, method_options, print_help, scenario_at
 from navbench.config import InputError
 
 
@@ -25,7 +25,7 @@ def add_commands(commands: Any) -> None:
     trajectory = plots.add_parser("trajectory", help="methods' paths on scenarios of a suite")
     trajectory.add_argument("--scenarios", type=Path, required=True, help="suite file")
     trajectory.add_argument("--index", default="0", help="scenario indices, e.g. 0 or 0,3,7")
-    trajectory.add_argument("--algo", default="astar,optimal", help="comma-separated methods")
+    trajectory.add_argument("--algo", default="astar,optimal", help=algorithm_help())
     trajectory.add_argument(
         "--failures-of",
         metavar="ALGO",
@@ -39,7 +39,7 @@ def add_commands(commands: Any) -> None:
     plot.set_defaults(run=lambda _args: print_help(plot))
 
     render = commands.add_parser("render", help="animate one episode into a GIF")
-    render.add_argument("--algo", required=True, help="the method to run")
+    render.add_argument("--algo", required=True, help=f"the method to run, {algorithm_help(1)}")
     render.add_argument("--scenarios", type=Path, required=True, help="suite file")
     render.add_argument("--index", type=int, default=0)
     render.add_argument("--model", type=Path, help="model file of a learned method")

@@ -9,6 +9,7 @@ from typing import Any
 
 from navbench.cli.common import (
     add_generation_options,
+    algorithm_help,
     draw,
     method_options,
     profile_of,
@@ -33,7 +34,7 @@ def add_commands(commands: Any) -> None:
     demo.set_defaults(run=run_demo)
 
     watch = commands.add_parser("watch", help="watch a method drive, live in a window")
-    watch.add_argument("--algo", required=True)
+    watch.add_argument("--algo", required=True, help=f"the method to watch, {algorithm_help(1)}")
     watch.add_argument("--difficulty", default="hard")
     watch.add_argument("--seed", type=int, default=123)
     watch.add_argument("--episodes", type=int, default=1)

@@ -63,8 +63,9 @@ NEAR_SLACK = 48.0
 
 @numba.njit(cache=True)
 def _near_reach(i, geom, params):
-    """Distance from the anchor within which every rectangle that can matter this step lies:
-    the ray range (rays), the step and the radius (the swept disc), plus the slack."""
+    """Distance from the anchor within which the near set holds every rectangle: the ray range
+    (rays), the step and the radius (the swept disc), and twice the slack (the robot may be a
+    slack away from the anchor, and the other slack keeps the clearance's fallback rare)."""
     return params[_P_RANGE] + params[_P_FORWARD] + geom[i, 2] + 2.0 * NEAR_SLACK
 
 

@@ -47,14 +47,14 @@ class OmplPlanner:
         name: str,
         ompl_class: str,
         simplify: bool = False,
-        default_budget: int = DEFAULT_BUDGET,
+        default_budget: int | None = None,
         roadmap: bool = False,
     ) -> None:
         self.name = name
         self.ompl_class = ompl_class
         """Attribute of ``ompl.geometric`` that builds the planner."""
         self.simplify = bool(simplify)
-        self.default_budget = default_budget
+        self.default_budget = DEFAULT_BUDGET if default_budget is None else default_budget
         self.roadmap = roadmap
         """Grow a roadmap and answer the query on this thread (PRM*: see its module)."""
         # Compile the validity checker here, once, rather than in every forked query.

@@ -98,6 +98,10 @@ def trainable() -> tuple[str, ...]:
     )
 
 
+def _has_policy_network(algo: str) -> bool:
+    return "policy_layers" in {f.name for f in dataclasses.fields(hyperparams_class(algo))}
+
+
 def hyperparams_class(algo: str) -> type:
     """The hyperparameter dataclass of the trainable method ``algo``."""
     if algo not in trainable():
@@ -163,8 +167,12 @@ class TrainConfig:
                 raise InputError(f"{name} must be at least 1, got {getattr(self, name)}")
         if self.demonstrations < 0:
             raise InputError(f"demonstrations must be at least 0, got {self.demonstrations}")
-        if self.demonstrations and self.algo == "dqn":
-            raise InputError("demonstrations warm-start a policy network: ppo or a2c, not dqn")
+        with_policy = [n for n in trainable() if _has_policy_network(n)]
+        if self.demonstrations and self.algo not in with_policy:
+            raise InputError(
+                f"demonstrations warm-start a policy network: {' or '.join(with_policy)}, "
+                f"not {self.algo}"
+            )
         if not 0 <= self.curriculum_threshold <= 1:
             raise InputError(
                 f"curriculum_threshold must be in [0, 1], got {self.curriculum_threshold}"
