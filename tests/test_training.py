@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 from navbench.cli import main
@@ -57,8 +58,16 @@ def test_unknown_keys_and_wrong_types_are_errors_naming_the_key(tmp_path):
 @pytest.mark.parametrize("algo", ["ppo", "a2c", "dqn"])
 def test_each_algorithm_trains_briefly_and_evaluates(algo, tmp_path):
     path = train(tiny_config(algo), tmp_path / algo, progress_bar=False)
+    assert path.name == "model.pt"
     policy = load_learned(algo, path)
-    assert policy.model.num_timesteps >= 256
+    # The weights-only file acts exactly as the archive SB3 saved.
+    archive = load_learned(algo, tmp_path / algo / "model.zip", trust=True)
+    assert archive.model.num_timesteps >= 256
+    observations = np.random.default_rng(0).uniform(0, 1, (500, 31)).astype(np.float32)
+    assert np.array_equal(
+        policy.model.predict(observations, deterministic=True)[0],
+        archive.model.predict(observations, deterministic=True)[0],
+    )
     result = run_episode(policy, load_suite_scenario(), 0, EnvConfig())
     assert result.outcome in {"goal", "collision", "timeout"}
     assert result.decision_time_s > 0
@@ -81,7 +90,8 @@ def test_resume_continues_with_the_step_count_intact(tmp_path):
     with pytest.raises(InputError, match="already holds a run"):
         train(tiny_config("ppo", steps=512), run, progress_bar=False)
     path = train(tiny_config("ppo", steps=512), run, resume=True, progress_bar=False)
-    model = load_learned("ppo", path).model
+    assert path == run / "model.pt"
+    model = load_learned("ppo", run / "model.zip", trust=True).model
     assert model.num_timesteps == 512
     state = json.loads((run / "config.json").read_text())["state"]
     assert state["timesteps"] == 512 and state["resumes"] == 1
@@ -160,8 +170,11 @@ def test_bad_model_files_get_clear_errors(tmp_path):
     with pytest.raises(InputError, match="no such model file"):
         load_learned("ppo", tmp_path / "missing.zip")
     (tmp_path / "junk.zip").write_bytes(b"not a model")
-    with pytest.raises(InputError, match="not a Stable-Baselines3 model"):
+    with pytest.raises(InputError, match="not a model"):
         load_learned("ppo", tmp_path / "junk.zip")
+    (tmp_path / "junk.pt").write_bytes(b"not a model")
+    with pytest.raises(InputError, match="not a navbench.policy/1 policy file"):
+        load_learned("ppo", tmp_path / "junk.pt")
     narrow = tiny_config("ppo", extra=["env.n_rays=12"])
     path = train(narrow, tmp_path / "narrow", progress_bar=False)
     with pytest.raises(
@@ -238,7 +251,7 @@ def test_goal_frame_features_rotate_the_goal_into_the_robot_frame(tmp_path):
         progress_bar=False,
     )
     policy = load_learned("ppo", path)
-    assert isinstance(policy.model.policy.features_extractor, GoalFrameFeatures)
+    assert isinstance(policy.model.features_extractor, GoalFrameFeatures)
     with pytest.raises(InputError, match="features must be one of"):
         tiny_config("ppo", extra=["hyperparams.features=pixels"])
 
@@ -456,3 +469,52 @@ def test_run_state_round_trips_and_refuses_unknown_keys(tmp_path):
     (tmp_path / "config.json").write_text(json.dumps(blob))
     with pytest.raises(InputError, match="unknown key 'stray'"):
         RunState.load(tmp_path)
+
+
+def test_model_files_cannot_run_code(tmp_path):
+    """A crafted SB3 archive, or a .pt holding a pickled object, runs nothing when loaded."""
+    import pickle
+    import zipfile
+
+    import torch
+
+    marker = tmp_path / "pwned"
+
+    class Payload:
+        def __reduce__(self):
+            return (open, (str(marker), "w"))
+
+    shipped = load_learned("ppo")
+    crafted = tmp_path / "crafted.zip"
+    with zipfile.ZipFile(crafted, "w") as archive:
+        archive.writestr("data", pickle.dumps(Payload()))
+        archive.writestr("policy.pth", b"")
+    with pytest.raises(InputError, match="--trust-model"):
+        load_learned("ppo", crafted)
+    assert not marker.exists()
+    crafted_pt = tmp_path / "crafted.pt"
+    torch.save(
+        {"format": "navbench.policy/1", "description": Payload(), "state_dict": {}}, crafted_pt
+    )
+    with pytest.raises(InputError, match="not a navbench.policy/1 policy file"):
+        load_learned("ppo", crafted_pt)
+    assert not marker.exists()
+    # A description may only name the classes navbench builds.
+    blob = torch.load(shipped.path, weights_only=True)
+    description = json.loads(blob["description"])
+    description["activation"] = "os.system"
+    blob["description"] = json.dumps(description)
+    torch.save(blob, tmp_path / "renamed.pt")
+    with pytest.raises(InputError, match="unknown part"):
+        load_learned("ppo", tmp_path / "renamed.pt")
+
+
+def test_evaluate_refuses_an_archive_without_trust_and_warns_with_it(tmp_path, capsys):
+    path = train(tiny_config("ppo"), tmp_path / "run", progress_bar=False)
+    args = ["evaluate", "--algo", "ppo", "--model", str(path.with_suffix(".zip"))]
+    args += ["--difficulty", "warmup", "--episodes", "1", "--no-progress"]
+    assert main([*args, "--out", str(tmp_path / "refused")]) == 2
+    assert "--trust-model" in capsys.readouterr().err
+    assert not (tmp_path / "refused").exists()
+    assert main([*args, "--out", str(tmp_path / "trusted"), "--trust-model"]) == 0
+    assert "warning: --trust-model" in capsys.readouterr().err

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.config import InputError
-from navbench.schema import REQUIRED_COLUMNS
+from navbench.schema import NUMERIC_COLUMNS, REQUIRED_COLUMNS
 
 
 def write_atomic(path: Path, text: str) -> Path:
@@ -34,6 +34,102 @@ def write_atomic(path: Path, text: str) -> Path:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def _nearest_existing(path: Path) -> Path:
+    """``path`` or its nearest ancestor that exists."""
+    path = Path(os.path.abspath(path))
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
+
+
+def _probe_writable(folder: Path, what: str) -> None:
+    """Refuse a folder nothing can be created in: read-only, immutable, or on a read-only mount
+    (a test file is made and removed, since permission bits do not bind root)."""
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".navbench-probe-", dir=folder)
+    except OSError as exc:
+        raise InputError(f"{what}: cannot write in {folder}: {exc.strerror or exc}") from None
+    os.close(fd)
+    os.unlink(probe)
+
+
+def check_output_file(path: Path, what: str, suffixes: tuple[str, ...] = ()) -> None:
+    """Refuse, before any work, an output file that cannot be written: a folder, a path under
+    a file, a folder that cannot be written in, or (with ``suffixes``) another file type.
+
+    Args:
+        path: The file to be written.
+        what: The option or input that named it, for the message (``-o``, ``--csv``).
+        suffixes: The accepted endings, lower case with the dot; empty accepts any.
+    """
+    path = Path(path)
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise InputError(
+            f"{what} {path}: the file type {path.suffix or '(none)'!r} is not one of "
+            f"{', '.join(suffixes)}"
+        )
+    if path.is_dir():
+        raise InputError(f"{what} {path} is a folder; give a file name")
+    existing = _nearest_existing(path.parent)
+    if not existing.is_dir():
+        raise InputError(f"{what} {path} lies under {existing}, which is a file, not a folder")
+    _probe_writable(existing, f"{what} {path}")
+
+
+def check_output_folder(path: Path, what: str) -> None:
+    """Refuse, before any work, an output folder that is a file, lies under a file, or cannot
+    be written in."""
+    path = Path(path)
+    existing = _nearest_existing(path)
+    if not existing.is_dir():
+        where = (
+            "is a file"
+            if existing == Path(os.path.abspath(path))
+            else f"lies under {existing}, a file"
+        )
+        raise InputError(f"{what} {path} {where}, not a folder")
+    _probe_writable(existing, f"{what} {path}")
+
+
+def figure_suffixes() -> tuple[str, ...]:
+    """The file endings matplotlib can write a figure as."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return tuple(f".{ext}" for ext in FigureCanvasBase.get_supported_filetypes())
+
+
+def safe_file_name(text: str) -> str:
+    """``text`` (a difficulty, a variation, a label) as one file name: every character but
+    letters, digits, ``.``, ``_`` and ``-`` becomes ``-``, and it cannot start with a dot, so
+    it never names a folder above or a hidden file."""
+    name = "".join(c if c.isascii() and (c.isalnum() or c in "._-") else "-" for c in text)
+    return name.lstrip(".") or "unnamed"
+
+
+def inside(folder: Path, name: str) -> Path:
+    """``folder / name``, refused if it would resolve outside ``folder``."""
+    path = Path(folder) / name
+    if not path.resolve().is_relative_to(Path(folder).resolve()):
+        raise InputError(f"{name!r} would be written outside {folder}")
+    return path
+
+
+#: A spreadsheet runs a cell that starts with one of these as a formula.
+_FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def escape_cell(text: str) -> str:
+    """A text cell as written to CSV: one a spreadsheet would run as a formula gets a leading
+    ``'`` (OWASP's advice), which :func:`unescape_cell` removes again."""
+    return "'" + text if text.startswith(_FORMULA_STARTS) else text
+
+
+def unescape_cell(text: str) -> str:
+    if text.startswith("'") and text[1:].startswith(_FORMULA_STARTS):
+        return text[1:]
+    return text
 
 
 def save_figure(fig: Any, path: Path) -> None:
@@ -62,9 +158,12 @@ def load_episodes(path: str, difficulty: str | None = None) -> list[dict[str, An
         raise InputError(f"{path}: no such episodes file") from None
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: not a CSV episodes file: {exc}") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the episodes file: {exc.strerror or exc}") from None
     missing = [c for c in REQUIRED_COLUMNS if c not in frame.columns]
     if missing:
         raise InputError(f"{path}: missing columns {', '.join(missing)}")
+    _check_cells(frame, path)
     available = sorted(frame["difficulty"].astype(str).unique())
     if difficulty is not None:
         frame = frame[frame["difficulty"].astype(str) == difficulty]
@@ -75,5 +174,33 @@ def load_episodes(path: str, difficulty: str | None = None) -> list[dict[str, An
     frame = frame.astype(object).where(frame.notna(), None)
     rows = frame.to_dict("records")
     for r in rows:
-        r["success"] = str(r["success"]).lower() in ("true", "1")
+        r["success"] = str(r["success"]).lower() in ("true", "1", "1.0")
+        for key, value in r.items():
+            if isinstance(value, str):
+                r[key] = unescape_cell(value)
     return rows
+
+
+def _check_cells(frame: Any, path: str) -> None:
+    """Refuse text in a numeric column, and a success that is neither true nor false, naming
+    the file's line and the column."""
+    import pandas as pd
+
+    flags = frame["success"].astype(str).str.lower()
+    bad = ~flags.isin(("true", "false", "1", "0", "1.0", "0.0"))
+    if bad.any():
+        index = int(bad.to_numpy().nonzero()[0][0])
+        value = frame["success"].iloc[index]
+        raise InputError(f"{path} line {index + 2}, column success: {value!r} is not true or false")
+
+    for column in NUMERIC_COLUMNS:
+        if column not in frame.columns or frame[column].dtype.kind in "biuf":
+            continue
+        values = frame[column]
+        numbers = pd.to_numeric(values, errors="coerce")
+        bad = values.notna() & numbers.isna()
+        if bad.any():
+            index = int(bad.to_numpy().nonzero()[0][0])
+            raise InputError(
+                f"{path} line {index + 2}, column {column}: {values.iloc[index]!r} is not a number"
+            )

@@ -45,6 +45,9 @@ class MethodOptions:
     """OMPL planners: shortcut and smooth the path after planning."""
     model: str | None = None
     """Learned policies: the model file (default: the model navbench ships)."""
+    trust_model: bool = False
+    """Learned policies: also load Stable-Baselines3 archives, which are unpickled and so can
+    run code (the user's ``--trust-model``; a benchmark file cannot set it)."""
 
 
 @dataclass(frozen=True)
@@ -93,24 +96,24 @@ def _ompl(
 
 def _learned(name: str, sb3_class: str, summary: str) -> MethodSpec:
     def build(options: MethodOptions) -> Any:
-        return _load_policy(name, options.model)
+        return _load_policy(name, options.model, options.trust_model)
 
     return MethodSpec(name, "learned", summary, build, sb3_class=sb3_class)
 
 
 @functools.lru_cache(maxsize=8)
-def _load_policy(name: str, model: str | None) -> Any:
+def _load_policy(name: str, model: str | None, trust: bool) -> Any:
     """Load each model once per process (a worker runs many scenarios with it)."""
-    return load_learned(name, model)
+    return load_learned(name, model, trust=trust)
 
 
-def load_learned(name: str, path: Any = None, config: Any = None) -> Any:
+def load_learned(name: str, path: Any = None, config: Any = None, trust: bool = False) -> Any:
     """The learned method ``name`` with the model at ``path`` (default: the shipped one), its
-    spaces checked against the environment of ``config``
-    (:func:`navbench.agents.policies.load_policy`)."""
+    spaces checked against the environment of ``config``; a Stable-Baselines3 archive only with
+    ``trust`` (:func:`navbench.agents.policies.load_policy`)."""
     from navbench.agents.policies import load_policy
 
-    return load_policy(name, sb3_class(name), path, config)
+    return load_policy(name, sb3_class(name), path, config, trust)
 
 
 #: The built-in methods, in the order summaries list them.

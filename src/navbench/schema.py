@@ -54,6 +54,11 @@ class EpisodeRow:
 
 EPISODE_COLUMNS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(EpisodeRow))
 
+#: Columns that hold numbers (or nothing): a reader refuses any other text in them.
+NUMERIC_COLUMNS: tuple[str, ...] = tuple(
+    f.name for f in dataclasses.fields(EpisodeRow) if str(f.type).split(" |")[0] in ("int", "float")
+)
+
 #: Columns that hold wall-clock measurements: the only ones two identical runs may differ in.
 TIMING_COLUMNS = ("planning_time_s", "decision_time_s")
 

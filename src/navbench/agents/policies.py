@@ -11,6 +11,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from navbench.agents import weights
 from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import observation_space
@@ -19,7 +20,7 @@ from navbench.env.navigation import observation_space
 def shipped_model(algo: str = "ppo") -> Path:
     """The model navbench ships for ``algo`` (trained by ``navbench train``; see its
     ``.json`` beside it for the command, configuration and training curve)."""
-    return Path(str(resources.files("navbench") / "models" / f"{algo}_hard.zip"))
+    return Path(str(resources.files("navbench") / "models" / f"{algo}_hard{weights.SUFFIX}"))
 
 
 class FrameStack:
@@ -70,34 +71,66 @@ class LearnedPolicy:
 
 
 def load_policy(
-    algo: str, model_class: Any, path: str | Path | None = None, config: EnvConfig | None = None
+    algo: str,
+    model_class: Any,
+    path: str | Path | None = None,
+    config: EnvConfig | None = None,
+    trust: bool = False,
 ) -> LearnedPolicy:
-    """Load the ``algo`` model at ``path`` (default: the shipped one) as a ``model_class``
-    (the Stable-Baselines3 class the registry names for it) and check its spaces.
+    """Load the ``algo`` policy at ``path`` (default: the shipped one) and check its spaces.
+
+    A weights-only file (``.pt``, :mod:`navbench.agents.weights`) is always safe to load. A
+    Stable-Baselines3 ``.zip`` is unpickled, which can run code, so it is loaded (as a
+    ``model_class``, the SB3 class the registry names) only with ``trust``.
 
     Raises:
-        InputError: when the file is missing or not a model, or when its observation or action
-            space differs from the environment's (both are named).
+        InputError: when the file is missing or not a policy, a ``.zip`` without ``trust``, or
+            when its observation or action space differs from the environment's (both named).
     """
     import torch
-    from gymnasium import spaces
 
     # One observation at a time through a small network: extra threads only cost (and two
     # workers' thread pools would fight over two cores).
     torch.set_num_threads(1)
 
     path = Path(path) if path is not None else shipped_model(algo)
-    if not path.exists():
+    if not path.is_file():
         hint = "" if path != shipped_model(algo) else " (navbench ships no model for it)"
         raise InputError(f"{path}: no such model file{hint}; train one with navbench train")
-    if not zipfile.is_zipfile(path):
-        raise InputError(f"{path}: not a Stable-Baselines3 model (not a zip archive)")
+    # A weights-only file is a zip archive too (torch.save's format): its name decides.
+    if path.suffix == weights.SUFFIX:
+        model = weights.load_weights(path, algo)
+    elif zipfile.is_zipfile(path):
+        model = _load_archive(path, algo, model_class, trust)
+    else:
+        raise InputError(
+            f"{path}: not a model: navbench loads {weights.FORMAT} files ({weights.SUFFIX}) "
+            "and, with --trust-model, Stable-Baselines3 archives (.zip)"
+        )
+    frames = _check_spaces(model, path, config)
+    return LearnedPolicy(algo, model, path, frames)
+
+
+def _load_archive(path: Path, algo: str, model_class: Any, trust: bool) -> Any:
+    if not trust:
+        raise InputError(
+            f"{path} is a Stable-Baselines3 archive, and loading one unpickles it, which can run "
+            f"any code. Use its weights-only {weights.SUFFIX} file (navbench train writes one "
+            "beside every model), or pass --trust-model if you made the file or trust its "
+            "source"
+        )
     try:
         # Evaluation needs the weights, not the training schedules, whose pickles name
         # the module that defined them (which may since have moved).
-        model = model_class.load(path, device="cpu", custom_objects=_INFERENCE_ONLY)
+        return model_class.load(path, device="cpu", custom_objects=_INFERENCE_ONLY)
     except Exception as exc:  # any failure to load is the file's fault
         raise InputError(f"{path}: cannot load it as a {algo} model: {exc}") from None
+
+
+def _check_spaces(model: Any, path: Path, config: EnvConfig | None) -> int:
+    """The model's frame stack, after checking its spaces against the environment's."""
+    from gymnasium import spaces
+
     single = observation_space(config or EnvConfig())
     frames = max(1, model.observation_space.shape[0] // single.shape[0])
     expected_obs = stacked_space(single, frames)
@@ -108,7 +141,7 @@ def load_policy(
             f"{_brief(model.observation_space)} vs {_brief(expected_obs)}, action "
             f"{_brief(model.action_space)} vs {_brief(expected_act)}"
         )
-    return LearnedPolicy(algo, model, path, frames)
+    return frames
 
 
 #: Objects of a saved model that only training uses, replaced on loading for evaluation.

@@ -34,7 +34,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"navbench: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("navbench: interrupted", file=sys.stderr)
+        hint = ""
+        if hasattr(args, "resume"):
+            hint = (
+                "; every scenario finished so far is kept: run the same command with --resume "
+                "to continue"
+            )
+        print(f"navbench: interrupted{hint}", file=sys.stderr)
         return 130
 
 

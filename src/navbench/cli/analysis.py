@@ -6,14 +6,16 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from navbench.cli.common import method_options
+from navbench.cli.common import add_model_options, method_options
+from navbench.config import InputError
+from navbench.io import check_output_file
 
 
 def add_commands(commands: Any) -> None:
     report = commands.add_parser("report", help="write a self-contained HTML report")
     report.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
     report.add_argument("--scenarios", type=Path, help="the suite file the rows were run on")
-    report.add_argument("--model", type=Path, help="model file of a learned method")
+    add_model_options(report, "model file of a learned method")
     report.add_argument("--max-failures", type=int, default=12)
     report.add_argument("-o", "--output", type=Path, default=Path("results/report.html"))
     report.set_defaults(run=run_report)
@@ -29,6 +31,9 @@ def run_report(args: argparse.Namespace) -> int:
     from navbench.report.figures import write_report
     from navbench.scenarios import load_suite
 
+    check_output_file(args.output, "-o")
+    if args.max_failures < 0:
+        raise InputError(f"--max-failures must be 0 or more, got {args.max_failures}")
     rows = load_episodes(str(args.episodes))
     suite = load_suite(args.scenarios).scenarios if args.scenarios else None
     drawn = write_report(

@@ -6,8 +6,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from navbench.cli.common import progress_bar
+from navbench.cli.common import progress_bar, trust_model
 from navbench.config import InputError
+from navbench.io import check_output_folder
 
 
 def add_commands(commands: Any) -> None:
@@ -29,6 +30,12 @@ def add_commands(commands: Any) -> None:
         action="store_true",
         help="continue an interrupted benchmark into the same --out",
     )
+    benchmark.add_argument(
+        "--trust-model",
+        action="store_true",
+        help="let the file's model be a Stable-Baselines3 .zip, which is unpickled and so can "
+        "run any code (a benchmark file cannot grant this itself)",
+    )
     benchmark.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     benchmark.set_defaults(run=run_benchmark_command)
 
@@ -40,7 +47,9 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
     from navbench.report.figures import write_report
     from navbench.report.summary import markdown_table
 
+    check_output_folder(args.out, "--out")
     spec, base = load_spec(args.file)
+    trusted = trust_model(args)
     workers = args.workers if args.workers is not None else spec.workers
     if workers < 1:
         raise InputError(f"--workers must be at least 1, got {workers}")
@@ -54,12 +63,13 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
         backend=args.backend,
         address=args.address,
         on_skip=lambda label: print(f"{label}: already complete"),
+        trust_model=trusted,
     )
     write_report(
         rows,
         args.out / "episodes.csv",
         args.out / "report.html",
-        MethodOptions(model=spec.model),
+        MethodOptions(model=spec.model, trust_model=trusted),
         figures_folder=args.out / "figures",
         title="navbench benchmark",
     )

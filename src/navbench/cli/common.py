@@ -61,10 +61,13 @@ def read_config_file(path: Path, section: str | None = None) -> dict[str, Any]:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not UTF-8 text: {exc}") from None
+    kind = path.suffix.lstrip(".") or "TOML"
     try:
         data = json.loads(text) if path.suffix == ".json" else tomllib.loads(text)
-    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise InputError(f"{path}: not valid {path.suffix.lstrip('.') or 'TOML'}: {exc}") from None
+    except (ValueError, RecursionError) as exc:  # the parsers' errors, deep nesting included
+        raise InputError(f"{path}: not valid {kind}: {str(exc)[:200]}") from None
     if not isinstance(data, dict):
         raise InputError(f"{path}: must hold a mapping of keys to values")
     if section is not None and isinstance(data.get(section), dict):
@@ -82,12 +85,37 @@ def scenario_at(suite: Any, index: int, path: Path) -> Any:
     return suite[index]
 
 
+def add_model_options(parser: argparse.ArgumentParser, help_text: str) -> None:
+    """``--model`` and ``--trust-model``, for commands that run learned methods."""
+    parser.add_argument("--model", type=Path, help=help_text)
+    parser.add_argument(
+        "--trust-model",
+        action="store_true",
+        help="also load Stable-Baselines3 .zip archives, which are unpickled and so can run "
+        "any code: only for files you made or trust",
+    )
+
+
+def trust_model(args: argparse.Namespace) -> bool:
+    """The user's ``--trust-model``, with the warning it deserves."""
+    trusted = bool(getattr(args, "trust_model", False))
+    if trusted:
+        print(
+            "navbench: warning: --trust-model: Stable-Baselines3 archives will be unpickled, "
+            "which runs any code they hold",
+            file=sys.stderr,
+        )
+    return trusted
+
+
 def method_options(args: argparse.Namespace) -> Any:
-    """The methods' options of a command that takes only ``--model``."""
+    """The methods' options of a command that takes only ``--model`` and ``--trust-model``."""
     from navbench.registry import MethodOptions
 
     model = getattr(args, "model", None)
-    return MethodOptions(model=str(model) if model is not None else None)
+    return MethodOptions(
+        model=str(model) if model is not None else None, trust_model=trust_model(args)
+    )
 
 
 def algorithm_help(count: int | None = None) -> str:

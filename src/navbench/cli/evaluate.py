@@ -6,8 +6,16 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from navbench.cli.common import add_generation_options, algorithm_help, profile_of, progress_bar
+from navbench.cli.common import (
+    add_generation_options,
+    add_model_options,
+    algorithm_help,
+    profile_of,
+    progress_bar,
+    trust_model,
+)
 from navbench.config import InputError
+from navbench.io import check_output_file, check_output_folder
 
 
 def add_commands(commands: Any) -> None:
@@ -49,9 +57,7 @@ def add_commands(commands: Any) -> None:
     evaluate.add_argument(
         "--simplify", action="store_true", help="OMPL planners: simplify the path after planning"
     )
-    evaluate.add_argument(
-        "--model", type=Path, help="ppo, a2c, dqn: the model file (default: the shipped model)"
-    )
+    add_model_options(evaluate, "learned methods: the model file, .pt (default: the shipped model)")
     evaluate.add_argument(
         "--resume", action="store_true", help="continue an interrupted run of the same command"
     )
@@ -66,6 +72,9 @@ def run_evaluate(args: argparse.Namespace) -> int:
     from navbench.report.summary import summary_rows_table
     from navbench.scenarios import generate_suite, load_suite
 
+    check_output_folder(args.out, "--out")
+    if args.csv is not None:
+        check_output_file(args.csv, "--csv")
     algorithms = parse_algorithms(args.algo)
     if args.workers < 1:
         raise InputError(f"--workers must be at least 1, got {args.workers}")
@@ -77,6 +86,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
         corner_cutting=args.corner_cutting,
         simplify=args.simplify,
         model=str(args.model) if args.model is not None else None,
+        trust_model=trust_model(args),
     )
     episodes_path = args.out / "episodes.csv"
     summary_path = args.csv or args.out / "baselines.csv"

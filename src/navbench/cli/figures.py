@@ -6,8 +6,15 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from navbench.cli.common import algorithm_help, method_options, print_help, scenario_at
+from navbench.cli.common import (
+    add_model_options,
+    algorithm_help,
+    method_options,
+    print_help,
+    scenario_at,
+)
 from navbench.config import InputError
+from navbench.io import check_output_file, figure_suffixes
 
 
 def add_commands(commands: Any) -> None:
@@ -33,7 +40,7 @@ def add_commands(commands: Any) -> None:
     )
     trajectory.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
     trajectory.add_argument("--max", type=int, default=6, help="at most this many scenarios")
-    trajectory.add_argument("--model", type=Path, help="model file of a learned method")
+    add_model_options(trajectory, "model file of a learned method")
     trajectory.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
     trajectory.set_defaults(run=run_plot_trajectory)
     plot.set_defaults(run=lambda _args: print_help(plot))
@@ -42,7 +49,7 @@ def add_commands(commands: Any) -> None:
     render.add_argument("--algo", required=True, help=f"the method to run, {algorithm_help(1)}")
     render.add_argument("--scenarios", type=Path, required=True, help="suite file")
     render.add_argument("--index", type=int, default=0)
-    render.add_argument("--model", type=Path, help="model file of a learned method")
+    add_model_options(render, "model file of a learned method")
     render.add_argument("--fps", type=int, default=20)
     render.add_argument("-o", "--output", type=Path, required=True, help="GIF file")
     render.set_defaults(run=run_render)
@@ -52,6 +59,7 @@ def run_plot_comparison(args: argparse.Namespace) -> int:
     from navbench.io import load_episodes, save_figure
     from navbench.plots.comparison import comparison_figure
 
+    check_output_file(args.output, "-o", figure_suffixes())
     rows = load_episodes(str(args.episodes), args.difficulty)
     title = f"navbench comparison — {args.difficulty or 'all difficulties'}"
     fig, _ = comparison_figure(rows, title)
@@ -64,6 +72,7 @@ def run_plot_training(args: argparse.Namespace) -> int:
     from navbench.io import save_figure
     from navbench.plots.training import find_runs, training_figure
 
+    check_output_file(args.output, "-o", figure_suffixes())
     fig, _ = training_figure(args.logdir)
     save_figure(fig, args.output)
     print(f"drew {len(find_runs(args.logdir))} runs to {args.output}")
@@ -99,6 +108,9 @@ def run_plot_trajectory(args: argparse.Namespace) -> int:
     from navbench.registry import parse_algorithms
     from navbench.scenarios import load_suite
 
+    check_output_file(args.output, "-o", figure_suffixes())
+    if args.max < 1:
+        raise InputError(f"--max must be at least 1, got {args.max}")
     algorithms = parse_algorithms(args.algo)
     suite = load_suite(args.scenarios)
     chosen = _chosen_scenarios(args, suite)
@@ -117,11 +129,12 @@ def run_render(args: argparse.Namespace) -> int:
     from navbench.registry import make_method, parse_algorithms
     from navbench.scenarios import load_suite
 
+    check_output_file(args.output, "-o", (".gif",))
+    if args.fps < 1:
+        raise InputError(f"--fps must be a positive number of frames per second, got {args.fps}")
     (algorithm,) = parse_algorithms(args.algo)[:1]
     suite = load_suite(args.scenarios)
     scenario = scenario_at(suite, args.index, args.scenarios)
-    if args.output.suffix.lower() != ".gif":
-        raise InputError(f"{args.output}: the animation is written as GIF; name it *.gif")
     frames: list[Any] = []
     result = run_episode(
         make_method(algorithm, method_options(args)),

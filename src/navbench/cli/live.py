@@ -9,12 +9,14 @@ from typing import Any
 
 from navbench.cli.common import (
     add_generation_options,
+    add_model_options,
     algorithm_help,
     draw,
     method_options,
     profile_of,
     save_png,
 )
+from navbench.io import check_output_folder
 
 
 def add_commands(commands: Any) -> None:
@@ -38,7 +40,7 @@ def add_commands(commands: Any) -> None:
     watch.add_argument("--difficulty", default="hard")
     watch.add_argument("--seed", type=int, default=123)
     watch.add_argument("--episodes", type=int, default=1)
-    watch.add_argument("--model", type=Path, help="model file of a learned method")
+    add_model_options(watch, "model file of a learned method")
     watch.set_defaults(run=run_watch)
 
     play = commands.add_parser("play", help="drive the robot yourself with the arrow keys")
@@ -53,6 +55,7 @@ def run_demo(args: argparse.Namespace) -> int:
     from navbench.evaluation.episode import run_episode
     from navbench.scenarios import generate_suite, save_suite
 
+    check_output_folder(args.out, "--out")
     suite = generate_suite(profile_of(args), args.count, args.seed)
     suite_path = save_suite(suite, args.out / "suite.json")
     config = EnvConfig()

@@ -14,6 +14,7 @@ from navbench.cli.common import (
     save_png,
     scenario_at,
 )
+from navbench.io import check_output_file
 
 
 def add_commands(commands: Any) -> None:
@@ -64,6 +65,7 @@ def add_commands(commands: Any) -> None:
 def run_generate(args: argparse.Namespace) -> int:
     from navbench.scenarios import generate_suite, save_suite
 
+    check_output_file(args.output, "-o")
     suite = generate_suite(profile_of(args), args.count, args.seed)
     save_suite(suite, args.output)
     counts = sorted({len(s.obstacles) for s in suite.scenarios})
@@ -77,6 +79,8 @@ def run_generate(args: argparse.Namespace) -> int:
 def run_show(args: argparse.Namespace) -> int:
     from navbench.scenarios import load_suite
 
+    if args.output is not None:
+        check_output_file(args.output, "-o", (".png",))
     suite = load_suite(args.suite)
     scenario = scenario_at(suite, args.index, args.suite)
     print(f"scenario {args.index}: {scenario.id}  hash {scenario.content_hash}")
@@ -101,6 +105,7 @@ def run_from_movingai(args: argparse.Namespace) -> int:
     from navbench.planners.movingai import suite_from_movingai
     from navbench.scenarios import save_suite
 
+    check_output_file(args.output, "-o")
     suite, tried = suite_from_movingai(
         args.map, args.scen, cell=args.cell, count=args.count, seed=args.seed
     )

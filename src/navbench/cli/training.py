@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.config import InputError
+from navbench.io import check_output_folder
 
 
 def add_commands(commands: Any) -> None:
@@ -88,8 +89,9 @@ def run_train(args: argparse.Namespace) -> int:
         overrides.append("curriculum=true")
     if args.randomise:
         overrides.append("randomise=true")
-    config = load_train_config(args.algo, args.difficulty, args.config, overrides)
     run_dir = args.out or Path("runs") / f"{args.algo}_{args.difficulty}"
+    check_output_folder(run_dir, "--out")
+    config = load_train_config(args.algo, args.difficulty, args.config, overrides)
     command = "navbench " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["train"] else None
     try:
         path = train(
@@ -108,6 +110,7 @@ def run_train(args: argparse.Namespace) -> int:
 def run_sweep(args: argparse.Namespace) -> int:
     from navbench.training.sweep import members, run_sweep
 
+    check_output_folder(args.out, "--out")
     try:
         seeds = [int(v) for v in args.seeds.split(",")]
     except ValueError:

@@ -30,11 +30,12 @@ from pathlib import Path
 from typing import Any
 
 from navbench import __version__
-from navbench.config import InputError, from_mapping
+from navbench.config import InputError, check_count, from_mapping
 from navbench.env.config import EnvConfig
 from navbench.evaluation.runner import Evaluation
 from navbench.registry import MethodOptions, parse_algorithms
 from navbench.scenarios import generate_suite, load_suite
+from navbench.scenarios.generator import MAX_SCENARIOS
 
 DEFAULT_ALGORITHMS = ("ppo", "astar", "optimal", "rrtstar", "rrtconnect")
 
@@ -69,8 +70,21 @@ class BenchmarkSpec:
 
     def __post_init__(self) -> None:
         parse_algorithms(",".join(self.algorithms))
-        if self.episodes < 1:
-            raise InputError(f"episodes must be at least 1, got {self.episodes}")
+        if not self.algorithms:
+            raise InputError("algorithms must name at least one method")
+        if not 1 <= self.episodes <= MAX_SCENARIOS:
+            raise InputError(
+                f"episodes must be from 1 to {MAX_SCENARIOS:,} (scenarios per generated suite), "
+                f"got {self.episodes}"
+            )
+        if not self.seeds:
+            raise InputError("seeds must hold at least one seed (the first of each suite)")
+        for seed in self.seeds:
+            check_count("seeds[]", seed, minimum=0)
+        if self.budget is not None and self.budget < 1:
+            raise InputError(f"budget must be a positive number of iterations, got {self.budget}")
+        if self.workers < 1:
+            raise InputError(f"workers must be at least 1, got {self.workers}")
         if not self.variations:
             raise InputError("variations must hold at least one entry ([] means none at all)")
         names = [v.name for v in self.variations]
@@ -87,6 +101,8 @@ def load_spec(path: Path | None) -> tuple[BenchmarkSpec, Path]:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError(f"{path}: cannot read the benchmark file: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: a benchmark file is UTF-8 text: {exc}") from None
     try:
         if path.suffix in (".yaml", ".yml"):
             import yaml
@@ -103,9 +119,12 @@ def load_spec(path: Path | None) -> tuple[BenchmarkSpec, Path]:
     return from_mapping(BenchmarkSpec, data, path.name), path.parent
 
 
-def evaluations(spec: BenchmarkSpec, base: Path) -> list[tuple[str, Evaluation]]:
-    """The grid as ``(label, Evaluation)`` pairs, in a fixed order."""
-    options = MethodOptions(model=spec.model)
+def evaluations(
+    spec: BenchmarkSpec, base: Path, trust_model: bool = False
+) -> list[tuple[str, Evaluation]]:
+    """The grid as ``(label, Evaluation)`` pairs, in a fixed order. ``trust_model`` is the
+    user's, never the file's: a shared benchmark file cannot make navbench unpickle a model."""
+    options = MethodOptions(model=spec.model, trust_model=trust_model)
     out = []
     for variation in spec.variations:
         config = from_mapping(EnvConfig, variation.env, f"variations[{variation.name}].env")

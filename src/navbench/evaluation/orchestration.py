@@ -15,6 +15,8 @@ from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import Any
 
+from filelock import FileLock, Timeout
+
 from navbench.config import InputError
 from navbench.evaluation.benchmark import BenchmarkSpec, evaluations, manifest
 from navbench.evaluation.records import merge_rows, read_rows, summarise
@@ -59,6 +61,58 @@ def run_into(
     Returns the run's episode rows and its summary rows (one per algorithm).
     """
     journal = journal_path(out, run)
+    check_run_state(out, run, resume)
+    out.mkdir(parents=True, exist_ok=True)
+    live = FileLock(live_lock_path(out, run))
+    try:
+        live.acquire(timeout=0)
+    except Timeout:
+        raise InputError(_in_progress(out, run)) from None
+    try:
+        with progress(run) as advance:
+            rows = evaluate(
+                run,
+                workers=workers,
+                on_scenario=advance,
+                journal=journal,
+                backend=backend,
+                address=address,
+            )
+        summaries = [summarise([r for r in rows if r["algorithm"] == a]) for a in run.algorithms]
+        merge_rows(out / "episodes.csv", EPISODE_COLUMNS, rows, EPISODE_KEY)
+        merge_rows(summary_path, BASELINE_COLUMNS, summaries, BASELINE_KEY)
+        resolved = json.dumps(run.resolved(), indent=2) + "\n"
+        write_atomic(out / f"run-{run.run_id()}.json", resolved)
+        journal.unlink()
+    finally:
+        live.release()
+    return rows, summaries
+
+
+def live_lock_path(out: Path, run: Evaluation) -> Path:
+    """The lock a run holds while it is going (freed by the system when its process ends)."""
+    return out / f".journal-{run.run_id()}.lock"
+
+
+def _in_progress(out: Path, run: Evaluation) -> str:
+    return (
+        f"another run of this command is in progress in {out} (it holds "
+        f"{live_lock_path(out, run).name}); wait for it to finish, or use another --out"
+    )
+
+
+def check_run_state(out: Path, run: Evaluation, resume: bool) -> None:
+    """Refuse, before any work, to start ``run`` beside a live run of it, to start it afresh
+    over its interrupted journal, or to resume it when there is nothing to resume."""
+    lock_path = live_lock_path(out, run)
+    if lock_path.exists():
+        probe = FileLock(lock_path)
+        try:
+            probe.acquire(timeout=0)
+        except Timeout:
+            raise InputError(_in_progress(out, run)) from None
+        probe.release()
+    journal = journal_path(out, run)
     if journal.exists() and not resume:
         raise InputError(
             f"{out} holds an interrupted run of this command ({journal.name}); "
@@ -66,21 +120,6 @@ def run_into(
         )
     if resume and not journal.exists():
         raise InputError(f"{out}: no interrupted run of this command to resume")
-    with progress(run) as advance:
-        rows = evaluate(
-            run,
-            workers=workers,
-            on_scenario=advance,
-            journal=journal,
-            backend=backend,
-            address=address,
-        )
-    summaries = [summarise([r for r in rows if r["algorithm"] == a]) for a in run.algorithms]
-    merge_rows(out / "episodes.csv", EPISODE_COLUMNS, rows, EPISODE_KEY)
-    merge_rows(summary_path, BASELINE_COLUMNS, summaries, BASELINE_KEY)
-    write_atomic(out / f"run-{run.run_id()}.json", json.dumps(run.resolved(), indent=2) + "\n")
-    journal.unlink()
-    return rows, summaries
 
 
 def run_benchmark(
@@ -93,27 +132,34 @@ def run_benchmark(
     backend: str = "local",
     address: str | None = None,
     on_skip: Callable[[str], None] | None = None,
+    trust_model: bool = False,
 ) -> list[dict[str, Any]]:
     """Run every evaluation of ``spec`` (suite files relative to ``base``) into ``out`` and
     write its manifest; returns the episode rows of this benchmark's runs (other runs' rows in
     the folder are kept in the files but not returned). With ``resume``, runs already complete
     are skipped (``on_skip`` is told their labels) and interrupted ones continue."""
     check_results_folder(out)
-    runs = evaluations(spec, base)
-    write_atomic(out / "manifest.json", json.dumps(manifest(spec, runs), indent=2) + "\n")
+    runs = evaluations(spec, base, trust_model)
+    pending = []
     for label, run in runs:
         done = (out / f"run-{run.run_id()}.json").exists()
-        journal = journal_path(out, run)
-        if resume and done and not journal.exists():
+        interrupted = journal_path(out, run).exists()
+        if resume and done and not interrupted:
             if on_skip is not None:
                 on_skip(label)
             continue
+        # Every run is checked before the manifest is written: a refused benchmark leaves
+        # the folder as it found it.
+        check_run_state(out, run, resume and interrupted)
+        pending.append((run, resume and interrupted))
+    write_atomic(out / "manifest.json", json.dumps(manifest(spec, runs), indent=2) + "\n")
+    for run, continued in pending:
         run_into(
             run,
             out,
             out / "baselines.csv",
             workers,
-            resume=resume and journal.exists(),
+            resume=continued,
             progress=progress,
             backend=backend,
             address=address,

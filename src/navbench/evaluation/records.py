@@ -15,8 +15,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from filelock import FileLock
+
 from navbench.config import InputError
-from navbench.io import write_atomic
+from navbench.io import escape_cell, write_atomic
 from navbench.stats import spl
 
 
@@ -28,42 +30,74 @@ def format_value(value: Any) -> str:
         return "true" if value else "false"
     if isinstance(value, float):
         return "" if math.isnan(value) else repr(value)
+    if isinstance(value, str):
+        return escape_cell(value)
     return str(value)
 
 
 def read_rows(path: Path, columns: Sequence[str]) -> list[dict[str, str]]:
-    """The rows of an existing results file, refusing one whose header is not ``columns``."""
+    """The rows of an existing results file, refusing one whose header is not ``columns``, or
+    that is not a readable CSV of such rows (a folder, binary content, a row of another
+    length). A refused file is left untouched."""
     if not path.exists():
         return []
-    with path.open(newline="", encoding="utf-8") as handle:
-        reader = csv.reader(handle)
-        header = next(reader, None)
-        if header is None:
-            return []
-        if tuple(header) != tuple(columns):
-            missing = [c for c in columns if c not in header]
-            extra = [c for c in header if c not in columns]
-            detail = "; ".join(
-                part
-                for part in (
-                    f"missing {', '.join(missing)}" if missing else "",
-                    f"unexpected {', '.join(extra)}" if extra else "",
-                    "columns in another order" if not missing and not extra else "",
-                )
-                if part
+    untouched = "it was left untouched. Write to another --out folder or move the file away"
+    if not path.is_file():
+        raise InputError(f"{path} exists but is not a file; {untouched}")
+    try:
+        with path.open(newline="", encoding="utf-8") as handle:
+            return _checked_rows(path, csv.reader(handle), columns, untouched)
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(f"{path} is not a CSV results file ({exc}); {untouched}") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
+
+
+def _checked_rows(
+    path: Path, reader: Any, columns: Sequence[str], untouched: str
+) -> list[dict[str, str]]:
+    header = next(reader, None)
+    if header is None:
+        return []
+    if tuple(header) != tuple(columns):
+        missing = [c for c in columns if c not in header]
+        extra = [c for c in header if c not in columns]
+        detail = "; ".join(
+            part
+            for part in (
+                f"missing {', '.join(missing)}" if missing else "",
+                f"unexpected {', '.join(extra)}" if extra else "",
+                "columns in another order" if not missing and not extra else "",
             )
+            if part
+        )
+        raise InputError(f"{path} exists with a different header ({detail}); {untouched}")
+    rows = []
+    for number, row in enumerate(reader, start=2):
+        if len(row) != len(columns):
             raise InputError(
-                f"{path} exists with a different header ({detail}); it was left untouched. "
-                "Write to another --out folder or move the file away"
+                f"{path} line {number} has {len(row)} fields, the header {len(columns)}; "
+                f"{untouched}"
             )
-        return [dict(zip(header, row)) for row in reader]
+        rows.append(dict(zip(header, row)))
+    return rows
 
 
 def merge_rows(
     path: Path, columns: Sequence[str], new_rows: Iterable[Mapping[str, Any]], key: Sequence[str]
 ) -> int:
     """Add ``new_rows`` to the file at ``path`` (replacing rows with the same ``key``),
-    atomically. Returns the number of rows in the file afterwards."""
+    atomically. Returns the number of rows in the file afterwards.
+
+    The read, merge and write hold a lock on the file (``.<name>.lock`` beside it), so that two
+    commands writing one results folder at once both keep their rows."""
+    with FileLock(path.parent / f".{path.name}.lock"):
+        return _merge_rows(path, columns, new_rows, key)
+
+
+def _merge_rows(
+    path: Path, columns: Sequence[str], new_rows: Iterable[Mapping[str, Any]], key: Sequence[str]
+) -> int:
     existing = read_rows(path, columns)
     formatted = [{c: format_value(row.get(c)) for c in columns} for row in new_rows]
     replaced = {tuple(r[k] for k in key) for r in formatted}

@@ -13,7 +13,6 @@ import hashlib
 import json
 import math
 import multiprocessing
-import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -25,6 +24,7 @@ from navbench import __version__, interrupt
 from navbench.config import InputError, WorkerCrashedError, check_count
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import EpisodeResult, run_episode
+from navbench.evaluation.journal import JournalWriter, read_journal
 from navbench.planners.optimal import shortest_path
 from navbench.registry import MethodOptions, is_learned, make_method
 from navbench.scenarios import Scenario, Suite
@@ -45,6 +45,14 @@ class Evaluation:
     config: EnvConfig = field(default_factory=EnvConfig)
     variation: str = "default"
     """Name of the environment variation (a benchmark grid's axis)."""
+
+    def __post_init__(self) -> None:
+        # A method that can tell a setting will fail on this arena says so before any work.
+        width, height = self.suite[0].arena
+        for algorithm in self.algorithms:
+            check = getattr(make_method(algorithm, self.options), "check_arena", None)
+            if check is not None:
+                check(width, height)
 
     @property
     def difficulty(self) -> str:
@@ -71,6 +79,8 @@ class Evaluation:
             "algorithms": [self.config_hash(a) for a in self.algorithms],
             "suite": suite_hash(self.suite),
             "seed": self.seed,
+            # The content hash leaves seeds out; the planners' seeds shape the rows too.
+            "seeds": [self.episode_seed(i) for i in range(len(self.suite))],
         }
         return _hash(blob)[:12]
 
@@ -162,11 +172,11 @@ def evaluate(
         for i, s in enumerate(run.suite.scenarios)
     ]
     run_id = run.run_id()
-    finished = read_journal(journal, run_id) if journal is not None else {}
+    finished = read_journal(journal, run_id, len(tasks), len(run.algorithms))
     pending = [t for t in tasks if t.index not in finished]
     if on_scenario is not None and finished:
         on_scenario(len(finished))
-    with _JournalWriter(journal, run_id) as writer:
+    with JournalWriter(journal, run_id) as writer:
         results_stream = (
             _execute_ray(pending, address) if backend == "ray" else _execute(pending, workers)
         )
@@ -185,85 +195,6 @@ def evaluate(
                 _row(run, run_id, hashes[algorithm], algorithm, task, optimal, lower, results[k])
             )
     return rows
-
-
-#: Fields of an EpisodeResult kept in the journal (what the rows are made of).
-_JOURNAL_FIELDS = tuple(
-    f.name
-    for f in dataclasses.fields(EpisodeResult)
-    if f.name not in ("trail", "final_pose", "plan_path")
-)
-
-
-class _JournalWriter:
-    """Appends one JSON line per finished scenario and syncs it to disk before going on."""
-
-    def __init__(self, path: Path | None, run_id: str) -> None:
-        self.path = path
-        self.run_id = run_id
-        self._handle: Any = None
-
-    def __enter__(self) -> _JournalWriter:
-        if self.path is not None:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            fresh = not self.path.exists()
-            self._handle = self.path.open("a", encoding="utf-8")
-            if fresh:
-                self._write({"run_id": self.run_id})
-        return self
-
-    def append(
-        self,
-        index: int,
-        optimal: float | None,
-        lower: float | None,
-        results: Sequence[EpisodeResult],
-    ) -> None:
-        if self._handle is None:
-            return
-        self._write(
-            {
-                "index": index,
-                "optimal": optimal,
-                "lower": lower,
-                "results": [{k: getattr(r, k) for k in _JOURNAL_FIELDS} for r in results],
-            }
-        )
-
-    def _write(self, record: dict[str, Any]) -> None:
-        self._handle.write(json.dumps(record) + "\n")
-        self._handle.flush()
-        os.fsync(self._handle.fileno())
-
-    def __exit__(self, *exc: object) -> None:
-        if self._handle is not None:
-            self._handle.close()
-
-
-def read_journal(
-    path: Path | None, run_id: str
-) -> dict[int, tuple[float | None, float | None, list[EpisodeResult]]]:
-    """The finished scenarios recorded in a journal (a torn last line is ignored)."""
-    if path is None or not path.exists():
-        return {}
-    lines = path.read_text(encoding="utf-8").splitlines()
-    records = []
-    for number, line in enumerate(lines):
-        try:
-            records.append(json.loads(line))
-        except json.JSONDecodeError:
-            if number == len(lines) - 1:
-                break  # killed mid-write: that scenario simply runs again
-            raise InputError(
-                f"{path}: line {number + 1} is corrupt; delete the journal to start the run afresh"
-            ) from None
-    if not records or records[0].get("run_id") != run_id:
-        raise InputError(f"{path} belongs to another run; delete it or use another --out")
-    finished = {}
-    for record in records[1:]:
-        results = [EpisodeResult(**r) for r in record["results"]]
-        finished[int(record["index"])] = (record["optimal"], record["lower"], results)
-    return finished
 
 
 def _execute(tasks: Sequence[_Task], workers: int) -> Iterator[tuple[Any, ...]]:

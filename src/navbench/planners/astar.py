@@ -175,6 +175,10 @@ def grid_astar(free, start_row, start_col, goal_row, goal_col, corner_cutting):
     return g[goal], path, expanded, checks
 
 
+#: The most grid cells A* plans on: a grid of this size and its search arrays take a few GB.
+MAX_GRID_CELLS = 50_000_000
+
+
 class GridAStar:
     """The thesis baseline planner ``astar``.
 
@@ -208,6 +212,18 @@ class GridAStar:
             "inflation": self.inflation,
             "corner_cutting": self.corner_cutting,
         }
+
+    def check_arena(self, width: float, height: float) -> None:
+        """Refuse, before any work, a resolution whose grid over the arena would not fit in
+        memory (a planner failure row would hide the mistake)."""
+        cols, rows = math.ceil(width / self.resolution), math.ceil(height / self.resolution)
+        if cols * rows > MAX_GRID_CELLS:
+            coarsest = math.sqrt(width * height / MAX_GRID_CELLS)
+            raise InputError(
+                f"--resolution {self.resolution:g} would need a {cols:,} x {rows:,} grid over the "
+                f"{width:g} x {height:g} px arena ({cols * rows:,} cells, more than "
+                f"{MAX_GRID_CELLS:,}); use a resolution of at least {coarsest:.2f} px"
+            )
 
     def plan(self, scenario: Scenario, seed: int, budget: int | None = None) -> PlanResult:
         started = time.perf_counter()

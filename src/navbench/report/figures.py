@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.config import InputError
-from navbench.io import save_figure, write_atomic
+from navbench.io import inside, safe_file_name, save_figure, write_atomic
 from navbench.registry import MethodOptions
 from navbench.report.html import build_report, figure_data_uri, provenance
 from navbench.scenarios import Scenario
@@ -31,8 +31,8 @@ def comparison_figures(
         label = difficulty if variation == "default" else f"{difficulty}, {variation}"
         fig, _ = comparison_figure(subset, f"navbench comparison — {label}")
         if folder is not None:
-            name = label.replace(", ", "_").replace(" ", "-")
-            save_figure(fig, folder / f"comparison_{name}.png")
+            name = safe_file_name(label.replace(", ", "_").replace(" ", "-"))
+            save_figure(fig, inside(folder, f"comparison_{name}.png"))
         figures[f"Comparison of methods, {label}"] = figure_data_uri(fig)
     return figures
 

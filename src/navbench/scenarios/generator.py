@@ -258,6 +258,9 @@ def _recipe(profile: Profile, arena: Arena) -> _Recipe:
 
 _DEFAULT_ARENA = Arena()
 
+#: The most scenarios one generated suite holds: every scenario of a run is held in memory.
+MAX_SCENARIOS = 100_000
+
 
 def generate_scenario(difficulty: str | Profile, seed: int, arena: Arena | None = None) -> Scenario:
     """Generate the scenario of ``difficulty`` for ``seed``; the same seed gives the same map.
@@ -319,6 +322,11 @@ def generate_suite(
     """``count`` scenarios of ``difficulty`` with seeds ``seed, seed + 1, ...``."""
     profile = get_profile(difficulty)
     check_count("count", count)
+    if count > MAX_SCENARIOS:
+        raise InputError(
+            f"count {count} is more than a suite holds (at most {MAX_SCENARIOS:,} scenarios); "
+            "split the work into several suites"
+        )
     check_count("seed", seed, minimum=0)
     scenarios = tuple(generate_scenario(profile, seed + i, arena) for i in range(count))
     extras = {"difficulty": profile.name, "profile": profile.to_dict()}

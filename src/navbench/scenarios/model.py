@@ -27,6 +27,11 @@ from navbench.geometry import boxes_from_rects
 from navbench.io import write_atomic
 
 SUITE_FORMAT = "navbench.scenarios/1"
+#: The largest size or coordinate a suite may hold, in px: far beyond any map, small enough
+#: that every computation on it stays finite.
+MAX_EXTENT = 1_000_000.0
+#: Seeds are below this (numpy's and OMPL's seeding take 64-bit integers).
+MAX_SEED = 2**63
 
 
 @dataclass(frozen=True)
@@ -291,8 +296,10 @@ def load_suite(path: str | os.PathLike[str]) -> Suite:
         data = json.loads(text, parse_constant=_refuse_constant)
     except json.JSONDecodeError as exc:
         raise InputError(f"{path}: not valid JSON: {exc}") from None
-    except ValueError as exc:
+    except ValueError as exc:  # a refused constant, or an integer too long to read
         raise InputError(f"{path}: {exc}") from None
+    except RecursionError:
+        raise InputError(f"{path}: nested too deeply to be a suite file") from None
     try:
         return suite_from_dict(data)
     except InputError as exc:
@@ -353,6 +360,8 @@ def _scenario_from_entry(entry: Any, geometry: dict[str, float]) -> Scenario:
     seed = entry.get("seed")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)):
         raise InputError(f"seed must be an integer, got {seed!r}")
+    if seed is not None and not 0 <= seed < MAX_SEED:
+        raise InputError(f"seed must be in [0, 2**63), got {seed!r}")
     obstacles = entry["obstacles"]
     if not isinstance(obstacles, list):
         raise InputError(f"obstacles must be a list, got {type(obstacles).__name__}")
@@ -375,10 +384,20 @@ def _scenario_from_entry(entry: Any, geometry: dict[str, float]) -> Scenario:
 
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise InputError(f"{where} must be a number, got {value!r}")
+        raise InputError(f"{where} must be a number, got {_brief(value)}")
+    if isinstance(value, int) and abs(value) > MAX_EXTENT:
+        raise InputError(f"{where} must be at most {MAX_EXTENT:g} in size, got {_brief(value)}")
     if not math.isfinite(value):
         raise InputError(f"{where} must be finite, got {value!r}")
+    if abs(value) > MAX_EXTENT:
+        raise InputError(f"{where} must be at most {MAX_EXTENT:g} in size, got {value!r}")
     return float(value)
+
+
+def _brief(value: Any) -> str:
+    """``repr`` of a value, cut short: a message should not repeat a 400-digit number."""
+    text = repr(value)
+    return text if len(text) <= 60 else f"{text[:40]}... ({len(text)} characters)"
 
 
 def _pair(value: Any, where: str) -> tuple[float, float]:

@@ -8,6 +8,7 @@ rectangles; :func:`navbench.planners.movingai.suite_from_movingai` builds suites
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -73,11 +74,21 @@ def load_scen(path: str | Path) -> list[Problem]:
         fields = line.split("\t") if "\t" in line else line.split()
         try:
             bucket, name, _, _, sx, sy, gx, gy, optimal = fields
-            problems.append(
-                Problem(int(bucket), name, (int(sx), int(sy)), (int(gx), int(gy)), float(optimal))
+            problem = Problem(
+                int(bucket), name, (int(sx), int(sy)), (int(gx), int(gy)), float(optimal)
             )
         except ValueError:
-            raise InputError(f"{path}: line {number} is not a MovingAI problem: {line!r}") from None
+            raise InputError(
+                f"{path}: line {number} is not a MovingAI problem: {line[:120]!r}"
+            ) from None
+        if not (math.isfinite(problem.optimal_length) and problem.optimal_length >= 0):
+            raise InputError(
+                f"{path}: line {number}: the optimal length must be a finite number of at "
+                f"least 0, got {optimal!r}"
+            )
+        if min(*problem.start, *problem.goal) < 0:
+            raise InputError(f"{path}: line {number}: cells have coordinates of at least 0")
+        problems.append(problem)
     return problems
 
 

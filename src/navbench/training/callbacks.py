@@ -12,6 +12,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from navbench import interrupt
 from navbench.agents.policies import LearnedPolicy
+from navbench.agents.weights import export_policy
 from navbench.evaluation.episode import run_episode
 from navbench.io import write_atomic
 from navbench.planners.optimal import shortest_path
@@ -109,6 +110,7 @@ class SuiteEvalCallback(BaseCallback):
                 "ratio": ratio,
             }
             self.model.save(self.run_dir / "best_model.zip")
+            export_policy(self.model, self.config.algo, self.run_dir / "best_model.pt")
 
     def _promote(self, row: dict[str, Any]) -> None:
         stage = self.state.stage + 1

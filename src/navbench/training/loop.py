@@ -1,8 +1,10 @@
 """Training learned policies with Stable-Baselines3 on the batched navigation VecEnv.
 
 A run folder holds everything about one run: ``config.json`` (the resolved configuration, the
-command and the curriculum's stages), ``model.zip`` (the final or interrupted model),
-``best_model.zip`` (best on the held-out evaluation suite), ``checkpoints/``,
+command and the curriculum's stages), ``model.zip`` (the final or interrupted model) and
+``model.pt`` (its weights only, safe to share and to evaluate), ``best_model.zip`` and
+``best_model.pt`` (best on the held-out evaluation suite), ``checkpoints/`` (SB3 archives, which
+``resume`` unpickles: resume only runs you made),
 ``evaluations.csv`` (one row per evaluation: the training curve), ``monitor_*.csv`` (episode
 returns) and ``tb/`` (TensorBoard). ``resume`` continues from the newest checkpoint with the
 step count intact; Ctrl-C saves the model and a checkpoint before it stops.
@@ -22,6 +24,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from navbench.agents.weights import export_policy
 from navbench.config import InputError
 from navbench.registry import sb3_class
 from navbench.training.config import TrainConfig
@@ -119,7 +122,7 @@ def train(
     command: str | None = None,
     progress_bar: bool = True,
 ) -> Path:
-    """Train ``config`` into ``run_dir``; returns the path of the saved model.
+    """Train ``config`` into ``run_dir``; returns the path of the weights-only final model.
 
     Raises:
         InputError: when ``run_dir`` holds another run (without ``resume``) or nothing to
@@ -153,7 +156,6 @@ def train(
     state.command = command or " ".join(sys.argv)
     state.save(run_dir, config.to_dict())
     remaining = config.total_timesteps - model.num_timesteps
-    model_path = run_dir / "model.zip"
     started = time.perf_counter()
     if config.demonstrations and not resume:
         state.cloned = warm_start(model, config, difficulty)
@@ -171,7 +173,7 @@ def train(
         _finish(model, run_dir, state, config, time.perf_counter() - started, interrupted=True)
         raise
     _finish(model, run_dir, state, config, time.perf_counter() - started, interrupted=False)
-    return model_path
+    return run_dir / "model.pt"
 
 
 def warm_start(model: Any, config: TrainConfig, difficulty: str) -> dict[str, Any]:
@@ -208,6 +210,7 @@ def _finish(
 ) -> None:
     model.save(run_dir / "model.zip")
     model.save(run_dir / "checkpoints" / f"model_{model.num_timesteps}_steps.zip")
+    export_policy(model, config.algo, run_dir / "model.pt")
     state.timesteps = int(model.num_timesteps)
     state.wall_clock_s += seconds
     state.interrupted = interrupted

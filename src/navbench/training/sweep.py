@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.config import InputError
-from navbench.io import write_atomic
+from navbench.io import inside, safe_file_name, write_atomic
 from navbench.training.config import load_train_config, parse_override
 from navbench.training.state import RunState
 
@@ -38,7 +38,7 @@ def members(seeds: Sequence[int], grid: Sequence[str]) -> list[tuple[str, list[s
     for seed in seeds:
         for combo in itertools.product(*axes) if axes else [()]:
             label = "_".join([f"seed{seed}"] + [c.split(".")[-1] for c in combo])
-            out.append((label.replace("=", "-"), [f"seed={seed}", *combo]))
+            out.append((safe_file_name(label.replace("=", "-")), [f"seed={seed}", *combo]))
     return out
 
 
@@ -73,7 +73,10 @@ def run_sweep(
     """Train every member of ``plan`` under ``out``; returns their summaries (plan order)."""
     for _, overrides in plan:  # refuse a bad key before any training starts
         load_train_config(algo, difficulty, overrides=[*common, *overrides])
-    jobs = [(algo, difficulty, [*common, *overrides], str(out / name)) for name, overrides in plan]
+    jobs = [
+        (algo, difficulty, [*common, *overrides], str(inside(out, name)))
+        for name, overrides in plan
+    ]
     if backend == "ray":
         try:
             import ray

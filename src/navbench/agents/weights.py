@@ -1,0 +1,147 @@
+"""Learned policies as weights only: a file that cannot run code when it is loaded.
+
+A Stable-Baselines3 ``.zip`` unpickles its ``data`` entry on loading, and a pickle can run any
+code. navbench ships and loads policies as ``navbench.policy/1`` files (``.pt``) instead: one
+``torch.save`` of a plain dictionary holding
+
+- ``description``: JSON text naming the policy class, its architecture and the observation
+  layout (size, bounds, stacked frames), each class by a name from the lists below;
+- ``state_dict``: the network's tensors.
+
+It is read with ``torch.load(weights_only=True)``, which accepts tensors and plain containers
+only, and the policy is rebuilt from the description: a name outside the lists is refused. A
+``.zip`` is unpickled only when the user passes ``--trust-model``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from navbench.config import InputError
+
+FORMAT = "navbench.policy/1"
+SUFFIX = ".pt"
+
+
+def _classes() -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+    """The policy, activation and features-extractor classes a description may name."""
+    from stable_baselines3.common.policies import ActorCriticPolicy
+    from stable_baselines3.common.torch_layers import FlattenExtractor
+    from stable_baselines3.dqn.policies import DQNPolicy
+    from torch import nn
+
+    from navbench.agents.features import GoalFrameFeatures
+
+    policies = {"ActorCriticPolicy": ActorCriticPolicy, "DQNPolicy": DQNPolicy}
+    activations = {c.__name__: c for c in (nn.Tanh, nn.ReLU, nn.LeakyReLU, nn.ELU, nn.SiLU)}
+    extractors = {c.__name__: c for c in (FlattenExtractor, GoalFrameFeatures)}
+    return policies, activations, extractors
+
+
+#: Constructor settings kept in a description (the rest only matter for training).
+_KEPT = ("net_arch", "normalize_images", "features_extractor_kwargs")
+
+
+def describe(policy: Any, algo: str) -> dict[str, Any]:
+    """The description of an SB3 ``policy`` of the learned method ``algo``."""
+    params = policy._get_constructor_parameters()
+    space = policy.observation_space
+    return {
+        "format": FORMAT,
+        "algo": algo,
+        "policy": type(policy).__name__,
+        "observation": {
+            "size": int(space.shape[0]),
+            "low": np.asarray(space.low, dtype=float).tolist(),
+            "high": np.asarray(space.high, dtype=float).tolist(),
+        },
+        "actions": int(policy.action_space.n),
+        "activation": params["activation_fn"].__name__,
+        "features_extractor": params["features_extractor_class"].__name__,
+        "settings": {k: params[k] for k in _KEPT if k in params},
+    }
+
+
+def export_policy(model: Any, algo: str, path: Path) -> Path:
+    """Write the policy of the SB3 ``model`` as a weights-only file at ``path``, atomically."""
+    import torch
+
+    path = Path(path)
+    blob = {
+        "format": FORMAT,
+        "description": json.dumps(describe(model.policy, algo)),
+        "state_dict": {k: v.detach().cpu() for k, v in model.policy.state_dict().items()},
+    }
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        torch.save(blob, tmp)
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+def load_weights(path: Path, algo: str) -> Any:
+    """The policy in the weights-only file ``path``, ready for ``predict``.
+
+    Raises:
+        InputError: when the file is not such a file, is for another method, or names a class
+            or setting navbench does not build.
+    """
+    import torch
+
+    try:
+        blob = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # the unpickler refuses anything but tensors and plain data
+        raise InputError(f"{path}: not a {FORMAT} policy file: {str(exc)[:200]}") from None
+    if not isinstance(blob, dict) or blob.get("format") != FORMAT:
+        raise InputError(f"{path}: not a {FORMAT} policy file")
+    try:
+        description = json.loads(blob["description"])
+        state_dict = blob["state_dict"]
+    except (KeyError, TypeError, ValueError):
+        raise InputError(f"{path}: a {FORMAT} file holds a description and a state_dict") from None
+    policy = _build(description, path, algo)
+    try:
+        policy.load_state_dict(state_dict)
+    except (RuntimeError, TypeError, AttributeError) as exc:
+        raise InputError(f"{path}: the weights do not fit the described network: {exc}") from None
+    policy.set_training_mode(False)
+    return policy
+
+
+def _build(description: Any, path: Path, algo: str) -> Any:
+    from gymnasium import spaces
+
+    policies, activations, extractors = _classes()
+    try:
+        if description["algo"] != algo:
+            raise InputError(f"{path} holds a {description['algo']} policy, not {algo}")
+        cls = policies[description["policy"]]
+        activation = activations[description["activation"]]
+        extractor = extractors[description["features_extractor"]]
+        observation = description["observation"]
+        low = np.array(observation["low"], dtype=np.float32)
+        high = np.array(observation["high"], dtype=np.float32)
+        space = spaces.Box(low=low, high=high, dtype=np.float32)
+        actions = spaces.Discrete(int(description["actions"]))
+        settings = {k: v for k, v in description["settings"].items() if k in _KEPT}
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"{path}: the description names an unknown part: {exc}") from None
+    if space.shape != (observation["size"],):
+        raise InputError(f"{path}: the observation bounds do not have the described size")
+    try:
+        return cls(
+            space,
+            actions,
+            lambda _: 0.0,
+            activation_fn=activation,
+            features_extractor_class=extractor,
+            **settings,
+        )
+    except (TypeError, ValueError, AssertionError) as exc:
+        raise InputError(f"{path}: cannot build the described network: {exc}") from None
