@@ -105,7 +105,7 @@ def test_ray_backend_writes_the_rows_of_the_local_backend(local_run, tmp_path, l
     ("text", "message"),
     [
         ('algorithms = ["astar", "dijkstra"]', "unknown algorithm 'dijkstra'"),
-        ("episodes = 0", "episodes must be at least 1"),
+        ("episodes = 0", "episodes must be from 1 to"),
         ("epsiodes = 3", "unknown key 'epsiodes'"),
         ("episodes = 'many'", "episodes must be an integer"),
         ("[[variations]]\nname = 'x'\nenv = { ray_rang = 1.0 }", "unknown key 'ray_rang'"),

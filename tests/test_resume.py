@@ -75,6 +75,8 @@ def test_killed_run_resumes_to_identical_rows(tmp_path, uninterrupted, sig, work
     os.killpg(process.pid, sig) if sig == signal.SIGKILL else process.send_signal(sig)
     process.wait(timeout=60)
     assert process.returncode != 0
+    if sig == signal.SIGINT:
+        assert "run the same command with --resume" in process.stderr.read()
     assert not (out / "episodes.csv").exists()  # nothing half-written
     done = journal_lines(out) - 1
     assert 3 <= done < 10
@@ -97,6 +99,32 @@ def test_a_torn_last_line_is_dropped_and_a_foreign_journal_refused(tmp_path, uni
     journal.write_text(json.dumps({"run_id": "someone-else"}) + "\n")
     assert main([*ARGS, "--out", str(out), "--resume"]) == 2
     assert main([*ARGS, "--out", str(tmp_path / "fresh"), "--resume"]) == 2
+
+
+@pytest.mark.slow
+def test_a_second_run_beside_a_live_one_is_refused_without_harming_it(tmp_path, uninterrupted):
+    out = tmp_path / "out"
+    first = subprocess.Popen(
+        [sys.executable, "-m", "navbench.cli", *ARGS, "--out", str(out)],
+        env={**os.environ, "SDL_VIDEODRIVER": "dummy"},
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.time() + 120
+    while journal_lines(out) < 2 and time.time() < deadline:
+        time.sleep(0.05)
+    for extra in ([], ["--resume"]):  # neither starting over nor "resuming" a live run
+        second = subprocess.run(
+            [sys.executable, "-m", "navbench.cli", *ARGS, "--out", str(out), *extra],
+            capture_output=True,
+            text=True,
+        )
+        assert second.returncode == 2
+        assert "another run of this command is in progress" in second.stderr
+        assert "interrupted" not in second.stderr
+    first.wait(timeout=300)
+    assert first.returncode == 0, first.stderr.read()
+    assert rows_without_timing(out / "episodes.csv") == uninterrupted
 
 
 def _stat(pid):
