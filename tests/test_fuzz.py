@@ -2,8 +2,8 @@
 2 (or argparse's 2), never a traceback, and no file that existed before is changed."""
 
 import hashlib
-import os
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -194,7 +194,10 @@ def snapshot(root: Path, out: Path) -> dict[str, str]:
 
 @pytest.mark.slow
 @settings(
-    max_examples=int(os.environ.get("NAVBENCH_FUZZ_EXAMPLES", "120")),
+    # The same examples on every run, so that CI is reproducible; NAVBENCH_FUZZ_EXAMPLES=N
+    # explores N fresh random ones instead.
+    max_examples=int(os.environ.get("NAVBENCH_FUZZ_EXAMPLES", "150")),
+    derandomize="NAVBENCH_FUZZ_EXAMPLES" not in os.environ,
     deadline=None,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )

@@ -66,6 +66,14 @@ def from_mapping(cls: type[T], data: Mapping[str, Any], where: str = "") -> T:
     unknown = sorted(set(data) - set(names))
     if unknown:
         raise InputError(f"{label}: unknown key {unknown[0]!r}; known keys are {', '.join(names)}")
+    required = [
+        f.name
+        for f in dataclasses.fields(cls)
+        if f.init and f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+    ]
+    missing = [name for name in required if name not in data]
+    if missing:
+        raise InputError(f"{label}: missing key {missing[0]!r}; it has no default")
     values = {name: _coerce(hints[name], data[name], f"{label}.{name}") for name in data}
     return cls(**values)
 
