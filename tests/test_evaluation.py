@@ -220,3 +220,24 @@ def test_evaluate_summary_to_another_file_and_bad_arguments(tmp_path, capsys):
     assert main(["evaluate", "--algo", "astra", "--episodes", "2", "--no-progress"]) == 2
     assert "known algorithms are astar" in capsys.readouterr().err
     assert main(["evaluate", "--algo", "astar", "--workers", "0", "--no-progress"]) == 2
+
+
+def test_env_overrides_set_the_run_environment_and_name_its_variation(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["evaluate", "--algo", "astar", "--episodes", "2", "--no-progress", "--out", str(out)]
+    assert main([*argv, "--env", "ray_range=360", "--env", "reward.goal=10"]) == 0
+    rows = list(csv.DictReader((out / "episodes.csv").open()))
+    assert {r["variation"] for r in rows} == {"ray_range=360,reward.goal=10"}
+    resolved = json.loads(next(out.glob("run-*.json")).read_text())
+    assert resolved["env"]["ray_range"] == 360 and resolved["env"]["reward"]["goal"] == 10
+    assert resolved["variation"] == "ray_range=360,reward.goal=10"
+    capsys.readouterr()
+    for bad, message in (
+        ("ray_rang=3", "unknown key 'ray_rang'"),
+        ("ray_range=-3", "ray_range must be a positive finite number"),
+        ("n_rays=1.5", "n_rays must be an integer"),
+        ("oops", "--env takes FIELD=VALUE"),
+    ):
+        assert main([*argv[:-1], str(tmp_path / "bad"), "--env", bad]) == 2
+        assert message in capsys.readouterr().err
+    assert not (tmp_path / "bad").exists()

@@ -303,3 +303,39 @@ def test_save_is_atomic_and_leaves_no_temporary_files(tmp_path, hard_suite):
     save_suite(hard_suite, target)
     assert [p.name for p in tmp_path.iterdir()] == ["suite.json"]
     assert load_suite(target) == hard_suite
+
+
+def test_random_task_draws_start_goal_and_heading_over_the_whole_arena():
+    from navbench.planners.optimal import shortest_path
+
+    suite = generate_suite("hard-random", 40, 4242)
+    assert suite.name == "hard-random-seed4242" and suite.extras["difficulty"] == "hard-random"
+    diagonal = math.hypot(768, 576)
+    starts = np.array([s.start for s in suite])
+    assert all(math.dist(s.start, s.goal) >= 0.4 * diagonal for s in suite)
+    assert all(len(s.obstacles) == 8 for s in suite)
+    # Spread over the arena and over headings, not in the thesis's bands.
+    assert np.ptp(starts[:, 0]) > 400 and np.ptp(starts[:, 1]) > 300
+    assert np.ptp([s.start_heading for s in suite]) > 5
+    assert all(proven_solvable(s.boxes, s.arena, 12, s.start, s.goal, 18) for s in suite)
+    assert all(shortest_path(s).feasible for s in suite)
+    # The same seed gives the same map; the fixed task is untouched by the option.
+    assert generate_scenario("hard-random", 4242) == suite[0]
+    assert generate_scenario("hard", 123).start == (22.0, 288.0)
+
+
+def test_the_task_option_reaches_generation_and_the_environment(tmp_path):
+    import gymnasium as gym
+
+    import navbench
+    from navbench.cli import main
+
+    out = tmp_path / "random.json"
+    argv = ["scenarios", "generate", "--task", "random", "--count", "3", "--seed", "9"]
+    assert main([*argv, "-o", str(out)]) == 0
+    assert [s.id for s in load_suite(out)] == ["hard-random-9", "hard-random-10", "hard-random-11"]
+    env = gym.make(navbench.ENV_ID, difficulty="medium", task="random")
+    env.reset(seed=3)
+    assert env.unwrapped.scenario.id.startswith("medium-random-")
+    with pytest.raises(InputError, match="task must be 'fixed' or 'random'"):
+        gym.make(navbench.ENV_ID, task="maze")

@@ -44,15 +44,25 @@ def add_generation_options(
     parser.add_argument(
         "--seed", type=int, default=123, help="seed of the first scenario (default: 123)"
     )
+    parser.add_argument(
+        "--task",
+        choices=("fixed", "random"),
+        default="fixed",
+        help="fixed: the thesis's start and goal; random: start, goal and heading drawn over "
+        "the whole arena, at least 40 %% of its diagonal apart (default: fixed)",
+    )
 
 
 def profile_of(args: argparse.Namespace) -> Any:
     """The profile the generation options name: ``--profile``'s file, else ``--difficulty``."""
-    from navbench.scenarios import Profile, get_profile
+    from navbench.scenarios import Profile, get_profile, with_task
 
     if getattr(args, "profile", None) is None:
-        return get_profile(args.difficulty)
-    return Profile.from_dict(read_config_file(args.profile, section="profile"))
+        profile = get_profile(args.difficulty)
+    else:
+        profile = Profile.from_dict(read_config_file(args.profile, section="profile"))
+    task = getattr(args, "task", "fixed")
+    return with_task(profile, task) if task != "fixed" else profile
 
 
 def read_config_file(path: Path, section: str | None = None) -> dict[str, Any]:

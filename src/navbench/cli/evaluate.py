@@ -61,6 +61,14 @@ def add_commands(commands: Any) -> None:
     evaluate.add_argument(
         "--resume", action="store_true", help="continue an interrupted run of the same command"
     )
+    evaluate.add_argument(
+        "--env",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="set a field of the environment's configuration for this run (repeatable), "
+        "e.g. --env ray_range=360 --env reward.goal=10; recorded as the rows' variation",
+    )
     evaluate.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     evaluate.set_defaults(run=run_evaluate)
 
@@ -97,7 +105,16 @@ def run_evaluate(args: argparse.Namespace) -> int:
         if args.count < 1:
             raise InputError(f"--episodes must be at least 1, got {args.count}")
         suite = generate_suite(profile_of(args), args.count, args.seed)
-    run = Evaluation(algorithms, suite, seed=args.seed, budget=args.budget, options=options)
+    config, variation = environment(args.env)
+    run = Evaluation(
+        algorithms,
+        suite,
+        seed=args.seed,
+        budget=args.budget,
+        options=options,
+        config=config,
+        variation=variation,
+    )
     rows, summaries = run_into(
         run,
         args.out,
@@ -112,3 +129,15 @@ def run_evaluate(args: argparse.Namespace) -> int:
         f"rows to {summary_path}"
     )
     return 0
+
+
+def environment(assignments: list[str]) -> tuple[Any, str]:
+    """The environment configuration that ``--env`` sets, and the variation's name: the
+    assignments themselves, or ``default`` with none."""
+    from navbench.config import from_mapping, parse_assignments
+    from navbench.env.config import EnvConfig
+
+    if not assignments:
+        return EnvConfig(), "default"
+    config = from_mapping(EnvConfig, parse_assignments(assignments, "--env"), "--env")
+    return config, ",".join(a.strip() for a in assignments)

@@ -29,7 +29,7 @@ from navbench.config import InputError, check_count
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
 from navbench.env.dynamics import GOAL, OUTCOME_NAMES, RobotBatch
 from navbench.env.navigation import new_scenario, observation_space
-from navbench.scenarios import Profile, Scenario, get_profile
+from navbench.scenarios import Profile, Scenario, get_profile, with_task
 
 
 class BatchedNavigationEnv(VectorEnv):
@@ -42,6 +42,7 @@ class BatchedNavigationEnv(VectorEnv):
         profile: A custom profile (overrides ``difficulty``).
         max_episode_steps: The step limit, overriding ``config.max_steps`` (``gym.make_vec``
             passes the registered spec's).
+        task: ``"random"`` for random start, goal and heading (see the single env's card).
 
     ``gym.make_vec("navbench/Navigation-v0", num_envs=N, vectorization_mode=
     "vector_entry_point")`` builds one. ``reset(seed=s)`` seeds sub-environment ``i`` with
@@ -59,6 +60,7 @@ class BatchedNavigationEnv(VectorEnv):
         config: EnvConfig | Mapping[str, Any] | None = None,
         profile: Profile | Mapping[str, Any] | None = None,
         max_episode_steps: int | None = None,
+        task: str | None = None,
     ) -> None:
         check_count("num_envs", num_envs)
         self.num_envs = num_envs
@@ -67,6 +69,8 @@ class BatchedNavigationEnv(VectorEnv):
             check_count("max_episode_steps", max_episode_steps)
             self.config = dataclasses.replace(self.config, max_steps=max_episode_steps)
         self.profile = get_profile(profile if profile is not None else difficulty)
+        if task is not None:
+            self.profile = with_task(self.profile, task)
         self.single_observation_space = observation_space(self.config)
         self.single_action_space = spaces.Discrete(3)
         self.observation_space = batch_space(self.single_observation_space, num_envs)

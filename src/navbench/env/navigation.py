@@ -12,7 +12,7 @@ from gymnasium import spaces
 from navbench.config import InputError
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
 from navbench.env.dynamics import OUTCOME_NAMES, RobotBatch
-from navbench.scenarios import Profile, Scenario, generate_scenario, get_profile
+from navbench.scenarios import Profile, Scenario, generate_scenario, get_profile, with_task
 
 #: Actions of ``Discrete(3)``.
 FORWARD, LEFT, RIGHT = 0, 1, 2
@@ -116,14 +116,17 @@ class NavigationEnv(gym.Env):
     ## Arguments
 
     ``gymnasium.make("navbench/Navigation-v0", difficulty="hard", config=None, profile=None,
-    render_mode=None)``
+    render_mode=None, task=None)``
 
     - ``difficulty``: ``"warmup"``, ``"medium"`` or ``"hard"``, the profile of generated maps;
     - ``profile``: a custom :class:`~navbench.scenarios.Profile`, or a mapping of its fields
       (overrides ``difficulty``);
     - ``config``: an :class:`~navbench.env.config.EnvConfig` (dynamics, sensing, reward, limits),
       or a mapping of its fields; unknown keys are errors;
-    - ``render_mode``: ``"human"`` (a pygame window) or ``"rgb_array"``.
+    - ``render_mode``: ``"human"`` (a pygame window) or ``"rgb_array"``;
+    - ``task``: ``"random"`` draws the start, goal and heading of every map over the whole
+      arena (start and goal at least 40 % of the diagonal apart, still proven solvable);
+      ``"fixed"`` or ``None`` keeps the profile's (the thesis's fixed start and goal).
 
     The registered spec carries ``max_episode_steps=400``, so ``gymnasium.make`` adds its
     ``TimeLimit`` at the default ``max_steps``; with another ``max_steps``, pass the same number
@@ -149,9 +152,12 @@ class NavigationEnv(gym.Env):
         config: EnvConfig | Mapping[str, Any] | None = None,
         profile: Profile | Mapping[str, Any] | None = None,
         render_mode: str | None = None,
+        task: str | None = None,
     ) -> None:
         self.config = resolve_config(config)
         self.profile = get_profile(profile if profile is not None else difficulty)
+        if task is not None:
+            self.profile = with_task(self.profile, task)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InputError(
                 f"render_mode must be one of {', '.join(self.metadata['render_modes'])}, "

@@ -17,7 +17,7 @@ from navbench.scenarios.model import (
     save_suite,
     suite_from_dict,
 )
-from navbench.scenarios.profiles import PROFILES, Profile, get_profile
+from navbench.scenarios.profiles import PROFILES, Profile, get_profile, with_task
 
 __all__ = [
     "PROFILES",
@@ -35,4 +35,5 @@ __all__ = [
     "load_suite",
     "save_suite",
     "suite_from_dict",
+    "with_task",
 ]

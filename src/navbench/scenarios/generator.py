@@ -108,21 +108,28 @@ def _generate_map(
     cell,
     out,
     endpoints,
+    min_separation,
 ):
     """Draw endpoints and rectangles until a map is proven solvable.
 
     ``sizes`` is ``(w_lo, w_hi, h_lo, h_hi)``; ``bands`` holds the start, goal and heading
     centres and half-widths ``(sx, sy, sbx, sby, gx, gy, gbx, gby, heading, heading_band)``.
     Writes the boxes into ``out`` and ``(sx, sy, gx, gy, heading)`` into ``endpoints``; returns
-    the number of whole-map attempts used, or -1 after ``restarts + 1`` failures.
+    the number of whole-map attempts used, or -1 after ``restarts + 1`` failures. Start and goal
+    are redrawn until they lie at least ``min_separation`` px apart (0: any distance).
     """
     count = out.shape[0]
     points = np.empty((2, 2))
     for attempt in range(restarts + 1):
-        points[0, 0] = _in_band(rng, bands[0], bands[2])
-        points[0, 1] = _in_band(rng, bands[1], bands[3])
-        points[1, 0] = _in_band(rng, bands[4], bands[6])
-        points[1, 1] = _in_band(rng, bands[5], bands[7])
+        while True:
+            points[0, 0] = _in_band(rng, bands[0], bands[2])
+            points[0, 1] = _in_band(rng, bands[1], bands[3])
+            points[1, 0] = _in_band(rng, bands[4], bands[6])
+            points[1, 1] = _in_band(rng, bands[5], bands[7])
+            dx = points[1, 0] - points[0, 0]
+            dy = points[1, 1] - points[0, 1]
+            if min_separation <= 0.0 or dx * dx + dy * dy >= min_separation * min_separation:
+                break
         heading = _in_band(rng, bands[8], bands[9])
         placed = _place_boxes(
             rng,
@@ -219,6 +226,7 @@ class _Recipe:
     bands: np.ndarray
     arena: np.ndarray
     endpoint_gap: float
+    min_separation: float
 
 
 @functools.lru_cache(maxsize=64)
@@ -228,8 +236,21 @@ def _recipe(profile: Profile, arena: Arena) -> _Recipe:
     where = f"profile {profile.name!r}"
     start_centre = profile.start or default_start(arena)
     goal_centre = profile.goal or default_goal(arena)
-    _endpoint_band("start", start_centre, profile.start_band, arena, where)
-    _endpoint_band("goal", goal_centre, profile.goal_band, arena, where)
+    start_band, goal_band, heading_band = (
+        profile.start_band,
+        profile.goal_band,
+        profile.heading_band,
+    )
+    if profile.task == "random":
+        # The whole arena a robot's disc fits in, and any heading.
+        start_centre = goal_centre = (arena.width / 2, arena.height / 2)
+        start_band = goal_band = (
+            arena.width / 2 - arena.robot_radius,
+            arena.height / 2 - arena.robot_radius,
+        )
+        heading_band = math.pi
+    _endpoint_band("start", start_centre, start_band, arena, where)
+    _endpoint_band("goal", goal_centre, goal_band, arena, where)
     sizes = np.array(
         [
             math.ceil(profile.width_range[0]),
@@ -242,21 +263,29 @@ def _recipe(profile: Profile, arena: Arena) -> _Recipe:
     bands = np.array(
         [
             *start_centre,
-            *profile.start_band,
+            *start_band,
             *goal_centre,
-            *profile.goal_band,
+            *goal_band,
             profile.start_heading,
-            profile.heading_band,
+            heading_band,
         ],
         dtype=np.float64,
     )
     arena_size = np.array([arena.width, arena.height])
     for array in (sizes, bands, arena_size):
         array.flags.writeable = False
-    return _Recipe(sizes, bands, arena_size, profile.endpoint_clearance + arena.robot_radius)
+    separation = 0.0
+    if profile.task == "random":
+        separation = RANDOM_TASK_SEPARATION * math.hypot(arena.width, arena.height)
+    return _Recipe(
+        sizes, bands, arena_size, profile.endpoint_clearance + arena.robot_radius, separation
+    )
 
 
 _DEFAULT_ARENA = Arena()
+
+#: A random task's start and goal lie at least this fraction of the arena's diagonal apart.
+RANDOM_TASK_SEPARATION = 0.4
 
 #: The most scenarios one generated suite holds: every scenario of a run is held in memory.
 MAX_SCENARIOS = 100_000
@@ -292,6 +321,7 @@ def generate_scenario(difficulty: str | Profile, seed: int, arena: Arena | None 
         PROOF_RESOLUTION,
         boxes,
         endpoints,
+        recipe.min_separation,
     )
     if attempts < 0:
         raise InputError(

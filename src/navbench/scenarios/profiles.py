@@ -7,7 +7,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 from navbench.config import (
     InputError,
@@ -44,6 +44,10 @@ class Profile:
     """Centre of the start heading's band."""
     heading_band: float = 0.0
     """Half-width of the uniform band the start heading is drawn from; pi for any heading."""
+    task: Literal["fixed", "random"] = "fixed"
+    """``fixed``: the start and goal of the fields above (the thesis's task). ``random``: start,
+    goal and heading drawn over the whole arena for every map, the start and goal at least 40 %
+    of the arena's diagonal apart (the bands above are then unused)."""
     endpoint_clearance: float = 12.0
     """Least free gap between a rectangle and the robot's disc at the start, and between a
     rectangle and the goal point plus the robot radius."""
@@ -100,9 +104,31 @@ def get_profile(difficulty: str | Profile | Mapping[str, Any]) -> Profile:
         return difficulty
     if isinstance(difficulty, Mapping):
         return Profile.from_dict(difficulty)
+    if isinstance(difficulty, str) and difficulty.endswith(RANDOM_SUFFIX):
+        base = PROFILES.get(difficulty[: -len(RANDOM_SUFFIX)])
+        if base is not None:
+            return with_task(base, "random")
     try:
         return PROFILES[difficulty]
     except (KeyError, TypeError):
+        known = ", ".join([*PROFILES, *(f"{p}{RANDOM_SUFFIX}" for p in PROFILES)])
         raise InputError(
-            f"unknown difficulty {difficulty!r}; known difficulties are {', '.join(PROFILES)}"
+            f"unknown difficulty {difficulty!r}; known difficulties are {known}"
         ) from None
+
+
+#: A thesis profile's name with this ending is the same maps with the random task.
+RANDOM_SUFFIX = "-random"
+
+
+def with_task(profile: Profile, task: str) -> Profile:
+    """``profile`` with the task ``task``; the random task's profile is named
+    ``<name>-random``, so that its rows and suites never mix with the fixed task's."""
+    if task not in ("fixed", "random"):
+        raise InputError(f"task must be 'fixed' or 'random', got {task!r}")
+    if task == profile.task:
+        return profile
+    name = profile.name.removesuffix(RANDOM_SUFFIX)
+    return dataclasses.replace(
+        profile, task=task, name=name + (RANDOM_SUFFIX if task == "random" else "")
+    )
