@@ -35,6 +35,8 @@ SINGLE_TARGET = 20_000
 BATCH_TARGET = 200_000
 STREET_TARGET = 20_000
 GEODESIC = {"reward": {"progress_distance": "geodesic"}}
+#: Every noise of sensing and motion on (the levels of the learned policy's noise target).
+NOISY = {"ray_noise": 2.0, "ray_dropout": 0.05, "motion_noise_step": 0.5, "motion_noise_turn": 0.02}
 
 
 def rate(run: Callable[[int], int], seconds: float) -> float:
@@ -157,6 +159,20 @@ def main() -> None:
     )
     report("navbench hard, one env", single, cartpole, SINGLE_TARGET)
     report(f"navbench hard, batch of {args.batch}", batch, cartpole_vec, BATCH_TARGET)
+    noisy_single = rate(
+        single_env_runner(navbench.ENV_ID, 3, difficulty="hard", config=NOISY), args.seconds
+    )
+    noisy_batch = rate(
+        vector_runner(BatchedNavigationEnv(args.batch, "hard", config=NOISY), 3), args.seconds
+    )
+    print(
+        f"{'  all noise on, one env':<34} {noisy_single:>12,.0f} steps/s   "
+        f"{noisy_single / single:5.2f}x without noise"
+    )
+    print(
+        f"{f'  all noise on, batch of {args.batch}':<34} {noisy_batch:>12,.0f} steps/s   "
+        f"{noisy_batch / batch:5.2f}x without noise"
+    )
     street_map = street_scenario()
     street = rate(scenario_runner(street_map), args.seconds)
     report(

@@ -318,3 +318,65 @@ def test_gymnasium_make_carries_the_spec_step_limit():
     for step in range(1, 401):
         _, _, terminated, truncated, _ = env.step(1)  # turning in place never ends otherwise
         assert truncated == (step == 400) and not terminated
+
+
+NOISY = {"ray_noise": 2.0, "ray_dropout": 0.1, "motion_noise_step": 0.5, "motion_noise_turn": 0.02}
+
+
+def test_noise_streams_come_from_the_scenario_not_from_the_actions():
+    from navbench.geometry import ray_distance
+
+    scenario = generate_scenario("hard", 5)
+    envs = [NavigationEnv(config=NOISY) for _ in range(2)]
+    for env in envs:
+        env.reset(options={"scenario": scenario})
+    assert np.array_equal(envs[0]._robots.noise, envs[1]._robots.noise)
+    other = NavigationEnv(config=NOISY)
+    other.reset(options={"scenario": generate_scenario("hard", 6)})
+    assert not np.array_equal(envs[0]._robots.noise, other._robots.noise)
+    config = EnvConfig(**NOISY)
+    rng = np.random.default_rng(0)
+    travelled, dropped = [], 0
+    for step in range(1, 120):
+        actions = [int(rng.integers(0, 3)) for _ in envs]  # each env drives differently
+        for env, action in zip(envs, actions):
+            before = env.pose
+            obs, _, terminated, _, _ = env.step(action)
+            noise = env._robots.noise[0, step]
+            x, y, heading = env.pose
+            if action == 0 and not terminated:
+                travelled.append(math.dist(before[:2], (x, y)))
+                assert travelled[-1] == pytest.approx(max(6 + 0.5 * noise[48], 0))
+            for k in range(24):
+                angle = heading + k * 2 * math.pi / 24
+                true = ray_distance(
+                    x,
+                    y,
+                    math.cos(angle),
+                    math.sin(angle),
+                    scenario.boxes,
+                    len(scenario.boxes),
+                    768.0,
+                    576.0,
+                    240.0,
+                )
+                if noise[24 + k] < 0.1:
+                    expected, dropped = 240.0, dropped + 1
+                else:
+                    expected = min(max(true + 2.0 * noise[k], 0.0), 240.0)
+                assert obs[7 + k] == np.float32(expected / 240.0)
+        assert np.array_equal(envs[0]._robots.noise, envs[1]._robots.noise)
+        if any(env._robots.terminated[0] for env in envs):
+            break
+    assert dropped > 0 and len(travelled) > 5 and np.std(travelled) > 0.1
+    assert config.noisy
+
+
+def test_noise_settings_are_checked():
+    for field, value in (
+        ("ray_noise", -1.0),
+        ("ray_dropout", 1.5),
+        ("motion_noise_turn", math.nan),
+    ):
+        with pytest.raises(InputError, match=field):
+            EnvConfig(**{field: value})

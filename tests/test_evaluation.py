@@ -3,6 +3,7 @@
 import csv
 import json
 
+import numpy as np
 import pytest
 
 from helpers import box_scenario
@@ -14,7 +15,7 @@ from navbench.evaluation.episode import run_episode
 from navbench.evaluation.records import summarise
 from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.planners.base import PlanResult
-from navbench.registry import parse_algorithms
+from navbench.registry import MethodOptions, make_method, parse_algorithms
 from navbench.scenarios import Suite, generate_suite, save_suite
 from navbench.schema import BASELINE_COLUMNS, EPISODE_COLUMNS
 
@@ -241,3 +242,20 @@ def test_env_overrides_set_the_run_environment_and_name_its_variation(tmp_path, 
         assert main([*argv[:-1], str(tmp_path / "bad"), "--env", bad]) == 2
         assert message in capsys.readouterr().err
     assert not (tmp_path / "bad").exists()
+
+
+def test_pose_noise_feeds_every_planner_the_same_draws(hard_suite):
+    from navbench.evaluation.episode import _pose_sensor
+
+    config = EnvConfig(pose_noise=3.0)
+    sensors = [_pose_sensor(hard_suite[0], config) for _ in range(2)]
+    readings = [[s((100.0, 200.0, 0.5)) for _ in range(50)] for s in sensors]
+    assert readings[0] == readings[1]
+    offsets = np.array([(x - 100.0, y - 200.0) for x, y, _ in readings[0]])
+    assert 1.5 < offsets.std() < 4.5 and all(h == 0.5 for *_, h in readings[0])
+    assert _pose_sensor(hard_suite[0], EnvConfig())((1.0, 2.0, 3.0)) == (1.0, 2.0, 3.0)
+    # A planner still drives on noisy poses, through the same loop into the same rows.
+    noisy = run_episode(make_method("astar", MethodOptions()), hard_suite[0], 0, config)
+    exact = run_episode(make_method("astar", MethodOptions()), hard_suite[0], 0, EnvConfig())
+    assert noisy.outcome in ("goal", "collision", "timeout")
+    assert noisy.trail != exact.trail

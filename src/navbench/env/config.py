@@ -104,6 +104,9 @@ class RewardWeights:
         return self.progress_distance == "geodesic"
 
 
+#: The noise of sensing, motion and pose, each drawn from its own stream seeded by the scenario.
+NOISE_FIELDS = ("ray_noise", "ray_dropout", "motion_noise_step", "motion_noise_turn", "pose_noise")
+
 #: The weights of :class:`RewardWeights`, in the order of the compiled step's vector.
 WEIGHT_FIELDS: tuple[str, ...] = tuple(
     f.name
@@ -134,6 +137,18 @@ class EnvConfig:
     """Maximum range of a ray in px, measured from the robot's centre."""
     max_steps: int = 400
     """Episodes are truncated after this many steps."""
+    ray_noise: float = 0.0
+    """Standard deviation in px of Gaussian noise added to each ray reading (then clipped to
+    [0, range]); what a learned policy sees. 0: exact sensing."""
+    ray_dropout: float = 0.0
+    """Probability that a ray reads its maximum range, whatever is there."""
+    motion_noise_step: float = 0.0
+    """Standard deviation in px of the length of a forward step (never below 0)."""
+    motion_noise_turn: float = 0.0
+    """Standard deviation in radians of a turn."""
+    pose_noise: float = 0.0
+    """Standard deviation in px of the position a planner's path tracker is given each step
+    (per axis); the robot itself moves from its true pose."""
     reward: RewardWeights = field(default_factory=RewardWeights)
     """Weights of the reward terms."""
 
@@ -150,11 +165,22 @@ class EnvConfig:
             check_positive(name, getattr(self, name))
         for name in ("n_rays", "max_steps"):
             check_count(name, getattr(self, name))
+        for name in NOISE_FIELDS:
+            check_non_negative(name, getattr(self, name))
+        if self.ray_dropout > 1:
+            raise InputError(
+                f"ray_dropout is a probability and must be <= 1, got {self.ray_dropout}"
+            )
         if 2 * self.robot_radius >= min(self.arena_width, self.arena_height):
             raise InputError(
                 f"robot_radius {self.robot_radius} does not fit in a "
                 f"{self.arena_width} x {self.arena_height} arena"
             )
+
+    @property
+    def noisy(self) -> bool:
+        """Whether any noise acts on sensing or motion (the tracker's pose noise aside)."""
+        return any(getattr(self, n) > 0 for n in NOISE_FIELDS if n != "pose_noise")
 
     @property
     def arena(self) -> Arena:

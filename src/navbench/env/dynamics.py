@@ -33,7 +33,23 @@ OUTCOME_NAMES = {GOAL: "goal", COLLISION: "collision", TIMEOUT: "timeout"}
 CONTACT_GAP = 1e-6
 
 # Indices into the parameter vector.
-_P_FORWARD, _P_TURN, _P_RANGE, _P_MAX_STEPS, _P_GEODESIC, _P_CELL, _P_HEADING = range(7)
+(
+    _P_FORWARD,
+    _P_TURN,
+    _P_RANGE,
+    _P_MAX_STEPS,
+    _P_GEODESIC,
+    _P_CELL,
+    _P_HEADING,
+    _P_NOISY,
+    _P_RAY_NOISE,
+    _P_DROPOUT,
+    _P_STEP_NOISE,
+    _P_TURN_NOISE,
+) = range(12)
+
+#: Steps of noise drawn at a time for each robot (rows of RobotBatch.noise).
+NOISE_CHUNK = 256
 # Indices into the reward-weight vector, derived from RewardWeights' fields so that reordering
 # or adding a field can never swap two weights (numba reads them as compile-time constants).
 _WEIGHT_INDEX = {name: index for index, name in enumerate(WEIGHT_FIELDS)}
@@ -109,8 +125,10 @@ def exact_clearance(i, x, y, geom, params, all_boxes, n_all, boxes, n_boxes, anc
 
 
 @numba.njit(cache=True)
-def _observe(i, pose, goal, geom, boxes, n_boxes, ray_range, obs):
-    """Write robot ``i``'s observation row; returns its distance to the goal."""
+def _observe(i, pose, goal, geom, boxes, n_boxes, params, obs, noise, row):
+    """Write robot ``i``'s observation row (its rays noisy when the configuration says so,
+    from row ``row`` of its noise); returns its distance to the goal."""
+    ray_range = params[_P_RANGE]
     x = pose[i, 0]
     y = pose[i, 1]
     heading = pose[i, 2]
@@ -137,6 +155,11 @@ def _observe(i, pose, goal, geom, boxes, n_boxes, ray_range, obs):
         d = ray_distance(
             x, y, math.cos(angle), math.sin(angle), boxes[i], n_boxes[i], width, height, ray_range
         )
+        if params[_P_NOISY] != 0.0:
+            if noise[i, row, n_rays + k] < params[_P_DROPOUT]:
+                d = ray_range
+            else:
+                d = min(max(d + params[_P_RAY_NOISE] * noise[i, row, k], 0.0), ray_range)
         obs[i, 7 + k] = min(d / ray_range, 1.0)
     return dist
 
@@ -181,11 +204,12 @@ def observe_row(
     fields,
     potential,
     clearances,
+    noise,
 ):
     """Compute robot ``i``'s near set, observation, goal potential and clearance (after a
     reset)."""
     refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, True)
-    dist = _observe(i, pose, goal, geom, boxes, n_boxes, params[_P_RANGE], obs)
+    dist = _observe(i, pose, goal, geom, boxes, n_boxes, params, obs, noise, 0)
     potential[i, 0] = _potential(i, dist, pose, fields, params, dist)
     potential[i, 1] = _aim(i, pose, fields, params, 0.0)
     clearances[i] = exact_clearance(
@@ -226,8 +250,10 @@ def step_batch(
     outcome,
     clearances,
     travelled,
+    noise,
 ):
-    """Advance every robot by its action; write observations, rewards and terms in place."""
+    """Advance every robot by its action; write observations, rewards and terms in place.
+    Step ``s`` of an episode reads row ``s % NOISE_CHUNK`` of the robot's noise."""
     n_rays = obs.shape[1] - 7
     side = max(1, n_rays // 4)
     for i in range(actions.shape[0]):
@@ -242,6 +268,7 @@ def step_batch(
         right = _side_freedom(obs, i, n_rays - side, n_rays - 1)
 
         refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, False)
+        row = (steps[i] + 1) % NOISE_CHUNK
         collided = False
         moved = 0.0
         if action == 0:
@@ -249,13 +276,18 @@ def step_batch(
             dy = math.sin(heading)
             free = disc_travel(x, y, dx, dy, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
             moved = params[_P_FORWARD]
+            if params[_P_NOISY] != 0.0:
+                moved = max(moved + params[_P_STEP_NOISE] * noise[i, row, 2 * n_rays], 0.0)
             if free <= moved:
                 collided = True
                 moved = max(free - CONTACT_GAP, 0.0)
             x += moved * dx
             y += moved * dy
         else:
-            heading += params[_P_TURN] if action == 1 else -params[_P_TURN]
+            turn = params[_P_TURN]
+            if params[_P_NOISY] != 0.0:
+                turn += params[_P_TURN_NOISE] * noise[i, row, 2 * n_rays + 1]
+            heading += turn if action == 1 else -turn
             if heading >= math.pi:
                 heading -= TWO_PI
             elif heading < -math.pi:
@@ -266,7 +298,7 @@ def step_batch(
         steps[i] += 1
         travelled[i] = moved
 
-        dist = _observe(i, pose, goal, geom, boxes, n_boxes, params[_P_RANGE], obs)
+        dist = _observe(i, pose, goal, geom, boxes, n_boxes, params, obs, noise, row)
         reached = dist <= geom[i, 3]
 
         now = _potential(i, dist, pose, fields, params, potential[i, 0])
@@ -366,6 +398,11 @@ class RobotBatch:
                 float(config.reward.geodesic),
                 config.reward.geodesic_cell,
                 float(config.reward.geodesic and config.reward.geodesic_heading != 0.0),
+                float(config.noisy),
+                config.ray_noise,
+                config.ray_dropout,
+                config.motion_noise_step,
+                config.motion_noise_turn,
             ],
             dtype=np.float64,
         )
@@ -394,6 +431,11 @@ class RobotBatch:
         self.travelled = np.zeros(n)
         # One geodesic distance field per robot when progress is geodesic (see _load_field).
         self.fields = np.zeros((n, 1, 1))
+        # Per robot: the next steps' noise (ray normals, dropout uniforms, step and turn
+        # normals), drawn from its scenario's streams; one empty row when nothing is noisy.
+        width = 2 * config.n_rays + 2
+        self.noise = np.zeros((n, NOISE_CHUNK if config.noisy else 1, width))
+        self._streams: list[tuple[np.random.Generator, ...] | None] = [None] * n
 
     def _load_field(self, row: int, scenario: Scenario) -> None:
         field = distance_field(
@@ -446,6 +488,9 @@ class RobotBatch:
         self.travelled[row] = 0.0
         if self.config.reward.geodesic:
             self._load_field(row, scenario)
+        if self.config.noisy:
+            self._streams[row] = noise_streams(scenario, 4)
+            self._draw_noise(row)
         observe_row(
             row,
             self.pose,
@@ -461,10 +506,25 @@ class RobotBatch:
             self.fields,
             self.potential,
             self.clearances,
+            self.noise,
         )
+
+    def _draw_noise(self, row: int) -> None:
+        """The next ``NOISE_CHUNK`` steps of robot ``row``'s noise, each source from its own
+        stream, so a method meets the same draws whatever it does."""
+        rays, dropout, step, turn = self._streams[row]
+        n = self.config.n_rays
+        chunk = self.noise[row]
+        chunk[:, :n] = rays.standard_normal((NOISE_CHUNK, n))
+        chunk[:, n : 2 * n] = dropout.random((NOISE_CHUNK, n))
+        chunk[:, 2 * n] = step.standard_normal(NOISE_CHUNK)
+        chunk[:, 2 * n + 1] = turn.standard_normal(NOISE_CHUNK)
 
     def step(self, actions: np.ndarray) -> None:
         """Advance every robot by one action (``0`` forward, ``1`` left, ``2`` right)."""
+        if self.config.noisy:
+            for row in np.flatnonzero((self.steps + 1) % NOISE_CHUNK == 0):
+                self._draw_noise(int(row))
         step_batch(
             actions,
             self.pose,
@@ -489,6 +549,7 @@ class RobotBatch:
             self.outcome,
             self.clearances,
             self.travelled,
+            self.noise,
         )
 
 
@@ -497,3 +558,17 @@ def _grown(boxes: np.ndarray, count: int) -> np.ndarray:
     grown = np.zeros((boxes.shape[0], count, 4))
     grown[:, : boxes.shape[1]] = boxes
     return grown
+
+
+def noise_streams(scenario: Scenario, count: int, tag: int = 0) -> tuple[np.random.Generator, ...]:
+    """``count`` independent random streams of ``scenario`` (``tag`` tells families apart):
+    seeded by its seed, or by its content hash when it has none, never by the method, the
+    worker or the order of runs."""
+    key = scenario.seed if scenario.seed is not None else int(scenario.content_hash, 16)
+    children = np.random.SeedSequence([key, NOISE_STREAMS, tag]).spawn(count)
+    return tuple(np.random.Generator(np.random.PCG64(child)) for child in children)
+
+
+#: A constant of navbench's noise streams, so that they never coincide with another use of a
+#: scenario's seed (the generator draws its map from the seed itself).
+NOISE_STREAMS = 20261214

@@ -139,9 +139,21 @@ class NavigationEnv(gym.Env):
     ``reset(seed=s)`` draws a new map from the seeded generator; ``reset(options={"scenario":
     scenario})`` plays the given scenario. ``info["scenario"]`` is the scenario being played.
 
+    ## Noise
+
+    Off by default. ``config`` fields: ``ray_noise`` (px, Gaussian, added to each ray reading,
+    clipped to [0, range]), ``ray_dropout`` (probability that a ray reads its maximum range),
+    ``motion_noise_step`` (px, Gaussian, on the length of a forward step, never below 0) and
+    ``motion_noise_turn`` (rad, Gaussian, on a turn); ``pose_noise`` (px per axis) is what a
+    planner's path tracker is told of the pose in the episode loop. Each source draws from its
+    own stream seeded by the scenario (its seed, else its content hash), one row per step
+    whatever the action, so every method on the same scenario meets the same draws. The reward
+    sees the noisy rays as the policy does; collisions and the clearance are exact.
+
     ## Version History
 
-    - v0: initial version.
+    - v0: initial version; the noise fields (off by default) and the random task were added
+      later without changing the default dynamics, sensing or reward.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}

@@ -19,6 +19,7 @@ import numpy as np
 
 from navbench.config import WorkerCrashedError
 from navbench.env.config import EnvConfig
+from navbench.env.dynamics import noise_streams
 from navbench.env.navigation import NavigationEnv
 from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.planners.tracker import PathTracker
@@ -81,6 +82,7 @@ def run_episode(
         if not plan.success:
             return _plan_failure(plan)
         tracker = PathTracker(plan.path, scenario, config)
+        sensed_pose = _pose_sensor(scenario, config)
     env = NavigationEnv(config=config, render_mode=render_mode)
     env.plan = plan.path if plan is not None else None
     obs, _ = env.reset(options={"scenario": scenario})
@@ -90,7 +92,7 @@ def run_episode(
     done, info = False, {}
     while not done:
         if plan is not None:
-            action = tracker.act(env.pose)
+            action = tracker.act(sensed_pose(env.pose))
         else:
             started = time.perf_counter()
             action, _ = method.predict(
@@ -128,6 +130,25 @@ def run_episode(
         final_pose=env.pose,
         plan_path=plan.path if plan else (),
     )
+
+
+def _pose_sensor(scenario: Scenario, config: EnvConfig) -> Callable[[Any], Any]:
+    """What the tracker is told of the pose: the true one, or with ``config.pose_noise`` px of
+    Gaussian noise per axis from the scenario's own stream (the same draws for every planner)."""
+    if config.pose_noise == 0:
+        return lambda pose: pose
+    (stream,) = noise_streams(scenario, 1, tag=POSE_STREAM)
+    sigma = config.pose_noise
+
+    def sensed(pose: Any) -> Any:
+        dx, dy = stream.normal(0.0, sigma, 2)
+        return (pose[0] + dx, pose[1] + dy, pose[2])
+
+    return sensed
+
+
+#: The tag of the pose stream among a scenario's noise streams (the environment's are 0).
+POSE_STREAM = 1
 
 
 def _plan(method: Any, scenario: Scenario, seed: int, budget: int | None) -> PlanResult:
