@@ -244,3 +244,33 @@ def test_random_evaluate_arguments_end_in_a_message_not_a_traceback(
         code = exc.code
     err = capsys.readouterr().err
     assert code in (0, 2) and "Traceback" not in err
+
+
+def test_a_sweep_runs_every_level_and_draws_robustness_curves(tmp_path, capsys):
+    grid = tmp_path / "sweep.toml"
+    grid.write_text(
+        'algorithms = ["astar"]\nepisodes = 3\nworkers = 1\n'
+        '[sweep]\nfield = "motion_noise_step"\nlevels = [0.0, 3.0]\n'
+    )
+    out = tmp_path / "out"
+    assert main(["benchmark", str(grid), "--out", str(out), "--no-progress"]) == 0
+    rows = list(csv.DictReader((out / "episodes.csv").open()))
+    assert {r["variation"] for r in rows} == {"motion_noise_step=0", "motion_noise_step=3"}
+    by_level = {
+        v: [r["path_length"] for r in rows if r["variation"] == v]
+        for v in ("motion_noise_step=0", "motion_noise_step=3")
+    }
+    assert by_level["motion_noise_step=0"] != by_level["motion_noise_step=3"]  # the noise acted
+    page = (out / "report.html").read_text()
+    assert "<h2>Robustness</h2>" in page and "Robustness against motion_noise_step" in page
+    figure = tmp_path / "rob.png"
+    argv = ["plot", "robustness", "--episodes", str(out / "episodes.csv"), "-o", str(figure)]
+    assert main([*argv, "--x", "motion_noise_step"]) == 0
+    assert figure.stat().st_size > 10_000
+    assert main([*argv, "--x", "ray_range"]) == 0  # one level: a curve of one point
+    capsys.readouterr()
+    assert main([*argv, "--x", "reward.nope"]) == 2
+    assert "sets the environment field 'reward.nope'" in capsys.readouterr().err
+    grid.write_text('algorithms = ["astar"]\n[sweep]\nfield = "ray_noise"\nlevels = []\n')
+    assert main(["benchmark", str(grid), "--out", str(tmp_path / "x")]) == 2
+    assert "sweep.levels" in capsys.readouterr().err

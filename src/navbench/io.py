@@ -204,3 +204,29 @@ def _check_cells(frame: Any, path: str) -> None:
             raise InputError(
                 f"{path} line {index + 2}, column {column}: {values.iloc[index]!r} is not a number"
             )
+
+
+def run_configurations(folder: Path) -> dict[str, dict[str, Any]]:
+    """The resolved configuration of every run in a results folder, by run id (unreadable run
+    files are left out)."""
+    import json
+
+    runs = {}
+    for path in sorted(Path(folder).glob("run-*.json")):
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, ValueError, RecursionError):
+            continue
+        if isinstance(data, dict) and isinstance(data.get("run_id"), str):
+            runs[data["run_id"]] = data
+    return runs
+
+
+def env_level(run: dict[str, Any], field: str) -> Any:
+    """The value of the (dotted) environment ``field`` in a run's configuration, or ``None``."""
+    value: Any = run.get("env", {})
+    for part in field.split("."):
+        if not isinstance(value, dict) or part not in value:
+            return None
+        value = value[part]
+    return value

@@ -87,6 +87,17 @@ def bootstrap(
 
 def spl(rows: Sequence[Mapping[str, Any]]) -> float | None:
     """Success weighted by path length over the episodes with a known optimum."""
+    terms = spl_terms(rows)
+    return float(np.mean(terms)) if terms else None
+
+
+def spl_estimate(rows: Sequence[Mapping[str, Any]]) -> Estimate:
+    """SPL with a percentile bootstrap interval over its episodes."""
+    return bootstrap(spl_terms(rows))
+
+
+def spl_terms(rows: Sequence[Mapping[str, Any]]) -> list[float]:
+    """Each episode's success x optimal / max(path, optimal), where the optimum is known."""
     terms = []
     for r in rows:
         optimal = r.get("optimal_length")
@@ -98,7 +109,7 @@ def spl(rows: Sequence[Mapping[str, Any]]) -> float | None:
             longest = max(r["path_length"], optimal)
             # A start inside the goal disc: nothing to drive, and nothing driven is optimal.
             terms.append(optimal / longest if longest > 0 else 1.0)
-    return float(np.mean(terms)) if terms else None
+    return terms
 
 
 def failure_breakdown(rows: Sequence[Mapping[str, Any]]) -> dict[str, int]:

@@ -43,6 +43,15 @@ def add_commands(commands: Any) -> None:
     add_model_options(trajectory, "model file of a learned method")
     trajectory.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
     trajectory.set_defaults(run=run_plot_trajectory)
+    robustness = plots.add_parser(
+        "robustness", help="success and SPL against the level of one swept condition"
+    )
+    robustness.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    robustness.add_argument(
+        "--x", required=True, metavar="FIELD", help="the environment field, e.g. ray_noise"
+    )
+    robustness.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
+    robustness.set_defaults(run=run_plot_robustness)
     plot.set_defaults(run=lambda _args: print_help(plot))
 
     render = commands.add_parser("render", help="animate one episode into a GIF")
@@ -65,6 +74,18 @@ def run_plot_comparison(args: argparse.Namespace) -> int:
     fig, _ = comparison_figure(rows, title)
     save_figure(fig, args.output)
     print(f"drew {len(rows)} episode rows to {args.output}")
+    return 0
+
+
+def run_plot_robustness(args: argparse.Namespace) -> int:
+    from navbench.io import load_episodes, run_configurations, save_figure
+    from navbench.report.figures import robustness_figure_of
+
+    check_output_file(args.output, "-o", figure_suffixes())
+    rows = load_episodes(str(args.episodes))
+    fig = robustness_figure_of(rows, run_configurations(args.episodes.parent), args.x)
+    save_figure(fig, args.output)
+    print(f"drew success and SPL against {args.x} to {args.output}")
     return 0
 
 

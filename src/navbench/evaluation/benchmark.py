@@ -50,6 +50,20 @@ class Variation:
 
 
 @dataclass(frozen=True)
+class Sweep:
+    """One environment field over levels: every variation is run at every level."""
+
+    field: str
+    """A field of EnvConfig, dotted for nested ones (``reward.goal``)."""
+    levels: tuple[float, ...]
+    """The values, in the order the robustness curve draws them."""
+
+    def __post_init__(self) -> None:
+        if not self.levels:
+            raise InputError(f"sweep.levels of {self.field!r} must hold at least one level")
+
+
+@dataclass(frozen=True)
 class BenchmarkSpec:
     """A benchmark grid. Every field has the thesis comparison as its default."""
 
@@ -67,6 +81,8 @@ class BenchmarkSpec:
     model: str | None = None
     """Model file of the learned methods (None: the shipped model)."""
     workers: int = 2
+    sweep: Sweep | None = None
+    """Optionally, one environment field swept over levels (see :class:`Sweep`)."""
 
     def __post_init__(self) -> None:
         parse_algorithms(",".join(self.algorithms))
@@ -126,7 +142,7 @@ def evaluations(
     user's, never the file's: a shared benchmark file cannot make navbench unpickle a model."""
     options = MethodOptions(model=spec.model, trust_model=trust_model)
     out = []
-    for variation in spec.variations:
+    for variation in swept_variations(spec):
         config = from_mapping(EnvConfig, variation.env, f"variations[{variation.name}].env")
         suites = [
             generate_suite(d, spec.episodes, s, config.arena)
@@ -145,6 +161,26 @@ def evaluations(
                 variation=variation.name,
             )
             out.append((f"{suite.name} / {variation.name}", run))
+    return out
+
+
+def swept_variations(spec: BenchmarkSpec) -> list[Variation]:
+    """The variations, each at every level of the sweep when there is one."""
+    if spec.sweep is None:
+        return list(spec.variations)
+    *sections, name = spec.sweep.field.split(".")
+    out = []
+    for variation in spec.variations:
+        for level in spec.sweep.levels:
+            env = json.loads(json.dumps(variation.env))
+            target = env
+            for section in sections:
+                target = target.setdefault(section, {})
+            target[name] = level
+            label = f"{spec.sweep.field}={level:g}"
+            if variation.name != "default":
+                label = f"{variation.name}/{label}"
+            out.append(Variation(label, env))
     return out
 
 

@@ -8,7 +8,14 @@ from pathlib import Path
 from typing import Any
 
 from navbench.config import InputError
-from navbench.io import inside, safe_file_name, save_figure, write_atomic
+from navbench.io import (
+    env_level,
+    inside,
+    run_configurations,
+    safe_file_name,
+    save_figure,
+    write_atomic,
+)
 from navbench.registry import MethodOptions
 from navbench.report.html import build_report, figure_data_uri, provenance
 from navbench.scenarios import Scenario
@@ -34,6 +41,65 @@ def comparison_figures(
             name = safe_file_name(label.replace(", ", "_").replace(" ", "-"))
             save_figure(fig, inside(folder, f"comparison_{name}.png"))
         figures[f"Comparison of methods, {label}"] = figure_data_uri(fig)
+    return figures
+
+
+def swept_fields(runs: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """The (dotted) environment fields whose value differs between ``runs``."""
+    values: dict[str, set[str]] = {}
+    for run in runs.values():
+        for field, value in _flat(run.get("env", {})).items():
+            values.setdefault(field, set()).add(repr(value))
+    return sorted(f for f, seen in values.items() if len(seen) > 1)
+
+
+def _flat(env: Any, prefix: str = "") -> dict[str, Any]:
+    if not isinstance(env, Mapping):
+        return {}
+    out = {}
+    for key, value in env.items():
+        name = f"{prefix}{key}"
+        out.update(_flat(value, f"{name}.") if isinstance(value, Mapping) else {name: value})
+    return out
+
+
+def robustness_figure_of(
+    rows: Sequence[Mapping[str, Any]], runs: Mapping[str, Mapping[str, Any]], field: str
+) -> Any:
+    """The robustness curve of ``field``, each row at the level its run was configured with.
+
+    Raises:
+        InputError: when no row's run sets ``field`` to a number.
+    """
+    from navbench.plots.robustness import robustness_figure
+
+    chosen, levels = [], []
+    for row in rows:
+        level = env_level(runs.get(row["run_id"], {}), field)
+        if isinstance(level, int | float) and not isinstance(level, bool):
+            chosen.append(row)
+            levels.append(float(level))
+    if not chosen:
+        raise InputError(
+            f"no run of these rows sets the environment field {field!r} to a number; the run "
+            "files (run-<id>.json) beside the episodes file record each run's environment"
+        )
+    fig, _ = robustness_figure(chosen, levels, field)
+    return fig
+
+
+def robustness_figures(rows: Sequence[Mapping[str, Any]], episodes: Path) -> dict[str, str]:
+    """One robustness curve per environment field the rows' runs sweep, as embedded pictures."""
+    runs = {k: v for k, v in run_configurations(episodes.parent).items()}
+    used = {r["run_id"] for r in rows}
+    runs = {k: v for k, v in runs.items() if k in used}
+    figures = {}
+    for field in swept_fields(runs):
+        try:
+            fig = robustness_figure_of(rows, runs, field)
+        except InputError:
+            continue  # a field swept over text values has no curve
+        figures[f"Robustness against {field}"] = figure_data_uri(fig)
     return figures
 
 
@@ -78,6 +144,9 @@ def write_report(
     charts also into ``figures_folder`` when given; returns the number of failures drawn."""
     figures = comparison_figures(rows, figures_folder)
     gallery = failure_gallery(rows, suite, options, max_failures)
-    page = build_report(rows, figures, gallery, provenance(episodes), title=title)
+    robustness = robustness_figures(rows, episodes)
+    page = build_report(
+        rows, figures, gallery, provenance(episodes), title=title, robustness=robustness
+    )
     write_atomic(output, page)
     return len(gallery)

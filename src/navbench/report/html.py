@@ -137,6 +137,7 @@ def build_report(
     gallery: Sequence[tuple[str, str]],
     provenance: Mapping[str, Any],
     title: str = "navbench report",
+    robustness: Mapping[str, str] | None = None,
 ) -> str:
     """The report page. ``figures`` maps captions to data URIs; ``gallery`` holds
     ``(caption, data URI)`` of failed episodes."""
@@ -168,6 +169,16 @@ def build_report(
             f'<figure><img src="{uri}" alt="{html.escape(caption)}">'
             f"<figcaption>{html.escape(caption)}</figcaption></figure>"
         )
+    if robustness:
+        parts.append(
+            "<h2>Robustness</h2><p>Success (Wilson 95 % CI) and SPL (bootstrap 95 % CI) "
+            "against the level of each swept condition, one line per method.</p>"
+        )
+        for caption, uri in robustness.items():
+            parts.append(
+                f'<figure><img src="{uri}" alt="{html.escape(caption)}">'
+                f"<figcaption>{html.escape(caption)}</figcaption></figure>"
+            )
     parts.append("<h2>Failures</h2>")
     if gallery:
         parts.append('<div class="gallery">')

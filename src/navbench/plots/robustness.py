@@ -1,0 +1,57 @@
+"""Robustness curves: success (Wilson 95 % CI) and SPL (bootstrap 95 % CI) against the level
+of one condition, one line per method."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from matplotlib.figure import Figure
+
+from navbench.stats import Estimate, spl_estimate, success_rate
+
+
+def robustness_figure(
+    rows: Sequence[Mapping[str, Any]], levels: Sequence[float], field: str
+) -> tuple[Figure, Any]:
+    """``rows[i]`` was run at ``levels[i]`` of ``field``; two panels, a line per method."""
+    methods = list(dict.fromkeys(r["algorithm"] for r in rows))
+    xs = sorted(set(levels))
+    fig = Figure(figsize=(10, 3.8), layout="constrained")
+    success_ax, spl_ax = fig.subplots(1, 2)
+    for index, method in enumerate(methods):
+        colour = f"C{index % 10}"
+        for ax, estimate in ((success_ax, _success), (spl_ax, spl_estimate)):
+            points = []
+            for x in xs:
+                subset = [r for r, v in zip(rows, levels) if v == x and r["algorithm"] == method]
+                if subset:
+                    points.append((x, estimate(subset)))
+            _line(ax, points, method, colour)
+    for ax, title in (
+        (success_ax, "Success rate (Wilson 95 % CI)"),
+        (spl_ax, "SPL (bootstrap 95 % CI)"),
+    ):
+        ax.set_title(title)
+        ax.set_xlabel(field)
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+    success_ax.set_ylabel("fraction of episodes")
+    spl_ax.legend(loc="best", fontsize="small")
+    fig.suptitle(f"Robustness against {field}")
+    return fig, (success_ax, spl_ax)
+
+
+def _success(rows: Sequence[Mapping[str, Any]]) -> Estimate:
+    return success_rate([r["success"] for r in rows])
+
+
+def _line(ax: Any, points: list[tuple[float, Estimate]], label: str, colour: str) -> None:
+    known = [(x, e) for x, e in points if e.value is not None]
+    if not known:
+        return
+    xs = [x for x, _ in known]
+    values = [e.value for _, e in known]
+    low = [e.value - (e.low if e.low is not None else e.value) for _, e in known]
+    high = [(e.high if e.high is not None else e.value) - e.value for _, e in known]
+    ax.errorbar(xs, values, yerr=[low, high], marker="o", capsize=3, label=label, color=colour)
