@@ -288,13 +288,13 @@ def test_clearance_margin_adds_a_penalty_from_the_exact_clearance():
 
 
 def test_reward_weight_indices_follow_the_dataclass_fields():
-    from navbench.env import dynamics
+    from navbench.env import parameters
     from navbench.env.config import WEIGHT_FIELDS, RewardWeights
 
     # Distinct weights: a swapped index would read another field's value.
     weights = RewardWeights(**{name: 0.01 * (k + 1) for k, name in enumerate(WEIGHT_FIELDS)})
     vector = weights.as_array()
-    indices = {n[3:].lower(): getattr(dynamics, n) for n in dir(dynamics) if n.startswith("_W_")}
+    indices = {n[2:].lower(): getattr(parameters, n) for n in dir(parameters) if n.startswith("W_")}
     assert set(indices) == set(WEIGHT_FIELDS)
     for name, index in indices.items():
         assert vector[index] == getattr(weights, name), name

@@ -12,7 +12,8 @@ from hypothesis.extra.numpy import arrays
 from navbench.cli import main
 from navbench.config import InputError
 from navbench.env.config import EnvConfig
-from navbench.env.dynamics import COLLISION, CULL_ABOVE, GOAL, RobotBatch
+from navbench.env.culling import CULL_ABOVE
+from navbench.env.dynamics import COLLISION, GOAL, RobotBatch
 from navbench.geometry import clearance, disc_travel, ray_distance
 from navbench.planners.movingai import suite_from_movingai
 from navbench.planners.optimal import shortest_path

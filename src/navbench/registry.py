@@ -26,7 +26,7 @@ from navbench.config import InputError
 
 ENTRY_POINT_GROUP = "navbench.methods"
 
-MethodKind = Literal["planner", "learned"]
+MethodKind = Literal["planner", "online", "learned"]
 
 
 @dataclass(frozen=True)
@@ -57,8 +57,10 @@ class MethodSpec:
     name: str
     """The name ``--algo`` takes and the results' ``algorithm`` column holds."""
     kind: MethodKind
-    """``planner`` or ``learned``: learned methods run in clean (forkserver) workers, since
-    a forked copy of a process that loaded PyTorch can deadlock on its thread pool."""
+    """``planner`` (plans once on the map it is given, then the tracker drives), ``online``
+    (senses and replans as it goes: ``begin`` and ``act``) or ``learned``. Learned methods run
+    in clean (forkserver) workers, since a forked copy of a process that loaded PyTorch can
+    deadlock on its thread pool."""
     summary: str
     """One line for ``--algo``'s help and the documentation."""
     build: Callable[[MethodOptions], Any]
@@ -92,6 +94,15 @@ def _ompl(
         return OmplPlanner(name, ompl_class, options.simplify, budget, roadmap)
 
     return MethodSpec(name, "planner", summary, build)
+
+
+def _sensed(name: str, incremental: bool, summary: str) -> MethodSpec:
+    def build(options: MethodOptions) -> Any:
+        from navbench.planners.sensed import SensedPlanner
+
+        return SensedPlanner(name, incremental, options.resolution)
+
+    return MethodSpec(name, "online", summary, build)
 
 
 def _learned(name: str, sb3_class: str, summary: str) -> MethodSpec:
@@ -132,6 +143,8 @@ BUILTIN_METHODS: tuple[MethodSpec, ...] = (
     # Each roadmap milestone connects to many neighbours, so an iteration costs several of an
     # RRT's; 1000 iterations give paths within about 2 % of the optimum.
     _ompl("prmstar", "PRMstar", "PRM* (Karaman and Frazzoli 2011), a roadmap", 1000, True),
+    _sensed("astar_replan", False, "A* on the grid its rays have sensed, replanned from scratch"),
+    _sensed("dstar_lite", True, "D* Lite (Koenig and Likhachev 2002) on the grid its rays sensed"),
     _learned("ppo", "PPO", "a Stable-Baselines3 PPO model (default: the shipped one)"),
     _learned("a2c", "A2C", "a Stable-Baselines3 A2C model"),
     _learned("dqn", "DQN", "a Stable-Baselines3 DQN model"),
@@ -186,8 +199,14 @@ def _plugin_spec(name: str, entry: EntryPoint, target: Any) -> MethodSpec:
         if target.name != name:
             raise InputError(f"{where} is registered as {name!r} but names itself {target.name!r}")
         return target
-    if isinstance(target, type) and (hasattr(target, "plan") or hasattr(target, "predict")):
-        kind: MethodKind = "planner" if hasattr(target, "plan") else "learned"
+    if isinstance(target, type) and any(hasattr(target, a) for a in ("plan", "act", "predict")):
+        kind: MethodKind = (
+            "planner"
+            if hasattr(target, "plan")
+            else "online"
+            if hasattr(target, "act")
+            else "learned"
+        )
         summary = (target.__doc__ or "").strip().splitlines()[0:1] or [f"plug-in {kind}"]
         return MethodSpec(name, kind, summary[0], target, source=entry.value)
     raise InputError(

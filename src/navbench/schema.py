@@ -46,6 +46,7 @@ class EpisodeRow:
     optimal_lower_bound: float | None
     message: str | None
     variation: str
+    replans: int | None
 
     def to_dict(self) -> dict[str, Any]:
         """The row as a mapping of column to value, in column order."""

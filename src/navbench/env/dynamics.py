@@ -19,9 +19,39 @@ import math
 import numba
 import numpy as np
 
-from navbench.env.config import REWARD_TERMS, WEIGHT_FIELDS, EnvConfig
+from navbench.env.config import REWARD_TERMS, EnvConfig
+from navbench.env.culling import exact_clearance, refresh_near
 from navbench.env.geodesic import distance_field, field_direction, field_distance
-from navbench.geometry import clearance, disc_travel, point_box_distance, ray_distance
+from navbench.env.noise import noise_streams
+from navbench.env.parameters import (
+    NOISE_CHUNK,
+    P_CELL,
+    P_DROPOUT,
+    P_FORWARD,
+    P_GEODESIC,
+    P_HEADING,
+    P_MAX_STEPS,
+    P_NOISY,
+    P_RANGE,
+    P_RAY_NOISE,
+    P_STEP_NOISE,
+    P_TURN,
+    P_TURN_NOISE,
+    W_ALIGNMENT,
+    W_CLEARANCE_MARGIN,
+    W_COLLISION,
+    W_DIRECTIONAL,
+    W_DIRECTIONAL_THRESHOLD,
+    W_GEODESIC_HEADING,
+    W_GOAL,
+    W_OSCILLATION,
+    W_PROGRESS,
+    W_SAFETY,
+    W_SAFETY_THRESHOLD,
+    W_TIME_FORWARD,
+    W_TIME_TURN,
+)
+from navbench.geometry import disc_travel, ray_distance
 from navbench.scenarios import Scenario
 
 #: Outcome codes of :attr:`RobotBatch.outcome`.
@@ -32,103 +62,15 @@ OUTCOME_NAMES = {GOAL: "goal", COLLISION: "collision", TIMEOUT: "timeout"}
 #: disc a hair inside an obstacle.
 CONTACT_GAP = 1e-6
 
-# Indices into the parameter vector.
-(
-    _P_FORWARD,
-    _P_TURN,
-    _P_RANGE,
-    _P_MAX_STEPS,
-    _P_GEODESIC,
-    _P_CELL,
-    _P_HEADING,
-    _P_NOISY,
-    _P_RAY_NOISE,
-    _P_DROPOUT,
-    _P_STEP_NOISE,
-    _P_TURN_NOISE,
-) = range(12)
-
-#: Steps of noise drawn at a time for each robot (rows of RobotBatch.noise).
-NOISE_CHUNK = 256
-# Indices into the reward-weight vector, derived from RewardWeights' fields so that reordering
-# or adding a field can never swap two weights (numba reads them as compile-time constants).
-_WEIGHT_INDEX = {name: index for index, name in enumerate(WEIGHT_FIELDS)}
-_W_PROGRESS = _WEIGHT_INDEX["progress"]
-_W_TIME_FORWARD = _WEIGHT_INDEX["time_forward"]
-_W_TIME_TURN = _WEIGHT_INDEX["time_turn"]
-_W_ALIGNMENT = _WEIGHT_INDEX["alignment"]
-_W_SAFETY = _WEIGHT_INDEX["safety"]
-_W_SAFETY_THRESHOLD = _WEIGHT_INDEX["safety_threshold"]
-_W_DIRECTIONAL = _WEIGHT_INDEX["directional"]
-_W_DIRECTIONAL_THRESHOLD = _WEIGHT_INDEX["directional_threshold"]
-_W_OSCILLATION = _WEIGHT_INDEX["oscillation"]
-_W_GOAL = _WEIGHT_INDEX["goal"]
-_W_COLLISION = _WEIGHT_INDEX["collision"]
-_W_CLEARANCE_MARGIN = _WEIGHT_INDEX["clearance_margin"]
-_W_GEODESIC_HEADING = _WEIGHT_INDEX["geodesic_heading"]
 N_TERMS = len(REWARD_TERMS)
 TWO_PI = 2.0 * math.pi
-
-#: Maps with more rectangles than this are culled: the kernel tests only the robot's *near
-#: set*, the rectangles within reach of an anchor point, rebuilt when the robot has moved more
-#: than :data:`NEAR_SLACK` px from the anchor. Below it every rectangle is tested, as before.
-CULL_ABOVE = 32
-#: How far (px) a robot may move from its near set's anchor before the set is rebuilt.
-NEAR_SLACK = 48.0
-
-
-@numba.njit(cache=True)
-def _near_reach(i, geom, params):
-    """Distance from the anchor within which the near set holds every rectangle: the ray range
-    (rays), the step and the radius (the swept disc), and twice the slack (the robot may be a
-    slack away from the anchor, and the other slack keeps the clearance's fallback rare)."""
-    return params[_P_RANGE] + params[_P_FORWARD] + geom[i, 2] + 2.0 * NEAR_SLACK
-
-
-@numba.njit(cache=True)
-def refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, force):
-    """Rebuild robot ``i``'s near set around its position if it has left the anchor's slack
-    (or ``force``). The near set keeps the rectangles' order, so every minimum over it is the
-    same number as over all rectangles: culling never changes a result, only its cost."""
-    if n_all[i] <= CULL_ABOVE:
-        return
-    dx = pose[i, 0] - anchor[i, 0]
-    dy = pose[i, 1] - anchor[i, 1]
-    if not force and dx * dx + dy * dy <= NEAR_SLACK * NEAR_SLACK:
-        return
-    anchor[i, 0] = pose[i, 0]
-    anchor[i, 1] = pose[i, 1]
-    reach = _near_reach(i, geom, params)
-    count = 0
-    for k in range(n_all[i]):
-        b = all_boxes[i, k]
-        if point_box_distance(pose[i, 0], pose[i, 1], b[0], b[1], b[2], b[3]) <= reach:
-            boxes[i, count] = b
-            count += 1
-    n_boxes[i] = count
-
-
-@numba.njit(cache=True)
-def exact_clearance(i, x, y, geom, params, all_boxes, n_all, boxes, n_boxes, anchor):
-    """Robot ``i``'s clearance at ``(x, y)``: over its near set when the nearest rectangle there
-    is close enough to be the nearest of all, else over every rectangle."""
-    radius = geom[i, 2]
-    room = clearance(x, y, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
-    if n_all[i] > CULL_ABOVE:
-        dx = x - anchor[i, 0]
-        dy = y - anchor[i, 1]
-        # Every rectangle within this distance of (x, y) is in the near set.
-        sure = _near_reach(i, geom, params) - math.sqrt(dx * dx + dy * dy)
-        if room + radius > sure:
-            room = clearance(x, y, radius, all_boxes[i], n_all[i], geom[i, 0], geom[i, 1])
-    return room
 
 
 @numba.njit(cache=True)
 def _observe(i, pose, goal, geom, boxes, n_boxes, params, obs, noise, row):
     """Write robot ``i``'s observation row (its rays noisy when the configuration says so,
     from row ``row`` of its noise); returns its distance to the goal."""
-    ray_range = params[_P_RANGE]
+    ray_range = params[P_RANGE]
     x = pose[i, 0]
     y = pose[i, 1]
     heading = pose[i, 2]
@@ -155,11 +97,11 @@ def _observe(i, pose, goal, geom, boxes, n_boxes, params, obs, noise, row):
         d = ray_distance(
             x, y, math.cos(angle), math.sin(angle), boxes[i], n_boxes[i], width, height, ray_range
         )
-        if params[_P_NOISY] != 0.0:
-            if noise[i, row, n_rays + k] < params[_P_DROPOUT]:
+        if params[P_NOISY] != 0.0:
+            if noise[i, row, n_rays + k] < params[P_DROPOUT]:
                 d = ray_range
             else:
-                d = min(max(d + params[_P_RAY_NOISE] * noise[i, row, k], 0.0), ray_range)
+                d = min(max(d + params[P_RAY_NOISE] * noise[i, row, k], 0.0), ray_range)
         obs[i, 7 + k] = min(d / ray_range, 1.0)
     return dist
 
@@ -169,9 +111,9 @@ def _potential(i, dist, pose, fields, params, previous):
     """The distance to the goal that the progress term measures: ``dist`` (straight), or the
     geodesic distance when it is on; ``previous`` where the field has no value (so a robot
     squeezed between grid cells gets no progress, rather than an infinite one)."""
-    if params[_P_GEODESIC] == 0.0:
+    if params[P_GEODESIC] == 0.0:
         return dist
-    value = field_distance(fields[i], params[_P_CELL], pose[i, 0], pose[i, 1])
+    value = field_distance(fields[i], params[P_CELL], pose[i, 0], pose[i, 1])
     return value if value < np.inf else previous
 
 
@@ -180,9 +122,9 @@ def _aim(i, pose, fields, params, previous):
     """Cosine of the angle between robot ``i``'s heading and the way its shortest path to the
     goal leaves (only when the geodesic heading term is on: five field lookups a step are not
     free; ``previous`` where that way is undefined)."""
-    if params[_P_HEADING] == 0.0:
+    if params[P_HEADING] == 0.0:
         return 0.0
-    dx, dy = field_direction(fields[i], params[_P_CELL], pose[i, 0], pose[i, 1])
+    dx, dy = field_direction(fields[i], params[P_CELL], pose[i, 0], pose[i, 1])
     if dx == 0.0 and dy == 0.0:
         return previous
     return math.cos(pose[i, 2]) * dx + math.sin(pose[i, 2]) * dy
@@ -275,18 +217,18 @@ def step_batch(
             dx = math.cos(heading)
             dy = math.sin(heading)
             free = disc_travel(x, y, dx, dy, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
-            moved = params[_P_FORWARD]
-            if params[_P_NOISY] != 0.0:
-                moved = max(moved + params[_P_STEP_NOISE] * noise[i, row, 2 * n_rays], 0.0)
+            moved = params[P_FORWARD]
+            if params[P_NOISY] != 0.0:
+                moved = max(moved + params[P_STEP_NOISE] * noise[i, row, 2 * n_rays], 0.0)
             if free <= moved:
                 collided = True
                 moved = max(free - CONTACT_GAP, 0.0)
             x += moved * dx
             y += moved * dy
         else:
-            turn = params[_P_TURN]
-            if params[_P_NOISY] != 0.0:
-                turn += params[_P_TURN_NOISE] * noise[i, row, 2 * n_rays + 1]
+            turn = params[P_TURN]
+            if params[P_NOISY] != 0.0:
+                turn += params[P_TURN_NOISE] * noise[i, row, 2 * n_rays + 1]
             heading += turn if action == 1 else -turn
             if heading >= math.pi:
                 heading -= TWO_PI
@@ -302,44 +244,42 @@ def step_batch(
         reached = dist <= geom[i, 3]
 
         now = _potential(i, dist, pose, fields, params, potential[i, 0])
-        t_progress = weights[_W_PROGRESS] * (potential[i, 0] - now)
+        t_progress = weights[W_PROGRESS] * (potential[i, 0] - now)
         aim = _aim(i, pose, fields, params, potential[i, 1])
-        t_time = -(weights[_W_TIME_FORWARD] if action == 0 else weights[_W_TIME_TURN])
+        t_time = -(weights[W_TIME_FORWARD] if action == 0 else weights[W_TIME_TURN])
         cos_error = 1.0
         if dist > 0.0:
             cos_error = obs[i, 2] * obs[i, 5] + obs[i, 3] * obs[i, 6]
-        t_alignment = weights[_W_ALIGNMENT] * cos_error
-        t_alignment += weights[_W_GEODESIC_HEADING] * (aim - potential[i, 1])
+        t_alignment = weights[W_ALIGNMENT] * cos_error
+        t_alignment += weights[W_GEODESIC_HEADING] * (aim - potential[i, 1])
         nearest = 1.0
         for k in range(n_rays):
             nearest = min(nearest, obs[i, 7 + k])
-        threshold = weights[_W_SAFETY_THRESHOLD]
+        threshold = weights[W_SAFETY_THRESHOLD]
         t_safety = 0.0
         if nearest < threshold:
-            t_safety = -weights[_W_SAFETY] * (threshold - nearest) / threshold
+            t_safety = -weights[W_SAFETY] * (threshold - nearest) / threshold
         # The exact clearance sees a corner between two rays, which the rays may not.
         room = exact_clearance(i, x, y, geom, params, all_boxes, n_all, boxes, n_boxes, anchor)
-        margin = weights[_W_CLEARANCE_MARGIN]
+        margin = weights[W_CLEARANCE_MARGIN]
         if room < margin:
-            t_safety -= weights[_W_SAFETY] * (margin - max(room, 0.0)) / margin
+            t_safety -= weights[W_SAFETY] * (margin - max(room, 0.0)) / margin
         t_directional = 0.0
-        if front < weights[_W_DIRECTIONAL_THRESHOLD]:
+        if front < weights[W_DIRECTIONAL_THRESHOLD]:
             if action == 0:
-                t_directional = -weights[_W_DIRECTIONAL]
+                t_directional = -weights[W_DIRECTIONAL]
             elif left != right:
                 toward_freer = (action == 1) == (left > right)
-                t_directional = (
-                    weights[_W_DIRECTIONAL] if toward_freer else -weights[_W_DIRECTIONAL]
-                )
+                t_directional = weights[W_DIRECTIONAL] if toward_freer else -weights[W_DIRECTIONAL]
         t_oscillation = 0.0
         previous = prev_action[i]
         if (action == 1 and previous == 2) or (action == 2 and previous == 1):
-            t_oscillation = -weights[_W_OSCILLATION]
+            t_oscillation = -weights[W_OSCILLATION]
         t_terminal = 0.0
         if reached:
-            t_terminal = weights[_W_GOAL]
+            t_terminal = weights[W_GOAL]
         elif collided:
-            t_terminal = -weights[_W_COLLISION]
+            t_terminal = -weights[W_COLLISION]
 
         terms[i, 0] = t_progress
         terms[i, 1] = t_time
@@ -359,7 +299,7 @@ def step_batch(
         )
 
         terminated[i] = reached or collided
-        truncated[i] = (not terminated[i]) and steps[i] >= params[_P_MAX_STEPS]
+        truncated[i] = (not terminated[i]) and steps[i] >= params[P_MAX_STEPS]
         if reached:
             outcome[i] = GOAL
         elif collided:
@@ -558,17 +498,3 @@ def _grown(boxes: np.ndarray, count: int) -> np.ndarray:
     grown = np.zeros((boxes.shape[0], count, 4))
     grown[:, : boxes.shape[1]] = boxes
     return grown
-
-
-def noise_streams(scenario: Scenario, count: int, tag: int = 0) -> tuple[np.random.Generator, ...]:
-    """``count`` independent random streams of ``scenario`` (``tag`` tells families apart):
-    seeded by its seed, or by its content hash when it has none, never by the method, the
-    worker or the order of runs."""
-    key = scenario.seed if scenario.seed is not None else int(scenario.content_hash, 16)
-    children = np.random.SeedSequence([key, NOISE_STREAMS, tag]).spawn(count)
-    return tuple(np.random.Generator(np.random.PCG64(child)) for child in children)
-
-
-#: A constant of navbench's noise streams, so that they never coincide with another use of a
-#: scenario's seed (the generator draws its map from the seed itself).
-NOISE_STREAMS = 20261214

@@ -46,6 +46,8 @@ class EpisodeResult:
     min_clearance: float | None = None
     total_turning: float | None = None
     message: str | None = None
+    replans: int | None = None
+    """Methods that plan as they go: how many times they planned in the episode."""
     trail: tuple[tuple[float, float], ...] = field(default=(), repr=False)
     """Centres visited, from the start (not written to the results files)."""
     final_pose: tuple[float, float, float] | None = None
@@ -60,6 +62,11 @@ class EpisodeResult:
 
 def is_planner(method: Any) -> bool:
     return callable(getattr(method, "plan", None))
+
+
+def is_online(method: Any) -> bool:
+    """A method that plans as it goes, from what it senses (``begin`` and ``act``)."""
+    return callable(getattr(method, "act", None)) and callable(getattr(method, "begin", None))
 
 
 def run_episode(
@@ -83,6 +90,10 @@ def run_episode(
             return _plan_failure(plan)
         tracker = PathTracker(plan.path, scenario, config)
         sensed_pose = _pose_sensor(scenario, config)
+    online = is_online(method)
+    if online:
+        method.begin(scenario, config)
+        sensed_pose = _pose_sensor(scenario, config)
     env = NavigationEnv(config=config, render_mode=render_mode)
     env.plan = plan.path if plan is not None else None
     obs, _ = env.reset(options={"scenario": scenario})
@@ -93,6 +104,10 @@ def run_episode(
     while not done:
         if plan is not None:
             action = tracker.act(sensed_pose(env.pose))
+        elif online:
+            started = time.perf_counter()
+            action = method.act(sensed_pose(env.pose), obs)
+            decision += time.perf_counter() - started
         else:
             started = time.perf_counter()
             action, _ = method.predict(
@@ -114,16 +129,18 @@ def run_episode(
         if info["is_success"]
         else _polyline_length(trail)
     )
+    effort = method.statistics() if online else {}
     return EpisodeResult(
         info["outcome"],
         path_length=driven,
         planned_length=plan.planned_length if plan else None,
         steps=steps,
         reward=reward,
-        nodes_expanded=plan.nodes_expanded if plan else None,
+        nodes_expanded=plan.nodes_expanded if plan else effort.get("nodes_expanded"),
         collision_checks=plan.collision_checks if plan else None,
-        planning_time_s=plan.planning_time_s if plan else None,
+        planning_time_s=plan.planning_time_s if plan else effort.get("planning_time_s"),
         decision_time_s=None if plan else decision / steps,
+        replans=effort.get("replans"),
         min_clearance=min_clearance,
         total_turning=turns * config.turn_angle,
         trail=tuple(trail),

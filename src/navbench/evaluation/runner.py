@@ -293,4 +293,5 @@ def _row(
         optimal_lower_bound=lower,
         message=result.message,
         variation=run.variation,
+        replans=result.replans,
     ).to_dict()

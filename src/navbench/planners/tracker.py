@@ -35,6 +35,8 @@ class PathTracker:
         scenario: The map the plan was made for.
         config: The environment configuration (step, turn angle, ray range).
         lookahead: Distance along the plan, beyond the robot's closest point, to aim at.
+        obstacles: The boxes ``(x0, y0, x1, y1)`` its collision shield checks (default: the
+            scenario's; a planner of sensed maps passes the points its rays hit).
     """
 
     def __init__(
@@ -43,6 +45,7 @@ class PathTracker:
         scenario: Scenario,
         config: EnvConfig | None = None,
         lookahead: float = 18.0,
+        obstacles: np.ndarray | None = None,
     ) -> None:
         self.config = config or EnvConfig()
         self.scenario = scenario
@@ -58,7 +61,8 @@ class PathTracker:
         self._seg_len = np.hypot(seg[:, 0], seg[:, 1])
         self._cum = np.concatenate([[0.0], np.cumsum(self._seg_len)])
         self._progress = 0.0
-        self._boxes = np.ascontiguousarray(scenario.boxes)
+        # The shield checks the map's boxes, or what the planner knows of them.
+        self._boxes = np.ascontiguousarray(scenario.boxes if obstacles is None else obstacles)
         turns = math.ceil(math.pi / self.config.turn_angle)
         self._turns = np.arange(-turns, turns + 1)
 

@@ -1,0 +1,328 @@
+"""D* Lite (Koenig and Likhachev, 2002) on an 8-connected grid that changes as it is sensed.
+
+The search runs backwards, from the goal to the robot, keeping for every cell ``g`` (the cost
+to the goal found so far) and ``rhs`` (a one-step lookahead of it). When cells turn out to be
+blocked, only the cells whose outgoing moves changed are updated, and the next query repairs
+the previous search instead of starting again: that, and the key modifier ``km`` that lets the
+robot move without re-sorting the queue, is what incremental replanning buys over A* from
+scratch (:mod:`navbench.planners.sensed`). Moves cost 1 and sqrt(2) (to six decimals: see
+:data:`UNIT`); a move into a blocked
+cell, or a diagonal past a blocked cell, is not allowed, exactly as in
+:func:`navbench.planners.astar.grid_astar`, so both find paths of equal cost on one grid.
+
+This is the optimised version of the paper's Figure 4. The priority queue is a binary heap with
+lazy deletion: a cell's current key is kept beside it, and stale entries are skipped.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+#: Costs are whole numbers of micro-cells (a side 10^6, a diagonal round(10^6 sqrt 2)), so
+#: every sum is exact in floating point and two keys that are equal compare equal: the order
+#: in which costs were added never decides when the search stops.
+UNIT = 1_000_000.0
+DIAG = float(round(UNIT * math.sqrt(2.0)))
+_DR = np.array([-1, 1, 0, 0, -1, -1, 1, 1], dtype=np.int64)
+_DC = np.array([0, 0, -1, 1, -1, 1, -1, 1], dtype=np.int64)
+
+
+@numba.njit(cache=True, inline="always")
+def _h(a, b, cols):
+    dr = abs(a // cols - b // cols)
+    dc = abs(a % cols - b % cols)
+    return (DIAG - UNIT) * min(dr, dc) + UNIT * max(dr, dc)
+
+
+@numba.njit(cache=True)
+def move_cost(free, u, v, cols):
+    """Cost in micro-cells of the move from cell ``u`` to its neighbour ``v`` (``inf`` if the
+    move is not allowed)."""
+    ur, uc = u // cols, u % cols
+    vr, vc = v // cols, v % cols
+    if not free[vr, vc]:
+        return np.inf
+    if ur != vr and uc != vc:
+        if not free[ur, vc] or not free[vr, uc]:
+            return np.inf
+        return DIAG
+    return UNIT
+
+
+@numba.njit(cache=True)
+def _less(a1, a2, b1, b2):
+    return a1 < b1 or (a1 == b1 and a2 < b2)
+
+
+@numba.njit(cache=True)
+def _push(heap_k1, heap_k2, heap_cell, size, k1, k2, cell):
+    i = size
+    heap_k1[i], heap_k2[i], heap_cell[i] = k1, k2, cell
+    while i > 0:
+        parent = (i - 1) // 2
+        if _less(heap_k1[i], heap_k2[i], heap_k1[parent], heap_k2[parent]):
+            heap_k1[i], heap_k1[parent] = heap_k1[parent], heap_k1[i]
+            heap_k2[i], heap_k2[parent] = heap_k2[parent], heap_k2[i]
+            heap_cell[i], heap_cell[parent] = heap_cell[parent], heap_cell[i]
+            i = parent
+        else:
+            break
+    return size + 1
+
+
+@numba.njit(cache=True)
+def _pop(heap_k1, heap_k2, heap_cell, size):
+    size -= 1
+    heap_k1[0], heap_k2[0], heap_cell[0] = heap_k1[size], heap_k2[size], heap_cell[size]
+    i = 0
+    while True:
+        left, right, best = 2 * i + 1, 2 * i + 2, i
+        if left < size and _less(heap_k1[left], heap_k2[left], heap_k1[best], heap_k2[best]):
+            best = left
+        if right < size and _less(heap_k1[right], heap_k2[right], heap_k1[best], heap_k2[best]):
+            best = right
+        if best == i:
+            return size
+        heap_k1[i], heap_k1[best] = heap_k1[best], heap_k1[i]
+        heap_k2[i], heap_k2[best] = heap_k2[best], heap_k2[i]
+        heap_cell[i], heap_cell[best] = heap_cell[best], heap_cell[i]
+        i = best
+
+
+class DStarLite:
+    """The search state of D* Lite toward one goal cell on a grid of ``free`` cells."""
+
+    def __init__(self, free: np.ndarray, start: int, goal: int) -> None:
+        self.free = free
+        self.rows, self.cols = free.shape
+        n = self.rows * self.cols
+        self.g = np.full(n, np.inf)
+        self.rhs = np.full(n, np.inf)
+        self.key1 = np.full(n, np.inf)  # the key a cell is queued with (inf: not queued)
+        self.key2 = np.full(n, np.inf)
+        capacity = 16 * n + 16
+        self.heap_k1 = np.empty(capacity)
+        self.heap_k2 = np.empty(capacity)
+        self.heap_cell = np.empty(capacity, dtype=np.int64)
+        self.state = np.array([0, start, start, goal], dtype=np.int64)  # size, start, last, goal
+        self.km = np.zeros(1)
+        self.rhs[goal] = 0.0
+        self._queue(goal)
+
+    def _queue(self, cell: int) -> None:
+        k2 = min(self.g[cell], self.rhs[cell])
+        k1 = k2 + _h(self.state[1], cell, self.cols) + self.km[0]
+        self.key1[cell], self.key2[cell] = k1, k2
+        self.state[0] = _push(
+            self.heap_k1, self.heap_k2, self.heap_cell, self.state[0], k1, k2, cell
+        )
+
+    def move_to(self, start: int) -> None:
+        """The robot is now in ``start`` (call before :meth:`update` and :meth:`replan`)."""
+        self.km[0] += _h(self.state[2], start, self.cols)
+        self.state[2] = start
+        self.state[1] = start
+
+    def update(self, changed: np.ndarray) -> None:
+        """Cells whose free status changed: repair the ``rhs`` of every cell whose moves did."""
+        _update_cells(
+            self.free,
+            changed,
+            self.g,
+            self.rhs,
+            self.key1,
+            self.key2,
+            self.heap_k1,
+            self.heap_k2,
+            self.heap_cell,
+            self.state,
+            self.km,
+            self.cols,
+        )
+
+    def replan(self) -> tuple[float, int]:
+        """Repair the search; the cost in cell sides from the start to the goal (``inf`` if
+        none) and the number of cells expanded."""
+        expanded = _compute_shortest_path(
+            self.free,
+            self.g,
+            self.rhs,
+            self.key1,
+            self.key2,
+            self.heap_k1,
+            self.heap_k2,
+            self.heap_cell,
+            self.state,
+            self.km,
+            self.cols,
+        )
+        return float(self.rhs[self.state[1]]) / UNIT, int(expanded)
+
+    def repair(self, start: int, changed: np.ndarray) -> tuple[float, int, np.ndarray]:
+        """Move to ``start``, take in the ``changed`` cells and replan, in one compiled call:
+        the cost in cell sides, the cells expanded and the path's row/column cells."""
+        cost, expanded, path = _repair(
+            self.free,
+            changed,
+            start,
+            self.g,
+            self.rhs,
+            self.key1,
+            self.key2,
+            self.heap_k1,
+            self.heap_k2,
+            self.heap_cell,
+            self.state,
+            self.km,
+            self.cols,
+        )
+        return cost / UNIT, int(expanded), path
+
+    def path(self) -> np.ndarray:
+        """The ``(n, 2)`` row/column cells of the shortest path from the start to the goal."""
+        return _extract(self.free, self.g, self.state[1], self.state[3], self.cols)
+
+
+@numba.njit(cache=True)
+def _key(cell, g, rhs, start, km, cols):
+    k2 = min(g[cell], rhs[cell])
+    return k2 + _h(start, cell, cols) + km, k2
+
+
+@numba.njit(cache=True)
+def _update_vertex(free, cell, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols):
+    if g[cell] != rhs[cell]:
+        k1, k2 = _key(cell, g, rhs, state[1], km[0], cols)
+        if key1[cell] != k1 or key2[cell] != k2:
+            key1[cell], key2[cell] = k1, k2
+            state[0] = _push(hk1, hk2, hc, state[0], k1, k2, cell)
+    else:
+        key1[cell] = np.inf  # out of the queue: its heap entries are stale
+        key2[cell] = np.inf
+
+
+@numba.njit(cache=True)
+def _best_successor(free, cell, g, cols, rows):
+    """min over the moves out of ``cell`` of their cost plus the neighbour's g."""
+    best = np.inf
+    r, c = cell // cols, cell % cols
+    for m in range(8):
+        nr, nc = r + _DR[m], c + _DC[m]
+        if 0 <= nr < rows and 0 <= nc < cols:
+            s = nr * cols + nc
+            best = min(best, move_cost(free, cell, s, cols) + g[s])
+    return best
+
+
+@numba.njit(cache=True)
+def _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols):
+    rows = free.shape[0]
+    goal = state[3]
+    # The moves that changed leave a changed cell or one of its neighbours (a diagonal past a
+    # cell joins two of them): each such cell is repaired once, however many changes touch it.
+    seen = np.zeros(rows * cols, dtype=np.bool_)
+    for v in changed:
+        r, c = v // cols, v % cols
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                nr, nc = r + dr, c + dc
+                if 0 <= nr < rows and 0 <= nc < cols:
+                    u = nr * cols + nc
+                    if seen[u]:
+                        continue
+                    seen[u] = True
+                    if u != goal:
+                        rhs[u] = _best_successor(free, u, g, cols, rows)
+                    _update_vertex(free, u, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
+
+
+@numba.njit(cache=True)
+def _compute_shortest_path(free, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols):
+    rows = free.shape[0]
+    start, goal = state[1], state[3]
+    expanded = 0
+    while state[0] > 0:
+        k1, k2, u = hk1[0], hk2[0], hc[0]
+        if key1[u] != k1 or key2[u] != k2:
+            state[0] = _pop(hk1, hk2, hc, state[0])  # a stale entry
+            continue
+        s1, s2 = _key(start, g, rhs, start, km[0], cols)
+        if not (_less(k1, k2, s1, s2) or rhs[start] > g[start]):
+            break
+        new1, new2 = _key(u, g, rhs, start, km[0], cols)
+        if _less(k1, k2, new1, new2):
+            key1[u], key2[u] = new1, new2
+            state[0] = _pop(hk1, hk2, hc, state[0])
+            state[0] = _push(hk1, hk2, hc, state[0], new1, new2, u)
+            continue
+        state[0] = _pop(hk1, hk2, hc, state[0])
+        key1[u] = np.inf
+        key2[u] = np.inf
+        expanded += 1
+        r, c = u // cols, u % cols
+        if g[u] > rhs[u]:
+            g[u] = rhs[u]
+            for m in range(8):
+                nr, nc = r + _DR[m], c + _DC[m]
+                if 0 <= nr < rows and 0 <= nc < cols:
+                    s = nr * cols + nc
+                    if s != goal:
+                        rhs[s] = min(rhs[s], move_cost(free, s, u, cols) + g[u])
+                    _update_vertex(free, s, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
+        else:
+            g_old = g[u]
+            g[u] = np.inf
+            for m in range(9):
+                if m == 8:
+                    s = u
+                else:
+                    nr, nc = r + _DR[m], c + _DC[m]
+                    if not (0 <= nr < rows and 0 <= nc < cols):
+                        continue
+                    s = nr * cols + nc
+                cost = 0.0 if s == u else move_cost(free, s, u, cols)
+                if s != goal and (s == u or rhs[s] == cost + g_old):
+                    rhs[s] = _best_successor(free, s, g, cols, rows)
+                _update_vertex(free, s, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
+    return expanded
+
+
+@numba.njit(cache=True)
+def _repair(free, changed, start, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols):
+    km[0] += _h(state[2], start, cols)
+    state[1] = start
+    state[2] = start
+    _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
+    expanded = _compute_shortest_path(free, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
+    cost = rhs[start]
+    if not np.isfinite(cost):
+        return cost, expanded, np.zeros((0, 2), dtype=np.int64)
+    return cost, expanded, _extract(free, g, start, state[3], cols)
+
+
+@numba.njit(cache=True)
+def _extract(free, g, start, goal, cols):
+    rows = free.shape[0]
+    out = np.empty((rows * cols, 2), dtype=np.int64)
+    cell, length = start, 0
+    out[0, 0], out[0, 1] = cell // cols, cell % cols
+    length = 1
+    while cell != goal and length < rows * cols:
+        best, best_cost = -1, np.inf
+        r, c = cell // cols, cell % cols
+        for m in range(8):
+            nr, nc = r + _DR[m], c + _DC[m]
+            if 0 <= nr < rows and 0 <= nc < cols:
+                s = nr * cols + nc
+                cost = move_cost(free, cell, s, cols) + g[s]
+                if cost < best_cost:
+                    best, best_cost = s, cost
+        if best < 0 or not np.isfinite(best_cost):
+            return out[:0]
+        cell = best
+        out[length, 0], out[length, 1] = cell // cols, cell % cols
+        length += 1
+    return out[:length]

@@ -1,0 +1,88 @@
+"""Planners of partially known maps: D* Lite against A* on the same grids, and the two sensed
+planners side by side through whole episodes."""
+
+import numpy as np
+import pytest
+
+from navbench.env.config import EnvConfig
+from navbench.env.navigation import NavigationEnv
+from navbench.evaluation.episode import run_episode
+from navbench.planners.astar import grid_astar, occupancy_grid
+from navbench.planners.dstar_lite import DStarLite
+from navbench.planners.sensed import SensedPlanner
+from navbench.registry import MethodOptions, make_method
+from navbench.scenarios import Scenario, generate_suite
+
+
+def cell_of(point, resolution=12.0):
+    return int(point[1] // resolution), int(point[0] // resolution)
+
+
+def test_dstar_lite_on_the_full_map_finds_a_path_of_astars_length(hard_suite):
+    for scenario in hard_suite:
+        free = occupancy_grid(scenario, 12.0)
+        cols = free.shape[1]
+        (sr, sc), (gr, gc) = cell_of(scenario.start), cell_of(scenario.goal)
+        expected, *_ = grid_astar(free, sr, sc, gr, gc, False)
+        search = DStarLite(free.copy(), sr * cols + sc, gr * cols + gc)
+        cost, expanded = search.replan()
+        assert cost == pytest.approx(expected, rel=1e-6) and expanded > 0
+        path = search.path()
+        assert tuple(path[0]) == (sr, sc) and tuple(path[-1]) == (gr, gc)
+        steps = np.abs(np.diff(path, axis=0))
+        assert steps.max() == 1 and free[path[:, 0], path[:, 1]].all()
+
+
+def test_dstar_lite_repairs_to_astars_cost_as_cells_close_and_the_robot_moves():
+    rng = np.random.default_rng(7)
+    for _ in range(400):
+        rows, cols = rng.integers(5, 14, 2)
+        free = np.ones((rows, cols), dtype=bool)
+        start, goal = 0, rows * cols - 1
+        search = DStarLite(free, start, goal)
+        search.replan()
+        closing = rng.permutation(np.arange(1, rows * cols - 1))[
+            : rng.integers(3, rows * cols // 3)
+        ]
+        for batch in np.array_split(closing, 4):
+            path = search.path()
+            if len(path) > 2:
+                start = int(path[2][0] * cols + path[2][1])
+            batch = batch[batch != start].astype(np.int64)
+            free.ravel()[batch] = False
+            cost, _, _ = search.repair(start, batch)
+            expected, *_ = grid_astar(free, start // cols, start % cols, rows - 1, cols - 1, False)
+            assert cost == pytest.approx(expected, rel=1e-6) or (
+                np.isinf(cost) and np.isinf(expected)
+            )
+
+
+def test_both_sensed_planners_replan_to_equal_costs_on_the_same_sensed_grid():
+    config = EnvConfig()
+    for scenario in generate_suite("hard-random", 4, 4242):
+        planners = [SensedPlanner("astar_replan", False), SensedPlanner("dstar_lite", True)]
+        for planner in planners:
+            planner.begin(scenario, config)
+        env = NavigationEnv(config=config)
+        obs, _ = env.reset(options={"scenario": scenario})
+        done = False
+        while not done:
+            actions = [p.act(env.pose, obs) for p in planners]
+            obs, _, terminated, truncated, _ = env.step(actions[0])  # A*'s drives both
+            done = terminated or truncated
+        a, d = (np.array(p.costs) for p in planners)
+        assert len(a) == len(d) > 10
+        assert np.allclose(a, d, rtol=1e-6, atol=0)
+        assert planners[1].nodes_expanded < planners[0].nodes_expanded
+
+
+def test_sensed_planners_are_not_given_the_map_and_drive_through_the_loop(hard_suite):
+    scenario = hard_suite[0]
+    planner = make_method("dstar_lite", MethodOptions())
+    planner.begin(scenario, EnvConfig())
+    walls_only = Scenario("walls", scenario.start, scenario.goal)
+    assert np.array_equal(planner.grid.blocked, ~occupancy_grid(walls_only, 12.0))
+    assert planner.options()["map"] == "sensed by its own rays"
+    result = run_episode(make_method("astar_replan", MethodOptions()), scenario, 0, EnvConfig())
+    assert result.outcome in ("goal", "collision", "timeout")
+    assert result.replans > 1 and result.nodes_expanded > 0 and result.planning_time_s > 0
