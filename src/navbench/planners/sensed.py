@@ -3,15 +3,17 @@
 They are given the arena, the start, the goal and the radii, never the rectangles. Their map is
 an occupancy grid of ``resolution`` px cells that starts unknown, treated as free (only the
 walls are known), and is updated from the 24 rays every step: a ray that ends short of its
-range marks every cell whose centre lies within the robot's radius of the point it hit. When
+range hits a point, and once a 4 px square has been hit twice (a noisy ray's phantom hit seldom
+falls in the same square again; a real surface is seen again and again), every cell whose
+centre lies within the robot's radius of that point is blocked. Cells never clear again. When
 the grid changes they replan, ``astar_replan`` with A* from scratch
 (:func:`navbench.planners.astar.grid_astar`) and ``dstar_lite`` incrementally
 (:mod:`navbench.planners.dstar_lite`), on the same grid with the same moves, so their paths
 cost the same at every replan; what differs is the work (``nodes_expanded``, summed over the
 episode, with the number of ``replans``) and the time.
 
-The path tracker drives the current plan, its collision shield made of the points the rays
-have hit (never the true map). The robot's own cell counts as free for planning: it cannot be
+The path tracker drives the current plan, its collision shield made of the confirmed points
+(never the true map). The robot's own cell counts as free for planning: it cannot be
 inside an obstacle, though its cell centre may lie within a radius of one.
 """
 
@@ -29,8 +31,12 @@ from navbench.planners.dstar_lite import DStarLite
 from navbench.planners.tracker import PathTracker
 from navbench.scenarios import Scenario
 
-#: The shield's hit points are kept once per square of this side (px).
-HIT_CELL = 2.0
+#: Hits are pooled in squares of this side (px): a square blocks the planning grid and shields
+#: the tracker once it has been hit :data:`CONFIRMATIONS` times.
+HIT_CELL = 4.0
+#: Hits needed before a square counts as an obstacle: a noisy ray's phantom hit in free space
+#: seldom falls in the same square twice, a real surface is seen again and again.
+CONFIRMATIONS = 2
 
 
 class SensedGrid:
@@ -50,6 +56,7 @@ class SensedGrid:
         self.blocked[:, (self.xs < r) | (self.xs > width - r)] = True
         self.blocked[(self.ys < r) | (self.ys > height - r), :] = True
         self._hits: dict[tuple[int, int], tuple[float, float]] = {}
+        self._counts: dict[tuple[int, int], int] = {}
 
     def cell(self, x: float, y: float) -> int:
         row = min(max(int(y // self.resolution), 0), self.rows - 1)
@@ -71,8 +78,11 @@ class SensedGrid:
         r = self.radius
         for px, py in points:
             key = (int(px // HIT_CELL), int(py // HIT_CELL))
-            if key in self._hits:
+            self._counts[key] = self._counts.get(key, 0) + 1
+            if self._counts[key] != CONFIRMATIONS:
                 continue
+            # Confirmed: it blocks the grid and shields the tracker (an unconfirmed phantom in
+            # the shield would stop the robot in free space).
             self._hits[key] = (px, py)
             cols = np.flatnonzero(np.abs(self.xs - px) < r)
             rows = np.flatnonzero(np.abs(self.ys - py) < r)
