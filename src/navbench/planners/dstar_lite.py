@@ -120,47 +120,6 @@ class DStarLite:
             self.heap_k1, self.heap_k2, self.heap_cell, self.state[0], k1, k2, cell
         )
 
-    def move_to(self, start: int) -> None:
-        """The robot is now in ``start`` (call before :meth:`update` and :meth:`replan`)."""
-        self.km[0] += _h(self.state[2], start, self.cols)
-        self.state[2] = start
-        self.state[1] = start
-
-    def update(self, changed: np.ndarray) -> None:
-        """Cells whose free status changed: repair the ``rhs`` of every cell whose moves did."""
-        _update_cells(
-            self.free,
-            changed,
-            self.g,
-            self.rhs,
-            self.key1,
-            self.key2,
-            self.heap_k1,
-            self.heap_k2,
-            self.heap_cell,
-            self.state,
-            self.km,
-            self.cols,
-        )
-
-    def replan(self) -> tuple[float, int]:
-        """Repair the search; the cost in cell sides from the start to the goal (``inf`` if
-        none) and the number of cells expanded."""
-        expanded = _compute_shortest_path(
-            self.free,
-            self.g,
-            self.rhs,
-            self.key1,
-            self.key2,
-            self.heap_k1,
-            self.heap_k2,
-            self.heap_cell,
-            self.state,
-            self.km,
-            self.cols,
-        )
-        return float(self.rhs[self.state[1]]) / UNIT, int(expanded)
-
     def repair(self, start: int, changed: np.ndarray) -> tuple[float, int, np.ndarray]:
         """Move to ``start``, take in the ``changed`` cells and replan, in one compiled call:
         the cost in cell sides, the cells expanded and the path's row/column cells."""
@@ -180,6 +139,12 @@ class DStarLite:
             self.cols,
         )
         return cost / UNIT, int(expanded), path
+
+    def replan(self) -> tuple[float, int]:
+        """Search (or repair the search) from where the robot is; the cost in cell sides and
+        the number of cells expanded."""
+        cost, expanded, _ = self.repair(int(self.state[1]), np.zeros(0, dtype=np.int64))
+        return cost, expanded
 
     def path(self) -> np.ndarray:
         """The ``(n, 2)`` row/column cells of the shortest path from the start to the goal."""
