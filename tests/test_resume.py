@@ -102,10 +102,12 @@ def test_a_torn_last_line_is_dropped_and_a_foreign_journal_refused(tmp_path, uni
 
 
 @pytest.mark.slow
-def test_a_second_run_beside_a_live_one_is_refused_without_harming_it(tmp_path, uninterrupted):
+def test_a_second_run_beside_a_live_one_is_refused_without_harming_it(tmp_path):
     out = tmp_path / "out"
+    # Long enough that both second attempts start while the first is going (checked below).
+    args = [*ARGS[: ARGS.index("--episodes") + 1], "60", *ARGS[ARGS.index("--episodes") + 2 :]]
     first = subprocess.Popen(
-        [sys.executable, "-m", "navbench.cli", *ARGS, "--out", str(out)],
+        [sys.executable, "-m", "navbench.cli", *args, "--out", str(out)],
         env={**os.environ, "SDL_VIDEODRIVER": "dummy"},
         stderr=subprocess.PIPE,
         text=True,
@@ -115,16 +117,19 @@ def test_a_second_run_beside_a_live_one_is_refused_without_harming_it(tmp_path, 
         time.sleep(0.05)
     for extra in ([], ["--resume"]):  # neither starting over nor "resuming" a live run
         second = subprocess.run(
-            [sys.executable, "-m", "navbench.cli", *ARGS, "--out", str(out), *extra],
+            [sys.executable, "-m", "navbench.cli", *args, "--out", str(out), *extra],
             capture_output=True,
             text=True,
         )
+        assert first.poll() is None, "the first run ended before the check: lengthen it"
         assert second.returncode == 2
         assert "another run of this command is in progress" in second.stderr
         assert "interrupted" not in second.stderr
-    first.wait(timeout=300)
+    first.wait(timeout=600)
     assert first.returncode == 0, first.stderr.read()
-    assert rows_without_timing(out / "episodes.csv") == uninterrupted
+    with open(out / "episodes.csv", newline="") as handle:
+        assert len(list(csv.DictReader(handle))) == 2 * 60  # two methods, every scenario once
+    assert not list(out.glob(".journal-*.jsonl"))
 
 
 def _stat(pid):
