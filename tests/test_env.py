@@ -324,6 +324,7 @@ NOISY = {"ray_noise": 2.0, "ray_dropout": 0.1, "motion_noise_step": 0.5, "motion
 
 
 def test_noise_streams_come_from_the_scenario_not_from_the_actions():
+    from navbench.env.parameters import NOISE_CHUNK
     from navbench.geometry import ray_distance
 
     scenario = generate_scenario("hard", 5)
@@ -342,7 +343,7 @@ def test_noise_streams_come_from_the_scenario_not_from_the_actions():
         for env, action in zip(envs, actions):
             before = env.pose
             obs, _, terminated, _, _ = env.step(action)
-            noise = env._robots.noise[0, step]
+            noise = env._robots.noise[0, step % NOISE_CHUNK]
             x, y, heading = env.pose
             if action == 0 and not terminated:
                 travelled.append(math.dist(before[:2], (x, y)))

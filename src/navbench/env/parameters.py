@@ -26,7 +26,7 @@ from navbench.env.config import WEIGHT_FIELDS
 ) = range(12)
 
 #: Steps of noise drawn at a time for each robot (rows of RobotBatch.noise).
-NOISE_CHUNK = 256
+NOISE_CHUNK = 64
 
 # Indices into the reward-weight vector (RewardWeights.as_array()).
 WEIGHT_INDEX = {name: index for index, name in enumerate(WEIGHT_FIELDS)}
