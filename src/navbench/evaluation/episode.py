@@ -89,11 +89,12 @@ def run_episode(
         if not plan.success:
             return _plan_failure(plan)
         tracker = PathTracker(plan.path, scenario, config)
-        sensed_pose = _pose_sensor(scenario, config)
     online = is_online(method)
     if online:
         method.begin(scenario, config)
-        sensed_pose = _pose_sensor(scenario, config)
+    # What a planner's tracker or an online planner is told of the pose (policies see the
+    # observation instead).
+    sensed_pose = _pose_sensor(scenario, config)
     env = NavigationEnv(config=config, render_mode=render_mode)
     env.plan = plan.path if plan is not None else None
     obs, _ = env.reset(options={"scenario": scenario})

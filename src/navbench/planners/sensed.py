@@ -141,13 +141,11 @@ class SensedPlanner:
         changed = self.grid.sense(pose, ranges, self.config.ray_range)
         cell = self.grid.cell(pose[0], pose[1])
         if cell != self.start:
+            # The override of the robot's cell moves with it: both cells may change status.
             changed = np.concatenate([changed, [self.start, cell]])
-            self.free.ravel()[self.start] = not self.grid.blocked.ravel()[self.start]
             self.start = cell
+        self.free[...] = ~self.grid.blocked  # in place: D* Lite searches this very array
         self.free.ravel()[cell] = True
-        self.free.ravel()[changed[changed != cell]] = ~self.grid.blocked.ravel()[
-            changed[changed != cell]
-        ]
         if self.tracker is None or changed.size:
             self._replan(changed.astype(np.int64))
         if self.tracker is None:

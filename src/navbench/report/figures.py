@@ -90,9 +90,8 @@ def robustness_figure_of(
 
 def robustness_figures(rows: Sequence[Mapping[str, Any]], episodes: Path) -> dict[str, str]:
     """One robustness curve per environment field the rows' runs sweep, as embedded pictures."""
-    runs = {k: v for k, v in run_configurations(episodes.parent).items()}
     used = {r["run_id"] for r in rows}
-    runs = {k: v for k, v in runs.items() if k in used}
+    runs = {k: v for k, v in run_configurations(episodes.parent).items() if k in used}
     figures = {}
     for field in swept_fields(runs):
         try:
