@@ -323,18 +323,19 @@ def test_gymnasium_make_carries_the_spec_step_limit():
 NOISY = {"ray_noise": 2.0, "ray_dropout": 0.1, "motion_noise_step": 0.5, "motion_noise_turn": 0.02}
 
 
-def test_noise_streams_come_from_the_scenario_not_from_the_actions():
-    from navbench.env.parameters import NOISE_CHUNK
+def test_noise_draws_come_from_the_scenario_not_from_the_actions():
+    from navbench.env.noise import STEP_CHANNEL, normal, uniform
     from navbench.geometry import ray_distance
 
     scenario = generate_scenario("hard", 5)
     envs = [NavigationEnv(config=NOISY) for _ in range(2)]
     for env in envs:
         env.reset(options={"scenario": scenario})
-    assert np.array_equal(envs[0]._robots.noise, envs[1]._robots.noise)
+    key = envs[0]._robots.keys[0]
+    assert key == envs[1]._robots.keys[0]
     other = NavigationEnv(config=NOISY)
     other.reset(options={"scenario": generate_scenario("hard", 6)})
-    assert not np.array_equal(envs[0]._robots.noise, other._robots.noise)
+    assert other._robots.keys[0] != key
     config = EnvConfig(**NOISY)
     rng = np.random.default_rng(0)
     travelled, dropped = [], 0
@@ -343,11 +344,11 @@ def test_noise_streams_come_from_the_scenario_not_from_the_actions():
         for env, action in zip(envs, actions):
             before = env.pose
             obs, _, terminated, _, _ = env.step(action)
-            noise = env._robots.noise[0, step % NOISE_CHUNK]
             x, y, heading = env.pose
             if action == 0 and not terminated:
                 travelled.append(math.dist(before[:2], (x, y)))
-                assert travelled[-1] == pytest.approx(max(6 + 0.5 * noise[48], 0))
+                step_noise = normal(key, step, STEP_CHANNEL)
+                assert travelled[-1] == pytest.approx(max(6 + 0.5 * step_noise, 0))
             for k in range(24):
                 angle = heading + k * 2 * math.pi / 24
                 true = ray_distance(
@@ -361,16 +362,30 @@ def test_noise_streams_come_from_the_scenario_not_from_the_actions():
                     576.0,
                     240.0,
                 )
-                if noise[24 + k] < 0.1:
+                if uniform(key, step, 48 + k) < 0.1:
                     expected, dropped = 240.0, dropped + 1
                 else:
-                    expected = min(max(true + 2.0 * noise[k], 0.0), 240.0)
+                    expected = min(max(true + 2.0 * normal(key, step, k), 0.0), 240.0)
                 assert obs[7 + k] == np.float32(expected / 240.0)
-        assert np.array_equal(envs[0]._robots.noise, envs[1]._robots.noise)
         if any(env._robots.terminated[0] for env in envs):
             break
     assert dropped > 0 and len(travelled) > 5 and np.std(travelled) > 0.1
     assert config.noisy
+
+
+def test_the_counter_based_draws_are_uniform_and_normal():
+    from scipy import stats
+
+    from navbench.env.noise import normal, uniform
+
+    key = np.uint64(123456789)
+    u = np.array([uniform(key, step, channel) for step in range(400) for channel in range(25)])
+    z = np.array([normal(key, step, 7) for step in range(10_000)])
+    assert 0 < u.min() and u.max() < 1
+    assert stats.kstest(u, "uniform").pvalue > 0.01
+    assert stats.kstest(z, "norm").pvalue > 0.01
+    # Neighbouring channels and counters are not correlated.
+    assert abs(np.corrcoef(u[:-1], u[1:])[0, 1]) < 0.05
 
 
 def test_noise_settings_are_checked():

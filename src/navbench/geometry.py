@@ -111,6 +111,13 @@ def ray_distance(ox, oy, dx, dy, boxes, n_boxes, width, height, max_range):
     """Distance from ``(ox, oy)`` along the unit direction to the nearest box or wall, capped at
     ``max_range``. The origin is assumed outside every box (the robot never overlaps one)."""
     t = min(ray_exit_box(ox, oy, dx, dy, 0.0, 0.0, width, height), max_range)
+    return ray_boxes(ox, oy, dx, dy, boxes, n_boxes, t)
+
+
+@numba.njit(cache=True, inline="always")
+def ray_boxes(ox, oy, dx, dy, boxes, n_boxes, t):
+    """``t``, or the distance along the unit direction at which the ray enters the nearest of
+    ``boxes`` if that is shorter (walls not included)."""
     # The slab test with the reciprocal direction computed once per ray, not once per box.
     inv_x = 1.0 / dx if dx != 0.0 else 0.0  # unused when 0 (see _slab_reciprocal)
     inv_y = 1.0 / dy if dy != 0.0 else 0.0
@@ -128,18 +135,26 @@ def disc_travel(ox, oy, dx, dy, radius, boxes, n_boxes, width, height):
     touches a box or a wall (``inf`` if never). 0 means it is already in contact."""
     t = ray_exit_box(ox, oy, dx, dy, radius, radius, width - radius, height - radius)
     for k in range(n_boxes):
-        x0 = boxes[k, 0]
-        y0 = boxes[k, 1]
-        x1 = boxes[k, 2]
-        y1 = boxes[k, 3]
-        # The box grown by the radius with rounded corners: two crossed boxes, four circles.
-        t = min(t, ray_box_entry(ox, oy, dx, dy, x0 - radius, y0, x1 + radius, y1))
-        t = min(t, ray_box_entry(ox, oy, dx, dy, x0, y0 - radius, x1, y1 + radius))
-        t = min(t, ray_circle_entry(ox, oy, dx, dy, x0, y0, radius))
-        t = min(t, ray_circle_entry(ox, oy, dx, dy, x1, y0, radius))
-        t = min(t, ray_circle_entry(ox, oy, dx, dy, x0, y1, radius))
-        t = min(t, ray_circle_entry(ox, oy, dx, dy, x1, y1, radius))
+        t = min(
+            t,
+            disc_box_travel(
+                ox, oy, dx, dy, radius, boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3]
+            ),
+        )
     return t
+
+
+@numba.njit(cache=True, inline="always")
+def disc_box_travel(ox, oy, dx, dy, radius, x0, y0, x1, y1):
+    """How far the disc can translate along the unit direction before it touches one box
+    (``inf`` if never, 0 if in contact): the ray test against the box grown by the radius with
+    rounded corners, two crossed boxes and four circles."""
+    t = ray_box_entry(ox, oy, dx, dy, x0 - radius, y0, x1 + radius, y1)
+    t = min(t, ray_box_entry(ox, oy, dx, dy, x0, y0 - radius, x1, y1 + radius))
+    t = min(t, ray_circle_entry(ox, oy, dx, dy, x0, y0, radius))
+    t = min(t, ray_circle_entry(ox, oy, dx, dy, x1, y0, radius))
+    t = min(t, ray_circle_entry(ox, oy, dx, dy, x0, y1, radius))
+    return min(t, ray_circle_entry(ox, oy, dx, dy, x1, y1, radius))
 
 
 @numba.njit(cache=True, inline="always")

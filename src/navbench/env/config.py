@@ -107,6 +107,11 @@ class RewardWeights:
 #: The noise of sensing, motion and pose, each drawn from its own stream seeded by the scenario.
 NOISE_FIELDS = ("ray_noise", "ray_dropout", "motion_noise_step", "motion_noise_turn", "pose_noise")
 
+#: The most moving obstacles a map can have.
+MAX_MOVING_OBSTACLES = 32
+#: The levels of ``EnvConfig.map_knowledge``.
+MAP_KNOWLEDGE = ("auto", "full", "sensed")
+
 #: The weights of :class:`RewardWeights`, in the order of the compiled step's vector.
 WEIGHT_FIELDS: tuple[str, ...] = tuple(
     f.name
@@ -149,6 +154,19 @@ class EnvConfig:
     pose_noise: float = 0.0
     """Standard deviation in px of the position a planner's path tracker is given each step
     (per axis); the robot itself moves from its true pose."""
+    moving_obstacles: int = 0
+    """Number of moving square obstacles added to every map (:mod:`navbench.env.movers`):
+    they glide at ``obstacle_speed`` and bounce off walls and rectangles, their start and
+    heading drawn from the scenario. 0: a static map."""
+    obstacle_speed: float = 2.0
+    """Speed of the moving obstacles in px per step (the robot's forward step is 6)."""
+    obstacle_size: float = 24.0
+    """Side of a moving obstacle in px."""
+    map_knowledge: Literal["auto", "full", "sensed"] = "auto"
+    """What the planners that plan as they go (``astar_replan``, ``dstar_lite``, ``dwa``)
+    start from: the whole static map (``full``), or only what their rays reveal
+    (``sensed``); ``auto`` is each one's own (``sensed`` for those two, ``full`` for ``dwa``).
+    Planners handed the whole map cannot run ``sensed``; policies never see the map."""
     reward: RewardWeights = field(default_factory=RewardWeights)
     """Weights of the reward terms."""
 
@@ -171,10 +189,39 @@ class EnvConfig:
             raise InputError(
                 f"ray_dropout is a probability and must be <= 1, got {self.ray_dropout}"
             )
+        check_count("moving_obstacles", self.moving_obstacles, minimum=0)
+        if self.moving_obstacles > MAX_MOVING_OBSTACLES:
+            raise InputError(
+                f"moving_obstacles must be at most {MAX_MOVING_OBSTACLES}, "
+                f"got {self.moving_obstacles}"
+            )
+        check_non_negative("obstacle_speed", self.obstacle_speed)
+        check_positive("obstacle_size", self.obstacle_size)
+        self._check_moving_fit()
+        if self.map_knowledge not in MAP_KNOWLEDGE:
+            raise InputError(
+                f"map_knowledge must be one of {', '.join(MAP_KNOWLEDGE)}, "
+                f"got {self.map_knowledge!r}"
+            )
         if 2 * self.robot_radius >= min(self.arena_width, self.arena_height):
             raise InputError(
                 f"robot_radius {self.robot_radius} does not fit in a "
                 f"{self.arena_width} x {self.arena_height} arena"
+            )
+
+    def _check_moving_fit(self) -> None:
+        """Refuse more moving obstacles than the arena could hold with the room each needs
+        (its side plus ``2 r`` on every side; see :mod:`navbench.env.movers`), before any map."""
+        if self.moving_obstacles == 0:
+            return
+        room = self.obstacle_size + 2 * (2 * self.robot_radius + 1)
+        fit = math.floor(self.arena_width / room) * math.floor(self.arena_height / room)
+        if self.moving_obstacles > fit:
+            raise InputError(
+                f"moving_obstacles={self.moving_obstacles} do not fit: a "
+                f"{self.arena_width:g} x {self.arena_height:g} arena holds at most {fit} "
+                f"obstacles of obstacle_size={self.obstacle_size:g} with the room a "
+                f"{self.robot_radius:g} px robot needs around each"
             )
 
     @property

@@ -9,7 +9,12 @@ Forward motion is swept: the disc travels along its heading until it would touch
 wall (an exact time of impact, see :func:`navbench.geometry.disc_travel`). If the contact comes
 before the full step, the robot stops at the contact point and the episode ends in a collision;
 it never overlaps an obstacle and never tunnels through one, whatever the step length. The
-thesis instead clamped forward motion when clearance was short, which hides collisions.
+thesis instead clamped forward motion when clearance was short, which hides collisions. Moving
+obstacles (:mod:`navbench.env.movers`) advance in the same step, and the robot's contact with
+them is swept in relative motion: the step stops at the first contact with either kind.
+
+What the robot senses is :mod:`navbench.env.observation`; noise is drawn by step and source
+from the scenario's key (:mod:`navbench.env.noise`).
 """
 
 from __future__ import annotations
@@ -19,21 +24,25 @@ import math
 import numba
 import numpy as np
 
+from navbench.config import InputError
+from navbench.env import movers as moving
 from navbench.env.config import REWARD_TERMS, EnvConfig
-from navbench.env.culling import exact_clearance, refresh_near
-from navbench.env.geodesic import distance_field, field_direction, field_distance
-from navbench.env.noise import noise_streams
+from navbench.env.culling import refresh_near
+from navbench.env.geodesic import distance_field
+from navbench.env.noise import (
+    ENV_NOISE,
+    MOVERS,
+    STEP_CHANNEL,
+    TURN_CHANNEL,
+    normal,
+    scenario_key,
+)
+from navbench.env.observation import aim, clearance_of, observe, observe_row, potential
 from navbench.env.parameters import (
-    NOISE_CHUNK,
-    P_CELL,
-    P_DROPOUT,
     P_FORWARD,
-    P_GEODESIC,
-    P_HEADING,
+    P_HALF_SIZE,
     P_MAX_STEPS,
     P_NOISY,
-    P_RANGE,
-    P_RAY_NOISE,
     P_STEP_NOISE,
     P_TURN,
     P_TURN_NOISE,
@@ -51,7 +60,7 @@ from navbench.env.parameters import (
     W_TIME_FORWARD,
     W_TIME_TURN,
 )
-from navbench.geometry import disc_travel, ray_distance
+from navbench.geometry import disc_travel
 from navbench.scenarios import Scenario
 
 #: Outcome codes of :attr:`RobotBatch.outcome`.
@@ -67,99 +76,6 @@ TWO_PI = 2.0 * math.pi
 
 
 @numba.njit(cache=True)
-def _observe(i, pose, goal, geom, boxes, n_boxes, params, obs, noise, row):
-    """Write robot ``i``'s observation row (its rays noisy when the configuration says so,
-    from row ``row`` of its noise); returns its distance to the goal."""
-    ray_range = params[P_RANGE]
-    x = pose[i, 0]
-    y = pose[i, 1]
-    heading = pose[i, 2]
-    width = geom[i, 0]
-    height = geom[i, 1]
-    gx = goal[i, 0] - x
-    gy = goal[i, 1] - y
-    dist = math.sqrt(gx * gx + gy * gy)
-    obs[i, 0] = 2.0 * x / width - 1.0
-    obs[i, 1] = 2.0 * y / height - 1.0
-    obs[i, 2] = math.cos(heading)
-    obs[i, 3] = math.sin(heading)
-    obs[i, 4] = min(dist / math.sqrt(width * width + height * height), 1.0)
-    if dist > 0.0:
-        obs[i, 5] = gx / dist
-        obs[i, 6] = gy / dist
-    else:
-        obs[i, 5] = 0.0
-        obs[i, 6] = 0.0
-    n_rays = obs.shape[1] - 7
-    spacing = TWO_PI / n_rays
-    for k in range(n_rays):
-        angle = heading + k * spacing
-        d = ray_distance(
-            x, y, math.cos(angle), math.sin(angle), boxes[i], n_boxes[i], width, height, ray_range
-        )
-        if params[P_NOISY] != 0.0:
-            if noise[i, row, n_rays + k] < params[P_DROPOUT]:
-                d = ray_range
-            else:
-                d = min(max(d + params[P_RAY_NOISE] * noise[i, row, k], 0.0), ray_range)
-        obs[i, 7 + k] = min(d / ray_range, 1.0)
-    return dist
-
-
-@numba.njit(cache=True)
-def _potential(i, dist, pose, fields, params, previous):
-    """The distance to the goal that the progress term measures: ``dist`` (straight), or the
-    geodesic distance when it is on; ``previous`` where the field has no value (so a robot
-    squeezed between grid cells gets no progress, rather than an infinite one)."""
-    if params[P_GEODESIC] == 0.0:
-        return dist
-    value = field_distance(fields[i], params[P_CELL], pose[i, 0], pose[i, 1])
-    return value if value < np.inf else previous
-
-
-@numba.njit(cache=True)
-def _aim(i, pose, fields, params, previous):
-    """Cosine of the angle between robot ``i``'s heading and the way its shortest path to the
-    goal leaves (only when the geodesic heading term is on: five field lookups a step are not
-    free; ``previous`` where that way is undefined)."""
-    if params[P_HEADING] == 0.0:
-        return 0.0
-    dx, dy = field_direction(fields[i], params[P_CELL], pose[i, 0], pose[i, 1])
-    if dx == 0.0 and dy == 0.0:
-        return previous
-    return math.cos(pose[i, 2]) * dx + math.sin(pose[i, 2]) * dy
-
-
-@numba.njit(cache=True)
-def observe_row(
-    i,
-    pose,
-    goal,
-    geom,
-    all_boxes,
-    n_all,
-    boxes,
-    n_boxes,
-    anchor,
-    params,
-    obs,
-    fields,
-    potential,
-    clearances,
-    noise,
-):
-    """Compute robot ``i``'s near set, observation, goal potential and clearance (after a
-    reset)."""
-    refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, True)
-    dist = _observe(i, pose, goal, geom, boxes, n_boxes, params, obs, noise, 0)
-    potential[i, 0] = _potential(i, dist, pose, fields, params, dist)
-    potential[i, 1] = _aim(i, pose, fields, params, 0.0)
-    clearances[i] = exact_clearance(
-        i, pose[i, 0], pose[i, 1], geom, params, all_boxes, n_all, boxes, n_boxes, anchor
-    )
-
-
-@numba.njit(cache=True)
 def _side_freedom(obs, i, first, last):
     total = 0.0
     for k in range(first, last + 1):
@@ -168,12 +84,99 @@ def _side_freedom(obs, i, first, last):
 
 
 @numba.njit(cache=True)
+def _drive(i, action, pose, geom, params, boxes, n_boxes, keys, counter, world, seg, ends):
+    """Move robot ``i`` by ``action`` and the moving obstacles by one step, each stopped at
+    the first contact between robot and anything; returns ``(collided, distance driven)``.
+    ``world`` is ``(all_boxes, n_all, movers, n_movers, velocity)``."""
+    all_boxes, n_all, movers, n_movers, velocity = world
+    x = pose[i, 0]
+    y = pose[i, 1]
+    heading = pose[i, 2]
+    radius = geom[i, 2]
+    noisy = params[P_NOISY] != 0.0
+    moved = 0.0
+    intended = 0.0
+    dx = 0.0
+    dy = 0.0
+    stop = 1.0  # the fraction of the step everything moves before the first contact
+    contact = np.inf
+    if action == 0:
+        dx = math.cos(heading)
+        dy = math.sin(heading)
+        free = disc_travel(x, y, dx, dy, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
+        intended = params[P_FORWARD]
+        if noisy:
+            noise = normal(keys[i], counter, STEP_CHANNEL)
+            intended = max(intended + params[P_STEP_NOISE] * noise, 0.0)
+        moved = intended
+        if free <= intended:
+            contact = free / intended if intended > 0.0 else 0.0
+            moved = max(free - CONTACT_GAP, 0.0)
+            stop = moved / intended if intended > 0.0 else 0.0
+    else:
+        turn = params[P_TURN]
+        if noisy:
+            turn += params[P_TURN_NOISE] * normal(keys[i], counter, TURN_CHANNEL)
+        heading += turn if action == 1 else -turn
+        if heading >= math.pi:
+            heading -= TWO_PI
+        elif heading < -math.pi:
+            heading += TWO_PI
+    half = params[P_HALF_SIZE]
+    for j in range(n_movers[i]):
+        b = movers[i, j]
+        count, vx, vy = moving.segments(
+            0.5 * (b[0] + b[2]),
+            0.5 * (b[1] + b[3]),
+            velocity[i, j, 0],
+            velocity[i, j, 1],
+            half,
+            all_boxes[i],
+            n_all[i],
+            geom[i, 0],
+            geom[i, 1],
+            seg[j],
+        )
+        ends[j, 0] = count
+        ends[j, 1] = vx
+        ends[j, 2] = vy
+        when, speed = moving.contact_time(
+            x, y, intended * dx, intended * dy, radius, half, seg[j], count
+        )
+        if when < contact:
+            contact = when
+            # Stop a hair short of the contact, in the relative motion's own units.
+            stop = max(when - CONTACT_GAP / speed, 0.0) if speed > 0.0 else when
+            moved = intended * stop
+    for j in range(n_movers[i]):
+        count = int(ends[j, 0])
+        cx, cy = moving.position_at(seg[j], count, stop)
+        movers[i, j, 0] = cx - half
+        movers[i, j, 1] = cy - half
+        movers[i, j, 2] = cx + half
+        movers[i, j, 3] = cy + half
+        if stop < 1.0:
+            s = count - 1
+            while s > 0 and seg[j, s, 0] > stop:
+                s -= 1
+            velocity[i, j, 0] = seg[j, s, 3]
+            velocity[i, j, 1] = seg[j, s, 4]
+        else:
+            velocity[i, j, 0] = ends[j, 1]
+            velocity[i, j, 1] = ends[j, 2]
+    pose[i, 0] = x + moved * dx
+    pose[i, 1] = y + moved * dy
+    pose[i, 2] = heading
+    return contact <= 1.0, moved
+
+
+@numba.njit(cache=True)
 def step_batch(
     actions,
     pose,
     steps,
     prev_action,
-    potential,
+    potentials,
     all_boxes,
     n_all,
     boxes,
@@ -192,66 +195,49 @@ def step_batch(
     outcome,
     clearances,
     travelled,
-    noise,
+    keys,
+    movers,
+    n_movers,
+    velocity,
+    seg,
+    ends,
 ):
-    """Advance every robot by its action; write observations, rewards and terms in place.
-    Step ``s`` of an episode reads row ``s % NOISE_CHUNK`` of the robot's noise."""
+    """Advance every robot (and its moving obstacles) by its action; write observations,
+    rewards and terms in place. Step ``s`` of an episode draws noise ``s`` of the robot's key."""
     n_rays = obs.shape[1] - 7
     side = max(1, n_rays // 4)
+    world = (all_boxes, n_all, movers, n_movers, velocity)
     for i in range(actions.shape[0]):
         action = actions[i]
-        x = pose[i, 0]
-        y = pose[i, 1]
-        heading = pose[i, 2]
-        radius = geom[i, 2]
         # The directional heuristic judges the action against what the robot saw before it.
         front = obs[i, 7]
         left = _side_freedom(obs, i, 1, side)
         right = _side_freedom(obs, i, n_rays - side, n_rays - 1)
 
         refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, False)
-        row = (steps[i] + 1) % NOISE_CHUNK
-        collided = False
-        moved = 0.0
-        if action == 0:
-            dx = math.cos(heading)
-            dy = math.sin(heading)
-            free = disc_travel(x, y, dx, dy, radius, boxes[i], n_boxes[i], geom[i, 0], geom[i, 1])
-            moved = params[P_FORWARD]
-            if params[P_NOISY] != 0.0:
-                moved = max(moved + params[P_STEP_NOISE] * noise[i, row, 2 * n_rays], 0.0)
-            if free <= moved:
-                collided = True
-                moved = max(free - CONTACT_GAP, 0.0)
-            x += moved * dx
-            y += moved * dy
-        else:
-            turn = params[P_TURN]
-            if params[P_NOISY] != 0.0:
-                turn += params[P_TURN_NOISE] * noise[i, row, 2 * n_rays + 1]
-            heading += turn if action == 1 else -turn
-            if heading >= math.pi:
-                heading -= TWO_PI
-            elif heading < -math.pi:
-                heading += TWO_PI
-        pose[i, 0] = x
-        pose[i, 1] = y
-        pose[i, 2] = heading
+        counter = steps[i] + 1
+        collided, moved = _drive(
+            i, action, pose, geom, params, boxes, n_boxes, keys, counter, world, seg, ends
+        )
+        x = pose[i, 0]
+        y = pose[i, 1]
         steps[i] += 1
         travelled[i] = moved
 
-        dist = _observe(i, pose, goal, geom, boxes, n_boxes, params, obs, noise, row)
+        dist = observe(
+            i, pose, goal, geom, boxes, n_boxes, movers, n_movers, params, obs, keys, counter
+        )
         reached = dist <= geom[i, 3]
 
-        now = _potential(i, dist, pose, fields, params, potential[i, 0])
-        t_progress = weights[W_PROGRESS] * (potential[i, 0] - now)
-        aim = _aim(i, pose, fields, params, potential[i, 1])
+        now = potential(i, dist, pose, fields, params, potentials[i, 0])
+        t_progress = weights[W_PROGRESS] * (potentials[i, 0] - now)
+        heading_aim = aim(i, pose, fields, params, potentials[i, 1])
         t_time = -(weights[W_TIME_FORWARD] if action == 0 else weights[W_TIME_TURN])
         cos_error = 1.0
         if dist > 0.0:
             cos_error = obs[i, 2] * obs[i, 5] + obs[i, 3] * obs[i, 6]
         t_alignment = weights[W_ALIGNMENT] * cos_error
-        t_alignment += weights[W_GEODESIC_HEADING] * (aim - potential[i, 1])
+        t_alignment += weights[W_GEODESIC_HEADING] * (heading_aim - potentials[i, 1])
         nearest = 1.0
         for k in range(n_rays):
             nearest = min(nearest, obs[i, 7 + k])
@@ -260,7 +246,9 @@ def step_batch(
         if nearest < threshold:
             t_safety = -weights[W_SAFETY] * (threshold - nearest) / threshold
         # The exact clearance sees a corner between two rays, which the rays may not.
-        room = exact_clearance(i, x, y, geom, params, all_boxes, n_all, boxes, n_boxes, anchor)
+        room = clearance_of(
+            i, x, y, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, movers, n_movers
+        )
         margin = weights[W_CLEARANCE_MARGIN]
         if room < margin:
             t_safety -= weights[W_SAFETY] * (margin - max(room, 0.0)) / margin
@@ -309,21 +297,24 @@ def step_batch(
         else:
             outcome[i] = RUNNING
         prev_action[i] = action
-        potential[i, 0] = now
-        potential[i, 1] = aim
+        potentials[i, 0] = now
+        potentials[i, 1] = heading_aim
         clearances[i] = room
 
 
 class RobotBatch:
     """The state of N robots, each in its own scenario, as arrays the compiled step updates.
 
-    Attributes (N robots, K the largest obstacle count loaded so far, R rays):
+    Attributes (N robots, K the largest obstacle count loaded so far, M moving obstacles, R
+    rays):
         pose: ``(N, 3)`` centre x, y and heading.
         obs: ``(N, 7 + R)`` float32 observations.
         reward, terms: ``(N,)`` and ``(N, 7)`` reward of the last step and its terms.
         terminated, truncated, outcome: end-of-episode flags and outcome codes.
         clearances: ``(N,)`` free distance from the robot's surface to the nearest obstacle.
         travelled: ``(N,)`` distance driven in the last step.
+        movers, velocity: ``(N, M, 4)`` boxes and ``(N, M, 2)`` velocities (px per step) of
+            the moving obstacles.
     """
 
     def __init__(self, num_robots: int, config: EnvConfig) -> None:
@@ -343,6 +334,7 @@ class RobotBatch:
                 config.ray_dropout,
                 config.motion_noise_step,
                 config.motion_noise_turn,
+                0.5 * config.obstacle_size,
             ],
             dtype=np.float64,
         )
@@ -350,7 +342,7 @@ class RobotBatch:
         self.pose = np.zeros((n, 3))
         self.steps = np.zeros(n, dtype=np.int64)
         self.prev_action = np.full(n, -1, dtype=np.int64)
-        # Per robot: the goal distance progress is measured in, and the cosine _aim gives.
+        # Per robot: the goal distance progress is measured in, and the cosine `aim` gives.
         self.potential = np.zeros((n, 2))
         # Every rectangle of each robot's map, and the near set the kernel tests (the same
         # rectangles on small maps; see refresh_near).
@@ -371,11 +363,16 @@ class RobotBatch:
         self.travelled = np.zeros(n)
         # One geodesic distance field per robot when progress is geodesic (see _load_field).
         self.fields = np.zeros((n, 1, 1))
-        # Per robot: the next steps' noise (ray normals, dropout uniforms, step and turn
-        # normals), drawn from its scenario's streams; one empty row when nothing is noisy.
-        width = 2 * config.n_rays + 2
-        self.noise = np.zeros((n, NOISE_CHUNK if config.noisy else 1, width))
-        self._streams: list[tuple[np.random.Generator, ...] | None] = [None] * n
+        # Per robot: the key its noise is drawn from (see navbench.env.noise).
+        self.keys = np.zeros(n, dtype=np.uint64)
+        m = config.moving_obstacles
+        self.movers = np.zeros((n, max(m, 1), 4))
+        self.velocity = np.zeros((n, max(m, 1), 2))
+        self.n_movers = np.zeros(n, dtype=np.int64)
+        # Scratch of the step: each moving obstacle's segments, and their count and final
+        # velocity.
+        self._segments = np.zeros((max(m, 1), moving.MAX_BOUNCES + 1, 5))
+        self._ends = np.zeros((max(m, 1), 3))
 
     def _load_field(self, row: int, scenario: Scenario) -> None:
         field = distance_field(
@@ -428,11 +425,22 @@ class RobotBatch:
         self.travelled[row] = 0.0
         if self.config.reward.geodesic:
             self._load_field(row, scenario)
-        if self.config.noisy:
-            self._streams[row] = noise_streams(scenario, 4)
-            self._draw_noise(row)
+        self.keys[row] = scenario_key(scenario, ENV_NOISE)
+        self._place_movers(row, scenario)
         observe_row(
             row,
+            self.state(),
+            self.params,
+            self.obs,
+            self.fields,
+            self.potential,
+            self.clearances,
+            self.keys,
+        )
+
+    def state(self) -> tuple[np.ndarray, ...]:
+        """The arrays that place the robots and their obstacles, as the compiled code takes them."""
+        return (
             self.pose,
             self.goal,
             self.geom,
@@ -441,30 +449,43 @@ class RobotBatch:
             self.boxes,
             self.n_boxes,
             self.anchor,
-            self.params,
-            self.obs,
-            self.fields,
-            self.potential,
-            self.clearances,
-            self.noise,
+            self.movers,
+            self.n_movers,
         )
 
-    def _draw_noise(self, row: int) -> None:
-        """The next ``NOISE_CHUNK`` steps of robot ``row``'s noise, each source from its own
-        stream, so a method meets the same draws whatever it does."""
-        rays, dropout, step, turn = self._streams[row]
-        n = self.config.n_rays
-        chunk = self.noise[row]
-        chunk[:, :n] = rays.standard_normal((NOISE_CHUNK, n))
-        chunk[:, n : 2 * n] = dropout.random((NOISE_CHUNK, n))
-        chunk[:, 2 * n] = step.standard_normal(NOISE_CHUNK)
-        chunk[:, 2 * n + 1] = turn.standard_normal(NOISE_CHUNK)
+    def _place_movers(self, row: int, scenario: Scenario) -> None:
+        """Robot ``row``'s moving obstacles where ``scenario``'s key puts them."""
+        count = self.config.moving_obstacles
+        self.n_movers[row] = 0
+        if count == 0:
+            return
+        cfg = self.config
+        placed = moving.place(
+            np.uint64(scenario_key(scenario, MOVERS)),
+            count,
+            cfg.obstacle_size,
+            cfg.obstacle_speed,
+            self.all_boxes[row],
+            self.n_all[row],
+            scenario.arena_width,
+            scenario.arena_height,
+            scenario.robot_radius,
+            np.asarray(scenario.start, dtype=np.float64),
+            np.asarray(scenario.goal, dtype=np.float64),
+            scenario.goal_radius,
+            self.movers[row],
+            self.velocity[row],
+        )
+        if placed < count:
+            raise InputError(
+                f"moving_obstacles={count}: only {placed} of obstacle_size="
+                f"{cfg.obstacle_size:g} fit in scenario {scenario.id!r} with the room a "
+                f"{scenario.robot_radius:g} px robot needs around each; use fewer or smaller"
+            )
+        self.n_movers[row] = count
 
     def step(self, actions: np.ndarray) -> None:
         """Advance every robot by one action (``0`` forward, ``1`` left, ``2`` right)."""
-        if self.config.noisy:
-            for row in np.flatnonzero((self.steps + 1) % NOISE_CHUNK == 0):
-                self._draw_noise(int(row))
         step_batch(
             actions,
             self.pose,
@@ -489,7 +510,12 @@ class RobotBatch:
             self.outcome,
             self.clearances,
             self.travelled,
-            self.noise,
+            self.keys,
+            self.movers,
+            self.n_movers,
+            self.velocity,
+            self._segments,
+            self._ends,
         )
 
 

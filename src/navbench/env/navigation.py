@@ -146,14 +146,27 @@ class NavigationEnv(gym.Env):
     ``motion_noise_step`` (px, Gaussian, on the length of a forward step, never below 0) and
     ``motion_noise_turn`` (rad, Gaussian, on a turn); ``pose_noise`` (px per axis) is what a
     planner's path tracker is told of the pose in the episode loop. Each source draws from its
-    own stream seeded by the scenario (its seed, else its content hash), one row per step
+    own stream seeded by the scenario (its seed, else its content hash), one draw per step
     whatever the action, so every method on the same scenario meets the same draws. The reward
     sees the noisy rays as the policy does; collisions and the clearance are exact.
 
+    ## Moving obstacles
+
+    Off by default. ``config.moving_obstacles`` squares of side ``obstacle_size`` (24 px) glide
+    at ``obstacle_speed`` px per step (2) and bounce off the walls and the rectangles (they
+    pass through one another); where each starts and which way it heads is drawn from the
+    scenario, and they never react to the robot, so every method meets the same motions. They
+    start clear enough of everything that the map with them frozen is solvable whenever the
+    static map is (:mod:`navbench.env.movers`). The rays see them; contact with one is a
+    collision, tested exactly in relative motion (a square that runs into a turning robot hits
+    it). ``env.moving_obstacles`` gives their boxes now. The exact optimum of a scenario, the
+    denominator of the optimality ratio and of SPL, is still the static map's: with moving
+    obstacles it is a lower bound on the best possible path, not the best path itself.
+
     ## Version History
 
-    - v0: initial version; the noise fields (off by default) and the random task were added
-      later without changing the default dynamics, sensing or reward.
+    - v0: initial version; the noise fields, the moving obstacles (both off by default) and the
+      random task were added later without changing the default dynamics, sensing or reward.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
@@ -244,7 +257,13 @@ class NavigationEnv(gym.Env):
             self.close()
             self._renderer = Renderer(size, self.render_mode, self.metadata["render_fps"])
         return self._renderer.draw(
-            self.scenario, self.pose, self.rays, self.trail, self.config.ray_range, self.plan
+            self.scenario,
+            self.pose,
+            self.rays,
+            self.trail,
+            self.config.ray_range,
+            self.plan,
+            self.moving_obstacles,
         )
 
     def close(self) -> None:
@@ -259,6 +278,18 @@ class NavigationEnv(gym.Env):
         """The robot's centre and heading."""
         x, y, heading = self._robots.pose[0]
         return (float(x), float(y), float(heading))
+
+    @property
+    def moving_obstacles(self) -> np.ndarray:
+        """Boxes ``(x0, y0, x1, y1)`` of the moving obstacles where they are now, ``(M, 4)``."""
+        robots = self._robots
+        return robots.movers[0, : robots.n_movers[0]].copy()
+
+    @property
+    def obstacle_velocities(self) -> np.ndarray:
+        """Velocities (px per step) of the moving obstacles, ``(M, 2)``."""
+        robots = self._robots
+        return robots.velocity[0, : robots.n_movers[0]].copy()
 
     @property
     def rays(self) -> np.ndarray:

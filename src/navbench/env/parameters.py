@@ -23,10 +23,8 @@ from navbench.env.config import WEIGHT_FIELDS
     P_DROPOUT,
     P_STEP_NOISE,
     P_TURN_NOISE,
-) = range(12)
-
-#: Steps of noise drawn at a time for each robot (rows of RobotBatch.noise).
-NOISE_CHUNK = 64
+    P_HALF_SIZE,
+) = range(13)
 
 # Indices into the reward-weight vector (RewardWeights.as_array()).
 WEIGHT_INDEX = {name: index for index, name in enumerate(WEIGHT_FIELDS)}

@@ -22,6 +22,7 @@ except ImportError as exc:  # pragma: no cover - pygame is a core dependency
 
 BACKGROUND = (246, 246, 242)
 OBSTACLE = (64, 70, 84)
+MOVER = (196, 112, 64)
 WALL = (40, 40, 40)
 GOAL = (60, 170, 90)
 ROBOT = (40, 110, 200)
@@ -61,6 +62,7 @@ class Renderer:
         trail: Sequence[tuple[float, float]] = (),
         ray_range: float = 240.0,
         plan: Sequence[tuple[float, float]] | None = None,
+        movers: np.ndarray | None = None,
     ) -> np.ndarray | None:
         """Draw one frame; returns an ``(H, W, 3)`` uint8 array in ``rgb_array`` mode.
 
@@ -71,11 +73,12 @@ class Renderer:
             trail: Centres visited so far, drawn as a line.
             ray_range: Range of a ray, for colouring by proximity.
             plan: A planner's waypoints, drawn dashed.
+            movers: Boxes ``(x0, y0, x1, y1)`` of the moving obstacles where they are now.
         """
         if self._surface is None:
             self._surface = pygame.Surface(self.size)
         surface = self._surface
-        draw_scene(surface, scenario, pose, rays, trail, ray_range, plan)
+        draw_scene(surface, scenario, pose, rays, trail, ray_range, plan, movers)
         if self.mode == "human":
             self._show(surface)
             return None
@@ -113,13 +116,18 @@ def draw_scene(
     trail: Sequence[tuple[float, float]],
     ray_range: float,
     plan: Sequence[tuple[float, float]] | None = None,
+    movers: np.ndarray | None = None,
 ) -> None:
-    """Draw the arena, obstacles, goal, start, plan, trail, rays and robot onto ``surface``."""
+    """Draw the arena, obstacles (moving ones included), goal, start, plan, trail, rays and
+    robot onto ``surface``."""
     surface.fill(BACKGROUND)
     width, height = surface.get_size()
     pygame.draw.rect(surface, WALL, pygame.Rect(0, 0, width, height), width=2)
     for x, y, w, h in scenario.obstacles:
         pygame.draw.rect(surface, OBSTACLE, pygame.Rect(round(x), round(y), round(w), round(h)))
+    for x0, y0, x1, y1 in movers if movers is not None else ():
+        rect = pygame.Rect(round(x0), round(y0), round(x1 - x0), round(y1 - y0))
+        pygame.draw.rect(surface, MOVER, rect)
     gx, gy = scenario.goal
     pygame.draw.circle(surface, GOAL, (gx, gy), scenario.goal_radius)
     pygame.draw.circle(surface, START, scenario.start, 4)

@@ -19,7 +19,7 @@ import numpy as np
 
 from navbench.config import WorkerCrashedError
 from navbench.env.config import EnvConfig
-from navbench.env.dynamics import noise_streams
+from navbench.env.noise import POSE_NOISE, noise_streams
 from navbench.env.navigation import NavigationEnv
 from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.planners.tracker import PathTracker
@@ -155,7 +155,7 @@ def _pose_sensor(scenario: Scenario, config: EnvConfig) -> Callable[[Any], Any]:
     Gaussian noise per axis from the scenario's own stream (the same draws for every planner)."""
     if config.pose_noise == 0:
         return lambda pose: pose
-    (stream,) = noise_streams(scenario, 1, tag=POSE_STREAM)
+    (stream,) = noise_streams(scenario, 1, tag=POSE_NOISE)
     sigma = config.pose_noise
 
     def sensed(pose: Any) -> Any:
@@ -163,10 +163,6 @@ def _pose_sensor(scenario: Scenario, config: EnvConfig) -> Callable[[Any], Any]:
         return (pose[0] + dx, pose[1] + dy, pose[2])
 
     return sensed
-
-
-#: The tag of the pose stream among a scenario's noise streams (the environment's are 0).
-POSE_STREAM = 1
 
 
 def _plan(method: Any, scenario: Scenario, seed: int, budget: int | None) -> PlanResult:
