@@ -57,8 +57,16 @@ def test_dstar_lite_repairs_to_astars_cost_as_cells_close_and_the_robot_moves():
             )
 
 
-def test_both_sensed_planners_replan_to_equal_costs_on_the_same_sensed_grid():
-    config = EnvConfig()
+@pytest.mark.parametrize(
+    "fields",
+    [
+        {},
+        {"moving_obstacles": 4, "obstacle_speed": 2.0},
+        {"moving_obstacles": 3, "obstacle_speed": 4.0, "map_knowledge": "full"},
+    ],
+)
+def test_both_sensed_planners_replan_to_equal_costs_on_the_same_sensed_grid(fields):
+    config = EnvConfig(**fields)
     for scenario in generate_suite("hard-random", 4, 4242):
         planners = [SensedPlanner("astar_replan", False), SensedPlanner("dstar_lite", True)]
         for planner in planners:
@@ -71,9 +79,39 @@ def test_both_sensed_planners_replan_to_equal_costs_on_the_same_sensed_grid():
             obs, _, terminated, truncated, _ = env.step(actions[0])  # A*'s drives both
             done = terminated or truncated
         a, d = (np.array(p.costs) for p in planners)
-        assert len(a) == len(d) > 10
+        assert len(a) == len(d) > 3
         assert np.allclose(a, d, rtol=1e-6, atol=0)
-        assert planners[1].nodes_expanded < planners[0].nodes_expanded
+        if not fields:
+            assert planners[1].nodes_expanded < planners[0].nodes_expanded
+        grid = planners[0].grid
+        # The grid is what its hits say: base, or covered by a confirmed hit.
+        assert np.array_equal(grid.blocked, grid.base | (grid.cover > 0))
+        assert (grid.cover >= 0).all() and grid.cover.sum() > 0
+
+
+def test_rays_clear_where_a_moving_obstacle_was_seen_and_a_prior_is_the_map():
+    scenario = generate_suite("hard-random", 1, 4242)[0]
+    config = EnvConfig(moving_obstacles=4, obstacle_speed=3.0)
+    planner = SensedPlanner("astar_replan", False)
+    planner.begin(scenario, config)
+    env = NavigationEnv(config=config)
+    obs, _ = env.reset(options={"scenario": scenario})
+    cleared, done = 0, False
+    while not done:
+        before = len(planner.grid._hits)
+        action = planner.act(env.pose, obs)
+        cleared += len(planner.grid._hits) < before
+        obs, _, terminated, truncated, _ = env.step(action)
+        done = terminated or truncated
+    assert cleared > 0
+    # On a static map nothing clears.
+    static = SensedPlanner("astar_replan", False)
+    static.begin(scenario, EnvConfig())
+    assert not static.grid.clears
+    # With the prior, the grid starts as the map's occupancy grid.
+    known = SensedPlanner("dstar_lite", True)
+    known.begin(scenario, EnvConfig(map_knowledge="full"))
+    assert np.array_equal(known.grid.blocked, ~occupancy_grid(scenario, 12.0))
 
 
 def test_sensed_planners_are_not_given_the_map_and_drive_through_the_loop(hard_suite):

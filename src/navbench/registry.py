@@ -105,6 +105,12 @@ def _sensed(name: str, incremental: bool, summary: str) -> MethodSpec:
     return MethodSpec(name, "online", summary, build)
 
 
+def _dwa(options: MethodOptions) -> Any:
+    from navbench.planners.dwa import DynamicWindow
+
+    return DynamicWindow()
+
+
 def _learned(name: str, sb3_class: str, summary: str) -> MethodSpec:
     def build(options: MethodOptions) -> Any:
         return _load_policy(name, options.model, options.trust_model)
@@ -145,6 +151,7 @@ BUILTIN_METHODS: tuple[MethodSpec, ...] = (
     _ompl("prmstar", "PRMstar", "PRM* (Karaman and Frazzoli 2011), a roadmap", 1000, True),
     _sensed("astar_replan", False, "A* on the grid its rays have sensed, replanned from scratch"),
     _sensed("dstar_lite", True, "D* Lite (Koenig and Likhachev 2002) on the grid its rays sensed"),
+    MethodSpec("dwa", "online", "the dynamic window approach (Fox et al. 1997), local", _dwa),
     _learned("ppo", "PPO", "a Stable-Baselines3 PPO model (default: the shipped one)"),
     _learned("a2c", "A2C", "a Stable-Baselines3 A2C model"),
     _learned("dqn", "DQN", "a Stable-Baselines3 DQN model"),

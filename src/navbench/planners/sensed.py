@@ -1,11 +1,14 @@
 """Planners that know only what their own rays have revealed: ``astar_replan`` and ``dstar_lite``.
 
-They are given the arena, the start, the goal and the radii, never the rectangles. Their map is
-an occupancy grid of ``resolution`` px cells that starts unknown, treated as free (only the
-walls are known), and is updated from the 24 rays every step: a ray that ends short of its
-range hits a point, and once a 4 px square has been hit twice (a noisy ray's phantom hit seldom
-falls in the same square again; a real surface is seen again and again), every cell whose
-centre lies within the robot's radius of that point is blocked. Cells never clear again. When
+They are given the arena, the start, the goal and the radii, and the rectangles only with
+``map_knowledge = "full"``. Their map is an occupancy grid of ``resolution`` px cells that
+starts unknown, treated as free (only the walls, and with the prior the rectangles, are known),
+and is updated from the 24 rays every step: a ray that ends short of its range hits a point, and
+once a 4 px square has been hit twice (a noisy ray's phantom hit seldom falls in the same square
+again; a real surface is seen again and again), every cell whose centre lies within the robot's
+radius of that point is blocked. On a static map cells never clear again. With moving obstacles
+they treat what they see as static, and a ray that passes through a square takes one of its hits
+away, so the place a moving obstacle was seen in clears once the rays see through it. When
 the grid changes they replan, ``astar_replan`` with A* from scratch
 (:func:`navbench.planners.astar.grid_astar`) and ``dstar_lite`` incrementally
 (:mod:`navbench.planners.dstar_lite`), on the same grid with the same moves, so their paths
@@ -41,22 +44,45 @@ CONFIRMATIONS = 2
 
 class SensedGrid:
     """What the rays have shown of a map: blocked cells for planning, hit points for the
-    tracker's shield."""
+    tracker's shield.
 
-    def __init__(self, scenario: Scenario, resolution: float) -> None:
+    Args:
+        scenario: The arena, start, goal and radii (its rectangles only with ``prior``).
+        resolution: Cell side of the planning grid in px.
+        prior: Start from the whole static map (``map_knowledge = "full"``): its rectangles
+            block the grid and shield the tracker from the start, and are never cleared.
+        clears: Let rays clear what they see through (moving obstacles leave the squares they
+            were seen in): a square a ray passes through loses one of its hits.
+    """
+
+    def __init__(
+        self, scenario: Scenario, resolution: float, prior: bool = False, clears: bool = False
+    ) -> None:
         self.resolution = resolution
         self.radius = scenario.robot_radius
+        self.clears = clears
         width, height = scenario.arena
         self.cols = math.ceil(width / resolution)
         self.rows = math.ceil(height / resolution)
         self.xs = (np.arange(self.cols) + 0.5) * resolution
         self.ys = (np.arange(self.rows) + 0.5) * resolution
-        self.blocked = np.zeros((self.rows, self.cols), dtype=bool)
         r = self.radius
-        self.blocked[:, (self.xs < r) | (self.xs > width - r)] = True
-        self.blocked[(self.ys < r) | (self.ys > height - r), :] = True
+        # What never changes: the walls, and with a prior the rectangles.
+        self.base = np.zeros((self.rows, self.cols), dtype=bool)
+        self.base[:, (self.xs < r) | (self.xs > width - r)] = True
+        self.base[(self.ys < r) | (self.ys > height - r), :] = True
+        self.prior_boxes = scenario.boxes if prior else np.zeros((0, 4))
+        for x0, y0, x1, y1 in self.prior_boxes:
+            gx = np.maximum(np.maximum(x0 - self.xs, 0.0), self.xs - x1)
+            gy = np.maximum(np.maximum(y0 - self.ys, 0.0), self.ys - y1)
+            self.base |= gy[:, None] ** 2 + gx[None, :] ** 2 < r * r
+        # How many confirmed hits cover each cell (within a radius of the hit).
+        self.cover = np.zeros((self.rows, self.cols), dtype=np.int32)
+        self.blocked = self.base.copy()
         self._hits: dict[tuple[int, int], tuple[float, float]] = {}
         self._counts: dict[tuple[int, int], int] = {}
+        #: The points the last scan hit, as degenerate boxes.
+        self.scan = np.zeros((0, 4))
 
     def cell(self, x: float, y: float) -> int:
         row = min(max(int(y // self.resolution), 0), self.rows - 1)
@@ -66,41 +92,77 @@ class SensedGrid:
     def sense(
         self, pose: tuple[float, float, float], ranges: np.ndarray, ray_range: float
     ) -> np.ndarray:
-        """Mark what the rays ``ranges`` (px) from ``pose`` hit; the cells newly blocked."""
+        """Mark what the rays ``ranges`` (px) from ``pose`` hit (and, when clearing, what they
+        saw through); the cells whose status changed."""
         x, y, heading = pose
         n = len(ranges)
+        angles = heading + np.arange(n) * (2 * math.pi / n)
         hit = ranges < ray_range - 1e-6
-        angles = heading + np.arange(n)[hit] * (2 * math.pi / n)
         points = np.column_stack(
-            [x + ranges[hit] * np.cos(angles), y + ranges[hit] * np.sin(angles)]
+            [x + ranges[hit] * np.cos(angles[hit]), y + ranges[hit] * np.sin(angles[hit])]
         )
-        newly = []
-        r = self.radius
+        self.scan = np.hstack([points, points])
+        changed: list[np.ndarray] = []
+        if self.clears:
+            self._clear_seen_through(x, y, angles, ranges, changed)
         for px, py in points:
             key = (int(px // HIT_CELL), int(py // HIT_CELL))
-            self._counts[key] = self._counts.get(key, 0) + 1
-            if self._counts[key] != CONFIRMATIONS:
-                continue
-            # Confirmed: it blocks the grid and shields the tracker (an unconfirmed phantom in
-            # the shield would stop the robot in free space).
-            self._hits[key] = (px, py)
-            cols = np.flatnonzero(np.abs(self.xs - px) < r)
-            rows = np.flatnonzero(np.abs(self.ys - py) < r)
-            if cols.size == 0 or rows.size == 0:
-                continue
-            near = (self.ys[rows, None] - py) ** 2 + (self.xs[None, cols] - px) ** 2 < r * r
-            block = np.zeros_like(near)
-            block[near] = ~self.blocked[np.ix_(rows, cols)][near]
-            if block.any():
-                rr, cc = np.nonzero(block)
-                self.blocked[rows[rr], cols[cc]] = True
-                newly.append(rows[rr] * self.cols + cols[cc])
-        return np.concatenate(newly) if newly else np.zeros(0, dtype=np.int64)
+            count = self._counts.get(key, 0) + 1
+            self._counts[key] = min(count, CONFIRMATIONS + 1)
+            if count == CONFIRMATIONS:
+                # Confirmed: it blocks the grid and shields the tracker (an unconfirmed phantom
+                # in the shield would stop the robot in free space).
+                self._hits[key] = (px, py)
+                self._cover(px, py, 1, changed)
+        return np.concatenate(changed) if changed else np.zeros(0, dtype=np.int64)
+
+    def _clear_seen_through(
+        self, x: float, y: float, angles: np.ndarray, ranges: np.ndarray, changed: list
+    ) -> None:
+        """Take a hit from every square a ray passed through (more than a square short of where
+        it ended); a confirmed square left with too few hits stops blocking."""
+        if not self._counts:
+            return
+        keys = list(self._counts)
+        centres = (np.array(keys, dtype=np.float64) + 0.5) * HIT_CELL
+        rel = centres - (x, y)
+        along = rel @ np.stack([np.cos(angles), np.sin(angles)])  # (squares, rays)
+        across = np.abs(rel[:, :1] * np.sin(angles) - rel[:, 1:] * np.cos(angles))
+        through = (along > 0) & (along < ranges - HIT_CELL) & (across < 0.5 * HIT_CELL)
+        for index in np.flatnonzero(through.any(axis=1)):
+            key = keys[index]
+            count = self._counts[key] - 1
+            if count <= 0:
+                del self._counts[key]
+            else:
+                self._counts[key] = count
+            if key in self._hits and count < CONFIRMATIONS:
+                px, py = self._hits.pop(key)
+                self._cover(px, py, -1, changed)
+
+    def _cover(self, px: float, py: float, sign: int, changed: list) -> None:
+        """Add (``sign`` 1) or take away (-1) one hit's cover of the cells within a radius of
+        it; the cells whose blocked status flipped go to ``changed``."""
+        r = self.radius
+        cols = np.flatnonzero(np.abs(self.xs - px) < r)
+        rows = np.flatnonzero(np.abs(self.ys - py) < r)
+        if cols.size == 0 or rows.size == 0:
+            return
+        near = (self.ys[rows, None] - py) ** 2 + (self.xs[None, cols] - px) ** 2 < r * r
+        rr, cc = rows[np.nonzero(near)[0]], cols[np.nonzero(near)[1]]
+        before = self.blocked[rr, cc]
+        self.cover[rr, cc] += sign
+        after = self.base[rr, cc] | (self.cover[rr, cc] > 0)
+        self.blocked[rr, cc] = after
+        flipped = before != after
+        if flipped.any():
+            changed.append(rr[flipped] * self.cols + cc[flipped])
 
     def shield(self) -> np.ndarray:
-        """The hit points as degenerate boxes ``(x, y, x, y)`` for the tracker's shield."""
+        """The prior's rectangles and the hit points (as degenerate boxes ``(x, y, x, y)``) for
+        the tracker's shield."""
         points = np.array(list(self._hits.values()), dtype=np.float64).reshape(-1, 2)
-        return np.ascontiguousarray(np.hstack([points, points]))
+        return np.ascontiguousarray(np.vstack([self.prior_boxes, np.hstack([points, points])]))
 
 
 class SensedPlanner:
@@ -119,14 +181,21 @@ class SensedPlanner:
         }
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
-        """A new episode on ``scenario``, of which only the arena, start and goal are used."""
+        """A new episode on ``scenario``, of which only the arena, start and goal are used
+        (and the rectangles with ``map_knowledge = "full"``)."""
         self.scenario = scenario
         self.config = config
-        self.grid = SensedGrid(scenario, self.resolution)
+        self.grid = SensedGrid(
+            scenario,
+            self.resolution,
+            prior=config.map_knowledge == "full",
+            clears=config.moving_obstacles > 0,
+        )
         self.goal = self.grid.cell(*scenario.goal)
         self.start = self.grid.cell(*scenario.start)
         self.free = ~self.grid.blocked
         self.free.ravel()[self.start] = True
+        self.exact_rays = config.ray_noise == 0 and config.ray_dropout == 0
         self.search = DStarLite(self.free, self.start, self.goal) if self.incremental else None
         self.tracker: PathTracker | None = None
         self.nodes_expanded = 0
@@ -150,6 +219,19 @@ class SensedPlanner:
             self._replan(changed.astype(np.int64))
         if self.tracker is None:
             return 1  # no way through what is known: turn in place and look again
+        shield = self.grid.shield()
+        if self.exact_rays:
+            # Exact rays never hit a phantom, so the shield takes what they hit now too: a face
+            # seen at a glancing angle is hit at a new place every step, and may never be
+            # confirmed. (Noisy rays' hits must be confirmed: a phantom would stop the robot.)
+            shield = np.vstack([shield, self.grid.scan])
+        # A point inside the robot's disc cannot be real (the robot never overlaps anything):
+        # it is a noisy ray's, and in the shield it would block every heading.
+        inside = (
+            np.hypot(shield[:, 0] - pose[0], shield[:, 1] - pose[1]) < self.scenario.robot_radius
+        )
+        inside &= (shield[:, 0] == shield[:, 2]) & (shield[:, 1] == shield[:, 3])
+        self.tracker.shield(shield[~inside])
         return self.tracker.act(pose)
 
     def _replan(self, changed: np.ndarray) -> None:

@@ -66,6 +66,10 @@ class PathTracker:
         turns = math.ceil(math.pi / self.config.turn_angle)
         self._turns = np.arange(-turns, turns + 1)
 
+    def shield(self, obstacles: np.ndarray) -> None:
+        """Check forward steps against ``obstacles`` (boxes) from now on."""
+        self._boxes = np.ascontiguousarray(obstacles, dtype=np.float64).reshape(-1, 4)
+
     def act(self, pose: tuple[float, float, float]) -> int:
         """The action for the robot at ``pose`` = ``(x, y, heading)``."""
         x, y, heading = pose

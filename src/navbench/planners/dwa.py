@@ -1,0 +1,143 @@
+"""``dwa``: the dynamic window approach (Fox, Burgard and Thrun, 1997) over the three primitives.
+
+A local method: every step it looks at what its rays see *now*, treats it as static, and picks
+the command whose short trajectory scores best. With the robot's primitives (a 6 px step, a
+pi/14 turn in place) the window is every heading reachable by ``k`` whole turns, each followed
+by up to :data:`LOOKAHEAD` forward steps, cut short where the swept disc would touch a ray's hit
+point or (with the map) a rectangle. A trajectory scores the progress it makes toward the goal
+per step it takes (turns count), plus a small reward for clearance, the paper's heading,
+clearance and velocity terms folded into one rate; the first action of the best is taken.
+
+What it knows:
+
+- ``map_knowledge = "full"`` (its ``auto``): the static map, through a navigation function
+  (the geodesic distance to the goal on an 8 px grid, :mod:`navbench.env.geodesic`), which is
+  the goal term, as in the global dynamic window of Brock and Khatib (1999); the rectangles
+  also shield its trajectories. Moving obstacles it knows only from its rays.
+- ``map_knowledge = "sensed"``: only its rays; the goal term is the straight-line distance,
+  so it can be trapped in a dead end, as the classical local method is.
+
+``nodes_expanded`` counts the trajectories scored over the episode, ``replans`` the decisions.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+
+from navbench.env.config import EnvConfig
+from navbench.env.geodesic import distance_field, field_distance
+from navbench.geometry import disc_clearance, disc_travel
+from navbench.scenarios import Scenario
+
+#: Forward steps of a trajectory after its turns.
+LOOKAHEAD = 4
+#: Clearance (px) beyond which more room earns nothing.
+CLEARANCE_CAP = 24.0
+#: Weight of the clearance term against progress per step (px per step).
+CLEARANCE_WEIGHT = 0.05
+#: Room (px) a trajectory keeps from a ray's hit point beyond the robot's radius.
+MARGIN = 1.0
+#: Grid side (px) of the navigation function.
+FIELD_CELL = 8.0
+
+
+class DynamicWindow:
+    """The dynamic window approach: ``begin`` a scenario, then ``act`` every step."""
+
+    def __init__(self, name: str = "dwa") -> None:
+        self.name = name
+
+    def options(self) -> dict[str, Any]:
+        return {
+            "map": "the static map's navigation function (full) or none (sensed)",
+            "lookahead": LOOKAHEAD,
+            "clearance_weight": CLEARANCE_WEIGHT,
+        }
+
+    def begin(self, scenario: Scenario, config: EnvConfig) -> None:
+        self.scenario = scenario
+        self.config = config
+        self.knows_map = config.map_knowledge in ("auto", "full")
+        self.field = (
+            distance_field(
+                scenario.boxes,
+                scenario.arena,
+                scenario.goal,
+                scenario.robot_radius,
+                scenario.goal_radius,
+                FIELD_CELL,
+            )
+            if self.knows_map
+            else None
+        )
+        self.static = scenario.boxes if self.knows_map else np.zeros((0, 4))
+        self.turns = np.arange(-math.ceil(math.pi / config.turn_angle), 0)
+        self.turns = np.concatenate([[0], *zip(-self.turns[::-1], self.turns[::-1])])
+        self.scored = 0
+        self.decisions = 0
+        self.planning_time_s = 0.0
+
+    def act(self, pose: tuple[float, float, float], observation: np.ndarray) -> int:
+        started = time.perf_counter()
+        action = self._choose(pose, self._obstacles(pose, observation))
+        self.planning_time_s += time.perf_counter() - started
+        self.decisions += 1
+        return action
+
+    def _obstacles(self, pose: tuple[float, float, float], observation: np.ndarray) -> np.ndarray:
+        """The rectangles it knows and the points its rays hit now, as boxes."""
+        cfg = self.config
+        ranges = np.asarray(observation[7 : 7 + cfg.n_rays], dtype=np.float64) * cfg.ray_range
+        hit = ranges < cfg.ray_range - 1e-6
+        angles = pose[2] + np.arange(cfg.n_rays)[hit] * (2 * math.pi / cfg.n_rays)
+        points = np.column_stack(
+            [pose[0] + ranges[hit] * np.cos(angles), pose[1] + ranges[hit] * np.sin(angles)]
+        )
+        return np.ascontiguousarray(np.vstack([self.static, np.hstack([points, points])]))
+
+    def _choose(self, pose: tuple[float, float, float], obstacles: np.ndarray) -> int:
+        x, y, heading = pose
+        cfg = self.config
+        radius = self.scenario.robot_radius + MARGIN
+        width, height = self.scenario.arena
+        here = self._to_goal(x, y)
+        best, best_turn = -math.inf, 1
+        for k in self.turns:
+            h = heading + k * cfg.turn_angle
+            dx, dy = math.cos(h), math.sin(h)
+            room = disc_travel(x, y, dx, dy, radius, obstacles, len(obstacles), width, height)
+            travel = min(LOOKAHEAD * cfg.forward_step, max(room, 0.0))
+            self.scored += 1
+            if travel < cfg.forward_step:
+                continue  # not even one step: no trajectory this way
+            ex, ey = x + travel * dx, y + travel * dy
+            steps = abs(int(k)) + math.ceil(travel / cfg.forward_step)
+            clear = disc_clearance((ex, ey), self.scenario.robot_radius, obstacles, (width, height))
+            score = (here - self._to_goal(ex, ey)) / steps
+            score += CLEARANCE_WEIGHT * min(clear, CLEARANCE_CAP)
+            if score > best + 1e-9:
+                best, best_turn = score, int(k)
+        if best == -math.inf:
+            return 1  # nowhere to go: turn in place and look again
+        if best_turn == 0:
+            return 0
+        return 1 if best_turn > 0 else 2
+
+    def _to_goal(self, x: float, y: float) -> float:
+        gx, gy = self.scenario.goal
+        straight = math.hypot(gx - x, gy - y)
+        if self.field is None:
+            return straight
+        value = field_distance(self.field, FIELD_CELL, x, y)
+        return value if math.isfinite(value) else straight + 1e6
+
+    def statistics(self) -> dict[str, Any]:
+        return {
+            "nodes_expanded": self.scored,
+            "replans": self.decisions,
+            "planning_time_s": self.planning_time_s,
+        }
