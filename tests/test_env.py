@@ -381,7 +381,7 @@ def test_the_counter_based_draws_are_uniform_and_normal():
     key = np.uint64(123456789)
     u = np.array([uniform(key, step, channel) for step in range(400) for channel in range(25)])
     z = np.array([normal(key, step, 7) for step in range(10_000)])
-    assert 0 < u.min() and u.max() < 1
+    assert u.min() > 0 and u.max() < 1
     assert stats.kstest(u, "uniform").pvalue > 0.01
     assert stats.kstest(z, "norm").pvalue > 0.01
     # Neighbouring channels and counters are not correlated.

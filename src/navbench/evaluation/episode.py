@@ -19,8 +19,8 @@ import numpy as np
 
 from navbench.config import WorkerCrashedError
 from navbench.env.config import EnvConfig
-from navbench.env.noise import POSE_NOISE, noise_streams
 from navbench.env.navigation import NavigationEnv
+from navbench.env.noise import POSE_NOISE, noise_streams
 from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.planners.tracker import PathTracker
 from navbench.scenarios import Scenario
