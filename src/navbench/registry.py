@@ -164,6 +164,17 @@ def _plugin_entry_points() -> dict[str, EntryPoint]:
     return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP) if ep.name not in builtin}
 
 
+def knowledge_conflict(name: str, config: Any) -> str | None:
+    """Why method ``name`` cannot run with the environment ``config`` (``None`` if it can): a
+    planner handed the whole map has no sensed-map variant."""
+    if getattr(config, "map_knowledge", "auto") == "sensed" and get_method(name).kind == "planner":
+        return (
+            f"{name} plans on the whole map, so it cannot run with map_knowledge='sensed'; "
+            "the methods of sensed maps are astar_replan, dstar_lite and dwa"
+        )
+    return None
+
+
 def method_names(kind: MethodKind | None = None) -> tuple[str, ...]:
     """Names of the registered methods (built-in first), optionally of one ``kind``. Plug-ins
     are listed without importing them, except when ``kind`` asks for theirs."""

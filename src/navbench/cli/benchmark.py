@@ -46,6 +46,7 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
     from navbench.registry import MethodOptions
     from navbench.report.figures import write_report
     from navbench.report.summary import markdown_table
+    from navbench.report.wins import where_each_wins, wins_markdown
 
     check_output_folder(args.out, "--out")
     spec, base = load_spec(args.file)
@@ -74,6 +75,8 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
         title="navbench benchmark",
     )
     print(markdown_table(rows))
+    print("\nWhere each method wins (paired against each condition's best; see report.html):")
+    print(wins_markdown(where_each_wins(rows)))
     print(
         f"wrote {len(rows)} episode rows, the figures, report.html and manifest.json to {args.out}"
     )

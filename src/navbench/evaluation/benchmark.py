@@ -1,9 +1,12 @@
 """The benchmark: a grid of evaluations from a file (or the embedded defaults), one results folder.
 
-With no file, ``navbench benchmark`` runs the thesis comparison: the hard profile, 100 scenarios
-from seed 123, the shipped PPO model against A*, the exact optimum, RRT* and RRT-Connect. A
-benchmark file (TOML or YAML) describes larger grids, algorithms x profiles x seeds x suite files
-x environment variations::
+With no file, ``navbench benchmark`` runs :data:`MAIN_JOB`: the thesis comparison (the hard
+profile, 100 scenarios from seed 123, the shipped PPO model against A*, the exact optimum, RRT*
+and RRT-Connect), then the conditions where a planner's assumptions break (:data:`CONDITIONS`):
+random tasks with the map known and unknown, noisy sensing and motion, moving obstacles, each
+for the learned policy and the classical methods that fit it. A benchmark file (TOML or YAML)
+describes larger grids, algorithms x profiles x seeds x suite files x environment variations,
+and optionally sweeps and conditions::
 
     algorithms = ["ppo", "astar", "optimal", "rrtstar", "rrtconnect"]
     difficulties = ["medium", "hard"]
@@ -13,6 +16,15 @@ x environment variations::
     [[variations]]                      # each one an EnvConfig override; [] = the defaults
     name = "long-range"
     env = { ray_range = 360.0 }
+    [[sweeps]]                          # one field over levels, each level a variation
+    field = "obstacle_speed"
+    levels = [1.0, 2.0, 4.0]
+    env = { moving_obstacles = 4 }      # what the sweep's levels are set on
+    [[conditions]]                      # a condition of its own: profile, env and methods
+    name = "moving"
+    difficulty = "hard-random"
+    env = { moving_obstacles = 4 }
+    algorithms = ["ppo", "dwa"]
 """
 
 from __future__ import annotations
@@ -33,7 +45,7 @@ from navbench import __version__
 from navbench.config import InputError, check_count, from_mapping
 from navbench.env.config import EnvConfig
 from navbench.evaluation.runner import Evaluation
-from navbench.registry import MethodOptions, parse_algorithms
+from navbench.registry import MethodOptions, knowledge_conflict, parse_algorithms
 from navbench.scenarios import generate_suite, load_suite
 from navbench.scenarios.generator import MAX_SCENARIOS
 
@@ -55,12 +67,46 @@ class Sweep:
 
     field: str
     """A field of EnvConfig, dotted for nested ones (``reward.goal``)."""
-    levels: tuple[float, ...]
-    """The values, in the order the robustness curve draws them."""
+    levels: tuple[int | float | str, ...]
+    """The values, in the order the robustness curve draws them (numbers, or the words of a
+    field such as ``map_knowledge``)."""
+    env: dict[str, Any] = field(default_factory=dict)
+    """Fields of EnvConfig every level is set on (``moving_obstacles`` for a speed sweep)."""
 
     def __post_init__(self) -> None:
         if not self.levels:
             raise InputError(f"sweep.levels of {self.field!r} must hold at least one level")
+
+    def label(self, level: int | float | str) -> str:
+        """The variation name of one level: ``field=level``."""
+        shown = f"{level:g}" if isinstance(level, int | float) else str(level)
+        return f"{self.field}={shown}"
+
+
+@dataclass(frozen=True)
+class Condition:
+    """A condition of its own: a profile, an environment and the methods that fit it."""
+
+    name: str
+    """The rows' ``variation``."""
+    algorithms: tuple[str, ...]
+    difficulty: str = "hard-random"
+    env: dict[str, Any] = field(default_factory=dict)
+    """Fields of EnvConfig to override."""
+    episodes: int | None = None
+    """Scenarios (default: the spec's ``episodes``)."""
+    seed: int | None = None
+    """First seed of the suite (default: the spec's first seed)."""
+
+    def __post_init__(self) -> None:
+        parse_algorithms(",".join(self.algorithms))
+        if not self.algorithms:
+            raise InputError(f"conditions[{self.name}].algorithms must name at least one method")
+        if self.episodes is not None and not 1 <= self.episodes <= MAX_SCENARIOS:
+            raise InputError(
+                f"conditions[{self.name}].episodes must be from 1 to {MAX_SCENARIOS:,}, "
+                f"got {self.episodes}"
+            )
 
 
 @dataclass(frozen=True)
@@ -83,6 +129,10 @@ class BenchmarkSpec:
     workers: int = 2
     sweep: Sweep | None = None
     """Optionally, one environment field swept over levels (see :class:`Sweep`)."""
+    sweeps: tuple[Sweep, ...] = ()
+    """More sweeps, each on its own (not crossed with the others)."""
+    conditions: tuple[Condition, ...] = ()
+    """Conditions run after the grid, each with its own profile, environment and methods."""
 
     def __post_init__(self) -> None:
         parse_algorithms(",".join(self.algorithms))
@@ -103,16 +153,16 @@ class BenchmarkSpec:
             raise InputError(f"workers must be at least 1, got {self.workers}")
         if not self.variations:
             raise InputError("variations must hold at least one entry ([] means none at all)")
-        names = [v.name for v in self.variations]
+        names = [v.name for v in swept_variations(self)] + [c.name for c in self.conditions]
         if len(set(names)) != len(names):
-            raise InputError(f"variation names must be unique, got {names}")
+            raise InputError(f"variation and condition names must be unique, got {names}")
 
 
 def load_spec(path: Path | None) -> tuple[BenchmarkSpec, Path]:
     """The spec in ``path`` (TOML or YAML), or the defaults; and the folder suites are
     relative to."""
     if path is None:
-        return BenchmarkSpec(), Path.cwd()
+        return MAIN_JOB, Path.cwd()
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
@@ -144,6 +194,9 @@ def evaluations(
     out = []
     for variation in swept_variations(spec):
         config = from_mapping(EnvConfig, variation.env, f"variations[{variation.name}].env")
+        # A sweep over map knowledge leaves out, at its sensed level, the methods that need the
+        # whole map; every other level keeps them.
+        algorithms = tuple(a for a in spec.algorithms if knowledge_conflict(a, config) is None)
         suites = [
             generate_suite(d, spec.episodes, s, config.arena)
             for d in spec.difficulties
@@ -151,8 +204,10 @@ def evaluations(
         ]
         suites += [load_suite(base / p) for p in spec.suites]
         for suite in suites:
+            if not algorithms:
+                continue
             run = Evaluation(
-                spec.algorithms,
+                algorithms,
                 suite,
                 seed=spec.seeds[0],
                 budget=spec.budget,
@@ -161,26 +216,44 @@ def evaluations(
                 variation=variation.name,
             )
             out.append((f"{suite.name} / {variation.name}", run))
+    for condition in spec.conditions:
+        config = from_mapping(EnvConfig, condition.env, f"conditions[{condition.name}].env")
+        seed = condition.seed if condition.seed is not None else spec.seeds[0]
+        episodes = condition.episodes or spec.episodes
+        suite = generate_suite(condition.difficulty, episodes, seed, config.arena)
+        run = Evaluation(
+            condition.algorithms,
+            suite,
+            seed=seed,
+            budget=spec.budget,
+            options=options,
+            config=config,
+            variation=condition.name,
+        )
+        out.append((f"{suite.name} / {condition.name}", run))
     return out
 
 
 def swept_variations(spec: BenchmarkSpec) -> list[Variation]:
-    """The variations, each at every level of the sweep when there is one."""
-    if spec.sweep is None:
+    """The variations, each at every level of each sweep when there are sweeps (the sweeps
+    one at a time, not crossed)."""
+    sweeps = ((spec.sweep,) if spec.sweep is not None else ()) + spec.sweeps
+    if not sweeps:
         return list(spec.variations)
-    *sections, name = spec.sweep.field.split(".")
     out = []
-    for variation in spec.variations:
-        for level in spec.sweep.levels:
-            env = json.loads(json.dumps(variation.env))
-            target = env
-            for section in sections:
-                target = target.setdefault(section, {})
-            target[name] = level
-            label = f"{spec.sweep.field}={level:g}"
-            if variation.name != "default":
-                label = f"{variation.name}/{label}"
-            out.append(Variation(label, env))
+    for sweep in sweeps:
+        *sections, name = sweep.field.split(".")
+        for variation in spec.variations:
+            for level in sweep.levels:
+                env = json.loads(json.dumps({**variation.env, **sweep.env}))
+                target = env
+                for section in sections:
+                    target = target.setdefault(section, {})
+                target[name] = level
+                label = sweep.label(level)
+                if variation.name != "default":
+                    label = f"{variation.name}/{label}"
+                out.append(Variation(label, env))
     return out
 
 
@@ -260,3 +333,38 @@ def _cpu_model() -> str:
     except OSError:
         pass
     return platform.processor() or "unknown"
+
+
+#: Where a planner's assumptions break, in the main job: random tasks with the map known and
+#: unknown, noisy sensing and motion, moving obstacles. Each lists the learned policy and the
+#: classical methods that fit it (a method handed the whole map cannot run on a sensed one).
+CONDITIONS: tuple[Condition, ...] = (
+    Condition("random-known", ("ppo", "astar", "optimal", "dwa"), episodes=50),
+    Condition(
+        "random-unknown",
+        ("ppo", "astar_replan", "dstar_lite", "dwa"),
+        env={"map_knowledge": "sensed"},
+        episodes=50,
+    ),
+    Condition(
+        "random-noisy",
+        ("ppo", "astar", "astar_replan", "dstar_lite", "dwa"),
+        env={
+            "ray_noise": 2.0,
+            "ray_dropout": 0.02,
+            "motion_noise_step": 0.5,
+            "motion_noise_turn": 0.02,
+            "pose_noise": 1.0,
+        },
+        episodes=50,
+    ),
+    Condition(
+        "random-moving",
+        ("ppo", "astar", "astar_replan", "dstar_lite", "dwa"),
+        env={"moving_obstacles": 4, "obstacle_speed": 2.0},
+        episodes=50,
+    ),
+)
+
+#: What ``navbench benchmark`` runs with no file: the thesis comparison, then the conditions.
+MAIN_JOB = BenchmarkSpec(conditions=CONDITIONS)

@@ -26,7 +26,7 @@ from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
 from navbench.planners.optimal import shortest_path
-from navbench.registry import MethodOptions, is_learned, make_method
+from navbench.registry import MethodOptions, is_learned, knowledge_conflict, make_method
 from navbench.scenarios import Scenario, Suite
 from navbench.schema import EpisodeRow
 
@@ -50,6 +50,9 @@ class Evaluation:
         # A method that can tell a setting will fail on this arena says so before any work.
         width, height = self.suite[0].arena
         for algorithm in self.algorithms:
+            conflict = knowledge_conflict(algorithm, self.config)
+            if conflict is not None:
+                raise InputError(conflict)
             check = getattr(make_method(algorithm, self.options), "check_arena", None)
             if check is not None:
                 check(width, height)

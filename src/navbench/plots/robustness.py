@@ -12,10 +12,16 @@ from navbench.stats import Estimate, spl_estimate, success_rate
 
 
 def robustness_figure(
-    rows: Sequence[Mapping[str, Any]], levels: Sequence[float], field: str
+    rows: Sequence[Mapping[str, Any]], levels: Sequence[float | str], field: str
 ) -> tuple[Figure, Any]:
-    """``rows[i]`` was run at ``levels[i]`` of ``field``; two panels, a line per method."""
+    """``rows[i]`` was run at ``levels[i]`` of ``field``; two panels, a line per method.
+    Numeric levels sit on a numeric axis; words (``map_knowledge``) on evenly spaced ticks,
+    in the order they first appear."""
     methods = list(dict.fromkeys(r["algorithm"] for r in rows))
+    words = any(isinstance(v, str) for v in levels)
+    if words:
+        order = list(dict.fromkeys(str(v) for v in levels))
+        levels = [float(order.index(str(v))) for v in levels]
     xs = sorted(set(levels))
     fig = Figure(figsize=(10, 3.8), layout="constrained")
     success_ax, spl_ax = fig.subplots(1, 2)
@@ -34,6 +40,8 @@ def robustness_figure(
     ):
         ax.set_title(title)
         ax.set_xlabel(field)
+        if words:
+            ax.set_xticks(range(len(order)), order)
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
     success_ax.set_ylabel("fraction of episodes")

@@ -68,36 +68,51 @@ def robustness_figure_of(
 ) -> Any:
     """The robustness curve of ``field``, each row at the level its run was configured with.
 
+    The rows drawn are those of a variation that sets ``field`` (a sweep's ``field=level``, or
+    ``evaluate --env field=level``), and those of the default variation, at the default level.
+
     Raises:
-        InputError: when no row's run sets ``field`` to a number.
+        InputError: when no row's run sets ``field`` to a number or a word.
     """
     from navbench.plots.robustness import robustness_figure
 
     chosen, levels = [], []
     for row in rows:
+        if not _varies(row, field):
+            continue
         level = env_level(runs.get(row["run_id"], {}), field)
-        if isinstance(level, int | float) and not isinstance(level, bool):
+        if isinstance(level, int | float | str) and not isinstance(level, bool):
             chosen.append(row)
-            levels.append(float(level))
+            levels.append(float(level) if isinstance(level, int | float) else level)
     if not chosen:
         raise InputError(
-            f"no run of these rows sets the environment field {field!r} to a number; the run "
-            "files (run-<id>.json) beside the episodes file record each run's environment"
+            f"no run of these rows sets the environment field {field!r}; the run files "
+            "(run-<id>.json) beside the episodes file record each run's environment"
         )
     fig, _ = robustness_figure(chosen, levels, field)
     return fig
 
 
+def _varies(row: Mapping[str, Any], field: str) -> bool:
+    """Whether ``row``'s variation sets ``field`` (or is the default)."""
+    variation = str(row.get("variation") or "default")
+    tokens = variation.replace("/", ",").split(",")
+    return variation == "default" or any(t.strip().startswith(f"{field}=") for t in tokens)
+
+
 def robustness_figures(rows: Sequence[Mapping[str, Any]], episodes: Path) -> dict[str, str]:
-    """One robustness curve per environment field the rows' runs sweep, as embedded pictures."""
+    """One robustness curve per environment field that the rows' variations sweep, as
+    embedded pictures."""
     used = {r["run_id"] for r in rows}
     runs = {k: v for k, v in run_configurations(episodes.parent).items() if k in used}
     figures = {}
     for field in swept_fields(runs):
+        if not any(_varies(r, field) and r.get("variation") != "default" for r in rows):
+            continue  # differs between conditions of their own, which are not a sweep
         try:
             fig = robustness_figure_of(rows, runs, field)
         except InputError:
-            continue  # a field swept over text values has no curve
+            continue
         figures[f"Robustness against {field}"] = figure_data_uri(fig)
     return figures
 

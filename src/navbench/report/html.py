@@ -19,6 +19,8 @@ from typing import Any
 
 from navbench import __version__
 from navbench.report.summary import COLUMNS, summary_rows
+from navbench.report.wins import HEADER as WINS_HEADER
+from navbench.report.wins import condition_of, where_each_wins, wins_rows
 from navbench.stats import paired_comparison
 
 EPISODE_TABLE_COLUMNS = (
@@ -113,7 +115,15 @@ def _number(value: Any) -> str:
 
 
 def paired_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
-    """Every pair of methods on path length over the scenarios both solved."""
+    """Every pair of methods of a condition on path length over the scenarios both solved."""
+    out = []
+    for condition in dict.fromkeys(condition_of(r) for r in rows):
+        subset = [r for r in rows if condition_of(r) == condition]
+        out += _paired_rows_of(subset, condition)
+    return out
+
+
+def _paired_rows_of(rows: Sequence[Mapping[str, Any]], condition: str) -> list[list[str]]:
     methods = list(dict.fromkeys(r["algorithm"] for r in rows))
     out = []
     for i, a in enumerate(methods):
@@ -126,7 +136,15 @@ def paired_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
                 else (f"{est.value:+.1f} [{est.low:+.1f}, {est.high:+.1f}]")
             )
             out.append(
-                [f"{a} - {b}", str(p.scenarios), diff, str(p.wins), str(p.ties), str(p.losses)]
+                [
+                    condition,
+                    f"{a} - {b}",
+                    str(p.scenarios),
+                    diff,
+                    str(p.wins),
+                    str(p.ties),
+                    str(p.losses),
+                ]
             )
     return out
 
@@ -148,11 +166,19 @@ def build_report(
         "<p>Means and medians are over <em>successful</em> episodes, with percentile bootstrap "
         "95 % intervals; success rates carry Wilson 95 % intervals; paired differences are "
         "taken over the scenarios both methods solved. n/a marks what does not apply.</p>",
+        "<h2>Where each method wins</h2>",
+        "<p>Per condition (a profile under one environment variation), the best method by "
+        "success rate (SPL breaks ties), and every other method paired with it on the same "
+        "episodes: McNemar's exact test on success and Wilcoxon's signed-rank test on the "
+        "per-episode SPL, Holm-corrected across the table. Success carries a Wilson 95 % "
+        "interval, SPL a bootstrap one.</p>",
+        _table(WINS_HEADER, wins_rows(where_each_wins(rows))),
         "<h2>Summary</h2>",
         _table(COLUMNS, summary_rows(rows)),
         "<h2>Paired comparisons (path length, px)</h2>",
         _table(
             (
+                "condition",
                 "A - B",
                 "scenarios both solved",
                 "mean difference [95 % CI]",
