@@ -7,7 +7,9 @@ generates and proves a fresh hard map, which is part of the cost). The single en
 ``BatchedNavigationEnv`` against CartPole's own numpy-vectorised ``CartPoleVectorEnv``.
 
 Targets on the 2-core reference machine: one env at least 20,000 steps/s (the thesis
-environment ran at about 3,100) and a batch of 64 at least 200,000 env-steps/s; one env on a
+environment ran at about 3,100) and a batch of 64 at least 200,000 env-steps/s; with 4 moving
+obstacles and every noise on, one env at least 50,000 and a batch of 64 at least 200,000; one
+env on a
 256 x 256 street map (hundreds of rectangles, stepped through its near sets) at least 20,000
 steps/s. No MovingAI street map ships with navbench, so the street map is generated here: a
 grid of streets 4-6 cells wide with ragged building fronts, 8 px per cell, converted by the same
@@ -37,6 +39,10 @@ STREET_TARGET = 20_000
 GEODESIC = {"reward": {"progress_distance": "geodesic"}}
 #: Every noise of sensing and motion on (the levels of the learned policy's noise target).
 NOISY = {"ray_noise": 2.0, "ray_dropout": 0.05, "motion_noise_step": 0.5, "motion_noise_turn": 0.02}
+#: The same with 4 moving obstacles at 2 px per step.
+MOVING = {**NOISY, "moving_obstacles": 4, "obstacle_speed": 2.0}
+MOVING_SINGLE_TARGET = 50_000
+MOVING_BATCH_TARGET = 200_000
 
 
 def rate(run: Callable[[int], int], seconds: float) -> float:
@@ -173,6 +179,16 @@ def main() -> None:
         f"{f'  all noise on, batch of {args.batch}':<34} {noisy_batch:>12,.0f} steps/s   "
         f"{noisy_batch / batch:5.2f}x without noise"
     )
+    moving_single = rate(
+        single_env_runner(navbench.ENV_ID, 3, difficulty="hard", config=MOVING), args.seconds
+    )
+    moving_batch = rate(
+        vector_runner(BatchedNavigationEnv(args.batch, "hard", config=MOVING), 3), args.seconds
+    )
+    report("  4 moving obstacles + noise, one env", moving_single, cartpole, MOVING_SINGLE_TARGET)
+    print(f"{'    against the static, exact env':<34} {moving_single / single:5.2f}x")
+    report(f"  the same, batch of {args.batch}", moving_batch, cartpole_vec, MOVING_BATCH_TARGET)
+    print(f"{'    against the static, exact batch':<34} {moving_batch / batch:5.2f}x")
     street_map = street_scenario()
     street = rate(scenario_runner(street_map), args.seconds)
     report(

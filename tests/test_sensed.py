@@ -79,7 +79,8 @@ def test_both_sensed_planners_replan_to_equal_costs_on_the_same_sensed_grid(fiel
             obs, _, terminated, truncated, _ = env.step(actions[0])  # A*'s drives both
             done = terminated or truncated
         a, d = (np.array(p.costs) for p in planners)
-        assert len(a) == len(d) > 3
+        # With the map to start from, only moving obstacles change the grid.
+        assert len(a) == len(d) >= (1 if "map_knowledge" in fields else 4)
         assert np.allclose(a, d, rtol=1e-6, atol=0)
         if not fields:
             assert planners[1].nodes_expanded < planners[0].nodes_expanded

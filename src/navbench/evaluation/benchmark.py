@@ -99,9 +99,9 @@ class Condition:
     """First seed of the suite (default: the spec's first seed)."""
 
     def __post_init__(self) -> None:
-        parse_algorithms(",".join(self.algorithms))
         if not self.algorithms:
             raise InputError(f"conditions[{self.name}].algorithms must name at least one method")
+        parse_algorithms(",".join(self.algorithms))
         if self.episodes is not None and not 1 <= self.episodes <= MAX_SCENARIOS:
             raise InputError(
                 f"conditions[{self.name}].episodes must be from 1 to {MAX_SCENARIOS:,}, "
@@ -135,9 +135,9 @@ class BenchmarkSpec:
     """Conditions run after the grid, each with its own profile, environment and methods."""
 
     def __post_init__(self) -> None:
-        parse_algorithms(",".join(self.algorithms))
         if not self.algorithms:
             raise InputError("algorithms must name at least one method")
+        parse_algorithms(",".join(self.algorithms))
         if not 1 <= self.episodes <= MAX_SCENARIOS:
             raise InputError(
                 f"episodes must be from 1 to {MAX_SCENARIOS:,} (scenarios per generated suite), "

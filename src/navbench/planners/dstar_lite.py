@@ -32,8 +32,14 @@ _DC = np.array([0, 0, -1, 1, -1, 1, -1, 1], dtype=np.int64)
 
 @numba.njit(cache=True, inline="always")
 def _h(a, b, cols):
-    dr = abs(a // cols - b // cols)
-    dc = abs(a % cols - b % cols)
+    return _h_rc(a // cols, a % cols, b // cols, b % cols)
+
+
+@numba.njit(cache=True, inline="always")
+def _h_rc(ar, ac, br, bc):
+    """The octile distance between two cells, in micro-cells."""
+    dr = abs(ar - br)
+    dc = abs(ac - bc)
     return (DIAG - UNIT) * min(dr, dc) + UNIT * max(dr, dc)
 
 
@@ -41,8 +47,13 @@ def _h(a, b, cols):
 def move_cost(free, u, v, cols):
     """Cost in micro-cells of the move from cell ``u`` to its neighbour ``v`` (``inf`` if the
     move is not allowed)."""
-    ur, uc = u // cols, u % cols
-    vr, vc = v // cols, v % cols
+    return _cost(free, u // cols, u % cols, v // cols, v % cols)
+
+
+@numba.njit(cache=True, inline="always")
+def _cost(free, ur, uc, vr, vc):
+    """:func:`move_cost` between cells given by row and column (the searches' inner loops
+    know them, and integer division is what a move would otherwise cost most)."""
     if not free[vr, vc]:
         return np.inf
     if ur != vr and uc != vc:
@@ -109,6 +120,7 @@ class DStarLite:
         self.heap_cell = np.empty(capacity, dtype=np.int64)
         self.state = np.array([0, start, start, goal], dtype=np.int64)  # size, start, last, goal
         self.km = np.zeros(1)
+        self._seen = np.zeros(n, dtype=np.bool_)  # scratch of the repair, kept all False
         self.rhs[goal] = 0.0
         self._queue(goal)
 
@@ -137,6 +149,7 @@ class DStarLite:
             self.state,
             self.km,
             self.cols,
+            self._seen,
         )
         return cost / UNIT, int(expanded), path
 
@@ -151,7 +164,7 @@ class DStarLite:
         return _extract(self.free, self.g, self.state[1], self.state[3], self.cols)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _key(cell, g, rhs, start, km, cols):
     k2 = min(g[cell], rhs[cell])
     return k2 + _h(start, cell, cols) + km, k2
@@ -170,25 +183,24 @@ def _update_vertex(free, cell, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols
 
 
 @numba.njit(cache=True)
-def _best_successor(free, cell, g, cols, rows):
-    """min over the moves out of ``cell`` of their cost plus the neighbour's g."""
+def _best_successor(free, r, c, g, cols, rows):
+    """min over the moves out of the cell at ``(r, c)`` of their cost plus the neighbour's g."""
     best = np.inf
-    r, c = cell // cols, cell % cols
     for m in range(8):
         nr, nc = r + _DR[m], c + _DC[m]
         if 0 <= nr < rows and 0 <= nc < cols:
-            s = nr * cols + nc
-            best = min(best, move_cost(free, cell, s, cols) + g[s])
+            best = min(best, _cost(free, r, c, nr, nc) + g[nr * cols + nc])
     return best
 
 
 @numba.njit(cache=True)
-def _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols):
+def _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols, seen):
     rows = free.shape[0]
     goal = state[3]
     # The moves that changed leave a changed cell or one of its neighbours (a diagonal past a
     # cell joins two of them): each such cell is repaired once, however many changes touch it.
-    seen = np.zeros(rows * cols, dtype=np.bool_)
+    # ``seen`` is all False on entry and left so (only the cells touched are reset).
+    touched = 0
     for v in changed:
         r, c = v // cols, v % cols
         for dr in range(-1, 2):
@@ -199,9 +211,16 @@ def _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, co
                     if seen[u]:
                         continue
                     seen[u] = True
+                    touched += 1
                     if u != goal:
-                        rhs[u] = _best_successor(free, u, g, cols, rows)
+                        rhs[u] = _best_successor(free, nr, nc, g, cols, rows)
                     _update_vertex(free, u, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
+    if touched:
+        for v in changed:
+            r, c = v // cols, v % cols
+            for nr in range(max(r - 1, 0), min(r + 2, rows)):
+                for nc in range(max(c - 1, 0), min(c + 2, cols)):
+                    seen[nr * cols + nc] = False
 
 
 @numba.njit(cache=True)
@@ -235,32 +254,32 @@ def _compute_shortest_path(free, g, rhs, key1, key2, hk1, hk2, hc, state, km, co
                 if 0 <= nr < rows and 0 <= nc < cols:
                     s = nr * cols + nc
                     if s != goal:
-                        rhs[s] = min(rhs[s], move_cost(free, s, u, cols) + g[u])
+                        rhs[s] = min(rhs[s], _cost(free, nr, nc, r, c) + g[u])
                     _update_vertex(free, s, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
         else:
             g_old = g[u]
             g[u] = np.inf
             for m in range(9):
                 if m == 8:
-                    s = u
+                    nr, nc = r, c
                 else:
                     nr, nc = r + _DR[m], c + _DC[m]
                     if not (0 <= nr < rows and 0 <= nc < cols):
                         continue
-                    s = nr * cols + nc
-                cost = 0.0 if s == u else move_cost(free, s, u, cols)
+                s = nr * cols + nc
+                cost = 0.0 if s == u else _cost(free, nr, nc, r, c)
                 if s != goal and (s == u or rhs[s] == cost + g_old):
-                    rhs[s] = _best_successor(free, s, g, cols, rows)
+                    rhs[s] = _best_successor(free, nr, nc, g, cols, rows)
                 _update_vertex(free, s, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
     return expanded
 
 
 @numba.njit(cache=True)
-def _repair(free, changed, start, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols):
+def _repair(free, changed, start, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols, seen):
     km[0] += _h(state[2], start, cols)
     state[1] = start
     state[2] = start
-    _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
+    _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols, seen)
     expanded = _compute_shortest_path(free, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
     cost = rhs[start]
     if not np.isfinite(cost):
@@ -272,22 +291,21 @@ def _repair(free, changed, start, g, rhs, key1, key2, hk1, hk2, hc, state, km, c
 def _extract(free, g, start, goal, cols):
     rows = free.shape[0]
     out = np.empty((rows * cols, 2), dtype=np.int64)
-    cell, length = start, 0
-    out[0, 0], out[0, 1] = cell // cols, cell % cols
+    r, c = start // cols, start % cols
+    out[0, 0], out[0, 1] = r, c
     length = 1
-    while cell != goal and length < rows * cols:
-        best, best_cost = -1, np.inf
-        r, c = cell // cols, cell % cols
+    goal_r, goal_c = goal // cols, goal % cols
+    while (r != goal_r or c != goal_c) and length < rows * cols:
+        best_r, best_c, best_cost = -1, -1, np.inf
         for m in range(8):
             nr, nc = r + _DR[m], c + _DC[m]
             if 0 <= nr < rows and 0 <= nc < cols:
-                s = nr * cols + nc
-                cost = move_cost(free, cell, s, cols) + g[s]
+                cost = _cost(free, r, c, nr, nc) + g[nr * cols + nc]
                 if cost < best_cost:
-                    best, best_cost = s, cost
-        if best < 0 or not np.isfinite(best_cost):
+                    best_r, best_c, best_cost = nr, nc, cost
+        if best_r < 0 or not np.isfinite(best_cost):
             return out[:0]
-        cell = best
-        out[length, 0], out[length, 1] = cell // cols, cell % cols
+        r, c = best_r, best_c
+        out[length, 0], out[length, 1] = r, c
         length += 1
-    return out[:length]
+    return out[:length].copy()

@@ -204,14 +204,19 @@ class SensedPlanner:
         self.costs: list[float] = []
 
     def act(self, pose: tuple[float, float, float], observation: np.ndarray) -> int:
-        """Sense, replan when the grid changed, and take the tracker's action."""
+        """Sense, replan when the grid changed (from the robot's cell), and take the
+        tracker's action."""
         n = self.config.n_rays
         ranges = np.asarray(observation[7 : 7 + n], dtype=np.float64) * self.config.ray_range
         changed = self.grid.sense(pose, ranges, self.config.ray_range)
         cell = self.grid.cell(pose[0], pose[1])
         if cell != self.start:
-            # The override of the robot's cell moves with it: both cells may change status.
-            changed = np.concatenate([changed, [self.start, cell]])
+            # The override of the robot's cell moves with it: a cell it leaves or enters that
+            # the grid blocks changes status. (Moving alone changes nothing: the plan in hand
+            # is still a shortest path of the grid, and the tracker follows it from anywhere.)
+            flat = self.grid.blocked.ravel()
+            moved = [c for c in (self.start, cell) if flat[c]]
+            changed = np.concatenate([changed, moved]) if moved else changed
             self.start = cell
         self.free[...] = ~self.grid.blocked  # in place: D* Lite searches this very array
         self.free.ravel()[cell] = True

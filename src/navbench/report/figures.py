@@ -68,8 +68,9 @@ def robustness_figure_of(
 ) -> Any:
     """The robustness curve of ``field``, each row at the level its run was configured with.
 
-    The rows drawn are those of a variation that sets ``field`` (a sweep's ``field=level``, or
-    ``evaluate --env field=level``), and those of the default variation, at the default level.
+    When some rows' variation sets ``field`` (a sweep's ``field=level``, or ``evaluate --env
+    field=level``), those are drawn with the default variation's (at the default level), and
+    the other conditions left out; otherwise every row is drawn at its run's level.
 
     Raises:
         InputError: when no row's run sets ``field`` to a number or a word.
@@ -77,8 +78,9 @@ def robustness_figure_of(
     from navbench.plots.robustness import robustness_figure
 
     chosen, levels = [], []
+    swept = any(_varies(r, field) and r.get("variation") != "default" for r in rows)
     for row in rows:
-        if not _varies(row, field):
+        if swept and not _varies(row, field):
             continue
         level = env_level(runs.get(row["run_id"], {}), field)
         if isinstance(level, int | float | str) and not isinstance(level, bool):

@@ -1,0 +1,192 @@
+"""The conditions where classical assumptions break, as a benchmark runs them: the dynamic
+window, map knowledge, sweeps and conditions of a benchmark file, and the where-each-method-
+wins table."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from helpers import box_scenario
+from navbench.cli import main
+from navbench.config import InputError
+from navbench.env.config import EnvConfig
+from navbench.evaluation.benchmark import MAIN_JOB, evaluations, load_spec
+from navbench.evaluation.episode import run_episode
+from navbench.evaluation.runner import Evaluation
+from navbench.registry import MethodOptions, make_method
+from navbench.report.wins import holm, where_each_wins
+from navbench.scenarios import generate_suite
+
+
+def test_dwa_drives_around_a_wall_with_the_map_and_counts_its_work():
+    wall = box_scenario([(380, 150, 40, 300)], start=(100.0, 300.0), goal=(700.0, 300.0))
+    dwa = make_method("dwa", MethodOptions())
+    result = run_episode(dwa, wall, 0, EnvConfig())
+    assert result.success
+    assert result.replans == result.steps and result.nodes_expanded > result.steps
+    assert result.planning_time_s > 0
+
+
+def test_dwa_without_the_map_is_a_local_method_that_a_trap_can_hold():
+    # A cup open away from the goal: the straight-line goal term leads into it.
+    cup = box_scenario(
+        [(400, 150, 30, 300), (250, 150, 150, 20), (250, 430, 150, 20)],
+        start=(300.0, 300.0),
+        goal=(700.0, 300.0),
+    )
+    known = run_episode(make_method("dwa", MethodOptions()), cup, 0, EnvConfig())
+    sensed = run_episode(
+        make_method("dwa", MethodOptions()), cup, 0, EnvConfig(map_knowledge="sensed")
+    )
+    assert known.success
+    assert not sensed.success
+
+
+def test_whole_map_planners_are_refused_on_a_sensed_map(tmp_path, capsys):
+    suite = generate_suite("hard-random", 2, 5)
+    with pytest.raises(InputError, match="astar plans on the whole map"):
+        Evaluation(("astar",), suite, config=EnvConfig(map_knowledge="sensed"))
+    Evaluation(("dstar_lite", "dwa", "ppo"), suite, config=EnvConfig(map_knowledge="sensed"))
+    out = tmp_path / "out"
+    argv = ["evaluate", "--algo", "astar", "--episodes", "2", "--no-progress", "--out", str(out)]
+    assert main([*argv, "--env", "map_knowledge=sensed"]) == 2
+    assert "map_knowledge='sensed'" in capsys.readouterr().err
+    for bad, named in (
+        ("moving_obstacles=1000", "moving_obstacles"),
+        ("obstacle_speed=-1", "obstacle_speed"),
+        ("obstacle_speed=nan", "obstacle_speed"),
+        ("moving_obstacles=true", "moving_obstacles"),
+        ("map_knowledge=psychic", "map_knowledge"),
+    ):
+        assert main([*argv, "--env", bad]) == 2
+        assert named in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_sweeps_and_conditions_of_a_benchmark_file(tmp_path):
+    grid = tmp_path / "grid.toml"
+    grid.write_text(
+        'algorithms = ["astar", "dstar_lite"]\ndifficulties = ["hard-random"]\nepisodes = 2\n'
+        '[[sweeps]]\nfield = "map_knowledge"\nlevels = ["full", "sensed"]\n'
+        '[[sweeps]]\nfield = "obstacle_speed"\nlevels = [1, 3.5]\n'
+        "env = { moving_obstacles = 2 }\n"
+        '[[conditions]]\nname = "crowded"\nalgorithms = ["dwa"]\nepisodes = 3\n'
+        "env = { moving_obstacles = 6 }\n"
+    )
+    spec, base = load_spec(grid)
+    runs = {label.split(" / ")[1]: run for label, run in evaluations(spec, base)}
+    assert list(runs) == [
+        "map_knowledge=full",
+        "map_knowledge=sensed",
+        "obstacle_speed=1",
+        "obstacle_speed=3.5",
+        "crowded",
+    ]
+    # A* sits out the sensed level; every other level keeps it.
+    assert runs["map_knowledge=sensed"].algorithms == ("dstar_lite",)
+    assert runs["map_knowledge=full"].algorithms == ("astar", "dstar_lite")
+    assert runs["obstacle_speed=3.5"].config.moving_obstacles == 2
+    assert runs["obstacle_speed=3.5"].config.obstacle_speed == 3.5
+    assert runs["crowded"].algorithms == ("dwa",) and len(runs["crowded"].suite) == 3
+    for text, message in (
+        ('[[conditions]]\nname = "x"\nalgorithms = ["astra"]\n', "unknown algorithm"),
+        ('[[conditions]]\nname = "x"\nalgorithms = []\n', "at least one method"),
+        (
+            '[[conditions]]\nname = "x"\nalgorithms = ["dwa"]\n'
+            '[[conditions]]\nname = "x"\nalgorithms = ["dwa"]\n',
+            "names must be unique",
+        ),
+        ('[[sweeps]]\nfield = "ray_noise"\nlevels = [true]\n', "levels"),
+    ):
+        grid.write_text(text)
+        with pytest.raises(InputError, match=message):
+            load_spec(grid)
+
+
+def test_the_main_job_adds_the_conditions_with_the_methods_that_fit_them():
+    spec, base = load_spec(None)
+    assert spec == MAIN_JOB
+    labels = [label for label, _ in evaluations(spec, base)]
+    assert labels[0] == "hard-seed123 / default"
+    conditions = {c.name: c for c in spec.conditions}
+    assert set(conditions) == {"random-known", "random-unknown", "random-noisy", "random-moving"}
+    assert "astar" not in conditions["random-unknown"].algorithms
+    for condition in conditions.values():
+        assert "ppo" in condition.algorithms and condition.difficulty == "hard-random"
+
+
+def _rows(method, successes, spl_length=100.0):
+    return [
+        {
+            "algorithm": method,
+            "difficulty": "hard",
+            "variation": "default",
+            "scenario_hash": f"s{i}",
+            "seed": i,
+            "success": ok,
+            "path_length": spl_length,
+            "optimal_length": 100.0,
+        }
+        for i, ok in enumerate(successes)
+    ]
+
+
+def test_the_wins_table_pairs_episodes_and_tests_them():
+    rows = (
+        _rows("best", [True] * 10)
+        + _rows("weak", [True, True] + [False] * 8)
+        + _rows("same", [True] * 10, spl_length=100.0)
+        + _rows("longer", [True] * 10, spl_length=125.0)
+    )
+    verdicts = {v.method: v for v in where_each_wins(rows)}
+    assert verdicts["best"].verdict == "best" and verdicts["best"].success_p is None
+    weak = verdicts["weak"]
+    assert weak.discordant == (8, 0)
+    # McNemar: 8 discordant episodes, all one way: 2 / 2^8, then Holm over three comparisons.
+    assert weak.success_p == pytest.approx(min(1.0, 3 * 2 / 2**8))
+    assert weak.verdict.startswith("lower success")
+    assert verdicts["same"].verdict == "tied with the best"
+    assert verdicts["longer"].verdict == "lower SPL"
+    assert verdicts["longer"].spl_difference == pytest.approx(0.8 - 1.0)
+    # Another condition has a best of its own.
+    other = [dict(r, variation="moving") for r in _rows("weak", [True] * 4)]
+    verdicts = where_each_wins(rows + other)
+    assert [v.method for v in verdicts if v.condition == "hard / moving"] == ["weak"]
+
+
+def test_holm_keeps_order_and_skips_what_does_not_apply():
+    assert holm([0.01, None, 0.04, 0.03]) == pytest.approx([0.03, None, 0.06, 0.06])
+    assert holm([]) == []
+
+
+def test_a_benchmark_with_conditions_reports_where_each_method_wins(tmp_path, capsys):
+    grid = tmp_path / "grid.toml"
+    grid.write_text(
+        'algorithms = ["astar"]\nepisodes = 3\nworkers = 1\n'
+        '[[conditions]]\nname = "moving"\nalgorithms = ["astar", "dwa"]\nepisodes = 4\n'
+        "env = { moving_obstacles = 3, obstacle_speed = 3.0 }\n"
+    )
+    out = tmp_path / "out"
+    assert main(["benchmark", str(grid), "--out", str(out), "--no-progress"]) == 0
+    printed = capsys.readouterr().out
+    assert "Where each method wins" in printed and "hard-random / moving" in printed
+    rows = list(csv.DictReader((out / "episodes.csv").open()))
+    assert {(r["variation"], r["difficulty"]) for r in rows} == {
+        ("default", "hard"),
+        ("moving", "hard-random"),
+    }
+    page = (out / "report.html").read_text()
+    assert page.index("Where each method wins") < page.index("<h2>Summary</h2>")
+    assert "<h2>Robustness</h2>" not in page  # conditions of their own are not a sweep
+    # The moving condition's rows met moving obstacles: some method's episode differs from
+    # the static map's, and reruns give the same rows.
+    again = tmp_path / "again"
+    assert main(["benchmark", str(grid), "--out", str(again), "--no-progress"]) == 0
+    first = [(r["algorithm"], r["outcome"], r["path_length"]) for r in rows]
+    second = [
+        (r["algorithm"], r["outcome"], r["path_length"])
+        for r in csv.DictReader((again / "episodes.csv").open())
+    ]
+    assert first == second
+    assert np.isfinite([float(r["path_length"]) for r in rows if r["path_length"]]).all()
