@@ -29,8 +29,9 @@ import numpy as np
 
 import navbench
 from navbench.env.batched import BatchedNavigationEnv
+from navbench.env.navigation import TRAIN_SEED_MIN
 from navbench.geometry import boxes_from_rects, disc_clearance
-from navbench.scenarios import Scenario
+from navbench.scenarios import Scenario, generate_suite
 from navbench.scenarios.movingai import blocked_rectangles
 
 SINGLE_TARGET = 20_000
@@ -189,6 +190,18 @@ def main() -> None:
     print(f"{'    against the static, exact env':<34} {moving_single / single:5.2f}x")
     report(f"  the same, batch of {args.batch}", moving_batch, cartpole_vec, MOVING_BATCH_TARGET)
     print(f"{'    against the static, exact batch':<34} {moving_batch / batch:5.2f}x")
+    # Half a batch's time above is making and proving fresh maps on reset; from a pool of maps
+    # made ahead of time, the step itself is what is measured.
+    pool = generate_suite("hard", 1000, TRAIN_SEED_MIN).scenarios
+    pooled = rate(
+        vector_runner(BatchedNavigationEnv(args.batch, "hard", config=MOVING, pool=pool), 3),
+        args.seconds,
+    )
+    pooled_static = rate(
+        vector_runner(BatchedNavigationEnv(args.batch, "hard", pool=pool), 3), args.seconds
+    )
+    report(f"  the same from a pool of {len(pool)} maps", pooled, cartpole_vec, MOVING_BATCH_TARGET)
+    print(f"{'    against the static, exact pool':<34} {pooled / pooled_static:5.2f}x")
     street_map = street_scenario()
     street = rate(scenario_runner(street_map), args.seconds)
     report(

@@ -6,6 +6,7 @@ import pytest
 from navbench.config import InputError
 from navbench.env.batched import BatchedNavigationEnv
 from navbench.env.navigation import NavigationEnv
+from navbench.scenarios import generate_suite
 
 N = 6
 STEPS = 400
@@ -143,3 +144,20 @@ def test_make_vec_builds_the_batched_env_with_the_spec_step_limit():
     for _ in range(4):
         assert not short.step(np.array([1, 2]))[3].any()
     assert short.step(np.array([1, 2]))[3].all()  # truncated at the fifth turn
+
+
+def test_a_pool_of_scenarios_replaces_map_making_on_reset():
+    pool = generate_suite("hard", 3, 77).scenarios
+    runs = []
+    for _ in range(2):
+        env = BatchedNavigationEnv(4, "hard", pool=pool)
+        env.reset(seed=5)
+        played = [s.id for s in env.scenarios]
+        for _ in range(60):
+            env.step(np.zeros(4, dtype=np.int64))  # driving straight ends episodes soon
+            played += [s.id for s in env.scenarios]
+        runs.append(played)
+    assert runs[0] == runs[1]
+    assert set(runs[0]) <= {s.id for s in pool} and len(set(runs[0])) > 1
+    with pytest.raises(InputError, match="pool"):
+        BatchedNavigationEnv(2, "hard", pool=[])

@@ -43,6 +43,9 @@ class BatchedNavigationEnv(VectorEnv):
         max_episode_steps: The step limit, overriding ``config.max_steps`` (``gym.make_vec``
             passes the registered spec's).
         task: ``"random"`` for random start, goal and heading (see the single env's card).
+        pool: Scenarios to draw from on every reset, each sub-environment choosing by its own
+            generator, instead of generating and proving a fresh map each time (made ahead of
+            time, they take map making out of the step: a reset is then a few microseconds).
 
     ``gym.make_vec("navbench/Navigation-v0", num_envs=N, vectorization_mode=
     "vector_entry_point")`` builds one. ``reset(seed=s)`` seeds sub-environment ``i`` with
@@ -61,8 +64,14 @@ class BatchedNavigationEnv(VectorEnv):
         profile: Profile | Mapping[str, Any] | None = None,
         max_episode_steps: int | None = None,
         task: str | None = None,
+        pool: Sequence[Scenario] | None = None,
     ) -> None:
         check_count("num_envs", num_envs)
+        if pool is not None:
+            pool = tuple(pool)
+            if not pool or not all(isinstance(s, Scenario) for s in pool):
+                raise InputError("pool must hold at least one Scenario, and only scenarios")
+        self.pool = pool
         self.num_envs = num_envs
         self.config = resolve_config(config)
         if max_episode_steps is not None and max_episode_steps != self.config.max_steps:
@@ -139,7 +148,9 @@ class BatchedNavigationEnv(VectorEnv):
         return robots.obs.copy(), rewards, terminated, truncated, infos
 
     def _load(self, i: int, scenario: Scenario | None) -> None:
-        if scenario is None:
+        if scenario is None and self.pool is not None:
+            scenario = self.pool[int(self._generators[i].integers(len(self.pool)))]
+        elif scenario is None:
             scenario = new_scenario(self.profile, self.config, self._generators[i])
         elif not isinstance(scenario, Scenario):
             raise InputError(f"scenario {i} must be a Scenario, got {type(scenario).__name__}")
