@@ -184,3 +184,14 @@ def test_a_crowded_scenario_names_what_does_not_fit():
     env = _env(32, 2.0, obstacle_size=40.0)
     with pytest.raises(InputError, match="moving_obstacles=32: only"):
         env.reset(options={"scenario": generate_scenario("hard", 1)})
+
+
+def test_a_suite_too_crowded_for_its_moving_obstacles_is_refused_before_any_work(tmp_path, capsys):
+    from navbench.cli import main
+
+    out = tmp_path / "out"
+    argv = ["evaluate", "--algo", "dwa", "--episodes", "3", "--no-progress", "--out", str(out)]
+    crowded = ["--env", "moving_obstacles=32", "--env", "obstacle_size=40"]
+    assert main([*argv, *crowded]) == 2
+    assert "moving_obstacles=32: only" in capsys.readouterr().err
+    assert not out.exists()

@@ -20,6 +20,7 @@ from the scenario's key (:mod:`navbench.env.noise`).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numba
 import numpy as np
@@ -419,6 +420,25 @@ class RobotBatch:
             self._segments,
             self._ends,
         )
+
+
+def check_moving_obstacles_fit(scenarios: Sequence[Scenario], config: EnvConfig) -> None:
+    """Refuse, before any episode, a suite on some map of which ``config``'s moving obstacles
+    do not fit (placing them is a few microseconds a map).
+
+    Raises:
+        InputError: naming the scenario and the count.
+    """
+    if config.moving_obstacles == 0:
+        return
+    robots = RobotBatch(1, config)
+    for scenario in scenarios:
+        boxes = scenario.boxes
+        if boxes.shape[0] > robots.all_boxes.shape[1]:
+            robots.all_boxes = _grown(robots.all_boxes, boxes.shape[0])
+        robots.all_boxes[0, : boxes.shape[0]] = boxes
+        robots.n_all[0] = boxes.shape[0]
+        robots._place_movers(0, scenario)
 
 
 def _grown(boxes: np.ndarray, count: int) -> np.ndarray:

@@ -23,6 +23,7 @@ from typing import Any
 from navbench import __version__, interrupt
 from navbench.config import InputError, WorkerCrashedError, check_count
 from navbench.env.config import EnvConfig
+from navbench.env.dynamics import check_moving_obstacles_fit
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
 from navbench.planners.optimal import shortest_path
@@ -49,6 +50,7 @@ class Evaluation:
     def __post_init__(self) -> None:
         # A method that can tell a setting will fail on this arena says so before any work.
         width, height = self.suite[0].arena
+        check_moving_obstacles_fit(self.suite, self.config)
         for algorithm in self.algorithms:
             conflict = knowledge_conflict(algorithm, self.config)
             if conflict is not None:
