@@ -40,6 +40,7 @@ def episode_rows():
                     "optimality_ratio": (750.0 + i) / 730 if success else None,
                     "steps": 150,
                     "planning_time_s": planning,
+                    "decision_time_s": None if planning else 2e-4 + 1e-5 * i,
                 }
             )
     return rows
@@ -53,14 +54,30 @@ def test_comparison_chart_has_titled_labelled_panels_and_marks_not_applicable():
         "Path length (solved)",
         "Optimality ratio (solved)",
         "Steps (solved)",
-        "Planning time",
+        "Planning or decision time",
         "SPL",
     ]
-    assert "px" in axes.flat[1].get_ylabel() and "s per query" in axes.flat[4].get_ylabel()
+    assert "px" in axes.flat[1].get_ylabel() and "log scale" in axes.flat[4].get_ylabel()
     assert fig.get_suptitle() == "navbench comparison — hard"
-    planning = axes.flat[4]
-    assert len(planning.patches) == 1  # only A* has a bar; PPO's is not drawn as 0
-    assert "n/a" in [t.get_text() for t in planning.texts]
+    timing = axes.flat[4]
+    assert timing.get_yscale() == "log"
+    # A*'s planning time and PPO's time per decision (hatched), never PPO's planning as 0.
+    assert len(timing.patches) == 2 and timing.patches[1].get_hatch() == "//"
+    assert "n=5, per step" in [t.get_text() for t in timing.texts]
+    # The ratio is a point with whiskers on an axis that starts at the optimum.
+    ratio = axes.flat[2]
+    assert not ratio.patches and ratio.get_ylim()[0] == pytest.approx(0.99)
+    # Every method has its own colour, the same in every figure.
+    from navbench.plots.colours import method_colour
+
+    assert axes.flat[0].patches[0].get_facecolor()[:3] == pytest.approx(
+        tuple(int(method_colour("astar")[k : k + 2], 16) / 255 for k in (1, 3, 5))
+    )
+    # A metric that does not apply is written n/a, never drawn as 0.
+    rows = [dict(r, decision_time_s=None) for r in episode_rows()]
+    _, axes = comparison_figure(rows, "no decision times")
+    assert len(axes.flat[4].patches) == 1 and "n/a" in [t.get_text() for t in axes.flat[4].texts]
+    assert method_colour("my-plugin") == method_colour("my-plugin") != method_colour("ppo")
     counts = [t.get_text() for t in axes.flat[1].texts]
     assert counts == ["n=6", "n=5"]  # PPO's failed episode is not in its path length
     assert axes.flat[0].patches[1].get_height() == pytest.approx(5 / 6)

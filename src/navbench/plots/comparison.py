@@ -1,4 +1,12 @@
-"""The comparison chart: one panel per metric, a bar per method, intervals and episode counts."""
+"""The comparison chart: one panel per metric, a mark per method, intervals and episode counts.
+
+Amounts (success, path length, steps, SPL) are bars from zero. The optimality ratio is a point
+with its whiskers on an axis that starts at the optimum, 1, so that a small gap looks small.
+Times are on a log axis, where a method a thousand times faster than another is still
+visible: planning time per episode for the methods that plan, and time per decision for
+policies (hatched). Every method has its own colour in every figure
+(:mod:`navbench.plots.colours`).
+"""
 
 from __future__ import annotations
 
@@ -7,70 +15,99 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-from navbench.stats import Estimate, spl, summarise_method
+from navbench.plots.colours import method_colour
+from navbench.stats import Estimate, bootstrap, spl_estimate, summarise_method
 
-#: (title, y label, summary key) of each panel; SPL has no interval.
+#: (title, y label, what is drawn) of each panel.
 PANELS = (
     ("Success rate", "fraction of episodes (Wilson 95 % CI)", "success"),
     ("Path length (solved)", "px, mean (bootstrap 95 % CI)", "path_length_mean"),
-    ("Optimality ratio (solved)", "path / exact optimum", "optimality_ratio_mean"),
-    ("Steps (solved)", "steps, mean", "steps_mean"),
-    ("Planning time", "s per query, mean", "planning_time_s_mean"),
-    ("SPL", "success weighted by path length", "spl"),
+    ("Optimality ratio (solved)", "path / exact optimum, mean (95 % CI)", "ratio"),
+    ("Steps (solved)", "steps, mean (95 % CI)", "steps_mean"),
+    ("Planning or decision time", "s, mean (95 % CI), log scale", "time"),
+    ("SPL", "success weighted by path length (95 % CI)", "spl"),
 )
 
 
 def comparison_figure(rows: Sequence[Mapping[str, Any]], title: str) -> tuple[Figure, Any]:
-    """Bars of every method on every panel metric; a metric that does not apply to a method
-    is written ``n/a`` where its bar would be, never drawn as 0."""
+    """Every method on every panel metric; a metric that does not apply to a method is written
+    ``n/a`` where its mark would be, never drawn as 0."""
     methods = list(dict.fromkeys(r["algorithm"] for r in rows))
-    summaries = {m: summarise_method([r for r in rows if r["algorithm"] == m]) for m in methods}
+    by_method = {m: [r for r in rows if r["algorithm"] == m] for m in methods}
+    summaries = {m: summarise_method(by_method[m]) for m in methods}
     fig = Figure(figsize=(4.2 * 3, 3.6 * 2), layout="constrained")
     axes = fig.subplots(2, 3)
-    colours = [f"C{i}" for i in range(len(methods))]
     for ax, (name, unit, key) in zip(axes.flat, PANELS):
-        values = []
-        for i, m in enumerate(methods):
-            est = summaries[m][key]
-            if key == "spl":
-                n = summaries[m]["episodes"]
-                est = Estimate(spl([r for r in rows if r["algorithm"] == m]), None, None, n)
-            values.append(est)
-            if est.value is None:
-                ax.text(
-                    i,
-                    0.03,
-                    "n/a",
-                    ha="center",
-                    va="bottom",
-                    fontsize=10,
-                    color="0.35",
-                    transform=ax.get_xaxis_transform(),
-                )
-                continue
-            err = None
-            if est.low is not None and est.high is not None:
-                err = [[est.value - est.low], [est.high - est.value]]
-            ax.bar(i, est.value, color=colours[i], yerr=err, capsize=4, width=0.65)
-            top = est.high if est.high is not None else est.value
-            ax.annotate(
-                f"n={est.n}",
-                (i, top),
-                textcoords="offset points",
-                xytext=(0, 3),
-                ha="center",
-                fontsize=8,
-            )
+        marks = [_estimate(key, by_method[m], summaries[m]) for m in methods]
+        for i, (m, (est, hatched)) in enumerate(zip(methods, marks)):
+            _mark(ax, i, est, key, method_colour(m), hatched)
         ax.set_title(name)
         ax.set_ylabel(unit)
         ax.set_xticks(range(len(methods)), methods, rotation=20)
-        known = [v.high if v.high is not None else v.value for v in values if v.value is not None]
-        if known:
-            ax.set_ylim(0, max(known) * 1.18 or 1)
-        if key == "optimality_ratio_mean" and known:
-            low = min(
-                v.low if v.low is not None else v.value for v in values if v.value is not None
-            )
-            ax.set_ylim(max(0.0, low - 0.05), max(known) + 0.04)
+        _limits(ax, key, [est for est, _ in marks if est.value is not None])
     fig.suptitle(title)
     return fig, axes
+
+
+def _estimate(key: str, rows: Sequence[Mapping[str, Any]], summary: Mapping[str, Any]):
+    """The estimate a panel draws for one method, and whether it is a policy's decision time."""
+    if key == "spl":
+        return spl_estimate(rows), False
+    if key == "ratio":
+        return summary["optimality_ratio_mean"], False
+    if key == "time":
+        planning = summary["planning_time_s_mean"]
+        if planning.value is not None:
+            return planning, False
+        decisions = [r.get("decision_time_s") for r in rows if r["success"]]
+        return bootstrap(decisions, "mean"), True
+    return summary[key], False
+
+
+def _mark(ax: Any, i: int, est: Estimate, key: str, colour: str, hatched: bool) -> None:
+    if est.value is None:
+        ax.text(
+            i,
+            0.03,
+            "n/a",
+            ha="center",
+            va="bottom",
+            fontsize=10,
+            color="0.35",
+            transform=ax.get_xaxis_transform(),
+        )
+        return
+    err = None
+    if est.low is not None and est.high is not None:
+        err = [[est.value - est.low], [est.high - est.value]]
+    if key == "ratio":
+        ax.errorbar(i, est.value, yerr=err, fmt="o", color=colour, capsize=5, ms=7)
+    else:
+        ax.bar(
+            i,
+            est.value,
+            color=colour,
+            yerr=err,
+            capsize=4,
+            width=0.65,
+            hatch="//" if hatched else None,
+            edgecolor="white" if hatched else None,
+        )
+    top = est.high if est.high is not None else est.value
+    label = f"n={est.n}" + (", per step" if hatched else "")
+    ax.annotate(label, (i, top), textcoords="offset points", xytext=(0, 3), ha="center", fontsize=8)
+
+
+def _limits(ax: Any, key: str, known: Sequence[Estimate]) -> None:
+    if not known:
+        return
+    highest = max(e.high if e.high is not None else e.value for e in known)
+    if key == "time":
+        ax.set_yscale("log")
+        lowest = min(e.low if e.low is not None else e.value for e in known)
+        ax.set_ylim(max(lowest, 1e-7) / 3, highest * 6)
+    elif key == "ratio":
+        ax.axhline(1.0, color="0.5", lw=0.8, ls="--")
+        ax.set_ylim(0.99, max(highest, 1.0) + 0.25 * (max(highest, 1.0) - 0.99) + 0.01)
+    else:
+        ax.set_ylim(0, highest * 1.18 or 1)

@@ -8,6 +8,7 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
+from navbench.plots.colours import method_colour
 from navbench.stats import Estimate, spl_estimate, success_rate
 
 
@@ -25,8 +26,8 @@ def robustness_figure(
     xs = sorted(set(levels))
     fig = Figure(figsize=(10, 3.8), layout="constrained")
     success_ax, spl_ax = fig.subplots(1, 2)
-    for index, method in enumerate(methods):
-        colour = f"C{index % 10}"
+    for method in methods:
+        colour = method_colour(method)
         for ax, estimate in ((success_ax, _success), (spl_ax, spl_estimate)):
             points = []
             for x in xs:

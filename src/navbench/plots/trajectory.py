@@ -11,6 +11,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyBboxPatch, Rectangle
 
 from navbench.evaluation.episode import EpisodeResult
+from navbench.plots.colours import method_colour
 from navbench.scenarios import Scenario
 
 
@@ -36,8 +37,8 @@ def draw_map(ax: Any, scenario: Scenario) -> None:
 
 def draw_runs(ax: Any, runs: Mapping[str, EpisodeResult]) -> None:
     """Each method's trail and plan; failures marked at the final position."""
-    for i, (method, result) in enumerate(runs.items()):
-        colour = f"C{i}"
+    for method, result in runs.items():
+        colour = method_colour(method)
         label = method if result.success else f"{method} ({result.outcome})"
         if result.plan_path:
             plan = np.asarray(result.plan_path)
