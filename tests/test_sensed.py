@@ -76,12 +76,21 @@ def test_both_sensed_planners_replan_to_equal_costs_on_the_same_sensed_grid(fiel
         done = False
         while not done:
             actions = [p.act(env.pose, obs) for p in planners]
+            # The plan D* Lite keeps between repairs never crosses a closed cell.
+            if planners[1].tracker is not None:
+                assert planners[1].free.ravel()[planners[1].plan_cells].all()
             obs, _, terminated, truncated, _ = env.step(actions[0])  # A*'s drives both
             done = terminated or truncated
-        a, d = (np.array(p.costs) for p in planners)
+        # Whenever D* Lite repairs, A* searched again on the same grid: the costs agree.
+        astar, dstar = planners
+        by_step = dict(zip(astar.cost_steps, astar.costs))
+        assert set(dstar.cost_steps) <= set(by_step)
+        a = np.array([by_step[step] for step in dstar.cost_steps])
+        d = np.array(dstar.costs)
         # With the map to start from, only moving obstacles change the grid.
-        assert len(a) == len(d) >= (1 if "map_knowledge" in fields else 4)
+        assert len(d) >= (1 if "map_knowledge" in fields else 4)
         assert np.allclose(a, d, rtol=1e-6, atol=0)
+        assert dstar.replans <= astar.replans
         if not fields:
             assert planners[1].nodes_expanded < planners[0].nodes_expanded
         grid = planners[0].grid

@@ -94,6 +94,7 @@ BASELINE_COLUMNS: tuple[str, ...] = (
     "successes",
     "collisions",
     "timeouts",
+    "tracking_timeouts",
     "no_path",
     "budget",
     "infeasible",

@@ -31,8 +31,9 @@ class EpisodeResult:
     """What one method did on one scenario. ``None`` marks a value that does not apply."""
 
     outcome: str
-    """``goal``, ``collision``, ``timeout``, or a planner's ``no_path``, ``budget``,
-    ``infeasible``, ``error``."""
+    """``goal``, ``collision``, ``timeout`` (a policy or an online planner out of steps), or a
+    planner's ``tracking_timeout`` (its plan, driven, ran out of steps), ``no_path``,
+    ``budget``, ``infeasible``, ``error``."""
     path_length: float | None = None
     """Length driven, up to the first entry into the goal disc on success."""
     planned_length: float | None = None
@@ -58,6 +59,10 @@ class EpisodeResult:
     @property
     def success(self) -> bool:
         return self.outcome == "goal"
+
+
+#: The outcome of a plan that was found but, driven, ran out of steps.
+TRACKING_TIMEOUT = "tracking_timeout"
 
 
 def is_planner(method: Any) -> bool:
@@ -131,8 +136,12 @@ def run_episode(
         else _polyline_length(trail)
     )
     effort = method.statistics() if online else {}
+    outcome = info["outcome"]
+    if plan is not None and outcome == "timeout":
+        # A plan was found, and driving it ran out of steps: not the policy's kind of timeout.
+        outcome = TRACKING_TIMEOUT
     return EpisodeResult(
-        info["outcome"],
+        outcome,
         path_length=driven,
         planned_length=plan.planned_length if plan else None,
         steps=steps,

@@ -144,6 +144,7 @@ def summarise(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "successes": len(solved),
         "collisions": outcomes.count("collision"),
         "timeouts": outcomes.count("timeout"),
+        "tracking_timeouts": outcomes.count("tracking_timeout"),
         "no_path": outcomes.count("no_path"),
         "budget": outcomes.count("budget"),
         "infeasible": outcomes.count("infeasible"),

@@ -8,12 +8,17 @@ once a 4 px square has been hit twice (a noisy ray's phantom hit seldom falls in
 again; a real surface is seen again and again), every cell whose centre lies within the robot's
 radius of that point is blocked. On a static map cells never clear again. With moving obstacles
 they treat what they see as static, and a ray that passes through a square takes one of its hits
-away, so the place a moving obstacle was seen in clears once the rays see through it. When
-the grid changes they replan, ``astar_replan`` with A* from scratch
-(:func:`navbench.planners.astar.grid_astar`) and ``dstar_lite`` incrementally
-(:mod:`navbench.planners.dstar_lite`), on the same grid with the same moves, so their paths
-cost the same at every replan; what differs is the work (``nodes_expanded``, summed over the
-episode, with the number of ``replans``) and the time.
+away, so the place a moving obstacle was seen in clears once the rays see through it.
+
+When the grid changes, ``astar_replan`` searches again with A* from scratch
+(:func:`navbench.planners.astar.grid_astar`). ``dstar_lite`` (:mod:`navbench.planners.dstar_lite`)
+repairs its previous search, and only when the change can matter: when a cell its plan needs
+closed, or any cell opened. Cells closing off the plan leave the plan a shortest path (nothing
+got cheaper), so it keeps the plan and takes those changes in at its next repair; that laziness
+is part of what incrementality buys. Both plan on the same grid with the same moves, so
+whenever D* Lite repairs, its path costs what A*'s from scratch does; what differs is the work
+(``nodes_expanded``, summed over the episode, and ``replans``, the searches or repairs made)
+and the time.
 
 The path tracker drives the current plan, its collision shield made of the confirmed points
 (never the true map). The robot's own cell counts as free for planning: it cannot be
@@ -202,10 +207,17 @@ class SensedPlanner:
         self.replans = 0
         self.planning_time_s = 0.0
         self.costs: list[float] = []
+        #: The decision (step) of each entry of ``costs``.
+        self.cost_steps: list[int] = []
+        self.decisions = 0
+        # D* Lite's changes not yet taken in, and the plan's cells (see _replan).
+        self.pending: list[np.ndarray] = []
+        self.plan_cells = np.zeros(self.free.size, dtype=bool)
 
     def act(self, pose: tuple[float, float, float], observation: np.ndarray) -> int:
         """Sense, replan when the grid changed (from the robot's cell), and take the
         tracker's action."""
+        self.decisions += 1
         n = self.config.n_rays
         ranges = np.asarray(observation[7 : 7 + n], dtype=np.float64) * self.config.ray_range
         changed = self.grid.sense(pose, ranges, self.config.ray_range)
@@ -243,7 +255,17 @@ class SensedPlanner:
         started = time.perf_counter()
         cols = self.grid.cols
         if self.search is not None:
-            cost, expanded, cells = self.search.repair(self.start, changed)
+            if self.tracker is not None and not self._touches_plan(changed):
+                # Only cells off the plan closed: the plan is still a shortest path (nothing
+                # got cheaper), so D* Lite keeps it and takes the changes in at its next repair.
+                self.pending.append(changed)
+                self.planning_time_s += time.perf_counter() - started
+                return
+            self.pending.append(changed)
+            cost, expanded, cells = self.search.repair(
+                self.start, np.unique(np.concatenate(self.pending))
+            )
+            self.pending = []
         else:
             cost, path, expanded, _ = grid_astar(
                 self.free,
@@ -258,15 +280,31 @@ class SensedPlanner:
         self.nodes_expanded += int(expanded)
         self.replans += 1
         self.costs.append(float(cost))
+        self.cost_steps.append(self.decisions)
         if not math.isfinite(cost) or len(cells) == 0:
             self.tracker = None
             return
+        self._mark_plan(cells)
         centres = (cells[:, ::-1] + 0.5) * self.resolution
         here = self.grid.xs[self.start % cols], self.grid.ys[self.start // cols]
         waypoints = [tuple(map(float, here)), *(tuple(map(float, p)) for p in centres[1:])]
         self.tracker = PathTracker(
             waypoints, self.scenario, self.config, obstacles=self.grid.shield()
         )
+
+    def _mark_plan(self, cells: np.ndarray) -> None:
+        """Remember the cells the plan's moves need free: its own, and for a diagonal move the
+        two cells it passes between."""
+        mask = np.zeros_like(self.free)
+        mask[cells[:, 0], cells[:, 1]] = True
+        mask[cells[:-1, 0], cells[1:, 1]] = True
+        mask[cells[1:, 0], cells[:-1, 1]] = True
+        self.plan_cells = mask.ravel()
+
+    def _touches_plan(self, changed: np.ndarray) -> bool:
+        """Whether the changed cells can change the shortest path: one of them opened (a way
+        may have got cheaper), or one that the plan's moves need closed."""
+        return bool(self.free.ravel()[changed].any() or self.plan_cells[changed].any())
 
     def statistics(self) -> dict[str, Any]:
         """The episode's planning effort."""
