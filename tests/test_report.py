@@ -47,9 +47,11 @@ def test_summary_prints_a_markdown_table(results, capsys):
     _, out = results
     assert main(["summary", "--episodes", str(out / "episodes.csv")]) == 0
     table = capsys.readouterr().out.splitlines()
-    assert table[0].startswith("| method | difficulty | suite | variation | episodes |")
+    assert table[0].startswith("| method | given | difficulty | suite | variation | episodes |")
     assert table[1].startswith("|---|") and len(table) == 2 + 3
-    assert table[3].startswith("| optimal | hard | hard-seed123 | default | 6 | 1.00 [")
+    # What each method was given stands beside it.
+    given = "map: full; pose: exact; shield: the map"
+    assert table[3].startswith(f"| optimal | {given} | hard | hard-seed123 | default | 6 | 1.00 [")
 
 
 def test_bad_episode_files_and_empty_selections_get_clear_messages(results, tmp_path, capsys):

@@ -47,6 +47,7 @@ class EpisodeRow:
     message: str | None
     variation: str
     replans: int | None
+    knowledge: str
 
     def to_dict(self) -> dict[str, Any]:
         """The row as a mapping of column to value, in column order."""

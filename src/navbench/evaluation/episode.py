@@ -130,19 +130,10 @@ def run_episode(
         _show(env, on_frame)
     env.close()
     trail = env.trail
-    driven = (
-        length_to_goal_disc(trail, scenario.goal, scenario.goal_radius)
-        if info["is_success"]
-        else _polyline_length(trail)
-    )
     effort = method.statistics() if online else {}
-    outcome = info["outcome"]
-    if plan is not None and outcome == "timeout":
-        # A plan was found, and driving it ran out of steps: not the policy's kind of timeout.
-        outcome = TRACKING_TIMEOUT
     return EpisodeResult(
-        outcome,
-        path_length=driven,
+        _outcome(info["outcome"], plan),
+        path_length=_driven(trail, info["is_success"], scenario),
         planned_length=plan.planned_length if plan else None,
         steps=steps,
         reward=reward,
@@ -157,6 +148,19 @@ def run_episode(
         final_pose=env.pose,
         plan_path=plan.path if plan else (),
     )
+
+
+def _outcome(outcome: str, plan: PlanResult | None) -> str:
+    """The episode's outcome; a plan that was found but, driven, ran out of steps is not the
+    policy's kind of timeout."""
+    return TRACKING_TIMEOUT if plan is not None and outcome == "timeout" else outcome
+
+
+def _driven(trail: list[tuple[float, float]], success: bool, scenario: Scenario) -> float:
+    """The length driven: up to the first entry into the goal disc on success."""
+    if success:
+        return length_to_goal_disc(trail, scenario.goal, scenario.goal_radius)
+    return _polyline_length(trail)
 
 
 def _pose_sensor(scenario: Scenario, config: EnvConfig) -> Callable[[Any], Any]:

@@ -26,6 +26,7 @@ from navbench.env.config import EnvConfig
 from navbench.env.dynamics import check_moving_obstacles_fit
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
+from navbench.knowledge import knowledge_of
 from navbench.planners.optimal import shortest_path
 from navbench.registry import MethodOptions, is_learned, knowledge_conflict, make_method
 from navbench.scenarios import Scenario, Suite
@@ -103,6 +104,7 @@ class Evaluation:
             "budget": self.budget,
             "variation": self.variation,
             "env": dataclasses.asdict(self.config),
+            "knowledge": {a: knowledge_of(a, self.config, self.options) for a in self.algorithms},
             "navbench_version": __version__,
         }
 
@@ -192,13 +194,13 @@ def evaluate(
             if on_scenario is not None:
                 on_scenario(len(finished))
     hashes = {a: run.config_hash(a) for a in run.algorithms}
+    knows = {a: knowledge_of(a, run.config, run.options) for a in run.algorithms}
     rows = []
     for k, algorithm in enumerate(run.algorithms):
         for task in tasks:
             optimal, lower, results = finished[task.index]
-            rows.append(
-                _row(run, run_id, hashes[algorithm], algorithm, task, optimal, lower, results[k])
-            )
+            identity = (hashes[algorithm], knows[algorithm])
+            rows.append(_row(run, run_id, identity, algorithm, task, optimal, lower, results[k]))
     return rows
 
 
@@ -258,13 +260,15 @@ def _execute_ray(tasks: Sequence[_Task], address: str | None) -> Iterator[tuple[
 def _row(
     run: Evaluation,
     run_id: str,
-    config_hash: str,
+    identity: tuple[str, str],
     algorithm: str,
     task: _Task,
     optimal: float | None,
     lower: float | None,
     result: EpisodeResult,
 ) -> dict[str, Any]:
+    config_hash, knowledge = identity
+
     def ratio(length: float | None) -> float | None:
         if length is None or optimal is None or optimal <= 0 or not math.isfinite(length):
             return None
@@ -299,4 +303,5 @@ def _row(
         message=result.message,
         variation=run.variation,
         replans=result.replans,
+        knowledge=knowledge,
     ).to_dict()

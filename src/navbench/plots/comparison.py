@@ -15,6 +15,7 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
+from navbench.knowledge import short_knowledge
 from navbench.plots.colours import method_colour
 from navbench.stats import Estimate, bootstrap, spl_estimate, summarise_method
 
@@ -43,10 +44,16 @@ def comparison_figure(rows: Sequence[Mapping[str, Any]], title: str) -> tuple[Fi
             _mark(ax, i, est, key, method_colour(m), hatched)
         ax.set_title(name)
         ax.set_ylabel(unit)
-        ax.set_xticks(range(len(methods)), methods, rotation=20)
+        ax.set_xticks(range(len(methods)), [_label(m, by_method[m]) for m in methods], rotation=20)
         _limits(ax, key, [est for est, _ in marks if est.value is not None])
     fig.suptitle(title)
     return fig, axes
+
+
+def _label(method: str, rows: Sequence[Mapping[str, Any]]) -> str:
+    """The method's name, and under it what map it was given."""
+    knowledge = rows[0].get("knowledge") if rows else None
+    return f"{method}\n{short_knowledge(knowledge)}" if knowledge else method
 
 
 def _estimate(key: str, rows: Sequence[Mapping[str, Any]], summary: Mapping[str, Any]):

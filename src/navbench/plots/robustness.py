@@ -8,6 +8,7 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
+from navbench.knowledge import short_knowledge
 from navbench.plots.colours import method_colour
 from navbench.stats import Estimate, spl_estimate, success_rate
 
@@ -34,7 +35,7 @@ def robustness_figure(
                 subset = [r for r, v in zip(rows, levels) if v == x and r["algorithm"] == method]
                 if subset:
                     points.append((x, estimate(subset)))
-            _line(ax, points, method, colour)
+            _line(ax, points, _label(method, rows), colour)
     for ax, title in (
         (success_ax, "Success rate (Wilson 95 % CI)"),
         (spl_ax, "SPL (bootstrap 95 % CI)"),
@@ -49,6 +50,12 @@ def robustness_figure(
     spl_ax.legend(loc="best", fontsize="small")
     fig.suptitle(f"Robustness against {field}")
     return fig, (success_ax, spl_ax)
+
+
+def _label(method: str, rows: Sequence[Mapping[str, Any]]) -> str:
+    known = {r.get("knowledge") for r in rows if r["algorithm"] == method} - {None, ""}
+    # Across the levels of map_knowledge a method's map differs: then it is left out.
+    return f"{method} ({short_knowledge(known.pop())})" if len(known) == 1 else method
 
 
 def _success(rows: Sequence[Mapping[str, Any]]) -> Estimate:

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench import __version__
+from navbench.knowledge import card_of, training_privileges
 from navbench.report.summary import COLUMNS, summary_rows
 from navbench.report.wins import HEADER as WINS_HEADER
 from navbench.report.wins import condition_of, where_each_wins, wins_rows
@@ -241,5 +242,32 @@ def provenance(episodes_path: Path) -> dict[str, Any]:
         "navbench_version": __version__,
         "python": platform.python_version(),
         "host": platform.node(),
+        "note": "each run's env is the evaluation environment; a learned policy's training "
+        "configuration is under policy_training, from its model card",
+        "policy_training": policy_training(runs),
         "runs": runs,
     }
+
+
+def policy_training(runs: Mapping[str, Any]) -> dict[str, Any]:
+    """The training recipe of every model the runs evaluated, from its card: the command, the
+    training configuration and what training had that testing does not."""
+    out: dict[str, Any] = {}
+    for run in runs.values():
+        if not isinstance(run, Mapping):
+            continue
+        for options in (run.get("algorithms") or {}).values():
+            model = options.get("model") if isinstance(options, Mapping) else None
+            if not isinstance(model, str) or model in out:
+                continue
+            card = card_of(Path(model))
+            out[model] = (
+                {"card": "none beside the model"}
+                if card is None
+                else {
+                    "trained_with": card.get("trained_with"),
+                    "privileges": training_privileges(card),
+                    "config": card.get("config"),
+                }
+            )
+    return out

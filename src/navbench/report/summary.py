@@ -20,6 +20,7 @@ def fmt(est: Estimate | None, digits: int = 1, scale: float = 1.0) -> str:
 
 COLUMNS = (
     "method",
+    "given",
     "difficulty",
     "suite",
     "variation",
@@ -57,6 +58,7 @@ def summary_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
         table.append(
             [
                 method,
+                str(subset[0].get("knowledge") or "undeclared"),
                 difficulty,
                 suite,
                 variation,

@@ -48,6 +48,8 @@ class Verdict:
     """Wilcoxon's p-value on the paired SPL terms, Holm-adjusted (``None`` for the best)."""
     spl_difference: float
     """Mean paired SPL term of this method minus the best's."""
+    knowledge: str = "undeclared"
+    """What the method was given (the rows' ``knowledge``)."""
 
     @property
     def verdict(self) -> str:
@@ -92,7 +94,8 @@ def where_each_wins(rows: Sequence[Mapping[str, Any]]) -> list[Verdict]:
         adjusted = holm([d[column] for d in drafts])
         for draft, p in zip(drafts, adjusted):
             draft[column] = p
-    return [Verdict(*d) for d in drafts]
+    knows = {(condition_of(r), r["algorithm"]): r.get("knowledge") for r in rows}
+    return [Verdict(*d, knowledge=str(knows.get((d[0], d[1])) or "undeclared")) for d in drafts]
 
 
 def _value(estimate: Estimate) -> float:
@@ -141,6 +144,7 @@ def holm(p_values: Sequence[float | None]) -> list[float | None]:
 HEADER = (
     "condition",
     "method",
+    "given",
     "episodes",
     "success (95 % CI)",
     "SPL (95 % CI)",
@@ -159,6 +163,7 @@ def wins_rows(verdicts: Sequence[Verdict]) -> list[list[str]]:
             [
                 v.condition,
                 v.method,
+                v.knowledge,
                 str(v.episodes),
                 _interval(v.success),
                 _interval(v.spl),

@@ -1,0 +1,95 @@
+"""What each method is given: the map, the pose, a collision shield, training privileges.
+
+A comparison is only fair when it says what each side knew. Every episode row carries the
+method's declaration in its ``knowledge`` column, and the summary, the report and the figures
+show it beside the method:
+
+- ``map``: ``full`` (the static map's rectangles; never the moving obstacles), ``sensed``
+  (only what the method's own rays have revealed), ``navigation function`` (the static map,
+  as distances to the goal) or ``none``;
+- ``pose``: ``exact``, ``noisy`` (``pose_noise`` px) or ``observation`` (a policy's float32
+  features);
+- ``shield``: what a tracker refuses to drive into (the map, the sensed points, the current
+  rays), or ``none``;
+- for learned methods, ``trained with``: what training used that testing does not, read from
+  the model's card (geodesic reward, demonstrations from the exact solver, exact clearance).
+
+A plug-in declares its own with a ``knowledge`` attribute (a string, or a callable of the
+environment configuration); without one it is ``undeclared``.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from navbench.env.config import EnvConfig
+from navbench.registry import MethodOptions, get_method, make_method
+
+
+def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> str:
+    """The declaration of method ``algorithm`` under ``config``, as the rows carry it."""
+    spec = get_method(algorithm)
+    pose = f"noisy ({config.pose_noise:g} px)" if config.pose_noise > 0 else "exact"
+    if spec.kind == "learned":
+        trained = training_privileges(model_card(algorithm, options.model))
+        parts = {"map": "none", "pose": "observation", "shield": "none", "trained with": trained}
+    elif spec.source != "navbench":
+        declared = getattr(make_method(algorithm, options), "knowledge", None)
+        return str(declared(config) if callable(declared) else declared or "undeclared")
+    elif spec.kind == "planner":
+        parts = {"map": "full", "pose": pose, "shield": "the map"}
+    elif algorithm == "dwa":
+        known = config.map_knowledge in ("auto", "full")
+        parts = {
+            "map": "navigation function" if known else "none",
+            "pose": pose,
+            "shield": "the map and the current rays" if known else "the current rays",
+        }
+    else:
+        known = config.map_knowledge == "full"
+        parts = {"map": "full" if known else "sensed", "pose": pose, "shield": "sensed points"}
+    return "; ".join(f"{key}: {value}" for key, value in parts.items())
+
+
+def short_knowledge(knowledge: str) -> str:
+    """The map part of a declaration, for a figure's tick label or legend."""
+    for part in str(knowledge).split("; "):
+        if part.startswith("map: "):
+            return f"map {part[5:]}"
+    return str(knowledge)
+
+
+def model_card(algorithm: str, model: str | None) -> dict[str, Any] | None:
+    """The card (``.json`` beside the model file) of a learned method's model, if any."""
+    from navbench.agents.policies import shipped_model
+
+    return card_of(Path(model) if model is not None else shipped_model(algorithm))
+
+
+def card_of(model: Path) -> dict[str, Any] | None:
+    """The card beside the model file ``model``, if it has a readable one."""
+    card = model.with_suffix(".json")
+    try:
+        data = json.loads(card.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def training_privileges(card: Mapping[str, Any] | None) -> str:
+    """What the card says training had that testing does not, in words."""
+    if card is None:
+        return "undeclared (no model card)"
+    config = card.get("config") if isinstance(card.get("config"), Mapping) else {}
+    reward = config.get("env", {}).get("reward", {}) if isinstance(config, Mapping) else {}
+    found = []
+    if isinstance(reward, Mapping) and reward.get("progress_distance") == "geodesic":
+        found.append("geodesic reward (the map)")
+    if isinstance(config, Mapping) and (config.get("demonstrations") or 0) > 0:
+        found.append("demonstrations from the exact solver")
+    if isinstance(reward, Mapping) and (reward.get("clearance_margin") or 0) > 0:
+        found.append("exact clearance in the reward")
+    return ", ".join(found) if found else "nothing beyond its observation"
