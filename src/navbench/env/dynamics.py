@@ -296,14 +296,7 @@ class RobotBatch:
 
     def load(self, row: int, scenario: Scenario) -> None:
         """Place robot ``row`` at the start of ``scenario`` and compute its first observation."""
-        boxes = scenario.boxes
-        if boxes.shape[0] > self.all_boxes.shape[1]:
-            self.all_boxes = _grown(self.all_boxes, boxes.shape[0])
-            self.boxes = _grown(self.boxes, boxes.shape[0])
-        self.all_boxes[row, : boxes.shape[0]] = boxes
-        self.n_all[row] = boxes.shape[0]
-        self.boxes[row, : boxes.shape[0]] = boxes
-        self.n_boxes[row] = boxes.shape[0]
+        self._load_boxes(row, scenario)
         heading = math.remainder(scenario.start_heading, 2 * math.pi)
         if heading >= math.pi:
             heading -= 2 * math.pi
@@ -340,6 +333,17 @@ class RobotBatch:
             self.clearances,
             self.keys,
         )
+
+    def _load_boxes(self, row: int, scenario: Scenario) -> None:
+        """Robot ``row``'s rectangles (its near set starts as all of them)."""
+        boxes = scenario.boxes
+        if boxes.shape[0] > self.all_boxes.shape[1]:
+            self.all_boxes = _grown(self.all_boxes, boxes.shape[0])
+            self.boxes = _grown(self.boxes, boxes.shape[0])
+        self.all_boxes[row, : boxes.shape[0]] = boxes
+        self.n_all[row] = boxes.shape[0]
+        self.boxes[row, : boxes.shape[0]] = boxes
+        self.n_boxes[row] = boxes.shape[0]
 
     def state(self) -> tuple[np.ndarray, ...]:
         """The arrays that place the robots and their obstacles, as the compiled code takes them."""
@@ -433,11 +437,7 @@ def check_moving_obstacles_fit(scenarios: Sequence[Scenario], config: EnvConfig)
         return
     robots = RobotBatch(1, config)
     for scenario in scenarios:
-        boxes = scenario.boxes
-        if boxes.shape[0] > robots.all_boxes.shape[1]:
-            robots.all_boxes = _grown(robots.all_boxes, boxes.shape[0])
-        robots.all_boxes[0, : boxes.shape[0]] = boxes
-        robots.n_all[0] = boxes.shape[0]
+        robots._load_boxes(0, scenario)
         robots._place_movers(0, scenario)
 
 

@@ -197,6 +197,8 @@ def evaluations(
         # A sweep over map knowledge leaves out, at its sensed level, the methods that need the
         # whole map; every other level keeps them.
         algorithms = tuple(a for a in spec.algorithms if knowledge_conflict(a, config) is None)
+        if not algorithms:
+            continue
         suites = [
             generate_suite(d, spec.episodes, s, config.arena)
             for d in spec.difficulties
@@ -204,8 +206,6 @@ def evaluations(
         ]
         suites += [load_suite(base / p) for p in spec.suites]
         for suite in suites:
-            if not algorithms:
-                continue
             run = Evaluation(
                 algorithms,
                 suite,
