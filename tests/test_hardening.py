@@ -247,7 +247,7 @@ def test_two_concurrent_commands_into_one_folder_keep_every_row(tmp_path, episod
 
     out = episodes_file.parent
     rows = list(csv.DictReader(episodes_file.open()))
-    filler = [dict(rows[0], run_id=f"old{i:06d}") for i in range(60_000)]
+    filler = [dict(rows[0], run_id=f"old{i:06d}", scenario_hash=f"old{i}") for i in range(60_000)]
     with episodes_file.open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
         writer.writeheader()
@@ -256,6 +256,7 @@ def test_two_concurrent_commands_into_one_folder_keep_every_row(tmp_path, episod
 
     def evaluate(resolution):
         args = [*EVALUATE[:3], "--episodes", "3", "--resolution", resolution, "--out", str(out)]
+        args += ["--label", f"astar-{resolution}px"]  # two configurations: two labels
         results[resolution] = run_navbench([*args, "--no-progress"], tmp_path)
 
     threads = [threading.Thread(target=evaluate, args=(r,)) for r in ("12", "10")]

@@ -48,6 +48,7 @@ class EpisodeRow:
     variation: str
     replans: int | None
     knowledge: str
+    method: str
 
     def to_dict(self) -> dict[str, Any]:
         """The row as a mapping of column to value, in column order."""
@@ -109,7 +110,9 @@ BASELINE_COLUMNS: tuple[str, ...] = (
     "navbench_version",
 )
 
-#: Rows of the same (run, algorithm, scenario) replace each other, so re-running a command does
-#: not duplicate its rows.
-EPISODE_KEY = ("run_id", "algorithm", "scenario_id")
+#: Rows of one method identity (its label, in the ``algorithm`` column, and its configuration
+#: hash) on one scenario and seed replace each other, whichever run wrote them: re-running a
+#: command, or another command that runs the same method on the same scenarios, never
+#: duplicates a row, and a summary counts each (identity, scenario, seed) once.
+EPISODE_KEY = ("algorithm", "config_hash", "scenario_hash", "seed")
 BASELINE_KEY = ("run_id", "algorithm")

@@ -27,6 +27,12 @@ def add_commands(commands: Any) -> None:
         "OUT/baselines.csv (or --csv).",
     )
     evaluate.add_argument("--algo", required=True, help=algorithm_help())
+    evaluate.add_argument(
+        "--label",
+        help="the names the rows carry, one per --algo entry (comma-separated; default: the "
+        "algorithms' own): a method is its label and its configuration, and rows of another "
+        "configuration under the same label are refused",
+    )
     add_generation_options(evaluate, count=100, count_flag="--episodes")
     evaluate.add_argument(
         "--scenarios", type=Path, help="a suite file to run instead of generated scenarios"
@@ -114,6 +120,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
         options=options,
         config=config,
         variation=variation,
+        labels=tuple(args.label.split(",")) if args.label is not None else None,
     )
     rows, summaries = run_into(
         run,

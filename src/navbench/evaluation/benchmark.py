@@ -36,6 +36,7 @@ import json
 import os
 import platform
 import subprocess
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -44,9 +45,9 @@ from typing import Any
 from navbench import __version__
 from navbench.config import InputError, check_count, from_mapping
 from navbench.env.config import EnvConfig
-from navbench.evaluation.runner import Evaluation
+from navbench.evaluation.runner import Evaluation, check_labels
 from navbench.registry import MethodOptions, knowledge_conflict, parse_algorithms
-from navbench.scenarios import generate_suite, load_suite
+from navbench.scenarios import Suite, generate_suite, load_suite
 from navbench.scenarios.generator import MAX_SCENARIOS
 
 DEFAULT_ALGORITHMS = ("ppo", "astar", "optimal", "rrtstar", "rrtconnect")
@@ -59,6 +60,35 @@ class Variation:
     name: str = "default"
     env: dict[str, Any] = field(default_factory=dict)
     """Fields of EnvConfig to override."""
+
+
+@dataclass(frozen=True)
+class MethodEntry:
+    """A method of a benchmark file given as a table: its name, and optionally a label and a
+    model of its own (``{name = "ppo", label = "ppo-random", model = "ppo_random.pt"}``)."""
+
+    name: str
+    label: str | None = None
+    """The name its rows carry (default: ``name``)."""
+    model: str | None = None
+    """Learned methods: a model file of its own (relative to the benchmark file)."""
+
+
+Method = str | MethodEntry
+
+
+def _entry(method: Method) -> MethodEntry:
+    return method if isinstance(method, MethodEntry) else MethodEntry(method)
+
+
+def check_methods(methods: tuple[Method, ...], where: str) -> None:
+    """Refuse no methods, unknown ones, and two that would carry the same label."""
+    if not methods:
+        raise InputError(f"{where} must name at least one method")
+    entries = [_entry(m) for m in methods]
+    parse_algorithms(",".join(dict.fromkeys(e.name for e in entries)))
+    labels = [e.label or e.name for e in entries]
+    check_labels(tuple(e.name for e in entries), tuple(labels))
 
 
 @dataclass(frozen=True)
@@ -89,7 +119,7 @@ class Condition:
 
     name: str
     """The rows' ``variation``."""
-    algorithms: tuple[str, ...]
+    algorithms: tuple[Method, ...]
     difficulty: str = "hard-random"
     env: dict[str, Any] = field(default_factory=dict)
     """Fields of EnvConfig to override."""
@@ -99,9 +129,7 @@ class Condition:
     """First seed of the suite (default: the spec's first seed)."""
 
     def __post_init__(self) -> None:
-        if not self.algorithms:
-            raise InputError(f"conditions[{self.name}].algorithms must name at least one method")
-        parse_algorithms(",".join(self.algorithms))
+        check_methods(self.algorithms, f"conditions[{self.name}].algorithms")
         if self.episodes is not None and not 1 <= self.episodes <= MAX_SCENARIOS:
             raise InputError(
                 f"conditions[{self.name}].episodes must be from 1 to {MAX_SCENARIOS:,}, "
@@ -113,7 +141,8 @@ class Condition:
 class BenchmarkSpec:
     """A benchmark grid. Every field has the thesis comparison as its default."""
 
-    algorithms: tuple[str, ...] = DEFAULT_ALGORITHMS
+    algorithms: tuple[Method, ...] = DEFAULT_ALGORITHMS
+    """Method names, or tables with a label and a model of their own (:class:`MethodEntry`)."""
     difficulties: tuple[str, ...] = ("hard",)
     seeds: tuple[int, ...] = (123,)
     """First seed of each generated suite."""
@@ -135,9 +164,7 @@ class BenchmarkSpec:
     """Conditions run after the grid, each with its own profile, environment and methods."""
 
     def __post_init__(self) -> None:
-        if not self.algorithms:
-            raise InputError("algorithms must name at least one method")
-        parse_algorithms(",".join(self.algorithms))
+        check_methods(self.algorithms, "algorithms")
         if not 1 <= self.episodes <= MAX_SCENARIOS:
             raise InputError(
                 f"episodes must be from 1 to {MAX_SCENARIOS:,} (scenarios per generated suite), "
@@ -196,8 +223,8 @@ def evaluations(
         config = from_mapping(EnvConfig, variation.env, f"variations[{variation.name}].env")
         # A sweep over map knowledge leaves out, at its sensed level, the methods that need the
         # whole map; every other level keeps them.
-        algorithms = tuple(a for a in spec.algorithms if knowledge_conflict(a, config) is None)
-        if not algorithms:
+        methods = [m for m in spec.algorithms if knowledge_conflict(_entry(m).name, config) is None]
+        if not methods:
             continue
         suites = [
             generate_suite(d, spec.episodes, s, config.arena)
@@ -206,32 +233,61 @@ def evaluations(
         ]
         suites += [load_suite(base / p) for p in spec.suites]
         for suite in suites:
-            run = Evaluation(
-                algorithms,
-                suite,
-                seed=spec.seeds[0],
-                budget=spec.budget,
-                options=options,
-                config=config,
-                variation=variation.name,
-            )
-            out.append((f"{suite.name} / {variation.name}", run))
+            setting = (options, config, variation.name)
+            runs = _runs(methods, suite, spec.seeds[0], spec, base, setting)
+            out += [(f"{suite.name} / {variation.name}", run) for run in runs]
     for condition in spec.conditions:
         config = from_mapping(EnvConfig, condition.env, f"conditions[{condition.name}].env")
         seed = condition.seed if condition.seed is not None else spec.seeds[0]
         episodes = condition.episodes or spec.episodes
         suite = generate_suite(condition.difficulty, episodes, seed, config.arena)
-        run = Evaluation(
-            condition.algorithms,
-            suite,
-            seed=seed,
-            budget=spec.budget,
-            options=options,
-            config=config,
-            variation=condition.name,
+        runs = _runs(
+            condition.algorithms, suite, seed, spec, base, (options, config, condition.name)
         )
-        out.append((f"{suite.name} / {condition.name}", run))
+        out += [(f"{suite.name} / {condition.name}", run) for run in runs]
     return out
+
+
+def _runs(
+    methods: Sequence[Method],
+    suite: Suite,
+    seed: int,
+    spec: BenchmarkSpec,
+    base: Path,
+    setting: tuple[MethodOptions, EnvConfig, str],
+) -> list[Evaluation]:
+    """One evaluation of the methods that share the file's model, and one for each method
+    with a model of its own; ``setting`` is the options, environment and variation name."""
+    options, config, variation = setting
+    # An evaluation runs each algorithm once, with one model: the same algorithm again (under
+    # another label) or another model goes to an evaluation of its own.
+    groups: list[tuple[str | None, list[MethodEntry]]] = []
+    for entry in (_entry(m) for m in methods):
+        fits = [
+            group
+            for model, group in groups
+            if model == entry.model and all(e.name != entry.name for e in group)
+        ]
+        if fits:
+            fits[0].append(entry)
+        else:
+            groups.append((entry.model, [entry]))
+    runs = []
+    for model, group in groups:
+        own = options if model is None else dataclasses.replace(options, model=str(base / model))
+        runs.append(
+            Evaluation(
+                tuple(e.name for e in group),
+                suite,
+                seed=seed,
+                budget=spec.budget,
+                options=own,
+                config=config,
+                variation=variation,
+                labels=tuple(e.label or e.name for e in group),
+            )
+        )
+    return runs
 
 
 def swept_variations(spec: BenchmarkSpec) -> list[Variation]:

@@ -78,7 +78,8 @@ def run_into(
                 backend=backend,
                 address=address,
             )
-        summaries = [summarise([r for r in rows if r["algorithm"] == a]) for a in run.algorithms]
+        labels = [run.label(a) for a in run.algorithms]
+        summaries = [summarise([r for r in rows if r["algorithm"] == label]) for label in labels]
         merge_rows(out / "episodes.csv", EPISODE_COLUMNS, rows, EPISODE_KEY)
         merge_rows(summary_path, BASELINE_COLUMNS, summaries, BASELINE_KEY)
         resolved = json.dumps(run.resolved(), indent=2) + "\n"
@@ -120,6 +121,24 @@ def check_run_state(out: Path, run: Evaluation, resume: bool) -> None:
         )
     if resume and not journal.exists():
         raise InputError(f"{out}: no interrupted run of this command to resume")
+    check_identities(out / "episodes.csv", run)
+
+
+def check_identities(episodes: Path, run: Evaluation) -> None:
+    """Refuse, before any work, a run whose label already names another configuration of the
+    same profile and variation in ``episodes``: the two would pool in every summary."""
+    if not episodes.exists():
+        return
+    ours = {run.label(a): run.config_hash(a) for a in run.algorithms}
+    for row in read_rows(episodes, EPISODE_COLUMNS):
+        label = row["algorithm"]
+        same_condition = (row["difficulty"], row["variation"]) == (run.difficulty, run.variation)
+        if label in ours and same_condition and row["config_hash"] != ours[label]:
+            raise InputError(
+                f"{episodes} already holds {label!r} on {run.difficulty} / {run.variation} with "
+                f"another configuration (config_hash {row['config_hash']}, this run's is "
+                f"{ours[label]}); give this run its own --label, or write to another --out"
+            )
 
 
 def run_benchmark(

@@ -28,7 +28,13 @@ from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
 from navbench.knowledge import knowledge_of
 from navbench.planners.optimal import shortest_path
-from navbench.registry import MethodOptions, is_learned, knowledge_conflict, make_method
+from navbench.registry import (
+    MethodOptions,
+    get_method,
+    is_learned,
+    knowledge_conflict,
+    make_method,
+)
 from navbench.scenarios import Scenario, Suite
 from navbench.schema import EpisodeRow
 
@@ -47,8 +53,12 @@ class Evaluation:
     config: EnvConfig = field(default_factory=EnvConfig)
     variation: str = "default"
     """Name of the environment variation (a benchmark grid's axis)."""
+    labels: tuple[str, ...] | None = None
+    """The name each algorithm's rows carry in their ``algorithm`` column (default: the
+    algorithm's own): a method's identity is its label and its configuration hash."""
 
     def __post_init__(self) -> None:
+        check_labels(self.algorithms, self.labels)
         # A method that can tell a setting will fail on this arena says so before any work.
         width, height = self.suite[0].arena
         check_moving_obstacles_fit(self.suite, self.config)
@@ -64,6 +74,12 @@ class Evaluation:
     def difficulty(self) -> str:
         return str(self.suite.extras.get("difficulty", "custom"))
 
+    def label(self, algorithm: str) -> str:
+        """The name ``algorithm``'s rows carry."""
+        if self.labels is None:
+            return algorithm
+        return self.labels[self.algorithms.index(algorithm)]
+
     def episode_seed(self, index: int) -> int:
         scenario = self.suite[index]
         return scenario.seed if scenario.seed is not None else self.seed + index
@@ -74,7 +90,9 @@ class Evaluation:
         blob = {
             "algorithm": algorithm,
             "options": method.options(),
-            "budget": self.budget,
+            # Of navbench's methods only the sampling planners (with a default budget) read
+            # the budget; a plug-in's may, for all navbench knows.
+            "budget": self.budget if _reads_budget(algorithm, method) else None,
             "env": dataclasses.asdict(self.config),
         }
         return _hash(blob)[:16]
@@ -83,6 +101,8 @@ class Evaluation:
         """Identifies the run: the same command and seed give the same id."""
         blob = {
             "algorithms": [self.config_hash(a) for a in self.algorithms],
+            # Labels only when they rename: an unlabelled run keeps the id it always had.
+            **({"labels": list(self.labels)} if self.labels not in (None, self.algorithms) else {}),
             "suite": suite_hash(self.suite),
             "seed": self.seed,
             # The content hash leaves seeds out; the planners' seeds shape the rows too.
@@ -95,6 +115,7 @@ class Evaluation:
         return {
             "run_id": self.run_id(),
             "algorithms": {a: make_method(a, self.options).options() for a in self.algorithms},
+            "labels": {a: self.label(a) for a in self.algorithms},
             "config_hashes": {a: self.config_hash(a) for a in self.algorithms},
             "suite": self.suite.name,
             "suite_hash": suite_hash(self.suite),
@@ -107,6 +128,33 @@ class Evaluation:
             "knowledge": {a: knowledge_of(a, self.config, self.options) for a in self.algorithms},
             "navbench_version": __version__,
         }
+
+
+def _reads_budget(algorithm: str, method: Any) -> bool:
+    return get_method(algorithm).source != "navbench" or hasattr(method, "default_budget")
+
+
+#: Characters a label may hold: it names files and figure entries.
+LABEL_CHARACTERS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-+")
+
+
+def check_labels(algorithms: tuple[str, ...], labels: tuple[str, ...] | None) -> None:
+    """Refuse labels that are not one per algorithm, that repeat, or that cannot name a file."""
+    if labels is None:
+        return
+    if len(labels) != len(algorithms):
+        raise InputError(
+            f"--label gives {len(labels)} labels for {len(algorithms)} algorithms; give one "
+            "label per algorithm, in the same order"
+        )
+    for label in labels:
+        if not label or label.startswith(".") or not set(label) <= LABEL_CHARACTERS:
+            raise InputError(
+                f"label {label!r} must be letters, digits, '.', '_', '-' or '+' (it names "
+                "files and figure entries), not starting with '.'"
+            )
+    if len(set(labels)) != len(labels):
+        raise InputError(f"labels must differ from one another, got {', '.join(labels)}")
 
 
 def suite_hash(suite: Suite) -> str:
@@ -280,7 +328,7 @@ def _row(
         scenario_id=task.scenario.id,
         scenario_hash=task.scenario.content_hash,
         seed=task.seed,
-        algorithm=algorithm,
+        algorithm=run.label(algorithm),
         difficulty=run.difficulty,
         success=result.success,
         outcome=result.outcome,
@@ -304,4 +352,5 @@ def _row(
         variation=run.variation,
         replans=result.replans,
         knowledge=knowledge,
+        method=algorithm,
     ).to_dict()

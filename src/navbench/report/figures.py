@@ -130,10 +130,13 @@ def failure_gallery(
     from navbench.evaluation.replay import replay, scenario_of_row
     from navbench.plots.trajectory import trajectory_figure
 
-    methods = list(dict.fromkeys(r["algorithm"] for r in rows))
+    # Re-runs use the default environment and the report's options, so only rows of the
+    # default variation, of methods under their own names, are drawn (a labelled method may
+    # have had options of its own).
+    own = [r for r in rows if r["algorithm"] == (r.get("method") or r["algorithm"])]
+    methods = list(dict.fromkeys(r["algorithm"] for r in own))
     gallery = []
-    # Re-runs use the default environment, so only rows of the default variation are drawn.
-    failed = [r for r in rows if not r["success"] and r.get("variation", "default") == "default"]
+    failed = [r for r in own if not r["success"] and r.get("variation", "default") == "default"]
     for row in failed[:limit]:
         try:
             scenario = scenario_of_row(row, suite)
