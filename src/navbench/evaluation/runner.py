@@ -247,8 +247,8 @@ def evaluate(
     for k, algorithm in enumerate(run.algorithms):
         for task in tasks:
             optimal, lower, results = finished[task.index]
-            identity = (hashes[algorithm], knows[algorithm])
-            rows.append(_row(run, run_id, identity, algorithm, task, optimal, lower, results[k]))
+            declared = (hashes[algorithm], knows[algorithm])
+            rows.append(_row(run, run_id, declared, algorithm, task, optimal, lower, results[k]))
     return rows
 
 
@@ -308,14 +308,14 @@ def _execute_ray(tasks: Sequence[_Task], address: str | None) -> Iterator[tuple[
 def _row(
     run: Evaluation,
     run_id: str,
-    identity: tuple[str, str],
+    declared: tuple[str, str],
     algorithm: str,
     task: _Task,
     optimal: float | None,
     lower: float | None,
     result: EpisodeResult,
 ) -> dict[str, Any]:
-    config_hash, knowledge = identity
+    config_hash, knowledge = declared  # the configuration's hash, and what it was given
 
     def ratio(length: float | None) -> float | None:
         if length is None or optimal is None or optimal <= 0 or not math.isfinite(length):
