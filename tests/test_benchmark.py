@@ -59,6 +59,11 @@ def test_benchmark_writes_rows_summaries_figures_report_and_manifest(local_run, 
     manifest = json.loads((out / "manifest.json").read_text())
     for key in ("packages", "git_commit", "cpu", "cpu_count", "host", "created", "spec", "runs"):
         assert key in manifest
+    assert len(manifest["load_average"]) == 3  # planning times are wall-clock
+    # The report carries the benchmark machine's record and its own.
+    page = (out / "report.html").read_text()
+    for key in ("benchmark_machine", "report_machine", "load_average", "git_commit"):
+        assert key in page
     assert manifest["packages"]["numpy"] and len(manifest["runs"]) == 4
 
 

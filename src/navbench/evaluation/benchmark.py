@@ -31,21 +31,17 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import importlib.metadata
 import json
-import os
-import platform
-import subprocess
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from navbench import __version__
 from navbench.config import InputError, check_count, from_mapping
 from navbench.env.config import EnvConfig
 from navbench.evaluation.runner import Evaluation, check_labels
+from navbench.provenance import machine
 from navbench.registry import MethodOptions, knowledge_conflict, parse_algorithms
 from navbench.scenarios import Suite, generate_suite, load_suite
 from navbench.scenarios.generator import MAX_SCENARIOS
@@ -315,40 +311,9 @@ def swept_variations(spec: BenchmarkSpec) -> list[Variation]:
 
 def manifest(spec: BenchmarkSpec, runs: list[tuple[str, Evaluation]]) -> dict[str, Any]:
     """Provenance of a results folder: versions, commit, configuration, host, CPU, threads."""
-    packages = {}
-    for name in (
-        "navbench",
-        "numpy",
-        "numba",
-        "gymnasium",
-        "stable-baselines3",
-        "torch",
-        "shapely",
-        "ompl",
-        "scipy",
-        "pandas",
-        "matplotlib",
-        "pygame",
-        "ray",
-    ):
-        try:
-            packages[name] = importlib.metadata.version(name)
-        except importlib.metadata.PackageNotFoundError:
-            packages[name] = None
     return {
-        "navbench_version": __version__,
+        **machine(),
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
-        "git_commit": _git_commit(),
-        "packages": packages,
-        "python": platform.python_version(),
-        "host": platform.node(),
-        "platform": platform.platform(),
-        "cpu": _cpu_model(),
-        "cpu_count": os.cpu_count(),
-        "threads": {
-            k: os.environ.get(k)
-            for k in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
-        },
         "spec": _plain(dataclasses.asdict(spec)),
         "runs": {label: run.resolved() for label, run in runs},
         "spec_hash": hashlib.sha256(
@@ -363,32 +328,6 @@ def _plain(value: Any) -> Any:
     if isinstance(value, list | tuple):
         return [_plain(v) for v in value]
     return value
-
-
-def _git_commit() -> str | None:
-    try:
-        here = Path(__file__).resolve().parent
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            cwd=here,
-            capture_output=True,
-            text=True,
-            timeout=5,
-            check=False,
-        )
-    except (OSError, subprocess.TimeoutExpired):
-        return None
-    return out.stdout.strip() or None
-
-
-def _cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 #: Where a planner's assumptions break, in the main job: random tasks with the map known and

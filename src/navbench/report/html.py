@@ -11,14 +11,13 @@ import hashlib
 import html
 import io
 import json
-import platform
 from collections.abc import Mapping, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from navbench import __version__
 from navbench.knowledge import card_of, training_privileges
+from navbench.provenance import machine
 from navbench.report.summary import COLUMNS, summary_rows
 from navbench.report.wins import HEADER as WINS_HEADER
 from navbench.report.wins import condition_of, where_each_wins, wins_rows
@@ -239,14 +238,27 @@ def provenance(episodes_path: Path) -> dict[str, Any]:
         "episodes_file": str(episodes_path),
         "episodes_sha256": hashlib.sha256(episodes_path.read_bytes()).hexdigest(),
         "generated": datetime.now(UTC).isoformat(timespec="seconds"),
-        "navbench_version": __version__,
-        "python": platform.python_version(),
-        "host": platform.node(),
+        # Planning and decision times are wall-clock: what ran them is part of the result.
+        # This is the machine that writes the report; manifest.json records the one that
+        # ran the benchmark.
+        "report_machine": machine(),
+        "benchmark_machine": _benchmark_machine(episodes_path.parent / "manifest.json"),
         "note": "each run's env is the evaluation environment; a learned policy's training "
         "configuration is under policy_training, from its model card",
         "policy_training": policy_training(runs),
         "runs": runs,
     }
+
+
+def _benchmark_machine(path: Path) -> dict[str, Any] | None:
+    """The machine fields of the benchmark's manifest beside the episodes, if there is one."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict):
+        return None
+    return {k: data.get(k) for k in machine() if k in data}
 
 
 def policy_training(runs: Mapping[str, Any]) -> dict[str, Any]:
