@@ -106,9 +106,7 @@ def drive(i, action, pose, geom, params, boxes, n_boxes, keys, counter, world, s
         movers[i, j, 2] = cx + half
         movers[i, j, 3] = cy + half
         if stop < 1.0:
-            s = count - 1
-            while s > 0 and seg[j, s, 0] > stop:
-                s -= 1
+            s = moving.segment_at(seg[j], count, stop)
             velocity[i, j, 0] = seg[j, s, 3]
             velocity[i, j, 1] = seg[j, s, 4]
         else:

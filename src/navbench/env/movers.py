@@ -147,11 +147,18 @@ def segments(px, py, vx, vy, half, boxes, n_boxes, width, height, seg):
 
 
 @numba.njit(cache=True)
-def position_at(seg, count, time):
-    """The centre at ``time`` (0 to 1) of a step described by ``count`` segments."""
+def segment_at(seg, count, time):
+    """The index of the segment (of ``count``) under way at ``time`` (0 to 1)."""
     s = count - 1
     while s > 0 and seg[s, 0] > time:
         s -= 1
+    return s
+
+
+@numba.njit(cache=True)
+def position_at(seg, count, time):
+    """The centre at ``time`` (0 to 1) of a step described by ``count`` segments."""
+    s = segment_at(seg, count, time)
     dt = time - seg[s, 0]
     return seg[s, 1] + seg[s, 3] * dt, seg[s, 2] + seg[s, 4] * dt
 

@@ -27,6 +27,7 @@ inside an obstacle, though its cell centre may lie within a radius of one.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from typing import Any
@@ -34,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from navbench.env.config import EnvConfig
-from navbench.planners.astar import grid_astar
+from navbench.planners.astar import grid_astar, occupancy_grid
 from navbench.planners.dstar_lite import DStarLite
 from navbench.planners.tracker import PathTracker
 from navbench.scenarios import Scenario
@@ -71,16 +72,10 @@ class SensedGrid:
         self.rows = math.ceil(height / resolution)
         self.xs = (np.arange(self.cols) + 0.5) * resolution
         self.ys = (np.arange(self.rows) + 0.5) * resolution
-        r = self.radius
-        # What never changes: the walls, and with a prior the rectangles.
-        self.base = np.zeros((self.rows, self.cols), dtype=bool)
-        self.base[:, (self.xs < r) | (self.xs > width - r)] = True
-        self.base[(self.ys < r) | (self.ys > height - r), :] = True
-        self.prior_boxes = scenario.boxes if prior else np.zeros((0, 4))
-        for x0, y0, x1, y1 in self.prior_boxes:
-            gx = np.maximum(np.maximum(x0 - self.xs, 0.0), self.xs - x1)
-            gy = np.maximum(np.maximum(y0 - self.ys, 0.0), self.ys - y1)
-            self.base |= gy[:, None] ** 2 + gx[None, :] ** 2 < r * r
+        # What never changes: the walls, and with a prior the rectangles, inflated as A* does.
+        known = scenario if prior else dataclasses.replace(scenario, obstacles=())
+        self.base = ~occupancy_grid(known, resolution)
+        self.prior_boxes = known.boxes.reshape(-1, 4)
         # How many confirmed hits cover each cell (within a radius of the hit).
         self.cover = np.zeros((self.rows, self.cols), dtype=np.int32)
         self.blocked = self.base.copy()
