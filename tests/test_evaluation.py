@@ -116,7 +116,7 @@ def test_rows_are_identical_for_one_and_two_workers_and_across_runs():
     for r in serial:
         assert r["optimal_length"] <= r["planned_length"] * (1 + 1e-3)
         assert r["optimal_lower_bound"] <= r["optimal_length"]
-        assert r["decision_time_s"] is None  # planners have no per-step decision time
+        assert r["decision_time_s"] > 0  # the tracker's time per step, its refinement included
 
 
 def test_an_unsolvable_scenario_becomes_an_infeasible_row():
@@ -131,7 +131,7 @@ def test_summary_means_only_successes_and_leaves_non_applicable_values_empty():
     rows = evaluate(small_run())
     astar = summarise([r for r in rows if r["algorithm"] == "astar"])
     assert astar["episodes"] == 6 and astar["success_rate"] == 1.0
-    assert astar["mean_decision_time_s"] is None
+    assert astar["mean_decision_time_s"] > 0
     fake = [dict(rows[0], success=False, outcome="timeout", path_length=5.0), *rows[1:6]]
     summary = summarise(fake)
     assert summary["mean_path_length"] == pytest.approx(
@@ -142,7 +142,7 @@ def test_summary_means_only_successes_and_leaves_non_applicable_values_empty():
 
 def test_unknown_algorithms_are_refused_listing_the_known_ones():
     with pytest.raises(
-        InputError, match="unknown algorithm 'dijkstra'; known algorithms are astar, optimal, rrt"
+        InputError, match="unknown algorithm 'dijkstra'; known algorithms are astar, optimal, lattice, rrt"
     ):
         parse_algorithms("astar,dijkstra")
 
@@ -171,12 +171,12 @@ def test_evaluate_command_writes_episodes_and_appends_baselines(tmp_path, capsys
     assert "astar" in printed and "optimal" in printed
     episodes = read_csv(out / "episodes.csv")
     assert len(episodes) == 8 and {r["algorithm"] for r in episodes} == {"astar", "optimal"}
-    assert all(r["decision_time_s"] == "" for r in episodes)  # empty, never 0
+    assert all(r["optimal_steps"] == "" for r in episodes)  # not asked for: empty, never 0
     assert main([*argv[:2], "rrtconnect", *argv[3:]]) == 0
     assert len(read_csv(out / "episodes.csv")) == 12
     baselines = read_csv(out / "baselines.csv")
     assert [b["algorithm"] for b in baselines] == ["astar", "optimal", "rrtconnect"]
-    assert baselines[0]["mean_decision_time_s"] == ""
+    assert baselines[0]["mean_steps_ratio"] == ""
     assert main(argv) == 0  # re-running replaces its own rows rather than duplicating them
     assert len(read_csv(out / "episodes.csv")) == 12 and len(read_csv(out / "baselines.csv")) == 3
     runs = [json.loads(p.read_text()) for p in out.glob("run-*.json")]

@@ -173,4 +173,4 @@ def test_tracker_drives_plans_to_the_goal_without_collisions(planner, suite_and_
         result = run_episode(planner, s, 0, EnvConfig())
         assert result.outcome == "goal" and result.min_clearance >= 0
         assert result.path_length >= opt.lower_bound
-        assert result.planned_length is not None and result.decision_time_s is None
+        assert result.planned_length is not None and result.decision_time_s > 0

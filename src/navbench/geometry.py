@@ -23,6 +23,9 @@ import numba
 import numpy as np
 
 INF = math.inf
+#: A forward step a planner takes must leave this much room beyond the step (px), so that the
+#: environment's own arithmetic, which differs in the last bits, never finds a contact.
+SAFETY = 1e-6
 
 
 def boxes_from_rects(rects: np.ndarray) -> np.ndarray:

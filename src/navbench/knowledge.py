@@ -41,6 +41,8 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
         return str(declared(config) if callable(declared) else declared or "undeclared")
     elif spec.kind == "planner":
         parts = {"map": "full", "pose": pose, "shield": "the map"}
+    elif algorithm == "lattice":
+        parts = {"map": "full", "pose": "exact", "shield": "none (it searched exact motion)"}
     elif algorithm == "dwa":
         known = config.map_knowledge in ("auto", "full")
         parts = {

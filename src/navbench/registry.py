@@ -69,6 +69,9 @@ class MethodSpec:
     """Learned methods: the Stable-Baselines3 class that trains and loads the model."""
     source: str = "navbench"
     """``navbench``, or the entry point a plug-in registered it with."""
+    stochastic: bool = False
+    """Its answer depends on the episode's seed (a sampling planner): ``--planner-seeds K``
+    runs it K times per scenario."""
 
 
 def _astar(options: MethodOptions) -> Any:
@@ -93,7 +96,7 @@ def _ompl(
 
         return OmplPlanner(name, ompl_class, options.simplify, budget, roadmap)
 
-    return MethodSpec(name, "planner", summary, build)
+    return MethodSpec(name, "planner", summary, build, stochastic=True)
 
 
 def _sensed(name: str, incremental: bool, summary: str) -> MethodSpec:
@@ -103,6 +106,12 @@ def _sensed(name: str, incremental: bool, summary: str) -> MethodSpec:
         return SensedPlanner(name, incremental, options.resolution)
 
     return MethodSpec(name, "online", summary, build)
+
+
+def _lattice(options: MethodOptions) -> Any:
+    from navbench.planners.lattice import LatticePlanner
+
+    return LatticePlanner()
 
 
 def _dwa(options: MethodOptions) -> Any:
@@ -137,6 +146,12 @@ def load_learned(name: str, path: Any = None, config: Any = None, trust: bool = 
 BUILTIN_METHODS: tuple[MethodSpec, ...] = (
     MethodSpec("astar", "planner", "8-connected grid A* (the thesis baseline)", _astar),
     MethodSpec("optimal", "planner", "the exact shortest path (a visibility graph)", _optimal),
+    MethodSpec(
+        "lattice",
+        "online",
+        "the fewest steps the three primitives allow (a lattice search)",
+        _lattice,
+    ),
     _ompl("rrt", "RRT", "RRT (LaValle 1998), the first path found"),
     _ompl("rrtconnect", "RRTConnect", "RRT-Connect (Kuffner and LaValle 2000), two trees"),
     _ompl("rrtstar", "RRTstar", "RRT* (Karaman and Frazzoli 2011), rewired until the budget"),
@@ -166,12 +181,25 @@ def _plugin_entry_points() -> dict[str, EntryPoint]:
 
 def knowledge_conflict(name: str, config: Any) -> str | None:
     """Why method ``name`` cannot run with the environment ``config`` (``None`` if it can): a
-    planner handed the whole map has no sensed-map variant."""
-    if getattr(config, "map_knowledge", "auto") == "sensed" and get_method(name).kind == "planner":
+    planner handed the whole map has no sensed-map variant, and the lattice's replayed actions
+    need exact motion among static obstacles."""
+    whole_map = get_method(name).kind == "planner" or name == "lattice"
+    if getattr(config, "map_knowledge", "auto") == "sensed" and whole_map:
         return (
             f"{name} plans on the whole map, so it cannot run with map_knowledge='sensed'; "
             "the methods of sensed maps are astar_replan, dstar_lite and dwa"
         )
+    if name == "lattice" and config is not None:
+        from navbench.planners.lattice import exact_motion
+
+        if not exact_motion(config):
+            return (
+                "lattice replays the actions it searched, so it needs motion_noise_step = 0, "
+                "motion_noise_turn = 0, moving_obstacles = 0 and a turn_angle that divides "
+                f"the circle; got motion_noise_step={config.motion_noise_step}, "
+                f"motion_noise_turn={config.motion_noise_turn}, "
+                f"moving_obstacles={config.moving_obstacles}, turn_angle={config.turn_angle}"
+            )
     return None
 
 
@@ -252,6 +280,10 @@ def parse_algorithms(text: str) -> tuple[str, ...]:
 
 def is_learned(name: str) -> bool:
     return get_method(name).kind == "learned"
+
+
+def is_stochastic(name: str) -> bool:
+    return get_method(name).stochastic
 
 
 def sb3_class(name: str) -> Any:

@@ -49,6 +49,8 @@ class EpisodeRow:
     replans: int | None
     knowledge: str
     method: str
+    optimal_steps: int | None
+    steps_ratio: float | None
 
     def to_dict(self) -> dict[str, Any]:
         """The row as a mapping of column to value, in column order."""
@@ -103,11 +105,15 @@ BASELINE_COLUMNS: tuple[str, ...] = (
     "errors",
     "mean_planned_length",
     "mean_optimality_ratio",
+    "mean_steps_ratio",
     "spl",
     "mean_planning_time_s",
     "mean_decision_time_s",
     "config_hash",
     "navbench_version",
+    "planner_seeds",
+    "seed_sd_success",
+    "seed_sd_path_length",
 )
 
 #: Rows of one method identity (its label, in the ``algorithm`` column, and its configuration

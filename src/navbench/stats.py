@@ -27,7 +27,14 @@ CONFIDENCE = 0.95
 RANDOM_STATE = 12345
 BOOTSTRAP_RESAMPLES = 2000
 #: Continuous metrics summarised over successful episodes.
-METRICS = ("path_length", "planned_length", "optimality_ratio", "steps", "planning_time_s")
+METRICS = (
+    "path_length",
+    "planned_length",
+    "optimality_ratio",
+    "steps",
+    "steps_ratio",
+    "planning_time_s",
+)
 
 
 @dataclass(frozen=True)

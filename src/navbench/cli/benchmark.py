@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +37,12 @@ def add_commands(commands: Any) -> None:
         help="let the file's model be a Stable-Baselines3 .zip, which is unpickled and so can "
         "run any code (a benchmark file cannot grant this itself)",
     )
+    benchmark.add_argument(
+        "--planner-seeds",
+        type=int,
+        help="seeds of each sampling planner per scenario, to measure their spread (default: "
+        "the file's, 1)",
+    )
     benchmark.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     benchmark.set_defaults(run=run_benchmark_command)
 
@@ -50,6 +57,8 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
 
     check_output_folder(args.out, "--out")
     spec, base = load_spec(args.file)
+    if args.planner_seeds is not None:
+        spec = dataclasses.replace(spec, planner_seeds=args.planner_seeds)
     trusted = trust_model(args)
     workers = args.workers if args.workers is not None else spec.workers
     if workers < 1:

@@ -75,6 +75,20 @@ def add_commands(commands: Any) -> None:
         help="set a field of the environment's configuration for this run (repeatable), "
         "e.g. --env ray_range=360 --env reward.goal=10; recorded as the rows' variation",
     )
+    evaluate.add_argument(
+        "--optimal-steps",
+        action="store_true",
+        help="search each scenario's fewest steps (the lattice optimum) into the rows' "
+        "optimal_steps and steps_ratio (always done when --algo has lattice)",
+    )
+    evaluate.add_argument(
+        "--planner-seeds",
+        type=int,
+        default=1,
+        metavar="K",
+        help="run each sampling planner with K seeds per scenario; the summary gives the "
+        "spread across them (default: 1)",
+    )
     evaluate.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     evaluate.set_defaults(run=run_evaluate)
 
@@ -121,6 +135,8 @@ def run_evaluate(args: argparse.Namespace) -> int:
         config=config,
         variation=variation,
         labels=tuple(args.label.split(",")) if args.label is not None else None,
+        optimal_steps=args.optimal_steps,
+        planner_seeds=args.planner_seeds,
     )
     rows, summaries = run_into(
         run,

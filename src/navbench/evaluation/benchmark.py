@@ -158,6 +158,11 @@ class BenchmarkSpec:
     """More sweeps, each on its own (not crossed with the others)."""
     conditions: tuple[Condition, ...] = ()
     """Conditions run after the grid, each with its own profile, environment and methods."""
+    optimal_steps: bool = False
+    """Search every scenario's fewest steps for the rows' ``optimal_steps`` (always done in
+    the evaluations that run ``lattice``)."""
+    planner_seeds: int = 1
+    """Seeds of each sampling planner per scenario."""
 
     def __post_init__(self) -> None:
         check_methods(self.algorithms, "algorithms")
@@ -172,6 +177,8 @@ class BenchmarkSpec:
             check_count("seeds[]", seed, minimum=0)
         if self.budget is not None and self.budget < 1:
             raise InputError(f"budget must be a positive number of iterations, got {self.budget}")
+        if not 1 <= self.planner_seeds <= 100:
+            raise InputError(f"planner_seeds must be from 1 to 100, got {self.planner_seeds}")
         if self.workers < 1:
             raise InputError(f"workers must be at least 1, got {self.workers}")
         if not self.variations:
@@ -281,6 +288,8 @@ def _runs(
                 config=config,
                 variation=variation,
                 labels=tuple(e.label or e.name for e in group),
+                optimal_steps=spec.optimal_steps,
+                planner_seeds=spec.planner_seeds,
             )
         )
     return runs
@@ -334,7 +343,7 @@ def _plain(value: Any) -> Any:
 #: unknown, noisy sensing and motion, moving obstacles. Each lists the learned policy and the
 #: classical methods that fit it (a method handed the whole map cannot run on a sensed one).
 CONDITIONS: tuple[Condition, ...] = (
-    Condition("random-known", ("ppo", "astar", "optimal", "dwa"), episodes=50),
+    Condition("random-known", ("ppo", "astar", "optimal", "dwa", "lattice"), episodes=50),
     Condition(
         "random-unknown",
         ("ppo", "astar_replan", "dstar_lite", "dwa"),
@@ -362,4 +371,6 @@ CONDITIONS: tuple[Condition, ...] = (
 )
 
 #: What ``navbench benchmark`` runs with no file: the thesis comparison, then the conditions.
-MAIN_JOB = BenchmarkSpec(conditions=CONDITIONS)
+#: ``lattice`` gives the fewest steps wherever motion is exact, so the thesis comparison and the
+#: known-map condition carry a steps ratio.
+MAIN_JOB = BenchmarkSpec(algorithms=(*DEFAULT_ALGORITHMS, "lattice"), conditions=CONDITIONS)

@@ -22,7 +22,7 @@ from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.env.noise import POSE_NOISE, noise_streams
 from navbench.planners.base import PlanResult, length_to_goal_disc
-from navbench.planners.tracker import PathTracker
+from navbench.planners.tracker import make_tracker
 from navbench.scenarios import Scenario
 
 
@@ -43,7 +43,8 @@ class EpisodeResult:
     collision_checks: int | None = None
     planning_time_s: float | None = None
     decision_time_s: float | None = None
-    """Mean wall time per step of ``predict``; policies only."""
+    """Mean wall time per step of deciding: a policy's ``predict``, an online method's ``act``,
+    a planner's tracker (its refinement of the plan included)."""
     min_clearance: float | None = None
     total_turning: float | None = None
     message: str | None = None
@@ -89,11 +90,14 @@ def run_episode(
     planner's plan); ``rgb_array`` frames go to ``on_frame``.
     """
     plan: PlanResult | None = None
+    decision = 0.0  # wall time spent deciding actions
     if is_planner(method):
         plan = _plan(method, scenario, seed, budget)
         if not plan.success:
             return _plan_failure(plan)
-        tracker = PathTracker(plan.path, scenario, config)
+        started = time.perf_counter()
+        tracker = make_tracker(plan.path, scenario, config)
+        decision += time.perf_counter() - started
     online = is_online(method)
     if online:
         method.begin(scenario, config)
@@ -104,12 +108,14 @@ def run_episode(
     env.plan = plan.path if plan is not None else None
     obs, _ = env.reset(options={"scenario": scenario})
     _show(env, on_frame)
-    reward, steps, turns, decision = 0.0, 0, 0, 0.0
+    reward, steps, turns = 0.0, 0, 0
     min_clearance = math.inf
     done, info = False, {}
     while not done:
         if plan is not None:
+            started = time.perf_counter()
             action = tracker.act(sensed_pose(env.pose))
+            decision += time.perf_counter() - started
         elif online:
             started = time.perf_counter()
             action = method.act(sensed_pose(env.pose), obs)
@@ -140,7 +146,7 @@ def run_episode(
         nodes_expanded=plan.nodes_expanded if plan else effort.get("nodes_expanded"),
         collision_checks=plan.collision_checks if plan else None,
         planning_time_s=plan.planning_time_s if plan else effort.get("planning_time_s"),
-        decision_time_s=None if plan else decision / steps,
+        decision_time_s=decision / steps,
         replans=effort.get("replans"),
         min_clearance=min_clearance,
         total_turning=turns * config.turn_angle,

@@ -1,9 +1,10 @@
 """The journal of a run: one synced line per finished scenario, from which a run resumes.
 
 A run's journal is ``OUT/.journal-<run_id>.jsonl``: a header line naming the run, then one JSON
-object per finished scenario (its index, the exact optimum and its lower bound, and each
-method's result). A line torn by a kill is the last one and is ignored; anything else that is
-not such a journal is refused with the line that is wrong, before any work.
+object per finished scenario (its index, the exact optimum and its lower bound, the fewest
+steps when the run asks for them, and each method's result, a sampling planner's once per
+planner seed). A line torn by a kill is the last one and is ignored; anything else that is not
+such a journal is refused with the line that is wrong, before any work.
 
 While a run is going it holds ``OUT/.journal-<run_id>.lock`` (an operating-system lock, freed
 when the process ends however it ends), so a second run of the same command can tell a live run
@@ -29,7 +30,7 @@ JOURNAL_FIELDS = tuple(
     if f.name not in ("trail", "final_pose", "plan_path")
 )
 
-Finished = dict[int, tuple[float | None, float | None, list[EpisodeResult]]]
+Finished = dict[int, tuple[float | None, float | None, int | None, list[EpisodeResult]]]
 
 
 class JournalWriter:
@@ -54,6 +55,7 @@ class JournalWriter:
         index: int,
         optimal: float | None,
         lower: float | None,
+        steps: int | None,
         results: Sequence[EpisodeResult],
     ) -> None:
         if self._handle is None:
@@ -63,6 +65,7 @@ class JournalWriter:
                 "index": index,
                 "optimal": optimal,
                 "lower": lower,
+                "steps": steps,
                 "results": [{k: getattr(r, k) for k in JOURNAL_FIELDS} for r in results],
             }
         )
@@ -116,8 +119,14 @@ def read_journal(path: Path | None, run_id: str, scenarios: int, methods: int) -
 
 
 def _entry(record: Any, scenarios: int, methods: int) -> tuple[int, Any]:
-    """``(index, (optimal, lower, results))`` of a journal record, or ``(-1, None)``."""
-    if not isinstance(record, dict) or set(record) != {"index", "optimal", "lower", "results"}:
+    """``(index, (optimal, lower, steps, results))`` of a journal record, or ``(-1, None)``."""
+    if not isinstance(record, dict) or set(record) != {
+        "index",
+        "optimal",
+        "lower",
+        "steps",
+        "results",
+    }:
         return -1, None
     index, results = record["index"], record["results"]
     if not (isinstance(index, int) and 0 <= index < scenarios):
@@ -127,10 +136,12 @@ def _entry(record: Any, scenarios: int, methods: int) -> tuple[int, Any]:
     numbers = (record["optimal"], record["lower"])
     if not all(v is None or isinstance(v, int | float) for v in numbers):
         return -1, None
+    if not (record["steps"] is None or isinstance(record["steps"], int)):
+        return -1, None
     try:
         parsed = [EpisodeResult(**r) for r in results if set(r) == set(JOURNAL_FIELDS)]
     except TypeError:
         return -1, None
     if len(parsed) != methods:
         return -1, None
-    return index, (record["optimal"], record["lower"], parsed)
+    return index, (record["optimal"], record["lower"], record["steps"], parsed)

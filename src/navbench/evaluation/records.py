@@ -153,9 +153,36 @@ def summarise(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
             r["planned_length"] for r in rows if r["outcome"] not in ("no_path", "budget", "error")
         ),
         "mean_optimality_ratio": mean(r["optimality_ratio"] for r in solved),
+        "mean_steps_ratio": mean(r.get("steps_ratio") for r in solved),
         "spl": spl(rows),
         "mean_planning_time_s": mean(r["planning_time_s"] for r in rows),
         "mean_decision_time_s": mean(r["decision_time_s"] for r in rows),
         "config_hash": first["config_hash"],
         "navbench_version": first["navbench_version"],
+        **seed_spread(rows),
+    }
+
+
+def seed_spread(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """How much a sampling planner's results vary with its seed alone: over the scenarios it
+    ran with several seeds, the mean of each scenario's standard deviation of success (0 or 1)
+    and of solved path length (where two or more seeds solved it). ``None`` where one seed
+    ran."""
+    by_scenario: dict[str, list[Mapping[str, Any]]] = {}
+    for r in rows:
+        by_scenario.setdefault(str(r["scenario_hash"]), []).append(r)
+    repeated = [group for group in by_scenario.values() if len(group) > 1]
+    seeds = max((len(g) for g in by_scenario.values()), default=1)
+    if not repeated:
+        return {"planner_seeds": seeds, "seed_sd_success": None, "seed_sd_path_length": None}
+    success = [statistics.pstdev([float(r["success"]) for r in g]) for g in repeated]
+    lengths = [
+        statistics.stdev(solved)
+        for g in repeated
+        if len(solved := [r["path_length"] for r in g if r["success"]]) > 1
+    ]
+    return {
+        "planner_seeds": seeds,
+        "seed_sd_success": statistics.fmean(success),
+        "seed_sd_path_length": statistics.fmean(lengths) if lengths else None,
     }

@@ -27,11 +27,13 @@ from navbench.env.dynamics import check_moving_obstacles_fit
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
 from navbench.knowledge import knowledge_of
+from navbench.planners.lattice import exact_motion, fewest_steps
 from navbench.planners.optimal import shortest_path
 from navbench.registry import (
     MethodOptions,
     get_method,
     is_learned,
+    is_stochastic,
     knowledge_conflict,
     make_method,
 )
@@ -56,9 +58,20 @@ class Evaluation:
     labels: tuple[str, ...] | None = None
     """The name each algorithm's rows carry in their ``algorithm`` column (default: the
     algorithm's own): a method's identity is its label and its configuration hash."""
+    optimal_steps: bool = False
+    """Search each scenario's fewest steps (the ``lattice`` optimum) for the rows'
+    ``optimal_steps`` column; always done when ``lattice`` is one of the algorithms."""
+    planner_seeds: int = 1
+    """Seeds of each sampling planner per scenario (:func:`planner_seed`); other methods run
+    once."""
 
     def __post_init__(self) -> None:
         check_labels(self.algorithms, self.labels)
+        check_count("planner_seeds", self.planner_seeds)
+        if self.planner_seeds > MAX_PLANNER_SEEDS:
+            raise InputError(
+                f"planner_seeds must be at most {MAX_PLANNER_SEEDS}, got {self.planner_seeds}"
+            )
         # A method that can tell a setting will fail on this arena says so before any work.
         width, height = self.suite[0].arena
         check_moving_obstacles_fit(self.suite, self.config)
@@ -69,6 +82,16 @@ class Evaluation:
             check = getattr(make_method(algorithm, self.options), "check_arena", None)
             if check is not None:
                 check(width, height)
+
+    def repeats(self, algorithm: str) -> int:
+        """How many seeds ``algorithm`` runs per scenario."""
+        return self.planner_seeds if is_stochastic(algorithm) else 1
+
+    @property
+    def steps_optimum(self) -> bool:
+        """Whether the rows get ``optimal_steps``: asked for (or ``lattice`` runs), and the
+        motion exact, so that the fewest steps of the static map bound every method's."""
+        return (self.optimal_steps or "lattice" in self.algorithms) and exact_motion(self.config)
 
     @property
     def difficulty(self) -> str:
@@ -107,6 +130,9 @@ class Evaluation:
             "seed": self.seed,
             # The content hash leaves seeds out; the planners' seeds shape the rows too.
             "seeds": [self.episode_seed(i) for i in range(len(self.suite))],
+            # Only when asked, so that a run without them keeps the id it always had.
+            **({"optimal_steps": True} if self.steps_optimum else {}),
+            **({"planner_seeds": self.planner_seeds} if self.planner_seeds > 1 else {}),
         }
         return _hash(blob)[:12]
 
@@ -123,11 +149,22 @@ class Evaluation:
             "difficulty": self.difficulty,
             "seed": self.seed,
             "budget": self.budget,
+            "planner_seeds": self.planner_seeds,
             "variation": self.variation,
             "env": dataclasses.asdict(self.config),
             "knowledge": {a: knowledge_of(a, self.config, self.options) for a in self.algorithms},
             "navbench_version": __version__,
         }
+
+
+#: The most seeds a sampling planner runs per scenario.
+MAX_PLANNER_SEEDS = 100
+
+
+def planner_seed(seed: int, repeat: int) -> int:
+    """The seed of a sampling planner's ``repeat``-th run on a scenario of episode seed
+    ``seed``: the first is the episode seed itself, so one run is what it always was."""
+    return (seed + 7919 * repeat) % (2**31 - 1)
 
 
 def _reads_budget(algorithm: str, method: Any) -> bool:
@@ -174,29 +211,42 @@ class _Task:
     options: MethodOptions
     budget: int | None
     config: EnvConfig
+    steps_optimum: bool = False
+    repeats: tuple[int, ...] = ()
+    """Seeds per algorithm (default: one each)."""
 
 
-def _run_task(task: _Task) -> tuple[int, float | None, float | None, list[EpisodeResult]]:
-    """Solve one scenario exactly, then run every method on it."""
+def _run_task(
+    task: _Task,
+) -> tuple[int, float | None, float | None, int | None, list[EpisodeResult]]:
+    """Solve one scenario exactly (its shortest path, and its fewest steps if asked), then run
+    every method on it."""
     optimum = shortest_path(task.scenario)
     results = []
-    for algorithm in task.algorithms:
-        if not optimum.feasible:
-            results.append(
-                EpisodeResult(
-                    "infeasible", message="no collision-free path into the goal disc exists"
-                )
-            )
-            continue
-        try:
-            method = make_method(algorithm, task.options)
-        except Exception as exc:  # a method that cannot be built is an error row
-            results.append(EpisodeResult("error", message=f"{type(exc).__name__}: {exc}"))
-            continue
-        results.append(run_episode(method, task.scenario, task.seed, task.config, task.budget))
+    repeats = task.repeats or (1,) * len(task.algorithms)
+    for algorithm, count in zip(task.algorithms, repeats):
+        for repeat in range(count):
+            results.append(_run_one(task, algorithm, repeat, optimum.feasible))
     if not optimum.feasible:
-        return task.index, None, None, results
-    return task.index, optimum.length, optimum.lower_bound, results
+        return task.index, None, None, None, results
+    steps = None
+    if task.steps_optimum:
+        fewest = fewest_steps(task.scenario, task.config)
+        steps = fewest.actions.shape[0] if fewest.found else None
+    return task.index, optimum.length, optimum.lower_bound, steps, results
+
+
+def _run_one(task: _Task, algorithm: str, repeat: int, feasible: bool) -> EpisodeResult:
+    if not feasible:
+        return EpisodeResult(
+            "infeasible", message="no collision-free path into the goal disc exists"
+        )
+    try:
+        method = make_method(algorithm, task.options)
+    except Exception as exc:  # a method that cannot be built is an error row
+        return EpisodeResult("error", message=f"{type(exc).__name__}: {exc}")
+    seed = planner_seed(task.seed, repeat)
+    return run_episode(method, task.scenario, seed, task.config, task.budget)
 
 
 def evaluate(
@@ -223,11 +273,23 @@ def evaluate(
     if backend not in ("local", "ray"):
         raise InputError(f"backend must be 'local' or 'ray', got {backend!r}")
     tasks = [
-        _Task(i, s, run.episode_seed(i), run.algorithms, run.options, run.budget, run.config)
+        _Task(
+            i,
+            s,
+            run.episode_seed(i),
+            run.algorithms,
+            run.options,
+            run.budget,
+            run.config,
+            run.steps_optimum,
+            tuple(run.repeats(a) for a in run.algorithms),
+        )
         for i, s in enumerate(run.suite.scenarios)
     ]
     run_id = run.run_id()
-    finished = read_journal(journal, run_id, len(tasks), len(run.algorithms))
+    finished = read_journal(
+        journal, run_id, len(tasks), sum(run.repeats(a) for a in run.algorithms)
+    )
     pending = [t for t in tasks if t.index not in finished]
     if on_scenario is not None and finished:
         on_scenario(len(finished))
@@ -235,20 +297,26 @@ def evaluate(
         results_stream = (
             _execute_ray(pending, address) if backend == "ray" else _execute(pending, workers)
         )
-        for index, optimal, lower, results in results_stream:
-            finished[index] = (optimal, lower, results)
-            writer.append(index, optimal, lower, results)
+        for index, optimal, lower, steps, results in results_stream:
+            finished[index] = (optimal, lower, steps, results)
+            writer.append(index, optimal, lower, steps, results)
             interrupt.check()
             if on_scenario is not None:
                 on_scenario(len(finished))
     hashes = {a: run.config_hash(a) for a in run.algorithms}
     knows = {a: knowledge_of(a, run.config, run.options) for a in run.algorithms}
+    counts = [run.repeats(a) for a in run.algorithms]
     rows = []
     for k, algorithm in enumerate(run.algorithms):
+        first = sum(counts[:k])  # where this algorithm's results start in a task's list
         for task in tasks:
-            optimal, lower, results = finished[task.index]
+            optimal, lower, steps, results = finished[task.index]
             declared = (hashes[algorithm], knows[algorithm])
-            rows.append(_row(run, run_id, declared, algorithm, task, optimal, lower, results[k]))
+            optimum = (optimal, lower, steps)
+            for repeat in range(counts[k]):
+                seed = planner_seed(task.seed, repeat)
+                result = results[first + repeat]
+                rows.append(_row(run, run_id, declared, algorithm, (task, seed), optimum, result))
     return rows
 
 
@@ -310,12 +378,13 @@ def _row(
     run_id: str,
     declared: tuple[str, str],
     algorithm: str,
-    task: _Task,
-    optimal: float | None,
-    lower: float | None,
+    episode: tuple[_Task, int],
+    optimum: tuple[float | None, float | None, int | None],
     result: EpisodeResult,
 ) -> dict[str, Any]:
     config_hash, knowledge = declared  # the configuration's hash, and what it was given
+    optimal, lower, fewest = optimum  # shortest length, its lower bound, fewest steps
+    task, seed = episode
 
     def ratio(length: float | None) -> float | None:
         if length is None or optimal is None or optimal <= 0 or not math.isfinite(length):
@@ -327,7 +396,7 @@ def _row(
         suite=run.suite.name,
         scenario_id=task.scenario.id,
         scenario_hash=task.scenario.content_hash,
-        seed=task.seed,
+        seed=seed,
         algorithm=run.label(algorithm),
         difficulty=run.difficulty,
         success=result.success,
@@ -353,4 +422,6 @@ def _row(
         replans=result.replans,
         knowledge=knowledge,
         method=algorithm,
+        optimal_steps=fewest,
+        steps_ratio=result.steps / fewest if result.success and fewest else None,
     ).to_dict()

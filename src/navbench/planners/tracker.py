@@ -10,6 +10,15 @@ it picks the one nearest that aim for which a forward step is collision-free (it
 as the planner did). It drives forward when it faces that heading and turns toward it otherwise.
 So it never drives into an obstacle; where a plan hugs a corner more tightly than the discrete
 headings allow, it swings a little wide instead.
+
+Pure pursuit on quantised headings zig-zags: where the plan runs between two headings it turns
+back and forth, and on hard maps it drove the exact optimum in 27 % more steps than the fewest
+the primitives allow. So where motion is exact and the map static (:func:`make_tracker`), a
+plan is first *refined*: a lattice search over the primitives finds few steps that keep the
+robot's centre within 12 px of the plan (:func:`navbench.planners.lattice.refine`), and the
+tracker replays them, 1.8 % above the fewest on the same maps. The pursuit follower drives
+wherever the replay cannot: under motion or pose noise, among moving obstacles, when the
+refinement finds no way, or if the robot is ever not where the replay expects it.
 """
 
 from __future__ import annotations
@@ -20,11 +29,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from navbench.env.config import EnvConfig
-from navbench.geometry import disc_travel
+from navbench.geometry import SAFETY, disc_travel
+from navbench.planners import lattice
 from navbench.scenarios import Scenario
-
-#: A forward step is taken only with this much room to spare beyond the step (px).
-SAFETY = 1e-6
 
 
 class PathTracker:
@@ -125,3 +132,40 @@ class PathTracker:
         u = 0.0 if self._seg_len[j] == 0 else (s - self._cum[j]) / self._seg_len[j]
         point = self._points[j] + u * (self._points[j + 1] - self._points[j])
         return float(point[0]), float(point[1])
+
+
+class ReplayTracker:
+    """Replay the actions of a refined plan; hand over to ``fallback`` (for good) the moment
+    the robot is not where the replay put it."""
+
+    def __init__(
+        self, refined: lattice.LatticePlan, start: tuple[float, float], fallback: PathTracker
+    ) -> None:
+        self.actions = refined.actions
+        self.expected = np.vstack([np.asarray(start, dtype=np.float64), refined.centres])
+        self.fallback = fallback
+        self.next = 0
+
+    def act(self, pose: tuple[float, float, float]) -> int:
+        i = self.next
+        if i < self.actions.shape[0]:
+            ex, ey = self.expected[i]
+            if abs(pose[0] - ex) <= 1e-6 and abs(pose[1] - ey) <= 1e-6:
+                self.next += 1
+                return int(self.actions[i])
+            self.next = self.actions.shape[0]
+        return self.fallback.act(pose)
+
+
+def make_tracker(
+    path: Sequence[tuple[float, float]], scenario: Scenario, config: EnvConfig
+) -> PathTracker | ReplayTracker:
+    """The tracker of a planner's ``path``: its lattice refinement replayed where motion is
+    exact, the map static and the pose exact, else the pure-pursuit follower."""
+    pursuit = PathTracker(path, scenario, config)
+    if config.pose_noise > 0 or not lattice.exact_motion(config):
+        return pursuit
+    refined = lattice.refine(np.asarray(path, dtype=np.float64), scenario, config)
+    if not refined.found:
+        return pursuit
+    return ReplayTracker(refined, scenario.start, pursuit)

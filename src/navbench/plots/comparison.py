@@ -1,7 +1,9 @@
 """The comparison chart: one panel per metric, a mark per method, intervals and episode counts.
 
-Amounts (success, path length, steps, SPL) are bars from zero. The optimality ratio is a point
-with its whiskers on an axis that starts at the optimum, 1, so that a small gap looks small.
+Amounts (success, path length, steps, SPL) are bars from zero. The optimality ratio, and the
+steps ratio (steps over the fewest the primitives allow, where the rows carry
+``optimal_steps``, in place of the steps), are points with whiskers on an axis that starts at
+the optimum, 1, so that a small gap looks small.
 Times are on a log axis, where a method a thousand times faster than another is still
 visible: planning time per episode for the methods that plan, and time per decision for
 policies (hatched). Every method has its own colour in every figure
@@ -28,6 +30,9 @@ PANELS = (
     ("Planning or decision time", "s, mean (95 % CI), log scale", "time"),
     ("SPL", "success weighted by path length (95 % CI)", "spl"),
 )
+#: The steps panel where the rows know the fewest steps.
+STEPS_RATIO_PANEL = ("Steps ratio (solved)", "steps / fewest (lattice), mean (95 % CI)", "steps")
+RATIOS = ("ratio", "steps")
 
 
 def comparison_figure(rows: Sequence[Mapping[str, Any]], title: str) -> tuple[Figure, Any]:
@@ -38,7 +43,10 @@ def comparison_figure(rows: Sequence[Mapping[str, Any]], title: str) -> tuple[Fi
     summaries = {m: summarise_method(by_method[m]) for m in methods}
     fig = Figure(figsize=(4.2 * 3, 3.6 * 2), layout="constrained")
     axes = fig.subplots(2, 3)
-    for ax, (name, unit, key) in zip(axes.flat, PANELS):
+    panels = list(PANELS)
+    if any(r.get("steps_ratio") is not None for r in rows):
+        panels[3] = STEPS_RATIO_PANEL
+    for ax, (name, unit, key) in zip(axes.flat, panels):
         marks = [_estimate(key, by_method[m], summaries[m]) for m in methods]
         for i, (m, (est, hatched)) in enumerate(zip(methods, marks)):
             _mark(ax, i, est, key, method_colour(m), hatched)
@@ -62,6 +70,8 @@ def _estimate(key: str, rows: Sequence[Mapping[str, Any]], summary: Mapping[str,
         return spl_estimate(rows), False
     if key == "ratio":
         return summary["optimality_ratio_mean"], False
+    if key == "steps":
+        return summary["steps_ratio_mean"], False
     if key == "time":
         planning = summary["planning_time_s_mean"]
         if planning.value is not None:
@@ -87,7 +97,7 @@ def _mark(ax: Any, i: int, est: Estimate, key: str, colour: str, hatched: bool) 
     err = None
     if est.low is not None and est.high is not None:
         err = [[est.value - est.low], [est.high - est.value]]
-    if key == "ratio":
+    if key in RATIOS:
         ax.errorbar(i, est.value, yerr=err, fmt="o", color=colour, capsize=5, ms=7)
     else:
         ax.bar(
@@ -113,7 +123,7 @@ def _limits(ax: Any, key: str, known: Sequence[Estimate]) -> None:
         ax.set_yscale("log")
         lowest = min(e.low if e.low is not None else e.value for e in known)
         ax.set_ylim(max(lowest, 1e-7) / 3, highest * 6)
-    elif key == "ratio":
+    elif key in RATIOS:
         ax.axhline(1.0, color="0.5", lw=0.8, ls="--")
         ax.set_ylim(0.99, max(highest, 1.0) + 0.25 * (max(highest, 1.0) - 0.99) + 0.01)
     else:

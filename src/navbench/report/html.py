@@ -18,10 +18,11 @@ from typing import Any
 
 from navbench.knowledge import card_of, training_privileges
 from navbench.provenance import machine
+from navbench.report.pairs import HEADER as PAIRS_HEADER
+from navbench.report.pairs import pair_rows, pairwise
 from navbench.report.summary import COLUMNS, summary_rows
 from navbench.report.wins import HEADER as WINS_HEADER
-from navbench.report.wins import condition_of, where_each_wins, wins_rows
-from navbench.stats import paired_comparison
+from navbench.report.wins import where_each_wins, wins_rows
 
 EPISODE_TABLE_COLUMNS = (
     "algorithm",
@@ -32,6 +33,8 @@ EPISODE_TABLE_COLUMNS = (
     "optimal_length",
     "optimality_ratio",
     "steps",
+    "optimal_steps",
+    "steps_ratio",
     "reward",
     "planning_time_s",
     "min_clearance",
@@ -114,41 +117,6 @@ def _number(value: Any) -> str:
     return str(value)
 
 
-def paired_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
-    """Every pair of methods of a condition on path length over the scenarios both solved."""
-    out = []
-    for condition in dict.fromkeys(condition_of(r) for r in rows):
-        subset = [r for r in rows if condition_of(r) == condition]
-        out += _paired_rows_of(subset, condition)
-    return out
-
-
-def _paired_rows_of(rows: Sequence[Mapping[str, Any]], condition: str) -> list[list[str]]:
-    methods = list(dict.fromkeys(r["algorithm"] for r in rows))
-    out = []
-    for i, a in enumerate(methods):
-        for b in methods[i + 1 :]:
-            p = paired_comparison(rows, a, b)
-            est = p.mean_difference
-            diff = (
-                "n/a"
-                if est.value is None
-                else (f"{est.value:+.1f} [{est.low:+.1f}, {est.high:+.1f}]")
-            )
-            out.append(
-                [
-                    condition,
-                    f"{a} - {b}",
-                    str(p.scenarios),
-                    diff,
-                    str(p.wins),
-                    str(p.ties),
-                    str(p.losses),
-                ]
-            )
-    return out
-
-
 def build_report(
     rows: Sequence[Mapping[str, Any]],
     figures: Mapping[str, str],
@@ -175,19 +143,13 @@ def build_report(
         _table(WINS_HEADER, wins_rows(where_each_wins(rows))),
         "<h2>Summary</h2>",
         _table(COLUMNS, summary_rows(rows)),
-        "<h2>Paired comparisons (path length, px)</h2>",
-        _table(
-            (
-                "condition",
-                "A - B",
-                "scenarios both solved",
-                "mean difference [95 % CI]",
-                "A shorter",
-                "tie",
-                "A longer",
-            ),
-            paired_rows(rows),
-        ),
+        "<h2>Paired comparisons</h2>",
+        "<p>Every pair of methods in a condition, on the episodes both ran (scenario and "
+        "seed): McNemar's exact test on success; on the episodes both solved, the mean "
+        "difference in path length and in steps (A minus B, bootstrap 95 % interval) and "
+        "Wilcoxon's signed-rank test. Holm's correction runs across all the pairs of the "
+        "report, for each test separately.</p>",
+        _table(PAIRS_HEADER, pair_rows(pairwise(rows))),
         "<h2>Figures</h2>",
     ]
     for caption, uri in figures.items():

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from navbench.evaluation.records import seed_spread
 from navbench.stats import Estimate, summarise_method
 
 
@@ -30,9 +31,11 @@ COLUMNS = (
     "planned px (solved)",
     "optimality ratio",
     "steps (solved)",
+    "steps ratio",
     "planning ms",
     "SPL",
     "failures",
+    "planner seeds: sd success / sd px",
 )
 
 
@@ -68,12 +71,24 @@ def summary_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
                 fmt(s["planned_length_mean"], 1),
                 fmt(s["optimality_ratio_mean"], 3),
                 fmt(s["steps_mean"], 1),
+                fmt(s["steps_ratio_mean"], 3),
                 fmt(s["planning_time_s_mean"], 2, 1000.0),
                 "n/a" if s["spl"] is None else f"{s['spl']:.3f}",
                 failures,
+                _spread(seed_spread(subset)),
             ]
         )
     return table
+
+
+def _spread(spread: Mapping[str, Any]) -> str:
+    """``K: sd / sd`` of a method run with K planner seeds, ``—`` for one seed."""
+    if spread["seed_sd_success"] is None:
+        return "—"
+    px = spread["seed_sd_path_length"]
+    return f"{spread['planner_seeds']}: {spread['seed_sd_success']:.2f} / " + (
+        "n/a" if px is None else f"{px:.1f}"
+    )
 
 
 def markdown_table(rows: Sequence[Mapping[str, Any]]) -> str:
@@ -93,6 +108,7 @@ def summary_rows_table(summaries: Sequence[Mapping[str, Any]]) -> str:
         ("median px", "median_path_length", "{:.1f}"),
         ("ratio", "mean_optimality_ratio", "{:.3f}"),
         ("steps", "mean_steps", "{:.1f}"),
+        ("steps ratio", "mean_steps_ratio", "{:.3f}"),
         ("reward", "mean_reward", "{:.1f}"),
         ("nodes", "mean_nodes_expanded", "{:.1f}"),
         ("plan ms", "mean_planning_time_s", "{:.1f}"),

@@ -113,10 +113,7 @@ def _paired_tests(
         return (0, 0), None, None, 0.0
     only_best = sum(best[k]["success"] and not other[k]["success"] for k in common)
     only_other = sum(other[k]["success"] and not best[k]["success"] for k in common)
-    discordant = only_best + only_other
-    p_success = (
-        1.0 if discordant == 0 else float(scipy_stats.binomtest(only_best, discordant, 0.5).pvalue)
-    )
+    p_success = mcnemar(only_best, only_other)
     pairs = [(spl_terms([best[k]]), spl_terms([other[k]])) for k in common]
     differences = [b[0] - a[0] for a, b in pairs if a and b]
     p_spl = None
@@ -127,6 +124,14 @@ def _paired_tests(
             p_spl = float(scipy_stats.wilcoxon(differences, zero_method="wilcox").pvalue)
     mean = sum(differences) / len(differences) if differences else 0.0
     return (only_best, only_other), p_success, p_spl, mean
+
+
+def mcnemar(only_first: int, only_second: int) -> float:
+    """McNemar's exact two-sided p-value from the discordant counts (a binomial test)."""
+    discordant = only_first + only_second
+    if discordant == 0:
+        return 1.0
+    return float(scipy_stats.binomtest(only_first, discordant, 0.5).pvalue)
 
 
 def holm(p_values: Sequence[float | None]) -> list[float | None]:
