@@ -52,7 +52,13 @@ def comparison_figure(rows: Sequence[Mapping[str, Any]], title: str) -> tuple[Fi
             _mark(ax, i, est, key, method_colour(m), hatched)
         ax.set_title(name)
         ax.set_ylabel(unit)
-        ax.set_xticks(range(len(methods)), [_label(m, by_method[m]) for m in methods], rotation=20)
+        ax.set_xticks(
+            range(len(methods)),
+            [_label(m, by_method[m]) for m in methods],
+            rotation=30,
+            ha="right",
+            rotation_mode="anchor",
+        )
         _limits(ax, key, [est for est, _ in marks if est.value is not None])
     fig.suptitle(title)
     return fig, axes
