@@ -1,16 +1,19 @@
 """Training: typed configuration, every algorithm for a few hundred steps, resume, Ctrl-C,
 curriculum, and loading models back with clear errors."""
 
+import dataclasses
 import json
 import os
 import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+import navbench
 from navbench.cli import main
 from navbench.config import InputError
 from navbench.env.config import EnvConfig
@@ -34,12 +37,30 @@ def tiny_config(algo, steps=256, extra=()):
 
 
 def test_defaults_are_the_thesis_hyperparameters():
-    config = load_train_config("ppo", "hard")
+    config = load_train_config("ppo", "medium")
     params = config.algo_params()
     assert (params.n_steps_total, params.batch_size, params.learning_rate) == (4096, 1024, 3e-4)
     assert (params.gamma, params.gae_lambda, params.clip_range) == (0.99, 0.95, 0.2)
     assert (params.ent_coef, params.n_epochs) == (0.01, 10)
     assert params.policy_layers == params.value_layers == (128, 128)
+
+
+def test_the_hard_recipe_is_the_shipped_models_so_one_command_retrains_it():
+    card = json.loads((Path(navbench.__file__).parent / "models" / "ppo_hard.json").read_text())
+    config = load_train_config("ppo", "hard")
+    recorded = card["config"]
+    ours = json.loads(json.dumps(dataclasses.asdict(config), default=list))
+    for key, value in recorded.items():
+        if key in ("hyperparams", "imitation_steps"):  # resolved below; a field since removed
+            continue
+        if key == "env":  # fields added since (noise, moving obstacles) are off by default
+            assert {k: ours["env"][k] for k in value} == value
+            assert not any(ours["env"][k] for k in ("ray_noise", "moving_obstacles", "pose_noise"))
+            continue
+        assert ours[key] == value, key
+    params = json.loads(json.dumps(dataclasses.asdict(config.algo_params()), default=list))
+    assert params == recorded["hyperparams"]
+    assert card["trained_with"].startswith("navbench train --algo ppo --difficulty hard")
 
 
 def test_unknown_keys_and_wrong_types_are_errors_naming_the_key(tmp_path):
@@ -109,6 +130,7 @@ def test_curriculum_promotes_on_a_toy_threshold(tmp_path):
             *TINY_HYPER["ppo"],
             "curriculum=true",
             "curriculum_threshold=0.0",
+            "demonstrations=0",
         ],
     )
     train(config, tmp_path / "run", progress_bar=False)

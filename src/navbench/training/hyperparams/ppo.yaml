@@ -4,7 +4,13 @@
 # 4096 steps per rollout over all envs, batch 1024, lr 3e-4, gamma 0.99, lambda 0.95, clip 0.2,
 # entropy 0.01, 10 epochs). Override any key with `navbench train --set key=value`.
 # n_envs 32: benchmarks/train_throughput.py measures about 7x the thesis set-up with 32 batched
-# envs and 6x with 16 (the target is 6x); the shipped model was trained with 32.
+# envs and 6x with 16 (the target is 6x).
+#
+# `hard` is the recipe of the shipped model (src/navbench/models/ppo_hard.json), so that
+# `navbench train --algo ppo --difficulty hard` retrains it: the geodesic progress reward (it
+# knows the map; the observation does not), a warm start cloned from 2,000 episodes of the
+# exact solver's tracker, two stacked frames, the goal-frame features, and a selection of the
+# best of 12 held-out evaluations on the development suite (seed 900000, never a test suite).
 warmup:
   total_timesteps: 500000
   n_envs: 32
@@ -14,6 +20,25 @@ medium:
   n_envs: 32
   hyperparams: {}
 hard:
-  total_timesteps: 2000000
+  total_timesteps: 3000000
   n_envs: 32
-  hyperparams: {}
+  eval_freq: 250000
+  eval_episodes: 100
+  demonstrations: 2000
+  frame_stack: 2
+  env:
+    reward:
+      progress: 0.05
+      progress_distance: geodesic
+      directional: 0.0
+      alignment: 0.0
+      goal: 10.0
+      collision: 10.0
+      time_forward: 0.15
+      clearance_margin: 6.0
+      safety: 0.15
+  hyperparams:
+    features: goal_frame
+    lr_schedule: linear
+    gamma: 0.995
+    ent_coef: 0.003
