@@ -142,7 +142,8 @@ def test_summary_means_only_successes_and_leaves_non_applicable_values_empty():
 
 def test_unknown_algorithms_are_refused_listing_the_known_ones():
     with pytest.raises(
-        InputError, match="unknown algorithm 'dijkstra'; known algorithms are astar, optimal, lattice, rrt"
+        InputError,
+        match="unknown algorithm 'dijkstra'; known algorithms are astar, optimal, lattice, rrt",
     ):
         parse_algorithms("astar,dijkstra")
 

@@ -32,7 +32,7 @@ def test_every_pair_gets_mcnemar_and_wilcoxon_with_holm_across_the_report():
         rows.append(_row("c", s, True, 110.0 + s + 0.1 * s, 53 + s))  # longer, more steps
     pairs = pairwise(rows)
     assert [(p.a, p.b) for p in pairs] == [("a", "b"), ("a", "c"), ("b", "c")]
-    ab, ac, bc = pairs
+    ab, ac, _ = pairs
     assert ab.discordant == (8, 0) and ab.episodes == 12 and ab.solved == 4
     # Exact McNemar: 2 * 0.5**8 for 8 against 0, Holm: the least of three p times 3.
     assert ab.success_p == pytest.approx(min(1.0, 3 * 2 * 0.5**8))
@@ -64,7 +64,8 @@ def test_a_sampling_planner_runs_each_scenario_with_each_planner_seed():
     astar = [r for r in rows if r["algorithm"] == "astar"]
     rrt = [r for r in rows if r["algorithm"] == "rrtconnect"]
     assert [r["seed"] for r in astar] == [123, 124, 125]
-    assert [r["seed"] for r in rrt] == [planner_seed(s, j) for s in (123, 124, 125) for j in range(3)]
+    seeds = [planner_seed(s, j) for s in (123, 124, 125) for j in range(3)]
+    assert [r["seed"] for r in rrt] == seeds
     assert planner_seed(123, 0) == 123  # one planner seed is what a run always was
     lengths = {r["path_length"] for r in rrt}
     assert len(lengths) > 3  # the seeds give different trees

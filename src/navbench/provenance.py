@@ -31,6 +31,7 @@ PACKAGES = (
     "matplotlib",
     "pygame",
     "ray",
+    "rliable",
 )
 
 

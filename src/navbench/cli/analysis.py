@@ -1,4 +1,5 @@
-"""``navbench summary`` and ``navbench report``: tables and pages from an episodes file."""
+"""``navbench summary``, ``navbench report`` and ``navbench seeds``: tables and pages from an
+episodes file."""
 
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ def add_commands(commands: Any) -> None:
     summary.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
     summary.add_argument("--difficulty", help="only rows of this difficulty")
     summary.set_defaults(run=run_summary)
+    add_seed_commands(commands)
 
 
 def run_report(args: argparse.Namespace) -> int:
@@ -48,4 +50,50 @@ def run_summary(args: argparse.Namespace) -> int:
     from navbench.report.summary import markdown_table
 
     print(markdown_table(load_episodes(str(args.episodes), args.difficulty)))
+    return 0
+
+
+def add_seed_commands(commands: Any) -> None:
+    seeds = commands.add_parser(
+        "seeds",
+        help="aggregate one recipe over its training seeds (rliable: IQM, bootstrap, profile)",
+        description="Aggregate the rows of each method's training seeds, each seed's model "
+        "evaluated under a label of its own on the same suite: the interquartile mean and the "
+        "mean of success and SPL over seeds x scenarios with stratified bootstrap 95 %% "
+        "intervals, the spread across seeds, and a performance profile.",
+    )
+    seeds.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    seeds.add_argument(
+        "--method",
+        action="append",
+        required=True,
+        metavar="NAME=LABEL,LABEL,...",
+        help="a recipe and the labels of its seeds' rows (repeatable)",
+    )
+    seeds.add_argument("--difficulty", help="only rows of this difficulty")
+    seeds.add_argument("--variation", help="only rows of this variation")
+    seeds.add_argument("-o", "--output", type=Path, help="the performance profile, a PNG file")
+    seeds.set_defaults(run=run_seeds)
+
+
+def run_seeds(args: argparse.Namespace) -> int:
+    from navbench.io import load_episodes
+    from navbench.report.seeds import aggregate, aggregate_markdown, performance_profile_figure
+
+    if args.output is not None:
+        check_output_file(args.output, "-o")
+    groups = {}
+    for entry in args.method:
+        name, _, labels = entry.partition("=")
+        if not name or not labels:
+            raise InputError(f"--method {entry!r} must read NAME=LABEL,LABEL,...")
+        groups[name] = [label for label in labels.split(",") if label]
+    rows = load_episodes(str(args.episodes), args.difficulty)
+    if args.variation is not None:
+        rows = [r for r in rows if (r.get("variation") or "default") == args.variation]
+    print(aggregate_markdown(aggregate(rows, groups)))
+    if args.output is not None:
+        fig = performance_profile_figure(rows, groups)
+        fig.savefig(args.output, dpi=120)
+        print(f"wrote the performance profile to {args.output}")
     return 0

@@ -28,6 +28,12 @@ def add_commands(commands: Any) -> None:
     training_plot = plots.add_parser("training", help="training curves from TensorBoard logs")
     training_plot.add_argument("--logdir", type=Path, required=True)
     training_plot.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
+    training_plot.add_argument(
+        "--aggregate",
+        action="store_true",
+        help="the runs are seeds of one recipe (a navbench sweep): draw their mean and a 95 %% "
+        "confidence band instead of one line per run",
+    )
     training_plot.set_defaults(run=run_plot_training)
     trajectory = plots.add_parser("trajectory", help="methods' paths on scenarios of a suite")
     trajectory.add_argument("--scenarios", type=Path, required=True, help="suite file")
@@ -91,10 +97,11 @@ def run_plot_robustness(args: argparse.Namespace) -> int:
 
 def run_plot_training(args: argparse.Namespace) -> int:
     from navbench.io import save_figure
-    from navbench.plots.training import find_runs, training_figure
+    from navbench.plots.training import aggregated_training_figure, find_runs, training_figure
 
     check_output_file(args.output, "-o", figure_suffixes())
-    fig, _ = training_figure(args.logdir)
+    draw = aggregated_training_figure if args.aggregate else training_figure
+    fig, _ = draw(args.logdir)
     save_figure(fig, args.output)
     print(f"drew {len(find_runs(args.logdir))} runs to {args.output}")
     return 0

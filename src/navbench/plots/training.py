@@ -92,3 +92,51 @@ def training_figure(logdir: Path) -> tuple[Figure, Any]:
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8)
     return fig, (reward_ax, success_ax)
+
+
+def aggregated_training_figure(logdir: Path) -> tuple[Figure, Any]:
+    """The runs under ``logdir`` as seeds of one recipe: the mean over them of the smoothed
+    episode reward and of the evaluation success rate, with a 95 % confidence band (Student's t
+    over the seeds), on the steps that every run reached."""
+    runs = find_runs(logdir)
+    if len(runs) < 2:
+        raise InputError(f"{logdir}: --aggregate needs at least two runs, found {len(runs)}")
+    scalars = [read_scalars(run) for run in runs]
+    fig = Figure(figsize=(11, 4.2), layout="constrained")
+    reward_ax, success_ax = fig.subplots(1, 2)
+    for ax, tag, smoothed in ((reward_ax, REWARD_TAG, True), (success_ax, SUCCESS_TAG, False)):
+        curves = [s[tag] for s in scalars if tag in s and len(s[tag][0]) > 0]
+        if len(curves) < 2:
+            continue
+        steps, mean, low, high = mean_band(curves, smoothed)
+        ax.plot(steps, mean, color="C0", lw=2, label=f"mean of {len(curves)} seeds")
+        ax.fill_between(steps, low, high, color="C0", alpha=0.25, label="95 % CI")
+        for s, v in curves:
+            ax.plot(s, smooth(v) if smoothed else v, color="0.6", lw=0.7, alpha=0.6)
+        ax.legend(fontsize=8)
+    reward_ax.set_title("Episode reward over seeds (smoothed; grey: each seed)")
+    reward_ax.set_xlabel("environment steps")
+    reward_ax.set_ylabel("reward per episode")
+    success_ax.set_title("Evaluation success rate over seeds (held-out suite)")
+    success_ax.set_xlabel("environment steps")
+    success_ax.set_ylabel("fraction of episodes solved")
+    success_ax.set_ylim(0, 1.05)
+    return fig, (reward_ax, success_ax)
+
+
+def mean_band(
+    curves: list[tuple[np.ndarray, np.ndarray]], smoothed: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The mean of ``(steps, values)`` curves and its 95 % t-interval across them, on the first
+    curve's steps up to where the shortest ends (the others interpolated there)."""
+    from scipy import stats as scipy_stats
+
+    end = min(s[-1] for s, _ in curves)
+    grid = curves[0][0][curves[0][0] <= end]
+    values = np.array(
+        [np.interp(grid, s, smooth(v) if smoothed else v) for s, v in curves], dtype=np.float64
+    )
+    mean = values.mean(axis=0)
+    half = scipy_stats.t.ppf(0.975, len(curves) - 1) * values.std(axis=0, ddof=1)
+    half /= np.sqrt(len(curves))
+    return grid, mean, mean - half, mean + half
