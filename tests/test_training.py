@@ -540,3 +540,63 @@ def test_evaluate_refuses_an_archive_without_trust_and_warns_with_it(tmp_path, c
     assert not (tmp_path / "refused").exists()
     assert main([*args, "--out", str(tmp_path / "trusted"), "--trust-model"]) == 0
     assert "warning: --trust-model" in capsys.readouterr().err
+
+
+DOMAINS = [
+    "domains=[{name: fixed, envs: 2}, {name: random, envs: 1, task: random},"
+    " {name: noisy, envs: 1, task: random, env: {ray_noise: 2.0, motion_noise_step: 0.5}}]"
+]
+
+
+def test_domains_split_the_environments_demonstrations_and_evaluations(tmp_path):
+    from navbench.env.sb3 import MixedVecEnv
+    from navbench.training.loop import training_envs
+
+    config = tiny_config("ppo", steps=256, extra=[*DOMAINS, "demonstrations=3"])
+    venv = training_envs(config, "warmup")
+    assert isinstance(venv, MixedVecEnv) and venv.num_envs == 4
+    fixed, random, noisy = venv.groups
+    assert fixed.batch.profile.task == "fixed" and random.batch.profile.task == "random"
+    assert noisy.batch.config.ray_noise == 2.0 and random.batch.config.ray_noise == 0.0
+    assert noisy.batch.config.reward == config.env.reward  # the run's reward in every domain
+    venv.seed(5)
+    obs = venv.reset()
+    assert obs.shape == (4, *fixed.observation_space.shape)
+    starts = [b.batch.scenarios[0].start for b in venv.groups]
+    assert starts[0] == (22.0, 288.0) and starts[1] != starts[0]  # the random task moves it
+    obs, rewards, dones, infos = venv.step(np.zeros(4, dtype=np.int64))
+    assert rewards.shape == dones.shape == (4,) and len(infos) == 4
+    train(config, tmp_path / "run", progress_bar=False)
+    rows = read_evaluations(tmp_path / "run")
+    assert rows and [d.split(":")[0] for d in rows[0]["domains"].split()] == [
+        "fixed",
+        "random",
+        "noisy",
+    ]
+    state = json.loads((tmp_path / "run" / "config.json").read_text())["state"]
+    assert state["cloned"]["episodes"] == 3  # 3 split 2:1:1 in whole episodes: 1, 1, 1
+
+
+@pytest.mark.parametrize(
+    ("domains", "message"),
+    [
+        ("[{name: a, envs: 3}]", "must add up to n_envs"),
+        ("[{name: a, envs: 2}, {name: a, envs: 2}]", "different names"),
+        ("[{name: a, envs: 4, env: {n_rays: 12}}]", "changes n_rays"),
+        ("[{name: a, envs: 4, env: {ray_noise: -1}}]", "ray_noise"),
+        ("[{name: a, envs: 4, task: circle}]", "task"),
+        ("[{name: a, envs: 4, colour: red}]", "colour"),
+    ],
+)
+def test_bad_domains_are_refused_naming_what_is_wrong(domains, message):
+    with pytest.raises(InputError, match=message):
+        tiny_config("ppo", extra=[f"domains={domains}"])
+
+
+def test_demonstrations_are_apportioned_in_whole_episodes_that_add_up():
+    from navbench.training.loop import apportion
+
+    assert apportion(3, [2, 1, 1]) == [1, 1, 1]
+    assert apportion(2000, [16, 8, 8]) == [1000, 500, 500]
+    assert apportion(7, [1, 1]) == [4, 3]
+    assert sum(apportion(101, [5, 3, 3, 1])) == 101

@@ -90,3 +90,77 @@ class NavigationVecEnv(VecEnv):
 
     def get_images(self) -> Sequence[np.ndarray | None]:
         return [None] * self.num_envs
+
+
+class MixedVecEnv(VecEnv):
+    """Several ``NavigationVecEnv`` groups (the domains of a training run, each with its own
+    task and conditions) behind one ``VecEnv``: sub-environment ``i`` always belongs to the
+    same group, and the groups' observations, rewards and infos are concatenated in order."""
+
+    def __init__(self, groups: Sequence[NavigationVecEnv]) -> None:
+        self.groups = list(groups)
+        first = self.groups[0]
+        for group in self.groups[1:]:
+            if group.observation_space != first.observation_space:
+                raise ValueError("every group of a MixedVecEnv must observe the same space")
+        self._bounds = np.cumsum([0] + [g.num_envs for g in self.groups])
+        super().__init__(int(self._bounds[-1]), first.observation_space, first.action_space)
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        out: list[int | None] = []
+        for k, group in enumerate(self.groups):
+            out += group.seed(None if seed is None else seed + int(self._bounds[k]))
+        return out
+
+    def reset(self) -> np.ndarray:
+        return np.concatenate([g.reset() for g in self.groups])
+
+    def step_async(self, actions: np.ndarray) -> None:
+        actions = np.asarray(actions).reshape(self.num_envs)
+        for k, group in enumerate(self.groups):
+            group.step_async(actions[self._bounds[k] : self._bounds[k + 1]])
+
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        parts = [g.step_wait() for g in self.groups]
+        infos = [info for part in parts for info in part[3]]
+        obs, rewards, dones = (np.concatenate([p[i] for p in parts]) for i in range(3))
+        return obs, rewards, dones, infos
+
+    def close(self) -> None:
+        for group in self.groups:
+            group.close()
+
+    def _group_of(self, index: int) -> tuple[NavigationVecEnv, int]:
+        k = int(np.searchsorted(self._bounds, index, side="right")) - 1
+        return self.groups[k], index - int(self._bounds[k])
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        out = []
+        for i in self._get_indices(indices):
+            group, j = self._group_of(i)
+            out += group.get_attr(attr_name, [j])
+        return out
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        for i in self._get_indices(indices):
+            group, j = self._group_of(i)
+            group.set_attr(attr_name, value, [j])
+
+    def env_method(
+        self,
+        method_name: str,
+        *method_args: Any,
+        indices: VecEnvIndices = None,
+        **method_kwargs: Any,
+    ) -> list[Any]:
+        out = []
+        for i in self._get_indices(indices):
+            group, j = self._group_of(i)
+            out += group.env_method(method_name, *method_args, indices=[j], **method_kwargs)
+        return out
+
+    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        return [None] * self.num_envs

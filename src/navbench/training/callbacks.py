@@ -31,6 +31,7 @@ EVAL_COLUMNS = (
     "mean_reward",
     "mean_optimality_ratio",
     "promoted",
+    "domains",
 )
 
 
@@ -46,7 +47,7 @@ class SuiteEvalCallback(BaseCallback):
         self.config = config
         self.run_dir = Path(run_dir)
         self.state = state
-        self._suites: dict[str, tuple[Any, list[float]]] = {}
+        self._suites: dict[tuple[str, str], tuple[Any, list[float]]] = {}
         self._last = state.last_eval if state.last_eval is not None else state.timesteps
 
     def _on_step(self) -> bool:
@@ -56,18 +57,26 @@ class SuiteEvalCallback(BaseCallback):
             self.evaluate()
         return True
 
-    def _suite(self, difficulty: str) -> tuple[Any, list[float]]:
-        if difficulty not in self._suites:
-            suite = eval_suite(self.config, difficulty)
-            self._suites[difficulty] = (suite, [shortest_path(s).length for s in suite])
-        return self._suites[difficulty]
+    def _suite(self, difficulty: str, domain: Any) -> tuple[Any, list[float]]:
+        key = (difficulty, domain.name)
+        if key not in self._suites:
+            suite = eval_suite(self.config, difficulty, domain)
+            self._suites[key] = (suite, [shortest_path(s).length for s in suite])
+        return self._suites[key]
 
     def evaluate(self) -> dict[str, Any]:
         stage = self.state.stage
         difficulty = self.state.difficulty
-        suite, optima = self._suite(difficulty)
         policy = LearnedPolicy(self.config.algo, self.model, None, self.config.frame_stack)
-        results = [run_episode(policy, s, 0, self.config.env) for s in suite]
+        results, optima, rates = [], [], {}
+        # Each domain on its own development suite and conditions; the success rate kept is
+        # the mean over the domains (their suites are of one size).
+        for domain, env in self.config.domain_envs():
+            suite, lengths = self._suite(difficulty, domain)
+            ran = [run_episode(policy, s, 0, env) for s in suite]
+            rates[domain.name] = sum(r.success for r in ran) / len(ran)
+            results += ran
+            optima += lengths
         solved = [(r, o) for r, o in zip(results, optima) if r.success]
         row: dict[str, Any] = {
             "timesteps": self.num_timesteps,
@@ -82,9 +91,15 @@ class SuiteEvalCallback(BaseCallback):
                 statistics.fmean(r.path_length / o for r, o in solved) if solved else None
             ),
             "promoted": False,
+            "domains": " ".join(f"{name}:{rate:.3f}" for name, rate in rates.items())
+            if self.config.domains
+            else "",
         }
         for key in ("success_rate", "mean_reward", "collisions", "timeouts"):
             self.logger.record(f"eval/{key}", row[key])
+        if self.config.domains:
+            for name, rate in rates.items():
+                self.logger.record(f"eval/success_rate/{name}", rate)
         if row["mean_optimality_ratio"] is not None:
             self.logger.record("eval/optimality_ratio", row["mean_optimality_ratio"])
         self.logger.record("curriculum/stage", stage)
@@ -125,10 +140,14 @@ class SuiteEvalCallback(BaseCallback):
 
     def _append(self, row: dict[str, Any]) -> None:
         path = self.run_dir / "evaluations.csv"
-        old = path.read_text() if path.exists() else ""
+        # Earlier rows are rewritten under the current columns (a run resumed from before a
+        # column was added keeps them, with that column empty).
+        earlier = list(csv.DictReader(io.StringIO(path.read_text()))) if path.exists() else []
         buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=EVAL_COLUMNS, lineterminator="\n")
-        if not old:
-            writer.writeheader()
+        writer = csv.DictWriter(
+            buffer, fieldnames=EVAL_COLUMNS, lineterminator="\n", restval="", extrasaction="ignore"
+        )
+        writer.writeheader()
+        writer.writerows(earlier)
         writer.writerow({k: "" if v is None else v for k, v in row.items()})
-        write_atomic(path, old + buffer.getvalue())
+        write_atomic(path, buffer.getvalue())

@@ -110,6 +110,23 @@ def hyperparams_class(algo: str) -> type:
 
 
 @dataclass(frozen=True)
+class Domain:
+    """Some of the training environments, with a task and conditions of their own: domain
+    randomisation over the conditions a policy is to meet (random tasks, noise, moving
+    obstacles), each sub-environment always in its domain."""
+
+    name: str
+    """Names the domain's held-out evaluation (``evaluations.csv``'s ``domains``)."""
+    envs: int
+    """How many of the ``n_envs`` sub-environments; the domains' counts add up to it."""
+    task: Literal["fixed", "random"] = "fixed"
+    """The thesis's fixed start and goal, or drawn over the whole arena (``task=random``)."""
+    env: dict[str, Any] = field(default_factory=dict)
+    """Fields of the run's ``env`` to override in this domain (``ray_noise``,
+    ``moving_obstacles``, ...); the observation must keep its shape."""
+
+
+@dataclass(frozen=True)
 class TrainConfig:
     """Everything that defines a training run."""
 
@@ -147,6 +164,11 @@ class TrainConfig:
     memoryless policy can tell which way it just turned, and so learn not to undo it: the
     left-right dithering a policy of one observation falls into where two ways look alike."""
     env: EnvConfig = field(default_factory=EnvConfig)
+    domains: tuple[Domain, ...] = ()
+    """Domain randomisation: the sub-environments split between tasks and conditions (none:
+    every one on the profile's task under ``env``). Training maps, demonstrations and the
+    held-out evaluations follow the split; the best model is chosen by the mean success over
+    the domains' evaluations."""
     hyperparams: dict[str, Any] = field(default_factory=dict)
     """Fields of the algorithm's hyperparameter dataclass (validated against it)."""
 
@@ -178,6 +200,42 @@ class TrainConfig:
                 f"curriculum_threshold must be in [0, 1], got {self.curriculum_threshold}"
             )
         self.algo_params()  # validates hyperparams
+        self.domain_envs()  # validates the domains
+
+    def domain_envs(self) -> list[tuple[Domain, EnvConfig]]:
+        """Each domain with its environment configuration (one domain of every sub-environment
+        under ``env`` when there are none)."""
+        if not self.domains:
+            return [(Domain("default", self.n_envs), self.env)]
+        if self.curriculum:
+            raise InputError(
+                "curriculum and domains do not combine: a curriculum changes one profile, the "
+                "domains hold one each"
+            )
+        names = [d.name for d in self.domains]
+        if len(set(names)) != len(names):
+            raise InputError(f"domains must have different names, got {names}")
+        if sum(d.envs for d in self.domains) != self.n_envs:
+            raise InputError(
+                f"the domains' envs ({' + '.join(str(d.envs) for d in self.domains)}) must add "
+                f"up to n_envs ({self.n_envs})"
+            )
+        out = []
+        base = dataclasses.asdict(self.env)
+        for domain in self.domains:
+            if domain.envs < 1:
+                raise InputError(f"domains[{domain.name}].envs must be at least 1")
+            merged = {**base, **domain.env}
+            if isinstance(domain.env.get("reward"), dict):  # a reward override keeps the rest
+                merged["reward"] = {**base["reward"], **domain.env["reward"]}
+            env = from_mapping(EnvConfig, merged, f"domains[{domain.name}].env")
+            if env.n_rays != self.env.n_rays:
+                raise InputError(
+                    f"domains[{domain.name}].env changes n_rays: every domain's observation "
+                    "must have the policy's shape"
+                )
+            out.append((domain, env))
+        return out
 
     def algo_params(self) -> Any:
         """The hyperparameters as the algorithm's typed dataclass."""

@@ -42,6 +42,19 @@ class Demonstrations:
     episodes: int
     successes: int
 
+    @classmethod
+    def joined(cls, parts: list[Demonstrations]) -> Demonstrations:
+        """The demonstrations of several collections (the domains of a run), in order."""
+        if len(parts) == 1:
+            return parts[0]
+        return cls(
+            np.concatenate([p.observations for p in parts]),
+            np.concatenate([p.actions for p in parts]),
+            np.concatenate([p.returns for p in parts]),
+            sum(p.episodes for p in parts),
+            sum(p.successes for p in parts),
+        )
+
 
 def collect(
     profile: Profile,

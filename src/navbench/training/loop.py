@@ -132,15 +132,11 @@ def train(
     import torch
     from stable_baselines3.common.vec_env import VecMonitor
 
-    from navbench.env.sb3 import NavigationVecEnv
-
     run_dir = Path(run_dir)
     state = _load_state(config, run_dir, resume)
     torch.set_num_threads(config.torch_threads)
     difficulty = state.difficulty
-    base = NavigationVecEnv(
-        config.n_envs, profile=stage_profile(config, difficulty), config=config.env
-    )
+    base = training_envs(config, difficulty)
     base.seed(config.seed + state.resumes * 7919)
     start = state.timesteps
     # VecMonitor adds ".monitor.csv"; one file per (re)start, as SB3 would overwrite it.
@@ -176,19 +172,51 @@ def train(
     return run_dir / "model.pt"
 
 
+def training_envs(config: TrainConfig, difficulty: str) -> Any:
+    """The batched training environments of the stage ``difficulty``: one group per domain."""
+    from navbench.env.sb3 import MixedVecEnv, NavigationVecEnv
+
+    groups = [
+        NavigationVecEnv(domain.envs, profile=stage_profile(config, difficulty, domain), config=env)
+        for domain, env in config.domain_envs()
+    ]
+    return groups[0] if not config.domains else MixedVecEnv(groups)
+
+
+def apportion(total: int, weights: list[int]) -> list[int]:
+    """``total`` split in proportion to ``weights``, in whole numbers that add up to it (the
+    largest remainders round up)."""
+    shares = [total * w / sum(weights) for w in weights]
+    counts = [int(share) for share in shares]
+    by_remainder = sorted(range(len(weights)), key=lambda i: counts[i] - shares[i])
+    for i in by_remainder[: total - sum(counts)]:
+        counts[i] += 1
+    return counts
+
+
 def warm_start(model: Any, config: TrainConfig, difficulty: str) -> dict[str, Any]:
-    """Collect the teacher's demonstrations on the stage ``difficulty`` and clone them into
-    ``model``'s policy; what happened, for the run's record."""
+    """Collect the teacher's demonstrations on the stage ``difficulty`` (split between the
+    domains as their environments are) and clone them into ``model``'s policy; what happened,
+    for the run's record."""
     from navbench.training import demonstrations
 
-    demos = demonstrations.collect(
-        stage_profile(config, difficulty),
-        config.env,
-        config.demonstrations,
-        seed=config.seed,
-        gamma=config.algo_params().gamma,
-        frames=config.frame_stack,
-    )
+    parts = []
+    domains = config.domain_envs()
+    counts = apportion(config.demonstrations, [domain.envs for domain, _ in domains])
+    for k, ((domain, env), episodes) in enumerate(zip(domains, counts)):
+        if episodes == 0:
+            continue
+        parts.append(
+            demonstrations.collect(
+                stage_profile(config, difficulty, domain),
+                env,
+                episodes,
+                seed=config.seed + 7919 * k,
+                gamma=config.algo_params().gamma,
+                frames=config.frame_stack,
+            )
+        )
+    demos = demonstrations.Demonstrations.joined(parts)
     started = time.perf_counter()
     history = demonstrations.clone(model, demos, config.clone_epochs, seed=config.seed)
     return {

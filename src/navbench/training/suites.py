@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from navbench.scenarios import Profile, Suite, generate_suite, get_profile
-from navbench.training.config import TrainConfig
+from navbench.scenarios import Profile, Suite, generate_suite, get_profile, with_task
+from navbench.training.config import Domain, TrainConfig
 
 #: Seeds of the held-out evaluation suites: disjoint from test suites (small seeds, like 123)
 #: and from training maps (seeds of at least a million).
@@ -24,9 +24,10 @@ def stages(config: TrainConfig) -> list[str]:
     return [*order, config.difficulty]
 
 
-def stage_profile(config: TrainConfig, difficulty: str) -> Profile:
-    """The training profile of one stage, with the domain randomisation bands if asked."""
-    profile = get_profile(difficulty)
+def stage_profile(config: TrainConfig, difficulty: str, domain: Domain | None = None) -> Profile:
+    """The training profile of one stage (in one domain: its task), with the randomisation
+    bands if asked."""
+    profile = _task(get_profile(difficulty), config, domain)
     if config.randomise:
         profile = dataclasses.replace(
             profile,
@@ -37,6 +38,16 @@ def stage_profile(config: TrainConfig, difficulty: str) -> Profile:
     return profile
 
 
-def eval_suite(config: TrainConfig, difficulty: str) -> Suite:
-    """The fixed held-out suite of one stage (the fixed start and goal, no randomisation)."""
-    return generate_suite(difficulty, config.eval_episodes, EVAL_SEED)
+def eval_suite(config: TrainConfig, difficulty: str, domain: Domain | None = None) -> Suite:
+    """The fixed held-out suite of one stage (of one domain: its task; no bands), from the
+    development seeds."""
+    return generate_suite(
+        _task(get_profile(difficulty), config, domain), config.eval_episodes, EVAL_SEED
+    )
+
+
+def _task(profile: Profile, config: TrainConfig, domain: Domain | None) -> Profile:
+    """The profile with the domain's task (without domains, the profile's own)."""
+    if domain is None or not config.domains:
+        return profile
+    return with_task(profile, domain.task)
