@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import TRAIN_SEED_MIN, NavigationEnv
 from navbench.planners.optimal import shortest_path
@@ -110,14 +111,18 @@ def collect(
 
 
 def _teacher(scenario: Any, config: EnvConfig, margin: float) -> PathTracker | None:
-    wider = dataclasses.replace(scenario, robot_radius=scenario.robot_radius + margin)
-    try:
-        plan = shortest_path(wider)
-    except Exception:  # a start too close to a wall for the wider disc: skip the map
-        return None
-    if not plan.feasible:
-        return None
-    return PathTracker(plan.path, wider, config)
+    """The teacher's tracker on ``scenario``: the shortest path of a disc ``margin`` px wider,
+    or of the robot itself where the wider disc does not fit (a random task's start or goal
+    near a wall or a rectangle); ``None`` if neither has a path."""
+    for extra in (margin, 0.0):
+        try:
+            wider = dataclasses.replace(scenario, robot_radius=scenario.robot_radius + extra)
+            plan = shortest_path(wider)
+        except InputError:  # the wider disc does not fit where the robot starts or ends
+            continue
+        if plan.feasible:
+            return PathTracker(plan.path, wider, config)
+    return None
 
 
 def _discounted(rewards: np.ndarray, gamma: float) -> np.ndarray:
