@@ -47,20 +47,15 @@ def test_defaults_are_the_thesis_hyperparameters():
 
 def test_the_hard_recipe_is_the_shipped_models_so_one_command_retrains_it():
     card = json.loads((Path(navbench.__file__).parent / "models" / "ppo_hard.json").read_text())
-    config = load_train_config("ppo", "hard")
-    recorded = card["config"]
-    ours = json.loads(json.dumps(dataclasses.asdict(config), default=list))
-    for key, value in recorded.items():
-        if key in ("hyperparams", "imitation_steps"):  # resolved below; a field since removed
-            continue
-        if key == "env":  # fields added since (noise, moving obstacles) are off by default
-            assert {k: ours["env"][k] for k in value} == value
-            assert not any(ours["env"][k] for k in ("ray_noise", "moving_obstacles", "pose_noise"))
-            continue
-        assert ours[key] == value, key
-    params = json.loads(json.dumps(dataclasses.asdict(config.algo_params()), default=list))
-    assert params == recorded["hyperparams"]
-    assert card["trained_with"].startswith("navbench train --algo ppo --difficulty hard")
+    assert card["trained_with"].startswith("navbench train --algo ppo --difficulty hard --seed 1")
+    config = load_train_config("ppo", "hard", overrides=["seed=1"])  # the card's command
+    assert config.to_dict() == card["config"]  # every field, the hyperparameters resolved
+    assert [d.name for d in config.domains] == ["fixed", "random", "noisy"]
+    assert len(card["privileged_inputs"]) == 3 and set(card["suites"]) == {
+        "training",
+        "development",
+        "test",
+    }
 
 
 def test_unknown_keys_and_wrong_types_are_errors_naming_the_key(tmp_path):

@@ -7,10 +7,11 @@
 # envs and 6x with 16 (the target is 6x).
 #
 # `hard` is the recipe of the shipped model (src/navbench/models/ppo_hard.json), so that
-# `navbench train --algo ppo --difficulty hard` retrains it: the geodesic progress reward (it
-# knows the map; the observation does not), a warm start cloned from 2,000 episodes of the
-# exact solver's tracker, two stacked frames, the goal-frame features, and a selection of the
-# best of 12 held-out evaluations on the development suite (seed 900000, never a test suite).
+# `navbench train --algo ppo --difficulty hard --seed 1` retrains it: three domains (the fixed
+# task, random tasks, random tasks under noise), the geodesic progress reward (it knows the
+# map; the observation does not), a warm start cloned from 2,000 episodes of the exact
+# solver's tracker, two stacked frames, the goal-frame features, and the best of 24 held-out
+# evaluations on the development suites (seeds from 900000, never a test suite).
 warmup:
   total_timesteps: 500000
   n_envs: 32
@@ -20,11 +21,19 @@ medium:
   n_envs: 32
   hyperparams: {}
 hard:
-  total_timesteps: 3000000
+  total_timesteps: 6000000
   n_envs: 32
   eval_freq: 250000
-  eval_episodes: 100
+  eval_episodes: 50
   demonstrations: 2000
+  # Domain randomisation: the fixed task, random tasks, and random tasks under noise.
+  domains:
+    - {name: fixed, envs: 12}
+    - {name: random, envs: 12, task: random}
+    - name: noisy
+      envs: 8
+      task: random
+      env: {ray_noise: 2.0, ray_dropout: 0.02, motion_noise_step: 0.5, motion_noise_turn: 0.02}
   frame_stack: 2
   env:
     reward:
