@@ -1,7 +1,6 @@
 """Training: typed configuration, every algorithm for a few hundred steps, resume, Ctrl-C,
 curriculum, and loading models back with clear errors."""
 
-import dataclasses
 import json
 import os
 import signal
