@@ -125,6 +125,7 @@ def test_curriculum_promotes_on_a_toy_threshold(tmp_path):
             "curriculum=true",
             "curriculum_threshold=0.0",
             "demonstrations=0",
+            "domains=[]",  # the hard recipe's domains do not combine with a curriculum
         ],
     )
     train(config, tmp_path / "run", progress_bar=False)
