@@ -144,25 +144,28 @@ def _rehash(keys, values):
 @numba.njit(cache=True)
 def _near_boxes(boxes, n_boxes, width, height, reach):
     """For each :data:`NEAR_CELL` px cell, the boxes within ``reach`` of some point of it, as
-    ``(first, index)``: cell ``c`` holds ``index[first[c]:first[c + 1]]``."""
+    ``(first, index)``: cell ``c`` holds ``index[first[c]:first[c + 1]]``. Two passes (count,
+    then fill), so that a map of many rectangles takes only the room its lists need."""
     cols = int(width / NEAR_CELL) + 1
     rows = int(height / NEAR_CELL) + 1
     first = np.zeros(rows * cols + 1, dtype=np.int64)
-    index = np.empty(rows * cols * max(n_boxes, 1), dtype=np.int64)
-    count = 0
-    half = 0.5 * NEAR_CELL
-    corner = half * math.sqrt(2.0)
-    for r in range(rows):
-        for c in range(cols):
-            cx = (c + 0.5) * NEAR_CELL
-            cy = (r + 0.5) * NEAR_CELL
-            for b in range(n_boxes):
-                d = point_box_distance(cx, cy, boxes[b, 0], boxes[b, 1], boxes[b, 2], boxes[b, 3])
-                if d <= reach + corner:
-                    index[count] = b
-                    count += 1
-            first[r * cols + c + 1] = count
-    return first, index[:count]
+    corner = 0.5 * NEAR_CELL * math.sqrt(2.0)
+    for fill in (False, True):
+        if fill:
+            index = np.empty(first[-1], dtype=np.int64)
+        count = 0
+        for r in range(rows):
+            for c in range(cols):
+                cx = (c + 0.5) * NEAR_CELL
+                cy = (r + 0.5) * NEAR_CELL
+                for b in range(n_boxes):
+                    x0, y0, x1, y1 = boxes[b, 0], boxes[b, 1], boxes[b, 2], boxes[b, 3]
+                    if point_box_distance(cx, cy, x0, y0, x1, y1) <= reach + corner:
+                        if fill:
+                            index[count] = b
+                        count += 1
+                first[r * cols + c + 1] = count
+    return first, index
 
 
 @numba.njit(cache=True, inline="always")
