@@ -21,7 +21,7 @@ from typing import Any
 
 from scipy import stats as scipy_stats
 
-from navbench.report.wins import condition_of, holm, mcnemar
+from navbench.report.wins import condition_of, holm, interval_text, mcnemar, p_text
 from navbench.stats import Estimate, bootstrap
 
 #: The metrics compared on jointly solved episodes.
@@ -137,24 +137,10 @@ def pair_rows(pairs: Sequence[Pair]) -> list[list[str]]:
             f"{p.a} vs {p.b}",
             str(p.episodes),
             f"{p.discordant[0]} / {p.discordant[1]}",
-            _p(p.success_p),
+            p_text(p.success_p),
             str(p.solved),
         ]
         for metric in PAIRED_METRICS:
-            row += [_difference(p.differences[metric]), _p(p.metric_p[metric])]
+            row += [interval_text(p.differences[metric], "+.1f"), p_text(p.metric_p[metric])]
         out.append(row)
     return out
-
-
-def _difference(estimate: Estimate) -> str:
-    if estimate.value is None:
-        return "n/a"
-    if estimate.low is None or estimate.high is None:
-        return f"{estimate.value:+.1f}"
-    return f"{estimate.value:+.1f} [{estimate.low:+.1f}, {estimate.high:+.1f}]"
-
-
-def _p(p: float | None) -> str:
-    if p is None:
-        return "—"
-    return "<0.001" if p < 0.001 else f"{p:.3f}"

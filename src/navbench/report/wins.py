@@ -170,11 +170,11 @@ def wins_rows(verdicts: Sequence[Verdict]) -> list[list[str]]:
                 v.method,
                 v.knowledge,
                 str(v.episodes),
-                _interval(v.success),
-                _interval(v.spl),
+                interval_text(v.success),
+                interval_text(v.spl),
                 "—" if v.method == v.best else f"{v.discordant[0]} / {v.discordant[1]}",
-                _p(v.success_p),
-                _p(v.spl_p),
+                p_text(v.success_p),
+                p_text(v.spl_p),
                 v.verdict,
             ]
         )
@@ -188,15 +188,18 @@ def wins_markdown(verdicts: Sequence[Verdict]) -> str:
     return "\n".join(lines)
 
 
-def _interval(estimate: Estimate) -> str:
+def interval_text(estimate: Estimate, form: str = ".2f") -> str:
+    """``value [low, high]`` in the format ``form`` (``+.1f`` for a signed difference), or
+    ``n/a``."""
     if estimate.value is None:
         return "n/a"
     if estimate.low is None or estimate.high is None:
-        return f"{estimate.value:.2f}"
-    return f"{estimate.value:.2f} [{estimate.low:.2f}, {estimate.high:.2f}]"
+        return f"{estimate.value:{form}}"
+    return f"{estimate.value:{form}} [{estimate.low:{form}}, {estimate.high:{form}}]"
 
 
-def _p(p: float | None) -> str:
+def p_text(p: float | None) -> str:
+    """A p-value as a table shows it."""
     if p is None:
         return "—"
     return "<0.001" if p < 0.001 else f"{p:.3f}"
