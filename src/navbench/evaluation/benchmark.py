@@ -40,7 +40,7 @@ from typing import Any
 
 from navbench.config import InputError, check_count, from_mapping
 from navbench.env.config import EnvConfig
-from navbench.evaluation.runner import Evaluation, check_labels
+from navbench.evaluation.runner import MAX_PLANNER_SEEDS, Evaluation, check_labels
 from navbench.provenance import machine
 from navbench.registry import MethodOptions, knowledge_conflict, parse_algorithms
 from navbench.scenarios import Suite, generate_suite, load_suite
@@ -177,8 +177,10 @@ class BenchmarkSpec:
             check_count("seeds[]", seed, minimum=0)
         if self.budget is not None and self.budget < 1:
             raise InputError(f"budget must be a positive number of iterations, got {self.budget}")
-        if not 1 <= self.planner_seeds <= 100:
-            raise InputError(f"planner_seeds must be from 1 to 100, got {self.planner_seeds}")
+        if not 1 <= self.planner_seeds <= MAX_PLANNER_SEEDS:
+            raise InputError(
+                f"planner_seeds must be from 1 to {MAX_PLANNER_SEEDS}, got {self.planner_seeds}"
+            )
         if self.workers < 1:
             raise InputError(f"workers must be at least 1, got {self.workers}")
         if not self.variations:

@@ -211,9 +211,9 @@ class _Task:
     options: MethodOptions
     budget: int | None
     config: EnvConfig
-    steps_optimum: bool = False
-    repeats: tuple[int, ...] = ()
-    """Seeds per algorithm (default: one each)."""
+    steps_optimum: bool
+    repeats: tuple[int, ...]
+    """Seeds per algorithm (:meth:`Evaluation.repeats`)."""
 
 
 def _run_task(
@@ -223,8 +223,7 @@ def _run_task(
     every method on it."""
     optimum = shortest_path(task.scenario)
     results = []
-    repeats = task.repeats or (1,) * len(task.algorithms)
-    for algorithm, count in zip(task.algorithms, repeats):
+    for algorithm, count in zip(task.algorithms, task.repeats):
         for repeat in range(count):
             results.append(_run_one(task, algorithm, repeat, optimum.feasible))
     if not optimum.feasible:
@@ -272,6 +271,7 @@ def evaluate(
     check_count("workers", workers)
     if backend not in ("local", "ray"):
         raise InputError(f"backend must be 'local' or 'ray', got {backend!r}")
+    counts = tuple(run.repeats(a) for a in run.algorithms)
     tasks = [
         _Task(
             i,
@@ -282,14 +282,12 @@ def evaluate(
             run.budget,
             run.config,
             run.steps_optimum,
-            tuple(run.repeats(a) for a in run.algorithms),
+            counts,
         )
         for i, s in enumerate(run.suite.scenarios)
     ]
     run_id = run.run_id()
-    finished = read_journal(
-        journal, run_id, len(tasks), sum(run.repeats(a) for a in run.algorithms)
-    )
+    finished = read_journal(journal, run_id, len(tasks), sum(counts))
     pending = [t for t in tasks if t.index not in finished]
     if on_scenario is not None and finished:
         on_scenario(len(finished))
@@ -305,7 +303,6 @@ def evaluate(
                 on_scenario(len(finished))
     hashes = {a: run.config_hash(a) for a in run.algorithms}
     knows = {a: knowledge_of(a, run.config, run.options) for a in run.algorithms}
-    counts = [run.repeats(a) for a in run.algorithms]
     rows = []
     for k, algorithm in enumerate(run.algorithms):
         first = sum(counts[:k])  # where this algorithm's results start in a task's list
