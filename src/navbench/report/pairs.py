@@ -19,9 +19,15 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from scipy import stats as scipy_stats
-
-from navbench.report.wins import condition_of, holm, interval_text, mcnemar, p_text
+from navbench.report.wins import (
+    Episodes,
+    episodes_by_condition,
+    holm,
+    interval_text,
+    mcnemar,
+    p_text,
+    wilcoxon,
+)
 from navbench.stats import Estimate, bootstrap
 
 #: The metrics compared on jointly solved episodes.
@@ -51,12 +57,8 @@ class Pair:
 
 def pairwise(rows: Sequence[Mapping[str, Any]]) -> list[Pair]:
     """Every pair of methods of every condition, in the order they first appear."""
-    groups: dict[str, dict[str, dict[tuple[str, int], Mapping[str, Any]]]] = {}
-    for r in rows:
-        methods = groups.setdefault(condition_of(r), {})
-        methods.setdefault(r["algorithm"], {})[(str(r["scenario_hash"]), int(r["seed"]))] = r
     drafts = []
-    for condition, methods in groups.items():
+    for condition, methods in episodes_by_condition(rows).items():
         names = list(methods)
         for i, a in enumerate(names):
             for b in names[i + 1 :]:
@@ -83,8 +85,8 @@ def _pair(
     condition: str,
     a: str,
     b: str,
-    ours: Mapping[tuple[str, int], Mapping[str, Any]],
-    theirs: Mapping[tuple[str, int], Mapping[str, Any]],
+    ours: Episodes,
+    theirs: Episodes,
 ) -> Pair:
     """The pair's unadjusted tests."""
     common = sorted(set(ours) & set(theirs))
@@ -99,19 +101,11 @@ def _pair(
             if ours[k].get(metric) is not None and theirs[k].get(metric) is not None
         ]
         differences[metric] = bootstrap(diffs, "mean")
-        p_values[metric] = _wilcoxon(diffs)
+        p_values[metric] = wilcoxon(diffs)
     p_success = mcnemar(only_a, only_b) if common else None
     return Pair(
         condition, a, b, len(common), (only_a, only_b), p_success, len(both), differences, p_values
     )
-
-
-def _wilcoxon(differences: Sequence[float]) -> float | None:
-    if not differences:
-        return None
-    if all(d == 0 for d in differences):
-        return 1.0
-    return float(scipy_stats.wilcoxon(differences, zero_method="wilcox").pvalue)
 
 
 HEADER = (

@@ -68,15 +68,23 @@ def condition_of(row: Mapping[str, Any]) -> str:
     return f"{row['difficulty']} / {row.get('variation') or 'default'}"
 
 
-def where_each_wins(rows: Sequence[Mapping[str, Any]]) -> list[Verdict]:
-    """A verdict per (condition, method), conditions and methods in the order they appear."""
-    groups: dict[str, dict[str, dict[tuple[str, int], Mapping[str, Any]]]] = {}
+Episodes = dict[tuple[str, int], Mapping[str, Any]]
+
+
+def episodes_by_condition(rows: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, Episodes]]:
+    """``condition -> method -> (scenario hash, seed) -> row``, in the order they appear: the
+    episodes paired tests meet on (a later row of the same episode replaces an earlier)."""
+    groups: dict[str, dict[str, Episodes]] = {}
     for r in rows:
         methods = groups.setdefault(condition_of(r), {})
-        # Paired by scenario and seed; a later row of the same episode replaces an earlier.
         methods.setdefault(r["algorithm"], {})[(str(r["scenario_hash"]), int(r["seed"]))] = r
+    return groups
+
+
+def where_each_wins(rows: Sequence[Mapping[str, Any]]) -> list[Verdict]:
+    """A verdict per (condition, method), conditions and methods in the order they appear."""
     drafts = []
-    for condition, methods in groups.items():
+    for condition, methods in episodes_by_condition(rows).items():
         estimates = {
             m: (
                 success_rate([r["success"] for r in eps.values()]),
@@ -103,8 +111,7 @@ def _value(estimate: Estimate) -> float:
 
 
 def _paired_tests(
-    best: Mapping[tuple[str, int], Mapping[str, Any]],
-    other: Mapping[tuple[str, int], Mapping[str, Any]],
+    best: Episodes, other: Episodes
 ) -> tuple[tuple[int, int], float | None, float | None, float]:
     """Discordant counts, McNemar's and Wilcoxon's p-values (unadjusted), and the mean SPL
     difference (other minus best)."""
@@ -116,14 +123,19 @@ def _paired_tests(
     p_success = mcnemar(only_best, only_other)
     pairs = [(spl_terms([best[k]]), spl_terms([other[k]])) for k in common]
     differences = [b[0] - a[0] for a, b in pairs if a and b]
-    p_spl = None
-    if differences:
-        if all(d == 0 for d in differences):
-            p_spl = 1.0
-        else:
-            p_spl = float(scipy_stats.wilcoxon(differences, zero_method="wilcox").pvalue)
+    p_spl = wilcoxon(differences)
     mean = sum(differences) / len(differences) if differences else 0.0
     return (only_best, only_other), p_success, p_spl, mean
+
+
+def wilcoxon(differences: Sequence[float]) -> float | None:
+    """Wilcoxon's signed-rank p-value of paired differences (zero differences dropped): 1 when
+    all are zero, ``None`` when there are none."""
+    if not differences:
+        return None
+    if all(d == 0 for d in differences):
+        return 1.0
+    return float(scipy_stats.wilcoxon(differences, zero_method="wilcox").pvalue)
 
 
 def mcnemar(only_first: int, only_second: int) -> float:
