@@ -22,6 +22,8 @@ import math
 import numba
 import numpy as np
 
+from navbench.compiled import kernel
+
 INF = math.inf
 #: A forward step a planner takes must leave this much room beyond the step (px), so that the
 #: environment's own arithmetic, which differs in the last bits, never finds a contact.
@@ -109,7 +111,7 @@ def ray_exit_box(ox, oy, dx, dy, x0, y0, x1, y1):
     return max(t, 0.0)
 
 
-@numba.njit(cache=True)
+@kernel
 def ray_distance(ox, oy, dx, dy, boxes, n_boxes, width, height, max_range):
     """Distance from ``(ox, oy)`` along the unit direction to the nearest box or wall, capped at
     ``max_range``. The origin is assumed outside every box (the robot never overlaps one)."""
@@ -132,7 +134,7 @@ def ray_boxes(ox, oy, dx, dy, boxes, n_boxes, t):
     return t
 
 
-@numba.njit(cache=True)
+@kernel
 def disc_travel(ox, oy, dx, dy, radius, boxes, n_boxes, width, height):
     """How far a disc centred at ``(ox, oy)`` can translate along the unit direction before it
     touches a box or a wall (``inf`` if never). 0 means it is already in contact."""
@@ -168,7 +170,7 @@ def point_box_distance(px, py, x0, y0, x1, y1):
     return math.sqrt(gx * gx + gy * gy)
 
 
-@numba.njit(cache=True)
+@kernel
 def clearance(px, py, radius, boxes, n_boxes, width, height):
     """Free distance from the surface of a disc at ``(px, py)`` to the nearest box or wall;
     negative when the disc overlaps one."""

@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import math
 
-import numba
-
+from navbench.compiled import kernel
 from navbench.env.parameters import P_FORWARD, P_RANGE
 from navbench.geometry import clearance, point_box_distance
 
@@ -22,7 +21,7 @@ CULL_ABOVE = 32
 NEAR_SLACK = 48.0
 
 
-@numba.njit(cache=True)
+@kernel
 def _near_reach(i, geom, params):
     """Distance from the anchor within which the near set holds every rectangle: the ray range
     (rays), the step and the radius (the swept disc), and twice the slack (the robot may be a
@@ -30,7 +29,7 @@ def _near_reach(i, geom, params):
     return params[P_RANGE] + params[P_FORWARD] + geom[i, 2] + 2.0 * NEAR_SLACK
 
 
-@numba.njit(cache=True)
+@kernel
 def refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, force):
     """Rebuild robot ``i``'s near set around its position if it has left the anchor's slack
     (or ``force``). The near set keeps the rectangles' order, so every minimum over it is the
@@ -45,15 +44,22 @@ def refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor
     anchor[i, 1] = pose[i, 1]
     reach = _near_reach(i, geom, params)
     count = 0
+    # Element by element: a kernel takes no views (a view counts a reference).
     for k in range(n_all[i]):
-        b = all_boxes[i, k]
-        if point_box_distance(pose[i, 0], pose[i, 1], b[0], b[1], b[2], b[3]) <= reach:
-            boxes[i, count] = b
+        x0, y0, x1, y1 = (
+            all_boxes[i, k, 0],
+            all_boxes[i, k, 1],
+            all_boxes[i, k, 2],
+            all_boxes[i, k, 3],
+        )
+        if point_box_distance(pose[i, 0], pose[i, 1], x0, y0, x1, y1) <= reach:
+            boxes[i, count, 0], boxes[i, count, 1] = x0, y0
+            boxes[i, count, 2], boxes[i, count, 3] = x1, y1
             count += 1
     n_boxes[i] = count
 
 
-@numba.njit(cache=True)
+@kernel
 def exact_clearance(i, x, y, geom, params, all_boxes, n_all, boxes, n_boxes, anchor):
     """Robot ``i``'s clearance at ``(x, y)``: over its near set when the nearest rectangle there
     is close enough to be the nearest of all, else over every rectangle."""

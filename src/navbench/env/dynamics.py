@@ -22,9 +22,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import numba
 import numpy as np
 
+from navbench.compiled import kernel
 from navbench.config import InputError
 from navbench.env import movers as moving
 from navbench.env.config import REWARD_TERMS, EnvConfig
@@ -62,7 +62,7 @@ OUTCOME_NAMES = {GOAL: "goal", COLLISION: "collision", TIMEOUT: "timeout"}
 N_TERMS = len(REWARD_TERMS)
 
 
-@numba.njit(cache=True)
+@kernel
 def _side_freedom(obs, i, first, last):
     total = 0.0
     for k in range(first, last + 1):
@@ -70,7 +70,7 @@ def _side_freedom(obs, i, first, last):
     return total
 
 
-@numba.njit(cache=True)
+@kernel
 def step_batch(
     actions,
     pose,

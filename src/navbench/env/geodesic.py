@@ -22,6 +22,7 @@ import math
 import numba
 import numpy as np
 
+from navbench.compiled import kernel
 from navbench.geometry import clearance
 
 #: Grid spacing, px. The hard profile's narrowest passage leaves the robot's centre 32 px.
@@ -151,7 +152,7 @@ def _dijkstra(free, goal_x, goal_y, goal_radius, cell, moves, field):
                 size = _push(keys, items, size, nd, nr * cols + nc)
 
 
-@numba.njit(cache=True)
+@kernel
 def field_distance(field, cell, x, y):
     """Geodesic distance of the point ``(x, y)``: the least (cell value + straight distance to
     the cell centre) over the free cells within two cells of it; ``inf`` when there are none."""
@@ -182,7 +183,7 @@ def _slope(minus, here, plus, h):
     return 0.0
 
 
-@numba.njit(cache=True)
+@kernel
 def field_direction(field, cell, x, y):
     """Unit vector of steepest descent of the geodesic distance at ``(x, y)`` (the way the
     shortest path leaves the point), by differences over one cell; ``(0, 0)`` where the field

@@ -30,6 +30,7 @@ import math
 
 import numba
 
+from navbench.compiled import kernel
 from navbench.env.noise import uniform
 from navbench.geometry import disc_box_travel, point_box_distance
 
@@ -49,7 +50,7 @@ SPAWN_STEPS_CLEAR = 10.0
 SPAWN_CLEAR_CAP = 100.0
 
 
-@numba.njit(cache=True)
+@kernel
 def _first_contact(px, py, vx, vy, half, horizon, boxes, n_boxes, width, height):
     """When (within ``horizon``) the square of half-side ``half`` centred at ``(px, py)``,
     moving at ``(vx, vy)``, first meets a wall or enters a rectangle, and across which axes:
@@ -111,7 +112,7 @@ def _axis_interval(p, v, lo, hi):
     return min(a, b), max(a, b)
 
 
-@numba.njit(cache=True)
+@kernel
 def segments(px, py, vx, vy, half, boxes, n_boxes, width, height, seg):
     """The square's motion over one step as segments of constant velocity: row ``s`` of ``seg``
     is ``(start time, x, y, vx, vy)``. Returns the segment count and the velocity at the
@@ -146,7 +147,7 @@ def segments(px, py, vx, vy, half, boxes, n_boxes, width, height, seg):
     return count + 1, vx, vy
 
 
-@numba.njit(cache=True)
+@kernel
 def segment_at(seg, count, time):
     """The index of the segment (of ``count``) under way at ``time`` (0 to 1)."""
     s = count - 1
@@ -155,7 +156,7 @@ def segment_at(seg, count, time):
     return s
 
 
-@numba.njit(cache=True)
+@kernel
 def position_at(seg, count, time):
     """The centre at ``time`` (0 to 1) of a step described by ``count`` segments."""
     s = segment_at(seg, count, time)
@@ -163,7 +164,7 @@ def position_at(seg, count, time):
     return seg[s, 1] + seg[s, 3] * dt, seg[s, 2] + seg[s, 4] * dt
 
 
-@numba.njit(cache=True)
+@kernel
 def contact_time(cx, cy, ux, uy, radius, half, seg, count):
     """First time (0 to 1) at which the robot's disc, centred at ``(cx, cy)`` at time 0 and
     moving by ``(ux, uy)`` over the step, touches the square; ``inf`` if it does not. Also the
@@ -187,7 +188,7 @@ def contact_time(cx, cy, ux, uy, radius, half, seg, count):
     return INF, 0.0
 
 
-@numba.njit(cache=True)
+@kernel
 def place(
     key,
     count,

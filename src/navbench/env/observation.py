@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from navbench.compiled import kernel
 from navbench.env.culling import exact_clearance, refresh_near
 from navbench.env.geodesic import field_direction, field_distance
 from navbench.env.noise import normal, uniform
@@ -29,7 +29,7 @@ from navbench.geometry import point_box_distance, ray_boxes, ray_distance
 TWO_PI = 2.0 * math.pi
 
 
-@numba.njit(cache=True)
+@kernel
 def observe(i, pose, goal, geom, boxes, n_boxes, movers, n_movers, params, obs, keys, counter):
     """Write robot ``i``'s observation row: its rays see the rectangles, the walls and the
     moving obstacles, noisy when the configuration says so (draws ``counter`` of the robot's
@@ -73,7 +73,7 @@ def observe(i, pose, goal, geom, boxes, n_boxes, movers, n_movers, params, obs, 
     return dist
 
 
-@numba.njit(cache=True)
+@kernel
 def potential(i, dist, pose, fields, params, previous):
     """The distance to the goal that the progress term measures: ``dist`` (straight), or the
     geodesic distance when it is on; ``previous`` where the field has no value (so a robot
@@ -84,7 +84,7 @@ def potential(i, dist, pose, fields, params, previous):
     return value if value < np.inf else previous
 
 
-@numba.njit(cache=True)
+@kernel
 def aim(i, pose, fields, params, previous):
     """Cosine of the angle between robot ``i``'s heading and the way its shortest path to the
     goal leaves (only when the geodesic heading term is on: five field lookups a step are not
@@ -97,7 +97,7 @@ def aim(i, pose, fields, params, previous):
     return math.cos(pose[i, 2]) * dx + math.sin(pose[i, 2]) * dy
 
 
-@numba.njit(cache=True)
+@kernel
 def clearance_of(i, x, y, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, movers, n_movers):
     """Free distance from robot ``i``'s surface at ``(x, y)`` to the nearest rectangle, wall or
     moving obstacle."""
@@ -108,7 +108,7 @@ def clearance_of(i, x, y, geom, params, all_boxes, n_all, boxes, n_boxes, anchor
     return room
 
 
-@numba.njit(cache=True)
+@kernel
 def observe_row(i, state, params, obs, fields, potentials, clearances, keys):
     """Compute robot ``i``'s near set, observation, goal potential and clearance (after a
     reset). ``state`` is the tuple of arrays :meth:`RobotBatch.state` gives."""

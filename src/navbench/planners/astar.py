@@ -24,6 +24,7 @@ from typing import Any, Literal
 import numba
 import numpy as np
 
+from navbench.compiled import kernel
 from navbench.config import InputError, check_positive
 from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.scenarios import Scenario
@@ -59,7 +60,7 @@ def occupancy_grid(
     return free
 
 
-@numba.njit(cache=True)
+@kernel
 def _heap_push(keys, items, size, key, item):
     i = size
     keys[i] = key
@@ -74,7 +75,7 @@ def _heap_push(keys, items, size, key, item):
     return size + 1
 
 
-@numba.njit(cache=True)
+@kernel
 def _heap_pop(keys, items, size):
     item = items[0]
     size -= 1

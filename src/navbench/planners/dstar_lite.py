@@ -21,6 +21,8 @@ import math
 import numba
 import numpy as np
 
+from navbench.compiled import kernel
+
 #: Costs are whole numbers of micro-cells (a side 10^6, a diagonal round(10^6 sqrt 2)), so
 #: every sum is exact in floating point and two keys that are equal compare equal: the order
 #: in which costs were added never decides when the search stops.
@@ -43,14 +45,14 @@ def _h_rc(ar, ac, br, bc):
     return (DIAG - UNIT) * min(dr, dc) + UNIT * max(dr, dc)
 
 
-@numba.njit(cache=True)
+@kernel
 def move_cost(free, u, v, cols):
     """Cost in micro-cells of the move from cell ``u`` to its neighbour ``v`` (``inf`` if the
     move is not allowed)."""
     return _cost(free, u // cols, u % cols, v // cols, v % cols)
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def _cost(free, ur, uc, vr, vc):
     """:func:`move_cost` between cells given by row and column (the searches' inner loops
     know them, and integer division is what a move would otherwise cost most)."""
@@ -63,12 +65,12 @@ def _cost(free, ur, uc, vr, vc):
     return UNIT
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _less(a1, a2, b1, b2):
     return a1 < b1 or (a1 == b1 and a2 < b2)
 
 
-@numba.njit(cache=True)
+@kernel
 def _push(heap_k1, heap_k2, heap_cell, size, k1, k2, cell):
     i = size
     heap_k1[i], heap_k2[i], heap_cell[i] = k1, k2, cell
@@ -84,7 +86,7 @@ def _push(heap_k1, heap_k2, heap_cell, size, k1, k2, cell):
     return size + 1
 
 
-@numba.njit(cache=True)
+@kernel
 def _pop(heap_k1, heap_k2, heap_cell, size):
     size -= 1
     heap_k1[0], heap_k2[0], heap_cell[0] = heap_k1[size], heap_k2[size], heap_cell[size]
@@ -164,16 +166,13 @@ class DStarLite:
         return _extract(self.free, self.g, self.state[1], self.state[3], self.cols)
 
 
-@numba.njit(cache=True, inline="always")
-def _key(cell, g, rhs, start, km, cols):
-    k2 = min(g[cell], rhs[cell])
-    return k2 + _h(start, cell, cols) + km, k2
-
-
-@numba.njit(cache=True)
-def _update_vertex(free, cell, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols):
+@kernel
+def _update_vertex(cell, r, c, sr, sc, g, rhs, key1, key2, hk1, hk2, hc, state, km):
+    """Queue the cell at ``(r, c)`` with its key if it is inconsistent (the robot at
+    ``(sr, sc)``), or take it out of the queue if it is consistent."""
     if g[cell] != rhs[cell]:
-        k1, k2 = _key(cell, g, rhs, state[1], km[0], cols)
+        k2 = min(g[cell], rhs[cell])
+        k1 = k2 + _h_rc(sr, sc, r, c) + km
         if key1[cell] != k1 or key2[cell] != k2:
             key1[cell], key2[cell] = k1, k2
             state[0] = _push(hk1, hk2, hc, state[0], k1, k2, cell)
@@ -182,7 +181,7 @@ def _update_vertex(free, cell, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols
         key2[cell] = np.inf
 
 
-@numba.njit(cache=True)
+@kernel
 def _best_successor(free, r, c, g, cols, rows):
     """min over the moves out of the cell at ``(r, c)`` of their cost plus the neighbour's g."""
     best = np.inf
@@ -193,10 +192,11 @@ def _best_successor(free, r, c, g, cols, rows):
     return best
 
 
-@numba.njit(cache=True)
+@kernel
 def _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols, seen):
     rows = free.shape[0]
     goal = state[3]
+    sr, sc = state[1] // cols, state[1] % cols
     # The moves that changed leave a changed cell or one of its neighbours (a diagonal past a
     # cell joins two of them): each such cell is repaired once, however many changes touch it.
     # ``seen`` is all False on entry and left so (only the cells touched are reset).
@@ -214,7 +214,9 @@ def _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, co
                     touched += 1
                     if u != goal:
                         rhs[u] = _best_successor(free, nr, nc, g, cols, rows)
-                    _update_vertex(free, u, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
+                    _update_vertex(
+                        u, nr, nc, sr, sc, g, rhs, key1, key2, hk1, hk2, hc, state, km[0]
+                    )
     if touched:
         for v in changed:
             r, c = v // cols, v % cols
@@ -223,20 +225,26 @@ def _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, co
                     seen[nr * cols + nc] = False
 
 
-@numba.njit(cache=True)
+@kernel
 def _compute_shortest_path(free, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols):
     rows = free.shape[0]
     start, goal = state[1], state[3]
+    # Keys are computed from rows and columns: integer division is what they would otherwise
+    # cost most.
+    sr, sc = start // cols, start % cols
+    offset = km[0]
     expanded = 0
     while state[0] > 0:
         k1, k2, u = hk1[0], hk2[0], hc[0]
         if key1[u] != k1 or key2[u] != k2:
             state[0] = _pop(hk1, hk2, hc, state[0])  # a stale entry
             continue
-        s1, s2 = _key(start, g, rhs, start, km[0], cols)
-        if not (_less(k1, k2, s1, s2) or rhs[start] > g[start]):
+        s2 = min(g[start], rhs[start])
+        if not (_less(k1, k2, s2 + offset, s2) or rhs[start] > g[start]):
             break
-        new1, new2 = _key(u, g, rhs, start, km[0], cols)
+        r, c = u // cols, u % cols
+        new2 = min(g[u], rhs[u])
+        new1 = new2 + _h_rc(sr, sc, r, c) + offset
         if _less(k1, k2, new1, new2):
             key1[u], key2[u] = new1, new2
             state[0] = _pop(hk1, hk2, hc, state[0])
@@ -246,7 +254,6 @@ def _compute_shortest_path(free, g, rhs, key1, key2, hk1, hk2, hc, state, km, co
         key1[u] = np.inf
         key2[u] = np.inf
         expanded += 1
-        r, c = u // cols, u % cols
         if g[u] > rhs[u]:
             g[u] = rhs[u]
             for m in range(8):
@@ -255,7 +262,9 @@ def _compute_shortest_path(free, g, rhs, key1, key2, hk1, hk2, hc, state, km, co
                     s = nr * cols + nc
                     if s != goal:
                         rhs[s] = min(rhs[s], _cost(free, nr, nc, r, c) + g[u])
-                    _update_vertex(free, s, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
+                    _update_vertex(
+                        s, nr, nc, sr, sc, g, rhs, key1, key2, hk1, hk2, hc, state, offset
+                    )
         else:
             g_old = g[u]
             g[u] = np.inf
@@ -270,7 +279,7 @@ def _compute_shortest_path(free, g, rhs, key1, key2, hk1, hk2, hc, state, km, co
                 cost = 0.0 if s == u else _cost(free, nr, nc, r, c)
                 if s != goal and (s == u or rhs[s] == cost + g_old):
                     rhs[s] = _best_successor(free, nr, nc, g, cols, rows)
-                _update_vertex(free, s, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
+                _update_vertex(s, nr, nc, sr, sc, g, rhs, key1, key2, hk1, hk2, hc, state, offset)
     return expanded
 
 

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from navbench.compiled import kernel
 from navbench.env.config import EnvConfig
 from navbench.planners.astar import grid_astar, occupancy_grid
 from navbench.planners.dstar_lite import DStarLite
@@ -257,9 +258,9 @@ class SensedPlanner:
                 self.planning_time_s += time.perf_counter() - started
                 return
             self.pending.append(changed)
-            cost, expanded, cells = self.search.repair(
-                self.start, np.unique(np.concatenate(self.pending))
-            )
+            # A cell changed twice is repaired once (the repair marks what it has seen).
+            pending = self.pending[0] if len(self.pending) == 1 else np.concatenate(self.pending)
+            cost, expanded, cells = self.search.repair(self.start, pending)
             self.pending = []
         else:
             cost, path, expanded, _ = grid_astar(
@@ -299,7 +300,7 @@ class SensedPlanner:
     def _touches_plan(self, changed: np.ndarray) -> bool:
         """Whether the changed cells can change the shortest path: one of them opened (a way
         may have got cheaper), or one that the plan's moves need closed."""
-        return bool(self.free.ravel()[changed].any() or self.plan_cells[changed].any())
+        return _touches(self.free.ravel(), self.plan_cells, changed)
 
     def statistics(self) -> dict[str, Any]:
         """The episode's planning effort."""
@@ -308,3 +309,13 @@ class SensedPlanner:
             "replans": self.replans,
             "planning_time_s": self.planning_time_s,
         }
+
+
+@kernel
+def _touches(free, plan_cells, changed):
+    """Whether any ``changed`` cell is ``free`` now or among the ``plan_cells`` (compiled: it
+    runs at every change of the grid, and numpy's fancy indexing cost ten times as much)."""
+    for cell in changed:  # noqa: SIM110 (Numba compiles no generator expression)
+        if free[cell] or plan_cells[cell]:
+            return True
+    return False

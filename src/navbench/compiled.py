@@ -1,0 +1,21 @@
+"""How navbench compiles its kernels with Numba.
+
+A compiled function that takes arrays counts a reference to each one, with an atomic
+instruction, when it is entered and when it returns; inlining it copies the counting into
+the caller. navbench's kernels call small helpers for every ray, rectangle, neighbour or
+step, so the counting, not the arithmetic, came to dominate them: a D* Lite search on an open
+64 x 48 grid spent 85 % of its time on it.
+
+Helpers that only read and write the arrays they are given, and return numbers, need no
+counts: the arrays belong to their callers for the whole call. :data:`kernel` compiles such a
+function without Numba's reference counting (``_nrt=False``), which also makes Numba refuse,
+when it compiles it, any function that would allocate an array. Functions that allocate
+(a search's queue, a path) keep the default.
+"""
+
+from __future__ import annotations
+
+import numba
+
+#: Compile a function that allocates nothing and returns numbers, without reference counts.
+kernel = numba.njit(cache=True, _nrt=False)
