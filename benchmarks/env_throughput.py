@@ -8,12 +8,12 @@ generates and proves a fresh hard map, which is part of the cost). The single en
 
 Targets on the 2-core reference machine: one env at least 20,000 steps/s (the thesis
 environment ran at about 3,100) and a batch of 64 at least 200,000 env-steps/s; with 4 moving
-obstacles and every noise on, one env at least 50,000 and a batch of 64 at least 200,000; one
-env on a
-256 x 256 street map (hundreds of rectangles, stepped through its near sets) at least 20,000
-steps/s. No MovingAI street map ships with navbench, so the street map is generated here: a
-grid of streets 4-6 cells wide with ragged building fronts, 8 px per cell, converted by the same
-code as ``navbench scenarios from-movingai``.
+obstacles and every noise on, one env at least 50,000 and a batch of 64 at least 200,000; a
+batch of 64 whose resets draw from a pool of maps made and proven ahead of time (as training
+can) at least 1,000,000; one env on a 256 x 256 street map (hundreds of rectangles, stepped
+through its near sets) at least 20,000 steps/s. No MovingAI street map ships with navbench, so
+the street map is generated here: a grid of streets 4-6 cells wide with ragged building
+fronts, 8 px per cell, converted by the same code as ``navbench scenarios from-movingai``.
 
 Usage: ``python benchmarks/env_throughput.py [--seconds 3] [--batch 64]``
 """
@@ -44,6 +44,8 @@ NOISY = {"ray_noise": 2.0, "ray_dropout": 0.05, "motion_noise_step": 0.5, "motio
 MOVING = {**NOISY, "moving_obstacles": 4, "obstacle_speed": 2.0}
 MOVING_SINGLE_TARGET = 50_000
 MOVING_BATCH_TARGET = 200_000
+#: A batch whose resets draw from maps made ahead of time (as training does with a pool).
+POOL_TARGET = 1_000_000
 
 
 def rate(run: Callable[[int], int], seconds: float) -> float:
@@ -202,6 +204,13 @@ def main() -> None:
     )
     report(f"  the same from a pool of {len(pool)} maps", pooled, cartpole_vec, MOVING_BATCH_TARGET)
     print(f"{'    against the static, exact pool':<34} {pooled / pooled_static:5.2f}x")
+    report(
+        f"navbench hard, batch of {args.batch}, resets from a pool of {len(pool)} maps",
+        pooled_static,
+        cartpole_vec,
+        POOL_TARGET,
+    )
+    print(f"{'  against fresh maps on every reset':<34} {pooled_static / batch:5.2f}x")
     street_map = street_scenario()
     street = rate(scenario_runner(street_map), args.seconds)
     report(

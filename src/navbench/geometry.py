@@ -119,6 +119,41 @@ def ray_distance(ox, oy, dx, dy, boxes, n_boxes, width, height, max_range):
     return ray_boxes(ox, oy, dx, dy, boxes, n_boxes, t)
 
 
+@kernel
+def cast_rays(ox, oy, rays, boxes, n_boxes):
+    """Lower each ray's distance to where it enters the nearest of ``boxes``, for a fan of
+    rays from ``(ox, oy)``: :func:`ray_boxes` for every ray at once, to the same numbers.
+
+    ``rays`` is ``(5, R)``: the unit directions' x and y, their reciprocals (0 where a
+    component is 0), and the distances so far, which are lowered in place. The boxes are the
+    outer loop and the rays the inner, with no branch in it, so that the compiler can test
+    several rays at once (SIMD): a ray's slab test is :func:`_slab_reciprocal`'s, written as
+    selections."""
+    dx, dy, inv_x, inv_y, t = rays[0], rays[1], rays[2], rays[3], rays[4]
+    for k in range(n_boxes):
+        x0, y0, x1, y1 = boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3]
+        # A ray parallel to an axis meets the slab everywhere or nowhere.
+        in_x = not (ox < x0 or ox > x1)
+        in_y = not (oy < y0 or oy > y1)
+        for r in range(t.shape[0]):
+            ta = (x0 - ox) * inv_x[r]
+            tb = (x1 - ox) * inv_x[r]
+            near = max(0.0, min(ta, tb))
+            far = min(INF, max(ta, tb))
+            if dx[r] == 0.0:
+                near = 0.0 if in_x else INF
+                far = INF if in_x else -INF
+            ta = (y0 - oy) * inv_y[r]
+            tb = (y1 - oy) * inv_y[r]
+            near_y = max(near, min(ta, tb))
+            far_y = min(far, max(ta, tb))
+            if dy[r] == 0.0:
+                near_y = near if in_y else INF
+                far_y = far if in_y else -INF
+            if near_y <= far_y and near_y < t[r]:
+                t[r] = near_y
+
+
 @numba.njit(cache=True, inline="always")
 def ray_boxes(ox, oy, dx, dy, boxes, n_boxes, t):
     """``t``, or the distance along the unit direction at which the ray enters the nearest of

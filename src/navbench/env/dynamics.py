@@ -36,7 +36,7 @@ from navbench.env.noise import (
     MOVERS,
     scenario_key,
 )
-from navbench.env.observation import aim, clearance_of, observe, observe_row, potential
+from navbench.env.observation import aim, clearance_of, observe, observe_row, potential, ray_table
 from navbench.env.parameters import (
     P_MAX_STEPS,
     W_ALIGNMENT,
@@ -101,6 +101,7 @@ def step_batch(
     velocity,
     seg,
     ends,
+    rays,
 ):
     """Advance every robot (and its moving obstacles) by its action; write observations,
     rewards and terms in place. Step ``s`` of an episode draws noise ``s`` of the robot's key."""
@@ -125,7 +126,7 @@ def step_batch(
         travelled[i] = moved
 
         dist = observe(
-            i, pose, goal, geom, boxes, n_boxes, movers, n_movers, params, obs, keys, counter
+            i, pose, goal, geom, boxes, n_boxes, movers, n_movers, params, obs, keys, counter, rays
         )
         reached = dist <= geom[i, 3]
 
@@ -273,6 +274,8 @@ class RobotBatch:
         # velocity.
         self._segments = np.zeros((max(m, 1), moving.MAX_BOUNCES + 1, 5))
         self._ends = np.zeros((max(m, 1), 3))
+        # The rays' scratch and fixed directions (see navbench.env.observation.observe).
+        self._rays = ray_table(config.n_rays)
 
     def _load_field(self, row: int, scenario: Scenario) -> None:
         field = distance_field(
@@ -332,6 +335,7 @@ class RobotBatch:
             self.potential,
             self.clearances,
             self.keys,
+            self._rays,
         )
 
     def _load_boxes(self, row: int, scenario: Scenario) -> None:
@@ -423,6 +427,7 @@ class RobotBatch:
             self.velocity,
             self._segments,
             self._ends,
+            self._rays,
         )
 
 

@@ -24,16 +24,20 @@ from navbench.env.parameters import (
     P_RANGE,
     P_RAY_NOISE,
 )
-from navbench.geometry import point_box_distance, ray_boxes, ray_distance
+from navbench.geometry import cast_rays, point_box_distance, ray_exit_box
 
 TWO_PI = 2.0 * math.pi
 
 
 @kernel
-def observe(i, pose, goal, geom, boxes, n_boxes, movers, n_movers, params, obs, keys, counter):
+def observe(
+    i, pose, goal, geom, boxes, n_boxes, movers, n_movers, params, obs, keys, counter, rays
+):
     """Write robot ``i``'s observation row: its rays see the rectangles, the walls and the
     moving obstacles, noisy when the configuration says so (draws ``counter`` of the robot's
-    noise key). Returns its distance to the goal."""
+    noise key). ``rays`` is ``(7, R)``: scratch for :func:`navbench.geometry.cast_rays`, then
+    the cosine and sine of each ray's angle to the heading (:func:`ray_table`). Returns its
+    distance to the goal."""
     ray_range = params[P_RANGE]
     x = pose[i, 0]
     y = pose[i, 1]
@@ -55,14 +59,24 @@ def observe(i, pose, goal, geom, boxes, n_boxes, movers, n_movers, params, obs, 
         obs[i, 5] = 0.0
         obs[i, 6] = 0.0
     n_rays = obs.shape[1] - 7
-    spacing = TWO_PI / n_rays
+    ch, sh = math.cos(heading), math.sin(heading)
     for k in range(n_rays):
-        angle = heading + k * spacing
-        c = math.cos(angle)
-        s = math.sin(angle)
-        d = ray_distance(x, y, c, s, boxes[i], n_boxes[i], width, height, ray_range)
-        if n_movers[i] > 0:
-            d = ray_boxes(x, y, c, s, movers[i], n_movers[i], d)
+        # The heading's direction turned by the ray's fixed angle, whose cosine and sine are
+        # rows 5 and 6 (four products where a sine and a cosine per ray cost ten times more).
+        c = ch * rays[5, k] - sh * rays[6, k]
+        s = sh * rays[5, k] + ch * rays[6, k]
+        rays[0, k] = c
+        rays[1, k] = s
+        rays[2, k] = 1.0 / c if c != 0.0 else 0.0  # unused when 0 (see cast_rays)
+        rays[3, k] = 1.0 / s if s != 0.0 else 0.0
+        rays[4, k] = min(ray_exit_box(x, y, c, s, 0.0, 0.0, width, height), ray_range)
+    # The rays' distances to the rectangles, then the moving obstacles: the same numbers as
+    # ray_distance and ray_boxes ray by ray, a few rays at a time.
+    cast_rays(x, y, rays, boxes[i], n_boxes[i])
+    if n_movers[i] > 0:
+        cast_rays(x, y, rays, movers[i], n_movers[i])
+    for k in range(n_rays):
+        d = rays[4, k]
         if params[P_NOISY] != 0.0:
             # Channels: a ray's normal from uniforms 2k and 2k + 1, its dropout from 2R + k.
             if uniform(keys[i], counter, 2 * n_rays + k) < params[P_DROPOUT]:
@@ -71,6 +85,16 @@ def observe(i, pose, goal, geom, boxes, n_boxes, movers, n_movers, params, obs, 
                 d = min(max(d + params[P_RAY_NOISE] * normal(keys[i], counter, k), 0.0), ray_range)
         obs[i, 7 + k] = min(d / ray_range, 1.0)
     return dist
+
+
+def ray_table(n_rays: int) -> np.ndarray:
+    """The ``(7, n_rays)`` array :func:`observe` works in: five rows of scratch, then the
+    cosine and sine of ray ``k``'s angle ``2 pi k / n_rays`` to the heading."""
+    table = np.zeros((7, n_rays))
+    for k in range(n_rays):
+        table[5, k] = math.cos(k * (TWO_PI / n_rays))
+        table[6, k] = math.sin(k * (TWO_PI / n_rays))
+    return table
 
 
 @kernel
@@ -109,12 +133,14 @@ def clearance_of(i, x, y, geom, params, all_boxes, n_all, boxes, n_boxes, anchor
 
 
 @kernel
-def observe_row(i, state, params, obs, fields, potentials, clearances, keys):
+def observe_row(i, state, params, obs, fields, potentials, clearances, keys, rays):
     """Compute robot ``i``'s near set, observation, goal potential and clearance (after a
     reset). ``state`` is the tuple of arrays :meth:`RobotBatch.state` gives."""
     pose, goal, geom, all_boxes, n_all, boxes, n_boxes, anchor, movers, n_movers = state
     refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, True)
-    dist = observe(i, pose, goal, geom, boxes, n_boxes, movers, n_movers, params, obs, keys, 0)
+    dist = observe(
+        i, pose, goal, geom, boxes, n_boxes, movers, n_movers, params, obs, keys, 0, rays
+    )
     potentials[i, 0] = potential(i, dist, pose, fields, params, dist)
     potentials[i, 1] = aim(i, pose, fields, params, 0.0)
     clearances[i] = clearance_of(
