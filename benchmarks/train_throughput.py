@@ -4,8 +4,11 @@ Both use the thesis hyperparameters (4096 steps per rollout over all envs, batch
 10 epochs, separate [128, 128] networks) and one PyTorch thread. The thesis set-up is one
 ``NavigationEnv`` in Stable-Baselines3's ``DummyVecEnv``; navbench's is the compiled
 ``NavigationVecEnv`` with several batch sizes, which is how the default ``n_envs`` was chosen.
-The target is at least 6x the thesis set-up (which ran at about 1,250 steps/s on the reference
-machine; Stable-Baselines3's own ceiling there is roughly 8-10 k).
+The targets are at least 6x the thesis set-up (which ran at about 1,250 steps/s on the reference
+machine) on one thread, and 20,000 steps/s with ``navbench train``'s defaults: 32 envs, the
+rollout on one thread and the update on two (the environments are idle while it runs), resets
+drawn from a pool of maps made ahead of time (``map_pool``) and PyTorch's argument checks of
+the action distributions off. The last line is the same with a fresh map on every reset.
 
 Usage: ``python benchmarks/train_throughput.py [--steps 40960] [--n-envs 8,16,32,64]``
 """
@@ -19,14 +22,20 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
+from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.env.sb3 import NavigationVecEnv
-from navbench.training.config import load_train_config
+from navbench.scenarios import get_profile
+from navbench.training.callbacks import UpdateThreads
+from navbench.training.config import TrainConfig, load_train_config
+from navbench.training.loop import map_pool
 
 TARGET_RATIO = 6.0
+#: navbench train's defaults, in steps per second.
+TARGET = 20_000
 
 
-def steps_per_second(venv: VecEnv, steps: int) -> float:
+def steps_per_second(venv: VecEnv, steps: int, update_threads: int = 1) -> float:
     model = PPO(
         "MlpPolicy",
         venv,
@@ -43,9 +52,10 @@ def steps_per_second(venv: VecEnv, steps: int) -> float:
         device="cpu",
         verbose=0,
     )
-    model.learn(4096)  # warm up: compile the kernels, allocate the buffers
+    threads = UpdateThreads(1, update_threads)
+    model.learn(4096, callback=threads)  # warm up: compile the kernels, allocate the buffers
     start = time.perf_counter()
-    model.learn(steps, reset_num_timesteps=False)
+    model.learn(steps, reset_num_timesteps=False, callback=threads)
     return steps / (time.perf_counter() - start)
 
 
@@ -57,14 +67,29 @@ def main() -> None:
     torch.set_num_threads(1)
     reference = steps_per_second(DummyVecEnv([NavigationEnv]), args.steps)
     print(f"thesis set-up (DummyVecEnv, 1 env): {reference:8,.0f} steps/s (reference)")
-    default = load_train_config("ppo", "hard").n_envs
+    defaults = TrainConfig()
+    n_default = load_train_config("ppo", "hard").n_envs
     for n in (int(v) for v in args.n_envs.split(",")):
         rate = steps_per_second(NavigationVecEnv(n), args.steps)
         verdict = "meets" if rate >= TARGET_RATIO * reference else "MISSES"
-        mark = "  <- navbench train's default" if n == default else ""
         print(
-            f"batched NavigationVecEnv, {n:>3} envs: {rate:8,.0f} steps/s, "
-            f"{rate / reference:4.1f}x ({verdict} the {TARGET_RATIO:g}x target){mark}"
+            f"batched NavigationVecEnv, {n:>3} envs, 1 thread: {rate:8,.0f} steps/s, "
+            f"{rate / reference:4.1f}x ({verdict} the {TARGET_RATIO:g}x target)"
+        )
+    # navbench train's defaults: the update on update_threads, resets from a pool of maps and
+    # no re-validation of the action distributions (as train() sets).
+    torch.distributions.Distribution.set_default_validate_args(False)
+    pool = map_pool(get_profile("hard"), EnvConfig(), defaults.map_pool, 0)
+    for label, venv in (
+        (f"a pool of {defaults.map_pool:,} maps", NavigationVecEnv(n_default, pool=pool)),
+        ("fresh maps", NavigationVecEnv(n_default)),
+    ):
+        rate = steps_per_second(venv, args.steps, defaults.update_threads)
+        verdict = "meets" if rate >= TARGET else "MISSES"
+        print(
+            f"navbench train's default ({n_default} envs, the update on "
+            f"{defaults.update_threads} threads), {label}: {rate:8,.0f} steps/s, "
+            f"{rate / reference:4.1f}x ({verdict} the {TARGET:,} target)"
         )
 
 

@@ -21,9 +21,15 @@ from navbench.registry import load_learned
 from navbench.training.config import load_train_config
 from navbench.training.loop import latest_checkpoint, read_evaluations, train
 
-TINY = ["n_envs=4", "eval_freq=200", "eval_episodes=2", "checkpoint_freq=128"]
+TINY = ["n_envs=4", "eval_freq=200", "eval_episodes=2", "checkpoint_freq=128", "map_pool=20"]
 TINY_HYPER = {
     "ppo": ["hyperparams.n_steps_total=64", "hyperparams.batch_size=32", "hyperparams.n_epochs=1"],
+    "recurrent_ppo": [
+        "hyperparams.n_steps_total=64",
+        "hyperparams.batch_size=32",
+        "hyperparams.n_epochs=1",
+        "hyperparams.lstm_hidden_size=8",
+    ],
     "a2c": ["hyperparams.n_steps_total=32"],
     "dqn": ["hyperparams.learning_starts=50", "hyperparams.buffer_size=1000"],
 }
@@ -57,6 +63,32 @@ def test_the_hard_recipe_is_the_shipped_models_so_one_command_retrains_it():
     }
 
 
+def test_resets_draw_from_a_pool_of_training_maps_made_ahead_of_time():
+    from navbench.env.navigation import TRAIN_SEED_MIN
+    from navbench.training.loop import training_envs
+
+    config = load_train_config(
+        "ppo", "hard", overrides=["map_pool=5", "demonstrations=0", "seed=3"]
+    )
+    venv = training_envs(config, "hard")
+    pools = [group.batch.pool for group in venv.groups]
+    assert [len(p) for p in pools] == [5, 5, 5]
+    assert all(s.seed >= TRAIN_SEED_MIN for p in pools for s in p)
+    assert pools[0] != pools[1]  # each domain its own maps (and its own task)
+    assert {s.start for s in pools[0]} == {pools[0][0].start}  # the fixed task's domain
+    # The pool is a function of the run's seed.
+    again = [g.batch.pool for g in training_envs(config, "hard").groups]
+    assert [s.content_hash for s in again[2]] == [s.content_hash for s in pools[2]]
+    venv.seed(0)
+    venv.reset()
+    hashes = {s.content_hash for p in pools for s in p}
+    for _ in range(300):
+        venv.step(np.random.default_rng(0).integers(3, size=venv.num_envs))
+    assert {s.content_hash for g in venv.groups for s in g.batch.scenarios} <= hashes
+    with pytest.raises(InputError, match="map_pool must be in"):
+        load_train_config("ppo", "hard", overrides=["map_pool=-1"])
+
+
 def test_unknown_keys_and_wrong_types_are_errors_naming_the_key(tmp_path):
     with pytest.raises(InputError, match="unknown key 'learning_rat'"):
         load_train_config("ppo", "hard", overrides=["hyperparams.learning_rat=1"])
@@ -70,7 +102,7 @@ def test_unknown_keys_and_wrong_types_are_errors_naming_the_key(tmp_path):
         load_train_config("sac", "hard")
 
 
-@pytest.mark.parametrize("algo", ["ppo", "a2c", "dqn"])
+@pytest.mark.parametrize("algo", ["ppo", "recurrent_ppo", "a2c", "dqn"])
 def test_each_algorithm_trains_briefly_and_evaluates(algo, tmp_path):
     path = train(tiny_config(algo), tmp_path / algo, progress_bar=False)
     assert path.name == "model.pt"
@@ -90,6 +122,34 @@ def test_each_algorithm_trains_briefly_and_evaluates(algo, tmp_path):
     assert saved["config"]["algo"] == algo and saved["state"]["timesteps"] >= 256
     assert read_evaluations(tmp_path / algo)[0]["difficulty"] == "warmup"
     assert list((tmp_path / algo / "tb").iterdir())  # TensorBoard events were written
+
+
+def test_a_recurrent_policy_clones_the_teacher_and_carries_its_memory_through_an_episode(
+    tmp_path,
+):
+    config = tiny_config("recurrent_ppo", extra=["demonstrations=3", "clone_epochs=2"])
+    path = train(config, tmp_path / "lstm", progress_bar=False)
+    cloned = json.loads((tmp_path / "lstm" / "config.json").read_text())["state"]["cloned"]
+    assert cloned["samples"] > 0 and len(cloned["cross_entropy"]) == 2
+    assert cloned["cross_entropy"][1] < cloned["cross_entropy"][0]  # it learned something
+    policy = load_learned("recurrent_ppo", path)
+    assert policy.recurrent and not load_learned("ppo").recurrent
+    observation = np.random.default_rng(1).uniform(0, 1, 31).astype(np.float32)
+
+    def memories(steps):
+        out = []
+        for step in range(steps):
+            policy.predict(observation, episode_start=np.array([step == 0]))
+            out.append(np.concatenate([np.ravel(m) for m in policy._memory]))
+        return out
+
+    first, again = memories(4), memories(4)
+    # The memory moves from step to step, and a new episode starts it afresh.
+    assert not np.allclose(first[0], first[3])
+    assert all(np.array_equal(a, b) for a, b in zip(first, again))
+    # Through the one episode loop, twice on one scenario: the same episode.
+    runs = [run_episode(policy, load_suite_scenario(), 0, EnvConfig()) for _ in range(2)]
+    assert runs[0].steps == runs[1].steps and runs[0].outcome == runs[1].outcome
 
 
 def load_suite_scenario():

@@ -168,6 +168,11 @@ BUILTIN_METHODS: tuple[MethodSpec, ...] = (
     _sensed("dstar_lite", True, "D* Lite (Koenig and Likhachev 2002) on the grid its rays sensed"),
     MethodSpec("dwa", "online", "the dynamic window approach (Fox et al. 1997), local", _dwa),
     _learned("ppo", "PPO", "a Stable-Baselines3 PPO model (default: the shipped one)"),
+    _learned(
+        "recurrent_ppo",
+        "RecurrentPPO",
+        "an sb3-contrib RecurrentPPO model (an LSTM policy: memory instead of stacked frames)",
+    ),
     _learned("a2c", "A2C", "a Stable-Baselines3 A2C model"),
     _learned("dqn", "DQN", "a Stable-Baselines3 DQN model"),
 )
@@ -294,4 +299,8 @@ def sb3_class(name: str) -> Any:
         raise InputError(f"{name!r} is not a Stable-Baselines3 method; those are {known}")
     import stable_baselines3
 
-    return getattr(stable_baselines3, spec.sb3_class)
+    if hasattr(stable_baselines3, spec.sb3_class):
+        return getattr(stable_baselines3, spec.sb3_class)
+    import sb3_contrib  # the algorithms SB3 keeps apart (RecurrentPPO)
+
+    return getattr(sb3_contrib, spec.sb3_class)

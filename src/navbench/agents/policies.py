@@ -42,7 +42,8 @@ class FrameStack:
 
 class LearnedPolicy:
     """A trained model answering ``predict(obs)`` deterministically (stacking the last
-    ``frames`` observations first when it was trained on a stack)."""
+    ``frames`` observations first when it was trained on a stack, and carrying a recurrent
+    policy's memory from step to step until the next ``episode_start``)."""
 
     def __init__(self, algo: str, model: Any, path: Path | None, frames: int = 1) -> None:
         self.algo = algo
@@ -52,6 +53,9 @@ class LearnedPolicy:
         self.frames = frames
         size = model.observation_space.shape[0] // frames
         self._stack = FrameStack(frames, size) if frames > 1 else None
+        # An SB3 model holds its policy; a weights-only load is the policy itself.
+        self.recurrent = hasattr(getattr(model, "policy", model), "lstm_actor")
+        self._memory: Any = None
 
     def predict(
         self,
@@ -60,10 +64,18 @@ class LearnedPolicy:
         episode_start: Any = None,
         deterministic: bool = True,
     ) -> tuple[Any, Any]:
+        start = episode_start is None or bool(np.asarray(episode_start).any())
         if self._stack is not None:
-            start = episode_start is None or bool(np.asarray(episode_start).any())
             observation = self._stack.push(np.asarray(observation), start)
-        return self.model.predict(observation, deterministic=True)
+        if not self.recurrent:
+            return self.model.predict(observation, deterministic=True)
+        # The LSTM state of the episode so far (the caller's, when it keeps one): SB3 zeroes
+        # it where episode_start is set.
+        memory = state if state is not None else (None if start else self._memory)
+        action, self._memory = self.model.predict(
+            observation, state=memory, episode_start=np.array([start]), deterministic=True
+        )
+        return action, self._memory
 
     def options(self) -> dict[str, Any]:
         digest = hashlib.sha256(self.path.read_bytes()).hexdigest()[:16]

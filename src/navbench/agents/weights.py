@@ -37,18 +37,41 @@ def _classes() -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
     from navbench.agents.features import GoalFrameFeatures
 
     policies = {"ActorCriticPolicy": ActorCriticPolicy, "DQNPolicy": DQNPolicy}
+    try:
+        from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
+    except ImportError:  # sb3-contrib is in the rl extra; without it no LSTM policy loads
+        pass
+    else:
+        policies["RecurrentActorCriticPolicy"] = RecurrentActorCriticPolicy
     activations = {c.__name__: c for c in (nn.Tanh, nn.ReLU, nn.LeakyReLU, nn.ELU, nn.SiLU)}
     extractors = {c.__name__: c for c in (FlattenExtractor, GoalFrameFeatures)}
     return policies, activations, extractors
 
 
 #: Constructor settings kept in a description (the rest only matter for training).
-_KEPT = ("net_arch", "normalize_images", "features_extractor_kwargs")
+_KEPT = (
+    "net_arch",
+    "normalize_images",
+    "features_extractor_kwargs",
+    # A recurrent policy's memory.
+    "lstm_hidden_size",
+    "n_lstm_layers",
+    "shared_lstm",
+    "enable_critic_lstm",
+)
 
 
 def describe(policy: Any, algo: str) -> dict[str, Any]:
     """The description of an SB3 ``policy`` of the learned method ``algo``."""
     params = policy._get_constructor_parameters()
+    if hasattr(policy, "lstm_actor"):
+        # sb3-contrib keeps the memory's settings out of the constructor parameters.
+        params.update(
+            lstm_hidden_size=policy.lstm_actor.hidden_size,
+            n_lstm_layers=policy.lstm_actor.num_layers,
+            shared_lstm=policy.shared_lstm,
+            enable_critic_lstm=policy.enable_critic_lstm,
+        )
     space = policy.observation_space
     return {
         "format": FORMAT,

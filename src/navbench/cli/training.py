@@ -15,12 +15,14 @@ def add_commands(commands: Any) -> None:
     train = commands.add_parser(
         "train",
         help="train a learned policy (Stable-Baselines3) on the batched env",
-        description="Train PPO, A2C or DQN with the hyperparameters of "
+        description="Train PPO, RecurrentPPO, A2C or DQN with the hyperparameters of "
         "navbench/training/hyperparams/<algo>.yaml for the difficulty, overridden by --config "
         "and --set. The run folder keeps the model, checkpoints, evaluations and the resolved "
         "configuration; Ctrl-C saves the model first.",
     )
-    train.add_argument("--algo", default="ppo", help="ppo, a2c or dqn (default: ppo)")
+    train.add_argument(
+        "--algo", default="ppo", help="ppo, recurrent_ppo, a2c or dqn (default: ppo)"
+    )
     train.add_argument("--difficulty", default="hard", help="warmup, medium or hard")
     train.add_argument("--config", type=Path, help="a YAML file in the format of ppo.yaml")
     train.add_argument(

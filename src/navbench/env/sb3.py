@@ -10,7 +10,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from navbench.env.batched import BatchedNavigationEnv
 from navbench.env.config import EnvConfig
-from navbench.scenarios import Profile
+from navbench.scenarios import Profile, Scenario
 
 
 class NavigationVecEnv(VecEnv):
@@ -21,6 +21,7 @@ class NavigationVecEnv(VecEnv):
     sub-environment; an ended episode's info holds ``terminal_observation``,
     ``TimeLimit.truncated``, ``is_success`` and ``outcome``. Per-step reward terms are left out
     of the infos unless ``reward_terms=True``, because building them costs more than the step.
+    With a ``pool`` every reset draws one of its scenarios instead of making a map.
     """
 
     def __init__(
@@ -30,8 +31,9 @@ class NavigationVecEnv(VecEnv):
         config: EnvConfig | None = None,
         profile: Profile | None = None,
         reward_terms: bool = False,
+        pool: Sequence[Scenario] | None = None,
     ) -> None:
-        self.batch = BatchedNavigationEnv(num_envs, difficulty, config, profile)
+        self.batch = BatchedNavigationEnv(num_envs, difficulty, config, profile, pool=pool)
         super().__init__(
             num_envs, self.batch.single_observation_space, self.batch.single_action_space
         )

@@ -151,3 +151,27 @@ class SuiteEvalCallback(BaseCallback):
         writer.writerows(earlier)
         writer.writerow({k: "" if v is None else v for k, v in row.items()})
         write_atomic(path, buffer.getvalue())
+
+
+class UpdateThreads(BaseCallback):
+    """PyTorch's thread count per phase: ``collect`` while a rollout is collected (one small
+    batch at a time, where threads only cost), ``update`` while the policy learns from it
+    (large batches, the environments idle)."""
+
+    def __init__(self, collect: int, update: int) -> None:
+        super().__init__()
+        self.collect = collect
+        self.update = update
+
+    def _on_rollout_start(self) -> None:
+        import torch
+
+        torch.set_num_threads(self.collect)
+
+    def _on_rollout_end(self) -> None:
+        import torch
+
+        torch.set_num_threads(self.update)
+
+    def _on_step(self) -> bool:
+        return True

@@ -50,6 +50,22 @@ class PPOHyperparams:
 
 
 @dataclass(frozen=True)
+class RecurrentPPOHyperparams(PPOHyperparams):
+    """sb3-contrib's RecurrentPPO: PPO with an LSTM between the features and the policy head,
+    so the policy carries a memory of the episode instead of a stack of recent frames."""
+
+    lstm_hidden_size: int = 64
+    """Units of the LSTM (one layer per ``n_lstm_layers``)."""
+    n_lstm_layers: int = 1
+    enable_critic_lstm: bool = False
+    """Give the value network an LSTM of its own (twice the recurrent work); without it the
+    value network sees the features alone, as the MLP's does."""
+    policy_layers: tuple[int, ...] = (128,)
+    """Hidden layers of the policy head after the LSTM."""
+    value_layers: tuple[int, ...] = (128, 128)
+
+
+@dataclass(frozen=True)
 class A2CHyperparams:
     """Stable-Baselines3 A2C."""
 
@@ -88,7 +104,20 @@ class DQNHyperparams:
 
 #: Hyperparameters by Stable-Baselines3 class: a learned method of the registry can be trained
 #: when its class is one of these.
-HYPERPARAMS: dict[str, type] = {"PPO": PPOHyperparams, "A2C": A2CHyperparams, "DQN": DQNHyperparams}
+HYPERPARAMS: dict[str, type] = {
+    "PPO": PPOHyperparams,
+    "RecurrentPPO": RecurrentPPOHyperparams,
+    "A2C": A2CHyperparams,
+    "DQN": DQNHyperparams,
+}
+
+#: The Stable-Baselines3 classes whose policy is recurrent (an LSTM state per episode).
+RECURRENT = frozenset({"RecurrentPPO"})
+
+
+def is_recurrent(algo: str) -> bool:
+    """Whether the learned method ``algo`` keeps a memory (an LSTM state) through an episode."""
+    return get_method(algo).sb3_class in RECURRENT
 
 
 def trainable() -> tuple[str, ...]:
@@ -107,6 +136,10 @@ def hyperparams_class(algo: str) -> type:
     if algo not in trainable():
         raise InputError(f"unknown algorithm {algo!r} to train; known: {', '.join(trainable())}")
     return HYPERPARAMS[get_method(algo).sb3_class]
+
+
+#: The most maps a training pool holds per domain (each is kept in memory).
+MAX_MAP_POOL = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -131,7 +164,7 @@ class TrainConfig:
     """Everything that defines a training run."""
 
     algo: str = "ppo"
-    """``ppo``, ``a2c`` or ``dqn``."""
+    """``ppo``, ``recurrent_ppo``, ``a2c`` or ``dqn``."""
     difficulty: str = "hard"
     """Profile of the training maps (the last stage, with a curriculum)."""
     total_timesteps: int = 1_000_000
@@ -139,7 +172,16 @@ class TrainConfig:
     """Environments in the batched VecEnv."""
     seed: int = 0
     torch_threads: int = 1
-    """PyTorch threads; on 2 cores one thread beats two for these small networks."""
+    """PyTorch threads while collecting a rollout: one observation batch at a time through
+    small networks, where a second thread only costs."""
+    update_threads: int = 2
+    """PyTorch threads while updating the policy, which then runs alone: on 2 cores the
+    update, most of a run's time, is 1.2x faster on two (``benchmarks/train_throughput.py``)."""
+    map_pool: int = 10_000
+    """Maps per domain made and proven before training (seeds drawn as a reset draws them),
+    which resets then draw from; 0 makes a fresh map on every reset. Making a hard map costs
+    about 0.1 ms, a tenth of a rollout early in training, when episodes are short; from a pool
+    a reset costs microseconds. 10,000 maps take about a second to make."""
     eval_freq: int = 50_000
     """Evaluate every this many environment steps (summed over envs)."""
     eval_episodes: int = 50
@@ -182,11 +224,14 @@ class TrainConfig:
             "eval_episodes",
             "checkpoint_freq",
             "torch_threads",
+            "update_threads",
             "clone_epochs",
             "frame_stack",
         ):
             if getattr(self, name) < 1:
                 raise InputError(f"{name} must be at least 1, got {getattr(self, name)}")
+        if not 0 <= self.map_pool <= MAX_MAP_POOL:
+            raise InputError(f"map_pool must be in [0, {MAX_MAP_POOL}], got {self.map_pool}")
         if self.demonstrations < 0:
             raise InputError(f"demonstrations must be at least 0, got {self.demonstrations}")
         with_policy = [n for n in trainable() if _has_policy_network(n)]

@@ -35,11 +35,13 @@ DEMO_SEED_OFFSET = 500_000_000
 
 @dataclass(frozen=True)
 class Demonstrations:
-    """Observations, the teacher's actions there, and the discounted returns that followed."""
+    """Observations, the teacher's actions there, and the discounted returns that followed,
+    episode after episode (``starts`` marks each episode's first sample)."""
 
     observations: np.ndarray
     actions: np.ndarray
     returns: np.ndarray
+    starts: np.ndarray
     episodes: int
     successes: int
 
@@ -52,6 +54,7 @@ class Demonstrations:
             np.concatenate([p.observations for p in parts]),
             np.concatenate([p.actions for p in parts]),
             np.concatenate([p.returns for p in parts]),
+            np.concatenate([p.starts for p in parts]),
             sum(p.episodes for p in parts),
             sum(p.successes for p in parts),
         )
@@ -79,7 +82,7 @@ def collect(
 
     rng = np.random.default_rng(seed)
     env = NavigationEnv(config=config, profile=profile)
-    observations, actions, returns = [], [], []
+    observations, actions, returns, starts = [], [], [], []
     successes = 0
     for _ in range(episodes):
         map_seed = int(rng.integers(TRAIN_SEED_MIN + DEMO_SEED_OFFSET, 2**31 - 1))
@@ -94,6 +97,7 @@ def collect(
             label = teacher.act(env.pose)
             action = int(rng.integers(3)) if rng.random() < noise else label
             observations.append(stack.push(obs, not rewards))
+            starts.append(not rewards)
             actions.append(label)
             obs, reward, terminated, truncated, info = env.step(action)
             rewards.append(reward)
@@ -105,6 +109,7 @@ def collect(
         observations=np.asarray(observations, dtype=np.float32),
         actions=np.asarray(actions, dtype=np.int64),
         returns=np.concatenate(returns).astype(np.float32),
+        starts=np.asarray(starts, dtype=bool),
         episodes=episodes,
         successes=successes,
     )
@@ -152,15 +157,27 @@ def clone(
     obs = torch.as_tensor(demos.observations)
     actions = torch.as_tensor(demos.actions)
     returns = torch.as_tensor(demos.returns)
+    starts = torch.as_tensor(demos.starts, dtype=torch.float32)
     generator = torch.Generator().manual_seed(seed)
+    recurrent = hasattr(policy, "lstm_actor")
+    # A recurrent policy learns from runs of consecutive samples (its memory carried through
+    # them, cleared where an episode starts); a feed-forward one from single samples.
+    length = min(CHUNK, obs.shape[0]) if recurrent else 1
+    chunks = _chunks(obs.shape[0], length)
+    per_batch = max(1, batch_size // length)
     history = []
     policy.set_training_mode(True)
     for _ in range(epochs):
-        order = torch.randperm(obs.shape[0], generator=generator)
+        order = torch.randperm(chunks.shape[0], generator=generator)
         total, batches = 0.0, 0
-        for start in range(0, obs.shape[0], batch_size):
-            index = order[start : start + batch_size]
-            values, log_prob, _ = policy.evaluate_actions(obs[index], actions[index])
+        for first in range(0, chunks.shape[0], per_batch):
+            index = chunks[order[first : first + per_batch]].reshape(-1)
+            if recurrent:
+                values, log_prob = _evaluate_sequences(
+                    policy, obs[index], actions[index], starts[index], length
+                )
+            else:
+                values, log_prob, _ = policy.evaluate_actions(obs[index], actions[index])
             imitation = -log_prob.mean()
             value_loss = torch.nn.functional.mse_loss(values.flatten(), returns[index])
             loss = imitation + 0.5 * value_loss
@@ -172,3 +189,40 @@ def clone(
         history.append(total / batches)
     policy.set_training_mode(False)
     return history
+
+
+#: Samples per run in a recurrent policy's cloning: longer than most turns to make, shorter
+#: than most episodes. A run that starts within an episode starts with an empty memory, as a
+#: recurrent PPO rollout's first step does not (a small difference, for the warm start only).
+CHUNK = 64
+
+
+def _chunks(samples: int, length: int) -> Any:
+    """The sample indices in runs of ``length`` consecutive samples, one run per row (the
+    last samples, fewer than ``length``, left out when ``length`` > 1)."""
+    import torch
+
+    runs = samples // length
+    return torch.arange(runs * length).reshape(runs, length)
+
+
+def _evaluate_sequences(
+    policy: Any, obs: Any, actions: Any, starts: Any, length: int
+) -> tuple[Any, Any]:
+    """A recurrent policy's values and log-probabilities along runs of ``length`` consecutive
+    samples, each from an empty memory (sb3-contrib's layout: the runs one after another)."""
+    import torch
+    from sb3_contrib.common.recurrent.type_aliases import RNNStates
+
+    runs = obs.shape[0] // length
+    starts = starts.clone()
+    starts[::length] = 1.0  # each run begins with an empty memory
+
+    def empty(lstm: Any) -> tuple[Any, Any]:
+        shape = (lstm.num_layers, runs, lstm.hidden_size)
+        return torch.zeros(shape), torch.zeros(shape)
+
+    critic = policy.lstm_critic or policy.lstm_actor
+    states = RNNStates(empty(policy.lstm_actor), empty(critic))
+    values, log_prob, _ = policy.evaluate_actions(obs, actions, states, starts)
+    return values, log_prob

@@ -27,11 +27,15 @@ from typing import Any
 from navbench.agents.weights import export_policy
 from navbench.config import InputError
 from navbench.registry import sb3_class
-from navbench.training.config import TrainConfig
+from navbench.training.config import TrainConfig, is_recurrent
 from navbench.training.state import RunState
 from navbench.training.suites import stage_profile, stages
 
 CHECKPOINT = re.compile(r"model_(\d+)_steps\.zip$")
+#: Tells the stream of a run's map pool from the other streams of its seed.
+POOL_STREAM = 0x9E3779B9
+#: The hyperparameters of a recurrent policy that are its network's, not the algorithm's.
+RECURRENT_SETTINGS = ("lstm_hidden_size", "n_lstm_layers", "enable_critic_lstm")
 
 
 def latest_checkpoint(run_dir: Path) -> Path | None:
@@ -67,6 +71,7 @@ def build_model(config: TrainConfig, venv: Any, run_dir: Path) -> Any:
         "q_layers",
         "features",
         "lr_schedule",
+        *RECURRENT_SETTINGS,
     )
     kwargs = {k: v for k, v in dataclasses.asdict(params).items() if k not in structural}
     kwargs["learning_rate"] = learning_rate(config)
@@ -76,10 +81,12 @@ def build_model(config: TrainConfig, venv: Any, run_dir: Path) -> Any:
             "pi": list(params.policy_layers),
             "vf": list(params.value_layers),
         }
+        policy = "MlpPolicy"
+        if is_recurrent(config.algo):
+            policy = "MlpLstmPolicy"
+            policy_kwargs.update({k: getattr(params, k) for k in RECURRENT_SETTINGS})
         n_steps = max(1, params.n_steps_total // config.n_envs)
-        return cls(
-            "MlpPolicy", venv, n_steps=n_steps, policy_kwargs=policy_kwargs, **kwargs, **common
-        )
+        return cls(policy, venv, n_steps=n_steps, policy_kwargs=policy_kwargs, **kwargs, **common)
     policy_kwargs["net_arch"] = list(params.q_layers)
     return cls("MlpPolicy", venv, policy_kwargs=policy_kwargs, **kwargs, **common)
 
@@ -106,12 +113,13 @@ def learning_rate(config: TrainConfig) -> float | LinearSchedule:
 def make_callbacks(config: TrainConfig, run_dir: Path, state: RunState) -> list[Any]:
     from stable_baselines3.common.callbacks import CheckpointCallback
 
-    from navbench.training.callbacks import SuiteEvalCallback
+    from navbench.training.callbacks import SuiteEvalCallback, UpdateThreads
 
     every = max(1, config.checkpoint_freq // config.n_envs)
     return [
         CheckpointCallback(every, str(run_dir / "checkpoints"), name_prefix="model"),
         SuiteEvalCallback(config, run_dir, state),
+        UpdateThreads(config.torch_threads, config.update_threads),
     ]
 
 
@@ -135,6 +143,9 @@ def train(
     run_dir = Path(run_dir)
     state = _load_state(config, run_dir, resume)
     torch.set_num_threads(config.torch_threads)
+    # PyTorch re-checks a distribution's arguments every time one is built, once a step while
+    # collecting: 8 % of a rollout, for logits the networks cannot make invalid.
+    torch.distributions.Distribution.set_default_validate_args(False)
     difficulty = state.difficulty
     base = training_envs(config, difficulty)
     base.seed(config.seed + state.resumes * 7919)
@@ -156,6 +167,7 @@ def train(
     if config.demonstrations and not resume:
         state.cloned = warm_start(model, config, difficulty)
         state.save(run_dir, config.to_dict())
+    torch.set_num_threads(config.torch_threads)  # the warm start may have used others
     try:
         if remaining > 0:
             model.learn(
@@ -176,11 +188,28 @@ def training_envs(config: TrainConfig, difficulty: str) -> Any:
     """The batched training environments of the stage ``difficulty``: one group per domain."""
     from navbench.env.sb3 import MixedVecEnv, NavigationVecEnv
 
-    groups = [
-        NavigationVecEnv(domain.envs, profile=stage_profile(config, difficulty, domain), config=env)
-        for domain, env in config.domain_envs()
-    ]
+    groups = []
+    for k, (domain, env) in enumerate(config.domain_envs()):
+        profile = stage_profile(config, difficulty, domain)
+        pool = map_pool(profile, env, config.map_pool, config.seed + 7919 * k)
+        groups.append(NavigationVecEnv(domain.envs, profile=profile, config=env, pool=pool))
     return groups[0] if not config.domains else MixedVecEnv(groups)
+
+
+def map_pool(profile: Any, env: Any, count: int, seed: int) -> list[Any] | None:
+    """``count`` training maps of ``profile`` made ahead of time (``None`` for 0): seeds drawn
+    as a reset draws them, from a generator of its own, so a pool is a sample of the maps
+    training would have met."""
+    if count == 0:
+        return None
+    import numpy as np
+
+    from navbench.env.navigation import TRAIN_SEED_MIN
+    from navbench.scenarios import generate_scenario
+
+    rng = np.random.default_rng([seed, POOL_STREAM])
+    seeds = rng.integers(TRAIN_SEED_MIN, 2**31 - 1, count)
+    return [generate_scenario(profile, int(s), env.arena) for s in seeds]
 
 
 def apportion(total: int, weights: list[int]) -> list[int]:
