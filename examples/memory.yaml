@@ -10,6 +10,9 @@
 hard:
   total_timesteps: 2000000
   n_envs: 32
+  # As the comparison ran: one PyTorch thread throughout, a fresh map each reset.
+  update_threads: 1
+  map_pool: 0
   eval_freq: 250000
   eval_episodes: 50
   demonstrations: 2000

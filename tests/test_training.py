@@ -89,6 +89,17 @@ def test_resets_draw_from_a_pool_of_training_maps_made_ahead_of_time():
         load_train_config("ppo", "hard", overrides=["map_pool=-1"])
 
 
+def test_the_memory_comparison_gives_both_networks_one_recipe():
+    path = Path(__file__).parents[1] / "examples" / "memory.yaml"
+    mlp = load_train_config("ppo", "hard", path=path)
+    lstm = load_train_config("recurrent_ppo", "hard", path=path, overrides=["frame_stack=1"])
+    assert (mlp.frame_stack, lstm.frame_stack) == (2, 1)
+    assert mlp.domains == lstm.domains and len(mlp.domains) == 4
+    assert mlp.env == lstm.env and mlp.total_timesteps == lstm.total_timesteps == 2_000_000
+    shared = {k: v for k, v in lstm.to_dict()["hyperparams"].items() if k in mlp.hyperparams}
+    assert shared == {k: mlp.to_dict()["hyperparams"][k] for k in shared}
+
+
 def test_unknown_keys_and_wrong_types_are_errors_naming_the_key(tmp_path):
     with pytest.raises(InputError, match="unknown key 'learning_rat'"):
         load_train_config("ppo", "hard", overrides=["hyperparams.learning_rat=1"])
