@@ -44,6 +44,7 @@ NOT_RUN = {
     "--backend ray": "test_benchmark.py runs a benchmark on Ray",
     "--resume": "test_resume.py interrupts and resumes benchmarks and evaluations",
     "runs/ppo_hard": "reads the output of navbench train (see above)",
+    "runs/memory": "reads the memory comparison's models; test_training.py trains and loads one",
     "runs/sweep": "reads the output of navbench sweep; test_seeds.py aggregates runs' curves",
     "results/seeds": "reads the seeds' evaluations; test_seeds.py runs navbench seeds",
 }
