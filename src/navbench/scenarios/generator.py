@@ -18,14 +18,13 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from navbench.compiled import kernel
 from navbench.config import (
     InputError,
     check_count,
 )
 from navbench.scenarios.model import Arena, Scenario, Suite
 from navbench.scenarios.profiles import Profile, get_profile
-from navbench.scenarios.solvability import PROOF_RESOLUTION, proof, proof_scratch
+from navbench.scenarios.solvability import PROOF_RESOLUTION, path_exists
 
 
 @numba.njit(cache=True, inline="always")
@@ -41,7 +40,7 @@ def _in_band(rng, centre, half_width):
     return centre
 
 
-@kernel
+@numba.njit(cache=True)
 def _place_boxes(
     rng, count, w_lo, w_hi, h_lo, h_hi, margin, width, height, endpoints, endpoint_gap, tries, out
 ):
@@ -121,7 +120,6 @@ def _generate_map(
     """
     count = out.shape[0]
     points = np.empty((2, 2))
-    free, seen, stack = proof_scratch(arena[0], arena[1], cell)  # for every attempt's proof
     for attempt in range(restarts + 1):
         while True:
             points[0, 0] = _in_band(rng, bands[0], bands[2])
@@ -150,10 +148,7 @@ def _generate_map(
         )
         if placed < count:
             continue
-        if proof(
-            free,
-            seen,
-            stack,
+        if path_exists(
             out,
             count,
             arena[0],

@@ -21,13 +21,11 @@ import math
 import numba
 import numpy as np
 
-from navbench.compiled import kernel
-
 #: Side of a grid cell in px.
 PROOF_RESOLUTION = 4.0
 
 
-@kernel
+@numba.njit(cache=True)
 def _inside(n, cell, radius, length):
     """The range ``[lo, hi)`` of the ``n`` cells along an axis of ``length`` px whose every
     point is at least ``radius`` from both walls."""
@@ -40,12 +38,12 @@ def _inside(n, cell, radius, length):
     return lo, hi
 
 
-@kernel
-def _mark_free(free, boxes, n_boxes, width, height, radius, cell):
-    """Fill the boolean grid ``free`` (rows = y) with the cells whose every point is a free
-    centre for the disc."""
-    n_rows, n_cols = free.shape
-    free[:, :] = False
+@numba.njit(cache=True)
+def _free_cells(boxes, n_boxes, width, height, radius, cell):
+    """Boolean grid (rows = y) of cells whose every point is a free centre for the disc."""
+    n_cols = int(width // cell)
+    n_rows = int(height // cell)
+    free = np.zeros((n_rows, n_cols), dtype=np.bool_)
     # The cells at least a radius inside every wall form one block: set it row by row.
     col_lo, col_hi = _inside(n_cols, cell, radius, width)
     for row in range(*_inside(n_rows, cell, radius, height)):
@@ -68,57 +66,31 @@ def _mark_free(free, boxes, n_boxes, width, height, radius, cell):
                 gx = max(bx0 - (x0 + cell), 0.0, x0 - bx1)
                 if gx * gx + gy * gy <= r2:
                     free[row, col] = False
+    return free
 
 
-@numba.njit(cache=True, inline="always")
-def _before(sa, a, sb, b):
-    """Whether move ``a`` (ending ``sa`` from the goal, squared) is pushed before move ``b``:
-    the farther first, and of two as far the earlier."""
-    return sa > sb or (sa == sb and a < b)
-
-
-@numba.njit(cache=True, inline="always")
-def _order_moves(cx, cy, cell):
-    """The four moves (down, up, right, left in rows and columns) from a cell ``(cx, cy)`` px
-    from the goal, farthest from the goal first, packed two bits each (the first lowest): the
-    search pushes them in this order, so it takes the nearest first. A sorting network of
-    four, on numbers only (a kernel allocates nothing)."""
-    s0, s1 = cx * cx + (cy + cell) ** 2, cx * cx + (cy - cell) ** 2
-    s2, s3 = (cx + cell) ** 2 + cy * cy, (cx - cell) ** 2 + cy * cy
-    m0, m1, m2, m3 = 0, 1, 2, 3
-    if not _before(s0, m0, s1, m1):
-        s0, m0, s1, m1 = s1, m1, s0, m0
-    if not _before(s2, m2, s3, m3):
-        s2, m2, s3, m3 = s3, m3, s2, m2
-    if not _before(s0, m0, s2, m2):
-        s0, m0, s2, m2 = s2, m2, s0, m0
-    if not _before(s1, m1, s3, m3):
-        s1, m1, s3, m3 = s3, m3, s1, m1
-    if not _before(s1, m1, s2, m2):
-        s1, m1, s2, m2 = s2, m2, s1, m1
-    return m0 | (m1 << 2) | (m2 << 4) | (m3 << 6)
-
-
-@kernel
-def _reachable(free, seen, stack, cell, start_x, start_y, goal_x, goal_y, goal_radius):
+@numba.njit(cache=True)
+def _reachable(free, cell, start_x, start_y, goal_x, goal_y, goal_radius):
     """Depth-first search from the start's cell to any free cell centred in the goal disc.
 
     Neighbours are pushed so that the one nearest the goal is explored first, which reaches the
     goal after a few hundred cells on open maps; the search is still exhaustive when it must be.
-    ``seen`` (the grid's shape) and ``stack`` (a cell each) are scratch. Returns the number of
-    cells expanded when the goal is reached, or -1 when it is not.
+    Returns the number of cells expanded when the goal is reached, or -1 when it is not.
     """
     n_rows, n_cols = free.shape
     col = int(start_x // cell)
     row = int(start_y // cell)
     if not (0 <= row < n_rows and 0 <= col < n_cols) or not free[row, col]:
         return -1
-    seen[:, :] = False
+    seen = np.zeros((n_rows, n_cols), dtype=np.bool_)
+    stack = np.empty(n_rows * n_cols, dtype=np.int64)
     stack[0] = row * n_cols + col
     seen[row, col] = True
     top = 1
     expanded = 0
     g2 = goal_radius * goal_radius
+    order = np.empty(4, dtype=np.int64)
+    score = np.empty(4)
     moves = ((1, 0), (-1, 0), (0, 1), (0, -1))
     while top > 0:
         top -= 1
@@ -130,9 +102,18 @@ def _reachable(free, seen, stack, cell, start_x, start_y, goal_x, goal_y, goal_r
         cy = (row + 0.5) * cell - goal_y
         if cx * cx + cy * cy <= g2:
             return expanded
-        order = _order_moves(cx, cy, cell)
-        for k in range(4):
-            m = (order >> (2 * k)) & 3
+        for m in range(4):
+            # Squared distance to the goal after the move; the farthest is pushed first, so
+            # the nearest is popped first. Insertion sort: four items, no allocation.
+            nx = cx + moves[m][1] * cell
+            ny = cy + moves[m][0] * cell
+            score[m] = nx * nx + ny * ny
+            order[m] = m
+            j = m
+            while j > 0 and score[order[j - 1]] < score[order[j]]:
+                order[j - 1], order[j] = order[j], order[j - 1]
+                j -= 1
+        for m in order:
             r = row + moves[m][0]
             c = col + moves[m][1]
             if 0 <= r < n_rows and 0 <= c < n_cols and free[r, c] and not seen[r, c]:
@@ -147,54 +128,8 @@ def path_exists(
     boxes, n_boxes, width, height, radius, start_x, start_y, goal_x, goal_y, goal_radius, cell
 ):
     """Compiled core of :func:`proven_solvable`, callable from other compiled code."""
-    free, seen, stack = proof_scratch(width, height, cell)
-    return proof(
-        free,
-        seen,
-        stack,
-        boxes,
-        n_boxes,
-        width,
-        height,
-        radius,
-        start_x,
-        start_y,
-        goal_x,
-        goal_y,
-        goal_radius,
-        cell,
-    )
-
-
-@numba.njit(cache=True)
-def proof_scratch(width, height, cell):
-    """The grids a proof on a ``width`` x ``height`` arena works in: reuse them across the
-    proofs of one arena (allocating them cost as much as the search)."""
-    shape = (int(height // cell), int(width // cell))
-    free = np.zeros(shape, dtype=np.bool_)
-    return free, np.zeros(shape, dtype=np.bool_), np.empty(shape[0] * shape[1], dtype=np.int64)
-
-
-@kernel
-def proof(
-    free,
-    seen,
-    stack,
-    boxes,
-    n_boxes,
-    width,
-    height,
-    radius,
-    start_x,
-    start_y,
-    goal_x,
-    goal_y,
-    goal_radius,
-    cell,
-):
-    """:func:`path_exists` in the scratch grids of :func:`proof_scratch`."""
-    _mark_free(free, boxes, n_boxes, width, height, radius, cell)
-    return _reachable(free, seen, stack, cell, start_x, start_y, goal_x, goal_y, goal_radius) > 0
+    free = _free_cells(boxes, n_boxes, width, height, radius, cell)
+    return _reachable(free, cell, start_x, start_y, goal_x, goal_y, goal_radius) > 0
 
 
 def proven_solvable(
