@@ -100,6 +100,21 @@ def test_the_memory_comparison_gives_both_networks_one_recipe():
     assert shared == {k: mlp.to_dict()["hyperparams"][k] for k in shared}
 
 
+def test_the_shipped_recurrent_model_is_its_recipe_and_runs_with_memory():
+    import hashlib
+
+    models = Path(navbench.__file__).parent / "models"
+    card = json.loads((models / "recurrent_ppo_hard.json").read_text())
+    config = load_train_config("recurrent_ppo", "hard", overrides=["seed=0"])
+    assert config.to_dict() == card["config"]
+    weights = (models / "recurrent_ppo_hard.pt").read_bytes()
+    assert hashlib.sha256(weights).hexdigest() == card["model_sha256"]
+    policy = load_learned("recurrent_ppo")
+    assert policy.recurrent and policy.frames == 1
+    result = run_episode(policy, load_suite_scenario(), 0, EnvConfig())
+    assert result.outcome in {"goal", "collision", "timeout"}
+
+
 def test_unknown_keys_and_wrong_types_are_errors_naming_the_key(tmp_path):
     with pytest.raises(InputError, match="unknown key 'learning_rat'"):
         load_train_config("ppo", "hard", overrides=["hyperparams.learning_rat=1"])
