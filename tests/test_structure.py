@@ -87,6 +87,9 @@ def test_modules_and_functions_stay_small(path):
     assert len(lines) <= 500, f"{path.name} has {len(lines)} lines"
     for node in ast.walk(ast.parse("\n".join(lines))):
         if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
-            compiled = any("njit" in ast.unparse(d) for d in node.decorator_list)
+            # Compiled kernels (numba.njit, or navbench.compiled.kernel) are exempt.
+            compiled = any(
+                "njit" in ast.unparse(d) or ast.unparse(d) == "kernel" for d in node.decorator_list
+            )
             length = node.end_lineno - node.lineno + 1
             assert compiled or length <= 80, f"{node.name} has {length} lines"
