@@ -54,7 +54,7 @@ class LearnedPolicy:
         size = model.observation_space.shape[0] // frames
         self._stack = FrameStack(frames, size) if frames > 1 else None
         # An SB3 model holds its policy; a weights-only load is the policy itself.
-        self.recurrent = hasattr(getattr(model, "policy", model), "lstm_actor")
+        self.recurrent = weights.is_recurrent_policy(getattr(model, "policy", model))
         self._memory: Any = None
 
     def predict(

@@ -61,10 +61,15 @@ _KEPT = (
 )
 
 
+def is_recurrent_policy(policy: Any) -> bool:
+    """Whether an SB3 policy keeps a memory through an episode (sb3-contrib's LSTM policies)."""
+    return hasattr(policy, "lstm_actor")
+
+
 def describe(policy: Any, algo: str) -> dict[str, Any]:
     """The description of an SB3 ``policy`` of the learned method ``algo``."""
     params = policy._get_constructor_parameters()
-    if hasattr(policy, "lstm_actor"):
+    if is_recurrent_policy(policy):
         # sb3-contrib keeps the memory's settings out of the constructor parameters.
         params.update(
             lstm_hidden_size=policy.lstm_actor.hidden_size,

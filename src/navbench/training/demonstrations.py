@@ -152,6 +152,8 @@ def clone(
     cross-entropy."""
     import torch
 
+    from navbench.agents.weights import is_recurrent_policy
+
     policy = model.policy
     optimiser = torch.optim.Adam(policy.parameters(), lr=learning_rate)
     obs = torch.as_tensor(demos.observations)
@@ -159,7 +161,7 @@ def clone(
     returns = torch.as_tensor(demos.returns)
     starts = torch.as_tensor(demos.starts, dtype=torch.float32)
     generator = torch.Generator().manual_seed(seed)
-    recurrent = hasattr(policy, "lstm_actor")
+    recurrent = is_recurrent_policy(policy)
     # A recurrent policy learns from runs of consecutive samples (its memory carried through
     # them, cleared where an episode starts); a feed-forward one from single samples.
     length = min(CHUNK, obs.shape[0]) if recurrent else 1

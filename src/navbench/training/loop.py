@@ -167,7 +167,6 @@ def train(
     if config.demonstrations and not resume:
         state.cloned = warm_start(model, config, difficulty)
         state.save(run_dir, config.to_dict())
-    torch.set_num_threads(config.torch_threads)  # the warm start may have used others
     try:
         if remaining > 0:
             model.learn(
