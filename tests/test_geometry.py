@@ -8,9 +8,11 @@ import pytest
 from helpers import ray_march
 from navbench.geometry import (
     boxes_from_rects,
+    cast_rays,
     disc_clearance,
     disc_travel,
     ray_box_entry,
+    ray_boxes,
     ray_distance,
 )
 
@@ -74,3 +76,28 @@ def test_a_ray_along_a_box_edge_hits_it_as_one_at_an_angle_does():
     assert ray_distance(28.0, 288.0001, 1.0, 0.0, boxes, 1, 768.0, 576.0, 240.0) == 240.0
     up = np.array([[20.0, 100.0, 28.0, 150.0]])  # its right edge is x = 28
     assert ray_distance(28.0, 288.0, 0.0, -1.0, up, 1, 768.0, 576.0, 240.0) == 138.0
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_the_fan_of_rays_cast_together_gives_each_rays_own_numbers(seed):
+    rng = np.random.default_rng(seed)
+    corners = rng.uniform(0, 400, (12, 2))
+    boxes = np.hstack([corners, corners + rng.uniform(5, 80, (12, 2))])
+    # Some rays along the axes, one from a box's edge: the slab test's special cases.
+    angles = np.concatenate([rng.uniform(-math.pi, math.pi, 20), np.arange(4) * math.pi / 2])
+    origins = [tuple(rng.uniform(0, 480, 2)) for _ in range(30)] + [(boxes[0, 0], boxes[0, 3])]
+    for ox, oy in origins:
+        rays = np.zeros((5, angles.size))
+        rays[0], rays[1] = np.cos(angles), np.sin(angles)
+        rays[0, -4:] = [1.0, 0.0, -1.0, 0.0]
+        rays[1, -4:] = [0.0, 1.0, 0.0, -1.0]
+        with np.errstate(divide="ignore"):
+            rays[2] = np.where(rays[0] != 0, 1 / rays[0], 0.0)
+            rays[3] = np.where(rays[1] != 0, 1 / rays[1], 0.0)
+        rays[4] = rng.uniform(50, 600, angles.size)
+        expected = [
+            ray_boxes(ox, oy, rays[0, r], rays[1, r], boxes, len(boxes), rays[4, r])
+            for r in range(angles.size)
+        ]
+        cast_rays(ox, oy, rays, boxes, len(boxes))
+        assert rays[4].tolist() == expected  # exactly, not approximately
