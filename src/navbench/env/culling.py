@@ -44,17 +44,11 @@ def refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor
     anchor[i, 1] = pose[i, 1]
     reach = _near_reach(i, geom, params)
     count = 0
-    # Element by element: a kernel takes no views (a view counts a reference).
     for k in range(n_all[i]):
-        x0, y0, x1, y1 = (
-            all_boxes[i, k, 0],
-            all_boxes[i, k, 1],
-            all_boxes[i, k, 2],
-            all_boxes[i, k, 3],
-        )
-        if point_box_distance(pose[i, 0], pose[i, 1], x0, y0, x1, y1) <= reach:
-            boxes[i, count, 0], boxes[i, count, 1] = x0, y0
-            boxes[i, count, 2], boxes[i, count, 3] = x1, y1
+        b = all_boxes[i, k]
+        if point_box_distance(pose[i, 0], pose[i, 1], b[0], b[1], b[2], b[3]) <= reach:
+            for c in range(4):  # element by element: a kernel cannot assign a whole row
+                boxes[i, count, c] = b[c]
             count += 1
     n_boxes[i] = count
 
