@@ -22,13 +22,11 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
-from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.env.sb3 import NavigationVecEnv
-from navbench.scenarios import get_profile
 from navbench.training.callbacks import UpdateThreads
 from navbench.training.config import TrainConfig, load_train_config
-from navbench.training.loop import map_pool
+from navbench.training.suites import map_pool
 
 TARGET_RATIO = 6.0
 #: navbench train's defaults, in steps per second.
@@ -79,7 +77,7 @@ def main() -> None:
     # navbench train's defaults: the update on update_threads, resets from a pool of maps and
     # no re-validation of the action distributions (as train() sets).
     torch.distributions.Distribution.set_default_validate_args(False)
-    pool = map_pool(get_profile("hard"), EnvConfig(), defaults.map_pool, 0)
+    pool = map_pool(defaults, "hard", 0, None, defaults.env)
     for label, venv in (
         (f"a pool of {defaults.map_pool:,} maps", NavigationVecEnv(n_default, pool=pool)),
         ("fresh maps", NavigationVecEnv(n_default)),

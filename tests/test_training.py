@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -221,6 +222,26 @@ def test_curriculum_promotes_on_a_toy_threshold(tmp_path):
     rows = read_evaluations(tmp_path / "run")
     assert [r["difficulty"] for r in rows][:3] == ["warmup", "medium", "hard"]
     assert rows[0]["promoted"] == "True"
+
+
+def test_a_promotion_fills_the_pool_with_the_next_stages_maps(tmp_path):
+    from navbench.training.callbacks import SuiteEvalCallback
+    from navbench.training.loop import training_envs
+    from navbench.training.state import RunState
+
+    overrides = [*TINY, "curriculum=true", "demonstrations=0", "domains=[]", "map_pool=5"]
+    config = load_train_config("ppo", "hard", overrides=overrides)
+    venv = training_envs(config, "warmup")
+    assert {len(s.obstacles) for s in venv.batch.pool} == {4}  # warmup maps
+    callback = SuiteEvalCallback(config, tmp_path, RunState(stages=["warmup", "medium", "hard"]))
+    # What the callback reads of a model: its environment and its logger.
+    logger = SimpleNamespace(record=lambda *args: None)
+    callback.model = SimpleNamespace(get_env=lambda: venv, logger=logger)
+    callback._promote({"success_rate": 1.0})
+    assert {len(s.obstacles) for s in venv.batch.pool} == {6}  # medium maps, no warmup left
+    venv.seed(0)
+    venv.reset()
+    assert {len(s.obstacles) for s in venv.batch.scenarios} == {6}
 
 
 def test_ctrl_c_saves_the_model_before_exiting(tmp_path):

@@ -18,7 +18,7 @@ from navbench.io import write_atomic
 from navbench.planners.optimal import shortest_path
 from navbench.training.config import TrainConfig
 from navbench.training.state import RunState
-from navbench.training.suites import eval_suite, stage_profile
+from navbench.training.suites import eval_suite, map_pool, stage_profile
 
 EVAL_COLUMNS = (
     "timesteps",
@@ -131,6 +131,9 @@ class SuiteEvalCallback(BaseCallback):
         stage = self.state.stage + 1
         difficulty = self.state.stages[stage]
         self.training_env.set_attr("profile", stage_profile(self.config, difficulty))
+        # A pool holds one stage's maps: the next stage draws from its own.
+        pool = map_pool(self.config, difficulty, 0, None, self.config.env)
+        self.training_env.set_attr("pool", pool)
         self.state.stage = stage
         self.state.promotions.append(
             {"timesteps": self.num_timesteps, "to": difficulty, "success_rate": row["success_rate"]}

@@ -29,11 +29,9 @@ from navbench.config import InputError
 from navbench.registry import sb3_class
 from navbench.training.config import TrainConfig, is_recurrent
 from navbench.training.state import RunState
-from navbench.training.suites import stage_profile, stages
+from navbench.training.suites import map_pool, stage_profile, stages
 
 CHECKPOINT = re.compile(r"model_(\d+)_steps\.zip$")
-#: Tells the stream of a run's map pool from the other streams of its seed.
-POOL_STREAM = 0x9E3779B9
 #: The hyperparameters of a recurrent policy that are its network's, not the algorithm's.
 RECURRENT_SETTINGS = ("lstm_hidden_size", "n_lstm_layers", "enable_critic_lstm")
 
@@ -190,25 +188,9 @@ def training_envs(config: TrainConfig, difficulty: str) -> Any:
     groups = []
     for k, (domain, env) in enumerate(config.domain_envs()):
         profile = stage_profile(config, difficulty, domain)
-        pool = map_pool(profile, env, config.map_pool, config.seed + 7919 * k)
+        pool = map_pool(config, difficulty, k, domain, env)
         groups.append(NavigationVecEnv(domain.envs, profile=profile, config=env, pool=pool))
     return groups[0] if not config.domains else MixedVecEnv(groups)
-
-
-def map_pool(profile: Any, env: Any, count: int, seed: int) -> list[Any] | None:
-    """``count`` training maps of ``profile`` made ahead of time (``None`` for 0): seeds drawn
-    as a reset draws them, from a generator of its own, so a pool is a sample of the maps
-    training would have met."""
-    if count == 0:
-        return None
-    import numpy as np
-
-    from navbench.env.navigation import TRAIN_SEED_MIN
-    from navbench.scenarios import generate_scenario
-
-    rng = np.random.default_rng([seed, POOL_STREAM])
-    seeds = rng.integers(TRAIN_SEED_MIN, 2**31 - 1, count)
-    return [generate_scenario(profile, int(s), env.arena) for s in seeds]
 
 
 def apportion(total: int, weights: list[int]) -> list[int]:

@@ -5,12 +5,18 @@ from __future__ import annotations
 
 import dataclasses
 
-from navbench.scenarios import Profile, Suite, generate_suite, get_profile, with_task
+import numpy as np
+
+from navbench.env.config import EnvConfig
+from navbench.env.navigation import new_scenario
+from navbench.scenarios import Profile, Scenario, Suite, generate_suite, get_profile, with_task
 from navbench.training.config import Domain, TrainConfig
 
 #: Seeds of the held-out evaluation suites: disjoint from test suites (small seeds, like 123)
 #: and from training maps (seeds of at least a million).
 EVAL_SEED = 900_000
+#: Tells the stream of a run's map pools from the other streams of its seed.
+POOL_STREAM = 0x9E3779B9
 
 
 def stages(config: TrainConfig) -> list[str]:
@@ -36,6 +42,20 @@ def stage_profile(config: TrainConfig, difficulty: str, domain: Domain | None = 
             heading_band=config.heading_band,
         )
     return profile
+
+
+def map_pool(
+    config: TrainConfig, difficulty: str, k: int, domain: Domain | None, env: EnvConfig
+) -> tuple[Scenario, ...] | None:
+    """The ``map_pool`` training maps of domain ``k`` on the stage ``difficulty``, made ahead of
+    time (``None`` when the pool is off). Each map is drawn as a reset draws one
+    (:func:`navbench.env.navigation.new_scenario`), from a stream of the run's seed, the domain
+    and the stage, so a pool is a sample of the maps training would have met."""
+    if config.map_pool == 0:
+        return None
+    profile = stage_profile(config, difficulty, domain)
+    rng = np.random.default_rng([config.seed, k, stages(config).index(difficulty), POOL_STREAM])
+    return tuple(new_scenario(profile, env, rng) for _ in range(config.map_pool))
 
 
 def eval_suite(config: TrainConfig, difficulty: str, domain: Domain | None = None) -> Suite:
