@@ -57,6 +57,70 @@ def test_dstar_lite_repairs_to_astars_cost_as_cells_close_and_the_robot_moves():
             )
 
 
+def test_dstar_lite_runs_down_one_path_of_an_open_grid_not_the_band_of_equal_ones():
+    # With the paper's tie-break (the smaller g first) the first search expands every cell of
+    # equal key, the whole band of equally short paths; ours expands the path's own cells.
+    rng = np.random.default_rng(3)
+    free = np.ones((48, 64), dtype=bool)
+    for start, goal in rng.integers(0, free.size, (50, 2)):
+        search = DStarLite(free, int(start), int(goal))
+        cost, expanded = search.replan()
+        expected, *_ = grid_astar(free, start // 64, start % 64, goal // 64, goal % 64, False)
+        assert cost == pytest.approx(expected, rel=1e-6)
+        assert expanded <= len(search.path())
+
+
+def test_dstar_lite_repairs_to_astars_cost_as_cells_open_and_close_anywhere():
+    # Random grids, random goals, the robot moving one to three cells along its path or
+    # jumping, cells closing and opening (moving obstacles clear), checked at every repair.
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        rows, cols = rng.integers(4, 20, 2)
+        free = rng.random((rows, cols)) > rng.random() * 0.4
+        start, goal = (int(c) for c in rng.integers(0, rows * cols, 2))
+        free.ravel()[[start, goal]] = True
+        search = DStarLite(free, start, goal)
+        search.replan()
+        for _ in range(6):
+            path = search.path()
+            if len(path) > 1:
+                step = path[rng.integers(1, min(len(path), 4))]
+                start = int(step[0] * cols + step[1])
+            cells = rng.integers(0, rows * cols, rng.integers(1, 12))
+            cells = cells[(cells != start) & (cells != goal)].astype(np.int64)
+            free.ravel()[cells] = rng.random(len(cells)) < 0.35
+            cost, _, path = search.repair(start, cells)
+            expected, *_ = grid_astar(
+                free, start // cols, start % cols, goal // cols, goal % cols, False
+            )
+            if np.isinf(expected):
+                assert np.isinf(cost) and len(path) == 0
+                continue
+            assert cost == pytest.approx(expected, rel=1e-6)
+            moves = np.abs(np.diff(path, axis=0)).sum(axis=1)
+            assert tuple(path[0]) == divmod(start, cols) and tuple(path[-1]) == divmod(goal, cols)
+            assert free[path[:, 0], path[:, 1]].all()
+            assert (moves == 1).sum() + np.sqrt(2) * (moves == 2).sum() == pytest.approx(expected)
+
+
+def test_dstar_lite_keeps_its_plan_when_only_cells_off_it_close():
+    free = np.ones((20, 30), dtype=bool)
+    search = DStarLite(free, 10 * 30 + 1, 10 * 30 + 28)
+    search.replan()
+    plan = search.path()
+    off = np.array([2 * 30 + 5, 3 * 30 + 5], dtype=np.int64)  # far from the straight row
+    free.ravel()[off] = False
+    assert search.sense(10 * 30 + 3, off) is None  # kept: the plan is still a shortest path
+    on = np.array([10 * 30 + 15], dtype=np.int64)
+    free.ravel()[on] = False
+    cost, _, path = search.sense(10 * 30 + 3, on)  # the plan needs it: repaired
+    expected, *_ = grid_astar(free, 10, 3, 10, 28, False)
+    assert cost == pytest.approx(expected) and cost > 25  # a detour round the closed cell
+    assert tuple(path[0]) == (10, 3) and on[0] not in path[:, 0] * 30 + path[:, 1]
+    assert len(plan) == 28 and search.plan[path[:, 0] * 30 + path[:, 1]].all()
+    assert not search.plan[on].any() and not search.plan[off].any()
+
+
 @pytest.mark.parametrize(
     "fields",
     [
@@ -78,7 +142,7 @@ def test_both_sensed_planners_replan_to_equal_costs_on_the_same_sensed_grid(fiel
             actions = [p.act(env.pose, obs) for p in planners]
             # The plan D* Lite keeps between repairs never crosses a closed cell.
             if planners[1].tracker is not None:
-                assert planners[1].free.ravel()[planners[1].plan_cells].all()
+                assert planners[1].free.ravel()[planners[1].search.plan].all()
             obs, _, terminated, truncated, _ = env.step(actions[0])  # A*'s drives both
             done = terminated or truncated
         # Whenever D* Lite repairs, A* searched again on the same grid: the costs agree.

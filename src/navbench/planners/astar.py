@@ -12,7 +12,8 @@ benchmark; allowed, it needs only its target cell.
 once: the start included, the goal (where the search stops) not. ``collision_checks`` counts the
 occupancy look-ups made while generating successors.
 
-The search itself (:func:`grid_astar`) is numba-compiled, with a binary heap and lazy deletion.
+The search itself (:func:`grid_astar`) is numba-compiled, with a binary heap and lazy deletion;
+:class:`SearchArrays` keeps its arrays between the searches of a planner that replans.
 """
 
 from __future__ import annotations
@@ -30,6 +31,13 @@ from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.scenarios import Scenario
 
 SQRT2 = math.sqrt(2.0)
+#: The heuristic is weighted by 1 + TIE_BREAK: among cells of (nearly) equal f, the one nearer
+#: the goal comes first, so that on open ground A* runs down one of the many equally short
+#: paths instead of widening over all of them (2.6x fewer cells over the sensed planners'
+#: episodes). A path found is longer than the shortest by at most this fraction of it: under
+#: 10^-6 of a cell for a path of a thousand cells, far below the gap between two distinct
+#: costs of such paths (sums of 1 and sqrt(2)).
+TIE_BREAK = 1e-9
 Inflation = Literal["round", "square"]
 
 
@@ -105,20 +113,85 @@ def grid_astar(free, start_row, start_col, goal_row, goal_col, corner_cutting):
     is unreachable), the ``(n, 2)`` row/column path from start to goal, the number of cells
     expanded and the number of occupancy look-ups.
     """
+    n = free.shape[0] * free.shape[1]
+    marks = np.zeros((2, n), dtype=np.int64)
+    return _search(
+        free,
+        start_row,
+        start_col,
+        goal_row,
+        goal_col,
+        corner_cutting,
+        np.empty(n),
+        np.empty(n, dtype=np.int64),
+        marks,
+        1,
+        np.empty(8 * n + 1),
+        np.empty(8 * n + 1, dtype=np.int64),
+    )
+
+
+class SearchArrays:
+    """The arrays of :func:`grid_astar`, kept between the searches of a planner that searches
+    one grid again and again (``astar_replan``): each search starts from scratch, knowing
+    nothing of the last, but without clearing arrays as large as the grid. A cell's ``g`` and
+    parent count only if its mark holds this search's number."""
+
+    def __init__(self, shape: tuple[int, int]) -> None:
+        n = shape[0] * shape[1]
+        self.g = np.empty(n)
+        self.parent = np.empty(n, dtype=np.int64)
+        self.marks = np.zeros((2, n), dtype=np.int64)  # reached, closed: the search's number
+        self.keys = np.empty(8 * n + 1)
+        self.items = np.empty(8 * n + 1, dtype=np.int64)
+        self.searches = 0
+
+    def search(self, free, start_row, start_col, goal_row, goal_col, corner_cutting):
+        """:func:`grid_astar` on ``free`` (of this shape), with these arrays."""
+        self.searches += 1
+        return _search(
+            free,
+            start_row,
+            start_col,
+            goal_row,
+            goal_col,
+            corner_cutting,
+            self.g,
+            self.parent,
+            self.marks,
+            self.searches,
+            self.keys,
+            self.items,
+        )
+
+
+@numba.njit(cache=True)
+def _search(
+    free,
+    start_row,
+    start_col,
+    goal_row,
+    goal_col,
+    corner_cutting,
+    g,
+    parent,
+    marks,
+    number,
+    keys,
+    items,
+):
+    """:func:`grid_astar` in the given arrays: ``g`` and ``parent`` of a cell count once
+    ``marks[0]`` holds ``number`` for it, and it is closed once ``marks[1]`` does."""
     rows, cols = free.shape
-    n = rows * cols
-    g = np.full(n, np.inf)
-    parent = np.full(n, -1, dtype=np.int64)
-    closed = np.zeros(n, dtype=np.bool_)
-    capacity = 8 * n + 1
-    keys = np.empty(capacity)
-    items = np.empty(capacity, dtype=np.int64)
+    reached, closed = marks[0], marks[1]
     start = start_row * cols + start_col
     goal = goal_row * cols + goal_col
     empty_path = np.zeros((0, 2), dtype=np.int64)
     if not free[start_row, start_col] or not free[goal_row, goal_col]:
         return np.inf, empty_path, 0, 2
     g[start] = 0.0
+    parent[start] = -1
+    reached[start] = number
     size = _heap_push(keys, items, 0, 0.0, start)
     expanded = 0
     checks = 0
@@ -126,11 +199,11 @@ def grid_astar(free, start_row, start_col, goal_row, goal_col, corner_cutting):
     dcs = (0, 0, -1, 1, -1, 1, -1, 1)
     while size > 0:
         node, size = _heap_pop(keys, items, size)
-        if closed[node]:
+        if closed[node] == number:
             continue
         if node == goal:
             break
-        closed[node] = True
+        closed[node] = number
         expanded += 1
         row = node // cols
         col = node - row * cols
@@ -153,14 +226,15 @@ def grid_astar(free, start_row, start_col, goal_row, goal_col, corner_cutting):
                 step = 1.0
             nxt = r * cols + c
             candidate = base + step
-            if candidate < g[nxt]:
+            if reached[nxt] != number or candidate < g[nxt]:
+                reached[nxt] = number
                 g[nxt] = candidate
                 parent[nxt] = node
                 dr = abs(r - goal_row)
                 dc = abs(c - goal_col)
                 h = (SQRT2 - 1.0) * min(dr, dc) + max(dr, dc)
-                size = _heap_push(keys, items, size, candidate + h, nxt)
-    if not np.isfinite(g[goal]):
+                size = _heap_push(keys, items, size, candidate + h * (1.0 + TIE_BREAK), nxt)
+    if reached[goal] != number:
         return np.inf, empty_path, expanded, checks
     length = 1
     node = goal

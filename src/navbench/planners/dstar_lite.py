@@ -10,8 +10,10 @@ scratch (:mod:`navbench.planners.sensed`). Moves cost 1 and sqrt(2) (to six deci
 cell, or a diagonal past a blocked cell, is not allowed, exactly as in
 :func:`navbench.planners.astar.grid_astar`, so both find paths of equal cost on one grid.
 
-This is the optimised version of the paper's Figure 4. The priority queue is a binary heap with
-lazy deletion: a cell's current key is kept beside it, and stale entries are skipped.
+This is the optimised version of the paper's Figure 4, with a tie-break of our own (see
+:func:`_key`). The priority queue is an indexed binary heap: every cell knows its place in it,
+so a key is changed or a cell taken out in place (the paper's ``U.Update`` and ``U.Remove``),
+and the heap never holds more than one entry a cell.
 """
 
 from __future__ import annotations
@@ -65,48 +67,118 @@ def _cost(free, ur, uc, vr, vc):
     return UNIT
 
 
+#: Below every tie-break of an overconsistent cell (which is at least 0): see :func:`_key`.
+UNDER = -(2.0**50)
+
+
+@numba.njit(cache=True, inline="always")
+def _key(g, rhs, h, km):
+    """A cell's key: ``min(g, rhs) + h + km`` first, as in the paper, then a tie-break of our
+    own. Among cells of equal first key, an underconsistent cell (``g < rhs``: its ``g`` is
+    stale and too low) comes first, by its ``g`` as in the paper, and an overconsistent cell
+    (``g > rhs``) comes by its distance to the robot, ``h + km``, the nearest first.
+
+    Why: the paper's tie-break, by the smaller ``min(g, rhs)``, makes the search expand every
+    cell of equal first key before it may stop, and on an open grid that is the whole band of
+    equally short paths (279 cells where one path's worth would do). Taking the overconsistent
+    cells nearest the robot first runs one path straight to it, and the robot's own key (``h``
+    is 0 there) then comes before the rest of the band, so the search stops. It stays exact:
+    an overconsistent cell left behind offers no path shorter than the one found (its first
+    key bounds every path through it from below), and an underconsistent cell that could have
+    lowered the robot's cost wrongly has a first key at most the robot's, and is taken first.
+    All terms are whole micro-cells below 2^50, so the keys are exact."""
+    if g < rhs:
+        return g + h + km, g + UNDER
+    return rhs + h + km, h + km
+
+
 @numba.njit(cache=True, inline="always")
 def _less(a1, a2, b1, b2):
     return a1 < b1 or (a1 == b1 and a2 < b2)
 
 
 @kernel
-def _push(heap_k1, heap_k2, heap_cell, size, k1, k2, cell):
-    i = size
-    heap_k1[i], heap_k2[i], heap_cell[i] = k1, k2, cell
-    while i > 0:
-        parent = (i - 1) // 2
-        if _less(heap_k1[i], heap_k2[i], heap_k1[parent], heap_k2[parent]):
-            heap_k1[i], heap_k1[parent] = heap_k1[parent], heap_k1[i]
-            heap_k2[i], heap_k2[parent] = heap_k2[parent], heap_k2[i]
-            heap_cell[i], heap_cell[parent] = heap_cell[parent], heap_cell[i]
-            i = parent
-        else:
-            break
-    return size + 1
+def _swap(heap, where, i, j):
+    for k in range(3):
+        heap[i, k], heap[j, k] = heap[j, k], heap[i, k]
+    where[np.int64(heap[i, 2])] = i
+    where[np.int64(heap[j, 2])] = j
 
 
 @kernel
-def _pop(heap_k1, heap_k2, heap_cell, size):
-    size -= 1
-    heap_k1[0], heap_k2[0], heap_cell[0] = heap_k1[size], heap_k2[size], heap_cell[size]
-    i = 0
+def _sift_up(heap, where, i):
+    while i > 0:
+        parent = (i - 1) // 2
+        if not _less(heap[i, 0], heap[i, 1], heap[parent, 0], heap[parent, 1]):
+            return
+        _swap(heap, where, i, parent)
+        i = parent
+
+
+@kernel
+def _sift_down(heap, where, i, size):
     while True:
         left, right, best = 2 * i + 1, 2 * i + 2, i
-        if left < size and _less(heap_k1[left], heap_k2[left], heap_k1[best], heap_k2[best]):
+        if left < size and _less(heap[left, 0], heap[left, 1], heap[best, 0], heap[best, 1]):
             best = left
-        if right < size and _less(heap_k1[right], heap_k2[right], heap_k1[best], heap_k2[best]):
+        if right < size and _less(heap[right, 0], heap[right, 1], heap[best, 0], heap[best, 1]):
             best = right
         if best == i:
-            return size
-        heap_k1[i], heap_k1[best] = heap_k1[best], heap_k1[i]
-        heap_k2[i], heap_k2[best] = heap_k2[best], heap_k2[i]
-        heap_cell[i], heap_cell[best] = heap_cell[best], heap_cell[i]
+            return
+        _swap(heap, where, i, best)
         i = best
 
 
+@kernel
+def _set_key(heap, where, state, cell, k1, k2):
+    """Queue ``cell`` with the key ``(k1, k2)``, or move it there if it is queued. The heap is
+    its first ``state[0]`` rows, one a cell (two keys and the cell, so that each level of a
+    sift reads one cache line); ``where`` is each cell's row, -1 when it is not queued."""
+    i = where[cell]
+    if i < 0:
+        i = state[0]
+        state[0] += 1
+        heap[i, 0], heap[i, 1], heap[i, 2] = k1, k2, cell
+        where[cell] = i
+        _sift_up(heap, where, i)
+    else:
+        up = _less(k1, k2, heap[i, 0], heap[i, 1])
+        heap[i, 0], heap[i, 1] = k1, k2
+        if up:
+            _sift_up(heap, where, i)
+        else:
+            _sift_down(heap, where, i, state[0])
+
+
+@kernel
+def _remove(heap, where, state, cell):
+    """Take ``cell`` out of the queue, if it is in it."""
+    i = where[cell]
+    if i < 0:
+        return
+    where[cell] = -1
+    last = state[0] - 1
+    state[0] = last
+    if i == last:
+        return
+    for k in range(3):
+        heap[i, k] = heap[last, k]
+    where[np.int64(heap[i, 2])] = i
+    parent = (i - 1) // 2
+    if i > 0 and _less(heap[i, 0], heap[i, 1], heap[parent, 0], heap[parent, 1]):
+        _sift_up(heap, where, i)
+    else:
+        _sift_down(heap, where, i, last)
+
+
 class DStarLite:
-    """The search state of D* Lite toward one goal cell on a grid of ``free`` cells."""
+    """The search state of D* Lite toward one goal cell on a grid of ``free`` cells.
+
+    :meth:`sense` is the entry point of a robot that senses as it goes: it takes in each
+    step's changed cells and repairs only when they can change the shortest path (one of them
+    opened, or one that the plan's moves need closed); the rest wait, in the search's own
+    buffer, for the next repair. The test is one small compiled call, and a repair a second.
+    """
 
     def __init__(self, free: np.ndarray, start: int, goal: int) -> None:
         self.free = free
@@ -114,46 +186,58 @@ class DStarLite:
         n = self.rows * self.cols
         self.g = np.full(n, np.inf)
         self.rhs = np.full(n, np.inf)
-        self.key1 = np.full(n, np.inf)  # the key a cell is queued with (inf: not queued)
-        self.key2 = np.full(n, np.inf)
-        capacity = 16 * n + 16
-        self.heap_k1 = np.empty(capacity)
-        self.heap_k2 = np.empty(capacity)
-        self.heap_cell = np.empty(capacity, dtype=np.int64)
-        self.state = np.array([0, start, start, goal], dtype=np.int64)  # size, start, last, goal
+        self.heap = np.empty((n, 3))  # the queue: see _set_key
+        self.where = np.full(n, -1, dtype=np.int64)
+        # size, start, last start, goal, changes waiting, path length
+        self.state = np.array([0, start, start, goal, 0, 0], dtype=np.int64)
         self.km = np.zeros(1)
         self._seen = np.zeros(n, dtype=np.bool_)  # scratch of the repair, kept all False
+        #: The last repair's path (row/column cells, ``state[5]`` of them) and the cells its
+        #: moves need free (its own, and the two a diagonal passes between).
+        self.path_cells = np.empty((n, 2), dtype=np.int64)
+        self.plan = np.zeros(n, dtype=np.bool_)
+        self._waiting = np.empty(n, dtype=np.int64)  # changed cells not yet taken in
+        self._is_waiting = np.zeros(n, dtype=np.bool_)
         self.rhs[goal] = 0.0
-        self._queue(goal)
+        h = _h(start, goal, self.cols)
+        k1, k2 = _key(self.g[goal], self.rhs[goal], h, 0.0)
+        _set_key(self.heap, self.where, self.state, goal, k1, k2)
 
-    def _queue(self, cell: int) -> None:
-        k2 = min(self.g[cell], self.rhs[cell])
-        k1 = k2 + _h(self.state[1], cell, self.cols) + self.km[0]
-        self.key1[cell], self.key2[cell] = k1, k2
-        self.state[0] = _push(
-            self.heap_k1, self.heap_k2, self.heap_cell, self.state[0], k1, k2, cell
-        )
+    def sense(
+        self, start: int, changed: np.ndarray, force: bool = False
+    ) -> tuple[float, int, np.ndarray] | None:
+        """Take in the ``changed`` cells, and if they can change the shortest path (or if
+        ``force``), move to ``start`` and repair: the cost in cell sides, the cells expanded
+        and the path's row/column cells. ``None`` when the plan in hand stands.
 
-    def repair(self, start: int, changed: np.ndarray) -> tuple[float, int, np.ndarray]:
-        """Move to ``start``, take in the ``changed`` cells and replan, in one compiled call:
-        the cost in cell sides, the cells expanded and the path's row/column cells."""
-        cost, expanded, path = _repair(
+        The test is a compiled call of its own, apart from the repair's, as most steps end
+        there and a call's cost grows with its arguments."""
+        matters = _take(self.free, changed, self.plan, self._waiting, self._is_waiting, self.state)
+        if not (matters or force):
+            return None
+        cost, expanded, length = _repair(
             self.free,
-            changed,
             start,
             self.g,
             self.rhs,
-            self.key1,
-            self.key2,
-            self.heap_k1,
-            self.heap_k2,
-            self.heap_cell,
+            self.heap,
+            self.where,
             self.state,
             self.km,
-            self.cols,
             self._seen,
+            self.path_cells,
+            self.plan,
+            self._waiting,
+            self._is_waiting,
         )
-        return cost / UNIT, int(expanded), path
+        return cost / UNIT, int(expanded), self.path_cells[:length].copy()
+
+    def repair(self, start: int, changed: np.ndarray) -> tuple[float, int, np.ndarray]:
+        """Move to ``start``, take in the ``changed`` cells and replan: the cost in cell sides,
+        the cells expanded and the path's row/column cells."""
+        repaired = self.sense(start, changed, force=True)
+        assert repaired is not None  # a forced repair always runs
+        return repaired
 
     def replan(self) -> tuple[float, int]:
         """Search (or repair the search) from where the robot is; the cost in cell sides and
@@ -162,23 +246,21 @@ class DStarLite:
         return cost, expanded
 
     def path(self) -> np.ndarray:
-        """The ``(n, 2)`` row/column cells of the shortest path from the start to the goal."""
-        return _extract(self.free, self.g, self.state[1], self.state[3], self.cols)
+        """The ``(n, 2)`` row/column cells of the last repair's shortest path."""
+        return self.path_cells[: self.state[5]].copy()
 
 
 @kernel
-def _update_vertex(cell, r, c, sr, sc, g, rhs, key1, key2, hk1, hk2, hc, state, km):
+def _update_vertex(cell, r, c, sr, sc, g, rhs, heap, where, state, km):
     """Queue the cell at ``(r, c)`` with its key if it is inconsistent (the robot at
     ``(sr, sc)``), or take it out of the queue if it is consistent."""
     if g[cell] != rhs[cell]:
-        k2 = min(g[cell], rhs[cell])
-        k1 = k2 + _h_rc(sr, sc, r, c) + km
-        if key1[cell] != k1 or key2[cell] != k2:
-            key1[cell], key2[cell] = k1, k2
-            state[0] = _push(hk1, hk2, hc, state[0], k1, k2, cell)
+        k1, k2 = _key(g[cell], rhs[cell], _h_rc(sr, sc, r, c), km)
+        i = where[cell]
+        if i < 0 or heap[i, 0] != k1 or heap[i, 1] != k2:
+            _set_key(heap, where, state, cell, k1, k2)
     else:
-        key1[cell] = np.inf  # out of the queue: its heap entries are stale
-        key2[cell] = np.inf
+        _remove(heap, where, state, cell)
 
 
 @kernel
@@ -193,7 +275,7 @@ def _best_successor(free, r, c, g, cols, rows):
 
 
 @kernel
-def _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols, seen):
+def _update_cells(free, changed, g, rhs, heap, where, state, km, cols, seen):
     rows = free.shape[0]
     goal = state[3]
     sr, sc = state[1] // cols, state[1] % cols
@@ -212,11 +294,12 @@ def _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, co
                         continue
                     seen[u] = True
                     touched += 1
-                    if u != goal:
-                        rhs[u] = _best_successor(free, nr, nc, g, cols, rows)
-                    _update_vertex(
-                        u, nr, nc, sr, sc, g, rhs, key1, key2, hk1, hk2, hc, state, km[0]
-                    )
+                    if u == goal:
+                        continue
+                    best = _best_successor(free, nr, nc, g, cols, rows)
+                    if best != rhs[u]:  # else nothing of it changed (see the search)
+                        rhs[u] = best
+                        _update_vertex(u, nr, nc, sr, sc, g, rhs, heap, where, state, km[0])
     if touched:
         for v in changed:
             r, c = v // cols, v % cols
@@ -226,7 +309,7 @@ def _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, co
 
 
 @kernel
-def _compute_shortest_path(free, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols):
+def _compute_shortest_path(free, g, rhs, heap, where, state, km, cols):
     rows = free.shape[0]
     start, goal = state[1], state[3]
     # Keys are computed from rows and columns: integer division is what they would otherwise
@@ -235,36 +318,30 @@ def _compute_shortest_path(free, g, rhs, key1, key2, hk1, hk2, hc, state, km, co
     offset = km[0]
     expanded = 0
     while state[0] > 0:
-        k1, k2, u = hk1[0], hk2[0], hc[0]
-        if key1[u] != k1 or key2[u] != k2:
-            state[0] = _pop(hk1, hk2, hc, state[0])  # a stale entry
-            continue
-        s2 = min(g[start], rhs[start])
-        if not (_less(k1, k2, s2 + offset, s2) or rhs[start] > g[start]):
+        k1, k2, u = heap[0, 0], heap[0, 1], np.int64(heap[0, 2])
+        # The robot's key (h is 0 there); while it is underconsistent the search goes on.
+        if not (_less(k1, k2, min(g[start], rhs[start]) + offset, offset) or rhs[start] > g[start]):
             break
         r, c = u // cols, u % cols
-        new2 = min(g[u], rhs[u])
-        new1 = new2 + _h_rc(sr, sc, r, c) + offset
+        new1, new2 = _key(g[u], rhs[u], _h_rc(sr, sc, r, c), offset)
         if _less(k1, k2, new1, new2):
-            key1[u], key2[u] = new1, new2
-            state[0] = _pop(hk1, hk2, hc, state[0])
-            state[0] = _push(hk1, hk2, hc, state[0], new1, new2, u)
+            _set_key(heap, where, state, u, new1, new2)  # queued before the robot moved
             continue
-        state[0] = _pop(hk1, hk2, hc, state[0])
-        key1[u] = np.inf
-        key2[u] = np.inf
         expanded += 1
         if g[u] > rhs[u]:
             g[u] = rhs[u]
+            _remove(heap, where, state, u)
             for m in range(8):
                 nr, nc = r + _DR[m], c + _DC[m]
                 if 0 <= nr < rows and 0 <= nc < cols:
                     s = nr * cols + nc
-                    if s != goal:
-                        rhs[s] = min(rhs[s], _cost(free, nr, nc, r, c) + g[u])
-                    _update_vertex(
-                        s, nr, nc, sr, sc, g, rhs, key1, key2, hk1, hk2, hc, state, offset
-                    )
+                    through = _cost(free, nr, nc, r, c) + g[u]
+                    # A neighbour whose rhs this does not lower is left as it is: its queued
+                    # key, if any, is still a lower bound of its key (the paper would refresh
+                    # it, at the cost of a sift, for nothing).
+                    if s != goal and through < rhs[s]:
+                        rhs[s] = through
+                        _update_vertex(s, nr, nc, sr, sc, g, rhs, heap, where, state, offset)
         else:
             g_old = g[u]
             g[u] = np.inf
@@ -279,27 +356,65 @@ def _compute_shortest_path(free, g, rhs, key1, key2, hk1, hk2, hc, state, km, co
                 cost = 0.0 if s == u else _cost(free, nr, nc, r, c)
                 if s != goal and (s == u or rhs[s] == cost + g_old):
                     rhs[s] = _best_successor(free, nr, nc, g, cols, rows)
-                _update_vertex(s, nr, nc, sr, sc, g, rhs, key1, key2, hk1, hk2, hc, state, offset)
+                elif s != u:
+                    continue  # its rhs did not rest on u: nothing of it changed
+                _update_vertex(s, nr, nc, sr, sc, g, rhs, heap, where, state, offset)
     return expanded
 
 
-@numba.njit(cache=True)
-def _repair(free, changed, start, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols, seen):
+@kernel
+def _take(free, changed, plan, waiting, is_waiting, state):
+    """Keep the ``changed`` cells for the next repair (each once); whether one of them can
+    change the shortest path: it opened (a way may have got cheaper) or the plan needs it."""
+    cols = free.shape[1]
+    matters = False
+    for cell in changed:
+        if free[cell // cols, cell % cols] or plan[cell]:
+            matters = True
+        if not is_waiting[cell]:
+            is_waiting[cell] = True
+            waiting[state[4]] = cell
+            state[4] += 1
+    return matters
+
+
+@kernel
+def _repair(free, start, g, rhs, heap, where, state, km, seen, path, plan, waiting, is_waiting):
+    """Move to ``start``, take in the waiting changes and repair; the cost, the cells
+    expanded and the path's length."""
+    cols = free.shape[1]
+    count = state[4]
     km[0] += _h(state[2], start, cols)
     state[1] = start
     state[2] = start
-    _update_cells(free, changed, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols, seen)
-    expanded = _compute_shortest_path(free, g, rhs, key1, key2, hk1, hk2, hc, state, km, cols)
+    _update_cells(free, waiting[:count], g, rhs, heap, where, state, km, cols, seen)
+    for k in range(count):
+        is_waiting[waiting[k]] = False
+    state[4] = 0
+    expanded = _compute_shortest_path(free, g, rhs, heap, where, state, km, cols)
+    _mark(plan, path, state[5], cols, False)
     cost = rhs[start]
-    if not np.isfinite(cost):
-        return cost, expanded, np.zeros((0, 2), dtype=np.int64)
-    return cost, expanded, _extract(free, g, start, state[3], cols)
+    state[5] = _extract(free, g, start, state[3], cols, path) if np.isfinite(cost) else 0
+    _mark(plan, path, state[5], cols, True)
+    return cost, expanded, state[5]
 
 
-@numba.njit(cache=True)
-def _extract(free, g, start, goal, cols):
+@kernel
+def _mark(plan, path, length, cols, value):
+    """Set the cells the moves of the first ``length`` cells of ``path`` need free to
+    ``value``: each cell, and for a diagonal the two cells it passes between."""
+    for k in range(length):
+        plan[path[k, 0] * cols + path[k, 1]] = value
+        if k + 1 < length:
+            plan[path[k, 0] * cols + path[k + 1, 1]] = value
+            plan[path[k + 1, 0] * cols + path[k, 1]] = value
+
+
+@kernel
+def _extract(free, g, start, goal, cols, out):
+    """Write the shortest path's row/column cells from ``start`` into ``out``; their number
+    (0 if there is none). The buffer is the search's own: a repair allocates nothing."""
     rows = free.shape[0]
-    out = np.empty((rows * cols, 2), dtype=np.int64)
     r, c = start // cols, start % cols
     out[0, 0], out[0, 1] = r, c
     length = 1
@@ -313,8 +428,8 @@ def _extract(free, g, start, goal, cols):
                 if cost < best_cost:
                     best_r, best_c, best_cost = nr, nc, cost
         if best_r < 0 or not np.isfinite(best_cost):
-            return out[:0]
+            return 0
         r, c = best_r, best_c
         out[length, 0], out[length, 1] = r, c
         length += 1
-    return out[:length].copy()
+    return length

@@ -34,9 +34,8 @@ from typing import Any
 
 import numpy as np
 
-from navbench.compiled import kernel
 from navbench.env.config import EnvConfig
-from navbench.planners.astar import grid_astar, occupancy_grid
+from navbench.planners.astar import SearchArrays, occupancy_grid
 from navbench.planners.dstar_lite import DStarLite
 from navbench.planners.tracker import PathTracker
 from navbench.scenarios import Scenario
@@ -195,9 +194,11 @@ class SensedPlanner:
         self.goal = self.grid.cell(*scenario.goal)
         self.start = self.grid.cell(*scenario.start)
         self.free = ~self.grid.blocked
-        self.free.ravel()[self.start] = True
+        self.free_flat = self.free.ravel()  # a view: the grid updates it in place
+        self.free_flat[self.start] = True
         self.exact_rays = config.ray_noise == 0 and config.ray_dropout == 0
         self.search = DStarLite(self.free, self.start, self.goal) if self.incremental else None
+        self.arrays = None if self.incremental else SearchArrays(self.free.shape)
         self.tracker: PathTracker | None = None
         self.nodes_expanded = 0
         self.replans = 0
@@ -206,9 +207,6 @@ class SensedPlanner:
         #: The decision (step) of each entry of ``costs``.
         self.cost_steps: list[int] = []
         self.decisions = 0
-        # D* Lite's changes not yet taken in, and the plan's cells (see _replan).
-        self.pending: list[np.ndarray] = []
-        self.plan_cells = np.zeros(self.free.size, dtype=bool)
 
     def act(self, pose: tuple[float, float, float], observation: np.ndarray) -> int:
         """Sense, replan when the grid changed (from the robot's cell), and take the
@@ -227,7 +225,7 @@ class SensedPlanner:
             changed = np.concatenate([changed, moved]) if moved else changed
             self.start = cell
         self.free[...] = ~self.grid.blocked  # in place: D* Lite searches this very array
-        self.free.ravel()[cell] = True
+        self.free_flat[cell] = True
         if self.tracker is None or changed.size:
             self._replan(changed.astype(np.int64))
         if self.tracker is None:
@@ -251,19 +249,15 @@ class SensedPlanner:
         started = time.perf_counter()
         cols = self.grid.cols
         if self.search is not None:
-            if self.tracker is not None and not self._touches_plan(changed):
-                # Only cells off the plan closed: the plan is still a shortest path (nothing
-                # got cheaper), so D* Lite keeps it and takes the changes in at its next repair.
-                self.pending.append(changed)
+            # D* Lite decides itself whether the changes can matter; if not, it keeps the plan
+            # (still a shortest path: nothing got cheaper) and takes them in at its next repair.
+            repair = self.search.sense(self.start, changed, force=self.tracker is None)
+            if repair is None:
                 self.planning_time_s += time.perf_counter() - started
                 return
-            self.pending.append(changed)
-            # A cell changed twice is repaired once (the repair marks what it has seen).
-            pending = self.pending[0] if len(self.pending) == 1 else np.concatenate(self.pending)
-            cost, expanded, cells = self.search.repair(self.start, pending)
-            self.pending = []
+            cost, expanded, cells = repair
         else:
-            cost, path, expanded, _ = grid_astar(
+            cost, path, expanded, _ = self.arrays.search(
                 self.free,
                 self.start // cols,
                 self.start % cols,
@@ -280,27 +274,12 @@ class SensedPlanner:
         if not math.isfinite(cost) or len(cells) == 0:
             self.tracker = None
             return
-        self._mark_plan(cells)
         centres = (cells[:, ::-1] + 0.5) * self.resolution
         here = self.grid.xs[self.start % cols], self.grid.ys[self.start // cols]
         waypoints = [tuple(map(float, here)), *(tuple(map(float, p)) for p in centres[1:])]
         self.tracker = PathTracker(
             waypoints, self.scenario, self.config, obstacles=self.grid.shield()
         )
-
-    def _mark_plan(self, cells: np.ndarray) -> None:
-        """Remember the cells the plan's moves need free: its own, and for a diagonal move the
-        two cells it passes between."""
-        mask = np.zeros_like(self.free)
-        mask[cells[:, 0], cells[:, 1]] = True
-        mask[cells[:-1, 0], cells[1:, 1]] = True
-        mask[cells[1:, 0], cells[:-1, 1]] = True
-        self.plan_cells = mask.ravel()
-
-    def _touches_plan(self, changed: np.ndarray) -> bool:
-        """Whether the changed cells can change the shortest path: one of them opened (a way
-        may have got cheaper), or one that the plan's moves need closed."""
-        return _touches(self.free.ravel(), self.plan_cells, changed)
 
     def statistics(self) -> dict[str, Any]:
         """The episode's planning effort."""
@@ -309,13 +288,3 @@ class SensedPlanner:
             "replans": self.replans,
             "planning_time_s": self.planning_time_s,
         }
-
-
-@kernel
-def _touches(free, plan_cells, changed):
-    """Whether any ``changed`` cell is ``free`` now or among the ``plan_cells`` (compiled: it
-    runs at every change of the grid, and numpy's fancy indexing cost ten times as much)."""
-    for cell in changed:  # noqa: SIM110 (Numba compiles no generator expression)
-        if free[cell] or plan_cells[cell]:
-            return True
-    return False
