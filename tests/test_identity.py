@@ -89,3 +89,24 @@ def test_evaluation_labels_are_checked():
     assert Evaluation(("astar",), suite, labels=("astar",)).run_id() == (
         Evaluation(("astar",), suite).run_id()
     )
+
+
+def test_the_shipped_model_is_named_the_same_wherever_navbench_is_installed(tmp_path):
+    # Its absolute path would make the rows' config_hash and the run id differ between two
+    # checkouts of one commit; the package-relative name and the content hash do not.
+    import shutil
+
+    from navbench.agents.policies import model_name, shipped_model
+    from navbench.registry import MethodOptions, make_method
+
+    options = make_method("ppo", MethodOptions()).options()
+    assert options["model"] == "navbench/models/ppo_hard.pt"
+    assert str(shipped_model("ppo").parent) not in str(options)
+    # The report still finds the card beside it from that name.
+    from navbench.report.html import policy_training
+
+    training = policy_training({"run": {"algorithms": {"ppo": options}}})
+    assert training[options["model"]]["trained_with"].startswith("navbench train")
+    copy = tmp_path / "ppo_hard.pt"
+    shutil.copy(shipped_model("ppo"), copy)
+    assert model_name(copy) == str(copy)

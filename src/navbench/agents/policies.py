@@ -23,6 +23,25 @@ def shipped_model(algo: str = "ppo") -> Path:
     return Path(str(resources.files("navbench") / "models" / f"{algo}_hard{weights.SUFFIX}"))
 
 
+def model_name(path: Path) -> str:
+    """How rows and configuration hashes name a model file: a shipped one by its place in the
+    package, the same wherever navbench is installed (so that two checkouts give the same
+    rows), any other by its path."""
+    shipped = Path(str(resources.files("navbench") / "models")).resolve()
+    try:
+        return f"navbench/models/{Path(path).resolve().relative_to(shipped).as_posix()}"
+    except ValueError:
+        return str(path)
+
+
+def model_file(name: str) -> Path:
+    """The file a model's name in the rows stands for (see :func:`model_name`)."""
+    prefix = "navbench/models/"
+    if name.startswith(prefix):
+        return Path(str(resources.files("navbench") / "models")) / name[len(prefix) :]
+    return Path(name)
+
+
 class FrameStack:
     """The last ``frames`` observations side by side, oldest first, zeros before the episode's
     first: exactly what SB3's ``VecFrameStack`` feeds a model during training."""
@@ -79,7 +98,7 @@ class LearnedPolicy:
 
     def options(self) -> dict[str, Any]:
         digest = hashlib.sha256(self.path.read_bytes()).hexdigest()[:16]
-        return {"model": str(self.path), "model_sha256": digest}
+        return {"model": model_name(self.path), "model_sha256": digest}
 
 
 def load_policy(

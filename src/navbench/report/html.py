@@ -226,6 +226,8 @@ def _benchmark_machine(path: Path) -> dict[str, Any] | None:
 def policy_training(runs: Mapping[str, Any]) -> dict[str, Any]:
     """The training recipe of every model the runs evaluated, from its card: the command, the
     training configuration and what training had that testing does not."""
+    from navbench.agents.policies import model_file  # the rows name a shipped model by its place
+
     out: dict[str, Any] = {}
     for run in runs.values():
         if not isinstance(run, Mapping):
@@ -234,7 +236,7 @@ def policy_training(runs: Mapping[str, Any]) -> dict[str, Any]:
             model = options.get("model") if isinstance(options, Mapping) else None
             if not isinstance(model, str) or model in out:
                 continue
-            card = card_of(Path(model))
+            card = card_of(model_file(model))
             out[model] = (
                 {"card": "none beside the model"}
                 if card is None
