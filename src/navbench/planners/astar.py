@@ -105,7 +105,6 @@ def _heap_pop(keys, items, size):
     return item, size
 
 
-@numba.njit(cache=True)
 def grid_astar(free, start_row, start_col, goal_row, goal_col, corner_cutting):
     """A* on an 8-connected grid, costs 1 and sqrt(2) per move.
 
@@ -113,22 +112,8 @@ def grid_astar(free, start_row, start_col, goal_row, goal_col, corner_cutting):
     is unreachable), the ``(n, 2)`` row/column path from start to goal, the number of cells
     expanded and the number of occupancy look-ups.
     """
-    n = free.shape[0] * free.shape[1]
-    marks = np.zeros((2, n), dtype=np.int64)
-    return _search(
-        free,
-        start_row,
-        start_col,
-        goal_row,
-        goal_col,
-        corner_cutting,
-        np.empty(n),
-        np.empty(n, dtype=np.int64),
-        marks,
-        1,
-        np.empty(8 * n + 1),
-        np.empty(8 * n + 1, dtype=np.int64),
-    )
+    arrays = SearchArrays(free.shape)
+    return arrays.search(free, start_row, start_col, goal_row, goal_col, corner_cutting)
 
 
 class SearchArrays:
