@@ -194,8 +194,7 @@ class SensedPlanner:
         self.goal = self.grid.cell(*scenario.goal)
         self.start = self.grid.cell(*scenario.start)
         self.free = ~self.grid.blocked
-        self.free_flat = self.free.ravel()  # a view: the grid updates it in place
-        self.free_flat[self.start] = True
+        self.free.ravel()[self.start] = True
         self.exact_rays = config.ray_noise == 0 and config.ray_dropout == 0
         self.search = DStarLite(self.free, self.start, self.goal) if self.incremental else None
         self.arrays = None if self.incremental else SearchArrays(self.free.shape)
@@ -225,7 +224,7 @@ class SensedPlanner:
             changed = np.concatenate([changed, moved]) if moved else changed
             self.start = cell
         self.free[...] = ~self.grid.blocked  # in place: D* Lite searches this very array
-        self.free_flat[cell] = True
+        self.free.ravel()[cell] = True
         if self.tracker is None or changed.size:
             self._replan(changed.astype(np.int64))
         if self.tracker is None:
