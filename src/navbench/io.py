@@ -16,8 +16,9 @@ from navbench.config import InputError
 from navbench.schema import NUMERIC_COLUMNS, REQUIRED_COLUMNS
 
 
-def write_atomic(path: Path, text: str) -> Path:
-    """Write ``text`` to ``path`` so that a reader sees the old file or the new, never half."""
+def write_atomic(path: Path, text: str | bytes) -> Path:
+    """Write ``text`` (or bytes) to ``path`` so that a reader sees the old file or the new,
+    never half."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     # mkstemp makes the file private; results are ordinary files, readable as the umask allows.
@@ -25,7 +26,8 @@ def write_atomic(path: Path, text: str) -> Path:
     os.umask(umask)
     os.fchmod(fd, 0o666 & ~umask)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+        binary = isinstance(text, bytes)
+        with os.fdopen(fd, "wb" if binary else "w", encoding=None if binary else "utf-8") as handle:
             handle.write(text)
             handle.flush()
             os.fsync(handle.fileno())
@@ -132,12 +134,16 @@ def unescape_cell(text: str) -> str:
     return text
 
 
+#: Resolution of the figures navbench writes to files.
+FIGURE_DPI = 120
+
+
 def save_figure(fig: Any, path: Path) -> None:
     """Write a matplotlib figure atomically; the format follows the file name."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
     try:
-        fig.savefig(tmp, dpi=120)
+        fig.savefig(tmp, dpi=FIGURE_DPI)
         tmp.replace(path)
     finally:
         tmp.unlink(missing_ok=True)

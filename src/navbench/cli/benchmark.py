@@ -50,6 +50,7 @@ def add_commands(commands: Any) -> None:
 def run_benchmark_command(args: argparse.Namespace) -> int:
     from navbench.evaluation.benchmark import load_spec
     from navbench.evaluation.orchestration import run_benchmark
+    from navbench.evaluation.pool import WorkerPool
     from navbench.registry import MethodOptions
     from navbench.report.figures import write_report
     from navbench.report.summary import markdown_table
@@ -63,26 +64,30 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
     workers = args.workers if args.workers is not None else spec.workers
     if workers < 1:
         raise InputError(f"--workers must be at least 1, got {workers}")
-    rows = run_benchmark(
-        spec,
-        base,
-        args.out,
-        workers,
-        resume=args.resume,
-        progress=progress_bar(not args.no_progress),
-        backend=args.backend,
-        address=args.address,
-        on_skip=lambda label: print(f"{label}: already complete"),
-        trust_model=trusted,
-    )
-    write_report(
-        rows,
-        args.out / "episodes.csv",
-        args.out / "report.html",
-        MethodOptions(model=spec.model, trust_model=trusted),
-        figures_folder=args.out / "figures",
-        title="navbench benchmark",
-    )
+    # One pool of workers for every run and the report's replays: starting one costs seconds.
+    with WorkerPool(workers) as pool:
+        rows = run_benchmark(
+            spec,
+            base,
+            args.out,
+            workers,
+            resume=args.resume,
+            progress=progress_bar(not args.no_progress),
+            backend=args.backend,
+            address=args.address,
+            on_skip=lambda label: print(f"{label}: already complete"),
+            trust_model=trusted,
+            pool=pool,
+        )
+        write_report(
+            rows,
+            args.out / "episodes.csv",
+            args.out / "report.html",
+            MethodOptions(model=spec.model, trust_model=trusted),
+            figures_folder=args.out / "figures",
+            title="navbench benchmark",
+            pool=pool,
+        )
     print(markdown_table(rows))
     print("\nWhere each method wins (paired against each condition's best; see report.html):")
     print(wins_markdown(where_each_wins(rows)))

@@ -19,6 +19,7 @@ from filelock import FileLock, Timeout
 
 from navbench.config import InputError
 from navbench.evaluation.benchmark import BenchmarkSpec, evaluations, manifest
+from navbench.evaluation.pool import WorkerPool
 from navbench.evaluation.records import merge_rows, read_rows, summarise
 from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.io import load_episodes, write_atomic
@@ -52,13 +53,15 @@ def run_into(
     progress: Progress = no_progress,
     backend: str = "local",
     address: str | None = None,
+    pool: WorkerPool | None = None,
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """Evaluate ``run`` into the results folder ``out``, journalled so that it can resume.
 
     Each finished scenario goes to ``out/.journal-<run_id>.jsonl`` at once; the episode and
     summary files are written (atomically) only when every scenario is done, then the journal
     is removed. An interrupted run leaves its journal, and ``resume`` continues from it.
-    Returns the run's episode rows and its summary rows (one per algorithm).
+    Returns the run's episode rows and its summary rows (one per algorithm). ``pool`` runs
+    the scenarios on workers that other runs share (see :func:`evaluate`).
     """
     journal = journal_path(out, run)
     check_run_state(out, run, resume)
@@ -77,6 +80,7 @@ def run_into(
                 journal=journal,
                 backend=backend,
                 address=address,
+                pool=pool,
             )
         labels = [run.label(a) for a in run.algorithms]
         summaries = [summarise([r for r in rows if r["algorithm"] == label]) for label in labels]
@@ -152,11 +156,13 @@ def run_benchmark(
     address: str | None = None,
     on_skip: Callable[[str], None] | None = None,
     trust_model: bool = False,
+    pool: WorkerPool | None = None,
 ) -> list[dict[str, Any]]:
     """Run every evaluation of ``spec`` (suite files relative to ``base``) into ``out`` and
     write its manifest; returns the episode rows of this benchmark's runs (other runs' rows in
     the folder are kept in the files but not returned). With ``resume``, runs already complete
-    are skipped (``on_skip`` is told their labels) and interrupted ones continue."""
+    are skipped (``on_skip`` is told their labels) and interrupted ones continue. The runs
+    share ``pool``'s workers, or one pool of ``workers`` started for them all."""
     check_results_folder(out)
     runs = evaluations(spec, base, trust_model)
     pending = []
@@ -172,17 +178,21 @@ def run_benchmark(
         check_run_state(out, run, resume and interrupted)
         pending.append((run, resume and interrupted))
     write_atomic(out / "manifest.json", json.dumps(manifest(spec, runs), indent=2) + "\n")
-    for run, continued in pending:
-        run_into(
-            run,
-            out,
-            out / "baselines.csv",
-            workers,
-            resume=continued,
-            progress=progress,
-            backend=backend,
-            address=address,
-        )
+    with contextlib.ExitStack() as stack:
+        if pool is None:
+            pool = stack.enter_context(WorkerPool(workers))
+        for run, continued in pending:
+            run_into(
+                run,
+                out,
+                out / "baselines.csv",
+                workers,
+                resume=continued,
+                progress=progress,
+                backend=backend,
+                address=address,
+                pool=pool,
+            )
     return rows_of_runs(out / "episodes.csv", [run for _, run in runs])
 
 

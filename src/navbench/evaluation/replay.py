@@ -42,3 +42,11 @@ def replay(
     config = config or EnvConfig()
     seed = scenario.seed if seed is None and scenario.seed is not None else (seed or 0)
     return {a: run_episode(make_method(a, options), scenario, seed, config) for a in algorithms}
+
+
+def replay_numbered(
+    item: tuple[int, Scenario, tuple[str, ...], MethodOptions],
+) -> tuple[int, dict[str, EpisodeResult]]:
+    """:func:`replay` of one numbered item, for a worker pool that returns them in any order."""
+    number, scenario, algorithms, options = item
+    return number, replay(scenario, algorithms, options)

@@ -12,20 +12,18 @@ import dataclasses
 import hashlib
 import json
 import math
-import multiprocessing
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from navbench import __version__, interrupt
-from navbench.config import InputError, WorkerCrashedError, check_count
+from navbench.config import InputError, check_count
 from navbench.env.config import EnvConfig
 from navbench.env.dynamics import check_moving_obstacles_fit
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
+from navbench.evaluation.pool import WorkerPool
 from navbench.knowledge import knowledge_of
 from navbench.planners.lattice import exact_motion, fewest_steps
 from navbench.planners.optimal import shortest_path
@@ -255,6 +253,7 @@ def evaluate(
     journal: Path | None = None,
     backend: str = "local",
     address: str | None = None,
+    pool: WorkerPool | None = None,
 ) -> list[dict[str, Any]]:
     """Episode rows of every (algorithm, scenario), in that order.
 
@@ -267,6 +266,8 @@ def evaluate(
             an interrupted run resumes, and ends with exactly the rows of an uninterrupted one.
         backend: ``local`` (a process pool of ``workers``) or ``ray`` (tasks on a Ray cluster:
             the one at ``address``, or a local one started for the run).
+        pool: Worker processes to run on instead of a pool started for this run (the local
+            backend; ``workers`` is then the pool's).
     """
     check_count("workers", workers)
     if backend not in ("local", "ray"):
@@ -293,7 +294,7 @@ def evaluate(
         on_scenario(len(finished))
     with JournalWriter(journal, run_id) as writer:
         results_stream = (
-            _execute_ray(pending, address) if backend == "ray" else _execute(pending, workers)
+            _execute_ray(pending, address) if backend == "ray" else _execute(pending, workers, pool)
         )
         for index, optimal, lower, steps, results in results_stream:
             finished[index] = (optimal, lower, steps, results)
@@ -317,32 +318,20 @@ def evaluate(
     return rows
 
 
-def _execute(tasks: Sequence[_Task], workers: int) -> Iterator[tuple[Any, ...]]:
-    """Results of ``tasks`` as they finish (any order: rows are assembled by index)."""
-    if workers == 1 or len(tasks) < 2:
-        yield from map(_run_task, tasks)
+def _execute(
+    tasks: Sequence[_Task], workers: int, pool: WorkerPool | None
+) -> Iterator[tuple[Any, ...]]:
+    """Results of ``tasks`` as they finish (any order: rows are assembled by index), on
+    ``pool`` or on a pool of ``workers`` started for them."""
+    if not tasks:
         return
-    # fork: workers inherit the compiled kernels instead of compiling them again. But a parent
-    # that has loaded PyTorch (a learned method) may hold its thread pool's locks, which a
-    # forked child inherits and can deadlock on; such runs start clean workers instead.
-    learned = any(is_learned(a) for a in tasks[0].algorithms)
-    context = multiprocessing.get_context("forkserver" if learned else "fork")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
-    finished = False
-    try:
-        futures = [pool.submit(_run_task, task) for task in tasks]
-        for future in as_completed(futures):
-            yield future.result()
-        finished = True
-    except BrokenProcessPool:
-        raise WorkerCrashedError(
-            "a worker process died (killed, or crashed in native code); every scenario "
-            "finished before it is kept: run the same command with --resume"
-        ) from None
-    finally:
-        # On any way out but the normal one (a crash, Ctrl-C, a closed generator), drop the
-        # queued scenarios rather than wait for the pool to run them all.
-        pool.shutdown(wait=finished, cancel_futures=not finished)
+    # A parent that has loaded PyTorch (for a learned method) needs clean workers.
+    clean = any(is_learned(a) for a in tasks[0].algorithms)
+    if pool is not None:
+        yield from pool.map_unordered(_run_task, tasks, clean)
+        return
+    with WorkerPool(workers) as own:
+        yield from own.map_unordered(_run_task, tasks, clean)
 
 
 def _execute_ray(tasks: Sequence[_Task], address: str | None) -> Iterator[tuple[Any, ...]]:

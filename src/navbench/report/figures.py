@@ -8,16 +8,23 @@ from pathlib import Path
 from typing import Any
 
 from navbench.config import InputError
+from navbench.evaluation.pool import WorkerPool
 from navbench.io import (
+    FIGURE_DPI,
     env_level,
     inside,
     run_configurations,
     safe_file_name,
-    save_figure,
     write_atomic,
 )
 from navbench.registry import MethodOptions
-from navbench.report.html import build_report, figure_data_uri, provenance
+from navbench.report.html import (
+    build_report,
+    figure_data_uri,
+    figure_png,
+    png_data_uri,
+    provenance,
+)
 from navbench.scenarios import Scenario
 
 
@@ -37,10 +44,12 @@ def comparison_figures(
         subset = [r for r in rows if _condition(r) == (difficulty, variation)]
         label = difficulty if variation == "default" else f"{difficulty}, {variation}"
         fig, _ = comparison_figure(subset, f"navbench comparison — {label}")
+        # Drawn once, for the file and the page alike: a draw is most of a figure's cost.
+        png = figure_png(fig, FIGURE_DPI)
         if folder is not None:
             name = safe_file_name(label.replace(", ", "_").replace(" ", "-"))
-            save_figure(fig, inside(folder, f"comparison_{name}.png"))
-        figures[f"Comparison of methods, {label}"] = figure_data_uri(fig)
+            write_atomic(inside(folder, f"comparison_{name}.png"), png)
+        figures[f"Comparison of methods, {label}"] = png_data_uri(png)
     return figures
 
 
@@ -124,28 +133,38 @@ def failure_gallery(
     suite: Sequence[Scenario] | None,
     options: MethodOptions,
     limit: int,
+    pool: WorkerPool | None = None,
 ) -> list[tuple[str, str]]:
     """``(caption, picture)`` of up to ``limit`` failed episodes, every method re-run on each
-    scenario (the runs are deterministic, so the pictures show what the rows record)."""
-    from navbench.evaluation.replay import replay, scenario_of_row
+    scenario (the runs are deterministic, so the pictures show what the rows record); the
+    re-runs go to ``pool``'s workers when given."""
+    from navbench.evaluation.replay import replay_numbered, scenario_of_row
     from navbench.plots.trajectory import trajectory_figure
+    from navbench.registry import is_learned
 
     # Re-runs use the default environment and the report's options, so only rows of the
     # default variation, of methods under their own names, are drawn (a labelled method may
     # have had options of its own).
     own = [r for r in rows if r["algorithm"] == (r.get("method") or r["algorithm"])]
-    methods = list(dict.fromkeys(r["algorithm"] for r in own))
-    gallery = []
+    methods = tuple(dict.fromkeys(r["algorithm"] for r in own))
     failed = [r for r in own if not r["success"] and r.get("variation", "default") == "default"]
+    drawn = []
     for row in failed[:limit]:
         try:
-            scenario = scenario_of_row(row, suite)
+            drawn.append((row, scenario_of_row(row, suite)))
         except InputError:
             continue  # a scenario that cannot be recovered is left out of the gallery
-        fig, _ = trajectory_figure([scenario], [replay(scenario, methods, options)])
-        gallery.append(
-            (f"{row['algorithm']}: {row['outcome']} on {scenario.id}", figure_data_uri(fig))
-        )
+    items = [(i, scenario, methods, options) for i, (_, scenario) in enumerate(drawn)]
+    if pool is None:
+        replays = dict(map(replay_numbered, items))
+    else:
+        clean = any(is_learned(m) for m in methods)
+        replays = dict(pool.map_unordered(replay_numbered, items, clean))
+    gallery = []
+    for i, (row, scenario) in enumerate(drawn):
+        fig, _ = trajectory_figure([scenario], [replays[i]])
+        caption = f"{row['algorithm']}: {row['outcome']} on {scenario.id}"
+        gallery.append((caption, figure_data_uri(fig)))
     return gallery
 
 
@@ -158,11 +177,13 @@ def write_report(
     max_failures: int = 12,
     figures_folder: Path | None = None,
     title: str = "navbench report",
+    pool: WorkerPool | None = None,
 ) -> int:
     """Write the report of ``rows`` (read from ``episodes``) to ``output``, the comparison
-    charts also into ``figures_folder`` when given; returns the number of failures drawn."""
+    charts also into ``figures_folder`` when given; returns the number of failures drawn.
+    The failure gallery's re-runs go to ``pool``'s workers when given."""
     figures = comparison_figures(rows, figures_folder)
-    gallery = failure_gallery(rows, suite, options, max_failures)
+    gallery = failure_gallery(rows, suite, options, max_failures, pool)
     robustness = robustness_figures(rows, episodes)
     page = build_report(
         rows, figures, gallery, provenance(episodes), title=title, robustness=robustness

@@ -81,11 +81,21 @@ document.querySelectorAll('table.sortable').forEach(function (table) {
 """
 
 
+def figure_png(fig: Any, dpi: int = 110) -> bytes:
+    """A matplotlib figure drawn as PNG."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi)
+    return buffer.getvalue()
+
+
+def png_data_uri(png: bytes) -> str:
+    """A PNG as a picture embedded in the page."""
+    return "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+
+
 def figure_data_uri(fig: Any) -> str:
     """A matplotlib figure as an embedded PNG."""
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    return "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
+    return png_data_uri(figure_png(fig))
 
 
 def _table(
