@@ -198,3 +198,20 @@ def test_sensed_planners_are_not_given_the_map_and_drive_through_the_loop(hard_s
     result = run_episode(make_method("astar_replan", MethodOptions()), scenario, 0, EnvConfig())
     assert result.outcome in ("goal", "collision", "timeout")
     assert result.replans > 1 and result.nodes_expanded > 0 and result.planning_time_s > 0
+
+
+def test_of_equally_short_paths_d_star_lite_drives_the_one_a_star_finds():
+    # The extraction on exact costs to the goal (an open grid: the octile distance) takes the
+    # diagonals first, as A* does; straight moves first was a path the tracker collided on
+    # more often.
+    from navbench.planners.dstar_lite import DIAG, UNIT, _extract
+
+    free = np.ones((8, 14), dtype=bool)
+    rows, cols = np.divmod(np.arange(free.size), free.shape[1])
+    dr, dc = np.abs(rows - 3), np.abs(cols - 10)
+    to_goal = (DIAG - UNIT) * np.minimum(dr, dc) + UNIT * np.maximum(dr, dc)
+    out = np.zeros((free.size, 2), dtype=np.int64)
+    length = _extract(free, to_goal, 0, 3 * free.shape[1] + 10, free.shape[1], out)
+    _, astar_path, _, _ = grid_astar(free, 0, 0, 3, 10, False)
+    assert out[:length].tolist() == np.asarray(astar_path).tolist()
+    assert out[1].tolist() == [1, 1]

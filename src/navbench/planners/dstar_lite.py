@@ -32,6 +32,8 @@ UNIT = 1_000_000.0
 DIAG = float(round(UNIT * math.sqrt(2.0)))
 _DR = np.array([-1, 1, 0, 0, -1, -1, 1, 1], dtype=np.int64)
 _DC = np.array([0, 0, -1, 1, -1, 1, -1, 1], dtype=np.int64)
+#: The order in which the path's extraction tries the moves: see :func:`_extract`.
+_DIAGONALS_FIRST = np.array([4, 5, 6, 7, 0, 1, 2, 3], dtype=np.int64)
 
 
 @numba.njit(cache=True, inline="always")
@@ -413,7 +415,14 @@ def _mark(plan, path, length, cols, value):
 @kernel
 def _extract(free, g, start, goal, cols, out):
     """Write the shortest path's row/column cells from ``start`` into ``out``; their number
-    (0 if there is none). The buffer is the search's own: a repair allocates nothing."""
+    (0 if there is none). The buffer is the search's own: a repair allocates nothing.
+
+    Of equally short moves out of a cell, a diagonal is taken before a straight one: the path
+    turns toward the goal first, as A*'s do (its tie-break runs toward the goal). Which of the
+    equal paths the tracker drives matters: taking the straight moves first, D* Lite collided 2-3x
+    as often as A* replanning on the same development maps (200 hard random tasks from seed
+    950,000: 36 against 10 under noise, 34 against 17 on unknown maps) and now as rarely
+    (12 and 19)."""
     rows = free.shape[0]
     r, c = start // cols, start % cols
     out[0, 0], out[0, 1] = r, c
@@ -421,7 +430,7 @@ def _extract(free, g, start, goal, cols, out):
     goal_r, goal_c = goal // cols, goal % cols
     while (r != goal_r or c != goal_c) and length < rows * cols:
         best_r, best_c, best_cost = -1, -1, np.inf
-        for m in range(8):
+        for m in _DIAGONALS_FIRST:
             nr, nc = r + _DR[m], c + _DC[m]
             if 0 <= nr < rows and 0 <= nc < cols:
                 cost = _cost(free, r, c, nr, nc) + g[nr * cols + nc]
