@@ -12,6 +12,10 @@ def pid_and_square(value):
     return os.getpid(), value * value
 
 
+def parent_pid(_value):
+    return os.getppid()
+
+
 def die_on_three(value):
     if value == 3:
         os._exit(1)
@@ -20,8 +24,8 @@ def die_on_three(value):
 
 def test_the_pool_keeps_its_workers_from_one_batch_of_tasks_to_the_next():
     with WorkerPool(2) as pool:
-        first = list(pool.map_unordered(pid_and_square, range(8), clean=False))
-        second = list(pool.map_unordered(pid_and_square, range(8, 16), clean=False))
+        first = list(pool.map_unordered(pid_and_square, range(8)))
+        second = list(pool.map_unordered(pid_and_square, range(8, 16)))
     assert sorted(v for _, v in first + second) == [v * v for v in range(16)]
     workers = {pid for pid, _ in first + second}
     # Two batches on pools of their own would have needed up to four processes.
@@ -29,17 +33,25 @@ def test_the_pool_keeps_its_workers_from_one_batch_of_tasks_to_the_next():
     assert os.getpid() not in workers
 
 
+def test_once_pytorch_is_loaded_the_workers_are_started_clean_not_forked():
+    import torch  # noqa: F401  (a learned method loads it in the parent)
+
+    with WorkerPool(2) as pool:
+        parents = set(pool.map_unordered(parent_pid, range(4)))
+    assert os.getpid() not in parents  # their parent is the fork server
+
+
 def test_one_worker_runs_the_tasks_in_this_process():
     with WorkerPool(1) as pool:
-        results = list(pool.map_unordered(pid_and_square, range(3), clean=False))
+        results = list(pool.map_unordered(pid_and_square, range(3)))
     assert results == [(os.getpid(), 0), (os.getpid(), 1), (os.getpid(), 4)]
 
 
 def test_a_dead_worker_is_reported_and_the_next_batch_gets_new_workers():
     with WorkerPool(2) as pool:
         with pytest.raises(WorkerCrashedError, match="--resume"):
-            list(pool.map_unordered(die_on_three, range(6), clean=False))
-        assert sorted(pool.map_unordered(die_on_three, [0, 1, 2, 4], clean=False)) == [0, 1, 2, 4]
+            list(pool.map_unordered(die_on_three, range(6)))
+        assert sorted(pool.map_unordered(die_on_three, [0, 1, 2, 4])) == [0, 1, 2, 4]
 
 
 def test_a_pool_needs_at_least_one_worker():

@@ -11,6 +11,7 @@ carry everything they need), so sharing workers leaves every row as it was.
 from __future__ import annotations
 
 import multiprocessing
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -26,10 +27,10 @@ R = TypeVar("R")
 class WorkerPool:
     """Up to ``workers`` processes, started on first use and kept until :meth:`close`.
 
-    ``clean`` asks for workers started from a clean interpreter (``forkserver``) instead of
-    forked from this one. A parent that has loaded PyTorch may hold its thread pool's locks,
-    which a forked child inherits and can deadlock on; without PyTorch a forked worker is
-    cheaper, since it inherits the compiled kernels. Each kind is started at most once.
+    Workers are forked from this process, inheriting its compiled kernels, unless it has
+    loaded PyTorch (for a learned method): a parent that has may hold its thread pool's locks,
+    which a forked child inherits and can deadlock on, so they are then started from a clean
+    interpreter (``forkserver``). Each kind is started at most once.
     """
 
     def __init__(self, workers: int) -> None:
@@ -37,9 +38,7 @@ class WorkerPool:
         self.workers = workers
         self._executors: dict[str, ProcessPoolExecutor] = {}
 
-    def map_unordered(
-        self, function: Callable[[T], R], items: Sequence[T], clean: bool
-    ) -> Iterator[R]:
+    def map_unordered(self, function: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
         """``function`` of each item, as they finish; in this process when ``workers`` is 1.
 
         Raises:
@@ -48,7 +47,7 @@ class WorkerPool:
         if self.workers == 1 or len(items) < 2:
             yield from map(function, items)
             return
-        executor = self._executor("forkserver" if clean else "fork")
+        executor = self._executor("forkserver" if "torch" in sys.modules else "fork")
         futures: list[Future[R]] = []
         finished = False
         try:

@@ -30,7 +30,6 @@ from navbench.planners.optimal import shortest_path
 from navbench.registry import (
     MethodOptions,
     get_method,
-    is_learned,
     is_stochastic,
     knowledge_conflict,
     make_method,
@@ -323,15 +322,11 @@ def _execute(
 ) -> Iterator[tuple[Any, ...]]:
     """Results of ``tasks`` as they finish (any order: rows are assembled by index), on
     ``pool`` or on a pool of ``workers`` started for them."""
-    if not tasks:
-        return
-    # A parent that has loaded PyTorch (for a learned method) needs clean workers.
-    clean = any(is_learned(a) for a in tasks[0].algorithms)
     if pool is not None:
-        yield from pool.map_unordered(_run_task, tasks, clean)
+        yield from pool.map_unordered(_run_task, tasks)
         return
     with WorkerPool(workers) as own:
-        yield from own.map_unordered(_run_task, tasks, clean)
+        yield from own.map_unordered(_run_task, tasks)
 
 
 def _execute_ray(tasks: Sequence[_Task], address: str | None) -> Iterator[tuple[Any, ...]]:

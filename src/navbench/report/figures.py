@@ -140,7 +140,6 @@ def failure_gallery(
     re-runs go to ``pool``'s workers when given."""
     from navbench.evaluation.replay import replay_numbered, scenario_of_row
     from navbench.plots.trajectory import trajectory_figure
-    from navbench.registry import is_learned
 
     # Re-runs use the default environment and the report's options, so only rows of the
     # default variation, of methods under their own names, are drawn (a labelled method may
@@ -158,8 +157,7 @@ def failure_gallery(
     if pool is None:
         replays = dict(map(replay_numbered, items))
     else:
-        clean = any(is_learned(m) for m in methods)
-        replays = dict(pool.map_unordered(replay_numbered, items, clean))
+        replays = dict(pool.map_unordered(replay_numbered, items))
     gallery = []
     for i, (row, scenario) in enumerate(drawn):
         fig, _ = trajectory_figure([scenario], [replays[i]])
