@@ -256,3 +256,21 @@ def test_report_loads_in_chromium_renders_its_images_and_sorts(results, tmp_path
         assert shot.stat().st_size > 10_000
     finally:
         driver.quit()
+
+
+def test_the_failure_gallery_is_the_same_drawn_on_two_workers(results, tmp_path, capsys):
+    suite_path, out = results
+    pages = []
+    for workers in ("1", "2"):
+        page = tmp_path / f"report-{workers}.html"
+        args = ["report", "--episodes", str(out / "episodes.csv"), "--scenarios", str(suite_path)]
+        assert main([*args, "--workers", workers, "-o", str(page)]) == 0
+        pages.append(page.read_text())
+    assert "failures drawn" in capsys.readouterr().out
+    gallery = [p[p.index("<h2>Failures</h2>") : p.index("<h2>Episodes</h2>")] for p in pages]
+    assert gallery[0].count("data:image/png") >= 1
+    assert gallery[0] == gallery[1]
+    bad = ["report", "--episodes", str(out / "episodes.csv"), "--workers", "0"]
+    assert main([*bad, "-o", str(tmp_path / "never.html")]) == 2
+    assert "--workers must be at least 1, got 0" in capsys.readouterr().err
+    assert not (tmp_path / "never.html").exists()

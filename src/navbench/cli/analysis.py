@@ -18,6 +18,12 @@ def add_commands(commands: Any) -> None:
     report.add_argument("--scenarios", type=Path, help="the suite file the rows were run on")
     add_model_options(report, "model file of a learned method")
     report.add_argument("--max-failures", type=int, default=12)
+    report.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="processes that re-run the failure gallery's episodes (default 1)",
+    )
     report.add_argument("-o", "--output", type=Path, default=Path("results/report.html"))
     report.set_defaults(run=run_report)
 
@@ -29,6 +35,7 @@ def add_commands(commands: Any) -> None:
 
 
 def run_report(args: argparse.Namespace) -> int:
+    from navbench.evaluation.pool import WorkerPool
     from navbench.io import load_episodes
     from navbench.report.figures import write_report
     from navbench.scenarios import load_suite
@@ -36,11 +43,20 @@ def run_report(args: argparse.Namespace) -> int:
     check_output_file(args.output, "-o")
     if args.max_failures < 0:
         raise InputError(f"--max-failures must be 0 or more, got {args.max_failures}")
+    if args.workers < 1:
+        raise InputError(f"--workers must be at least 1, got {args.workers}")
     rows = load_episodes(str(args.episodes))
     suite = load_suite(args.scenarios).scenarios if args.scenarios else None
-    drawn = write_report(
-        rows, args.episodes, args.output, method_options(args), suite, args.max_failures
-    )
+    with WorkerPool(args.workers) as pool:
+        drawn = write_report(
+            rows,
+            args.episodes,
+            args.output,
+            method_options(args),
+            suite,
+            args.max_failures,
+            pool=pool,
+        )
     print(f"wrote the report of {len(rows)} episodes ({drawn} failures drawn) to {args.output}")
     return 0
 
