@@ -19,7 +19,7 @@ from filelock import FileLock, Timeout
 
 from navbench.config import InputError
 from navbench.evaluation.benchmark import BenchmarkSpec, evaluations, manifest
-from navbench.evaluation.pool import WorkerPool
+from navbench.evaluation.pool import WorkerPool, shared_or_own
 from navbench.evaluation.records import merge_rows, read_rows, summarise
 from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.io import load_episodes, write_atomic
@@ -178,9 +178,7 @@ def run_benchmark(
         check_run_state(out, run, resume and interrupted)
         pending.append((run, resume and interrupted))
     write_atomic(out / "manifest.json", json.dumps(manifest(spec, runs), indent=2) + "\n")
-    with contextlib.ExitStack() as stack:
-        if pool is None:
-            pool = stack.enter_context(WorkerPool(workers))
+    with shared_or_own(pool, workers) as running:
         for run, continued in pending:
             run_into(
                 run,
@@ -191,7 +189,7 @@ def run_benchmark(
                 progress=progress,
                 backend=backend,
                 address=address,
-                pool=pool,
+                pool=running,
             )
     return rows_of_runs(out / "episodes.csv", [run for _, run in runs])
 

@@ -10,6 +10,7 @@ carry everything they need), so sharing workers leaves every row as it was.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import sys
 from collections.abc import Callable, Iterator, Sequence
@@ -95,3 +96,14 @@ class WorkerPool:
         trace: TracebackType | None,
     ) -> None:
         self.close(wait=kind is None)
+
+
+@contextlib.contextmanager
+def shared_or_own(pool: WorkerPool | None, workers: int) -> Iterator[WorkerPool]:
+    """``pool`` when one is given (its owner closes it), else a pool of ``workers`` of one's
+    own, closed on the way out."""
+    if pool is not None:
+        yield pool
+        return
+    with WorkerPool(workers) as own:
+        yield own

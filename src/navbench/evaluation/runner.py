@@ -23,7 +23,7 @@ from navbench.env.config import EnvConfig
 from navbench.env.dynamics import check_moving_obstacles_fit
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
-from navbench.evaluation.pool import WorkerPool
+from navbench.evaluation.pool import WorkerPool, shared_or_own
 from navbench.knowledge import knowledge_of
 from navbench.planners.lattice import exact_motion, fewest_steps
 from navbench.planners.optimal import shortest_path
@@ -322,11 +322,8 @@ def _execute(
 ) -> Iterator[tuple[Any, ...]]:
     """Results of ``tasks`` as they finish (any order: rows are assembled by index), on
     ``pool`` or on a pool of ``workers`` started for them."""
-    if pool is not None:
-        yield from pool.map_unordered(_run_task, tasks)
-        return
-    with WorkerPool(workers) as own:
-        yield from own.map_unordered(_run_task, tasks)
+    with shared_or_own(pool, workers) as running:
+        yield from running.map_unordered(_run_task, tasks)
 
 
 def _execute_ray(tasks: Sequence[_Task], address: str | None) -> Iterator[tuple[Any, ...]]:
