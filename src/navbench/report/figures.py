@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.config import InputError
-from navbench.evaluation.pool import WorkerPool
+from navbench.evaluation.pool import WorkerPool, shared_or_own
 from navbench.io import (
     FIGURE_DPI,
     env_level,
@@ -154,10 +154,8 @@ def failure_gallery(
         except InputError:
             continue  # a scenario that cannot be recovered is left out of the gallery
     items = [(i, scenario, methods, options) for i, (_, scenario) in enumerate(drawn)]
-    if pool is None:
-        replays = dict(map(replay_numbered, items))
-    else:
-        replays = dict(pool.map_unordered(replay_numbered, items))
+    with shared_or_own(pool, 1) as running:  # without a pool, one worker: this process
+        replays = dict(running.map_unordered(replay_numbered, items))
     gallery = []
     for i, (row, scenario) in enumerate(drawn):
         fig, _ = trajectory_figure([scenario], [replays[i]])
