@@ -50,16 +50,10 @@ def _h_rc(ar, ac, br, bc):
 
 
 @kernel
-def move_cost(free, u, v, cols):
-    """Cost in micro-cells of the move from cell ``u`` to its neighbour ``v`` (``inf`` if the
-    move is not allowed)."""
-    return _cost(free, u // cols, u % cols, v // cols, v % cols)
-
-
-@kernel
 def _cost(free, ur, uc, vr, vc):
-    """:func:`move_cost` between cells given by row and column (the searches' inner loops
-    know them, and integer division is what a move would otherwise cost most)."""
+    """Cost in micro-cells of the move from cell (ur, uc) to its neighbour (vr, vc), ``inf``
+    if the move is not allowed (cells by row and column: the searches' inner loops know them,
+    and integer division is what a move would otherwise cost most)."""
     if not free[vr, vc]:
         return np.inf
     if ur != vr and uc != vc:
