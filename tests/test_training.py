@@ -3,6 +3,7 @@ curriculum, and loading models back with clear errors."""
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -53,8 +54,12 @@ def test_defaults_are_the_thesis_hyperparameters():
 
 def test_the_hard_recipe_is_the_shipped_models_so_one_command_retrains_it():
     card = json.loads((Path(navbench.__file__).parent / "models" / "ppo_hard.json").read_text())
-    assert card["trained_with"].startswith("navbench train --algo ppo --difficulty hard --seed 1")
-    config = load_train_config("ppo", "hard", overrides=["seed=1"])  # the card's command
+    command = re.fullmatch(
+        r"navbench train --algo ppo --difficulty hard --seed (\d+) --out \S+ \(.*\)",
+        card["trained_with"],
+    )
+    assert command, card["trained_with"]  # nothing set beside the section but the seed
+    config = load_train_config("ppo", "hard", overrides=[f"seed={command[1]}"])
     assert config.to_dict() == card["config"]  # every field, the hyperparameters resolved
     assert [d.name for d in config.domains] == ["fixed", "random", "noisy"]
     assert len(card["privileged_inputs"]) == 3 and set(card["suites"]) == {

@@ -139,8 +139,8 @@ HEADER = (
     "success mean [95 % CI]",
     "SPL IQM [95 % CI]",
     "SPL mean [95 % CI]",
-    "success per seed (least to greatest)",
-    "SPL per seed (least to greatest)",
+    "success per seed (in the order of the labels)",
+    "SPL per seed (in the order of the labels)",
 )
 
 

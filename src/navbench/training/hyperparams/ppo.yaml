@@ -10,8 +10,9 @@
 # `navbench train --algo ppo --difficulty hard --seed 1` retrains it: three domains (the fixed
 # task, random tasks, random tasks under noise), the geodesic progress reward (it knows the
 # map; the observation does not), a warm start cloned from 2,000 episodes of the exact
-# solver's tracker, two stacked frames, the goal-frame features, and the best of 24 held-out
-# evaluations on the development suites (seeds from 900000, never a test suite).
+# solver's tracker, two stacked frames, the goal-frame features, a cost of 0.5 on a turn that
+# undoes the last, and the best of 24 held-out evaluations on the development suites (seeds
+# from 900000, never a test suite).
 warmup:
   total_timesteps: 500000
   n_envs: 32
@@ -23,9 +24,10 @@ medium:
 hard:
   total_timesteps: 6000000
   n_envs: 32
-  # As the shipped model was trained: one PyTorch thread throughout, a fresh map each reset.
+  # As the shipped model was trained: one PyTorch thread throughout (the update too), resets
+  # drawn from 10,000 maps per domain made before training.
   update_threads: 1
-  map_pool: 0
+  map_pool: 10000
   eval_freq: 250000
   eval_episodes: 50
   demonstrations: 2000
@@ -49,6 +51,10 @@ hard:
       time_forward: 0.15
       clearance_margin: 6.0
       safety: 0.15
+      # A turn that undoes the last one costs 0.5: a deterministic policy otherwise locks into
+      # turning left, right, left, ... where two ways look alike, which the sampled policy of
+      # training escapes and so never learns to avoid.
+      oscillation: 0.5
   hyperparams:
     features: goal_frame
     lr_schedule: linear
