@@ -6,7 +6,8 @@
 #       --set frame_stack=1 --out runs/memory/lstm
 # Four domains of 8 envs: the fixed task, random tasks, random tasks under noise, and random
 # tasks among 4 obstacles moving at 2 px per step. The warm start, reward and PPO settings are
-# ppo.yaml's `hard` recipe; the budget is a third of it.
+# ppo.yaml's `hard` recipe as it was before the oscillation cost of 0.5; the budget is a third
+# of it.
 hard:
   total_timesteps: 2000000
   n_envs: 32
