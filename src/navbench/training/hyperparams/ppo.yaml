@@ -7,7 +7,7 @@
 # envs and 6x with 16 (the target is 6x).
 #
 # `hard` is the recipe of the shipped model (src/navbench/models/ppo_hard.json), so that
-# `navbench train --algo ppo --difficulty hard --seed 1` retrains it: three domains (the fixed
+# `navbench train --algo ppo --difficulty hard --seed 4` retrains it: three domains (the fixed
 # task, random tasks, random tasks under noise), the geodesic progress reward (it knows the
 # map; the observation does not), a warm start cloned from 2,000 episodes of the exact
 # solver's tracker, two stacked frames, the goal-frame features, a cost of 0.5 on a turn that
