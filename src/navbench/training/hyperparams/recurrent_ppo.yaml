@@ -2,8 +2,9 @@
 # those of RecurrentPPOHyperparams (PPO's, plus lstm_hidden_size 64, n_lstm_layers 1 and no
 # LSTM of the value network's own, which halves the recurrent work of an update).
 # `hard` is the recipe of the shipped recurrent model: ppo.yaml's recipe as it was before the
-# oscillation cost (reward, warm start, PPO settings) with memory in place of two stacked frames, over four domains of 8 envs (the
-# fixed task, random tasks, random tasks under noise, random tasks among 4 moving obstacles),
+# oscillation cost (reward, warm start, PPO settings) with memory in place of two stacked
+# frames, over four domains of 8 envs (the fixed task, random tasks, random tasks under noise,
+# random tasks among 4 moving obstacles),
 # for 3 M steps. The warm start is cloned along runs of 64 consecutive samples. On
 # examples/memory.yaml's budget (2 M steps, the same four domains) it beat the frame-stacked
 # MLP on path length in every condition (README, "Memory where the map is unknown").
