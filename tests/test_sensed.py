@@ -175,6 +175,7 @@ def test_rays_clear_where_a_moving_obstacle_was_seen_and_a_prior_is_the_map():
         before = len(planner.grid._hits)
         action = planner.act(env.pose, obs)
         cleared += len(planner.grid._hits) < before
+        _assert_cover_is_the_shields_hits(planner.grid)
         obs, _, terminated, truncated, _ = env.step(action)
         done = terminated or truncated
     assert cleared > 0
@@ -186,6 +187,19 @@ def test_rays_clear_where_a_moving_obstacle_was_seen_and_a_prior_is_the_map():
     known = SensedPlanner("dstar_lite", True)
     known.begin(scenario, EnvConfig(map_knowledge="full"))
     assert np.array_equal(known.grid.blocked, ~occupancy_grid(scenario, 12.0))
+
+
+def _assert_cover_is_the_shields_hits(grid):
+    """Each cell's cover counts the shield's hit points within a radius of its centre: the
+    grid and the shield agree, through every hit confirmed and cleared."""
+    points = grid.shield()[len(grid.prior_boxes) :, :2]
+    assert len(points) == len(grid._hits)
+    dy = grid.ys[:, None, None] - points[None, None, :, 1]
+    dx = grid.xs[None, :, None] - points[None, None, :, 0]
+    near = (np.abs(dy) < grid.radius) & (np.abs(dx) < grid.radius)
+    near &= dy * dy + dx * dx < grid.radius**2
+    assert np.array_equal(grid.cover, near.sum(axis=2))
+    assert np.array_equal(grid.blocked, grid.base | (grid.cover > 0))
 
 
 def test_sensed_planners_are_not_given_the_map_and_drive_through_the_loop(hard_suite):

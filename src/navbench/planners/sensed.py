@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from navbench.compiled import kernel
 from navbench.env.config import EnvConfig
 from navbench.planners.astar import SearchArrays, occupancy_grid
 from navbench.planners.dstar_lite import DStarLite
@@ -79,7 +80,14 @@ class SensedGrid:
         # How many confirmed hits cover each cell (within a radius of the hit).
         self.cover = np.zeros((self.rows, self.cols), dtype=np.int32)
         self.blocked = self.base.copy()
-        self._hits: dict[tuple[int, int], tuple[float, float]] = {}
+        self._flipped = np.empty(self.rows * self.cols, dtype=np.int64)  # scratch of _cover
+        # The shield's boxes: the prior's rectangles, then a degenerate box ``(x, y, x, y)`` for
+        # each confirmed square, at the hit that confirmed it. The hits are in no particular
+        # order (the shield takes the nearest); ``_hits`` gives each confirmed square's row.
+        self._boxes = np.vstack([self.prior_boxes, np.zeros((64, 4))])
+        self._n_boxes = len(self.prior_boxes)
+        self._hits: dict[tuple[int, int], int] = {}
+        self._row_keys: list[tuple[int, int] | None] = [None] * self._n_boxes
         self._counts: dict[tuple[int, int], int] = {}
         #: The points the last scan hit, as degenerate boxes.
         self.scan = np.zeros((0, 4))
@@ -112,7 +120,7 @@ class SensedGrid:
             if count == CONFIRMATIONS:
                 # Confirmed: it blocks the grid and shields the tracker (an unconfirmed phantom
                 # in the shield would stop the robot in free space).
-                self._hits[key] = (px, py)
+                self._add_hit(key, px, py)
                 self._cover(px, py, 1, changed)
         return np.concatenate(changed) if changed else np.zeros(0, dtype=np.int64)
 
@@ -137,32 +145,78 @@ class SensedGrid:
             else:
                 self._counts[key] = count
             if key in self._hits and count < CONFIRMATIONS:
-                px, py = self._hits.pop(key)
+                px, py = self._remove_hit(key)
                 self._cover(px, py, -1, changed)
 
     def _cover(self, px: float, py: float, sign: int, changed: list) -> None:
         """Add (``sign`` 1) or take away (-1) one hit's cover of the cells within a radius of
         it; the cells whose blocked status flipped go to ``changed``."""
-        r = self.radius
-        cols = np.flatnonzero(np.abs(self.xs - px) < r)
-        rows = np.flatnonzero(np.abs(self.ys - py) < r)
-        if cols.size == 0 or rows.size == 0:
-            return
-        near = (self.ys[rows, None] - py) ** 2 + (self.xs[None, cols] - px) ** 2 < r * r
-        rr, cc = rows[np.nonzero(near)[0]], cols[np.nonzero(near)[1]]
-        before = self.blocked[rr, cc]
-        self.cover[rr, cc] += sign
-        after = self.base[rr, cc] | (self.cover[rr, cc] > 0)
-        self.blocked[rr, cc] = after
-        flipped = before != after
-        if flipped.any():
-            changed.append(rr[flipped] * self.cols + cc[flipped])
+        n = _cover_cells(
+            self.xs,
+            self.ys,
+            px,
+            py,
+            self.radius,
+            sign,
+            self.cover,
+            self.blocked,
+            self.base,
+            self._flipped,
+        )
+        if n:
+            changed.append(self._flipped[:n].copy())
+
+    def _add_hit(self, key: tuple[int, int], px: float, py: float) -> None:
+        if self._n_boxes == len(self._boxes):
+            self._boxes = np.vstack([self._boxes, np.zeros_like(self._boxes)])
+        row = self._n_boxes
+        self._boxes[row] = (px, py, px, py)
+        self._hits[key] = row
+        self._row_keys.append(key)
+        self._n_boxes += 1
+
+    def _remove_hit(self, key: tuple[int, int]) -> tuple[float, float]:
+        """Forget a confirmed square; its hit point. The last row takes its place."""
+        row = self._hits.pop(key)
+        px, py = self._boxes[row, :2]
+        last = self._n_boxes - 1
+        moved = self._row_keys.pop()
+        if row != last:
+            self._boxes[row] = self._boxes[last]
+            self._row_keys[row] = moved
+            self._hits[moved] = row
+        self._n_boxes = last
+        return float(px), float(py)
 
     def shield(self) -> np.ndarray:
         """The prior's rectangles and the hit points (as degenerate boxes ``(x, y, x, y)``) for
         the tracker's shield."""
-        points = np.array(list(self._hits.values()), dtype=np.float64).reshape(-1, 2)
-        return np.ascontiguousarray(np.vstack([self.prior_boxes, np.hstack([points, points])]))
+        return self._boxes[: self._n_boxes].copy()
+
+
+@kernel
+def _cover_cells(xs, ys, px, py, radius, sign, cover, blocked, base, flipped):
+    """Add ``sign`` to the cover of every cell whose centre is within ``radius`` of
+    ``(px, py)`` and block the cells covered (or in ``base``); the flat indices of the cells
+    whose status flipped go to ``flipped``, in row-major order, and their number is returned."""
+    cols = xs.shape[0]
+    n = 0
+    for i in range(ys.shape[0]):
+        dy = ys[i] - py
+        if not abs(dy) < radius:
+            continue
+        for j in range(cols):
+            dx = xs[j] - px
+            if not (abs(dx) < radius and dy * dy + dx * dx < radius * radius):
+                continue
+            before = blocked[i, j]
+            cover[i, j] += sign
+            after = base[i, j] or cover[i, j] > 0
+            blocked[i, j] = after
+            if before != after:
+                flipped[n] = i * cols + j
+                n += 1
+    return n
 
 
 class SensedPlanner:

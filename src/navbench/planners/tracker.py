@@ -72,7 +72,7 @@ class PathTracker:
         # The shield checks the map's boxes, or what the planner knows of them.
         self._boxes = np.ascontiguousarray(scenario.boxes if obstacles is None else obstacles)
         turns = math.ceil(math.pi / self.config.turn_angle)
-        self._turns = np.arange(-turns, turns + 1)
+        self._turns = list(range(-turns, turns + 1))
 
     def shield(self, obstacles: np.ndarray) -> None:
         """Check forward steps against ``obstacles`` (boxes) from now on."""
@@ -84,14 +84,17 @@ class PathTracker:
         tx, ty = self._target(x, y)
         aim = math.atan2(ty - y, tx - x)
         cfg = self.config
-        best_turn, best_error = None, math.inf
-        for k in self._turns:
-            h = heading + k * cfg.turn_angle
-            error = abs(math.remainder(h - aim, 2 * math.pi))
-            # Prefer fewer turns on (near) ties, so that the choice is stable step to step.
-            score = error + 1e-9 * abs(k)
-            if score >= best_error:
-                continue
+        # The heading nearest the aim for which a forward step is free. Fewer turns win near
+        # ties, so that the choice is stable step to step (an exact tie goes to the turn listed
+        # first: the sort is stable). The candidates are tried nearest first, so the costlier
+        # collision test runs only until one passes.
+        scores = [
+            abs(math.remainder(heading + k * cfg.turn_angle - aim, 2 * math.pi)) + 1e-9 * abs(k)
+            for k in self._turns
+        ]
+        best_turn = None
+        for i in sorted(range(len(scores)), key=scores.__getitem__):
+            h = heading + self._turns[i] * cfg.turn_angle
             room = disc_travel(
                 x,
                 y,
@@ -104,7 +107,8 @@ class PathTracker:
                 self.scenario.arena_height,
             )
             if room > cfg.forward_step + SAFETY:
-                best_turn, best_error = int(k), score
+                best_turn = self._turns[i]
+                break
         if best_turn is None:
             # Boxed in on every heading: turn toward the aim and let the episode run out.
             return 1 if math.remainder(aim - heading, 2 * math.pi) > 0 else 2
