@@ -586,6 +586,19 @@ def test_sb3_evaluate_policy_drives_the_shipped_model_as_the_episode_loop_does()
         assert result.reward == pytest.approx(reward, rel=1e-5)  # SB3 sums float32 rewards
 
 
+def test_the_learned_policy_acts_as_sb3s_predict_even_from_training_mode():
+    policy = load_learned("ppo")
+    rng = np.random.default_rng(3)
+    observations = rng.uniform(-1, 1, size=(64, policy.model.observation_space.shape[0]))
+    observations = observations.astype(np.float32)
+    expected = [policy.model.predict(o, deterministic=True)[0] for o in observations]
+    policy.model.set_training_mode(True)  # as a model mid-training is left
+    actions = [policy._predict(o) for o in observations]
+    assert not policy.model.training
+    assert [(a.shape, int(a)) for a in actions] == [(a.shape, int(a)) for a in expected]
+    assert len({int(a) for a in expected}) == 3
+
+
 def test_run_state_round_trips_and_refuses_unknown_keys(tmp_path):
     from navbench.training.state import RunState
 

@@ -73,7 +73,8 @@ class LearnedPolicy:
         size = model.observation_space.shape[0] // frames
         self._stack = FrameStack(frames, size) if frames > 1 else None
         # An SB3 model holds its policy; a weights-only load is the policy itself.
-        self.recurrent = weights.is_recurrent_policy(getattr(model, "policy", model))
+        self.policy = getattr(model, "policy", model)
+        self.recurrent = weights.is_recurrent_policy(self.policy)
         self._memory: Any = None
 
     def predict(
@@ -87,7 +88,7 @@ class LearnedPolicy:
         if self._stack is not None:
             observation = self._stack.push(np.asarray(observation), start)
         if not self.recurrent:
-            return self.model.predict(observation, deterministic=True)
+            return self._predict(observation), None
         # The LSTM state of the episode so far (the caller's, when it keeps one): SB3 zeroes
         # it where episode_start is set.
         memory = state if state is not None else (None if start else self._memory)
@@ -95,6 +96,21 @@ class LearnedPolicy:
             observation, state=memory, episode_start=np.array([start]), deterministic=True
         )
         return action, self._memory
+
+    def _predict(self, observation: np.ndarray) -> np.ndarray:
+        """What SB3's ``predict(observation, deterministic=True)`` gives for a discrete action,
+        by the same calls, less the walk over the network's modules that puts it in evaluation
+        mode (about half of a step's time, on a network already in that mode)."""
+        import torch
+
+        policy = self.policy
+        if policy.training:
+            policy.set_training_mode(False)
+        tensor, vectorized = policy.obs_to_tensor(observation)
+        with torch.no_grad():
+            actions = policy._predict(tensor, deterministic=True)
+        actions = actions.cpu().numpy().reshape((-1, *policy.action_space.shape))
+        return actions if vectorized else actions.squeeze(axis=0)
 
     def options(self) -> dict[str, Any]:
         digest = hashlib.sha256(self.path.read_bytes()).hexdigest()[:16]
