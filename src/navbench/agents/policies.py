@@ -100,7 +100,7 @@ class LearnedPolicy:
     def _predict(self, observation: np.ndarray) -> np.ndarray:
         """What SB3's ``predict(observation, deterministic=True)`` gives for a discrete action,
         by the same calls, less the walk over the network's modules that puts it in evaluation
-        mode (about half of a step's time, on a network already in that mode)."""
+        mode at every step (a network already in that mode): a step takes about 1.4x less."""
         import torch
 
         policy = self.policy
