@@ -14,7 +14,7 @@ from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.planners import lattice
 from navbench.planners.optimal import OptimalPlanner
 from navbench.planners.tracker import PathTracker, ReplayTracker, make_tracker
-from navbench.registry import knowledge_conflict
+from navbench.registry import MethodOptions, knowledge_conflict, make_method
 from navbench.scenarios import Scenario, Suite, generate_suite
 
 
@@ -122,6 +122,22 @@ def test_the_tracker_pursues_where_a_replay_would_not_do_what_was_searched(hard_
         EnvConfig(turn_angle=0.3),
     ):
         assert isinstance(make_tracker(plan.path, scenario, config), PathTracker)
+
+
+def test_a_refinement_does_not_depend_on_what_the_memory_held_before():
+    # The corridor search's table of states starts empty: a slot never written reads as
+    # unseen. Uninitialised, freed memory full of -32768 (read as "expanded already") made it
+    # skip the start and find nothing, so a planner drove by pursuit in one run and by its
+    # refinement in the next, depending on what the process had run before.
+    scenario = generate_suite("hard-random", 10, 4242)[9]
+    path = np.asarray(make_method("astar", MethodOptions()).plan(scenario, 0).path)
+    clean = lattice.refine(path, scenario, EnvConfig())
+    assert clean.found
+    for _ in range(5):
+        poison = [np.full((1 << 16) + extra, -32768, dtype=np.int16) for extra in (0, 32, 64)]
+        del poison
+        again = lattice.refine(path, scenario, EnvConfig())
+        assert np.array_equal(again.actions, clean.actions)
 
 
 def test_a_replay_hands_over_to_pursuit_when_the_robot_is_not_where_it_should_be(hard_suite):

@@ -132,7 +132,7 @@ def _slot(keys, key):
 def _rehash(keys, values):
     """The table twice as large, with the same entries."""
     new_keys = np.full(2 * keys.shape[0], -1, dtype=np.int64)
-    new_values = np.empty(2 * keys.shape[0], dtype=np.int16)
+    new_values = np.full(2 * keys.shape[0], _UNSEEN, dtype=np.int16)
     for i in range(keys.shape[0]):
         if keys[i] != -1:
             j = _slot(new_keys, keys[i])
@@ -233,8 +233,12 @@ def _search(world, start, goal, motion, resolution, corridor, limits):
         keys = np.empty(0, dtype=np.int64)
         best = np.full((int(height / resolution) + 1) * cols * n_headings, _UNSEEN, dtype=np.int16)
     else:
+        # An empty slot reads as unseen: the start state is looked up before it was ever
+        # stored, and the garbage of an uninitialised table could read as "expanded with
+        # -32768 steps" (whose negation wraps in int16), skipping the start and ending the
+        # search with nothing found, depending on what the memory held before.
         keys = np.full(1 << 16, -1, dtype=np.int64)
-        best = np.empty(1 << 16, dtype=np.int16)
+        best = np.full(1 << 16, _UNSEEN, dtype=np.int16)
     used = 0
     capacity = 1 << 16
     nodes = (
