@@ -54,7 +54,6 @@ NEAR_CELL = 16.0
 MAX_F = 4096
 
 FORWARD, LEFT, RIGHT = 0, 1, 2
-_UNSEEN = 32767
 
 
 @dataclass(frozen=True)
@@ -132,7 +131,7 @@ def _slot(keys, key):
 def _rehash(keys, values):
     """The table twice as large, with the same entries."""
     new_keys = np.full(2 * keys.shape[0], -1, dtype=np.int64)
-    new_values = np.full(2 * keys.shape[0], _UNSEEN, dtype=np.int16)
+    new_values = np.zeros(2 * keys.shape[0], dtype=np.int16)
     for i in range(keys.shape[0]):
         if keys[i] != -1:
             j = _slot(new_keys, keys[i])
@@ -211,12 +210,13 @@ def _grow(arrays, capacity):
 
 
 @numba.njit(cache=True)
-def _search(world, start, goal, motion, resolution, corridor, limits):
+def _search(world, start, goal, motion, resolution, corridor, limits, best):
     """A* over (position square, heading). ``world`` is ``(boxes, n_boxes, width, height,
     radius)``, ``start`` ``(x, y)``, ``goal`` ``(x, y, radius inside)``, ``motion`` ``(unit
     directions per heading, step, turn)``; ``corridor`` a mask of allowed centres on
     :data:`CORRIDOR_CELL` px cells (shape (0, 0): anywhere); ``limits`` ``(max_states, dense,
-    weight)``. Returns ``(goal node or -1, node arrays, expanded, generated, complete)``."""
+    weight)``; ``best`` the table of states, all zeros (see below). Returns ``(goal node or
+    -1, node arrays, expanded, generated, complete)``."""
     boxes, n_boxes, width, height, radius = world
     # A forward step can only touch a box within a radius and a step of where it starts.
     first, index = _near_boxes(boxes, n_boxes, width, height, radius + motion[1] + 1.0)
@@ -227,18 +227,11 @@ def _search(world, start, goal, motion, resolution, corridor, limits):
     n_headings = directions.shape[0]
     cols = int(width / resolution) + 1
     limited = corridor.shape[0] > 0
-    # The least steps each state (square and heading) has been reached with, negative once it
-    # was expanded with them, in a hash table: its size follows the states met, not the arena.
-    if dense:
-        keys = np.empty(0, dtype=np.int64)
-        best = np.full((int(height / resolution) + 1) * cols * n_headings, _UNSEEN, dtype=np.int16)
-    else:
-        # An empty slot reads as unseen: the start state is looked up before it was ever
-        # stored, and the garbage of an uninitialised table could read as "expanded with
-        # -32768 steps" (whose negation wraps in int16), skipping the start and ending the
-        # search with nothing found, depending on what the memory held before.
-        keys = np.full(1 << 16, -1, dtype=np.int64)
-        best = np.full(1 << 16, _UNSEEN, dtype=np.int16)
+    # ``best`` holds the least steps g each state (square and heading) has been reached with:
+    # g + 1, or -(g + 1) once it was expanded with them, and 0 for a state not met yet, so a
+    # table of zeros is empty. Dense, it is indexed by the state; else it is the values of a
+    # hash table whose size follows the states met, not the arena.
+    keys = np.empty(0, dtype=np.int64) if dense else np.full(best.shape[0], -1, dtype=np.int64)
     used = 0
     capacity = 1 << 16
     nodes = (
@@ -279,9 +272,9 @@ def _search(world, start, goal, motion, resolution, corridor, limits):
         g = nodes[3][node]
         here = _slot(keys, (int(y / resolution) * cols + int(x / resolution)) * n_headings + k)
         seen = best[here]
-        if (seen >= 0 and g > seen) or (seen < 0 and g >= -seen):
+        if (seen > 0 and g >= seen) or (seen < 0 and g >= -seen - 1):
             continue  # reached with fewer steps since, or expanded already
-        best[here] = -g
+        best[here] = -(g + 1)
         expanded += 1
         corridor_here = 0.0
         if limited:
@@ -315,7 +308,7 @@ def _search(world, start, goal, motion, resolution, corridor, limits):
                 key = (int(cy / resolution) * cols + int(cx / resolution)) * n_headings + ck
                 there = _slot(keys, key)
                 if dense:
-                    if g >= abs(best[there]):
+                    if best[there] != 0 and g >= abs(best[there]) - 1:
                         continue
                 elif keys[there] == -1:
                     if 2 * (used + 1) > keys.shape[0]:
@@ -323,9 +316,9 @@ def _search(world, start, goal, motion, resolution, corridor, limits):
                         there = _slot(keys, key)
                     keys[there] = key
                     used += 1
-                elif g >= abs(best[there]):
+                elif g >= abs(best[there]) - 1:
                     continue
-                best[there] = g
+                best[there] = g + 1
                 h = _lower_bound(
                     cx, cy, directions[ck, 0], directions[ck, 1], goal, step, turn, togo
                 )
@@ -384,7 +377,14 @@ def search(
     mask = np.zeros((0, 0)) if corridor is None else corridor
     limits = (int(max_states), dense, float(weight))
     node, nodes, expanded, generated, complete = _search(
-        world, (float(x0), float(y0)), goal, motion, float(resolution), mask, limits
+        world,
+        (float(x0), float(y0)),
+        goal,
+        motion,
+        float(resolution),
+        mask,
+        limits,
+        _empty_table(width, height, resolution, n_headings, dense),
     )
     nx, ny, _, _, parent, action, _ = nodes
     actions: list[int] = []
@@ -401,6 +401,22 @@ def search(
         bool(complete),
         time.perf_counter() - started,
     )
+
+
+def _empty_table(
+    width: float, height: float, resolution: float, n_headings: int, dense: bool
+) -> np.ndarray:
+    """The states' table of :func:`_search`, all zeros. Made here rather than in the compiled
+    search: NumPy's zeros are the system's zero pages, so the dense table over the whole arena
+    (about 100 MB at 0.5 px) costs only the pages the search touches, where the compiled
+    search's would be written through first (about 0.1 s a search). Zeros, not whatever the
+    memory held: the start is looked up before it is stored, and uninitialised memory there
+    once read as "expanded", so the search found nothing, depending on what the process had
+    run before."""
+    if not dense:
+        return np.zeros(1 << 16, dtype=np.int16)
+    cells = (int(height / resolution) + 1) * (int(width / resolution) + 1)
+    return np.zeros(cells * n_headings, dtype=np.int16)
 
 
 def corridor_mask(
