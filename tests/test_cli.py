@@ -142,3 +142,28 @@ def test_import_and_help_stay_light():
         [sys.executable, "-m", "navbench.cli", "--help"], capture_output=True, text=True, check=True
     )
     assert "scenarios" in help_run.stdout and "demo" in help_run.stdout
+
+
+def test_ctrl_c_that_an_extension_reports_as_its_own_error_is_still_an_interruption(
+    monkeypatch, capsys
+):
+    import argparse
+
+    from navbench import cli, interrupt
+
+    def interrupted(args):
+        interrupt.REQUESTED.set()  # what the SIGINT handler does before it raises
+        raise SystemError("CPUDispatcher returned a result with an exception set")
+
+    def broken(args):
+        raise SystemError("a bug")
+
+    parser = argparse.ArgumentParser()
+    parser.set_defaults(run=interrupted, resume=False)
+    monkeypatch.setattr(cli, "build_parser", lambda: parser)
+    assert main([]) == 130
+    assert "run the same command with --resume" in capsys.readouterr().err
+    # Without Ctrl-C the same error is a bug, and it is raised.
+    parser.set_defaults(run=broken)
+    with pytest.raises(SystemError, match="a bug"):
+        main([])

@@ -34,14 +34,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"navbench: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        hint = ""
-        if hasattr(args, "resume"):
-            hint = (
-                "; every scenario finished so far is kept: run the same command with --resume "
-                "to continue"
-            )
-        print(f"navbench: interrupted{hint}", file=sys.stderr)
-        return 130
+        return _interrupted(args)
+    except Exception:
+        # Ctrl-C raises wherever the main thread is. Inside an extension's call back into
+        # Python (Numba boxing a compiled search's result, say) the extension may report it as
+        # an error of its own, a SystemError; the handler's flag says that it was Ctrl-C.
+        if interrupt.REQUESTED.is_set():
+            return _interrupted(args)
+        raise
+
+
+def _interrupted(args: argparse.Namespace) -> int:
+    hint = ""
+    if hasattr(args, "resume"):
+        hint = (
+            "; every scenario finished so far is kept: run the same command with --resume "
+            "to continue"
+        )
+    print(f"navbench: interrupted{hint}", file=sys.stderr)
+    return 130
 
 
 def build_parser() -> argparse.ArgumentParser:
