@@ -4,10 +4,10 @@
 # `hard` is the recipe of the shipped recurrent model: ppo.yaml's recipe as it was before the
 # oscillation cost (reward, warm start, PPO settings) with memory in place of two stacked
 # frames, over four domains of 8 envs (the fixed task, random tasks, random tasks under noise,
-# random tasks among 4 moving obstacles),
-# for 3 M steps. The warm start is cloned along runs of 64 consecutive samples. On
-# examples/memory.yaml's budget (2 M steps, the same four domains) it beat the frame-stacked
-# MLP on path length in every condition (README, "Memory where the map is unknown").
+# random tasks among 4 moving obstacles), for 3 M steps. The warm start is cloned along runs
+# of 64 consecutive samples. On examples/memory.yaml's budget (2 M steps, the same four
+# domains) it beat the frame-stacked MLP on path length in every condition (README, "Memory
+# where the map is unknown").
 warmup:
   total_timesteps: 500000
   n_envs: 32
