@@ -95,7 +95,10 @@ class LatticePlanner:
         self.resolution = resolution
 
     def options(self) -> dict[str, Any]:
-        return {"resolution": self.resolution, "heuristic": "straight-line steps and turns"}
+        return {
+            "resolution": self.resolution,
+            "heuristic": "steps around the rectangles, and turns",
+        }
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
         if self.resolution == RESOLUTION:

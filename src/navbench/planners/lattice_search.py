@@ -16,12 +16,17 @@ by the environment (whose heading arithmetic differs in the last bits), do exact
 search saw.
 
 **The heuristic** adds two counts no way to the goal can beat: the forward steps to cover the
-straight-line distance to the goal disc, and the turns to face any point of the disc at all
-(every forward step of a way that never turns further than ``m`` steps from the current heading
-moves within ``m turn_angle`` of it, and so does their sum). The second count can fall by more
-than one on a forward step, so the heuristic is admissible but not consistent: a state reached
-again with fewer steps is expanded again, and the search ends when a goal state is *taken* from
-the queue, not when it is first seen.
+distance to the goal disc, and the turns to face any point of the disc at all (every forward
+step of a way that never turns further than ``m`` steps from the current heading moves within
+``m turn_angle`` of it, and so does their sum). The distance is the straight line's or, where
+rectangles stand in the way, a floor under the way around them
+(:mod:`navbench.planners.distance_floor`); on the main job's 150 hard scenarios the floor cut
+the states expanded 3.0x and the time 2.5x. Either count can fall by more than one on a step
+(the floor is kept per cell), so the heuristic is admissible but not consistent: a state
+reached again with fewer steps is expanded again, and the search ends when a goal state is
+*taken* from the queue, not when it is first seen. Which of two states in one square is
+expanded first depends on the heuristic, so a change of heuristic can move an answer by a step
+either way: the floor moved 7 of those 150, 4 up and 3 down.
 
 A *corridor* (:func:`corridor_mask`) restricts the search to centres near a polyline and
 guides it along the polyline's length still to go.
@@ -38,6 +43,7 @@ import numpy as np
 
 from navbench.env.config import EnvConfig
 from navbench.geometry import SAFETY, disc_box_travel, point_box_distance, ray_exit_box
+from navbench.planners.distance_floor import cell_floor, distance_floor
 from navbench.scenarios import Scenario
 
 #: Side of the squares in which two states with the same heading count as one (px).
@@ -93,11 +99,13 @@ def heading_count(turn_angle: float) -> int:
 
 
 @numba.njit(cache=True, inline="always")
-def _lower_bound(x, y, dx, dy, goal, step, turn, togo):
+def _lower_bound(x, y, dx, dy, goal, step, turn, togo, around):
     """Steps still needed at least from ``(x, y)`` facing ``(dx, dy)``: forward steps to the
-    goal disc, plus turns to face it. In a corridor, ``togo`` (the length of its path still to
-    go, less the corridor's width) can raise the forward count: no longer a bound, but the
-    guide that keeps a weighted search along a path that winds."""
+    goal disc, plus turns to face it. ``around`` (px) is a floor under the way to the disc
+    around the rectangles (:mod:`navbench.planners.distance_floor`), which raises the forward
+    count where they stand in the way. In a corridor, ``togo`` (the length of its path still to go,
+    less the corridor's width) can raise it too: no longer a bound, but the guide that keeps a
+    weighted search along a path that winds."""
     goal_x, goal_y, goal_inside = goal
     gx = goal_x - x
     gy = goal_y - y
@@ -105,7 +113,7 @@ def _lower_bound(x, y, dx, dy, goal, step, turn, togo):
     gap = dist - goal_inside
     if gap <= 0.0:
         return 0
-    gap = max(gap, togo - goal_inside - CORRIDOR_WIDTH)
+    gap = max(gap, around, togo - goal_inside - CORRIDOR_WIDTH)
     turns = 0
     off = abs(math.atan2(dx * gy - dy * gx, dx * gx + dy * gy)) - math.asin(goal_inside / dist)
     if off > 0.0:
@@ -210,13 +218,15 @@ def _grow(arrays, capacity):
 
 
 @numba.njit(cache=True)
-def _search(world, start, goal, motion, resolution, corridor, limits, best):
+def _search(world, start, goal, motion, resolution, corridor, floor, limits, best):
     """A* over (position square, heading). ``world`` is ``(boxes, n_boxes, width, height,
     radius)``, ``start`` ``(x, y)``, ``goal`` ``(x, y, radius inside)``, ``motion`` ``(unit
     directions per heading, step, turn)``; ``corridor`` a mask of allowed centres on
-    :data:`CORRIDOR_CELL` px cells (shape (0, 0): anywhere); ``limits`` ``(max_states, dense,
-    weight)``; ``best`` the table of states, all zeros (see below). Returns ``(goal node or
-    -1, node arrays, expanded, generated, complete)``."""
+    :data:`CORRIDOR_CELL` px cells (shape (0, 0): anywhere); ``floor`` the cells and graph of
+    :func:`~navbench.planners.distance_floor.cell_floor` (cells of shape (0, 0): the straight
+    line only); ``limits`` ``(max_states, dense, weight)``; ``best`` the table of states, all
+    zeros (see below). Returns ``(goal node or -1, node arrays, expanded, generated,
+    complete)``."""
     boxes, n_boxes, width, height, radius = world
     # A forward step can only touch a box within a radius and a step of where it starts.
     first, index = _near_boxes(boxes, n_boxes, width, height, radius + motion[1] + 1.0)
@@ -227,6 +237,8 @@ def _search(world, start, goal, motion, resolution, corridor, limits, best):
     n_headings = directions.shape[0]
     cols = int(width / resolution) + 1
     limited = corridor.shape[0] > 0
+    floor_cells, graph = floor
+    around = floor_cells.shape[0] > 0
     # ``best`` holds the least steps g each state (square and heading) has been reached with:
     # g + 1, or -(g + 1) once it was expanded with them, and 0 for a state not met yet, so a
     # table of zeros is empty. Dense, it is indexed by the state; else it is the values of a
@@ -252,7 +264,10 @@ def _search(world, start, goal, motion, resolution, corridor, limits, best):
     nodes[4][0] = -1
     nodes[5][0] = -1
     nodes[6][0] = -1
-    f = _lower_bound(start[0], start[1], directions[0, 0], directions[0, 1], goal, step, turn, 0.0)
+    least = cell_floor(start[0], start[1], floor_cells, graph, goal_inside) if around else 0.0
+    f = _lower_bound(
+        start[0], start[1], directions[0, 0], directions[0, 1], goal, step, turn, 0.0, least
+    )
     if f >= MAX_F:
         return -1, nodes, 0, 1, True
     head[f] = 0
@@ -319,8 +334,9 @@ def _search(world, start, goal, motion, resolution, corridor, limits, best):
                 elif g >= abs(best[there]) - 1:
                     continue
                 best[there] = g + 1
+                least = cell_floor(cx, cy, floor_cells, graph, goal_inside) if around else 0.0
                 h = _lower_bound(
-                    cx, cy, directions[ck, 0], directions[ck, 1], goal, step, turn, togo
+                    cx, cy, directions[ck, 0], directions[ck, 1], goal, step, turn, togo, least
                 )
                 child_f = g + int(weight * h)
                 if child_f >= MAX_F:
@@ -353,6 +369,7 @@ def search(
     max_states: int = MAX_STATES,
     dense: bool = True,
     weight: float = 1.0,
+    floor: bool | None = None,
 ) -> LatticePlan:
     """The fewest-steps actions from ``start`` (default: the scenario's start and heading) into
     the goal disc of ``scenario``, with the primitives of ``config``.
@@ -362,7 +379,10 @@ def search(
     guide the search; by default it may go anywhere. ``dense`` keeps the
     states' table as an array over the whole arena (fast for a search that may go anywhere;
     about 100 MB at 0.5 px), else as a hash table sized by the states met. ``weight`` above 1
-    trades exactness for speed (weighted A*).
+    trades exactness for speed (weighted A*). ``floor`` raises the heuristic to the way
+    around the rectangles (:mod:`navbench.planners.distance_floor`); by default it does so
+    when there is no corridor (a corridor's own guide already knows the way, and its searches
+    are too small to pay for the floor's graph).
     """
     started = time.perf_counter()
     n_headings = heading_count(config.turn_angle)
@@ -375,6 +395,10 @@ def search(
     goal = (float(scenario.goal[0]), float(scenario.goal[1]), scenario.goal_radius - SAFETY)
     motion = (directions, float(config.forward_step), float(config.turn_angle))
     mask = np.zeros((0, 0)) if corridor is None else corridor
+    if corridor is None if floor is None else floor:
+        cells, graph = distance_floor(boxes, world[4], scenario.goal, goal[2], (width, height))
+    else:
+        cells, graph = np.zeros((0, 0)), (np.zeros((0, 4)), np.zeros((0, 2)), np.zeros(0))
     limits = (int(max_states), dense, float(weight))
     node, nodes, expanded, generated, complete = _search(
         world,
@@ -383,6 +407,7 @@ def search(
         motion,
         float(resolution),
         mask,
+        (cells, graph),
         limits,
         _empty_table(width, height, resolution, n_headings, dense),
     )
