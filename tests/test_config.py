@@ -2,7 +2,7 @@
 
 import pytest
 
-from navbench.config import InputError, from_mapping
+from navbench.config import InputError, from_mapping, parse_assignments
 from navbench.env.config import EnvConfig, RewardWeights
 
 
@@ -29,3 +29,11 @@ def test_wrong_types_are_errors_naming_the_key():
         RewardWeights(safety_threshold=2.0)
     with pytest.raises(InputError, match="n_rays must be a positive integer"):
         EnvConfig(n_rays=0)
+
+
+@pytest.mark.parametrize("text", ["nan", "inf", "-Infinity"])
+def test_a_non_finite_number_from_the_command_line_is_refused_as_such(text):
+    # FIELD=nan is not JSON and reaches the check as text; the message says what is wrong.
+    overrides = parse_assignments([f"ray_noise={text}"], "--env")
+    with pytest.raises(InputError, match="--env.ray_noise must be finite, got"):
+        from_mapping(EnvConfig, overrides, "--env")

@@ -48,6 +48,14 @@ def check_count(where: str, value: object, minimum: int = 1) -> None:
         raise InputError(f"{where} must be {kind}, got {value!r}")
 
 
+def _non_finite(text: str) -> bool:
+    """Whether ``text`` reads as a float that is NaN or infinite (``"nan"``, ``"-inf"``)."""
+    try:
+        return not math.isfinite(float(text))
+    except ValueError:
+        return False
+
+
 def parse_assignments(texts: Sequence[str], flag: str) -> dict[str, Any]:
     """``["ray_range=360", "reward.goal=10"]`` -> ``{"ray_range": 360, "reward": {"goal": 10}}``.
 
@@ -143,6 +151,9 @@ def _coerce(hint: Any, value: Any, where: str) -> Any:
             raise InputError(f"{where} must be an integer, got {value!r}")
         return value
     if hint is float:
+        if isinstance(value, str) and _non_finite(value):
+            # "nan" and "inf" are not JSON, so a command line's FIELD=nan arrives as text.
+            raise InputError(f"{where} must be finite, got {value!r}")
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise InputError(f"{where} must be a number, got {value!r}")
         if not math.isfinite(value):
