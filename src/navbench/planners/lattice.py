@@ -14,8 +14,8 @@ The path tracker drives a planner's plan by replaying its *refinement* (:func:`r
 search within 12 px of the plan, guided along it, for few steps instead of pure pursuit's
 zig-zag between quantised headings. That search weights its heuristic by
 :data:`REFINE_WEIGHT` (a tracker needs a good drive fast, not a proof):
-``benchmarks/steps_gap.py`` measures its drives at 3-8 % above the fewest steps on hard maps,
-where pure pursuit took 19-43 % more, in a few ms each.
+``benchmarks/steps_gap.py`` measures its drives at 3-9 % above the fewest steps on hard maps,
+where pure pursuit took 19-41 % more, in a few ms each.
 """
 
 from __future__ import annotations
