@@ -10,7 +10,7 @@ from helpers import box_scenario
 from navbench.env.config import EnvConfig
 from navbench.geometry import SAFETY, point_box_distance
 from navbench.planners import lattice
-from navbench.planners.distance_floor import cell_floor, distance_floor
+from navbench.planners.distance_floor import MAX_RECTANGLES, cell_floor, distance_floor
 from navbench.planners.optimal import shortest_path
 from navbench.scenarios import generate_suite
 
@@ -86,3 +86,12 @@ def test_the_floor_lets_the_lattice_search_expand_fewer_states_for_the_same_answ
     assert plain.found and floored.found
     assert len(floored.actions) == len(plain.actions)
     assert floored.expanded * 3 < plain.expanded
+
+
+def test_on_a_map_of_many_rectangles_the_search_keeps_the_straight_line():
+    # 25 small rectangles in a row below the way: more than the floor pays for.
+    row = [(100.0 + 24 * i, 450.0, 12.0, 12.0) for i in range(MAX_RECTANGLES + 1)]
+    scenario = box_scenario(obstacles=row, start=(200.0, 288.0), goal=(420.0, 288.0))
+    default = lattice.search(scenario, EnvConfig())
+    plain = lattice.search(scenario, EnvConfig(), floor=False)
+    assert default.found and default.expanded == plain.expanded

@@ -40,6 +40,11 @@ import numpy as np
 FLOOR_CELL = 2.0
 #: How much further the boxes are shrunk for the test of sight (px): see the module's text.
 SIGHT_MARGIN = 1e-6
+#: The lattice search takes the floor by default on maps of at most this many rectangles. A
+#: cell's floor costs time in proportion to the corners (about 5 us a cell for 8 rectangles,
+#: 40 for 64), and on generated maps of 32 small rectangles the searches took longer with it
+#: than without (2.9 s against 2.4 s for 8 maps; 1.1 s against 1.7 s with 16 rectangles).
+MAX_RECTANGLES = 24
 #: Marks a cell whose floor is not computed yet.
 UNKNOWN = -1.0
 

@@ -20,13 +20,13 @@ distance to the goal disc, and the turns to face any point of the disc at all (e
 step of a way that never turns further than ``m`` steps from the current heading moves within
 ``m turn_angle`` of it, and so does their sum). The distance is the straight line's or, where
 rectangles stand in the way, a floor under the way around them
-(:mod:`navbench.planners.distance_floor`); on the main job's 150 hard scenarios the floor cut
-the states expanded 3.0x and the time 2.5x. Either count can fall by more than one on a step
-(the floor is kept per cell), so the heuristic is admissible but not consistent: a state
-reached again with fewer steps is expanded again, and the search ends when a goal state is
-*taken* from the queue, not when it is first seen. Which of two states in one square is
-expanded first depends on the heuristic, so a change of heuristic can move an answer by a step
-either way: the floor moved 7 of those 150, 4 up and 3 down.
+(:mod:`navbench.planners.distance_floor`, on maps of up to 24 rectangles). On the main job's
+150 hard scenarios the floor cut the states expanded 3.0x and the time 2.5x. Either count can
+fall by more than one on a step (the floor is kept per cell), so the heuristic is admissible
+but not consistent: a state reached again with fewer steps is expanded again, and the search
+ends when a goal state is *taken* from the queue, not when it is first seen. Which of two
+states in one square is expanded first depends on the heuristic, so a change of heuristic can
+move an answer by a step either way: the floor moved 7 of those 150, 4 up and 3 down.
 
 A *corridor* (:func:`corridor_mask`) restricts the search to centres near a polyline and
 guides it along the polyline's length still to go.
@@ -43,7 +43,7 @@ import numpy as np
 
 from navbench.env.config import EnvConfig
 from navbench.geometry import SAFETY, disc_box_travel, point_box_distance, ray_exit_box
-from navbench.planners.distance_floor import cell_floor, distance_floor
+from navbench.planners.distance_floor import MAX_RECTANGLES, cell_floor, distance_floor
 from navbench.scenarios import Scenario
 
 #: Side of the squares in which two states with the same heading count as one (px).
@@ -382,7 +382,9 @@ def search(
     trades exactness for speed (weighted A*). ``floor`` raises the heuristic to the way
     around the rectangles (:mod:`navbench.planners.distance_floor`); by default it does so
     when there is no corridor (a corridor's own guide already knows the way, and its searches
-    are too small to pay for the floor's graph).
+    are too small to pay for the floor's graph) on a map of at most
+    :data:`~navbench.planners.distance_floor.MAX_RECTANGLES` rectangles (on more, the floor
+    costs more than it saves).
     """
     started = time.perf_counter()
     n_headings = heading_count(config.turn_angle)
@@ -395,7 +397,9 @@ def search(
     goal = (float(scenario.goal[0]), float(scenario.goal[1]), scenario.goal_radius - SAFETY)
     motion = (directions, float(config.forward_step), float(config.turn_angle))
     mask = np.zeros((0, 0)) if corridor is None else corridor
-    if corridor is None if floor is None else floor:
+    if floor is None:
+        floor = corridor is None and boxes.shape[0] <= MAX_RECTANGLES
+    if floor:
         cells, graph = distance_floor(boxes, world[4], scenario.goal, goal[2], (width, height))
     else:
         cells, graph = np.zeros((0, 0)), (np.zeros((0, 4)), np.zeros((0, 2)), np.zeros(0))
