@@ -23,9 +23,10 @@ make it too large, so that it stays a lower bound:
 - **Doubtful sight counts as sight.** Whether a segment crosses a box is asked of the box
   shrunk by a further :data:`SIGHT_MARGIN` px, so that rounding can only shorten a way.
 
-The floor of a cell is that distance less ``d`` and less the radius of the goal disc (a way
-may end anywhere in it), and never below zero. The floor of a cell is computed the first time
-the search asks for it: a search that stays near its start needs few.
+The floor of a cell is that distance less ``d`` (and the margin) and less the radius of the
+goal disc (a way may end anywhere in it, and the disc holds no box), and never below zero. It
+is computed the first time the search asks for it: a search that stays near its start needs
+few cells.
 """
 
 from __future__ import annotations
@@ -36,7 +37,9 @@ import numba
 import numpy as np
 
 #: Cell side of the floor (px): a finer cell costs more cells, a coarser one a weaker floor
-#: (its half-diagonal is taken off every value).
+#: (its half-diagonal is taken off every value) that stays flat over more of a step. At 4, 1
+#: and 0.5 px the main job's searches took about as long as at 2; at 8 px, flat over more than
+#: a 6 px step, 30 of them took 16x as long as with the straight line alone.
 FLOOR_CELL = 2.0
 #: How much further the boxes are shrunk for the test of sight (px): see the module's text.
 SIGHT_MARGIN = 1e-6
