@@ -20,8 +20,9 @@ make it too large, so that it stays a lower bound:
   at most the way from ``p``. Among boxes, a shortest way bends only at box corners that lie
   outside the other boxes, so it is a shortest path in the graph of those corners and the goal,
   joined where they see each other (a visibility graph).
-- **Doubtful sight counts as sight.** Whether a segment crosses a box is asked of the box
-  shrunk by a further :data:`SIGHT_MARGIN` px, so that rounding can only shorten a way.
+- **Doubtful sight counts as sight.** Whether a segment meets a box is asked of the box
+  shrunk by a further :data:`SIGHT_MARGIN` px, so that a segment that only touches a corner or
+  runs along a side, as the ways between corners do, is never taken as blocked by rounding.
 
 The floor of a cell is that distance less ``d`` (and the margin) and less the radius of the
 goal disc (a way may end anywhere in it, and the disc holds no box), and never below zero. It
@@ -35,6 +36,8 @@ import math
 
 import numba
 import numpy as np
+
+from navbench.geometry import point_box_distance, ray_box_entry
 
 #: Cell side of the floor (px): a finer cell costs more cells, a coarser one a weaker floor
 #: (its half-diagonal is taken off every value) that stays flat over more of a step. At 4, 1
@@ -53,34 +56,12 @@ UNKNOWN = -1.0
 
 
 @numba.njit(cache=True, inline="always")
-def _blocks(ax, ay, bx, by, x0, y0, x1, y1):
-    """Whether the segment from ``(ax, ay)`` to ``(bx, by)`` passes through the inside of the
-    box (touching its edges or corners does not count)."""
-    enter, leave = 0.0, 1.0
-    for axis in range(2):
-        if axis == 0:
-            start, span, lo, hi = ax, bx - ax, x0, x1
-        else:
-            start, span, lo, hi = ay, by - ay, y0, y1
-        if span == 0.0:
-            if not (lo < start < hi):
-                return False
-        else:
-            t0 = (lo - start) / span
-            t1 = (hi - start) / span
-            if t0 > t1:
-                t0, t1 = t1, t0
-            enter = max(enter, t0)
-            leave = min(leave, t1)
-            if enter >= leave:
-                return False
-    return enter < leave
-
-
-@numba.njit(cache=True, inline="always")
 def _sees(ax, ay, bx, by, sight):
+    """Whether the segment from ``(ax, ay)`` to ``(bx, by)`` misses every box of ``sight``.
+    With the direction ``b - a``, a box's entry along the ray is a fraction of the segment."""
     for b in range(sight.shape[0]):
-        if _blocks(ax, ay, bx, by, sight[b, 0], sight[b, 1], sight[b, 2], sight[b, 3]):
+        x0, y0, x1, y1 = sight[b, 0], sight[b, 1], sight[b, 2], sight[b, 3]
+        if ray_box_entry(ax, ay, bx - ax, by - ay, x0, y0, x1, y1) <= 1.0:
             return False
     return True
 
@@ -102,9 +83,7 @@ def _prepare(boxes, radius, goal_x, goal_y, goal_inside, shrink):
             if not (c0 < c1 and r0 < r1):
                 continue
             # A box that reaches into the goal disc is dropped: a way ends anywhere in it.
-            near_x = max(c0 - goal_x, 0.0, goal_x - c1)
-            near_y = max(r0 - goal_y, 0.0, goal_y - r1)
-            if math.hypot(near_x, near_y) <= goal_inside:
+            if point_box_distance(goal_x, goal_y, c0, r0, c1, r1) <= goal_inside:
                 continue
             crosses[m, 0], crosses[m, 1], crosses[m, 2], crosses[m, 3] = c0, r0, c1, r1
             m += 1
