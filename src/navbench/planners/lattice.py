@@ -97,7 +97,7 @@ class LatticePlanner:
     def options(self) -> dict[str, Any]:
         return {
             "resolution": self.resolution,
-            "heuristic": "steps around the rectangles, and turns",
+            "heuristic": "forward steps around the rectangles (on maps of up to 24), and turns",
         }
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
