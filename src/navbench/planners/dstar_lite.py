@@ -278,6 +278,14 @@ def _update_cells(free, changed, g, rhs, heap, where, state, km, cols, seen):
     # The moves that changed leave a changed cell or one of its neighbours (a diagonal past a
     # cell joins two of them): each such cell is repaired once, however many changes touch it.
     # ``seen`` is all False on entry and left so (only the cells touched are reset).
+    # When no cell opened (a cell changed since the last repair and free now may have), every
+    # move costs at least what it did, so a cell with no way to the goal (rhs inf) still has
+    # none and is skipped: most cells the rays reveal lie off the search, and so are those.
+    opened = False
+    for v in changed:
+        if free[v // cols, v % cols]:
+            opened = True
+            break
     touched = 0
     for v in changed:
         r, c = v // cols, v % cols
@@ -290,7 +298,7 @@ def _update_cells(free, changed, g, rhs, heap, where, state, km, cols, seen):
                         continue
                     seen[u] = True
                     touched += 1
-                    if u == goal:
+                    if u == goal or (not opened and rhs[u] == np.inf):
                         continue
                     best = _best_successor(free, nr, nc, g, cols, rows)
                     if best != rhs[u]:  # else nothing of it changed (see the search)
