@@ -278,9 +278,9 @@ def _update_cells(free, changed, g, rhs, heap, where, state, km, cols, seen):
     # The moves that changed leave a changed cell or one of its neighbours (a diagonal past a
     # cell joins two of them): each such cell is repaired once, however many changes touch it.
     # ``seen`` is all False on entry and left so (only the cells touched are reset).
-    # When no cell opened (a cell changed since the last repair and free now may have), every
-    # move costs at least what it did, so a cell with no way to the goal (rhs inf) still has
-    # none and is skipped: most cells the rays reveal lie off the search, and so are those.
+    # When no cell has opened since the last repair (only a changed cell that is free now can
+    # have), every move costs at least what it did, so a cell with no way to the goal (rhs inf)
+    # still has none, and is skipped: most cells the rays reveal lie off the search.
     opened = False
     for v in changed:
         if free[v // cols, v % cols]:
