@@ -51,6 +51,9 @@ SIGHT_MARGIN = 1e-6
 #: 40 for 64), and on generated maps of 32 small rectangles the searches took longer with it
 #: than without (2.9 s against 2.4 s for 8 maps; 1.1 s against 1.7 s with 16 rectangles).
 MAX_RECTANGLES = 24
+#: How much the crosses are shrunk, and so what a cell's floor is less than the way from its
+#: centre: the cells' half-diagonal, and the margin (see the module's text).
+SHRINK = FLOOR_CELL * math.sqrt(0.5) + SIGHT_MARGIN
 #: Marks a cell whose floor is not computed yet.
 UNKNOWN = -1.0
 
@@ -165,7 +168,7 @@ def cell_floor(x, y, floor, graph, goal_inside):
         if _sees(cx, cy, corners[v, 0], corners[v, 1], sight):
             best = through[v]
             break
-    value = max(best - FLOOR_CELL * math.sqrt(0.5) - SIGHT_MARGIN - goal_inside, 0.0)
+    value = max(best - SHRINK - goal_inside, 0.0)
     floor[r, c] = value
     return value
 
@@ -181,14 +184,13 @@ def distance_floor(
     :func:`cell_floor`: the centre of the disc of ``radius`` px among ``boxes`` ``(n, 4)``
     needs at least ``cell_floor(x, y, ...)`` px more to reach the disc of ``goal_inside`` px
     around ``goal``."""
-    shrink = FLOOR_CELL * math.sqrt(0.5) + SIGHT_MARGIN
     graph = _prepare(
         np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4),
         float(radius),
         float(goal[0]),
         float(goal[1]),
         float(goal_inside),
-        shrink,
+        SHRINK,
     )
     rows = int(arena[1] / FLOOR_CELL) + 1
     cols = int(arena[0] / FLOOR_CELL) + 1

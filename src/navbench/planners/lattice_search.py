@@ -103,9 +103,9 @@ def _lower_bound(x, y, dx, dy, goal, step, turn, togo, around):
     """Steps still needed at least from ``(x, y)`` facing ``(dx, dy)``: forward steps to the
     goal disc, plus turns to face it. ``around`` (px) is a floor under the way to the disc
     around the rectangles (:mod:`navbench.planners.distance_floor`), which raises the forward
-    count where they stand in the way. In a corridor, ``togo`` (the length of its path still to go,
-    less the corridor's width) can raise it too: no longer a bound, but the guide that keeps a
-    weighted search along a path that winds."""
+    count where they stand in the way. In a corridor, ``togo`` (the length of its path still
+    to go, less the corridor's width) can raise it too: no longer a bound, but the guide that
+    keeps a weighted search along a path that winds."""
     goal_x, goal_y, goal_inside = goal
     gx = goal_x - x
     gy = goal_y - y
