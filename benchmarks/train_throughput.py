@@ -20,6 +20,7 @@ import time
 
 import torch
 from stable_baselines3 import PPO
+from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from navbench.env.navigation import NavigationEnv
@@ -50,6 +51,7 @@ def steps_per_second(venv: VecEnv, steps: int, update_threads: int = 1) -> float
         device="cpu",
         verbose=0,
     )
+    model.set_logger(Logger(folder=None, output_formats=[]))  # else SB3 makes a folder in /tmp
     threads = UpdateThreads(1, update_threads)
     model.learn(4096, callback=threads)  # warm up: compile the kernels, allocate the buffers
     start = time.perf_counter()

@@ -112,12 +112,14 @@ def test_sb3_vec_env_matches_single_environments():
 
 def test_sb3_ppo_trains_on_the_batched_vec_env():
     from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.vec_env import VecMonitor
 
     from navbench.env.sb3 import NavigationVecEnv
 
     venv = VecMonitor(NavigationVecEnv(4, difficulty="warmup"))
     model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.set_logger(Logger(folder=None, output_formats=[]))  # else SB3 makes a folder in /tmp
     model.learn(total_timesteps=256)
     assert model.num_timesteps == 256
     action, _ = model.predict(venv.reset(), deterministic=True)
