@@ -2,6 +2,7 @@
 input of every kind ending in a message and exit code 2."""
 
 import csv
+import io
 import json
 import string
 import tempfile
@@ -279,3 +280,19 @@ def test_a_sweep_runs_every_level_and_draws_robustness_curves(tmp_path, capsys):
     grid.write_text('algorithms = ["astar"]\n[sweep]\nfield = "ray_noise"\nlevels = []\n')
     assert main(["benchmark", str(grid), "--out", str(tmp_path / "x")]) == 2
     assert "sweep.levels" in capsys.readouterr().err
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_the_progress_bar_is_drawn_on_a_terminal_and_not_into_a_log(tmp_path, monkeypatch, capsys):
+    argv = ["evaluate", "--algo", "astar", "--episodes", "2", "--out"]
+    terminal = _Terminal()
+    monkeypatch.setattr("sys.stderr", terminal)
+    assert main([*argv, str(tmp_path / "shown")]) == 0
+    assert "2/2" in terminal.getvalue() and "scenario" in terminal.getvalue()
+    monkeypatch.undo()
+    assert main([*argv, str(tmp_path / "logged")]) == 0  # capsys's stderr is no terminal
+    assert "scenario/s" not in capsys.readouterr().err

@@ -43,7 +43,11 @@ def add_commands(commands: Any) -> None:
         help="seeds of each sampling planner per scenario, to measure their spread (default: "
         "the file's, 1)",
     )
-    benchmark.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    benchmark.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="hide the progress bar (shown only on a terminal)",
+    )
     benchmark.set_defaults(run=run_benchmark_command)
 
 

@@ -154,7 +154,8 @@ def save_png(frame: Any, path: Path) -> None:
 
 def progress_bar(enabled: bool) -> Callable[[Any], contextlib.AbstractContextManager[Any]]:
     """A progress display for :func:`navbench.evaluation.orchestration.run_into`: a tqdm bar
-    on stderr per run, counting scenarios."""
+    on stderr per run, counting scenarios, when stderr is a terminal. (Redrawn into a log, a
+    bar is one line of every redraw, a scenario's each, joined by carriage returns.)"""
 
     @contextlib.contextmanager
     def bar(run: Any) -> Iterator[Callable[[int], None]]:
@@ -164,7 +165,7 @@ def progress_bar(enabled: bool) -> Callable[[Any], contextlib.AbstractContextMan
             total=len(run.suite),
             desc=f"{','.join(run.algorithms)} on {run.suite.name}",
             unit="scenario",
-            disable=not enabled,
+            disable=None if enabled else True,  # None: only on a terminal
             file=sys.stderr,
         ) as display:
 

@@ -89,7 +89,11 @@ def add_commands(commands: Any) -> None:
         help="run each sampling planner with K seeds per scenario; the summary gives the "
         "spread across them (default: 1)",
     )
-    evaluate.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    evaluate.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="hide the progress bar (shown only on a terminal)",
+    )
     evaluate.set_defaults(run=run_evaluate)
 
 
