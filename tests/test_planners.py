@@ -159,6 +159,35 @@ def test_ompl_planners_solve_and_are_reproducible_per_seed(name, suite_and_optim
     assert first.path[0] == suite[0].start
 
 
+def test_an_ompl_motion_grazing_a_corner_between_two_pixels_is_refused():
+    """OMPL's default motion check tested states a pixel apart, and passed a disc that grazes
+    a corner between two of them; navbench's sweeps the disc along the whole motion."""
+    from navbench.geometry import disc_clearance
+    from navbench.planners.ompl import problem
+
+    scenario = box_scenario(obstacles=[(100, 100, 100, 100)])  # the corner (200, 200)
+    r = scenario.robot_radius
+    setup, checks = problem(scenario)
+    space = setup.getStateSpace()
+    normal, along = np.array([1.0, 1.0]) / math.sqrt(2), np.array([1.0, -1.0]) / math.sqrt(2)
+
+    def motion(gap):
+        """Past the corner at ``r + gap``, the nearest point of the way half a pixel from the
+        two nearest of the states a pixel apart along it."""
+        nearest = np.array([200.0, 200.0]) + (r + gap) * normal
+        ends = nearest - 20.5 * along, nearest + 20.5 * along
+        states = space.allocState(), space.allocState()
+        for state, (x, y) in zip(states, ends):
+            state[0], state[1] = x, y
+        pixels = [ends[0] + k * along for k in range(42)]
+        free = [disc_clearance(p, r, scenario.boxes, scenario.arena) >= 0 for p in pixels]
+        return setup.getSpaceInformation().checkMotion(*states), all(free)
+
+    assert motion(-0.005) == (False, True)  # every pixel free, the way between two is not
+    assert motion(+0.005) == (True, True)
+    assert checks[0] == 2  # one test a motion
+
+
 def test_ompl_budget_exhaustion_is_a_budget_outcome():
     plan = make_method("rrt", MethodOptions()).plan(
         box_scenario(obstacles=[(300, 0, 40, 560)]), 1, 30

@@ -215,6 +215,20 @@ def clearance(px, py, radius, boxes, n_boxes, width, height):
     return d - radius
 
 
+@kernel
+def disc_motion_free(ax, ay, bx, by, radius, boxes, n_boxes, width, height):
+    """Whether the disc, free at ``(ax, ay)``, can translate in a straight line to ``(bx, by)``
+    without overlapping a box or a wall: free at the end (clearance at least 0), and swept the
+    whole way exactly, as the robot's own steps are (no point of the way is skipped)."""
+    if clearance(bx, by, radius, boxes, n_boxes, width, height) < 0.0:
+        return False
+    length = math.hypot(bx - ax, by - ay)
+    if length == 0.0:
+        return True
+    dx, dy = (bx - ax) / length, (by - ay) / length
+    return disc_travel(ax, ay, dx, dy, radius, boxes, n_boxes, width, height) >= length
+
+
 def disc_clearance(
     point: tuple[float, float], radius: float, boxes: np.ndarray, arena: tuple[float, float]
 ) -> float:

@@ -31,7 +31,8 @@ class PlanResult:
     nodes_expanded: int | None = None
     """Search effort; each planner's docstring says exactly what it counts."""
     collision_checks: int | None = None
-    """Number of state validity checks the planner made."""
+    """Number of validity tests the planner made (of states, or of motions); each planner's
+    docstring says which."""
     planning_time_s: float | None = None
     """Wall time of the query (measured by :func:`timed_plan`)."""
     reason: str | None = None

@@ -2,8 +2,11 @@
 
 The state space is the plane of the robot's centre, bounded a radius inside the walls; a state
 is valid when the robot's disc there has non-negative clearance (the environment's own
-:func:`navbench.geometry.clearance`). Motions are checked every pixel along the segment. The goal
-is the goal disc.
+:func:`navbench.geometry.clearance`). A motion is checked once, exactly: the disc swept along the
+segment (:func:`navbench.geometry.disc_motion_free`), as the environment checks the robot's own
+steps. OMPL's default checks states a pixel apart along it, one call into Python each, which
+made most of RRT*'s time, and it passes a disc that grazes a corner between two of them (by up
+to 0.01 px). The goal is the goal disc.
 
 Budgets are iteration counts: the query ends when the planner has evaluated its termination
 condition ``budget`` times (once per iteration of its main loop), never on wall-clock time.
@@ -26,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from navbench.config import WorkerCrashedError
-from navbench.geometry import clearance
+from navbench.geometry import clearance, disc_motion_free
 from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.scenarios import Scenario
 
@@ -39,7 +42,8 @@ class OmplPlanner:
     the OMPL class of each (``rrt`` is ``ompl.geometric.RRT``, and so on).
 
     ``nodes_expanded`` is the number of vertices in the planner's graph (tree or roadmap) at the
-    end of the query; ``collision_checks`` the number of state validity checks.
+    end of the query; ``collision_checks`` the number of validity tests, each of a state or of a
+    motion (a motion's is one exact test of the swept disc).
     """
 
     def __init__(
@@ -57,15 +61,16 @@ class OmplPlanner:
         self.default_budget = DEFAULT_BUDGET if default_budget is None else default_budget
         self.roadmap = roadmap
         """Grow a roadmap and answer the query on this thread (PRM*: see its module)."""
-        # Compile the validity checker here, once, rather than in every forked query.
+        # Compile the validity checkers here, once, rather than in every forked query.
         clearance(1.0, 1.0, 0.5, np.zeros((0, 4)), 0, 2.0, 2.0)
+        disc_motion_free(1.0, 1.0, 1.5, 1.0, 0.5, np.zeros((0, 4)), 0, 3.0, 2.0)
 
     def options(self) -> dict[str, Any]:
         return {
             "planner": self.ompl_class,
             "simplify": self.simplify,
             "default_budget": self.default_budget,
-            "motion_resolution_px": 1.0,
+            "motion_check": "the swept disc, exactly",
         }
 
     def plan(self, scenario: Scenario, seed: int, budget: int | None = None) -> PlanResult:
@@ -161,14 +166,13 @@ def _describe(status: int) -> str:
     return f"exit code {os.WEXITSTATUS(status)}"
 
 
-def _solve(planner: OmplPlanner, scenario: Scenario, seed: int, iterations: int) -> PlanResult:
+def problem(scenario: Scenario) -> tuple[Any, list[int]]:
+    """The query's ``SimpleSetup`` on ``scenario``: the state space, the validity checker, the
+    motion validator, the start and the goal disc, and the path-length objective; with the
+    one-element list that counts the validity tests made."""
     from ompl import base as ob
     from ompl import geometric as og
-    from ompl import util as ou
 
-    ou.setLogLevel(ou.LOG_NONE)
-    ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)
-    started = time.perf_counter()
     r = scenario.robot_radius
     width, height = scenario.arena
     space = ob.RealVectorStateSpace(2)
@@ -189,12 +193,27 @@ def _solve(planner: OmplPlanner, scenario: Scenario, seed: int, iterations: int)
 
     setup.setStateValidityChecker(valid)
     info = setup.getSpaceInformation()
+    # The motion validator no longer reads it, but OMPL sizes other steps by it.
     info.setStateValidityCheckingResolution(1.0 / space.getMaximumExtent())
+    info.setMotionValidator(_swept_disc_class()(info, boxes, r, width, height, checks))
     start, goal = space.allocState(), space.allocState()
     start[0], start[1] = scenario.start
     goal[0], goal[1] = scenario.goal
     setup.setStartAndGoalStates(start, goal, scenario.goal_radius)
     setup.getProblemDefinition().setOptimizationObjective(ob.PathLengthOptimizationObjective(info))
+    return setup, checks
+
+
+def _solve(planner: OmplPlanner, scenario: Scenario, seed: int, iterations: int) -> PlanResult:
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    ou.setLogLevel(ou.LOG_NONE)
+    ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)
+    started = time.perf_counter()
+    setup, checks = problem(scenario)
+    info = setup.getSpaceInformation()
     ompl_planner = getattr(og, planner.ompl_class)(info)
     setup.setPlanner(ompl_planner)
     setup.setup()
@@ -227,3 +246,42 @@ def _solve(planner: OmplPlanner, scenario: Scenario, seed: int, iterations: int)
         collision_checks=checks[0],
         planning_time_s=time.perf_counter() - started,
     )
+
+
+def _swept_disc_class() -> type:
+    """The motion validator class, made on first use so that importing this module does not
+    import OMPL."""
+    from ompl import base as ob
+
+    class SweptDisc(ob.MotionValidator):
+        """OMPL's motion check as one exact test of the disc swept along the motion. The start
+        of a motion is a state of the planner's graph, already valid, as OMPL assumes."""
+
+        def __init__(
+            self,
+            info: Any,
+            boxes: np.ndarray,
+            radius: float,
+            width: float,
+            height: float,
+            checks: list[int],
+        ) -> None:
+            super().__init__(info)
+            self.boxes, self.radius, self.width, self.height = boxes, radius, width, height
+            self.checks = checks
+
+        def checkMotion(self, a: Any, b: Any) -> bool:  # noqa: N802 (OMPL's name)
+            self.checks[0] += 1
+            return disc_motion_free(
+                a[0],
+                a[1],
+                b[0],
+                b[1],
+                self.radius,
+                self.boxes,
+                self.boxes.shape[0],
+                self.width,
+                self.height,
+            )
+
+    return SweptDisc
