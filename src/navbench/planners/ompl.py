@@ -20,6 +20,7 @@ path in any process and in any order, and a planner that crashes takes only its 
 from __future__ import annotations
 
 import ctypes
+import functools
 import os
 import pickle
 import signal
@@ -193,7 +194,8 @@ def problem(scenario: Scenario) -> tuple[Any, list[int]]:
 
     setup.setStateValidityChecker(valid)
     info = setup.getSpaceInformation()
-    # The motion validator no longer reads it, but OMPL sizes other steps by it.
+    # The motion validator does not read it; it is kept, as it was, for whatever else in OMPL
+    # counts segments by it (interpolating a path, say).
     info.setStateValidityCheckingResolution(1.0 / space.getMaximumExtent())
     info.setMotionValidator(_swept_disc_class()(info, boxes, r, width, height, checks))
     start, goal = space.allocState(), space.allocState()
@@ -248,6 +250,7 @@ def _solve(planner: OmplPlanner, scenario: Scenario, seed: int, iterations: int)
     )
 
 
+@functools.cache
 def _swept_disc_class() -> type:
     """The motion validator class, made on first use so that importing this module does not
     import OMPL."""
