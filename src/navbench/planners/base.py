@@ -34,7 +34,8 @@ class PlanResult:
     """Number of validity tests the planner made (of states, or of motions); each planner's
     docstring says which."""
     planning_time_s: float | None = None
-    """Wall time of the query (measured by :func:`timed_plan`)."""
+    """Wall time of the query, as the planner measured it (an OMPL query: from its set-up, in
+    its own process)."""
     reason: str | None = None
     """Why the query failed, in words; ``None`` on success."""
     details: dict[str, Any] = field(default_factory=dict)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import importlib
 import os
 import pickle
 import signal
@@ -62,9 +63,13 @@ class OmplPlanner:
         self.default_budget = DEFAULT_BUDGET if default_budget is None else default_budget
         self.roadmap = roadmap
         """Grow a roadmap and answer the query on this thread (PRM*: see its module)."""
-        # Compile the validity checkers here, once, rather than in every forked query.
+        # Compile the validity checkers and import OMPL here, once, rather than in every forked
+        # query: the import alone is about 40 ms, where RRT-Connect plans in 2. (Importing
+        # samples nothing, so each query can still set OMPL's seed.)
         clearance(1.0, 1.0, 0.5, np.zeros((0, 4)), 0, 2.0, 2.0)
         disc_motion_free(1.0, 1.0, 1.5, 1.0, 0.5, np.zeros((0, 4)), 0, 3.0, 2.0)
+        for module in ("ompl.base", "ompl.geometric", "ompl.util"):
+            importlib.import_module(module)
 
     def options(self) -> dict[str, Any]:
         return {
@@ -184,7 +189,10 @@ def problem(scenario: Scenario) -> tuple[Any, list[int]]:
     bounds.setHigh(1, height - r)
     space.setBounds(bounds)
     setup = og.SimpleSetup(space)
-    boxes = np.ascontiguousarray(scenario.boxes)
+    # A writable copy, whether the scenario's boxes are read-only or not (they are until pickled
+    # to a worker): Numba compiles apart for read-only arrays, and the checkers are compiled
+    # for writable ones above, once.
+    boxes = np.array(scenario.boxes, dtype=np.float64, order="C")
     n_boxes = boxes.shape[0]
     checks = [0]
 
