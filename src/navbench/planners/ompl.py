@@ -205,7 +205,12 @@ def problem(scenario: Scenario) -> tuple[Any, list[int]]:
     # The motion validator does not read it; it is kept, as it was, for whatever else in OMPL
     # counts segments by it (interpolating a path, say).
     info.setStateValidityCheckingResolution(1.0 / space.getMaximumExtent())
-    info.setMotionValidator(_swept_disc_class()(info, boxes, r, width, height, checks))
+
+    def motion_free(a: Any, b: Any) -> bool:
+        checks[0] += 1
+        return disc_motion_free(a[0], a[1], b[0], b[1], r, boxes, n_boxes, width, height)
+
+    info.setMotionValidator(_motion_validator_class()(info, motion_free))
     start, goal = space.allocState(), space.allocState()
     start[0], start[1] = scenario.start
     goal[0], goal[1] = scenario.goal
@@ -259,40 +264,20 @@ def _solve(planner: OmplPlanner, scenario: Scenario, seed: int, iterations: int)
 
 
 @functools.cache
-def _swept_disc_class() -> type:
-    """The motion validator class, made on first use so that importing this module does not
-    import OMPL."""
+def _motion_validator_class() -> type:
+    """OMPL's motion validator as a plain Python callable, as its validity checker is; the
+    class is made on first use so that importing this module does not import OMPL."""
     from ompl import base as ob
 
-    class SweptDisc(ob.MotionValidator):
-        """OMPL's motion check as one exact test of the disc swept along the motion. The start
-        of a motion is a state of the planner's graph, already valid, as OMPL assumes."""
+    class CallableMotions(ob.MotionValidator):
+        """Asks ``free(a, b)`` whether the motion from state ``a`` (one of the planner's graph,
+        already valid, as OMPL assumes) to ``b`` is free."""
 
-        def __init__(
-            self,
-            info: Any,
-            boxes: np.ndarray,
-            radius: float,
-            width: float,
-            height: float,
-            checks: list[int],
-        ) -> None:
+        def __init__(self, info: Any, free: Any) -> None:
             super().__init__(info)
-            self.boxes, self.radius, self.width, self.height = boxes, radius, width, height
-            self.checks = checks
+            self.free = free
 
         def checkMotion(self, a: Any, b: Any) -> bool:  # noqa: N802 (OMPL's name)
-            self.checks[0] += 1
-            return disc_motion_free(
-                a[0],
-                a[1],
-                b[0],
-                b[1],
-                self.radius,
-                self.boxes,
-                self.boxes.shape[0],
-                self.width,
-                self.height,
-            )
+            return self.free(a, b)
 
-    return SweptDisc
+    return CallableMotions
