@@ -15,6 +15,7 @@ import navbench
 from helpers import box_scenario, ray_grazes, ray_march
 from navbench.config import InputError
 from navbench.env.config import REWARD_TERMS, EnvConfig, RewardWeights
+from navbench.env.layout import OBS_RAYS
 from navbench.env.navigation import NavigationEnv
 from navbench.scenarios import PROFILES, generate_scenario
 
@@ -331,11 +332,11 @@ def test_noise_draws_come_from_the_scenario_not_from_the_actions():
     envs = [NavigationEnv(config=NOISY) for _ in range(2)]
     for env in envs:
         env.reset(options={"scenario": scenario})
-    key = envs[0]._robots.keys[0]
-    assert key == envs[1]._robots.keys[0]
+    key = envs[0]._robots.noise.keys[0]
+    assert key == envs[1]._robots.noise.keys[0]
     other = NavigationEnv(config=NOISY)
     other.reset(options={"scenario": generate_scenario("hard", 6)})
-    assert other._robots.keys[0] != key
+    assert other._robots.noise.keys[0] != key
     config = EnvConfig(**NOISY)
     rng = np.random.default_rng(0)
     travelled, dropped = [], 0
@@ -366,8 +367,8 @@ def test_noise_draws_come_from_the_scenario_not_from_the_actions():
                     expected, dropped = 240.0, dropped + 1
                 else:
                     expected = min(max(true + 2.0 * normal(key, step, k), 0.0), 240.0)
-                assert obs[7 + k] == np.float32(expected / 240.0)
-        if any(env._robots.terminated[0] for env in envs):
+                assert obs[OBS_RAYS + k] == np.float32(expected / 240.0)
+        if any(env._robots.result.terminated[0] for env in envs):
             break
     assert dropped > 0 and len(travelled) > 5 and np.std(travelled) > 0.1
     assert config.noisy

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from helpers import box_scenario
 from navbench.config import InputError
 from navbench.env.config import EnvConfig
+from navbench.env.layout import OBS_RAYS
 from navbench.env.navigation import NavigationEnv
 from navbench.geometry import point_box_distance
 from navbench.scenarios import generate_scenario, get_profile
@@ -77,8 +78,8 @@ def test_a_fast_square_hits_a_turning_robot_rather_than_jump_over_it(speed):
     robots = env._robots
     # A square 60 px to the left of the robot heading straight at it: at speeds above 60 + 24
     # + 24 it would be past the robot after one step if motion were not swept.
-    robots.movers[0, 0] = (328.0, 276.0, 352.0, 300.0)
-    robots.velocity[0, 0] = (speed, 0.0)
+    robots.movers.boxes[0, 0] = (328.0, 276.0, 352.0, 300.0)
+    robots.movers.velocity[0, 0] = (speed, 0.0)
     outcome = None
     for _ in range(100):
         _, _, terminated, _, info = env.step(1)  # turning in place
@@ -96,8 +97,8 @@ def test_a_square_bounces_off_a_rectangle_and_a_wall_exactly():
     scenario = box_scenario([(500, 200, 40, 200)], start=(60.0, 60.0), goal=(60.0, 500.0))
     env.reset(options={"scenario": scenario})
     robots = env._robots
-    robots.movers[0, 0] = (400.0, 276.0, 424.0, 300.0)  # centre (412, 288), heading +x
-    robots.velocity[0, 0] = (10.0, 0.0)
+    robots.movers.boxes[0, 0] = (400.0, 276.0, 424.0, 300.0)  # centre (412, 288), heading +x
+    robots.movers.velocity[0, 0] = (10.0, 0.0)
     centres = []
     for _ in range(20):
         env.step(1)
@@ -128,7 +129,7 @@ def test_two_methods_meet_identical_obstacle_motions_and_noise():
             break
         steps += 1
         assert np.array_equal(envs[0].moving_obstacles, envs[1].moving_obstacles)
-        assert envs[0]._robots.keys[0] == envs[1]._robots.keys[0]
+        assert envs[0]._robots.noise.keys[0] == envs[1]._robots.noise.keys[0]
     assert steps > 20
     # Another scenario moves its squares differently.
     other = _env(4, 3.0)
@@ -156,10 +157,10 @@ def test_moving_obstacles_start_where_the_map_stays_solvable():
 def test_the_rays_see_moving_obstacles():
     env = _env(1, 0.0)
     env.reset(options={"scenario": box_scenario(start=(400.0, 288.0), goal=(700.0, 500.0))})
-    env._robots.movers[0, 0] = (450.0, 276.0, 474.0, 300.0)
+    env._robots.movers.boxes[0, 0] = (450.0, 276.0, 474.0, 300.0)
     obs, *_ = env.step(1)
     obs, *_ = env.step(2)  # back to heading 0: the first ray looks at the square
-    assert obs[7] * 240.0 == pytest.approx(50.0, abs=1e-4)
+    assert obs[OBS_RAYS] * 240.0 == pytest.approx(50.0, abs=1e-4)
 
 
 @pytest.mark.parametrize(

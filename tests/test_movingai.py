@@ -14,6 +14,7 @@ from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.env.culling import CULL_ABOVE
 from navbench.env.dynamics import COLLISION, GOAL, RobotBatch
+from navbench.env.layout import OBS_RAYS
 from navbench.geometry import clearance, disc_travel, ray_distance
 from navbench.planners.movingai import suite_from_movingai
 from navbench.planners.optimal import shortest_path
@@ -99,25 +100,25 @@ def test_near_sets_give_the_same_rays_collisions_and_clearance_as_every_rectangl
     rng = np.random.default_rng(0)
     rebuilt, goals = set(), 0
     for _ in range(1500):
-        action = tracker.act(tuple(robots.pose[0])) if rng.random() < 0.9 else rng.integers(3)
-        x, y, heading = robots.pose[0]
+        action = tracker.act(tuple(robots.state.pose[0])) if rng.random() < 0.9 else rng.integers(3)
+        x, y, heading = robots.state.pose[0]
         dx, dy = np.cos(heading), np.sin(heading)
         free = disc_travel(x, y, dx, dy, 12.0, boxes, len(boxes), width, height)
         robots.step(np.array([action]))
-        rebuilt.add(tuple(robots.anchor[0]))
-        assert robots.n_boxes[0] < len(boxes)
+        rebuilt.add(tuple(robots.world.anchor[0]))
+        assert robots.world.n_boxes[0] < len(boxes)
         if action == 0:
-            assert (robots.outcome[0] == COLLISION) == (free <= config.forward_step)
-        x, y, heading = robots.pose[0]
+            assert (robots.result.outcome[0] == COLLISION) == (free <= config.forward_step)
+        x, y, heading = robots.state.pose[0]
         for k in range(config.n_rays):
             angle = heading + k * 2 * np.pi / config.n_rays
             expected = ray_distance(
                 x, y, np.cos(angle), np.sin(angle), boxes, len(boxes), width, height, 240.0
             )
-            assert robots.obs[0, 7 + k] == np.float32(min(expected / 240.0, 1.0))
-        assert robots.clearances[0] == clearance(x, y, 12.0, boxes, len(boxes), width, height)
-        if robots.terminated[0]:
-            goals += robots.outcome[0] == GOAL
+            assert robots.sensing.obs[0, OBS_RAYS + k] == np.float32(min(expected / 240.0, 1.0))
+        assert robots.state.clearance[0] == clearance(x, y, 12.0, boxes, len(boxes), width, height)
+        if robots.result.terminated[0]:
+            goals += robots.result.outcome[0] == GOAL
             robots.load(0, scenario)
             tracker = PathTracker(shortest_path(scenario).path, scenario, config)
     assert len(rebuilt) > 10  # the near set moved with the robot

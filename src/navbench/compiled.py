@@ -15,7 +15,23 @@ when it compiles it, any function that would allocate an array. Functions that a
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numba
 
 #: Compile a function that allocates nothing and returns numbers, without reference counts.
 kernel = numba.njit(cache=True, _nrt=False)
+
+
+def bound(dispatcher: Any, *args: Any) -> Callable[..., Any]:
+    """The compiled overload of ``dispatcher`` for the types of ``args``, to call with
+    arguments of exactly those types (compiled, or loaded from the cache, now).
+
+    A call through the dispatcher types every argument first: for the step's six tuples of
+    arrays, about a microsecond, more than a robot's step itself. A caller that owns its
+    arrays, and so knows their types never change, binds once and skips it.
+    """
+    signature = tuple(numba.typeof(arg) for arg in args)
+    dispatcher.compile(signature)
+    return dispatcher.get_overload(signature)

@@ -12,6 +12,8 @@ import gymnasium as gym
 import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
+from navbench.env.layout import OBS_COS, OBS_GOAL_X, OBS_GOAL_Y, OBS_SIN
+
 
 class GoalFrameFeatures(BaseFeaturesExtractor):
     """Observation (31) followed by the goal direction in the robot frame (2).
@@ -26,8 +28,8 @@ class GoalFrameFeatures(BaseFeaturesExtractor):
 
     def forward(self, observations: torch.Tensor) -> torch.Tensor:
         newest = observations[:, self.newest :]
-        cos_h, sin_h = newest[:, 2], newest[:, 3]
-        gx, gy = newest[:, 5], newest[:, 6]
+        cos_h, sin_h = newest[:, OBS_COS], newest[:, OBS_SIN]
+        gx, gy = newest[:, OBS_GOAL_X], newest[:, OBS_GOAL_Y]
         ahead = cos_h * gx + sin_h * gy
         left = cos_h * gy - sin_h * gx
         return torch.cat([observations, ahead[:, None], left[:, None]], dim=1)

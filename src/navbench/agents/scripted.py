@@ -17,6 +17,14 @@ import math
 import numpy as np
 
 from navbench.env.config import EnvConfig
+from navbench.env.layout import (
+    OBS_COS,
+    OBS_GOAL_DISTANCE,
+    OBS_GOAL_X,
+    OBS_GOAL_Y,
+    OBS_RAYS,
+    OBS_SIN,
+)
 
 
 class GapFollower:
@@ -76,14 +84,14 @@ class GapFollower:
 
     def _act(self, index: int, obs: np.ndarray) -> int:
         cfg = self.config
-        heading = (obs[2], obs[3])
-        to_goal = (obs[5], obs[6])
+        heading = (obs[OBS_COS], obs[OBS_SIN])
+        to_goal = (obs[OBS_GOAL_X], obs[OBS_GOAL_Y])
         goal_angle = math.atan2(
             heading[0] * to_goal[1] - heading[1] * to_goal[0],
             heading[0] * to_goal[0] + heading[1] * to_goal[1],
         )
-        rays = obs[7:] * cfg.ray_range
-        goal_px = obs[4] * math.hypot(cfg.arena_width, cfg.arena_height)
+        rays = obs[OBS_RAYS:] * cfg.ray_range
+        goal_px = obs[OBS_GOAL_DISTANCE] * math.hypot(cfg.arena_width, cfg.arena_height)
         clear = self._corridors_clear(rays, min(self.lookahead, goal_px))
         score = np.cos(self._angles - goal_angle)
         turning = self._turning[index]

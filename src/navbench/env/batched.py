@@ -108,7 +108,7 @@ class BatchedNavigationEnv(VectorEnv):
         for i in range(self.num_envs):
             self._load(i, given[i] if given is not None else None)
         self._started = True
-        return self.robots.obs.copy(), {}
+        return self.robots.sensing.obs.copy(), {}
 
     def step(
         self, actions: np.ndarray
@@ -121,31 +121,31 @@ class BatchedNavigationEnv(VectorEnv):
         if actions.dtype.kind not in "iu" or actions.min() < 0 or actions.max() > 2:
             raise InputError("actions must be integers 0 (forward), 1 (left) or 2 (right)")
         self._actions[:] = actions
-        robots = self.robots
-        robots.step(self._actions)
-        terminated = robots.terminated.copy()
-        truncated = robots.truncated.copy()
-        rewards = robots.reward.copy()
-        terms = robots.terms.copy()
+        self.robots.step(self._actions)
+        result, obs = self.robots.result, self.robots.sensing.obs
+        terminated = result.terminated.copy()
+        truncated = result.truncated.copy()
+        rewards = result.reward.copy()
+        terms = result.terms.copy()
         infos: dict[str, Any] = {
             "reward_terms": {name: terms[:, k] for k, name in enumerate(REWARD_TERMS)},
-            "is_success": robots.outcome == GOAL,
-            "clearance": robots.clearances.copy(),
+            "is_success": result.outcome == GOAL,
+            "clearance": self.robots.state.clearance.copy(),
         }
         done = np.flatnonzero(terminated | truncated)
         if done.size:
             final_obs = np.full(self.num_envs, None, dtype=object)
             outcome = np.full(self.num_envs, None, dtype=object)
             for i in done:
-                final_obs[i] = robots.obs[i].copy()
-                outcome[i] = OUTCOME_NAMES[int(robots.outcome[i])]
+                final_obs[i] = obs[i].copy()
+                outcome[i] = OUTCOME_NAMES[int(result.outcome[i])]
             infos["final_obs"] = final_obs
             infos["_final_obs"] = terminated | truncated
             infos["outcome"] = outcome
             infos["_outcome"] = terminated | truncated
             for i in done:
                 self._load(int(i), None)
-        return robots.obs.copy(), rewards, terminated, truncated, infos
+        return obs.copy(), rewards, terminated, truncated, infos
 
     def _load(self, i: int, scenario: Scenario | None) -> None:
         if scenario is None and self.pool is not None:

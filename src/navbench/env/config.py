@@ -22,6 +22,7 @@ from navbench.config import (
     check_positive,
     from_mapping,
 )
+from navbench.env.layout import observation_size
 from navbench.scenarios.model import Arena
 
 #: Names of the reward terms, in the order of ``info["reward_terms"]``.
@@ -236,8 +237,8 @@ class EnvConfig:
 
     @property
     def observation_size(self) -> int:
-        """Length of the observation vector: 7 pose and goal features, then the rays."""
-        return 7 + self.n_rays
+        """Length of the observation vector: the pose and goal features, then the rays."""
+        return observation_size(self.n_rays)
 
 
 def resolve_config(config: EnvConfig | Mapping[str, Any] | None) -> EnvConfig:

@@ -24,21 +24,42 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from navbench.compiled import kernel
+from navbench.compiled import bound, kernel
 from navbench.config import InputError
 from navbench.env import movers as moving
 from navbench.env.config import REWARD_TERMS, EnvConfig
 from navbench.env.culling import refresh_near
 from navbench.env.geodesic import distance_field
-from navbench.env.motion import drive
-from navbench.env.noise import (
-    ENV_NOISE,
-    MOVERS,
-    scenario_key,
+from navbench.env.layout import (
+    GOAL_RADIUS,
+    OBS_COS,
+    OBS_GOAL_X,
+    OBS_GOAL_Y,
+    OBS_RAYS,
+    OBS_SIN,
+    POTENTIAL_AIM,
+    POTENTIAL_DISTANCE,
+    Movers,
+    Noise,
+    RobotState,
+    Sensing,
+    StepResult,
+    World,
+    X,
+    Y,
 )
+from navbench.env.motion import drive
+from navbench.env.noise import ENV_NOISE, MOVERS, scenario_key
 from navbench.env.observation import aim, clearance_of, observe, observe_row, potential, ray_table
 from navbench.env.parameters import (
     P_MAX_STEPS,
+    T_ALIGNMENT,
+    T_DIRECTIONAL,
+    T_OSCILLATION,
+    T_PROGRESS,
+    T_SAFETY,
+    T_TERMINAL,
+    T_TIME,
     W_ALIGNMENT,
     W_CLEARANCE_MARGIN,
     W_COLLISION,
@@ -52,12 +73,16 @@ from navbench.env.parameters import (
     W_SAFETY_THRESHOLD,
     W_TIME_FORWARD,
     W_TIME_TURN,
+    parameter_vector,
 )
 from navbench.scenarios import Scenario
 
-#: Outcome codes of :attr:`RobotBatch.outcome`.
+#: Outcome codes of :attr:`StepResult.outcome`.
 RUNNING, GOAL, COLLISION, TIMEOUT = 0, 1, 2, 3
 OUTCOME_NAMES = {GOAL: "goal", COLLISION: "collision", TIMEOUT: "timeout"}
+
+#: The actions of the three primitives.
+FORWARD, LEFT, RIGHT = 0, 1, 2
 
 N_TERMS = len(REWARD_TERMS)
 
@@ -66,103 +91,80 @@ N_TERMS = len(REWARD_TERMS)
 def _side_freedom(obs, i, first, last):
     total = 0.0
     for k in range(first, last + 1):
-        total += obs[i, 7 + k]
+        total += obs[i, OBS_RAYS + k]
     return total
 
 
 @kernel
-def step_batch(
-    actions,
-    pose,
-    steps,
-    prev_action,
-    potentials,
-    all_boxes,
-    n_all,
-    boxes,
-    n_boxes,
-    anchor,
-    goal,
-    geom,
-    params,
-    weights,
-    fields,
-    obs,
-    reward,
-    terms,
-    terminated,
-    truncated,
-    outcome,
-    clearances,
-    travelled,
-    keys,
-    movers,
-    n_movers,
-    velocity,
-    seg,
-    ends,
-    rays,
-):
+def step_batch(actions, state, world, movers, sensing, noise, result, params, weights):
     """Advance every robot (and its moving obstacles) by its action; write observations,
-    rewards and terms in place. Step ``s`` of an episode draws noise ``s`` of the robot's key."""
-    n_rays = obs.shape[1] - 7
+    rewards and terms in place. Step ``s`` of an episode draws noise ``s`` of the robot's key.
+
+    Each structure comes as a plain tuple of its fields (see :mod:`navbench.env.layout`):
+    ``state`` a :class:`RobotState`, ``world`` a :class:`World`, ``movers`` a
+    :class:`Movers`, ``sensing`` a :class:`Sensing`, ``noise`` a :class:`Noise` and
+    ``result`` a :class:`StepResult`; ``params`` is the vector of
+    :mod:`navbench.env.parameters` and ``weights`` the reward's."""
+    state = RobotState(*state)
+    world = World(*world)
+    movers = Movers(*movers)
+    sensing = Sensing(*sensing)
+    noise = Noise(*noise)
+    result = StepResult(*result)
+    obs = sensing.obs
+    n_rays = obs.shape[1] - OBS_RAYS
     side = max(1, n_rays // 4)
-    world = (all_boxes, n_all, movers, n_movers, velocity)
     for i in range(actions.shape[0]):
         action = actions[i]
         # The directional heuristic judges the action against what the robot saw before it.
-        front = obs[i, 7]
+        front = obs[i, OBS_RAYS]
         left = _side_freedom(obs, i, 1, side)
         right = _side_freedom(obs, i, n_rays - side, n_rays - 1)
 
-        refresh_near(i, pose, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, False)
-        counter = steps[i] + 1
-        collided, moved = drive(
-            i, action, pose, geom, params, boxes, n_boxes, keys, counter, world, seg, ends
-        )
-        x = pose[i, 0]
-        y = pose[i, 1]
-        steps[i] += 1
-        travelled[i] = moved
+        refresh_near(i, state.pose, world, params, False)
+        counter = state.steps[i] + 1
+        collided, moved = drive(i, action, state, world, movers, noise, params, counter)
+        x = state.pose[i, X]
+        y = state.pose[i, Y]
+        state.steps[i] += 1
+        state.travelled[i] = moved
 
-        dist = observe(
-            i, pose, goal, geom, boxes, n_boxes, movers, n_movers, params, obs, keys, counter, rays
-        )
-        reached = dist <= geom[i, 3]
+        dist = observe(i, state, world, movers, sensing, noise, params, counter)
+        reached = dist <= world.geom[i, GOAL_RADIUS]
 
-        now = potential(i, dist, pose, fields, params, potentials[i, 0])
-        t_progress = weights[W_PROGRESS] * (potentials[i, 0] - now)
-        heading_aim = aim(i, pose, fields, params, potentials[i, 1])
-        t_time = -(weights[W_TIME_FORWARD] if action == 0 else weights[W_TIME_TURN])
+        before = state.potential[i, POTENTIAL_DISTANCE]
+        now = potential(i, dist, state.pose, world.fields, params, before)
+        t_progress = weights[W_PROGRESS] * (before - now)
+        aim_before = state.potential[i, POTENTIAL_AIM]
+        heading_aim = aim(i, state.pose, world.fields, params, aim_before)
+        t_time = -(weights[W_TIME_FORWARD] if action == FORWARD else weights[W_TIME_TURN])
         cos_error = 1.0
         if dist > 0.0:
-            cos_error = obs[i, 2] * obs[i, 5] + obs[i, 3] * obs[i, 6]
+            cos_error = obs[i, OBS_COS] * obs[i, OBS_GOAL_X] + obs[i, OBS_SIN] * obs[i, OBS_GOAL_Y]
         t_alignment = weights[W_ALIGNMENT] * cos_error
-        t_alignment += weights[W_GEODESIC_HEADING] * (heading_aim - potentials[i, 1])
+        t_alignment += weights[W_GEODESIC_HEADING] * (heading_aim - aim_before)
         nearest = 1.0
         for k in range(n_rays):
-            nearest = min(nearest, obs[i, 7 + k])
+            nearest = min(nearest, obs[i, OBS_RAYS + k])
         threshold = weights[W_SAFETY_THRESHOLD]
         t_safety = 0.0
         if nearest < threshold:
             t_safety = -weights[W_SAFETY] * (threshold - nearest) / threshold
         # The exact clearance sees a corner between two rays, which the rays may not.
-        room = clearance_of(
-            i, x, y, geom, params, all_boxes, n_all, boxes, n_boxes, anchor, movers, n_movers
-        )
+        room = clearance_of(i, x, y, world, movers, params)
         margin = weights[W_CLEARANCE_MARGIN]
         if room < margin:
             t_safety -= weights[W_SAFETY] * (margin - max(room, 0.0)) / margin
         t_directional = 0.0
         if front < weights[W_DIRECTIONAL_THRESHOLD]:
-            if action == 0:
+            if action == FORWARD:
                 t_directional = -weights[W_DIRECTIONAL]
             elif left != right:
-                toward_freer = (action == 1) == (left > right)
+                toward_freer = (action == LEFT) == (left > right)
                 t_directional = weights[W_DIRECTIONAL] if toward_freer else -weights[W_DIRECTIONAL]
         t_oscillation = 0.0
-        previous = prev_action[i]
-        if (action == 1 and previous == 2) or (action == 2 and previous == 1):
+        previous = state.prev_action[i]
+        if (action == LEFT and previous == RIGHT) or (action == RIGHT and previous == LEFT):
             t_oscillation = -weights[W_OSCILLATION]
         t_terminal = 0.0
         if reached:
@@ -170,14 +172,15 @@ def step_batch(
         elif collided:
             t_terminal = -weights[W_COLLISION]
 
-        terms[i, 0] = t_progress
-        terms[i, 1] = t_time
-        terms[i, 2] = t_alignment
-        terms[i, 3] = t_safety
-        terms[i, 4] = t_directional
-        terms[i, 5] = t_oscillation
-        terms[i, 6] = t_terminal
-        reward[i] = (
+        terms = result.terms
+        terms[i, T_PROGRESS] = t_progress
+        terms[i, T_TIME] = t_time
+        terms[i, T_ALIGNMENT] = t_alignment
+        terms[i, T_SAFETY] = t_safety
+        terms[i, T_DIRECTIONAL] = t_directional
+        terms[i, T_OSCILLATION] = t_oscillation
+        terms[i, T_TERMINAL] = t_terminal
+        result.reward[i] = (
             t_progress
             + t_time
             + t_alignment
@@ -187,95 +190,112 @@ def step_batch(
             + t_terminal
         )
 
-        terminated[i] = reached or collided
-        truncated[i] = (not terminated[i]) and steps[i] >= params[P_MAX_STEPS]
+        done = reached or collided
+        result.terminated[i] = done
+        result.truncated[i] = (not done) and state.steps[i] >= params[P_MAX_STEPS]
         if reached:
-            outcome[i] = GOAL
+            result.outcome[i] = GOAL
         elif collided:
-            outcome[i] = COLLISION
-        elif truncated[i]:
-            outcome[i] = TIMEOUT
+            result.outcome[i] = COLLISION
+        elif result.truncated[i]:
+            result.outcome[i] = TIMEOUT
         else:
-            outcome[i] = RUNNING
-        prev_action[i] = action
-        potentials[i, 0] = now
-        potentials[i, 1] = heading_aim
-        clearances[i] = room
+            result.outcome[i] = RUNNING
+        state.prev_action[i] = action
+        state.potential[i, POTENTIAL_DISTANCE] = now
+        state.potential[i, POTENTIAL_AIM] = heading_aim
+        state.clearance[i] = room
 
 
 class RobotBatch:
-    """The state of N robots, each in its own scenario, as arrays the compiled step updates.
+    """The state of N robots, each in its own scenario, as the arrays the compiled step updates.
 
-    Attributes (N robots, K the largest obstacle count loaded so far, M moving obstacles, R
-    rays):
-        pose: ``(N, 3)`` centre x, y and heading.
-        obs: ``(N, 7 + R)`` float32 observations.
-        reward, terms: ``(N,)`` and ``(N, 7)`` reward of the last step and its terms.
-        terminated, truncated, outcome: end-of-episode flags and outcome codes.
-        clearances: ``(N,)`` free distance from the robot's surface to the nearest obstacle.
-        travelled: ``(N,)`` distance driven in the last step.
-        movers, velocity: ``(N, M, 4)`` boxes and ``(N, M, 2)`` velocities (px per step) of
-            the moving obstacles.
+    The arrays are grouped as :mod:`navbench.env.layout` names them, each group built here:
+
+    Attributes:
+        state: a :class:`RobotState` (pose, steps, last action, potentials, clearance,
+            distance driven).
+        world: a :class:`World` (each robot's rectangles, near set, goal, arena, field).
+        movers: a :class:`Movers` (the moving obstacles).
+        sensing: a :class:`Sensing` (the observations, float32, and the rays' table).
+        noise: a :class:`Noise` (each robot's key).
+        result: a :class:`StepResult` (the last step's reward, terms, flags and outcome).
+        params: the parameter vector (:func:`navbench.env.parameters.parameter_vector`).
+        weights: the reward weights (:meth:`RewardWeights.as_array`).
     """
 
     def __init__(self, num_robots: int, config: EnvConfig) -> None:
         n = num_robots
+        m = max(config.moving_obstacles, 1)
         self.config = config
-        self.params = np.array(
-            [
-                config.forward_step,
-                config.turn_angle,
-                config.ray_range,
-                config.max_steps,
-                float(config.reward.geodesic),
-                config.reward.geodesic_cell,
-                float(config.reward.geodesic and config.reward.geodesic_heading != 0.0),
-                float(config.noisy),
-                config.ray_noise,
-                config.ray_dropout,
-                config.motion_noise_step,
-                config.motion_noise_turn,
-                0.5 * config.obstacle_size,
-            ],
-            dtype=np.float64,
-        )
+        self.params = parameter_vector(config)
         self.weights = config.reward.as_array()
-        self.pose = np.zeros((n, 3))
-        self.steps = np.zeros(n, dtype=np.int64)
-        self.prev_action = np.full(n, -1, dtype=np.int64)
-        # Per robot: the goal distance progress is measured in, and the cosine `aim` gives.
-        self.potential = np.zeros((n, 2))
-        # Every rectangle of each robot's map, and the near set the kernel tests (the same
-        # rectangles on small maps; see refresh_near).
-        self.all_boxes = np.zeros((n, 8, 4))
-        self.n_all = np.zeros(n, dtype=np.int64)
-        self.boxes = np.zeros((n, 8, 4))
-        self.n_boxes = np.zeros(n, dtype=np.int64)
-        self.anchor = np.zeros((n, 2))
-        self.goal = np.zeros((n, 2))
-        self.geom = np.ones((n, 4))
-        self.obs = np.zeros((n, config.observation_size), dtype=np.float32)
-        self.reward = np.zeros(n)
-        self.terms = np.zeros((n, N_TERMS))
-        self.terminated = np.zeros(n, dtype=np.bool_)
-        self.truncated = np.zeros(n, dtype=np.bool_)
-        self.outcome = np.zeros(n, dtype=np.int8)
-        self.clearances = np.zeros(n)
-        self.travelled = np.zeros(n)
-        # One geodesic distance field per robot when progress is geodesic (see _load_field).
-        self.fields = np.zeros((n, 1, 1))
-        # Per robot: the key its noise is drawn from (see navbench.env.noise).
-        self.keys = np.zeros(n, dtype=np.uint64)
-        m = config.moving_obstacles
-        self.movers = np.zeros((n, max(m, 1), 4))
-        self.velocity = np.zeros((n, max(m, 1), 2))
-        self.n_movers = np.zeros(n, dtype=np.int64)
-        # Scratch of the step: each moving obstacle's segments, and their count and final
-        # velocity.
-        self._segments = np.zeros((max(m, 1), moving.MAX_BOUNCES + 1, 5))
-        self._ends = np.zeros((max(m, 1), 3))
-        # The rays' scratch and fixed directions (see navbench.env.observation.observe).
-        self._rays = ray_table(config.n_rays)
+        self.state = RobotState(
+            pose=np.zeros((n, 3)),
+            steps=np.zeros(n, dtype=np.int64),
+            prev_action=np.full(n, -1, dtype=np.int64),
+            potential=np.zeros((n, 2)),
+            clearance=np.zeros(n),
+            travelled=np.zeros(n),
+        )
+        # Room for 8 rectangles a robot to begin with; a larger map grows it (_load_boxes).
+        self.world = World(
+            all_boxes=np.zeros((n, 8, 4)),
+            n_all=np.zeros(n, dtype=np.int64),
+            boxes=np.zeros((n, 8, 4)),
+            n_boxes=np.zeros(n, dtype=np.int64),
+            anchor=np.zeros((n, 2)),
+            goal=np.zeros((n, 2)),
+            geom=np.ones((n, 4)),
+            # One geodesic distance field per robot when progress is geodesic (_load_field).
+            fields=np.zeros((n, 1, 1)),
+        )
+        self.movers = Movers(
+            boxes=np.zeros((n, m, 4)),
+            count=np.zeros(n, dtype=np.int64),
+            velocity=np.zeros((n, m, 2)),
+            segments=np.zeros((m, moving.MAX_BOUNCES + 1, 5)),
+            ends=np.zeros((m, 3)),
+        )
+        self.sensing = Sensing(
+            obs=np.zeros((n, config.observation_size), dtype=np.float32),
+            rays=ray_table(config.n_rays),
+        )
+        self.noise = Noise(keys=np.zeros(n, dtype=np.uint64))
+        self._actions = np.zeros(n, dtype=np.int64)
+        self.result = StepResult(
+            reward=np.zeros(n),
+            terms=np.zeros((n, N_TERMS)),
+            terminated=np.zeros(n, dtype=np.bool_),
+            truncated=np.zeros(n, dtype=np.bool_),
+            outcome=np.zeros(n, dtype=np.int8),
+        )
+        self._bind()
+
+    def _bind(self) -> None:
+        """The structures as the plain tuples the compiled code takes (see
+        :mod:`navbench.env.layout`), and the step compiled for them; called again whenever an
+        array is replaced."""
+        self._inputs = (
+            tuple(self.state),
+            tuple(self.world),
+            tuple(self.movers),
+            tuple(self.sensing),
+            tuple(self.noise),
+            tuple(self.result),
+        )
+        self._arguments = (*self._inputs, self.params, self.weights)
+        self._step = bound(step_batch, self._actions, *self._arguments)
+
+    def __getstate__(self) -> dict[str, object]:
+        # The bound step is compiled code, which does not pickle: it is bound again on load.
+        return {
+            k: v for k, v in self.__dict__.items() if k not in ("_inputs", "_arguments", "_step")
+        }
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__dict__.update(state)
+        self._bind()
 
     def _load_field(self, row: int, scenario: Scenario) -> None:
         field = distance_field(
@@ -286,16 +306,19 @@ class RobotBatch:
             scenario.goal_radius,
             self.config.reward.geodesic_cell,
         )
-        rows = max(field.shape[0], self.fields.shape[1])
-        cols = max(field.shape[1], self.fields.shape[2])
-        if (rows, cols) != self.fields.shape[1:]:
+        fields = self.world.fields
+        rows = max(field.shape[0], fields.shape[1])
+        cols = max(field.shape[1], fields.shape[2])
+        if (rows, cols) != fields.shape[1:]:
             # A larger arena than any loaded so far: grow, keeping the other rows' fields. A
             # smaller one sits in the corner, padded with inf, which lookups skip.
-            grown = np.full((self.fields.shape[0], rows, cols), np.inf)
-            grown[:, : self.fields.shape[1], : self.fields.shape[2]] = self.fields
-            self.fields = grown
-        self.fields[row] = np.inf
-        self.fields[row, : field.shape[0], : field.shape[1]] = field
+            grown = np.full((fields.shape[0], rows, cols), np.inf)
+            grown[:, : fields.shape[1], : fields.shape[2]] = fields
+            fields = grown
+            self.world = self.world._replace(fields=fields)
+            self._bind()
+        fields[row] = np.inf
+        fields[row, : field.shape[0], : field.shape[1]] = field
 
     def load(self, row: int, scenario: Scenario) -> None:
         """Place robot ``row`` at the start of ``scenario`` and compute its first observation."""
@@ -303,71 +326,52 @@ class RobotBatch:
         heading = math.remainder(scenario.start_heading, 2 * math.pi)
         if heading >= math.pi:
             heading -= 2 * math.pi
-        self.pose[row] = (scenario.start[0], scenario.start[1], heading)
-        self.goal[row] = scenario.goal
-        self.geom[row] = (
+        state, world, result = self.state, self.world, self.result
+        state.pose[row] = (scenario.start[0], scenario.start[1], heading)
+        world.goal[row] = scenario.goal
+        world.geom[row] = (
             scenario.arena_width,
             scenario.arena_height,
             scenario.robot_radius,
             scenario.goal_radius,
         )
-        self.steps[row] = 0
-        self.prev_action[row] = -1
-        self.terminated[row] = False
-        self.truncated[row] = False
-        self.outcome[row] = RUNNING
-        self.terms[row] = 0.0
-        self.reward[row] = 0.0
-        self.travelled[row] = 0.0
+        state.steps[row] = 0
+        state.prev_action[row] = -1
+        state.travelled[row] = 0.0
+        result.terminated[row] = False
+        result.truncated[row] = False
+        result.outcome[row] = RUNNING
+        result.terms[row] = 0.0
+        result.reward[row] = 0.0
         if self.config.reward.geodesic:
             self._load_field(row, scenario)
         if self.config.noisy:
             # Keyed by the scenario's seed, else its content hash (a hash of every rectangle,
             # too dear to take on a large map where nothing is drawn).
-            self.keys[row] = scenario_key(scenario, ENV_NOISE)
+            self.noise.keys[row] = scenario_key(scenario, ENV_NOISE)
         self._place_movers(row, scenario)
-        observe_row(
-            row,
-            self.state(),
-            self.params,
-            self.obs,
-            self.fields,
-            self.potential,
-            self.clearances,
-            self.keys,
-            self._rays,
-        )
+        state_in, world_in, movers_in, sensing_in, noise_in, _ = self._inputs
+        observe_row(row, state_in, world_in, movers_in, sensing_in, noise_in, self.params)
 
     def _load_boxes(self, row: int, scenario: Scenario) -> None:
         """Robot ``row``'s rectangles (its near set starts as all of them)."""
         boxes = scenario.boxes
-        if boxes.shape[0] > self.all_boxes.shape[1]:
-            self.all_boxes = _grown(self.all_boxes, boxes.shape[0])
-            self.boxes = _grown(self.boxes, boxes.shape[0])
-        self.all_boxes[row, : boxes.shape[0]] = boxes
-        self.n_all[row] = boxes.shape[0]
-        self.boxes[row, : boxes.shape[0]] = boxes
-        self.n_boxes[row] = boxes.shape[0]
-
-    def state(self) -> tuple[np.ndarray, ...]:
-        """The arrays that place the robots and their obstacles, as the compiled code takes them."""
-        return (
-            self.pose,
-            self.goal,
-            self.geom,
-            self.all_boxes,
-            self.n_all,
-            self.boxes,
-            self.n_boxes,
-            self.anchor,
-            self.movers,
-            self.n_movers,
-        )
+        if boxes.shape[0] > self.world.all_boxes.shape[1]:
+            self.world = self.world._replace(
+                all_boxes=_grown(self.world.all_boxes, boxes.shape[0]),
+                boxes=_grown(self.world.boxes, boxes.shape[0]),
+            )
+            self._bind()
+        world = self.world
+        world.all_boxes[row, : boxes.shape[0]] = boxes
+        world.n_all[row] = boxes.shape[0]
+        world.boxes[row, : boxes.shape[0]] = boxes
+        world.n_boxes[row] = boxes.shape[0]
 
     def _place_movers(self, row: int, scenario: Scenario) -> None:
         """Robot ``row``'s moving obstacles where ``scenario``'s key puts them."""
         count = self.config.moving_obstacles
-        self.n_movers[row] = 0
+        self.movers.count[row] = 0
         if count == 0:
             return
         cfg = self.config
@@ -376,16 +380,16 @@ class RobotBatch:
             count,
             cfg.obstacle_size,
             cfg.obstacle_speed,
-            self.all_boxes[row],
-            self.n_all[row],
+            self.world.all_boxes[row],
+            self.world.n_all[row],
             scenario.arena_width,
             scenario.arena_height,
             scenario.robot_radius,
             np.asarray(scenario.start, dtype=np.float64),
             np.asarray(scenario.goal, dtype=np.float64),
             scenario.goal_radius,
-            self.movers[row],
-            self.velocity[row],
+            self.movers.boxes[row],
+            self.movers.velocity[row],
         )
         if placed < count:
             raise InputError(
@@ -393,42 +397,20 @@ class RobotBatch:
                 f"{cfg.obstacle_size:g} fit in scenario {scenario.id!r} with the room a "
                 f"{scenario.robot_radius:g} px robot needs around each; use fewer or smaller"
             )
-        self.n_movers[row] = count
+        self.movers.count[row] = count
 
     def step(self, actions: np.ndarray) -> None:
-        """Advance every robot by one action (``0`` forward, ``1`` left, ``2`` right)."""
-        step_batch(
-            actions,
-            self.pose,
-            self.steps,
-            self.prev_action,
-            self.potential,
-            self.all_boxes,
-            self.n_all,
-            self.boxes,
-            self.n_boxes,
-            self.anchor,
-            self.goal,
-            self.geom,
-            self.params,
-            self.weights,
-            self.fields,
-            self.obs,
-            self.reward,
-            self.terms,
-            self.terminated,
-            self.truncated,
-            self.outcome,
-            self.clearances,
-            self.travelled,
-            self.keys,
-            self.movers,
-            self.n_movers,
-            self.velocity,
-            self._segments,
-            self._ends,
-            self._rays,
-        )
+        """Advance every robot by one action (``FORWARD``, ``LEFT`` or ``RIGHT``)."""
+        shape = self._actions.shape
+        if not (
+            isinstance(actions, np.ndarray)
+            and actions.dtype == np.int64
+            and actions.shape == shape
+            and actions.flags.c_contiguous
+        ):
+            # The bound step takes exactly the type it was compiled for.
+            actions = np.ascontiguousarray(actions, dtype=np.int64).reshape(shape)
+        self._step(actions, *self._arguments)
 
 
 def check_moving_obstacles_fit(scenarios: Sequence[Scenario], config: EnvConfig) -> None:

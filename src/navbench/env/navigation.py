@@ -11,7 +11,8 @@ from gymnasium import spaces
 
 from navbench.config import InputError
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
-from navbench.env.dynamics import OUTCOME_NAMES, RobotBatch
+from navbench.env.dynamics import GOAL, OUTCOME_NAMES, RobotBatch
+from navbench.env.layout import observation_low, ray_distances
 from navbench.scenarios import Profile, Scenario, generate_scenario, get_profile, with_task
 
 #: Actions of ``Discrete(3)``.
@@ -19,8 +20,9 @@ FORWARD, LEFT, RIGHT = 0, 1, 2
 
 
 def observation_space(config: EnvConfig) -> spaces.Box:
-    """The observation box for ``config``: 7 pose and goal features, then the rays."""
-    low = np.array([-1, -1, -1, -1, 0, -1, -1] + [0] * config.n_rays, dtype=np.float32)
+    """The observation box for ``config``: the pose and goal features, then the rays
+    (:mod:`navbench.env.layout`)."""
+    low = observation_low(config.n_rays)
     high = np.ones(config.observation_size, dtype=np.float32)
     return spaces.Box(low, high, dtype=np.float32)
 
@@ -217,7 +219,7 @@ class NavigationEnv(gym.Env):
         self.trail = [scenario.start]
         if self.render_mode == "human":
             self.render()
-        return self._robots.obs[0].copy(), {"scenario": scenario}
+        return self._robots.sensing.obs[0].copy(), {"scenario": scenario}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self.scenario is None:
@@ -231,16 +233,16 @@ class NavigationEnv(gym.Env):
         self._action[0] = index
         robots = self._robots
         robots.step(self._action)
-        pose = robots.pose[0]
-        self.trail.append((float(pose[0]), float(pose[1])))
+        x, y, _ = robots.state.pose[0]
+        self.trail.append((float(x), float(y)))
         info = self._info()
         if self.render_mode == "human":
             self.render()
         return (
-            robots.obs[0].copy(),
-            float(robots.reward[0]),
-            bool(robots.terminated[0]),
-            bool(robots.truncated[0]),
+            robots.sensing.obs[0].copy(),
+            float(robots.result.reward[0]),
+            bool(robots.result.terminated[0]),
+            bool(robots.result.truncated[0]),
             info,
         )
 
@@ -276,33 +278,33 @@ class NavigationEnv(gym.Env):
     @property
     def pose(self) -> tuple[float, float, float]:
         """The robot's centre and heading."""
-        x, y, heading = self._robots.pose[0]
+        x, y, heading = self._robots.state.pose[0]
         return (float(x), float(y), float(heading))
 
     @property
     def moving_obstacles(self) -> np.ndarray:
         """Boxes ``(x0, y0, x1, y1)`` of the moving obstacles where they are now, ``(M, 4)``."""
-        robots = self._robots
-        return robots.movers[0, : robots.n_movers[0]].copy()
+        movers = self._robots.movers
+        return movers.boxes[0, : movers.count[0]].copy()
 
     @property
     def obstacle_velocities(self) -> np.ndarray:
         """Velocities (px per step) of the moving obstacles, ``(M, 2)``."""
-        robots = self._robots
-        return robots.velocity[0, : robots.n_movers[0]].copy()
+        movers = self._robots.movers
+        return movers.velocity[0, : movers.count[0]].copy()
 
     @property
     def rays(self) -> np.ndarray:
         """Current ray distances in px."""
-        return self._robots.obs[0, 7:].astype(np.float64) * self.config.ray_range
+        return ray_distances(self._robots.sensing.obs[0], self.config.n_rays, self.config.ray_range)
 
     def _info(self) -> dict[str, Any]:
-        robots = self._robots
-        code = int(robots.outcome[0])
+        state, result = self._robots.state, self._robots.result
+        code = int(result.outcome[0])
         return {
-            "reward_terms": dict(zip(REWARD_TERMS, robots.terms[0].tolist())),
+            "reward_terms": dict(zip(REWARD_TERMS, result.terms[0].tolist())),
             "outcome": OUTCOME_NAMES.get(code),
-            "is_success": code == 1,
-            "clearance": float(robots.clearances[0]),
-            "distance": float(robots.travelled[0]),
+            "is_success": code == GOAL,
+            "clearance": float(state.clearance[0]),
+            "distance": float(state.travelled[0]),
         }

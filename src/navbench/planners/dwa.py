@@ -30,6 +30,7 @@ import numpy as np
 
 from navbench.env.config import EnvConfig
 from navbench.env.geodesic import distance_field, field_distance
+from navbench.env.layout import ray_distances
 from navbench.geometry import disc_clearance, disc_travel
 from navbench.scenarios import Scenario
 
@@ -91,7 +92,7 @@ class DynamicWindow:
     def _obstacles(self, pose: tuple[float, float, float], observation: np.ndarray) -> np.ndarray:
         """The rectangles it knows and the points its rays hit now, as boxes."""
         cfg = self.config
-        ranges = np.asarray(observation[7 : 7 + cfg.n_rays], dtype=np.float64) * cfg.ray_range
+        ranges = ray_distances(observation, cfg.n_rays, cfg.ray_range)
         hit = ranges < cfg.ray_range - 1e-6
         angles = pose[2] + np.arange(cfg.n_rays)[hit] * (2 * math.pi / cfg.n_rays)
         points = np.column_stack(

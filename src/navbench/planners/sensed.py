@@ -36,6 +36,7 @@ import numpy as np
 
 from navbench.compiled import kernel
 from navbench.env.config import EnvConfig
+from navbench.env.layout import ray_distances
 from navbench.planners.astar import SearchArrays, occupancy_grid
 from navbench.planners.dstar_lite import DStarLite
 from navbench.planners.tracker import PathTracker
@@ -265,8 +266,7 @@ class SensedPlanner:
         """Sense, replan when the grid changed (from the robot's cell), and take the
         tracker's action."""
         self.decisions += 1
-        n = self.config.n_rays
-        ranges = np.asarray(observation[7 : 7 + n], dtype=np.float64) * self.config.ray_range
+        ranges = ray_distances(observation, self.config.n_rays, self.config.ray_range)
         changed = self.grid.sense(pose, ranges, self.config.ray_range)
         cell = self.grid.cell(pose[0], pose[1])
         if cell != self.start:

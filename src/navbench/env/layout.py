@@ -1,0 +1,181 @@
+"""The layouts of the compiled step's arrays: every column has a name, defined here once.
+
+The step (:mod:`navbench.env.dynamics`) works on N robots at once, each robot a row of a
+handful of arrays. The arrays are grouped into named structures, each built in one place
+(:class:`~navbench.env.dynamics.RobotBatch`), so that a kernel reads ``world.goal`` and
+``pose[i, HEADING]`` rather than its 14th argument's column 2:
+
+| structure | holds, per robot |
+|---|---|
+| :class:`RobotState` | pose, steps, last action, the reward's potentials, clearance |
+| :class:`World` | rectangles (all, and the near set tested), goal, arena, radii, field |
+| :class:`Sensing` | the observation row, and the rays' scratch and fixed directions |
+| :class:`Noise` | the key every noise draw of the robot is hashed from |
+| :class:`Movers` | the moving obstacles: boxes, count, velocities, and the step's scratch |
+| :class:`StepResult` | what a step returns: reward, its terms, the end flags and the outcome |
+
+Numba reads the integer constants below as compile-time constants, and takes the structures as
+NamedTuples. Its dispatcher types a plain tuple several times faster than a NamedTuple, so the
+Python side hands each structure over as a plain tuple of its fields (``tuple(world)``) and the
+kernel's entry names them again (``World(*world)``), which costs nothing once compiled.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+#: The observation's leading features, in order, each with its least value (each is at most
+#: 1); the rays follow them (``OBS_RAYS + k``), each in [0, 1].
+OBSERVATION_FEATURES: tuple[tuple[str, float], ...] = (
+    ("x", -1.0),
+    ("y", -1.0),
+    ("cos_heading", -1.0),
+    ("sin_heading", -1.0),
+    ("goal_distance", 0.0),
+    ("goal_x", -1.0),
+    ("goal_y", -1.0),
+)
+FEATURE_NAMES: tuple[str, ...] = tuple(name for name, _ in OBSERVATION_FEATURES)
+OBS_X = FEATURE_NAMES.index("x")
+"""Position x scaled to [-1, 1] by the arena's width (``OBS_Y``: y by its height)."""
+OBS_Y = FEATURE_NAMES.index("y")
+OBS_COS = FEATURE_NAMES.index("cos_heading")
+OBS_SIN = FEATURE_NAMES.index("sin_heading")
+OBS_GOAL_DISTANCE = FEATURE_NAMES.index("goal_distance")
+"""The goal's distance over the arena's diagonal, clipped to [0, 1]."""
+OBS_GOAL_X = FEATURE_NAMES.index("goal_x")
+"""The unit vector to the goal, in the arena's frame (``OBS_GOAL_Y``: its y)."""
+OBS_GOAL_Y = FEATURE_NAMES.index("goal_y")
+#: Index of the first ray reading: ray ``k`` is ``obs[OBS_RAYS + k]``.
+OBS_RAYS = len(OBSERVATION_FEATURES)
+
+#: Columns of a pose: centre x, y (px) and heading (rad, in [-pi, pi)).
+X, Y, HEADING = 0, 1, 2
+
+#: Columns of :attr:`World.geom`: the arena's size, the robot's and the goal disc's radii.
+GEOM_FIELDS: tuple[str, ...] = ("arena_width", "arena_height", "robot_radius", "goal_radius")
+ARENA_WIDTH = GEOM_FIELDS.index("arena_width")
+ARENA_HEIGHT = GEOM_FIELDS.index("arena_height")
+ROBOT_RADIUS = GEOM_FIELDS.index("robot_radius")
+GOAL_RADIUS = GEOM_FIELDS.index("goal_radius")
+
+#: Columns of :attr:`RobotState.potential`: the goal distance that progress is measured in,
+#: and the cosine the geodesic heading term compares (see :mod:`navbench.env.observation`).
+POTENTIAL_DISTANCE, POTENTIAL_AIM = 0, 1
+
+#: Rows of :attr:`Sensing.rays`: five of scratch for the cast, in the order
+#: :func:`navbench.geometry.cast_rays` takes them (each ray's direction, its reciprocal and its
+#: reach so far), then the cosine and sine of each ray's fixed angle to the heading.
+RAY_ROWS: tuple[str, ...] = ("cos", "sin", "inv_cos", "inv_sin", "reach", "angle_cos", "angle_sin")
+RAY_COS = RAY_ROWS.index("cos")
+RAY_SIN = RAY_ROWS.index("sin")
+RAY_INV_COS = RAY_ROWS.index("inv_cos")
+RAY_INV_SIN = RAY_ROWS.index("inv_sin")
+RAY_REACH = RAY_ROWS.index("reach")
+RAY_ANGLE_COS = RAY_ROWS.index("angle_cos")
+RAY_ANGLE_SIN = RAY_ROWS.index("angle_sin")
+
+
+def observation_low(n_rays: int) -> np.ndarray:
+    """The least value of each entry of an observation with ``n_rays`` rays (float32)."""
+    lows = [low for _, low in OBSERVATION_FEATURES] + [0.0] * n_rays
+    return np.array(lows, dtype=np.float32)
+
+
+def observation_size(n_rays: int) -> int:
+    """Length of an observation with ``n_rays`` rays."""
+    return OBS_RAYS + n_rays
+
+
+def ray_distances(observation: np.ndarray, n_rays: int, ray_range: float) -> np.ndarray:
+    """An observation's ``n_rays`` ray readings in px (float64), ray ``k`` at heading
+    ``+ 2 pi k / n_rays``."""
+    return np.asarray(observation[OBS_RAYS : OBS_RAYS + n_rays], dtype=np.float64) * ray_range
+
+
+class RobotState(NamedTuple):
+    """Where each robot is and what its reward remembers from the step before."""
+
+    pose: np.ndarray
+    """``(N, 3)`` float: columns :data:`X`, :data:`Y`, :data:`HEADING`."""
+    steps: np.ndarray
+    """``(N,)`` int: steps taken in the episode."""
+    prev_action: np.ndarray
+    """``(N,)`` int: the last action, -1 after a reset."""
+    potential: np.ndarray
+    """``(N, 2)`` float: :data:`POTENTIAL_DISTANCE` and :data:`POTENTIAL_AIM`."""
+    clearance: np.ndarray
+    """``(N,)`` float: free distance from the robot's surface to the nearest obstacle."""
+    travelled: np.ndarray
+    """``(N,)`` float: distance driven in the last step."""
+
+
+class World(NamedTuple):
+    """Each robot's map: its rectangles, its goal and its arena (K the largest count loaded)."""
+
+    all_boxes: np.ndarray
+    """``(N, K, 4)`` float: every rectangle as ``(x0, y0, x1, y1)``."""
+    n_all: np.ndarray
+    """``(N,)`` int: how many rows of ``all_boxes`` are the robot's."""
+    boxes: np.ndarray
+    """``(N, K, 4)`` float: the near set the kernel tests (every rectangle on small maps; see
+    :mod:`navbench.env.culling`)."""
+    n_boxes: np.ndarray
+    """``(N,)`` int: the near set's size."""
+    anchor: np.ndarray
+    """``(N, 2)`` float: where the near set was built."""
+    goal: np.ndarray
+    """``(N, 2)`` float: the goal point."""
+    geom: np.ndarray
+    """``(N, 4)`` float: columns :data:`ARENA_WIDTH`, :data:`ARENA_HEIGHT`,
+    :data:`ROBOT_RADIUS`, :data:`GOAL_RADIUS`."""
+    fields: np.ndarray
+    """``(N, H, W)`` float: the geodesic distance to the goal, when progress is geodesic."""
+
+
+class Sensing(NamedTuple):
+    """What the robots sense, and the rays' working space."""
+
+    obs: np.ndarray
+    """``(N, OBS_RAYS + R)`` float32: the features of :data:`FEATURE_NAMES`, then the rays."""
+    rays: np.ndarray
+    """``(7, R)`` float: the rows of :data:`RAY_ROWS`."""
+
+
+class Noise(NamedTuple):
+    """Where each robot's noise comes from (see :mod:`navbench.env.noise`)."""
+
+    keys: np.ndarray
+    """``(N,)`` uint64: draw ``s`` of source ``c`` is a hash of ``(key, s, c)``."""
+
+
+class Movers(NamedTuple):
+    """The moving obstacles (M per robot) and the step's scratch for them."""
+
+    boxes: np.ndarray
+    """``(N, M, 4)`` float: each obstacle as ``(x0, y0, x1, y1)``."""
+    count: np.ndarray
+    """``(N,)`` int: how many rows of ``boxes`` are the robot's."""
+    velocity: np.ndarray
+    """``(N, M, 2)`` float: px per step."""
+    segments: np.ndarray
+    """``(M, B, 5)`` float: scratch, each obstacle's straight pieces between bounces."""
+    ends: np.ndarray
+    """``(M, 3)`` float: scratch, each obstacle's piece count and final velocity."""
+
+
+class StepResult(NamedTuple):
+    """What the last step gave each robot."""
+
+    reward: np.ndarray
+    """``(N,)`` float."""
+    terms: np.ndarray
+    """``(N, T)`` float: the reward's terms, in the order of ``REWARD_TERMS``."""
+    terminated: np.ndarray
+    """``(N,)`` bool: at the goal or collided."""
+    truncated: np.ndarray
+    """``(N,)`` bool: out of steps."""
+    outcome: np.ndarray
+    """``(N,)`` int8: ``RUNNING``, ``GOAL``, ``COLLISION`` or ``TIMEOUT``."""
