@@ -11,7 +11,7 @@ from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.evaluation.episode import run_episode
 from navbench.evaluation.runner import Evaluation, evaluate
-from navbench.planners import lattice
+from navbench.planners import lattice, lattice_search
 from navbench.planners.optimal import OptimalPlanner
 from navbench.planners.tracker import PathTracker, ReplayTracker, make_tracker
 from navbench.registry import MethodOptions, knowledge_conflict, make_method
@@ -124,20 +124,26 @@ def test_the_tracker_pursues_where_a_replay_would_not_do_what_was_searched(hard_
         assert isinstance(make_tracker(plan.path, scenario, config), PathTracker)
 
 
-def test_a_refinement_does_not_depend_on_what_the_memory_held_before():
-    # The corridor search's table of states starts empty: a slot never written reads as
-    # unseen. Uninitialised, freed memory full of -32768 (read as "expanded already") made it
-    # skip the start and find nothing, so a planner drove by pursuit in one run and by its
-    # refinement in the next, depending on what the process had run before.
+def test_a_refinement_does_not_depend_on_what_the_memory_held_before(monkeypatch):
+    # The search looks its start up before it stores it, so its table of states must start
+    # as "not met" (zeros). Memory that held -32768 reads as "expanded already": a search
+    # handed such a table skips its start and finds nothing.
     scenario = generate_suite("hard-random", 10, 4242)[9]
     path = np.asarray(make_method("astar", MethodOptions()).plan(scenario, 0).path)
     clean = lattice.refine(path, scenario, EnvConfig())
     assert clean.found
-    for _ in range(5):
-        poison = [np.full((1 << 16) + extra, -32768, dtype=np.int16) for extra in (0, 32, 64)]
-        del poison
-        again = lattice.refine(path, scenario, EnvConfig())
-        assert np.array_equal(again.actions, clean.actions)
+    for dense in (True, False):
+        assert not lattice_search._empty_table(768.0, 576.0, 0.5, 28, dense).any()
+    # And the zeros are what it takes: the same refinement handed a poisoned table fails.
+    real_table = lattice_search._empty_table
+
+    def poisoned(*args):
+        table = real_table(*args)
+        table.fill(-32768)
+        return table
+
+    monkeypatch.setattr(lattice_search, "_empty_table", poisoned)
+    assert not lattice.refine(path, scenario, EnvConfig()).found
 
 
 def test_a_replay_hands_over_to_pursuit_when_the_robot_is_not_where_it_should_be(hard_suite):

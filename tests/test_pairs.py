@@ -2,6 +2,7 @@
 
 import csv
 
+import numpy as np
 import pytest
 
 from navbench.cli import main
@@ -71,7 +72,14 @@ def test_a_sampling_planner_runs_each_scenario_with_each_planner_seed():
     assert len(lengths) > 3  # the seeds give different trees
     spread = summarise(rrt)
     assert spread["planner_seeds"] == 3 and spread["episodes"] == 9
-    assert spread["seed_sd_path_length"] > 0 and spread["seed_sd_success"] >= 0
+    # Each scenario's spread over its three seeds, then the mean over the scenarios.
+    groups = [[r for r in rrt if r["scenario_id"] == s.id] for s in suite]
+    solved = [[r["path_length"] for r in g if r["success"]] for g in groups]
+    expected_success = np.mean([np.std([float(r["success"]) for r in g]) for g in groups])
+    expected_length = np.mean([np.std(g, ddof=1) for g in solved if len(g) > 1])
+    assert spread["seed_sd_success"] == pytest.approx(expected_success)
+    assert spread["seed_sd_path_length"] == pytest.approx(expected_length)
+    assert spread["seed_sd_path_length"] > 0
     assert summarise(astar)["seed_sd_path_length"] is None
     # The first seed's rows are the rows of a run with one seed, on another worker count too.
     single = evaluate(Evaluation(("rrtconnect",), suite), workers=2)

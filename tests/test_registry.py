@@ -68,9 +68,19 @@ def test_a_broken_plugin_and_a_non_method_are_refused_by_name(monkeypatch):
 
 
 def test_a_plugin_cannot_take_a_builtin_name(monkeypatch):
-    monkeypatch.setattr(registry, "entry_points", fake_entry_points(("astar", "math:pi")))
-    assert method_names().count("astar") == 1
-    assert get_method("astar").source == "navbench"
+    # A loadable planner class under a built-in's name, beside the same class under its own.
+    plugin = "navbench.planners.astar:GridAStar"
+    monkeypatch.setattr(
+        registry, "entry_points", fake_entry_points(("astar", plugin), ("mine", plugin))
+    )
+    registry.get_method.cache_clear()
+    try:
+        assert list(registry._plugin_entry_points()) == ["mine"]
+        assert method_names().count("astar") == 1 and "mine" in method_names()
+        assert get_method("astar").source == "navbench"
+        assert get_method("mine").source != "navbench"
+    finally:
+        registry.get_method.cache_clear()
 
 
 def test_the_example_plugin_runs_through_evaluate_into_the_same_rows(plugin_path, tmp_path):

@@ -144,9 +144,11 @@ def test_plot_commands_write_pictures(results, tmp_path, capsys):
         # A drawn figure, not a blank canvas: many colours, most of them not white.
         colours = picture.getcolors(maxcolors=1_000_000)
         assert len(colours) > 50, name
-    # One panel per scenario: two scenarios side by side are wider than one.
-    if len(failed) == 1:
-        assert sizes["traj.png"][0] > sizes["fail.png"][0]
+    # One panel per scenario, up to three side by side: the wider figure has more of them.
+    columns = {"traj.png": 2, "fail.png": min(len(failed), 3)}
+    assert columns["traj.png"] != columns["fail.png"], failed  # else the widths tell nothing
+    wider = max(columns, key=columns.get)
+    assert sizes[wider][0] > sizes[min(columns, key=columns.get)][0]
 
 
 def test_render_writes_an_animated_gif(results, tmp_path):

@@ -52,7 +52,6 @@ def test_bootstrap_matches_an_independent_resampling():
 
 def test_bootstrap_edge_cases():
     assert bootstrap([], "mean").value is None
-    assert bootstrap([5.0], "median") == bootstrap([5.0], "median")
     one = bootstrap([5.0], "median")
     assert (one.value, one.low, one.high, one.n) == (5.0, 5.0, 5.0, 1)
     assert bootstrap([1.0, 2.0, 3.0, None], "median").value == 2.0

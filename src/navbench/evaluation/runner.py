@@ -121,13 +121,13 @@ class Evaluation:
         """Identifies the run: the same command and seed give the same id."""
         blob = {
             "algorithms": [self.config_hash(a) for a in self.algorithms],
-            # Labels only when they rename: an unlabelled run keeps the id it always had.
+            # Labels only when they rename, so that a label equal to the name is no new run.
             **({"labels": list(self.labels)} if self.labels not in (None, self.algorithms) else {}),
             "suite": suite_hash(self.suite),
             "seed": self.seed,
             # The content hash leaves seeds out; the planners' seeds shape the rows too.
             "seeds": [self.episode_seed(i) for i in range(len(self.suite))],
-            # Only when asked, so that a run without them keeps the id it always had.
+            # Only when asked: results folders written without them keep their ids.
             **({"optimal_steps": True} if self.steps_optimum else {}),
             **({"planner_seeds": self.planner_seeds} if self.planner_seeds > 1 else {}),
         }

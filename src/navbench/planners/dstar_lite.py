@@ -421,10 +421,9 @@ def _extract(free, g, start, goal, cols, out):
 
     Of equally short moves out of a cell, a diagonal is taken before a straight one (where the
     search has costed both): the path turns toward the goal first, as A*'s do (its tie-break
-    runs toward the goal). Which of the equal paths the tracker drives matters: taking the
-    straight moves first, D* Lite collided 2-3x as often as A* replanning on the same
-    development maps (200 hard random tasks from seed 950,000: 36 against 10 under noise, 34
-    against 17 on unknown maps) and now as rarely (12 and 19)."""
+    runs toward the goal). Which of the equal paths the tracker drives matters: the order of
+    the moves changes how often the robot collides (docs/experiments/2026-11-replanners.md).
+    """
     rows = free.shape[0]
     r, c = start // cols, start % cols
     out[0, 0], out[0, 1] = r, c

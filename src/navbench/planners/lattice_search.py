@@ -20,13 +20,13 @@ distance to the goal disc, and the turns to face any point of the disc at all (e
 step of a way that never turns further than ``m`` steps from the current heading moves within
 ``m turn_angle`` of it, and so does their sum). The distance is the straight line's or, where
 rectangles stand in the way, a floor under the way around them
-(:mod:`navbench.planners.distance_floor`, on maps of up to 24 rectangles). On the main job's
-150 hard scenarios the floor cut the states expanded 3.0x and the time 2.5x. Either count can
-fall by more than one on a step (the floor is kept per cell), so the heuristic is admissible
-but not consistent: a state reached again with fewer steps is expanded again, and the search
-ends when a goal state is *taken* from the queue, not when it is first seen. Which of two
-states in one square is expanded first depends on the heuristic, so a change of heuristic can
-move an answer by a step either way: the floor moved 7 of those 150, 4 up and 3 down.
+(:mod:`navbench.planners.distance_floor`, on maps of up to 24 rectangles; what it saves is
+measured by ``benchmarks/steps_gap.py``). Either count can fall by more than one on a step
+(the floor is kept per cell), so the heuristic is admissible but not consistent: a state
+reached again with fewer steps is expanded again, and the search ends when a goal state is
+*taken* from the queue, not when it is first seen. Which of two states in one square is
+expanded first depends on the heuristic, so a change of heuristic can move an answer by a
+step either way (within the 0.5 px duplicate detection's approximation).
 
 A *corridor* (:func:`corridor_mask`) restricts the search to centres near a polyline and
 guides it along the polyline's length still to go.
@@ -439,9 +439,8 @@ def _empty_table(
     search: NumPy's zeros are the system's zero pages, so the dense table over the whole arena
     (about 100 MB at 0.5 px) costs only the pages the search touches, where the compiled
     search's would be written through first (about 0.1 s a search). Zeros, not whatever the
-    memory held: the start is looked up before it is stored, and uninitialised memory there
-    once read as "expanded", so the search found nothing, depending on what the process had
-    run before."""
+    memory held: the start is looked up before it is stored, so a slot never written must read
+    as "not met"."""
     if not dense:
         return np.zeros(1 << 16, dtype=np.int16)
     cells = (int(height / resolution) + 1) * (int(width / resolution) + 1)

@@ -202,8 +202,8 @@ def problem(scenario: Scenario) -> tuple[Any, list[int]]:
 
     setup.setStateValidityChecker(valid)
     info = setup.getSpaceInformation()
-    # The motion validator does not read it; it is kept, as it was, for whatever else in OMPL
-    # counts segments by it (interpolating a path, say).
+    # The motion validator does not read it; OMPL's path interpolation and simplification
+    # count segments by it.
     info.setStateValidityCheckingResolution(1.0 / space.getMaximumExtent())
 
     def motion_free(a: Any, b: Any) -> bool:

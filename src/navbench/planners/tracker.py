@@ -12,11 +12,11 @@ So it never drives into an obstacle; where a plan hugs a corner more tightly tha
 headings allow, it swings a little wide instead.
 
 Pure pursuit on quantised headings zig-zags: where the plan runs between two headings it turns
-back and forth, and on hard maps it drove the exact optimum in 39-41 % more steps than the fewest
-the primitives allow. So where motion is exact and the map static (:func:`make_tracker`), a
-plan is first *refined*: a lattice search over the primitives finds few steps that keep the
-robot's centre within 12 px of the plan (:func:`navbench.planners.lattice.refine`), and the
-tracker replays them, 3-4 % above the fewest on the same maps (``benchmarks/steps_gap.py``).
+back and forth, many steps more than the fewest the primitives allow. So where motion is exact
+and the map static (:func:`make_tracker`), a plan is first *refined*: a lattice search over the
+primitives finds few steps that keep the robot's centre within 12 px of the plan
+(:func:`navbench.planners.lattice.refine`), and the tracker replays them. How many steps each
+way takes is measured by ``benchmarks/steps_gap.py`` (quoted in :mod:`navbench.planners.lattice`).
 The pursuit follower drives wherever the replay cannot: under motion or pose noise, among
 moving obstacles, when the refinement finds no way, or if the robot is ever not where the
 replay expects it.
