@@ -15,8 +15,9 @@ from navbench.evaluation.benchmark import MAIN_JOB, evaluations, load_spec
 from navbench.evaluation.episode import run_episode
 from navbench.evaluation.runner import Evaluation
 from navbench.registry import MethodOptions, make_method
-from navbench.report.wins import holm, where_each_wins
+from navbench.report.wins import where_each_wins
 from navbench.scenarios import generate_suite
+from navbench.stats import holm
 
 
 def test_dwa_drives_around_a_wall_with_the_map_and_counts_its_work():

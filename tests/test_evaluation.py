@@ -12,12 +12,12 @@ from navbench.cli import main
 from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import run_episode
-from navbench.evaluation.records import summarise
 from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.planners.base import PlanResult
 from navbench.registry import MethodOptions, make_method, parse_algorithms
 from navbench.scenarios import Suite, generate_suite, save_suite
 from navbench.schema import BASELINE_COLUMNS, EPISODE_COLUMNS
+from navbench.stats import baseline_row as summarise
 
 DESIGN_EPISODE_COLUMNS = [
     "run_id",

@@ -59,7 +59,7 @@ def test_a_label_names_its_own_method_and_a_clash_is_refused(tmp_path, capsys):
 def test_labels_in_a_benchmark_file(tmp_path):
     import shutil
 
-    from navbench.agents.policies import shipped_model
+    from navbench.model_cards import shipped_model
 
     shutil.copy(shipped_model("ppo"), tmp_path / "other.pt")
     grid = tmp_path / "grid.toml"
@@ -96,7 +96,7 @@ def test_the_shipped_model_is_named_the_same_wherever_navbench_is_installed(tmp_
     # checkouts of one commit; the package-relative name and the content hash do not.
     import shutil
 
-    from navbench.agents.policies import model_name, shipped_model
+    from navbench.model_cards import model_name, shipped_model
     from navbench.registry import MethodOptions, make_method
 
     options = make_method("ppo", MethodOptions()).options()

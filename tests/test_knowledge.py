@@ -5,8 +5,10 @@ import json
 
 from navbench.cli import main
 from navbench.env.config import EnvConfig
-from navbench.knowledge import knowledge_of, short_knowledge, training_privileges
+from navbench.knowledge import knowledge_of
+from navbench.model_cards import training_privileges
 from navbench.registry import MethodOptions
+from navbench.schema import short_knowledge
 
 
 def test_every_kind_of_method_declares_what_it_is_given():

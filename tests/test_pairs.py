@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from navbench.cli import main
-from navbench.evaluation.records import summarise
 from navbench.evaluation.runner import Evaluation, evaluate, planner_seed
 from navbench.report.pairs import pair_rows, pairwise
 from navbench.scenarios import Suite, generate_suite
+from navbench.stats import baseline_row as summarise
 
 
 def _row(method, scenario, success, length, steps, variation="default"):

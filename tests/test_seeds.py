@@ -9,8 +9,9 @@ import pytest
 from navbench.cli import main
 from navbench.config import InputError
 from navbench.plots.training import aggregated_training_figure, mean_band
-from navbench.report.seeds import aggregate, aggregate_markdown, performance_profile_figure
+from navbench.report.seeds import aggregate_markdown, performance_profile_figure
 from navbench.schema import EPISODE_COLUMNS
+from navbench.stats.seeds import aggregate
 
 
 def _rows(label, successes, scenarios=20, length=110.0):

@@ -1,7 +1,9 @@
-"""The house rules of the layout: no import cycle (in-function imports included), no module
-over 500 lines, no function over 80 lines apart from the numba-compiled kernels."""
+"""The house rules of the layout: the layers of docs/design.md (no import from a higher
+layer), no import cycle (in-function imports included), no module over 500 lines, no function
+over 80 lines apart from the numba-compiled kernels."""
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -65,6 +67,77 @@ def cycles(package: Path = PACKAGE) -> list[list[str]]:
         if node not in index:
             visit(node)
     return found
+
+
+DESIGN = PACKAGE.parents[1] / "docs" / "design.md"
+
+
+def layer_table(design: Path = DESIGN) -> list[tuple[str, list[str]]]:
+    """The layers of the design document, top first: each layer's name and its entries
+    (``cli/`` a package, ``registry.py`` a module, ``__init__.py`` the package itself)."""
+    section = design.read_text(encoding="utf-8").split("## Layers")[1].split("\n## ")[0]
+    rows = re.findall(r"^\| ([^|]+?) \| ([^|]+?) \|", section, flags=re.M)[1:]  # no header
+    return [(name, re.findall(r"`([^`]+)`", entries)) for name, entries in rows]
+
+
+def layer_of(module: str, table: list[tuple[str, list[str]]]) -> int | None:
+    """The index in ``table`` of the layer that places ``module`` (a module entry before the
+    package that holds it), or ``None``."""
+    inside = module.split(".", 1)[1] if "." in module else ""
+    by_package = None
+    for index, (_, entries) in enumerate(table):
+        for entry in entries:
+            if entry.endswith(".py"):
+                name = entry[: -len(".py")].replace("/", ".")
+                if inside == ("" if name == "__init__" else name):
+                    return index
+            elif (inside + ".").startswith(entry.rstrip("/").replace("/", ".") + "."):
+                by_package = index
+    return by_package
+
+
+def layer_violations(package: Path = PACKAGE, design: Path = DESIGN) -> list[str]:
+    """Every module the table does not place, and every import of a higher layer."""
+    table = layer_table(design)
+    modules = sorted(package.rglob("*.py"))
+    known = {module_name(p, package) for p in modules}
+    found = []
+    for path in modules:
+        module = module_name(path, package)
+        layer = layer_of(module, table)
+        if layer is None:
+            found.append(f"{module} is in no layer of {design.name}")
+            continue
+        for target in sorted(imported_modules(path, known)):
+            above = layer_of(target, table)
+            if above is not None and above < layer:
+                found.append(f"{module} ({table[layer][0]}) imports {target} ({table[above][0]})")
+    return found
+
+
+def test_every_module_imports_only_from_its_layer_and_those_below():
+    assert layer_violations() == []
+
+
+def test_the_layer_check_sees_an_upward_import_and_an_unplaced_module(tmp_path):
+    package = tmp_path / "src" / "navbench"
+    (package / "plots").mkdir(parents=True)
+    (tmp_path / "docs").mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "plots" / "__init__.py").write_text("")
+    (package / "plots" / "figure.py").write_text("def f():\n    from navbench.runner import r\n")
+    (package / "runner.py").write_text("from navbench.plots.figure import f\n")
+    (package / "stray.py").write_text("")
+    design = tmp_path / "docs" / "design.md"
+    design.write_text(
+        "## Layers\n\n| layer | package or module | holds |\n|---|---|---|\n"
+        "| runs | `runner.py` | runs |\n| figures | `plots/` | figures |\n"
+        "| base | `__init__.py` | the package |\n"
+    )
+    assert layer_violations(package, design) == [
+        "navbench.plots.figure (figures) imports navbench.runner (runs)",
+        "navbench.stray is in no layer of design.md",
+    ]
 
 
 def test_no_import_cycle_even_through_function_level_imports():

@@ -20,12 +20,11 @@ environment configuration); without one it is ``undeclared``.
 
 from __future__ import annotations
 
-import json
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from navbench.env.config import EnvConfig
+from navbench.model_cards import card_of, shipped_model, training_privileges
 from navbench.registry import MethodOptions, get_method, make_method
 
 
@@ -56,42 +55,6 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
     return "; ".join(f"{key}: {value}" for key, value in parts.items())
 
 
-def short_knowledge(knowledge: str) -> str:
-    """The map part of a declaration, for a figure's tick label or legend."""
-    for part in str(knowledge).split("; "):
-        if part.startswith("map: "):
-            return f"map {part[5:]}"
-    return str(knowledge)
-
-
 def model_card(algorithm: str, model: str | None) -> dict[str, Any] | None:
     """The card (``.json`` beside the model file) of a learned method's model, if any."""
-    from navbench.agents.policies import shipped_model
-
     return card_of(Path(model) if model is not None else shipped_model(algorithm))
-
-
-def card_of(model: Path) -> dict[str, Any] | None:
-    """The card beside the model file ``model``, if it has a readable one."""
-    card = model.with_suffix(".json")
-    try:
-        data = json.loads(card.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    return data if isinstance(data, dict) else None
-
-
-def training_privileges(card: Mapping[str, Any] | None) -> str:
-    """What the card says training had that testing does not, in words."""
-    if card is None:
-        return "undeclared (no model card)"
-    config = card.get("config") if isinstance(card.get("config"), Mapping) else {}
-    reward = config.get("env", {}).get("reward", {}) if isinstance(config, Mapping) else {}
-    found = []
-    if isinstance(reward, Mapping) and reward.get("progress_distance") == "geodesic":
-        found.append("geodesic reward (the map)")
-    if isinstance(config, Mapping) and (config.get("demonstrations") or 0) > 0:
-        found.append("demonstrations from the exact solver")
-    if isinstance(reward, Mapping) and (reward.get("clearance_margin") or 0) > 0:
-        found.append("exact clearance in the reward")
-    return ", ".join(found) if found else "nothing beyond its observation"

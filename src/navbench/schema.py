@@ -122,3 +122,11 @@ BASELINE_COLUMNS: tuple[str, ...] = (
 #: duplicates a row, and a summary counts each (identity, scenario, seed) once.
 EPISODE_KEY = ("algorithm", "config_hash", "scenario_hash", "seed")
 BASELINE_KEY = ("run_id", "algorithm")
+
+
+def short_knowledge(knowledge: str) -> str:
+    """The map part of a row's ``knowledge`` declaration, for a figure's tick label or legend."""
+    for part in str(knowledge).split("; "):
+        if part.startswith("map: "):
+            return f"map {part[5:]}"
+    return str(knowledge)

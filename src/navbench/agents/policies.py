@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import hashlib
 import zipfile
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -15,31 +14,7 @@ from navbench.agents import weights
 from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import observation_space
-
-
-def shipped_model(algo: str = "ppo") -> Path:
-    """The model navbench ships for ``algo`` (trained by ``navbench train``; see its
-    ``.json`` beside it for the command, configuration and training curve)."""
-    return Path(str(resources.files("navbench") / "models" / f"{algo}_hard{weights.SUFFIX}"))
-
-
-def model_name(path: Path) -> str:
-    """How rows and configuration hashes name a model file: a shipped one by its place in the
-    package, the same wherever navbench is installed (so that two checkouts give the same
-    rows), any other by its path."""
-    shipped = Path(str(resources.files("navbench") / "models")).resolve()
-    try:
-        return f"navbench/models/{Path(path).resolve().relative_to(shipped).as_posix()}"
-    except ValueError:
-        return str(path)
-
-
-def model_file(name: str) -> Path:
-    """The file a model's name in the rows stands for (see :func:`model_name`)."""
-    prefix = "navbench/models/"
-    if name.startswith(prefix):
-        return Path(str(resources.files("navbench") / "models")) / name[len(prefix) :]
-    return Path(name)
+from navbench.model_cards import model_name, shipped_model
 
 
 class FrameStack:

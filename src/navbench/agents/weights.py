@@ -22,9 +22,10 @@ from typing import Any
 import numpy as np
 
 from navbench.config import InputError
+from navbench.model_cards import WEIGHTS_SUFFIX
 
 FORMAT = "navbench.policy/1"
-SUFFIX = ".pt"
+SUFFIX = WEIGHTS_SUFFIX
 
 
 def _classes() -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:

@@ -94,7 +94,8 @@ def add_seed_commands(commands: Any) -> None:
 
 def run_seeds(args: argparse.Namespace) -> int:
     from navbench.io import load_episodes
-    from navbench.report.seeds import aggregate, aggregate_markdown, performance_profile_figure
+    from navbench.report.seeds import aggregate_markdown, performance_profile_figure
+    from navbench.stats.seeds import aggregate
 
     if args.output is not None:
         check_output_file(args.output, "-o")

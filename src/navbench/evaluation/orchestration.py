@@ -20,10 +20,11 @@ from filelock import FileLock, Timeout
 from navbench.config import InputError
 from navbench.evaluation.benchmark import BenchmarkSpec, evaluations, manifest
 from navbench.evaluation.pool import WorkerPool, shared_or_own
-from navbench.evaluation.records import merge_rows, read_rows, summarise
+from navbench.evaluation.records import merge_rows, read_rows
 from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.io import load_episodes, write_atomic
 from navbench.schema import BASELINE_COLUMNS, BASELINE_KEY, EPISODE_COLUMNS, EPISODE_KEY
+from navbench.stats import baseline_row
 
 #: Makes the progress display of one run: a context manager yielding a function that takes the
 #: number of scenarios finished so far.
@@ -83,7 +84,7 @@ def run_into(
                 pool=pool,
             )
         labels = [run.label(a) for a in run.algorithms]
-        summaries = [summarise([r for r in rows if r["algorithm"] == label]) for label in labels]
+        summaries = [baseline_row([r for r in rows if r["algorithm"] == label]) for label in labels]
         merge_rows(out / "episodes.csv", EPISODE_COLUMNS, rows, EPISODE_KEY)
         merge_rows(summary_path, BASELINE_COLUMNS, summaries, BASELINE_KEY)
         resolved = json.dumps(run.resolved(), indent=2) + "\n"

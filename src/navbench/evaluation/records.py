@@ -10,7 +10,6 @@ from __future__ import annotations
 import csv
 import io
 import math
-import statistics
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -19,7 +18,6 @@ from filelock import FileLock
 
 from navbench.config import InputError
 from navbench.io import escape_cell, write_atomic
-from navbench.stats import spl
 
 
 def format_value(value: Any) -> str:
@@ -108,81 +106,3 @@ def _merge_rows(
     writer.writerows(kept + formatted)
     write_atomic(path, buffer.getvalue())
     return len(kept) + len(formatted)
-
-
-def summarise(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
-    """One summary row over the episode rows of one (run, algorithm).
-
-    Path length, steps and optimality are averaged over *successful* episodes only; mixing
-    failed runs' short paths into a mean path length is what misled the thesis. Reward is
-    averaged over all episodes, nodes over all planning queries that report them.
-    """
-    first = rows[0]
-    solved = [r for r in rows if r["success"]]
-    outcomes = [r["outcome"] for r in rows]
-
-    def mean(values: Iterable[Any]) -> float | None:
-        values = [v for v in values if v is not None]
-        return statistics.fmean(values) if values else None
-
-    def median(values: Iterable[Any]) -> float | None:
-        values = [v for v in values if v is not None]
-        return statistics.median(values) if values else None
-
-    return {
-        "algorithm": first["algorithm"],
-        "difficulty": first["difficulty"],
-        "episodes": len(rows),
-        "success_rate": len(solved) / len(rows),
-        "mean_path_length": mean(r["path_length"] for r in solved),
-        "median_path_length": median(r["path_length"] for r in solved),
-        "mean_steps": mean(r["steps"] for r in solved),
-        "mean_reward": mean(r["reward"] for r in rows),
-        "mean_nodes_expanded": mean(r["nodes_expanded"] for r in rows),
-        "suite": first["suite"],
-        "run_id": first["run_id"],
-        "successes": len(solved),
-        "collisions": outcomes.count("collision"),
-        "timeouts": outcomes.count("timeout"),
-        "tracking_timeouts": outcomes.count("tracking_timeout"),
-        "no_path": outcomes.count("no_path"),
-        "budget": outcomes.count("budget"),
-        "infeasible": outcomes.count("infeasible"),
-        "errors": outcomes.count("error"),
-        "mean_planned_length": mean(
-            r["planned_length"] for r in rows if r["outcome"] not in ("no_path", "budget", "error")
-        ),
-        "mean_optimality_ratio": mean(r["optimality_ratio"] for r in solved),
-        "mean_steps_ratio": mean(r.get("steps_ratio") for r in solved),
-        "spl": spl(rows),
-        "mean_planning_time_s": mean(r["planning_time_s"] for r in rows),
-        "mean_decision_time_s": mean(r["decision_time_s"] for r in rows),
-        "config_hash": first["config_hash"],
-        "navbench_version": first["navbench_version"],
-        **seed_spread(rows),
-    }
-
-
-def seed_spread(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
-    """How much a sampling planner's results vary with its seed alone: over the scenarios it
-    ran with several seeds, the mean of each scenario's standard deviation of success (0 or 1)
-    and of solved path length (where two or more seeds solved it). ``None`` where one seed
-    ran."""
-    by_scenario: dict[str, list[Mapping[str, Any]]] = {}
-    for r in rows:
-        by_scenario.setdefault(str(r["scenario_hash"]), []).append(r)
-    repeated = [group for group in by_scenario.values() if len(group) > 1]
-    seeds = max((len(g) for g in by_scenario.values()), default=1)
-    if not repeated:
-        return {"planner_seeds": seeds, "seed_sd_success": None, "seed_sd_path_length": None}
-    success = [statistics.pstdev([float(r["success"]) for r in g]) for g in repeated]
-    lengths = [
-        statistics.stdev(solved)
-        for g in repeated
-        if len(solved := [r["path_length"] for r in g if r["success"]]) > 1
-    ]
-    return {
-        "planner_seeds": seeds,
-        "seed_sd_success": statistics.fmean(success),
-        "seed_sd_path_length": statistics.fmean(lengths) if lengths else None,
-    }

@@ -17,8 +17,8 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-from navbench.knowledge import short_knowledge
 from navbench.plots.colours import method_colour
+from navbench.schema import short_knowledge
 from navbench.stats import Estimate, bootstrap, spl_estimate, summarise_method
 
 #: (title, y label, what is drawn) of each panel.

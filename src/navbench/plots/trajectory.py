@@ -4,15 +4,28 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyBboxPatch, Rectangle
 
-from navbench.evaluation.episode import EpisodeResult
 from navbench.plots.colours import method_colour
 from navbench.scenarios import Scenario
+
+
+class DrivenRun(Protocol):
+    """What a trajectory figure draws of one method's episode (the episode loop's
+    ``EpisodeResult`` is one)."""
+
+    @property
+    def success(self) -> bool: ...
+    @property
+    def outcome(self) -> str: ...
+    @property
+    def plan_path(self) -> Sequence[tuple[float, float]] | None: ...
+    @property
+    def trail(self) -> Sequence[tuple[float, float]]: ...
 
 
 def draw_map(ax: Any, scenario: Scenario) -> None:
@@ -35,7 +48,7 @@ def draw_map(ax: Any, scenario: Scenario) -> None:
     ax.set_title(scenario.id, fontsize=9)
 
 
-def draw_runs(ax: Any, runs: Mapping[str, EpisodeResult]) -> None:
+def draw_runs(ax: Any, runs: Mapping[str, DrivenRun]) -> None:
     """Each method's trail and plan; failures marked at the final position."""
     for method, result in runs.items():
         colour = method_colour(method)
@@ -54,7 +67,7 @@ def draw_runs(ax: Any, runs: Mapping[str, EpisodeResult]) -> None:
 
 def trajectory_figure(
     scenarios: Sequence[Scenario],
-    runs: Sequence[Mapping[str, EpisodeResult]],
+    runs: Sequence[Mapping[str, DrivenRun]],
     title: str | None = None,
 ) -> tuple[Figure, Any]:
     """A grid of maps, one per scenario, with every method's run on it."""

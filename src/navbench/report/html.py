@@ -16,7 +16,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from navbench.knowledge import card_of, training_privileges
+from navbench.model_cards import card_of, model_file, training_privileges
 from navbench.provenance import machine
 from navbench.report.pairs import HEADER as PAIRS_HEADER
 from navbench.report.pairs import pair_rows, pairwise
@@ -236,8 +236,6 @@ def _benchmark_machine(path: Path) -> dict[str, Any] | None:
 def policy_training(runs: Mapping[str, Any]) -> dict[str, Any]:
     """The training recipe of every model the runs evaluated, from its card: the command, the
     training configuration and what training had that testing does not."""
-    from navbench.agents.policies import model_file  # the rows name a shipped model by its place
-
     out: dict[str, Any] = {}
     for run in runs.values():
         if not isinstance(run, Mapping):

@@ -19,16 +19,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from navbench.report.wins import (
-    Episodes,
-    episodes_by_condition,
-    holm,
-    interval_text,
-    mcnemar,
-    p_text,
-    wilcoxon,
-)
-from navbench.stats import Estimate, bootstrap
+from navbench.report.wins import Episodes, episodes_by_condition, interval_text, p_text
+from navbench.stats import Estimate, bootstrap, holm, mcnemar, wilcoxon
 
 #: The metrics compared on jointly solved episodes.
 PAIRED_METRICS = ("path_length", "steps")

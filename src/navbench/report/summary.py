@@ -5,8 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from navbench.evaluation.records import seed_spread
-from navbench.stats import Estimate, summarise_method
+from navbench.stats import Estimate, seed_spread, summarise_method
 
 
 def fmt(est: Estimate | None, digits: int = 1, scale: float = 1.0) -> str:

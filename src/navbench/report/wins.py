@@ -22,9 +22,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from scipy import stats as scipy_stats
-
-from navbench.stats import Estimate, bootstrap, spl_terms, success_rate
+from navbench.stats import Estimate, bootstrap, holm, mcnemar, spl_terms, success_rate, wilcoxon
 
 #: Adjusted p-values under this are differences.
 ALPHA = 0.05
@@ -126,36 +124,6 @@ def _paired_tests(
     p_spl = wilcoxon(differences)
     mean = sum(differences) / len(differences) if differences else 0.0
     return (only_best, only_other), p_success, p_spl, mean
-
-
-def wilcoxon(differences: Sequence[float]) -> float | None:
-    """Wilcoxon's signed-rank p-value of paired differences (zero differences dropped): 1 when
-    all are zero, ``None`` when there are none."""
-    if not differences:
-        return None
-    if all(d == 0 for d in differences):
-        return 1.0
-    return float(scipy_stats.wilcoxon(differences, zero_method="wilcox").pvalue)
-
-
-def mcnemar(only_first: int, only_second: int) -> float:
-    """McNemar's exact two-sided p-value from the discordant counts (a binomial test)."""
-    discordant = only_first + only_second
-    if discordant == 0:
-        return 1.0
-    return float(scipy_stats.binomtest(only_first, discordant, 0.5).pvalue)
-
-
-def holm(p_values: Sequence[float | None]) -> list[float | None]:
-    """Holm's step-down adjustment of the p-values that are not ``None``."""
-    indexed = sorted((p, i) for i, p in enumerate(p_values) if p is not None)
-    adjusted: list[float | None] = list(p_values)
-    running = 0.0
-    m = len(indexed)
-    for rank, (p, i) in enumerate(indexed):
-        running = max(running, min(1.0, (m - rank) * p))
-        adjusted[i] = running
-    return adjusted
 
 
 HEADER = (

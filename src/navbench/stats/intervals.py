@@ -1,13 +1,4 @@
-"""Statistics of episode records: pure functions of the rows, with fixed random states.
-
-- success rates with Wilson 95 % intervals;
-- means and medians of the continuous metrics over *successful* episodes only, with percentile
-  bootstrap 95 % intervals (``scipy.stats.bootstrap``, a fixed random state);
-- SPL (Anderson et al. 2018): the mean over all episodes of success x optimal / max(path,
-  optimal);
-- paired comparisons of two methods over the scenarios both solved: the mean difference with
-  its interval, and win / tie / loss counts;
-- the breakdown of failures by outcome.
+"""Point estimates with intervals: success rates (Wilson), bootstrap means and medians, SPL.
 
 A statistic with no episodes behind it is ``None`` (n/a), never 0.
 """
@@ -15,7 +6,6 @@ A statistic with no episodes behind it is ``None`` (n/a), never 0.
 from __future__ import annotations
 
 import math
-from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -117,70 +107,6 @@ def spl_terms(rows: Sequence[Mapping[str, Any]]) -> list[float]:
             # A start inside the goal disc: nothing to drive, and nothing driven is optimal.
             terms.append(optimal / longest if longest > 0 else 1.0)
     return terms
-
-
-def failure_breakdown(rows: Sequence[Mapping[str, Any]]) -> dict[str, int]:
-    """Counts of every outcome other than ``goal``."""
-    return dict(sorted(Counter(r["outcome"] for r in rows if r["outcome"] != "goal").items()))
-
-
-def summarise_method(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
-    """Success, SPL, failures and the bootstrap estimates of :data:`METRICS` of one method."""
-    solved = [r for r in rows if r["success"]]
-    summary: dict[str, Any] = {
-        "episodes": len(rows),
-        "success": success_rate([r["success"] for r in rows]),
-        "spl": spl(rows),
-        "failures": failure_breakdown(rows),
-    }
-    for metric in METRICS:
-        values = [r.get(metric) for r in solved]
-        summary[f"{metric}_mean"] = bootstrap(values, "mean")
-        summary[f"{metric}_median"] = bootstrap(values, "median")
-    return summary
-
-
-@dataclass(frozen=True)
-class Paired:
-    """Method A against method B on the scenarios both solved (A minus B)."""
-
-    a: str
-    b: str
-    metric: str
-    scenarios: int
-    mean_difference: Estimate
-    wins: int
-    """Scenarios where A's value is lower (better for lengths, steps and times)."""
-    ties: int
-    losses: int
-
-
-def paired_comparison(
-    rows: Sequence[Mapping[str, Any]],
-    a: str,
-    b: str,
-    metric: str = "path_length",
-    tie_tolerance: float = 1e-9,
-) -> Paired:
-    """Compare methods ``a`` and ``b`` on ``metric`` over the scenarios both solved."""
-    by_method: dict[str, dict[str, float]] = {a: {}, b: {}}
-    for r in rows:
-        if r["algorithm"] in by_method and r["success"] and r.get(metric) is not None:
-            by_method[r["algorithm"]][r["scenario_id"]] = float(r[metric])
-    common = sorted(set(by_method[a]) & set(by_method[b]))
-    diffs = [by_method[a][s] - by_method[b][s] for s in common]
-    wins = sum(d < -tie_tolerance for d in diffs)
-    losses = sum(d > tie_tolerance for d in diffs)
-    return Paired(
-        a,
-        b,
-        metric,
-        len(common),
-        bootstrap(diffs, "mean"),
-        wins,
-        len(common) - wins - losses,
-        losses,
-    )
 
 
 def _nan(value: Any) -> bool:

@@ -1,0 +1,73 @@
+"""Model files and their cards: where the shipped models lie, how rows name a model file, and
+what a model's card (the ``.json`` beside it) says its training had.
+
+Pure file and text functions, with no learning library, so that the report and the figures can
+read them.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+#: The suffix of a weights-only policy file (``navbench.policy/1``).
+WEIGHTS_SUFFIX = ".pt"
+
+_PREFIX = "navbench/models/"
+
+
+def models_folder() -> Path:
+    """The folder the shipped models lie in."""
+    return Path(str(resources.files("navbench") / "models"))
+
+
+def shipped_model(algo: str = "ppo") -> Path:
+    """The model navbench ships for ``algo`` (trained by ``navbench train``; see its
+    ``.json`` beside it for the command, configuration and training curve)."""
+    return models_folder() / f"{algo}_hard{WEIGHTS_SUFFIX}"
+
+
+def model_name(path: Path) -> str:
+    """How rows and configuration hashes name a model file: a shipped one by its place in the
+    package, the same wherever navbench is installed (so that two checkouts give the same
+    rows), any other by its path."""
+    try:
+        return f"{_PREFIX}{Path(path).resolve().relative_to(models_folder().resolve()).as_posix()}"
+    except ValueError:
+        return str(path)
+
+
+def model_file(name: str) -> Path:
+    """The file a model's name in the rows stands for (see :func:`model_name`)."""
+    if name.startswith(_PREFIX):
+        return models_folder() / name[len(_PREFIX) :]
+    return Path(name)
+
+
+def card_of(model: Path) -> dict[str, Any] | None:
+    """The card beside the model file ``model``, if it has a readable one."""
+    card = model.with_suffix(".json")
+    try:
+        data = json.loads(card.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def training_privileges(card: Mapping[str, Any] | None) -> str:
+    """What the card says training had that testing does not, in words."""
+    if card is None:
+        return "undeclared (no model card)"
+    config = card.get("config") if isinstance(card.get("config"), Mapping) else {}
+    reward = config.get("env", {}).get("reward", {}) if isinstance(config, Mapping) else {}
+    found = []
+    if isinstance(reward, Mapping) and reward.get("progress_distance") == "geodesic":
+        found.append("geodesic reward (the map)")
+    if isinstance(config, Mapping) and (config.get("demonstrations") or 0) > 0:
+        found.append("demonstrations from the exact solver")
+    if isinstance(reward, Mapping) and (reward.get("clearance_margin") or 0) > 0:
+        found.append("exact clearance in the reward")
+    return ", ".join(found) if found else "nothing beyond its observation"
