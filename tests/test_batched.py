@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from navbench.config import InputError
 from navbench.env.batched import BatchedNavigationEnv
 from navbench.env.navigation import NavigationEnv
+from navbench.errors import InputError
 from navbench.scenarios import generate_suite
 
 N = 6

@@ -9,8 +9,8 @@ import pytest
 
 from helpers import box_scenario
 from navbench.cli import main
-from navbench.config import InputError
 from navbench.env.config import EnvConfig
+from navbench.errors import InputError
 from navbench.evaluation.benchmark import MAIN_JOB, evaluations, load_spec
 from navbench.evaluation.episode import run_episode
 from navbench.evaluation.runner import Evaluation

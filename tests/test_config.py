@@ -2,8 +2,9 @@
 
 import pytest
 
-from navbench.config import InputError, from_mapping, parse_assignments
 from navbench.env.config import EnvConfig, RewardWeights
+from navbench.errors import InputError
+from navbench.validation import from_mapping, parse_assignments
 
 
 def test_nested_mapping_builds_a_frozen_config():

@@ -13,10 +13,10 @@ from hypothesis import strategies as st
 
 import navbench
 from helpers import box_scenario, ray_grazes, ray_march
-from navbench.config import InputError
 from navbench.env.config import REWARD_TERMS, EnvConfig, RewardWeights
 from navbench.env.layout import OBS_RAYS
 from navbench.env.navigation import NavigationEnv
+from navbench.errors import InputError
 from navbench.scenarios import PROFILES, generate_scenario
 
 PROFILE_NAMES = list(PROFILES)

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from helpers import box_scenario
-from navbench.config import InputError
 from navbench.env.config import EnvConfig, RewardWeights, resolve_config
 from navbench.env.geodesic import distance_field, field_distance
 from navbench.env.navigation import NavigationEnv
+from navbench.errors import InputError
 from navbench.planners.optimal import shortest_path
 from navbench.scenarios import generate_suite
 

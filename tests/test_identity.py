@@ -7,7 +7,7 @@ import csv
 import pytest
 
 from navbench.cli import main
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.evaluation.benchmark import evaluations, load_spec
 from navbench.evaluation.runner import Evaluation
 from navbench.scenarios import generate_suite

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from helpers import box_scenario
-from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
+from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
 from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.planners import lattice, lattice_search

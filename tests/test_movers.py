@@ -9,10 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from helpers import box_scenario
-from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.env.layout import OBS_RAYS
 from navbench.env.navigation import NavigationEnv
+from navbench.errors import InputError
 from navbench.geometry import point_box_distance
 from navbench.scenarios import generate_scenario, get_profile
 from navbench.scenarios.solvability import proven_solvable

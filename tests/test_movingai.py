@@ -10,11 +10,11 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from navbench.cli import main
-from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.env.culling import CULL_ABOVE
 from navbench.env.dynamics import COLLISION, GOAL, RobotBatch
 from navbench.env.layout import OBS_RAYS
+from navbench.errors import InputError
 from navbench.geometry import clearance, disc_travel, ray_distance
 from navbench.planners.movingai import suite_from_movingai
 from navbench.planners.optimal import shortest_path

@@ -8,8 +8,8 @@ import pytest
 
 from helpers import box_scenario
 from navbench.cli import main
-from navbench.config import InputError
 from navbench.env.config import EnvConfig
+from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
 from navbench.planners.astar import GridAStar, grid_astar, occupancy_grid
 from navbench.planners.base import Planner, length_to_goal_disc

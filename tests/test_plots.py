@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from navbench.config import InputError
 from navbench.env.config import EnvConfig
+from navbench.errors import InputError
 from navbench.evaluation.replay import replay
 from navbench.plots.comparison import comparison_figure
 from navbench.plots.training import find_runs, training_figure

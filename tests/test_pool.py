@@ -4,7 +4,7 @@ import os
 
 import pytest
 
-from navbench.config import InputError, WorkerCrashedError
+from navbench.errors import InputError, WorkerCrashedError
 from navbench.evaluation.pool import WorkerPool
 
 

@@ -8,7 +8,7 @@ import pytest
 
 from conftest import run_navbench
 from navbench import registry
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.registry import MethodOptions, get_method, make_method, method_names
 
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from helpers import box_scenario
-from navbench.config import InputError
 from navbench.env.config import EnvConfig
+from navbench.errors import InputError
 from navbench.scenarios import (
     PROFILES,
     Arena,

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from navbench.cli import main
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.plots.training import aggregated_training_figure, mean_band
 from navbench.report.seeds import aggregate_markdown, performance_profile_figure
 from navbench.schema import EPISODE_COLUMNS

@@ -16,8 +16,8 @@ import pytest
 
 import navbench
 from navbench.cli import main
-from navbench.config import InputError
 from navbench.env.config import EnvConfig
+from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
 from navbench.registry import load_learned
 from navbench.training.config import load_train_config

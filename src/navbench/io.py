@@ -12,7 +12,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.schema import NUMERIC_COLUMNS, REQUIRED_COLUMNS
 
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from importlib.metadata import EntryPoint, entry_points
 from typing import Any, Literal
 
-from navbench.config import InputError
+from navbench.errors import InputError
 
 ENTRY_POINT_GROUP = "navbench.methods"
 

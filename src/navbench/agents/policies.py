@@ -11,9 +11,9 @@ import gymnasium as gym
 import numpy as np
 
 from navbench.agents import weights
-from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import observation_space
+from navbench.errors import InputError
 from navbench.model_cards import model_name, shipped_model
 
 

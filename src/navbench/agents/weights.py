@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.model_cards import WEIGHTS_SUFFIX
 
 FORMAT = "navbench.policy/1"

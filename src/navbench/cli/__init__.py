@@ -2,7 +2,8 @@
 the library; nothing here decides anything a library function could.
 
 Heavy modules are imported inside the commands so that ``navbench --help`` stays fast. Bad
-input of any kind ends in one line on stderr and exit code 2, never a traceback.
+input of any kind, or a worker that died, ends in one line on stderr and exit code 2, never a
+traceback.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from collections.abc import Sequence
 from navbench import __version__, interrupt
 from navbench.cli import analysis, benchmark, evaluate, figures, live, scenarios, training
 from navbench.cli.common import EXIT_BAD_INPUT
-from navbench.config import InputError
+from navbench.errors import InputError, WorkerCrashedError
 
 #: The command groups, in the order ``navbench --help`` lists them; each adds its commands.
 COMMAND_GROUPS = (benchmark, live, scenarios, evaluate, training, figures, analysis)
@@ -32,6 +33,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return args.run(args) or 0
     except InputError as exc:
         print(f"navbench: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except WorkerCrashedError as exc:
+        print(f"navbench: stopped: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         return _interrupted(args)

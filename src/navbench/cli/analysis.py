@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.cli.common import add_model_options, method_options
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.io import check_output_file
 
 

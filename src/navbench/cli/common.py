@@ -12,7 +12,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from navbench.config import InputError
+from navbench.errors import InputError
 
 EXIT_BAD_INPUT = 2
 

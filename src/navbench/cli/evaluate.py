@@ -14,7 +14,7 @@ from navbench.cli.common import (
     progress_bar,
     trust_model,
 )
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.io import check_output_file, check_output_folder
 
 
@@ -161,8 +161,8 @@ def run_evaluate(args: argparse.Namespace) -> int:
 def environment(assignments: list[str]) -> tuple[Any, str]:
     """The environment configuration that ``--env`` sets, and the variation's name: the
     assignments themselves, or ``default`` with none."""
-    from navbench.config import from_mapping, parse_assignments
     from navbench.env.config import EnvConfig
+    from navbench.validation import from_mapping, parse_assignments
 
     if not assignments:
         return EnvConfig(), "default"

@@ -13,7 +13,7 @@ from navbench.cli.common import (
     print_help,
     scenario_at,
 )
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.io import check_output_file, figure_suffixes
 
 

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.io import check_output_folder
 
 

@@ -25,11 +25,12 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from navbench.config import InputError, check_count
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
 from navbench.env.dynamics import GOAL, OUTCOME_NAMES, RobotBatch
 from navbench.env.navigation import new_scenario, observation_space
+from navbench.errors import InputError
 from navbench.scenarios import Profile, Scenario, get_profile, with_task
+from navbench.validation import check_count
 
 
 class BatchedNavigationEnv(VectorEnv):

@@ -15,15 +15,10 @@ from typing import Any, Literal
 
 import numpy as np
 
-from navbench.config import (
-    InputError,
-    check_count,
-    check_non_negative,
-    check_positive,
-    from_mapping,
-)
 from navbench.env.layout import observation_size
-from navbench.scenarios.model import Arena
+from navbench.errors import InputError
+from navbench.scenarios.scenario import Arena
+from navbench.validation import check_count, check_non_negative, check_positive, from_mapping
 
 #: Names of the reward terms, in the order of ``info["reward_terms"]``.
 REWARD_TERMS: tuple[str, ...] = (

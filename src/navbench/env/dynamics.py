@@ -25,7 +25,6 @@ from collections.abc import Sequence
 import numpy as np
 
 from navbench.compiled import bound, kernel
-from navbench.config import InputError
 from navbench.env import movers as moving
 from navbench.env.config import REWARD_TERMS, EnvConfig
 from navbench.env.culling import refresh_near
@@ -75,6 +74,7 @@ from navbench.env.parameters import (
     W_TIME_TURN,
     parameter_vector,
 )
+from navbench.errors import InputError
 from navbench.scenarios import Scenario
 
 #: Outcome codes of :attr:`StepResult.outcome`.

@@ -38,13 +38,14 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from navbench.config import InputError, check_count, from_mapping
 from navbench.env.config import EnvConfig
+from navbench.errors import InputError
 from navbench.evaluation.runner import MAX_PLANNER_SEEDS, Evaluation, check_labels
 from navbench.provenance import machine
 from navbench.registry import MethodOptions, knowledge_conflict, parse_algorithms
 from navbench.scenarios import Suite, generate_suite, load_suite
 from navbench.scenarios.generator import MAX_SCENARIOS
+from navbench.validation import check_count, from_mapping
 
 DEFAULT_ALGORITHMS = ("ppo", "astar", "optimal", "rrtstar", "rrtconnect")
 
@@ -152,10 +153,9 @@ class BenchmarkSpec:
     model: str | None = None
     """Model file of the learned methods (None: the shipped model)."""
     workers: int = 2
-    sweep: Sweep | None = None
-    """Optionally, one environment field swept over levels (see :class:`Sweep`)."""
     sweeps: tuple[Sweep, ...] = ()
-    """More sweeps, each on its own (not crossed with the others)."""
+    """Environment fields swept over levels (see :class:`Sweep`), each on its own (not crossed
+    with the others). A file's single ``[sweep]`` table is the first of them."""
     conditions: tuple[Condition, ...] = ()
     """Conditions run after the grid, each with its own profile, environment and methods."""
     optimal_steps: bool = False
@@ -214,6 +214,13 @@ def load_spec(path: Path | None) -> tuple[BenchmarkSpec, Path]:
         raise InputError(f"{path}: not a valid benchmark file: {exc}") from None
     if not isinstance(data, dict):
         raise InputError(f"{path}: a benchmark file holds a mapping of settings")
+    if "sweep" in data:
+        # A single [sweep] table is the first of the [[sweeps]].
+        sweeps = data.get("sweeps", [])
+        if not isinstance(sweeps, list):
+            raise InputError(f"{path.name}: sweeps must be a list of tables, got {sweeps!r}")
+        data = {**data, "sweeps": [data["sweep"], *sweeps]}
+        del data["sweep"]
     return from_mapping(BenchmarkSpec, data, path.name), path.parent
 
 
@@ -300,11 +307,10 @@ def _runs(
 def swept_variations(spec: BenchmarkSpec) -> list[Variation]:
     """The variations, each at every level of each sweep when there are sweeps (the sweeps
     one at a time, not crossed)."""
-    sweeps = ((spec.sweep,) if spec.sweep is not None else ()) + spec.sweeps
-    if not sweeps:
+    if not spec.sweeps:
         return list(spec.variations)
     out = []
-    for sweep in sweeps:
+    for sweep in spec.sweeps:
         *sections, name = sweep.field.split(".")
         for variation in spec.variations:
             for level in sweep.levels:

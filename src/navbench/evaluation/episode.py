@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from navbench.config import WorkerCrashedError
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.env.noise import POSE_NOISE, noise_streams
+from navbench.errors import WorkerCrashedError
 from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.planners.tracker import make_tracker
 from navbench.scenarios import Scenario

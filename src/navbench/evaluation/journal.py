@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.evaluation.episode import EpisodeResult
 
 #: Fields of an EpisodeResult kept in the journal (what the rows are made of).

@@ -17,7 +17,7 @@ from typing import Any
 
 from filelock import FileLock, Timeout
 
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.evaluation.benchmark import BenchmarkSpec, evaluations, manifest
 from navbench.evaluation.pool import WorkerPool, shared_or_own
 from navbench.evaluation.records import merge_rows, read_rows

@@ -19,7 +19,8 @@ from concurrent.futures.process import BrokenProcessPool
 from types import TracebackType
 from typing import TypeVar
 
-from navbench.config import WorkerCrashedError, check_count
+from navbench.errors import WorkerCrashedError
+from navbench.validation import check_count
 
 T = TypeVar("T")
 R = TypeVar("R")

@@ -16,7 +16,7 @@ from typing import Any
 
 from filelock import FileLock
 
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.io import escape_cell, write_atomic
 
 

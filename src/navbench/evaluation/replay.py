@@ -5,8 +5,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from navbench.config import InputError
 from navbench.env.config import EnvConfig
+from navbench.errors import InputError
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.registry import MethodOptions, make_method
 from navbench.scenarios import Scenario, generate_scenario

@@ -18,9 +18,9 @@ from pathlib import Path
 from typing import Any
 
 from navbench import __version__, interrupt
-from navbench.config import InputError, check_count
 from navbench.env.config import EnvConfig
 from navbench.env.dynamics import check_moving_obstacles_fit
+from navbench.errors import InputError
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
 from navbench.evaluation.pool import WorkerPool, shared_or_own
@@ -36,6 +36,7 @@ from navbench.registry import (
 )
 from navbench.scenarios import Scenario, Suite
 from navbench.schema import EpisodeRow
+from navbench.validation import check_count
 
 
 @dataclass(frozen=True)

@@ -26,9 +26,10 @@ import numba
 import numpy as np
 
 from navbench.compiled import kernel
-from navbench.config import InputError, check_positive
+from navbench.errors import InputError
 from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.scenarios import Scenario
+from navbench.validation import check_positive
 
 SQRT2 = math.sqrt(2.0)
 #: The heuristic is weighted by 1 + TIE_BREAK: among cells of (nearly) equal f, the one nearer

@@ -19,12 +19,13 @@ from typing import Any
 
 import numpy as np
 
-from navbench.config import InputError, check_count, check_positive
+from navbench.errors import InputError
 from navbench.geometry import boxes_from_rects, disc_clearance
 from navbench.planners.astar import grid_astar
 from navbench.planners.optimal import shortest_path
 from navbench.scenarios import Scenario, Suite
 from navbench.scenarios.movingai import blocked_rectangles, load_map, load_scen
+from navbench.validation import check_count, check_positive
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from navbench.config import WorkerCrashedError
+from navbench.errors import WorkerCrashedError
 from navbench.geometry import clearance, disc_motion_free
 from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.scenarios import Scenario

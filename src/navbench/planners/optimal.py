@@ -28,9 +28,9 @@ import shapely
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from navbench.config import check_count
 from navbench.planners.base import PlanResult
 from navbench.scenarios import Scenario
+from navbench.validation import check_count
 
 #: Segments per quarter circle of a rounded corner.
 SEGMENTS_PER_CORNER = 8

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from navbench.config import InputError
+from navbench.errors import InputError
 
 REWARD_TAG = "rollout/ep_rew_mean"
 SUCCESS_TAG = "eval/success_rate"

@@ -7,7 +7,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.evaluation.pool import WorkerPool, shared_or_own
 from navbench.io import (
     FIGURE_DPI,

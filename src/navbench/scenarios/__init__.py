@@ -7,7 +7,8 @@ from navbench.scenarios.generator import (
     generate_scenario,
     generate_suite,
 )
-from navbench.scenarios.model import (
+from navbench.scenarios.profiles import PROFILES, Profile, get_profile, with_task
+from navbench.scenarios.scenario import (
     SUITE_FORMAT,
     Arena,
     Scenario,
@@ -17,7 +18,6 @@ from navbench.scenarios.model import (
     save_suite,
     suite_from_dict,
 )
-from navbench.scenarios.profiles import PROFILES, Profile, get_profile, with_task
 
 __all__ = [
     "PROFILES",

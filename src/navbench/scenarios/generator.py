@@ -18,13 +18,11 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from navbench.config import (
-    InputError,
-    check_count,
-)
-from navbench.scenarios.model import Arena, Scenario, Suite
+from navbench.errors import InputError
 from navbench.scenarios.profiles import Profile, get_profile
+from navbench.scenarios.scenario import Arena, Scenario, Suite
 from navbench.scenarios.solvability import PROOF_RESOLUTION, path_exists
+from navbench.validation import check_count
 
 
 @numba.njit(cache=True, inline="always")

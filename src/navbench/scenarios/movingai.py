@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from navbench.config import InputError
+from navbench.errors import InputError
 
 #: Terrain letters a MovingAI agent may stand on; every other letter is blocked.
 PASSABLE = frozenset(".GS")

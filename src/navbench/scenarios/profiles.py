@@ -9,13 +9,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from navbench.config import (
-    InputError,
-    check_count,
-    check_non_negative,
-    check_positive,
-    from_mapping,
-)
+from navbench.errors import InputError
+from navbench.validation import check_count, check_non_negative, check_positive, from_mapping
 
 
 @dataclass(frozen=True)

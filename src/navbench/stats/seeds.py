@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.stats.intervals import CONFIDENCE, RANDOM_STATE, spl_terms
 
 #: Bootstrap resamples of the intervals.

@@ -15,9 +15,10 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
-from navbench.config import InputError, from_mapping
 from navbench.env.config import EnvConfig
+from navbench.errors import InputError
 from navbench.registry import BUILTIN_METHODS, get_method
+from navbench.validation import from_mapping
 
 Features = Literal["observation", "goal_frame"]
 Schedule = Literal["constant", "linear"]

@@ -21,9 +21,9 @@ from typing import Any
 
 import numpy as np
 
-from navbench.config import InputError
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import TRAIN_SEED_MIN, NavigationEnv
+from navbench.errors import InputError
 from navbench.planners.optimal import shortest_path
 from navbench.planners.tracker import PathTracker
 from navbench.scenarios import Profile, generate_scenario

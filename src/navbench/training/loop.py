@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.agents.weights import export_policy
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.registry import sb3_class
 from navbench.training.config import TrainConfig, is_recurrent
 from navbench.training.state import RunState

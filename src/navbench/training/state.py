@@ -14,8 +14,9 @@ from pathlib import Path
 from typing import Any
 
 from navbench import __version__
-from navbench.config import InputError, from_mapping
+from navbench.errors import InputError
 from navbench.io import write_atomic
+from navbench.validation import from_mapping
 
 
 @dataclass

@@ -16,7 +16,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from navbench.config import InputError
+from navbench.errors import InputError
 from navbench.io import inside, safe_file_name, write_atomic
 from navbench.training.config import load_train_config, parse_override
 from navbench.training.state import RunState

@@ -19,12 +19,10 @@ from typing import Any
 import numba
 import numpy as np
 
-from navbench.config import (
-    InputError,
-    check_positive,
-)
+from navbench.errors import InputError
 from navbench.geometry import boxes_from_rects
 from navbench.io import write_atomic
+from navbench.validation import check_positive
 
 SUITE_FORMAT = "navbench.scenarios/1"
 #: The largest size or coordinate a suite may hold, in px: far beyond any map, small enough

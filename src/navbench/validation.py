@@ -1,4 +1,5 @@
-"""Typed, frozen configuration: strict construction from plain mappings (YAML, JSON, CLI).
+"""Strict construction of typed, frozen configuration from plain mappings (YAML, JSON, CLI),
+and the checks of single values it and the rest of navbench share.
 
 Every configuration object in navbench is a frozen dataclass with a default and a docstring per
 field. :func:`from_mapping` builds one from a mapping and refuses, by name, any key the dataclass
@@ -18,15 +19,9 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from navbench.errors import InputError
+
 T = TypeVar("T")
-
-
-class InputError(ValueError):
-    """Bad user input. The message names the input and says what is wrong with it."""
-
-
-class WorkerCrashedError(InputError):
-    """A worker process of a run died; what it had finished is kept in the run's journal."""
 
 
 def check_positive(where: str, value: float) -> None:
