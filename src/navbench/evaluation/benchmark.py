@@ -30,8 +30,6 @@ and optionally sweeps and conditions::
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
@@ -41,6 +39,7 @@ from typing import Any
 from navbench.env.config import EnvConfig
 from navbench.errors import InputError
 from navbench.evaluation.runner import MAX_PLANNER_SEEDS, Evaluation, check_labels
+from navbench.hashing import content_hash, plain
 from navbench.provenance import machine
 from navbench.registry import MethodOptions, knowledge_conflict, parse_algorithms
 from navbench.scenarios import Suite, generate_suite, load_suite
@@ -314,7 +313,7 @@ def swept_variations(spec: BenchmarkSpec) -> list[Variation]:
         *sections, name = sweep.field.split(".")
         for variation in spec.variations:
             for level in sweep.levels:
-                env = json.loads(json.dumps({**variation.env, **sweep.env}))
+                env = plain({**variation.env, **sweep.env})  # a copy, nested dicts too
                 target = env
                 for section in sections:
                     target = target.setdefault(section, {})
@@ -331,20 +330,10 @@ def manifest(spec: BenchmarkSpec, runs: list[tuple[str, Evaluation]]) -> dict[st
     return {
         **machine(),
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
-        "spec": _plain(dataclasses.asdict(spec)),
+        "spec": plain(dataclasses.asdict(spec)),
         "runs": {label: run.resolved() for label, run in runs},
-        "spec_hash": hashlib.sha256(
-            json.dumps(_plain(dataclasses.asdict(spec)), sort_keys=True).encode()
-        ).hexdigest()[:16],
+        "spec_hash": content_hash(dataclasses.asdict(spec), 16),
     }
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    return value
 
 
 #: Where a planner's assumptions break, in the main job: random tasks with the map known and

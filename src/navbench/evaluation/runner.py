@@ -9,8 +9,6 @@ order whatever the number of workers.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import math
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -24,6 +22,7 @@ from navbench.errors import InputError
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
 from navbench.evaluation.pool import WorkerPool, shared_or_own
+from navbench.hashing import content_hash
 from navbench.knowledge import knowledge_of
 from navbench.planners.lattice import exact_motion, fewest_steps
 from navbench.planners.optimal import shortest_path
@@ -116,7 +115,7 @@ class Evaluation:
             "budget": self.budget if _reads_budget(algorithm, method) else None,
             "env": dataclasses.asdict(self.config),
         }
-        return _hash(blob)[:16]
+        return content_hash(blob, 16)
 
     def run_id(self) -> str:
         """Identifies the run: the same command and seed give the same id."""
@@ -132,7 +131,7 @@ class Evaluation:
             **({"optimal_steps": True} if self.steps_optimum else {}),
             **({"planner_seeds": self.planner_seeds} if self.planner_seeds > 1 else {}),
         }
-        return _hash(blob)[:12]
+        return content_hash(blob, 12)
 
     def resolved(self) -> dict[str, Any]:
         """The resolved configuration, written next to the results."""
@@ -193,11 +192,7 @@ def check_labels(algorithms: tuple[str, ...], labels: tuple[str, ...] | None) ->
 
 
 def suite_hash(suite: Suite) -> str:
-    return _hash([s.content_hash for s in suite.scenarios])[:16]
-
-
-def _hash(blob: Any) -> str:
-    return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()
+    return content_hash([s.content_hash for s in suite.scenarios], 16)
 
 
 @dataclass(frozen=True)

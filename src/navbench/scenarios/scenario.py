@@ -8,7 +8,6 @@ named list of them, stored as a suite file (``navbench.scenarios/1``, see ``docs
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import os
@@ -21,6 +20,7 @@ import numpy as np
 
 from navbench.errors import InputError
 from navbench.geometry import boxes_from_rects
+from navbench.hashing import COMPACT, content_hash, with_floats
 from navbench.io import write_atomic
 from navbench.validation import check_positive
 
@@ -105,8 +105,7 @@ class Scenario:
             "goal": list(self.goal),
             "obstacles": [list(o) for o in self.obstacles],
         }
-        text = json.dumps(_floats(content), sort_keys=True, separators=(",", ":"))
-        return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+        return content_hash(with_floats(content), 16, COMPACT)
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario's entry in a suite file (geometry shared by the suite is left out)."""
@@ -119,17 +118,6 @@ class Scenario:
         entry["obstacles"] = [list(o) for o in self.obstacles]
         entry.update(self.extras)
         return entry
-
-
-def _floats(value: Any) -> Any:
-    """Numbers as floats, so that 180 and 180.0 hash alike."""
-    if isinstance(value, list):
-        return [_floats(v) for v in value]
-    if isinstance(value, dict):
-        return {k: _floats(v) for k, v in value.items()}
-    if isinstance(value, int | float) and not isinstance(value, bool):
-        return float(value)
-    return value
 
 
 def _is_number(value: Any) -> bool:

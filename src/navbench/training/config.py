@@ -17,6 +17,7 @@ from typing import Any, Literal
 
 from navbench.env.config import EnvConfig
 from navbench.errors import InputError
+from navbench.hashing import plain
 from navbench.registry import BUILTIN_METHODS, get_method
 from navbench.validation import from_mapping
 
@@ -290,15 +291,7 @@ class TrainConfig:
     def to_dict(self) -> dict[str, Any]:
         data = dataclasses.asdict(self)
         data["hyperparams"] = dataclasses.asdict(self.algo_params())
-        return _lists(data)
-
-
-def _lists(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _lists(v) for k, v in value.items()}
-    if isinstance(value, tuple | list):
-        return [_lists(v) for v in value]
-    return value
+        return plain(data)
 
 
 def default_file(algo: str) -> Path:
