@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.errors import InputError
+from navbench.overrides import get_dotted
 from navbench.schema import NUMERIC_COLUMNS, REQUIRED_COLUMNS
 
 
@@ -230,9 +231,4 @@ def run_configurations(folder: Path) -> dict[str, dict[str, Any]]:
 
 def env_level(run: dict[str, Any], field: str) -> Any:
     """The value of the (dotted) environment ``field`` in a run's configuration, or ``None``."""
-    value: Any = run.get("env", {})
-    for part in field.split("."):
-        if not isinstance(value, dict) or part not in value:
-            return None
-        value = value[part]
-    return value
+    return get_dotted(run.get("env", {}), field)

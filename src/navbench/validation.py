@@ -10,11 +10,10 @@ silently ignored setting.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import types
 import typing
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any, TypeVar
 
 import numpy as np
@@ -49,31 +48,6 @@ def _non_finite(text: str) -> bool:
         return not math.isfinite(float(text))
     except ValueError:
         return False
-
-
-def parse_assignments(texts: Sequence[str], flag: str) -> dict[str, Any]:
-    """``["ray_range=360", "reward.goal=10"]`` -> ``{"ray_range": 360, "reward": {"goal": 10}}``.
-
-    A value is read as JSON where it can be (numbers, ``true``, ``false``, ``null``, lists),
-    else kept as text. ``flag`` names the option in messages.
-    """
-    merged: dict[str, Any] = {}
-    for text in texts:
-        key, sep, raw = text.partition("=")
-        if not sep or not key.strip():
-            raise InputError(f"{flag} takes FIELD=VALUE, got {text!r}")
-        try:
-            value = json.loads(raw)
-        except (ValueError, RecursionError):
-            value = raw
-        *sections, name = key.strip().split(".")
-        target = merged
-        for section in sections:
-            target = target.setdefault(section, {})
-            if not isinstance(target, dict):
-                raise InputError(f"{flag} {text}: {section} is not a section")
-        target[name] = value
-    return merged
 
 
 def from_mapping(cls: type[T], data: Mapping[str, Any], where: str = "") -> T:

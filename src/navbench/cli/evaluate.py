@@ -162,9 +162,10 @@ def environment(assignments: list[str]) -> tuple[Any, str]:
     """The environment configuration that ``--env`` sets, and the variation's name: the
     assignments themselves, or ``default`` with none."""
     from navbench.env.config import EnvConfig
-    from navbench.validation import from_mapping, parse_assignments
+    from navbench.overrides import assignments as parse
+    from navbench.validation import from_mapping
 
     if not assignments:
         return EnvConfig(), "default"
-    config = from_mapping(EnvConfig, parse_assignments(assignments, "--env"), "--env")
+    config = from_mapping(EnvConfig, parse(assignments, "--env"), "--env")
     return config, ",".join(a.strip() for a in assignments)

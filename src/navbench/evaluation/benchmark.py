@@ -40,6 +40,7 @@ from navbench.env.config import EnvConfig
 from navbench.errors import InputError
 from navbench.evaluation.runner import MAX_PLANNER_SEEDS, Evaluation, check_labels
 from navbench.hashing import content_hash, plain
+from navbench.overrides import set_dotted
 from navbench.provenance import machine
 from navbench.registry import MethodOptions, knowledge_conflict, parse_algorithms
 from navbench.scenarios import Suite, generate_suite, load_suite
@@ -310,14 +311,10 @@ def swept_variations(spec: BenchmarkSpec) -> list[Variation]:
         return list(spec.variations)
     out = []
     for sweep in spec.sweeps:
-        *sections, name = sweep.field.split(".")
         for variation in spec.variations:
             for level in sweep.levels:
                 env = plain({**variation.env, **sweep.env})  # a copy, nested dicts too
-                target = env
-                for section in sections:
-                    target = target.setdefault(section, {})
-                target[name] = level
+                set_dotted(env, sweep.field.split("."), level, f"sweep of {sweep.field}")
                 label = sweep.label(level)
                 if variation.name != "default":
                     label = f"{variation.name}/{label}"

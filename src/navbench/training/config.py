@@ -18,6 +18,7 @@ from typing import Any, Literal
 from navbench.env.config import EnvConfig
 from navbench.errors import InputError
 from navbench.hashing import plain
+from navbench.overrides import assignments
 from navbench.registry import BUILTIN_METHODS, get_method
 from navbench.validation import from_mapping
 
@@ -313,29 +314,6 @@ def read_yaml(path: Path) -> dict[str, Any]:
     return data
 
 
-def parse_override(text: str) -> tuple[list[str], Any]:
-    """``"hyperparams.learning_rate=1e-4"`` -> ``(["hyperparams", "learning_rate"], 1e-4)``,
-    the value read as YAML (so numbers, booleans and lists have their types)."""
-    import yaml
-
-    if "=" not in text:
-        raise InputError(f"--set takes key=value, got {text!r}")
-    key, raw = text.split("=", 1)
-    try:
-        value = yaml.safe_load(raw)
-    except yaml.YAMLError:
-        value = raw
-    if isinstance(value, str):
-        # YAML 1.1 reads 1e-4 (no dot) as a string; a command line means the number.
-        for number in (int, float):
-            try:
-                value = number(value)
-                break
-            except ValueError:
-                pass
-    return key.strip().split("."), value
-
-
 def load_train_config(
     algo: str, difficulty: str, path: Path | None = None, overrides: list[str] = ()
 ) -> TrainConfig:
@@ -347,15 +325,7 @@ def load_train_config(
     section = data.get(difficulty, {})
     if not isinstance(section, dict):
         raise InputError(f"{path}: section {difficulty!r} must be a mapping")
-    merged: dict[str, Any] = {"algo": algo, "difficulty": difficulty, **section}
-    for text in overrides:
-        keys, value = parse_override(text)
-        target = merged
-        for k in keys[:-1]:
-            target = target.setdefault(k, {})
-            if not isinstance(target, dict):
-                raise InputError(f"--set {text}: {k} is not a section")
-        target[keys[-1]] = value
+    merged = assignments(overrides, "--set", {"algo": algo, "difficulty": difficulty, **section})
     hyper = merged.pop("hyperparams", {}) or {}
     if not isinstance(hyper, dict):
         raise InputError(f"{path}: hyperparams must be a mapping")

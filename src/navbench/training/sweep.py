@@ -18,7 +18,8 @@ from typing import Any
 
 from navbench.errors import InputError
 from navbench.io import inside, safe_file_name, write_atomic
-from navbench.training.config import load_train_config, parse_override
+from navbench.overrides import parse_assignment
+from navbench.training.config import load_train_config
 from navbench.training.state import RunState
 
 
@@ -29,7 +30,7 @@ def members(seeds: Sequence[int], grid: Sequence[str]) -> list[tuple[str, list[s
     """
     axes = []
     for entry in grid:
-        keys, raw = parse_override(entry)
+        keys, raw = parse_assignment(entry, "--grid")
         values = raw.split(",") if isinstance(raw, str) else [raw]
         if isinstance(raw, list):
             values = raw
