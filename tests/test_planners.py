@@ -12,7 +12,7 @@ from navbench.env.config import EnvConfig
 from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
 from navbench.planners.astar import GridAStar, grid_astar, occupancy_grid
-from navbench.planners.base import Planner, length_to_goal_disc
+from navbench.planners.base import length_to_goal_disc
 from navbench.planners.movingai import check_scen
 from navbench.planners.optimal import OptimalPlanner, shortest_path
 from navbench.registry import MethodOptions, make_method
@@ -29,13 +29,17 @@ def test_length_to_goal_disc_stops_at_the_rim():
     assert length_to_goal_disc([(0, 0), (10, 0)], (100, 0), 18) == pytest.approx(10)
 
 
-def test_every_planner_answers_the_one_protocol():
-    for planner in [
-        GridAStar(),
-        OptimalPlanner(),
-        *(make_method(n, MethodOptions()) for n in OMPL_NAMES),
-    ]:
-        assert isinstance(planner, Planner)
+def test_every_builtin_method_keeps_the_protocol_of_its_kind_and_no_other():
+    from navbench.methods import PROTOCOLS, missing
+    from navbench.registry import BUILTIN_METHODS
+
+    for spec in BUILTIN_METHODS:
+        if spec.name in ("a2c", "dqn"):
+            continue  # no model ships for them; ppo's class is theirs
+        method = make_method(spec.name, MethodOptions())
+        assert missing(type(method), spec.kind) == (), spec.name
+        kinds = [k for k, protocol in PROTOCOLS.items() if isinstance(method, protocol)]
+        assert kinds == [spec.kind], spec.name
 
 
 def test_grid_astar_costs_and_the_corner_rule():

@@ -107,3 +107,45 @@ def test_the_example_plugin_runs_through_evaluate_into_the_same_rows(plugin_path
     missing = run_navbench([*args, "--out", str(tmp_path / "none")], tmp_path)
     assert missing.returncode == 2 and "unknown algorithm 'straight'" in missing.stderr
     assert not (tmp_path / "none").exists()
+
+
+class HalfOnline:
+    """Acts, but never begins an episode and reports no options."""
+
+    def __init__(self, options):
+        pass
+
+    def act(self, pose, observation):
+        return 0
+
+
+def _builds_a_half_online(options):
+    return HalfOnline(options)
+
+
+HALF_SPEC = registry.MethodSpec("halfspec", "online", "builds a HalfOnline", _builds_a_half_online)
+
+
+def test_a_plugin_that_keeps_no_protocol_whole_is_refused_naming_what_it_lacks(monkeypatch):
+    monkeypatch.setattr(
+        registry,
+        "entry_points",
+        fake_entry_points(
+            ("half", f"{__name__}:HalfOnline"), ("halfspec", f"{__name__}:HALF_SPEC")
+        ),
+    )
+    registry.get_method.cache_clear()
+    try:
+        message = (
+            r"'half' .* keeps no method protocol \(navbench.methods\): as planner it lacks "
+            r"plan, options; as online it lacks begin, options; as learned it lacks predict, "
+            r"options"
+        )
+        with pytest.raises(InputError, match=message):
+            get_method("half")
+        # A MethodSpec is built when a run needs it, and what it builds is checked then.
+        assert get_method("halfspec").kind == "online"
+        with pytest.raises(InputError, match="builds a HalfOnline, which lacks begin, options"):
+            registry.make_method("halfspec", registry.MethodOptions())
+    finally:
+        registry.get_method.cache_clear()

@@ -16,6 +16,7 @@ code is imported the first time one of its methods is looked up.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -23,6 +24,7 @@ from importlib.metadata import EntryPoint, entry_points
 from typing import Any, Literal
 
 from navbench.errors import InputError
+from navbench.methods import kind_of, missing
 
 ENTRY_POINT_GROUP = "navbench.methods"
 
@@ -249,25 +251,35 @@ def _plugin_spec(name: str, entry: EntryPoint, target: Any) -> MethodSpec:
     if isinstance(target, MethodSpec):
         if target.name != name:
             raise InputError(f"{where} is registered as {name!r} but names itself {target.name!r}")
-        return target
-    if isinstance(target, type) and any(hasattr(target, a) for a in ("plan", "act", "predict")):
-        kind: MethodKind = (
-            "planner"
-            if hasattr(target, "plan")
-            else "online"
-            if hasattr(target, "act")
-            else "learned"
-        )
-        summary = (target.__doc__ or "").strip().splitlines()[0:1] or [f"plug-in {kind}"]
-        return MethodSpec(name, kind, summary[0], target, source=entry.value)
-    raise InputError(
-        f"{where} is neither a MethodSpec nor a class with a plan() or predict() method"
-    )
+        # Its source is where it came from, whatever it says: rows and knowledge tell a
+        # plug-in from navbench's own methods by it.
+        return dataclasses.replace(target, source=entry.value)
+    if not isinstance(target, type):
+        raise InputError(f"{where} is neither a MethodSpec nor a class")
+    kind, lacks = kind_of(target)
+    if kind is None:
+        raise InputError(f"{where} keeps no method protocol (navbench.methods): {lacks}")
+    summary = (target.__doc__ or "").strip().splitlines()[0:1] or [f"plug-in {kind}"]
+    return MethodSpec(name, kind, summary[0], target, source=entry.value)
 
 
 def make_method(name: str, options: MethodOptions) -> Any:
-    """A fresh method ``name`` configured by ``options``."""
-    return get_method(name).build(options)
+    """A fresh method ``name`` configured by ``options``.
+
+    Raises:
+        InputError: when what a plug-in's ``MethodSpec`` builds does not keep the protocol
+            of its kind (a class of its own was checked when it was loaded).
+    """
+    spec = get_method(name)
+    method = spec.build(options)
+    if spec.source != "navbench":
+        lacking = missing(type(method), spec.kind)
+        if lacking:
+            raise InputError(
+                f"the plug-in method {name!r} ({spec.source}) builds a {type(method).__name__},"
+                f" which lacks {', '.join(lacking)} for a {spec.kind} method (navbench.methods)"
+            )
+    return method
 
 
 def parse_algorithms(text: str) -> tuple[str, ...]:

@@ -21,6 +21,7 @@ from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.env.noise import POSE_NOISE, noise_streams
 from navbench.errors import WorkerCrashedError
+from navbench.methods import OnlineMethod, PlannerMethod
 from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.planners.tracker import make_tracker
 from navbench.scenarios import Scenario
@@ -66,15 +67,6 @@ class EpisodeResult:
 TRACKING_TIMEOUT = "tracking_timeout"
 
 
-def is_planner(method: Any) -> bool:
-    return callable(getattr(method, "plan", None))
-
-
-def is_online(method: Any) -> bool:
-    """A method that plans as it goes, from what it senses (``begin`` and ``act``)."""
-    return callable(getattr(method, "act", None)) and callable(getattr(method, "begin", None))
-
-
 def run_episode(
     method: Any,
     scenario: Scenario,
@@ -91,14 +83,14 @@ def run_episode(
     """
     plan: PlanResult | None = None
     decision = 0.0  # wall time spent deciding actions
-    if is_planner(method):
+    if isinstance(method, PlannerMethod):
         plan = _plan(method, scenario, seed, budget)
         if not plan.success:
             return _plan_failure(plan)
         started = time.perf_counter()
         tracker = make_tracker(plan.path, scenario, config)
         decision += time.perf_counter() - started
-    online = is_online(method)
+    online = isinstance(method, OnlineMethod)
     if online:
         method.begin(scenario, config)
     # What a planner's tracker or an online planner is told of the pose (policies see the

@@ -1,4 +1,5 @@
-"""The one protocol every planner answers, and the one result type it returns."""
+"""The one result type every planner returns (the protocol it answers is
+:class:`navbench.methods.PlannerMethod`), and the length of a plan to the goal disc."""
 
 from __future__ import annotations
 
@@ -6,11 +7,9 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal, Protocol, runtime_checkable
+from typing import Any, Literal
 
 import numpy as np
-
-from navbench.scenarios import Scenario
 
 #: How a planning query can end. ``budget``: the planner stopped at its budget without a path;
 #: ``no_path``: it proved (or decided) there is none; ``infeasible``: the exact solver proved no
@@ -44,23 +43,6 @@ class PlanResult:
     @property
     def success(self) -> bool:
         return self.outcome == "planned"
-
-
-@runtime_checkable
-class Planner(Protocol):
-    """A planner answers ``plan(scenario, seed, budget)`` with a :class:`PlanResult`.
-
-    ``seed`` feeds every random choice of the query; ``budget`` is a planner-specific count
-    (iterations for sampling planners; ``None`` for the planner's default).
-    """
-
-    name: str
-
-    def plan(self, scenario: Scenario, seed: int, budget: int | None = None) -> PlanResult: ...
-
-    def options(self) -> dict[str, Any]:
-        """The planner's settings, recorded with every result it produces."""
-        ...
 
 
 def length_to_goal_disc(
