@@ -12,8 +12,10 @@ benchmark; allowed, it needs only its target cell.
 once: the start included, the goal (where the search stops) not. ``collision_checks`` counts the
 occupancy look-ups made while generating successors.
 
-The search itself (:func:`grid_astar`) is numba-compiled, with a binary heap and lazy deletion;
-:class:`SearchArrays` keeps its arrays between the searches of a planner that replans.
+The search itself (:func:`grid_astar`) is numba-compiled, on the moves of
+:mod:`navbench.planners.grid` with the queue of :mod:`navbench.planners.heap` and lazy
+deletion; :class:`SearchArrays` keeps its arrays between the searches of a planner that
+replans.
 """
 
 from __future__ import annotations
@@ -25,9 +27,10 @@ from typing import Any, Literal
 import numba
 import numpy as np
 
-from navbench.compiled import kernel
 from navbench.errors import InputError
 from navbench.planners.base import PlanResult, length_to_goal_disc
+from navbench.planners.grid import FIRST_DIAGONAL, MOVE_COLS, MOVE_ROWS, corners_free, octile
+from navbench.planners.heap import pop, push
 from navbench.scenarios import Scenario
 from navbench.validation import check_positive
 
@@ -69,43 +72,6 @@ def occupancy_grid(
     return free
 
 
-@kernel
-def _heap_push(keys, items, size, key, item):
-    i = size
-    keys[i] = key
-    items[i] = item
-    while i > 0:
-        parent = (i - 1) >> 1
-        if keys[parent] <= keys[i]:
-            break
-        keys[parent], keys[i] = keys[i], keys[parent]
-        items[parent], items[i] = items[i], items[parent]
-        i = parent
-    return size + 1
-
-
-@kernel
-def _heap_pop(keys, items, size):
-    item = items[0]
-    size -= 1
-    keys[0] = keys[size]
-    items[0] = items[size]
-    i = 0
-    while True:
-        left = 2 * i + 1
-        if left >= size:
-            break
-        child = left
-        if left + 1 < size and keys[left + 1] < keys[left]:
-            child = left + 1
-        if keys[i] <= keys[child]:
-            break
-        keys[child], keys[i] = keys[i], keys[child]
-        items[child], items[i] = items[i], items[child]
-        i = child
-    return item, size
-
-
 def grid_astar(free, start_row, start_col, goal_row, goal_col, corner_cutting):
     """A* on an 8-connected grid, costs 1 and sqrt(2) per move.
 
@@ -128,8 +94,10 @@ class SearchArrays:
         self.g = np.empty(n)
         self.parent = np.empty(n, dtype=np.int64)
         self.marks = np.zeros((2, n), dtype=np.int64)  # reached, closed: the search's number
+        # The queue (navbench.planners.heap): f alone, not indexed. A cell is pushed at most
+        # once per move into it, so 8 entries a cell are enough.
         self.keys = np.empty(8 * n + 1)
-        self.items = np.empty(8 * n + 1, dtype=np.int64)
+        self.cells = np.empty(8 * n + 1, dtype=np.int64)
         self.searches = 0
 
     def search(self, free, start_row, start_col, goal_row, goal_col, corner_cutting):
@@ -147,7 +115,7 @@ class SearchArrays:
             self.marks,
             self.searches,
             self.keys,
-            self.items,
+            self.cells,
         )
 
 
@@ -164,7 +132,7 @@ def _search(
     marks,
     number,
     keys,
-    items,
+    cells,
 ):
     """:func:`grid_astar` in the given arrays: ``g`` and ``parent`` of a cell count once
     ``marks[0]`` holds ``number`` for it, and it is closed once ``marks[1]`` does."""
@@ -178,13 +146,11 @@ def _search(
     g[start] = 0.0
     parent[start] = -1
     reached[start] = number
-    size = _heap_push(keys, items, 0, 0.0, start)
+    size = push(keys, None, cells, None, 0, 0.0, 0.0, start)
     expanded = 0
     checks = 0
-    drs = (-1, 1, 0, 0, -1, -1, 1, 1)
-    dcs = (0, 0, -1, 1, -1, 1, -1, 1)
     while size > 0:
-        node, size = _heap_pop(keys, items, size)
+        node, size = pop(keys, None, cells, None, size)
         if closed[node] == number:
             continue
         if node == goal:
@@ -195,17 +161,17 @@ def _search(
         col = node - row * cols
         base = g[node]
         for m in range(8):
-            r = row + drs[m]
-            c = col + dcs[m]
+            r = row + MOVE_ROWS[m]
+            c = col + MOVE_COLS[m]
             if r < 0 or r >= rows or c < 0 or c >= cols:
                 continue
             checks += 1
             if not free[r, c]:
                 continue
-            if m >= 4:
+            if m >= FIRST_DIAGONAL:
                 if not corner_cutting:
                     checks += 2
-                    if not free[row, c] or not free[r, col]:
+                    if not corners_free(free, row, col, r, c):
                         continue
                 step = SQRT2
             else:
@@ -216,10 +182,9 @@ def _search(
                 reached[nxt] = number
                 g[nxt] = candidate
                 parent[nxt] = node
-                dr = abs(r - goal_row)
-                dc = abs(c - goal_col)
-                h = (SQRT2 - 1.0) * min(dr, dc) + max(dr, dc)
-                size = _heap_push(keys, items, size, candidate + h * (1.0 + TIE_BREAK), nxt)
+                h = octile(r - goal_row, c - goal_col, 1.0, SQRT2)
+                f = candidate + h * (1.0 + TIE_BREAK)
+                size = push(keys, None, cells, None, size, f, 0.0, nxt)
     if reached[goal] != number:
         return np.inf, empty_path, expanded, checks
     length = 1

@@ -11,9 +11,9 @@ cell, or a diagonal past a blocked cell, is not allowed, exactly as in
 :func:`navbench.planners.astar.grid_astar`, so both find paths of equal cost on one grid.
 
 This is the optimised version of the paper's Figure 4, with a tie-break of our own (see
-:func:`_key`). The priority queue is an indexed binary heap: every cell knows its place in it,
-so a key is changed or a cell taken out in place (the paper's ``U.Update`` and ``U.Remove``),
-and the heap never holds more than one entry a cell.
+:func:`_key`). The priority queue is :mod:`navbench.planners.heap`'s, one entry a cell: a key is
+changed or a cell taken out in place (the paper's ``U.Update`` and ``U.Remove``). The moves,
+the corner rule and the octile distance are :mod:`navbench.planners.grid`'s, A*'s too.
 """
 
 from __future__ import annotations
@@ -24,14 +24,14 @@ import numba
 import numpy as np
 
 from navbench.compiled import kernel
+from navbench.planners.grid import MOVE_COLS, MOVE_ROWS, corners_free, octile
+from navbench.planners.heap import less, remove, set_key
 
 #: Costs are whole numbers of micro-cells (a side 10^6, a diagonal round(10^6 sqrt 2)), so
 #: every sum is exact in floating point and two keys that are equal compare equal: the order
 #: in which costs were added never decides when the search stops.
 UNIT = 1_000_000.0
 DIAG = float(round(UNIT * math.sqrt(2.0)))
-_DR = np.array([-1, 1, 0, 0, -1, -1, 1, 1], dtype=np.int64)
-_DC = np.array([0, 0, -1, 1, -1, 1, -1, 1], dtype=np.int64)
 #: The order in which the path's extraction tries the moves: see :func:`_extract`.
 _DIAGONALS_FIRST = np.array([4, 5, 6, 7, 0, 1, 2, 3], dtype=np.int64)
 
@@ -44,9 +44,7 @@ def _h(a, b, cols):
 @numba.njit(cache=True, inline="always")
 def _h_rc(ar, ac, br, bc):
     """The octile distance between two cells, in micro-cells."""
-    dr = abs(ar - br)
-    dc = abs(ac - bc)
-    return (DIAG - UNIT) * min(dr, dc) + UNIT * max(dr, dc)
+    return octile(ar - br, ac - bc, UNIT, DIAG)
 
 
 @kernel
@@ -57,7 +55,7 @@ def _cost(free, ur, uc, vr, vc):
     if not free[vr, vc]:
         return np.inf
     if ur != vr and uc != vc:
-        if not free[ur, vc] or not free[vr, uc]:
+        if not corners_free(free, ur, uc, vr, vc):
             return np.inf
         return DIAG
     return UNIT
@@ -88,85 +86,6 @@ def _key(g, rhs, h, km):
     return rhs + h + km, h + km
 
 
-@numba.njit(cache=True, inline="always")
-def _less(a1, a2, b1, b2):
-    return a1 < b1 or (a1 == b1 and a2 < b2)
-
-
-@kernel
-def _swap(heap, where, i, j):
-    for k in range(3):
-        heap[i, k], heap[j, k] = heap[j, k], heap[i, k]
-    where[np.int64(heap[i, 2])] = i
-    where[np.int64(heap[j, 2])] = j
-
-
-@kernel
-def _sift_up(heap, where, i):
-    while i > 0:
-        parent = (i - 1) // 2
-        if not _less(heap[i, 0], heap[i, 1], heap[parent, 0], heap[parent, 1]):
-            return
-        _swap(heap, where, i, parent)
-        i = parent
-
-
-@kernel
-def _sift_down(heap, where, i, size):
-    while True:
-        left, right, best = 2 * i + 1, 2 * i + 2, i
-        if left < size and _less(heap[left, 0], heap[left, 1], heap[best, 0], heap[best, 1]):
-            best = left
-        if right < size and _less(heap[right, 0], heap[right, 1], heap[best, 0], heap[best, 1]):
-            best = right
-        if best == i:
-            return
-        _swap(heap, where, i, best)
-        i = best
-
-
-@kernel
-def _set_key(heap, where, state, cell, k1, k2):
-    """Queue ``cell`` with the key ``(k1, k2)``, or move it there if it is queued. The heap is
-    its first ``state[0]`` rows, one a cell (two keys and the cell, so that each level of a
-    sift reads one cache line); ``where`` is each cell's row, -1 when it is not queued."""
-    i = where[cell]
-    if i < 0:
-        i = state[0]
-        state[0] += 1
-        heap[i, 0], heap[i, 1], heap[i, 2] = k1, k2, cell
-        where[cell] = i
-        _sift_up(heap, where, i)
-    else:
-        up = _less(k1, k2, heap[i, 0], heap[i, 1])
-        heap[i, 0], heap[i, 1] = k1, k2
-        if up:
-            _sift_up(heap, where, i)
-        else:
-            _sift_down(heap, where, i, state[0])
-
-
-@kernel
-def _remove(heap, where, state, cell):
-    """Take ``cell`` out of the queue, if it is in it."""
-    i = where[cell]
-    if i < 0:
-        return
-    where[cell] = -1
-    last = state[0] - 1
-    state[0] = last
-    if i == last:
-        return
-    for k in range(3):
-        heap[i, k] = heap[last, k]
-    where[np.int64(heap[i, 2])] = i
-    parent = (i - 1) // 2
-    if i > 0 and _less(heap[i, 0], heap[i, 1], heap[parent, 0], heap[parent, 1]):
-        _sift_up(heap, where, i)
-    else:
-        _sift_down(heap, where, i, last)
-
-
 class DStarLite:
     """The search state of D* Lite toward one goal cell on a grid of ``free`` cells.
 
@@ -182,7 +101,10 @@ class DStarLite:
         n = self.rows * self.cols
         self.g = np.full(n, np.inf)
         self.rhs = np.full(n, np.inf)
-        self.heap = np.empty((n, 3))  # the queue: see _set_key
+        # The queue (navbench.planners.heap): one entry a cell, indexed by where.
+        self.keys = np.empty(n)
+        self.ties = np.empty(n)
+        self.cells = np.empty(n, dtype=np.int64)
         self.where = np.full(n, -1, dtype=np.int64)
         # size, start, last start, goal, changes waiting, path length
         self.state = np.array([0, start, start, goal, 0, 0], dtype=np.int64)
@@ -197,7 +119,7 @@ class DStarLite:
         self.rhs[goal] = 0.0
         h = _h(start, goal, self.cols)
         k1, k2 = _key(self.g[goal], self.rhs[goal], h, 0.0)
-        _set_key(self.heap, self.where, self.state, goal, k1, k2)
+        set_key(self.keys, self.ties, self.cells, self.where, self.state, goal, k1, k2)
 
     def sense(
         self, start: int, changed: np.ndarray, force: bool = False
@@ -216,7 +138,9 @@ class DStarLite:
             start,
             self.g,
             self.rhs,
-            self.heap,
+            self.keys,
+            self.ties,
+            self.cells,
             self.where,
             self.state,
             self.km,
@@ -247,16 +171,16 @@ class DStarLite:
 
 
 @kernel
-def _update_vertex(cell, r, c, sr, sc, g, rhs, heap, where, state, km):
+def _update_vertex(cell, r, c, sr, sc, g, rhs, keys, ties, cells, where, state, km):
     """Queue the cell at ``(r, c)`` with its key if it is inconsistent (the robot at
     ``(sr, sc)``), or take it out of the queue if it is consistent."""
     if g[cell] != rhs[cell]:
         k1, k2 = _key(g[cell], rhs[cell], _h_rc(sr, sc, r, c), km)
         i = where[cell]
-        if i < 0 or heap[i, 0] != k1 or heap[i, 1] != k2:
-            _set_key(heap, where, state, cell, k1, k2)
+        if i < 0 or keys[i] != k1 or ties[i] != k2:
+            set_key(keys, ties, cells, where, state, cell, k1, k2)
     else:
-        _remove(heap, where, state, cell)
+        remove(keys, ties, cells, where, state, cell)
 
 
 @kernel
@@ -264,14 +188,14 @@ def _best_successor(free, r, c, g, cols, rows):
     """min over the moves out of the cell at ``(r, c)`` of their cost plus the neighbour's g."""
     best = np.inf
     for m in range(8):
-        nr, nc = r + _DR[m], c + _DC[m]
+        nr, nc = r + MOVE_ROWS[m], c + MOVE_COLS[m]
         if 0 <= nr < rows and 0 <= nc < cols:
             best = min(best, _cost(free, r, c, nr, nc) + g[nr * cols + nc])
     return best
 
 
 @kernel
-def _update_cells(free, changed, g, rhs, heap, where, state, km, cols, seen):
+def _update_cells(free, changed, g, rhs, keys, ties, cells, where, state, km, cols, seen):
     rows = free.shape[0]
     goal = state[3]
     sr, sc = state[1] // cols, state[1] % cols
@@ -303,7 +227,9 @@ def _update_cells(free, changed, g, rhs, heap, where, state, km, cols, seen):
                     best = _best_successor(free, nr, nc, g, cols, rows)
                     if best != rhs[u]:  # else nothing of it changed (see the search)
                         rhs[u] = best
-                        _update_vertex(u, nr, nc, sr, sc, g, rhs, heap, where, state, km[0])
+                        _update_vertex(
+                            u, nr, nc, sr, sc, g, rhs, keys, ties, cells, where, state, km[0]
+                        )
     if touched:
         for v in changed:
             r, c = v // cols, v % cols
@@ -313,7 +239,7 @@ def _update_cells(free, changed, g, rhs, heap, where, state, km, cols, seen):
 
 
 @kernel
-def _compute_shortest_path(free, g, rhs, heap, where, state, km, cols):
+def _compute_shortest_path(free, g, rhs, keys, ties, cells, where, state, km, cols):
     rows = free.shape[0]
     start, goal = state[1], state[3]
     # Keys are computed from rows and columns: integer division is what they would otherwise
@@ -322,21 +248,21 @@ def _compute_shortest_path(free, g, rhs, heap, where, state, km, cols):
     offset = km[0]
     expanded = 0
     while state[0] > 0:
-        k1, k2, u = heap[0, 0], heap[0, 1], np.int64(heap[0, 2])
+        k1, k2, u = keys[0], ties[0], cells[0]
         # The robot's key (h is 0 there); while it is underconsistent the search goes on.
-        if not (_less(k1, k2, min(g[start], rhs[start]) + offset, offset) or rhs[start] > g[start]):
+        if not (less(k1, k2, min(g[start], rhs[start]) + offset, offset) or rhs[start] > g[start]):
             break
         r, c = u // cols, u % cols
         new1, new2 = _key(g[u], rhs[u], _h_rc(sr, sc, r, c), offset)
-        if _less(k1, k2, new1, new2):
-            _set_key(heap, where, state, u, new1, new2)  # queued before the robot moved
+        if less(k1, k2, new1, new2):
+            set_key(keys, ties, cells, where, state, u, new1, new2)  # queued before the robot moved
             continue
         expanded += 1
         if g[u] > rhs[u]:
             g[u] = rhs[u]
-            _remove(heap, where, state, u)
+            remove(keys, ties, cells, where, state, u)
             for m in range(8):
-                nr, nc = r + _DR[m], c + _DC[m]
+                nr, nc = r + MOVE_ROWS[m], c + MOVE_COLS[m]
                 if 0 <= nr < rows and 0 <= nc < cols:
                     s = nr * cols + nc
                     through = _cost(free, nr, nc, r, c) + g[u]
@@ -345,7 +271,9 @@ def _compute_shortest_path(free, g, rhs, heap, where, state, km, cols):
                     # it, at the cost of a sift, for nothing).
                     if s != goal and through < rhs[s]:
                         rhs[s] = through
-                        _update_vertex(s, nr, nc, sr, sc, g, rhs, heap, where, state, offset)
+                        _update_vertex(
+                            s, nr, nc, sr, sc, g, rhs, keys, ties, cells, where, state, offset
+                        )
         else:
             g_old = g[u]
             g[u] = np.inf
@@ -353,7 +281,7 @@ def _compute_shortest_path(free, g, rhs, heap, where, state, km, cols):
                 if m == 8:
                     nr, nc = r, c
                 else:
-                    nr, nc = r + _DR[m], c + _DC[m]
+                    nr, nc = r + MOVE_ROWS[m], c + MOVE_COLS[m]
                     if not (0 <= nr < rows and 0 <= nc < cols):
                         continue
                 s = nr * cols + nc
@@ -362,7 +290,7 @@ def _compute_shortest_path(free, g, rhs, heap, where, state, km, cols):
                     rhs[s] = _best_successor(free, nr, nc, g, cols, rows)
                 elif s != u:
                     continue  # its rhs did not rest on u: nothing of it changed
-                _update_vertex(s, nr, nc, sr, sc, g, rhs, heap, where, state, offset)
+                _update_vertex(s, nr, nc, sr, sc, g, rhs, keys, ties, cells, where, state, offset)
     return expanded
 
 
@@ -383,7 +311,9 @@ def _take(free, changed, plan, waiting, is_waiting, state):
 
 
 @kernel
-def _repair(free, start, g, rhs, heap, where, state, km, seen, path, plan, waiting, is_waiting):
+def _repair(
+    free, start, g, rhs, keys, ties, cells, where, state, km, seen, path, plan, waiting, is_waiting
+):
     """Move to ``start``, take in the waiting changes and repair; the cost, the cells
     expanded and the path's length."""
     cols = free.shape[1]
@@ -391,11 +321,11 @@ def _repair(free, start, g, rhs, heap, where, state, km, seen, path, plan, waiti
     km[0] += _h(state[2], start, cols)
     state[1] = start
     state[2] = start
-    _update_cells(free, waiting[:count], g, rhs, heap, where, state, km, cols, seen)
+    _update_cells(free, waiting[:count], g, rhs, keys, ties, cells, where, state, km, cols, seen)
     for k in range(count):
         is_waiting[waiting[k]] = False
     state[4] = 0
-    expanded = _compute_shortest_path(free, g, rhs, heap, where, state, km, cols)
+    expanded = _compute_shortest_path(free, g, rhs, keys, ties, cells, where, state, km, cols)
     _mark(plan, path, state[5], cols, False)
     cost = rhs[start]
     state[5] = _extract(free, g, start, state[3], cols, path) if np.isfinite(cost) else 0
@@ -432,7 +362,7 @@ def _extract(free, g, start, goal, cols, out):
     while (r != goal_r or c != goal_c) and length < rows * cols:
         best_r, best_c, best_cost = -1, -1, np.inf
         for m in _DIAGONALS_FIRST:
-            nr, nc = r + _DR[m], c + _DC[m]
+            nr, nc = r + MOVE_ROWS[m], c + MOVE_COLS[m]
             if 0 <= nr < rows and 0 <= nc < cols:
                 cost = _cost(free, r, c, nr, nc) + g[nr * cols + nc]
                 if cost < best_cost:
