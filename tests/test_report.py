@@ -276,3 +276,16 @@ def test_the_failure_gallery_is_the_same_drawn_on_two_workers(results, tmp_path,
     assert main([*bad, "-o", str(tmp_path / "never.html")]) == 2
     assert "--workers must be at least 1, got 0" in capsys.readouterr().err
     assert not (tmp_path / "never.html").exists()
+
+
+def test_a_terminal_gets_tables_that_fit_its_width(results, capsys, monkeypatch):
+    _, out = results
+    monkeypatch.setenv("COLUMNS", "100")
+    assert main(["summary", "--episodes", str(out / "episodes.csv"), "--format", "table"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert max(len(line) for line in lines) <= 100
+    text = "\n".join(lines)
+    assert "Summary" in text and "optimal" in text and "1.00" in text
+    assert "given" not in text  # the long declaration is left to the files
+    markdown = main(["summary", "--episodes", str(out / "episodes.csv"), "--format", "markdown"])
+    assert markdown == 0 and capsys.readouterr().out.startswith("| method | given |")

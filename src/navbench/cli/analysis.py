@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.cli.common import add_model_options, method_options
+from navbench.cli.tables import add_format_option, show_summary
 from navbench.errors import InputError
 from navbench.io import check_output_file
 
@@ -27,9 +28,10 @@ def add_commands(commands: Any) -> None:
     report.add_argument("-o", "--output", type=Path, default=Path("results/report.html"))
     report.set_defaults(run=run_report)
 
-    summary = commands.add_parser("summary", help="print the summary as a Markdown table")
+    summary = commands.add_parser("summary", help="print the summary table")
     summary.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
     summary.add_argument("--difficulty", help="only rows of this difficulty")
+    add_format_option(summary)
     summary.set_defaults(run=run_summary)
     add_seed_commands(commands)
 
@@ -63,9 +65,8 @@ def run_report(args: argparse.Namespace) -> int:
 
 def run_summary(args: argparse.Namespace) -> int:
     from navbench.io import load_episodes
-    from navbench.report.summary import markdown_table
 
-    print(markdown_table(load_episodes(str(args.episodes), args.difficulty)))
+    show_summary(load_episodes(str(args.episodes), args.difficulty), args.format)
     return 0
 
 

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.cli.common import progress_bar, trust_model
+from navbench.cli.tables import add_format_option
 from navbench.errors import InputError
 from navbench.io import check_output_folder
 
@@ -48,17 +49,17 @@ def add_commands(commands: Any) -> None:
         action="store_true",
         help="hide the progress bar (shown only on a terminal)",
     )
+    add_format_option(benchmark)
     benchmark.set_defaults(run=run_benchmark_command)
 
 
 def run_benchmark_command(args: argparse.Namespace) -> int:
+    from navbench.cli.tables import show_summary, show_wins
     from navbench.evaluation.benchmark import load_spec
     from navbench.evaluation.orchestration import run_benchmark
     from navbench.evaluation.pool import WorkerPool
     from navbench.registry import MethodOptions
     from navbench.report.figures import write_report
-    from navbench.report.summary import markdown_table
-    from navbench.report.wins import where_each_wins, wins_markdown
 
     check_output_folder(args.out, "--out")
     spec, base = load_spec(args.file)
@@ -92,10 +93,10 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
             title="navbench benchmark",
             pool=pool,
         )
-    print(markdown_table(rows))
-    print("\nWhere each method wins (paired against each condition's best; see report.html):")
-    print(wins_markdown(where_each_wins(rows)))
+    show_summary(rows, args.format)
+    show_wins(rows, args.format)
     print(
         f"wrote {len(rows)} episode rows, the figures, report.html and manifest.json to {args.out}"
+        " (every column of both tables is in report.html and baselines.csv)"
     )
     return 0

@@ -1,4 +1,5 @@
-"""The summary table, in Markdown, ready to paste into a paper."""
+"""The summary table: one row per method, suite and variation, with intervals (the command
+line prints it, in Markdown or for a terminal: :mod:`navbench.cli.tables`)."""
 
 from __future__ import annotations
 
@@ -88,13 +89,6 @@ def _spread(spread: Mapping[str, Any]) -> str:
     return f"{spread['planner_seeds']}: {spread['seed_sd_success']:.2f} / " + (
         "n/a" if px is None else f"{px:.1f}"
     )
-
-
-def markdown_table(rows: Sequence[Mapping[str, Any]]) -> str:
-    """The summary as a Markdown table; means over solved episodes with bootstrap intervals."""
-    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
-    lines += ["| " + " | ".join(r) + " |" for r in summary_rows(rows)]
-    return "\n".join(lines)
 
 
 def summary_rows_table(summaries: Sequence[Mapping[str, Any]]) -> str:

@@ -161,13 +161,6 @@ def wins_rows(verdicts: Sequence[Verdict]) -> list[list[str]]:
     return out
 
 
-def wins_markdown(verdicts: Sequence[Verdict]) -> str:
-    """The table as Markdown, as ``navbench benchmark`` prints it."""
-    lines = ["| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
-    lines += ["| " + " | ".join(row) + " |" for row in wins_rows(verdicts)]
-    return "\n".join(lines)
-
-
 def interval_text(estimate: Estimate, form: str = ".2f") -> str:
     """``value [low, high]`` in the format ``form`` (``+.1f`` for a signed difference), or
     ``n/a``."""
