@@ -1,4 +1,6 @@
-"""The README's promise: it opens with two commands, and CI runs the second verbatim."""
+"""The README's promise: it opens with two commands within its first 40 lines, CI runs the
+second verbatim, every command of it and of the docs is one the parser takes, its tables are
+the shipped results', and it stays short enough to read in ten minutes."""
 
 import re
 import shlex
@@ -15,6 +17,35 @@ def opening_commands() -> list[str]:
     return [b.strip() for b in blocks[:2]]
 
 
+def test_the_readme_is_a_doorway():
+    lines = (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
+    assert len(lines) <= 250
+    assert lines[0] == "# navbench" and lines[2].startswith("navbench is ")
+    fences = [i for i, line in enumerate(lines) if line == "```bash"]
+    assert fences[1] < 40  # both set-up commands within the first 40 lines
+    # The commands after the first two are bare ``navbench``: the README says to activate.
+    assert "source .venv/bin/activate" in "\n".join(lines[: fences[2]])
+
+
+def test_the_readme_tables_are_the_shipped_results():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "readme_tables", ROOT / "scripts" / "readme_tables.py"
+    )
+    tables = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tables)
+    assert tables.main(["--check"]) == 0
+    # The check can fail: a README with another figure in a table is not the results'.
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    from navbench.io import load_episodes
+
+    rows = load_episodes(str(tables.RESULTS / "episodes.csv"))
+    assert tables.render(readme, rows) == readme
+    altered = readme.replace("| rrtstar | 1.00 [0.96, 1.00] |", "| rrtstar | 0.99 [0.96, 1.00] |")
+    assert altered != readme and tables.render(altered, rows) == readme
+
+
 def test_readme_opens_with_an_install_and_run_and_an_install_and_test_command():
     main_job, tests = opening_commands()
     assert "pip install" in main_job and "navbench " in main_job
@@ -27,13 +58,18 @@ def test_ci_runs_the_readme_test_command_verbatim():
     assert tests in ci.splitlines()
 
 
-def readme_commands() -> list[str]:
-    """Every ``navbench ...`` line of the README's shell blocks, comments stripped."""
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
+def readme_commands(path: Path = ROOT / "README.md") -> list[str]:
+    """Every ``navbench ...`` line of a page's shell blocks, comments stripped."""
+    text = path.read_text(encoding="utf-8")
     lines = []
     for block in re.findall(r"```bash\n(.*?)\n```", text, flags=re.S):
         lines += [line.split("  #")[0].strip() for line in block.splitlines()]
     return [line for line in lines if line.startswith("navbench ")]
+
+
+def docs_commands() -> list[str]:
+    """Every ``navbench ...`` line of the docs site's pages."""
+    return [c for page in sorted((ROOT / "docs").rglob("*.md")) for c in readme_commands(page)]
 
 
 #: README commands that are not run here, and the test that runs what they do on a small scale.
@@ -47,14 +83,16 @@ NOT_RUN = {
     "runs/memory": "reads the memory comparison's models; test_training.py trains and loads one",
     "runs/sweep": "reads the output of navbench sweep; test_seeds.py aggregates runs' curves",
     "results/seeds": "reads the seeds' evaluations; test_seeds.py runs navbench seeds",
+    "runs/a2c": "reads the output of navbench train (see above)",
+    "runs/dqn": "reads the output of navbench train (see above)",
 }
 
 
-def test_every_readme_command_is_accepted_by_the_parser():
+def test_every_command_of_the_readme_and_the_docs_is_accepted_by_the_parser():
     from navbench.cli import build_parser
 
-    commands = readme_commands()
-    assert len(commands) > 15
+    commands = readme_commands() + docs_commands()
+    assert len(readme_commands()) >= 4 and len(commands) > 40
     parser = build_parser()
     for command in commands:
         try:
@@ -64,12 +102,15 @@ def test_every_readme_command_is_accepted_by_the_parser():
 
 
 @pytest.mark.slow
-def test_every_readme_command_runs(tmp_path, plugin_path):
+def test_every_command_of_the_readme_and_the_docs_runs(tmp_path, plugin_path):
     from conftest import run_navbench
 
     for shipped in ("examples", "data"):
         (tmp_path / shipped).symlink_to(ROOT / shipped)
-    commands = [c for c in readme_commands() if not any(key in c for key in NOT_RUN)]
+    # The experiments' records are not re-run: their commands take hours (they parse, above).
+    pages = [p for p in sorted((ROOT / "docs").rglob("*.md")) if "experiments" not in p.parts]
+    listed = readme_commands() + [c for page in pages for c in readme_commands(page)]
+    commands = list(dict.fromkeys(c for c in listed if not any(key in c for key in NOT_RUN)))
     # Commands that write a suite run first: later sections read what earlier ones list.
     commands.sort(key=lambda c: not c.startswith("navbench scenarios"))
     for command in commands:
@@ -78,8 +119,9 @@ def test_every_readme_command_runs(tmp_path, plugin_path):
         )
         assert result.returncode == 0, f"{command}\n{result.stderr[-2000:]}"
         assert "Traceback" not in result.stderr, command
-    for written in ("suite.json", "room.json", "map.png", "episode.gif", "results/report.html"):
-        assert (tmp_path / written).stat().st_size > 0, written
+    written = ("results/quick/report.html", "suite.json", "room.json", "map.png", "episode.gif")
+    for name in (*written, "results/report.html", "results/robustness/ray_noise.png"):
+        assert (tmp_path / name).stat().st_size > 0, name
 
 
 def progress_off(command: str) -> list[str]:

@@ -352,7 +352,7 @@ def _extract(free, g, start, goal, cols, out):
     Of equally short moves out of a cell, a diagonal is taken before a straight one (where the
     search has costed both): the path turns toward the goal first, as A*'s do (its tie-break
     runs toward the goal). Which of the equal paths the tracker drives matters: the order of
-    the moves changes how often the robot collides (docs/experiments/2026-11-replanners.md).
+    the moves changes how often the robot collides (docs/experiments/2026-12-17-replanners.md).
     """
     rows = free.shape[0]
     r, c = start // cols, start % cols

@@ -1,0 +1,127 @@
+"""The README's tables, from the main job's results that the project ships.
+
+``docs/results/main-job/`` holds ``episodes.csv``, ``baselines.csv`` and ``manifest.json`` of
+one run of the README's first command. This script renders the README's two tables from
+``episodes.csv``, with navbench's own statistics, and writes them between the README's
+``<!-- results:NAME -->`` and ``<!-- /results:NAME -->`` markers; ``--check`` only says whether
+the README holds what the results give (``tests/test_readme.py`` runs it).
+
+Usage: ``python scripts/readme_tables.py [--check]`` (after ``navbench benchmark --out
+docs/results/main-job`` to take new results in).
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from navbench.io import load_episodes
+from navbench.report.wins import where_each_wins
+from navbench.stats import summarise_method
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "docs" / "results" / "main-job"
+README = ROOT / "README.md"
+
+#: The main job's conditions, as a reader names them.
+CONDITION_NAMES = {
+    "hard / default": "the thesis's maps, the map known",
+    "hard-random / random-known": "random tasks, the map known",
+    "hard-random / random-unknown": "random tasks, the map unknown",
+    "hard-random / random-noisy": "random tasks, noisy rays, motion and pose",
+    "hard-random / random-moving": "random tasks, 4 moving obstacles",
+}
+
+
+def _interval(estimate: Any, digits: int) -> str:
+    if estimate.value is None:
+        return "n/a"
+    if estimate.low is None:
+        return f"{estimate.value:.{digits}f}"
+    return f"{estimate.value:.{digits}f} [{estimate.low:.{digits}f}, {estimate.high:.{digits}f}]"
+
+
+def wins_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Per condition, the method of highest success and how every other one compares."""
+    lines = [
+        "| condition | episodes | highest success | the others: success (a significant difference) |",
+        "|---|---|---|---|",
+    ]
+    by_condition: dict[str, list[Any]] = {}
+    for verdict in where_each_wins(rows):
+        by_condition.setdefault(verdict.condition, []).append(verdict)
+    for condition, verdicts in by_condition.items():
+        best = next(v for v in verdicts if v.method == v.best)
+        others = sorted(
+            (v for v in verdicts if v.method != v.best),
+            key=lambda v: -(v.success.value or 0.0),
+        )
+        cells = []
+        for v in others:
+            differs = "" if v.verdict == "tied with the best" else f" ({v.verdict})"
+            cells.append(f"{v.method} {v.success.value:.2f}{differs}")
+        name = CONDITION_NAMES.get(condition, condition)
+        lines.append(
+            f"| {name} | {best.episodes} | {best.method} {_interval(best.success, 2)} "
+            f"| {', '.join(cells)} |"
+        )
+    return "\n".join(lines)
+
+
+def thesis_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The thesis comparison: the main job's methods on its 100 hard maps, the map known."""
+    thesis = [r for r in rows if r["difficulty"] == "hard" and r.get("variation") == "default"]
+    lines = [
+        "| method | success (95 % CI) | path px, solved | optimality ratio | steps ratio | SPL "
+        "| failures |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    methods = dict.fromkeys(r["algorithm"] for r in thesis)
+    summaries = {m: summarise_method([r for r in thesis if r["algorithm"] == m]) for m in methods}
+    order = sorted(methods, key=lambda m: -(summaries[m]["spl"] or 0.0))
+    for method in order:
+        s = summaries[method]
+        failures = ", ".join(f"{k.replace('_', ' ')} {n}" for k, n in s["failures"].items())
+        lines.append(
+            f"| {method} | {_interval(s['success'], 2)} | {s['path_length_mean'].value:.1f} "
+            f"| {s['optimality_ratio_mean'].value:.3f} | {s['steps_ratio_mean'].value:.3f} "
+            f"| {s['spl']:.3f} | {failures or 'none'} |"
+        )
+    return "\n".join(lines)
+
+
+TABLES = {"wins": wins_table, "thesis": thesis_table}
+
+
+def render(readme: str, rows: Sequence[Mapping[str, Any]]) -> str:
+    """``readme`` with every marked table rendered anew from ``rows``."""
+    for name, table in TABLES.items():
+        pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(\n<!-- /results:{name} -->)", re.S)
+        if not pattern.search(readme):
+            raise SystemExit(f"README.md has no <!-- results:{name} --> block")
+        readme = pattern.sub(lambda m, t=table(rows): m.group(1) + t + m.group(2), readme)
+    return readme
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="only say if the README is current")
+    args = parser.parse_args(argv)
+    rows = load_episodes(str(RESULTS / "episodes.csv"))
+    text = README.read_text(encoding="utf-8")
+    fresh = render(text, rows)
+    if args.check:
+        if fresh != text:
+            print("README.md's tables differ from docs/results/main-job: run this script")
+            return 1
+        return 0
+    README.write_text(fresh, encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
