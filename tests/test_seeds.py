@@ -126,3 +126,29 @@ def test_training_curves_aggregate_over_seeds_with_a_band(tmp_path):
     writer.close()
     with pytest.raises(InputError, match="at least two runs"):
         aggregated_training_figure(tmp_path / "one")
+
+
+def test_the_intervals_are_rliables_stratified_bootstrap_over_seeds_and_scenarios():
+    from rliable import library, metrics
+
+    from navbench.stats import CONFIDENCE, RANDOM_STATE
+    from navbench.stats.seeds import score_matrix
+
+    rows = _rows("p-s0", 18) + _rows("p-s1", 11) + _rows("p-s2", 5)
+    labels = ["p-s0", "p-s1", "p-s2"]
+    (agg,) = aggregate(rows, {"p": labels}, reps=300)
+    matrix, _ = score_matrix(rows, labels, "success")
+    np.random.seed(RANDOM_STATE)  # rliable's resampling draws from the global generator
+    points, intervals = library.get_interval_estimates(
+        {"success": matrix},
+        lambda s: np.array([metrics.aggregate_iqm(s), metrics.aggregate_mean(s)]),
+        reps=300,
+        confidence_interval_size=CONFIDENCE,
+        task_bootstrap=True,
+        random_state=np.random.RandomState(RANDOM_STATE),
+    )
+    ci = intervals["success"]
+    assert agg.iqm["success"] == pytest.approx((points["success"][0], ci[0, 0], ci[1, 0]))
+    assert agg.mean["success"] == pytest.approx((points["success"][1], ci[0, 1], ci[1, 1]))
+    for point, low, high in (agg.iqm["success"], agg.mean["success"]):
+        assert low < point < high

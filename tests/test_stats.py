@@ -100,3 +100,45 @@ def test_paired_comparison_counts_wins_ties_and_losses_over_both_solved():
 def test_spl_of_a_start_inside_the_goal_disc_is_one():
     episodes = rows("m", ["goal"], [0.0], optimal=0.0)
     assert spl(episodes) == 1.0
+
+
+def test_paired_comparison_with_a_loss_names_both_methods():
+    a = rows("a", ["goal"] * 4, [100.0, 120.0, 140.0, 90.0])
+    b = rows("b", ["goal"] * 4, [110.0, 120.0, 130.0, 80.0])
+    p = paired_comparison(a + b, "a", "b")
+    assert (p.a, p.b, p.metric) == ("a", "b", "path_length")
+    assert (p.wins, p.ties, p.losses) == (1, 1, 2)
+    assert p.mean_difference.value == pytest.approx(2.5) and p.mean_difference.n == 4
+    # A difference within the tolerance is a tie, one just past it is not.
+    c = rows("c", ["goal"] * 4, [100.0 + 1e-12, 120.0 - 1e-6, 140.0, 90.0])
+    q = paired_comparison(a + c, "a", "c")
+    assert (q.wins, q.ties, q.losses) == (0, 3, 1)
+
+
+def test_the_paired_tests_at_their_edges():
+    from navbench.stats import holm, mcnemar, wilcoxon
+
+    assert wilcoxon([]) is None
+    assert wilcoxon([0.0, 0.0, 0.0]) == 1.0  # no difference at all
+    ones = [1.0] * 8
+    assert wilcoxon(ones) == pytest.approx(scipy_stats.wilcoxon(ones).pvalue)
+    assert wilcoxon([1.0, 0.0, 2.0, -0.5, 3.0]) == pytest.approx(
+        scipy_stats.wilcoxon([1.0, 2.0, -0.5, 3.0]).pvalue  # zero differences dropped
+    )
+    assert mcnemar(0, 0) == 1.0
+    assert mcnemar(10, 0) == pytest.approx(2 * 0.5**10)
+    assert mcnemar(3, 7) == pytest.approx(scipy_stats.binomtest(3, 10, 0.5).pvalue)
+    # Holm: the smallest times m, then running maxima, capped at 1; None passes through.
+    assert holm([0.01, None, 0.04, 0.03]) == pytest.approx([0.03, None, 0.06, 0.06])
+    assert holm([0.6, 0.7]) == [1.0, 1.0]
+
+
+def test_bootstrap_drops_what_is_not_a_number_and_degenerates_only_when_constant():
+    empty = bootstrap([], "mean")
+    assert (empty.value, empty.low, empty.high, empty.n) == (None, None, None, 0)
+    assert bootstrap([1.0, float("nan"), 3.0], "mean").n == 2
+    same = bootstrap([2.0, 2.0, 2.0], "mean")
+    assert (same.value, same.low, same.high, same.n) == (2.0, 2.0, 2.0, 3)
+    two = bootstrap([1, 3], "mean")  # integers count as numbers
+    assert two.value == 2.0 and two.low < two.high and two.n == 2
+    assert isinstance(two.value, float)

@@ -67,8 +67,7 @@ def sift_down(keys, ties, cells, where, i, size):
         child = 2 * i + 1
         if child >= size:
             return
-        # The earlier of the two children (the left one when they tie), then that against i:
-        # two comparisons of loads that do not wait on each other.
+        # The earlier of the two children (the left one when they tie), then it against i.
         if child + 1 < size and _before(keys, ties, child + 1, child):
             child += 1
         if not _before(keys, ties, child, i):
