@@ -48,7 +48,8 @@ def _interval(estimate: Any, digits: int) -> str:
 def wins_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """Per condition, the method of highest success and how every other one compares."""
     lines = [
-        "| condition | episodes | highest success | the others: success (a significant difference) |",
+        "| condition | episodes | highest success "
+        "| the others: success (a significant difference) |",
         "|---|---|---|---|",
     ]
     by_condition: dict[str, list[Any]] = {}
@@ -103,7 +104,8 @@ def render(readme: str, rows: Sequence[Mapping[str, Any]]) -> str:
         pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(\n<!-- /results:{name} -->)", re.S)
         if not pattern.search(readme):
             raise SystemExit(f"README.md has no <!-- results:{name} --> block")
-        readme = pattern.sub(lambda m, t=table(rows): m.group(1) + t + m.group(2), readme)
+        rendered = table(rows)
+        readme = pattern.sub(lambda m, t=rendered: m.group(1) + t + m.group(2), readme)
     return readme
 
 

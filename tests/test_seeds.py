@@ -70,6 +70,7 @@ def test_the_performance_profile_falls_from_one_and_has_a_band():
     assert np.all(np.diff(a.get_ydata()) <= 1e-12)
     assert len(ax.collections) == 2  # the bands
     assert ax.get_xlabel() == "SPL threshold τ"
+    assert np.array_equal(a.get_xdata(), np.linspace(0.0, 1.0, 101))  # thresholds 0.00 to 1.00
 
 
 def test_the_seeds_command_prints_the_table_and_draws_the_profile(tmp_path, capsys):

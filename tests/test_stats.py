@@ -142,3 +142,37 @@ def test_bootstrap_drops_what_is_not_a_number_and_degenerates_only_when_constant
     two = bootstrap([1, 3], "mean")  # integers count as numbers
     assert two.value == 2.0 and two.low < two.high and two.n == 2
     assert isinstance(two.value, float)
+
+
+def test_the_bootstrap_is_scipys_percentile_interval_with_the_documented_settings():
+    from navbench.stats import BOOTSTRAP_RESAMPLES, RANDOM_STATE
+
+    values = np.random.default_rng(7).normal(50.0, 9.0, 40)
+    for statistic, fn in (("mean", np.mean), ("median", np.median)):
+        ours = bootstrap(values, statistic)
+        theirs = scipy_stats.bootstrap(
+            (values,),
+            fn,
+            confidence_level=0.95,
+            n_resamples=BOOTSTRAP_RESAMPLES,
+            method="percentile",
+            random_state=np.random.default_rng(RANDOM_STATE),
+        ).confidence_interval
+        assert (ours.low, ours.high) == pytest.approx((theirs.low, theirs.high), rel=1e-12)
+        assert ours.value == pytest.approx(fn(values))
+    narrower = bootstrap(values, "mean", confidence=0.5)
+    assert narrower.high - narrower.low < ours.high - ours.low
+
+
+def test_the_summary_gives_medians_of_the_solved_too():
+    episodes = rows("m", ["goal", "goal", "timeout", "goal"], [110.0, 130.0, 5.0, 200.0])
+    summary = summarise_method(episodes)
+    assert summary["path_length_median"].value == 130.0
+    assert summary["path_length_mean"].value == pytest.approx(440.0 / 3)
+
+
+def test_a_declaration_without_a_map_part_is_shown_whole():
+    from navbench.schema import short_knowledge
+
+    assert short_knowledge("map: sensed; pose: exact") == "map sensed"
+    assert short_knowledge("undeclared") == "undeclared"
