@@ -58,6 +58,11 @@ def test_only_the_scenarios_every_seed_ran_count_and_bad_groups_are_refused():
         aggregate(rows, {"r": ["a"]})
     with pytest.raises(InputError, match="no rows carry the label 'c'"):
         aggregate(rows, {"r": ["a", "c"]})
+    apart = _rows("a", 20) + [
+        {**r, "scenario_hash": "x" + r["scenario_hash"]} for r in _rows("d", 5)
+    ]
+    with pytest.raises(InputError, match="the labels a, d share no scenario"):
+        aggregate(apart, {"r": ["a", "d"]})
 
 
 def test_the_performance_profile_falls_from_one_and_has_a_band():

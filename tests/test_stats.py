@@ -160,8 +160,8 @@ def test_the_bootstrap_is_scipys_percentile_interval_with_the_documented_setting
         ).confidence_interval
         assert (ours.low, ours.high) == pytest.approx((theirs.low, theirs.high), rel=1e-12)
         assert ours.value == pytest.approx(fn(values))
-    narrower = bootstrap(values, "mean", confidence=0.5)
-    assert narrower.high - narrower.low < ours.high - ours.low
+    wide, narrower = bootstrap(values, "mean"), bootstrap(values, "mean", confidence=0.5)
+    assert narrower.high - narrower.low < wide.high - wide.low
 
 
 def test_the_summary_gives_medians_of_the_solved_too():
