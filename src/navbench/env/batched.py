@@ -88,7 +88,6 @@ class BatchedNavigationEnv(VectorEnv):
         self.robots = RobotBatch(num_envs, self.config)
         self.scenarios: list[Scenario | None] = [None] * num_envs
         self._generators = [seeding.np_random()[0] for _ in range(num_envs)]
-        self._actions = np.zeros(num_envs, dtype=np.int64)
         self._started = False
 
     def reset(
@@ -121,8 +120,8 @@ class BatchedNavigationEnv(VectorEnv):
             raise InputError(f"actions must have shape ({self.num_envs},), got {actions.shape}")
         if actions.dtype.kind not in "iu" or actions.min() < 0 or actions.max() > 2:
             raise InputError("actions must be integers 0 (forward), 1 (left) or 2 (right)")
-        self._actions[:] = actions
-        self.robots.step(self._actions)
+        self.robots.actions[:] = actions
+        self.robots.step()
         result, obs = self.robots.result, self.robots.sensing.obs
         terminated = result.terminated.copy()
         truncated = result.truncated.copy()

@@ -262,7 +262,9 @@ class RobotBatch:
             rays=ray_table(config.n_rays),
         )
         self.noise = Noise(keys=np.zeros(n, dtype=np.uint64))
-        self._actions = np.zeros(n, dtype=np.int64)
+        #: The actions the next :meth:`step` takes when it is given none (an environment writes
+        #: its action here and so skips the step's check of a given array).
+        self.actions = np.zeros(n, dtype=np.int64)
         self.result = StepResult(
             reward=np.zeros(n),
             terms=np.zeros((n, N_TERMS)),
@@ -285,7 +287,7 @@ class RobotBatch:
             tuple(self.result),
         )
         self._arguments = (*self._inputs, self.params, self.weights)
-        self._step = bound(step_batch, self._actions, *self._arguments)
+        self._step = bound(step_batch, self.actions, *self._arguments)
 
     def __getstate__(self) -> dict[str, object]:
         # The bound step is compiled code, which does not pickle: it is bound again on load.
@@ -399,17 +401,19 @@ class RobotBatch:
             )
         self.movers.count[row] = count
 
-    def step(self, actions: np.ndarray) -> None:
-        """Advance every robot by one action (``FORWARD``, ``LEFT`` or ``RIGHT``)."""
-        shape = self._actions.shape
-        if not (
+    def step(self, actions: np.ndarray | None = None) -> None:
+        """Advance every robot by one action (``FORWARD``, ``LEFT`` or ``RIGHT``): those given,
+        or those written into :attr:`actions`."""
+        if actions is None:
+            actions = self.actions
+        elif not (
             isinstance(actions, np.ndarray)
             and actions.dtype == np.int64
-            and actions.shape == shape
+            and actions.shape == self.actions.shape
             and actions.flags.c_contiguous
         ):
             # The bound step takes exactly the type it was compiled for.
-            actions = np.ascontiguousarray(actions, dtype=np.int64).reshape(shape)
+            actions = np.ascontiguousarray(actions, dtype=np.int64).reshape(self.actions.shape)
         self._step(actions, *self._arguments)
 
 

@@ -198,7 +198,6 @@ class NavigationEnv(gym.Env):
         #: A planner's waypoints, drawn dashed by ``render()`` when set.
         self.plan: Sequence[tuple[float, float]] | None = None
         self._robots = RobotBatch(1, self.config)
-        self._action = np.zeros(1, dtype=np.int64)
         self._renderer: Any = None
 
     # -- Gymnasium API -------------------------------------------------------------------
@@ -230,11 +229,11 @@ class NavigationEnv(gym.Env):
             index = -1
         if index != action or not 0 <= index <= 2:
             raise InputError(f"action must be 0 (forward), 1 (left) or 2 (right), got {action!r}")
-        self._action[0] = index
         robots = self._robots
-        robots.step(self._action)
-        x, y, _ = robots.state.pose[0]
-        self.trail.append((float(x), float(y)))
+        robots.actions[0] = index
+        robots.step()
+        pose = robots.state.pose[0]
+        self.trail.append((float(pose[0]), float(pose[1])))
         info = self._info()
         if self.render_mode == "human":
             self.render()
