@@ -134,6 +134,7 @@ def test_training_curves_aggregate_over_seeds_with_a_band(tmp_path):
         aggregated_training_figure(tmp_path / "one")
 
 
+@pytest.mark.filterwarnings("ignore:random_state is deprecated:FutureWarning")  # arch's, as ours
 def test_the_intervals_are_rliables_stratified_bootstrap_over_seeds_and_scenarios():
     from rliable import library, metrics
 
