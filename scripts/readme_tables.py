@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.io import load_episodes
-from navbench.report.wins import where_each_wins
+from navbench.report.wins import ALPHA, where_each_wins
 from navbench.stats import summarise_method
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -95,17 +95,29 @@ def thesis_table(rows: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-TABLES = {"wins": wins_table, "thesis": thesis_table}
+def power_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
+    """How many discordant episodes, all one way, the table's most extreme success difference
+    needs to survive Holm's correction (McNemar's exact p of k against 0 is 2^(1-k))."""
+    comparisons = sum(v.method != v.best for v in where_each_wins(rows))
+    needed = next(k for k in range(1, 64) if comparisons * 2.0 ** (1 - k) < ALPHA)
+    return (
+        f"with {comparisons} comparisons in the table, a difference in success is significant "
+        f"only when at least {needed} episodes are solved by one method and not the other, all "
+        "the same way."
+    )
+
+
+TABLES = {"wins": wins_table, "power": power_sentence, "thesis": thesis_table}
 
 
 def render(readme: str, rows: Sequence[Mapping[str, Any]]) -> str:
     """``readme`` with every marked table rendered anew from ``rows``."""
     for name, table in TABLES.items():
-        pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(\n<!-- /results:{name} -->)", re.S)
+        pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(<!-- /results:{name} -->)", re.S)
         if not pattern.search(readme):
             raise SystemExit(f"README.md has no <!-- results:{name} --> block")
         rendered = table(rows)
-        readme = pattern.sub(lambda m, t=rendered: m.group(1) + t + m.group(2), readme)
+        readme = pattern.sub(lambda m, t=rendered: m.group(1) + t + "\n" + m.group(2), readme)
     return readme
 
 
