@@ -58,6 +58,10 @@ def check_scen(
     """
     scen = Path(scen)
     problems = load_scen(scen)
+    if not problems:
+        raise InputError(
+            f"{scen}: the problem file holds no problems, so there is nothing to check"
+        )
     if map_path is None:
         names = {p.map_name for p in problems}
         if len(names) != 1:
