@@ -167,3 +167,37 @@ def test_ctrl_c_that_an_extension_reports_as_its_own_error_is_still_an_interrupt
     parser.set_defaults(run=broken)
     with pytest.raises(SystemError, match="a bug"):
         main([])
+
+
+@pytest.mark.parametrize(
+    ("seed", "said"),
+    [
+        (123, None),
+        (950_000, "note: the suite holds development maps"),
+        (1_000_000, "warning: the suite holds training maps"),
+    ],
+)
+def test_evaluate_says_when_its_maps_are_not_test_maps(tmp_path, capsys, seed, said):
+    argv = ["evaluate", "--algo", "astar", "--episodes", "2", "--seed", str(seed)]
+    assert main([*argv, "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    err = capsys.readouterr().err
+    if said is None:
+        assert "maps" not in err
+    else:
+        assert f"navbench: {said}" in err and "test on seeds below 900,000" in err
+
+
+def test_the_seed_families_meet_without_a_gap():
+    from navbench.scenarios.seeds import family_note, seed_family
+    from navbench.training.suites import EVAL_SEED
+
+    assert [seed_family(s) for s in (0, 899_999, 900_000, 999_999, 1_000_000)] == [
+        "test",
+        "test",
+        "development",
+        "development",
+        "training",
+    ]
+    assert seed_family(EVAL_SEED) == "development"
+    assert family_note([123, None, 5000]) is None
+    assert family_note([123, 2_000_000]).startswith("warning")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -103,6 +104,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
     from navbench.registry import MethodOptions, parse_algorithms
     from navbench.report.summary import summary_rows_table
     from navbench.scenarios import generate_suite, load_suite
+    from navbench.scenarios.seeds import family_note
 
     check_output_folder(args.out, "--out")
     if args.csv is not None:
@@ -129,6 +131,9 @@ def run_evaluate(args: argparse.Namespace) -> int:
         if args.count < 1:
             raise InputError(f"--episodes must be at least 1, got {args.count}")
         suite = generate_suite(profile_of(args), args.count, args.seed)
+    note = family_note(s.seed for s in suite.scenarios)
+    if note is not None:
+        print(f"navbench: {note}", file=sys.stderr)
     config, variation = environment(args.env)
     run = Evaluation(
         algorithms,

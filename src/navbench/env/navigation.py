@@ -15,6 +15,10 @@ from navbench.env.layout import observation_low, ray_distances
 from navbench.errors import InputError
 from navbench.scenarios import Profile, Scenario, generate_scenario, get_profile, with_task
 
+# Maps drawn on reset have seeds of the training family, so that no training map is ever one
+# of a test suite.
+from navbench.scenarios.seeds import TRAIN_SEED_MIN
+
 #: Actions of ``Discrete(3)``.
 FORWARD, LEFT, RIGHT = 0, 1, 2
 
@@ -25,11 +29,6 @@ def observation_space(config: EnvConfig) -> spaces.Box:
     low = observation_low(config.n_rays)
     high = np.ones(config.observation_size, dtype=np.float32)
     return spaces.Box(low, high, dtype=np.float32)
-
-
-#: Maps drawn on reset have seeds of at least this, so that no training map is ever one of a
-#: test suite (test suites use small seeds, like the thesis's 123-222).
-TRAIN_SEED_MIN = 1_000_000
 
 
 def new_scenario(profile: Profile, config: EnvConfig, rng: np.random.Generator) -> Scenario:

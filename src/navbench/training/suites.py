@@ -10,11 +10,12 @@ import numpy as np
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import new_scenario
 from navbench.scenarios import Profile, Scenario, Suite, generate_suite, get_profile, with_task
+from navbench.scenarios.seeds import DEVELOPMENT_SEED_MIN
 from navbench.training.config import Domain, TrainConfig
 
-#: Seeds of the held-out evaluation suites: disjoint from test suites (small seeds, like 123)
-#: and from training maps (seeds of at least a million).
-EVAL_SEED = 900_000
+#: Seeds of the held-out evaluation suites: the first of the development family
+#: (:mod:`navbench.scenarios.seeds`), disjoint from test suites and training maps.
+EVAL_SEED = DEVELOPMENT_SEED_MIN
 #: Tells the stream of a run's map pools from the other streams of its seed.
 POOL_STREAM = 0x9E3779B9
 
