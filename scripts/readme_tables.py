@@ -20,7 +20,8 @@ from pathlib import Path
 from typing import Any
 
 from navbench.io import load_episodes
-from navbench.report.wins import ALPHA, where_each_wins
+from navbench.report.summary import markdown
+from navbench.report.wins import ALPHA, interval_text, where_each_wins
 from navbench.stats import summarise_method
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,24 +38,18 @@ CONDITION_NAMES = {
 }
 
 
-def _interval(estimate: Any, digits: int) -> str:
-    if estimate.value is None:
-        return "n/a"
-    if estimate.low is None:
-        return f"{estimate.value:.{digits}f}"
-    return f"{estimate.value:.{digits}f} [{estimate.low:.{digits}f}, {estimate.high:.{digits}f}]"
-
-
 def wins_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """Per condition, the method of highest success and how every other one compares."""
-    lines = [
-        "| condition | episodes | highest success "
-        "| the others: success (a significant difference) |",
-        "|---|---|---|---|",
-    ]
+    header = (
+        "condition",
+        "episodes",
+        "highest success",
+        "the others: success (a significant difference)",
+    )
     by_condition: dict[str, list[Any]] = {}
     for verdict in where_each_wins(rows):
         by_condition.setdefault(verdict.condition, []).append(verdict)
+    table = []
     for condition, verdicts in by_condition.items():
         best = next(v for v in verdicts if v.method == v.best)
         others = sorted(
@@ -66,33 +61,41 @@ def wins_table(rows: Sequence[Mapping[str, Any]]) -> str:
             differs = "" if v.verdict == "tied with the best" else f" ({v.verdict})"
             cells.append(f"{v.method} {v.success.value:.2f}{differs}")
         name = CONDITION_NAMES.get(condition, condition)
-        lines.append(
-            f"| {name} | {best.episodes} | {best.method} {_interval(best.success, 2)} "
-            f"| {', '.join(cells)} |"
-        )
-    return "\n".join(lines)
+        highest = f"{best.method} {interval_text(best.success)}"
+        table.append([name, str(best.episodes), highest, ", ".join(cells)])
+    return markdown(header, table)
 
 
 def thesis_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """The thesis comparison: the main job's methods on its 100 hard maps, the map known."""
     thesis = [r for r in rows if r["difficulty"] == "hard" and r.get("variation") == "default"]
-    lines = [
-        "| method | success (95 % CI) | path px, solved | optimality ratio | steps ratio | SPL "
-        "| failures |",
-        "|---|---|---|---|---|---|---|",
-    ]
+    header = (
+        "method",
+        "success (95 % CI)",
+        "path px, solved",
+        "optimality ratio",
+        "steps ratio",
+        "SPL",
+        "failures",
+    )
     methods = dict.fromkeys(r["algorithm"] for r in thesis)
     summaries = {m: summarise_method([r for r in thesis if r["algorithm"] == m]) for m in methods}
-    order = sorted(methods, key=lambda m: -(summaries[m]["spl"] or 0.0))
-    for method in order:
+    table = []
+    for method in sorted(methods, key=lambda m: -(summaries[m]["spl"] or 0.0)):
         s = summaries[method]
         failures = ", ".join(f"{k.replace('_', ' ')} {n}" for k, n in s["failures"].items())
-        lines.append(
-            f"| {method} | {_interval(s['success'], 2)} | {s['path_length_mean'].value:.1f} "
-            f"| {s['optimality_ratio_mean'].value:.3f} | {s['steps_ratio_mean'].value:.3f} "
-            f"| {s['spl']:.3f} | {failures or 'none'} |"
+        table.append(
+            [
+                method,
+                interval_text(s["success"]),
+                f"{s['path_length_mean'].value:.1f}",
+                f"{s['optimality_ratio_mean'].value:.3f}",
+                f"{s['steps_ratio_mean'].value:.3f}",
+                f"{s['spl']:.3f}",
+                failures or "none",
+            ]
         )
-    return "\n".join(lines)
+    return markdown(header, table)
 
 
 def power_sentence(rows: Sequence[Mapping[str, Any]]) -> str:

@@ -15,6 +15,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from navbench.errors import InputError
+from navbench.hashing import plain
 
 
 def parse_value(raw: str) -> Any:
@@ -70,8 +71,6 @@ def assignments(texts: Iterable[str], flag: str, into: Mapping[str, Any] | None 
     """The settings of every assignment of ``texts`` (later ones win), on top of a copy of
     ``into``: ``["ray_range=360", "reward.goal=10"]`` -> ``{"ray_range": 360, "reward":
     {"goal": 10}}``."""
-    from navbench.hashing import plain
-
     merged: dict[str, Any] = plain(dict(into or {}))
     for text in texts:
         keys, value = parse_assignment(text, flag)

@@ -26,13 +26,6 @@ def add_format_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def markdown(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
-    """``header`` and ``rows`` as a Markdown table."""
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(row) + " |" for row in rows]
-    return "\n".join(lines)
-
-
 def show(
     title: str,
     header: Sequence[str],
@@ -45,6 +38,8 @@ def show(
     drawn by rich under ``title`` with the columns ``shown`` (each a name of ``header`` and
     the short name a terminal shows) when ``form`` says so, or is ``auto`` on a terminal."""
     if form == "markdown" or (form == "auto" and not sys.stdout.isatty()):
+        from navbench.report.summary import markdown
+
         if lead is not None:
             print(lead)
         print(markdown(header, rows))

@@ -9,6 +9,7 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
+from navbench.report.summary import markdown
 from navbench.stats.seeds import REPS, SeedAggregate, profile
 
 HEADER = (
@@ -26,14 +27,14 @@ HEADER = (
 
 def aggregate_markdown(aggregates: Sequence[SeedAggregate]) -> str:
     """The aggregates as a Markdown table."""
-    lines = ["| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
+    rows = []
     for a in aggregates:
         cells = [a.method, str(len(a.labels)), str(a.scenarios)]
         cells += [_interval(a.iqm["success"]), _interval(a.mean["success"])]
         cells += [_interval(a.iqm["spl"]), _interval(a.mean["spl"])]
         cells += [_spread(a.per_seed["success"]), _spread(a.per_seed["spl"])]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+        rows.append(cells)
+    return markdown(HEADER, rows)
 
 
 def _interval(estimate: tuple[float, float, float]) -> str:

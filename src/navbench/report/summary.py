@@ -39,6 +39,13 @@ COLUMNS = (
 )
 
 
+def markdown(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """``header`` and ``rows`` as a Markdown table."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
 def group_key(row: Mapping[str, Any]) -> tuple[str, str, str, str]:
     """Rows of one method on one suite under one environment variation belong together."""
     return (
