@@ -278,22 +278,13 @@ class RobotBatch:
         """The structures as the plain tuples the compiled code takes (see
         :mod:`navbench.env.layout`), and the step compiled for them; called again whenever an
         array is replaced."""
-        self._inputs = (
-            tuple(self.state),
-            tuple(self.world),
-            tuple(self.movers),
-            tuple(self.sensing),
-            tuple(self.noise),
-            tuple(self.result),
-        )
-        self._arguments = (*self._inputs, self.params, self.weights)
+        structures = (self.state, self.world, self.movers, self.sensing, self.noise, self.result)
+        self._arguments = (*map(tuple, structures), self.params, self.weights)
         self._step = bound(step_batch, self.actions, *self._arguments)
 
     def __getstate__(self) -> dict[str, object]:
         # The bound step is compiled code, which does not pickle: it is bound again on load.
-        return {
-            k: v for k, v in self.__dict__.items() if k not in ("_inputs", "_arguments", "_step")
-        }
+        return {k: v for k, v in self.__dict__.items() if k not in ("_arguments", "_step")}
 
     def __setstate__(self, state: dict[str, object]) -> None:
         self.__dict__.update(state)
@@ -352,8 +343,8 @@ class RobotBatch:
             # too dear to take on a large map where nothing is drawn).
             self.noise.keys[row] = scenario_key(scenario, ENV_NOISE)
         self._place_movers(row, scenario)
-        state_in, world_in, movers_in, sensing_in, noise_in, _ = self._inputs
-        observe_row(row, state_in, world_in, movers_in, sensing_in, noise_in, self.params)
+        # The step's arguments as far as the noise keys: state, world, movers, sensing, noise.
+        observe_row(row, *self._arguments[:5], self.params)
 
     def _load_boxes(self, row: int, scenario: Scenario) -> None:
         """Robot ``row``'s rectangles (its near set starts as all of them)."""
