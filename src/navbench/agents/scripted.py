@@ -22,8 +22,8 @@ from navbench.env.layout import (
     OBS_GOAL_DISTANCE,
     OBS_GOAL_X,
     OBS_GOAL_Y,
-    OBS_RAYS,
     OBS_SIN,
+    ray_distances,
 )
 
 
@@ -90,7 +90,7 @@ class GapFollower:
             heading[0] * to_goal[1] - heading[1] * to_goal[0],
             heading[0] * to_goal[0] + heading[1] * to_goal[1],
         )
-        rays = obs[OBS_RAYS:] * cfg.ray_range
+        rays = ray_distances(obs, cfg.n_rays, cfg.ray_range)
         goal_px = obs[OBS_GOAL_DISTANCE] * math.hypot(cfg.arena_width, cfg.arena_height)
         clear = self._corridors_clear(rays, min(self.lookahead, goal_px))
         score = np.cos(self._angles - goal_angle)
