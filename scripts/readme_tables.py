@@ -20,50 +20,20 @@ from pathlib import Path
 from typing import Any
 
 from navbench.io import load_episodes
+from navbench.report.pairs import ALPHA, pairwise
 from navbench.report.summary import markdown
-from navbench.report.wins import ALPHA, interval_text, where_each_wins
+from navbench.report.text import interval_text
+from navbench.report.wins import sentences, where_each_wins
 from navbench.stats import summarise_method
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results" / "main-job"
 README = ROOT / "README.md"
 
-#: The main job's conditions, as a reader names them.
-CONDITION_NAMES = {
-    "hard / default": "the thesis's maps, the map known",
-    "hard-random / random-known": "random tasks, the map known",
-    "hard-random / random-unknown": "random tasks, the map unknown",
-    "hard-random / random-noisy": "random tasks, noisy rays, motion and pose",
-    "hard-random / random-moving": "random tasks, 4 moving obstacles",
-}
-
 
 def wins_table(rows: Sequence[Mapping[str, Any]]) -> str:
-    """Per condition, the method of highest success and how every other one compares."""
-    header = (
-        "condition",
-        "episodes",
-        "highest success",
-        "the others: success (a significant difference)",
-    )
-    by_condition: dict[str, list[Any]] = {}
-    for verdict in where_each_wins(rows):
-        by_condition.setdefault(verdict.condition, []).append(verdict)
-    table = []
-    for condition, verdicts in by_condition.items():
-        best = next(v for v in verdicts if v.method == v.best)
-        others = sorted(
-            (v for v in verdicts if v.method != v.best),
-            key=lambda v: -(v.success.value or 0.0),
-        )
-        cells = []
-        for v in others:
-            differs = "" if v.verdict == "tied with the best" else f" ({v.verdict})"
-            cells.append(f"{v.method} {v.success.value:.2f}{differs}")
-        name = CONDITION_NAMES.get(condition, condition)
-        highest = f"{best.method} {interval_text(best.success)}"
-        table.append([name, str(best.episodes), highest, ", ".join(cells)])
-    return markdown(header, table)
+    """Per condition, one sentence: who is best there and by how much they lead."""
+    return "\n".join(f"- {text}" for text in sentences(where_each_wins(rows)).values())
 
 
 def thesis_table(rows: Sequence[Mapping[str, Any]]) -> str:
@@ -99,14 +69,17 @@ def thesis_table(rows: Sequence[Mapping[str, Any]]) -> str:
 
 
 def power_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
-    """How many discordant episodes, all one way, the table's most extreme success difference
-    needs to survive Holm's correction (McNemar's exact p of k against 0 is 2^(1-k))."""
-    comparisons = sum(v.method != v.best for v in where_each_wins(rows))
-    needed = next(k for k in range(1, 64) if comparisons * 2.0 ** (1 - k) < ALPHA)
+    """How large a success difference the table's episodes could detect at all: the fewest
+    discordant episodes, all one way, that pass Holm's strictest step (McNemar's exact p of k
+    against 0 is 2^(1-k))."""
+    pairs = pairwise(rows)
+    needed = next(k for k in range(1, 64) if len(pairs) * 2.0 ** (1 - k) < ALPHA)
+    sizes = sorted({p.episodes for p in pairs})
+    shown = ", ".join(f"{needed / n:.2f} at n = {n}" for n in sizes)
     return (
-        f"with {comparisons} comparisons in the table, a difference in success is significant "
-        f"only when at least {needed} episodes are solved by one method and not the other, all "
-        "the same way."
+        f"with {len(pairs)} pairs in the family, a difference in success is significant only "
+        f"when at least {needed} episodes are solved by one method and not the other, all the "
+        f"same way: the smallest detectable difference is {shown}."
     )
 
 

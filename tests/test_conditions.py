@@ -140,20 +140,22 @@ def test_the_wins_table_pairs_episodes_and_tests_them():
         + _rows("same", [True] * 10, spl_length=100.0)
         + _rows("longer", [True] * 10, spl_length=125.0)
     )
-    verdicts = {v.method: v for v in where_each_wins(rows)}
-    assert verdicts["best"].verdict == "best" and verdicts["best"].success_p is None
-    weak = verdicts["weak"]
-    assert weak.discordant == (8, 0)
-    # McNemar: 8 discordant episodes, all one way: 2 / 2^8, then Holm over three comparisons.
-    assert weak.success_p == pytest.approx(min(1.0, 3 * 2 / 2**8))
-    assert weak.verdict.startswith("lower success")
-    assert verdicts["same"].verdict == "tied with the best"
-    assert verdicts["longer"].verdict == "lower SPL"
-    assert verdicts["longer"].spl_difference == pytest.approx(0.8 - 1.0)
+    standings = {s.method: s for s in where_each_wins(rows)}
+    assert standings["best"].verdict == "best (leads)" and standings["best"].versus is None
+    weak = standings["weak"].versus
+    assert weak.pair.discordant == (8, 0) and weak.sign == -1  # the pair is (best, weak)
+    # McNemar: 8 discordant episodes, all one way: 2 / 2^8, then Holm over the six pairs.
+    assert weak.pair.differences["success"].p == pytest.approx(6 * 2 / 2**8)
+    assert standings["weak"].verdict.startswith("below best in success, -0.80")
+    assert standings["same"].best and not standings["longer"].best and not standings["weak"].best
+    assert standings["same"].verdict.startswith("best, not significantly different from best")
+    assert "tied" not in " ".join(s.verdict for s in standings.values())
+    assert standings["longer"].verdict == "below best in SPL, -0.200 [-0.200, -0.200]"
+    assert standings["longer"].beaten_by == ("best", "same")
     # Another condition has a best of its own.
     other = [dict(r, variation="moving") for r in _rows("weak", [True] * 4)]
-    verdicts = where_each_wins(rows + other)
-    assert [v.method for v in verdicts if v.condition == "hard / moving"] == ["weak"]
+    standings = where_each_wins(rows + other)
+    assert [s.method for s in standings if s.condition == "hard / moving"] == ["weak"]
 
 
 def test_holm_keeps_order_and_skips_what_does_not_apply():
@@ -171,14 +173,14 @@ def test_a_benchmark_with_conditions_reports_where_each_method_wins(tmp_path, ca
     out = tmp_path / "out"
     assert main(["benchmark", str(grid), "--out", str(out), "--no-progress"]) == 0
     printed = capsys.readouterr().out
-    assert "Where each method wins" in printed and "hard-random / moving" in printed
+    assert "Who wins where" in printed and "random tasks, moving" in printed
     rows = list(csv.DictReader((out / "episodes.csv").open()))
     assert {(r["variation"], r["difficulty"]) for r in rows} == {
         ("default", "hard"),
         ("moving", "hard-random"),
     }
     page = (out / "report.html").read_text()
-    assert page.index("Where each method wins") < page.index("<h2>Summary</h2>")
+    assert page.index("Who wins where") < page.index("<h2>Summary</h2>")
     assert "<h2>Robustness</h2>" not in page  # conditions of their own are not a sweep
     # The moving condition's rows met moving obstacles: some method's episode differs from
     # the static map's, and reruns give the same rows.

@@ -36,16 +36,28 @@ def test_every_pair_gets_mcnemar_and_wilcoxon_with_holm_across_the_report():
     ab, ac, _ = pairs
     assert ab.discordant == (8, 0) and ab.episodes == 12 and ab.solved == 4
     # Exact McNemar: 2 * 0.5**8 for 8 against 0, Holm: the least of three p times 3.
-    assert ab.success_p == pytest.approx(min(1.0, 3 * 2 * 0.5**8))
-    assert ac.success_p == 1.0 and ac.discordant == (0, 0)
-    # a is 10 + 0.1 s px shorter than c on all 12 both solved: the exact signed-rank p of 12
-    # differences of one sign is 2 / 2**12, times 3 (Holm: the least of three p-values).
-    assert ac.differences["path_length"].value == pytest.approx(-10.55)
-    assert ac.differences["steps"].value == pytest.approx(-3.0)
-    assert ac.metric_p["path_length"] == pytest.approx(3 * 2 / 2**12, rel=1e-6)
-    assert ab.metric_p["path_length"] == 1.0  # no difference where both solved
+    assert ab.differences["success"].p == pytest.approx(min(1.0, 3 * 2 * 0.5**8))
+    assert ab.differences["success"].estimate.value == pytest.approx(8 / 12)
+    assert ac.differences["success"].p == 1.0 and ac.discordant == (0, 0)
+    # a is 10 + 0.1 s px shorter than c on all 12 both solved: Hodges-Lehmann is the median
+    # of the Walsh averages, -10.55; the exact signed-rank p of 12 differences of one sign is
+    # 2 / 2**12, times 3 (Holm: the least of three p-values).
+    assert ac.differences["path_length"].estimate.value == pytest.approx(-10.55)
+    assert ac.differences["steps"].estimate.value == pytest.approx(-3.0)
+    assert ac.differences["path_length"].p == pytest.approx(3 * 2 / 2**12, rel=1e-6)
+    assert ac.differences["path_length"].direction == -1
+    assert ab.differences["path_length"].p == 1.0  # no difference where both solved
+    # Newcombe by hand: Wilson 12/12 is [0.7575, 1], 4/12 is [0.1381, 0.6094], no correlation
+    # (a margin is empty): 2/3 - sqrt(0.2425^2 + 0.2761^2), 2/3 + (1/3 - 0.1381).
     cells = pair_rows(pairs)
-    assert cells[0][:6] == ["hard / default", "a vs b", "12", "8 / 0", "0.023", "4"]
+    assert cells[0][:6] == [
+        "hard / default",
+        "a vs b",
+        "12",
+        "8 / 0",
+        "+0.67 [+0.30, +0.86]",
+        "0.023",
+    ]
 
 
 def test_pairs_stay_within_their_condition_and_meet_on_the_same_episodes():

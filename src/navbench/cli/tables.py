@@ -104,7 +104,8 @@ WINS_SHOWN = (
     ("method", "method"),
     ("success (95 % CI)", "success"),
     ("SPL (95 % CI)", "SPL"),
-    ("verdict", "against the best (paired, Holm)"),
+    ("in the best set", "best set"),
+    ("verdict", "against the leader (paired, Holm)"),
 )
 
 
@@ -117,8 +118,12 @@ def show_summary(rows: Sequence[Mapping[str, Any]], form: str = "auto") -> None:
 
 def show_wins(rows: Sequence[Mapping[str, Any]], form: str = "auto") -> None:
     """Where each method wins (:mod:`navbench.report.wins`)."""
-    from navbench.report.wins import HEADER, where_each_wins, wins_rows
+    from navbench.report.wins import HEADER, sentences, where_each_wins, wins_rows
 
-    title = "Where each method wins (paired against each condition's best; see report.html)"
-    table = wins_rows(where_each_wins(rows))
+    title = "Who wins where (every pair tested, Holm; see report.html)"
+    standings = where_each_wins(rows)
+    table = wins_rows(standings)
     show(title, HEADER, table, WINS_SHOWN, form, lead=f"\n{title}:")
+    print()
+    for text in sentences(standings).values():
+        print(f"- {text}")

@@ -19,10 +19,10 @@ from typing import Any
 from navbench.model_cards import card_of, model_file, training_privileges
 from navbench.provenance import machine
 from navbench.report.pairs import HEADER as PAIRS_HEADER
-from navbench.report.pairs import pair_rows, pairwise
+from navbench.report.pairs import Margins, pair_rows, pairwise
 from navbench.report.summary import COLUMNS, summary_rows
 from navbench.report.wins import HEADER as WINS_HEADER
-from navbench.report.wins import where_each_wins, wins_rows
+from navbench.report.wins import sentences, where_each_wins, wins_rows
 
 EPISODE_TABLE_COLUMNS = (
     "algorithm",
@@ -38,6 +38,31 @@ EPISODE_TABLE_COLUMNS = (
     "reward",
     "planning_time_s",
     "min_clearance",
+)
+
+WINS_METHOD = (
+    "Every pair of methods of a condition is compared on the same episodes (scenario and seed): "
+    "success by McNemar's exact test with Newcombe's interval of the difference, SPL by "
+    "Wilcoxon's signed-rank test with the Hodges-Lehmann shift and its interval, each "
+    "direction from its test's own statistic, Holm-corrected over every pair of the report. "
+    "A method beats another when its success is significantly higher, or its success is not "
+    "significantly different and its SPL is. The best set is every method no other beats, read "
+    "off that whole family of tests (no best is chosen first and then tested against), so with "
+    "probability 95 % no method truly as good as all others is left out. Equivalence is claimed "
+    "only by TOST against the margins stated below; any other pair is not significantly "
+    "different, with its n and the smallest success difference it could detect. Success counts "
+    "a scenario once, by its mean over planner seeds (Wilson's interval over scenarios); "
+    "per-episode SPL counts a failure as 0, so it mixes success and path: path and steps are "
+    "compared on the episodes both solved."
+)
+PAIRS_METHOD = (
+    "Every pair of methods in a condition, A minus B, on the episodes both ran: success with "
+    "Newcombe's 95 % interval, McNemar's exact test and TOST against the success margin; the "
+    "smallest success difference the episodes could detect (the fewest discordant episodes, "
+    "all one way, that pass Holm's strictest step, over n); SPL by Hodges-Lehmann over the "
+    "episodes whose SPL differs, Wilcoxon and TOST against the SPL margin; path length and "
+    "steps by Hodges-Lehmann and Wilcoxon on the episodes both solved. Holm's correction runs "
+    "over all the pairs of the report, for each test separately."
 )
 
 STYLE = """
@@ -134,9 +159,12 @@ def build_report(
     provenance: Mapping[str, Any],
     title: str = "navbench report",
     robustness: Mapping[str, str] | None = None,
+    margins: Margins | None = None,
 ) -> str:
     """The report page. ``figures`` maps captions to data URIs; ``gallery`` holds
     ``(caption, data URI)`` of failed episodes."""
+    pairs = pairwise(rows, margins)
+    standings = where_each_wins(rows, margins)
     parts = [
         '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">',
         f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>",
@@ -144,22 +172,16 @@ def build_report(
         "<p>Means and medians are over <em>successful</em> episodes, with percentile bootstrap "
         "95 % intervals; success rates carry Wilson 95 % intervals; paired differences are "
         "taken over the scenarios both methods solved. n/a marks what does not apply.</p>",
-        "<h2>Where each method wins</h2>",
-        "<p>Per condition (a profile under one environment variation), the best method by "
-        "success rate (SPL breaks ties), and every other method paired with it on the same "
-        "episodes: McNemar's exact test on success and Wilcoxon's signed-rank test on the "
-        "per-episode SPL, Holm-corrected across the table. Success carries a Wilson 95 % "
-        "interval, SPL a bootstrap one.</p>",
-        _table(WINS_HEADER, wins_rows(where_each_wins(rows))),
+        "<h2>Who wins where</h2>",
+        "<ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in sentences(standings).values()),
+        "</ul>",
+        f"<p>{html.escape(WINS_METHOD)}</p>",
+        _table(WINS_HEADER, wins_rows(standings)),
         "<h2>Summary</h2>",
         _table(COLUMNS, summary_rows(rows)),
         "<h2>Paired comparisons</h2>",
-        "<p>Every pair of methods in a condition, on the episodes both ran (scenario and "
-        "seed): McNemar's exact test on success; on the episodes both solved, the mean "
-        "difference in path length and in steps (A minus B, bootstrap 95 % interval) and "
-        "Wilcoxon's signed-rank test. Holm's correction runs across all the pairs of the "
-        "report, for each test separately.</p>",
-        _table(PAIRS_HEADER, pair_rows(pairwise(rows))),
+        f"<p>{html.escape(PAIRS_METHOD)}</p>",
+        _table(PAIRS_HEADER, pair_rows(pairs)),
         "<h2>Figures</h2>",
     ]
     for caption, uri in figures.items():

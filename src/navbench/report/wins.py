@@ -1,18 +1,21 @@
-"""Where each method wins: per condition, the best method and how every other one compares.
+"""Who wins where: per condition, the set of best methods, a verdict for every method, and one
+sentence a reader can quote.
 
-A *condition* is the rows of one profile under one environment variation (``hard /
-default`` is the thesis comparison; ``hard-random / random-moving`` is random tasks among
-moving obstacles). In each, the best method is the one with the highest success rate (SPL
-breaks ties). Every other method is compared with it on the same episodes, paired by scenario
-and seed:
+A *condition* is the rows of one profile under one environment variation (``hard / default``
+is the thesis comparison; ``hard-random / random-moving`` is random tasks among moving
+obstacles). Every pair of its methods is compared on the same episodes
+(:mod:`navbench.report.pairs`). Method X *beats* Y when X's success is significantly higher,
+or when their success is not significantly different and X's SPL is significantly higher
+(Holm-adjusted p under 0.05, the direction from each test's own statistic).
 
-- success by the exact McNemar test (a two-sided binomial test on the discordant episodes:
-  solved by one and not the other);
-- SPL by the Wilcoxon signed-rank test on the per-episode SPL terms (zero differences dropped);
+The *best set* of a condition is every method no other method beats. It is read off the whole
+family of pairwise tests, Holm-corrected together; no single best is picked from the data first
+and then tested against, so with probability at least 95 % no test in the family calls a
+difference that is not there, and then every method that is truly as good as all the others is
+in the set.
 
-with Holm's correction across all the comparisons of a table, separately for each test. A
-method counts as *tied with the best* when neither adjusted p-value is under 0.05; otherwise
-the verdict says which way it differs (a method can lose on success and win on SPL).
+Equivalence is claimed only where TOST says so, against the stated margins; any other pair is
+"not significantly different", with its n and the smallest difference it could have detected.
 """
 
 from __future__ import annotations
@@ -22,108 +25,200 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from navbench.stats import Estimate, bootstrap, holm, mcnemar, spl_terms, success_rate, wilcoxon
+from navbench.report.pairs import (
+    ALPHA,
+    Margins,
+    Pair,
+    condition_of,
+    episodes_by_condition,
+    pairwise,
+)
+from navbench.report.text import condition_title, interval_text, p_text
+from navbench.stats import Estimate, bootstrap, spl_terms, success_rate
+from navbench.stats.summaries import scenario_clusters
 
-#: Adjusted p-values under this are differences.
-ALPHA = 0.05
+__all__ = ["ALPHA", "Standing", "condition_of", "sentences", "where_each_wins", "wins_rows"]
 
 
 @dataclass(frozen=True)
-class Verdict:
-    """One method in one condition, against that condition's best."""
+class Versus:
+    """A pair seen from one method: its difference from ``other`` (this minus other)."""
+
+    other: str
+    pair: Pair
+    sign: int
+    """+1 when this method is ``pair.a``, -1 when it is ``pair.b``."""
+
+    def difference(self, metric: str) -> Estimate:
+        e = self.pair.differences[metric].estimate
+        if self.sign > 0 or e.value is None:
+            return e
+        low = None if e.high is None else -e.high
+        high = None if e.low is None else -e.low
+        return Estimate(-e.value, low, high, e.n)
+
+    def significant(self, metric: str) -> int:
+        """+1 when this method is significantly higher, -1 lower, 0 neither."""
+        return self.sign * self.pair.significant(metric)
+
+    def beats(self) -> bool:
+        success = self.significant("success")
+        return success > 0 or (success == 0 and self.significant("spl") > 0)
+
+    def beaten(self) -> bool:
+        success = self.significant("success")
+        return success < 0 or (success == 0 and self.significant("spl") < 0)
+
+
+@dataclass(frozen=True)
+class Standing:
+    """One method in one condition."""
 
     condition: str
     method: str
     episodes: int
     success: Estimate
     spl: Estimate
-    best: str
-    discordant: tuple[int, int]
-    """Episodes the best solved and this one did not, and the reverse."""
-    success_p: float | None
-    """McNemar's exact p-value against the best, Holm-adjusted (``None`` for the best)."""
-    spl_p: float | None
-    """Wilcoxon's p-value on the paired SPL terms, Holm-adjusted (``None`` for the best)."""
-    spl_difference: float
-    """Mean paired SPL term of this method minus the best's."""
+    best: bool
+    """No other method of the condition beats it."""
+    reference: str
+    """The condition's leader: of the best set, the highest success (SPL breaks ties)."""
+    versus: Versus | None
+    """This method against the leader (``None`` for the leader)."""
+    beaten_by: tuple[str, ...]
     knowledge: str = "undeclared"
     """What the method was given (the rows' ``knowledge``)."""
 
     @property
     def verdict(self) -> str:
-        if self.method == self.best:
-            return "best"
-        parts = []
-        if self.success_p is not None and self.success_p < ALPHA:
-            fewer = self.discordant[0] > self.discordant[1]
-            parts.append("lower success" if fewer else "higher success")
-        if self.spl_p is not None and self.spl_p < ALPHA:
-            parts.append("lower SPL" if self.spl_difference < 0 else "higher SPL")
-        return ", ".join(parts) if parts else "tied with the best"
+        if self.versus is None:
+            return "best (leads)"
+        v, ref = self.versus, self.reference
+        if self.best:
+            return "best, " + _relation(v, ref)
+        if v.significant("success") < 0:
+            return f"below {ref} in success, {interval_text(v.difference('success'), '+.2f')}"
+        if v.beaten():
+            return f"below {ref} in SPL, {interval_text(v.difference('spl'), '+.3f')}"
+        return f"beaten by {', '.join(self.beaten_by)}; against {ref}: " + _relation(v, ref)
 
 
-def condition_of(row: Mapping[str, Any]) -> str:
-    return f"{row['difficulty']} / {row.get('variation') or 'default'}"
+def _relation(v: Versus, reference: str) -> str:
+    """How a method that ``reference`` does not beat stands to it."""
+    if v.pair.equivalent("success") and v.pair.equivalent("spl"):
+        return f"equivalent to {reference} (TOST)"
+    success = v.pair.differences["success"]
+    detectable = "n/a" if success.detectable is None else f"{success.detectable:.2f}"
+    return (
+        f"not significantly different from {reference} (n = {v.pair.episodes}, smallest "
+        f"detectable success difference {detectable})"
+    )
 
 
-Episodes = dict[tuple[str, int], Mapping[str, Any]]
-
-
-def episodes_by_condition(rows: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, Episodes]]:
-    """``condition -> method -> (scenario hash, seed) -> row``, in the order they appear: the
-    episodes paired tests meet on (a later row of the same episode replaces an earlier)."""
-    groups: dict[str, dict[str, Episodes]] = {}
-    for r in rows:
-        methods = groups.setdefault(condition_of(r), {})
-        methods.setdefault(r["algorithm"], {})[(str(r["scenario_hash"]), int(r["seed"]))] = r
-    return groups
-
-
-def where_each_wins(rows: Sequence[Mapping[str, Any]]) -> list[Verdict]:
-    """A verdict per (condition, method), conditions and methods in the order they appear."""
-    drafts = []
-    for condition, methods in episodes_by_condition(rows).items():
-        estimates = {
-            m: (
-                success_rate([r["success"] for r in eps.values()]),
-                bootstrap(spl_terms(eps.values())),
-            )
-            for m, eps in methods.items()
-        }
-        best = max(methods, key=lambda m: (_value(estimates[m][0]), _value(estimates[m][1])))
-        for method, episodes in methods.items():
-            tests: tuple[Any, ...] = ((0, 0), None, None, 0.0)
-            if method != best:
-                tests = _paired_tests(methods[best], episodes)
-            drafts.append([condition, method, len(episodes), *estimates[method], best, *tests])
-    for column in (7, 8):
-        adjusted = holm([d[column] for d in drafts])
-        for draft, p in zip(drafts, adjusted):
-            draft[column] = p
+def where_each_wins(
+    rows: Sequence[Mapping[str, Any]], margins: Margins | None = None
+) -> list[Standing]:
+    """A standing per (condition, method), conditions and methods in the order they appear."""
+    pairs = pairwise(rows, margins)
     knows = {(condition_of(r), r["algorithm"]): r.get("knowledge") for r in rows}
-    return [Verdict(*d, knowledge=str(knows.get((d[0], d[1])) or "undeclared")) for d in drafts]
+    out = []
+    for condition, methods in episodes_by_condition(rows).items():
+        versus = _versus(condition, pairs)
+        estimates = {m: _estimates(eps) for m, eps in methods.items()}
+        beaten_by = {
+            m: tuple(o for o, v in versus.get(m, {}).items() if v.beaten()) for m in methods
+        }
+        best = [m for m in methods if not beaten_by[m]] or list(methods)
+        leader = max(best, key=lambda m: tuple(_value(e) for e in estimates[m]))
+        for method, episodes in methods.items():
+            out.append(
+                Standing(
+                    condition,
+                    method,
+                    len(episodes),
+                    *estimates[method],
+                    method in best,
+                    leader,
+                    None if method == leader else versus[method][leader],
+                    beaten_by[method],
+                    str(knows.get((condition, method)) or "undeclared"),
+                )
+            )
+    return out
+
+
+def _versus(condition: str, pairs: Sequence[Pair]) -> dict[str, dict[str, Versus]]:
+    """``method -> other -> Versus`` over the condition's pairs."""
+    out: dict[str, dict[str, Versus]] = {}
+    for p in pairs:
+        if p.condition == condition:
+            out.setdefault(p.a, {})[p.b] = Versus(p.b, p, 1)
+            out.setdefault(p.b, {})[p.a] = Versus(p.a, p, -1)
+    return out
+
+
+def _estimates(episodes: Mapping[Any, Mapping[str, Any]]) -> tuple[Estimate, Estimate]:
+    """Success and SPL, with the scenario as the unit (planner seeds are not episodes)."""
+    rows = list(episodes.values())
+    success = success_rate([r["success"] for r in rows], clusters=scenario_clusters(rows))
+    with_optimum = [r for r in rows if spl_terms([r])]
+    spl = bootstrap(spl_terms(with_optimum), clusters=scenario_clusters(with_optimum))
+    return success, spl
 
 
 def _value(estimate: Estimate) -> float:
     return -math.inf if estimate.value is None else estimate.value
 
 
-def _paired_tests(
-    best: Episodes, other: Episodes
-) -> tuple[tuple[int, int], float | None, float | None, float]:
-    """Discordant counts, McNemar's and Wilcoxon's p-values (unadjusted), and the mean SPL
-    difference (other minus best)."""
-    common = sorted(set(best) & set(other))
-    if not common:
-        return (0, 0), None, None, 0.0
-    only_best = sum(best[k]["success"] and not other[k]["success"] for k in common)
-    only_other = sum(other[k]["success"] and not best[k]["success"] for k in common)
-    p_success = mcnemar(only_best, only_other)
-    pairs = [(spl_terms([best[k]]), spl_terms([other[k]])) for k in common]
-    differences = [b[0] - a[0] for a, b in pairs if a and b]
-    p_spl = wilcoxon(differences)
-    mean = sum(differences) / len(differences) if differences else 0.0
-    return (only_best, only_other), p_success, p_spl, mean
+def sentences(standings: Sequence[Standing]) -> dict[str, str]:
+    """Per condition, one plain sentence: who is best there, and by how much they lead."""
+    by_condition: dict[str, list[Standing]] = {}
+    for s in standings:
+        by_condition.setdefault(s.condition, []).append(s)
+    return {c: _sentence(c, group) for c, group in by_condition.items()}
+
+
+def _sentence(condition: str, group: Sequence[Standing]) -> str:
+    best = [s for s in group if s.best]
+    rest = [s for s in group if not s.best]
+    n = max(s.episodes for s in group)
+    lead = next(s for s in group if s.versus is None)
+    named = ", ".join(f"{s.method} ({s.success.value:.2f})" for s in best)
+    if len(best) == 1:
+        text = f"{condition_title(condition)}, n = {n} episodes: {lead.method} is best, "
+        text += f"with success {interval_text(lead.success)}"
+    else:
+        text = f"{condition_title(condition)}, n = {n} episodes: no method beats {named}"
+        equivalent = [s for s in best if s.versus and "equivalent" in s.verdict]
+        if equivalent and len(equivalent) == len(best) - 1:
+            text += ", and TOST finds them equivalent"
+        else:
+            detectable = [s.versus.pair.differences["success"].detectable for s in best if s.versus]
+            shown = max((d for d in detectable if d is not None), default=None)
+            if shown is not None:
+                text += f" (differences under {shown:.2f} in success could not be detected)"
+    behind = []
+    for s in sorted(rest, key=lambda s: -_value(s.success)):
+        if s.versus is not None and s.versus.significant("success") < 0:
+            behind.append(f"{s.method} by {_points(s.versus.difference('success'))} in success")
+        elif s.versus is not None and s.versus.beaten():
+            behind.append(f"{s.method} by {_points(s.versus.difference('spl'), 3)} in SPL")
+        else:
+            behind.append(f"{s.method} (beaten by {', '.join(s.beaten_by)})")
+    if behind:
+        text += f"; {lead.method} leads " + ", ".join(behind)
+    return text + "."
+
+
+def _points(difference: Estimate, digits: int = 2) -> str:
+    """A leader's margin, positive: ``0.12 [0.08, 0.16]``."""
+    flipped = Estimate(
+        -(difference.value or 0.0),
+        None if difference.high is None else -difference.high,
+        None if difference.low is None else -difference.low,
+        difference.n,
+    )
+    return interval_text(flipped, f".{digits}f")
 
 
 HEADER = (
@@ -133,46 +228,36 @@ HEADER = (
     "episodes",
     "success (95 % CI)",
     "SPL (95 % CI)",
-    "vs the best: solved only by the best / only by this",
+    "in the best set",
+    "vs the leader: solved only by the leader / only by this",
     "McNemar p (Holm)",
     "Wilcoxon p on SPL (Holm)",
     "verdict",
 )
 
 
-def wins_rows(verdicts: Sequence[Verdict]) -> list[list[str]]:
-    """The table's cells, one row per verdict."""
+def wins_rows(standings: Sequence[Standing]) -> list[list[str]]:
+    """The table's cells, one row per standing."""
     out = []
-    for v in verdicts:
+    for s in standings:
+        v = s.versus
+        discordant = "—"
+        if v is not None:
+            only = v.pair.discordant if v.sign > 0 else v.pair.discordant[::-1]
+            discordant = f"{only[1]} / {only[0]}"
         out.append(
             [
-                v.condition,
-                v.method,
-                v.knowledge,
-                str(v.episodes),
-                interval_text(v.success),
-                interval_text(v.spl),
-                "—" if v.method == v.best else f"{v.discordant[0]} / {v.discordant[1]}",
-                p_text(v.success_p),
-                p_text(v.spl_p),
-                v.verdict,
+                condition_title(s.condition),
+                s.method,
+                s.knowledge,
+                str(s.episodes),
+                interval_text(s.success),
+                interval_text(s.spl),
+                "yes" if s.best else "no",
+                discordant,
+                "—" if v is None else p_text(v.pair.differences["success"].p),
+                "—" if v is None else p_text(v.pair.differences["spl"].p),
+                s.verdict,
             ]
         )
     return out
-
-
-def interval_text(estimate: Estimate, form: str = ".2f") -> str:
-    """``value [low, high]`` in the format ``form`` (``+.1f`` for a signed difference), or
-    ``n/a``."""
-    if estimate.value is None:
-        return "n/a"
-    if estimate.low is None or estimate.high is None:
-        return f"{estimate.value:{form}}"
-    return f"{estimate.value:{form}} [{estimate.low:{form}}, {estimate.high:{form}}]"
-
-
-def p_text(p: float | None) -> str:
-    """A p-value as a table shows it."""
-    if p is None:
-        return "—"
-    return "<0.001" if p < 0.001 else f"{p:.3f}"

@@ -47,11 +47,45 @@ def wilson_interval(
     return (float(ci.low), float(ci.high))
 
 
-def success_rate(successes: Sequence[bool], confidence: float = CONFIDENCE) -> Estimate:
+def success_rate(
+    successes: Sequence[bool],
+    confidence: float = CONFIDENCE,
+    clusters: Sequence[Any] | None = None,
+) -> Estimate:
+    """The success rate with its Wilson interval. With ``clusters`` (each episode's scenario),
+    the scenario is the unit: a scenario run with several planner seeds counts once, by its
+    mean success, and the interval is Wilson's over the scenarios (the seeds of one scenario
+    are not independent episodes). ``n`` is then the number of scenarios."""
     n = len(successes)
     k = int(sum(bool(s) for s in successes))
+    if clusters is not None and len(set(clusters)) < n:
+        means = [float(np.mean(v)) for v in _grouped(successes, clusters)]
+        rate = float(np.mean(means))
+        low, high = wilson_bounds(sum(means), len(means), confidence)
+        return Estimate(rate, low, high, len(means))
     low, high = wilson_interval(k, n, confidence)
     return Estimate(k / n if n else None, low, high, n)
+
+
+def wilson_bounds(successes: float, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """Wilson's score interval of a proportion; ``successes`` may be fractional (a mean over a
+    scenario's planner seeds, with ``n`` scenarios)."""
+    z = scipy_stats.norm.ppf(0.5 + confidence / 2)
+    p = successes / n
+    denominator = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denominator
+    half = z / denominator * math.sqrt(max(0.0, p * (1 - p)) / n + z * z / (4 * n * n))
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def _grouped(values: Sequence[Any], clusters: Sequence[Any]) -> list[list[Any]]:
+    """``values`` grouped by their cluster, clusters in the order they first appear."""
+    if len(values) != len(clusters):
+        raise ValueError(f"{len(values)} values but {len(clusters)} clusters")
+    groups: dict[Any, list[Any]] = {}
+    for value, cluster in zip(values, clusters):
+        groups.setdefault(cluster, []).append(value)
+    return list(groups.values())
 
 
 def bootstrap(
@@ -59,16 +93,24 @@ def bootstrap(
     statistic: str = "mean",
     confidence: float = CONFIDENCE,
     random_state: int = RANDOM_STATE,
+    clusters: Sequence[Any] | None = None,
 ) -> Estimate:
     """``statistic`` (``mean`` or ``median``) of ``values`` with a percentile bootstrap
-    interval. One value has no interval; none has no estimate."""
-    data = np.asarray([v for v in values if v is not None and not _nan(v)], dtype=np.float64)
+    interval. One value has no interval; none has no estimate.
+
+    With ``clusters`` (each value's scenario) that repeat, the bootstrap resamples clusters,
+    each with all its values (a cluster bootstrap): the planner seeds of one scenario are not
+    independent. Clusters of one value each give exactly the ordinary bootstrap."""
+    keep = [i for i, v in enumerate(values) if v is not None and not _nan(v)]
+    data = np.asarray([values[i] for i in keep], dtype=np.float64)
     fn = {"mean": np.mean, "median": np.median}[statistic]
     if data.size == 0:
         return Estimate(None, None, None, 0)
     point = float(fn(data))
     if data.size == 1 or np.all(data == data[0]):
         return Estimate(point, point, point, int(data.size))
+    if clusters is not None and len(set(kept := [clusters[i] for i in keep])) < data.size:
+        return _cluster_bootstrap(data, kept, fn, point, confidence, random_state)
     result = scipy_stats.bootstrap(
         (data,),
         fn,
@@ -80,6 +122,37 @@ def bootstrap(
     )
     ci = result.confidence_interval
     return Estimate(point, float(ci.low), float(ci.high), int(data.size))
+
+
+def _cluster_bootstrap(
+    data: np.ndarray,
+    clusters: Sequence[Any],
+    fn: Any,
+    point: float,
+    confidence: float,
+    random_state: int,
+) -> Estimate:
+    """The percentile bootstrap over clusters: scipy resamples the clusters' indices and the
+    statistic is taken over every value of the clusters drawn. ``n`` is the number of
+    clusters."""
+    groups = [np.asarray(g) for g in _grouped(list(data), clusters)]
+    if len(groups) == 1:
+        return Estimate(point, None, None, 1)
+
+    def over_clusters(indices: np.ndarray) -> float:
+        return float(fn(np.concatenate([groups[int(i)] for i in indices])))
+
+    result = scipy_stats.bootstrap(
+        (np.arange(len(groups)),),
+        over_clusters,
+        confidence_level=confidence,
+        n_resamples=BOOTSTRAP_RESAMPLES,
+        method="percentile",
+        random_state=np.random.default_rng(random_state),
+        vectorized=False,
+    )
+    ci = result.confidence_interval
+    return Estimate(point, float(ci.low), float(ci.high), len(groups))
 
 
 def spl(rows: Sequence[Mapping[str, Any]]) -> float | None:

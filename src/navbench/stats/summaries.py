@@ -21,19 +21,29 @@ def failure_breakdown(rows: Sequence[Mapping[str, Any]]) -> dict[str, int]:
 
 
 def summarise_method(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
-    """Success, SPL, failures and the bootstrap estimates of :data:`METRICS` of one method."""
+    """Success, SPL, failures and the bootstrap estimates of :data:`METRICS` of one method.
+    The scenario is the unit of every interval: a scenario run with several planner seeds is
+    one cluster (its mean success; a cluster bootstrap of the metrics)."""
     solved = [r for r in rows if r["success"]]
+    clusters = scenario_clusters(rows)
+    solved_clusters = [c for c, r in zip(clusters, rows) if r["success"]]
     summary: dict[str, Any] = {
         "episodes": len(rows),
-        "success": success_rate([r["success"] for r in rows]),
+        "success": success_rate([r["success"] for r in rows], clusters=clusters),
         "spl": spl(rows),
         "failures": failure_breakdown(rows),
     }
     for metric in METRICS:
         values = [r.get(metric) for r in solved]
-        summary[f"{metric}_mean"] = bootstrap(values, "mean")
-        summary[f"{metric}_median"] = bootstrap(values, "median")
+        summary[f"{metric}_mean"] = bootstrap(values, "mean", clusters=solved_clusters)
+        summary[f"{metric}_median"] = bootstrap(values, "median", clusters=solved_clusters)
     return summary
+
+
+def scenario_clusters(rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Each row's scenario, the unit its intervals resample (a row without a scenario hash is
+    its own)."""
+    return [str(r.get("scenario_hash") or f"row {i}") for i, r in enumerate(rows)]
 
 
 def baseline_row(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:

@@ -1,0 +1,166 @@
+"""The statistics behind who wins: paired differences of success (Newcombe), Hodges-Lehmann
+with Wilcoxon, equivalence (TOST), the smallest detectable difference, the scenario as the
+unit (clusters), and the best set."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats as scipy_stats
+
+from navbench.report.wins import sentences, where_each_wins
+from navbench.stats import success_rate, summarise_method, wilson_interval
+from navbench.stats.differences import (
+    detectable_success,
+    hodges_lehmann,
+    newcombe_interval,
+    shift_difference,
+    success_difference,
+    tost_success,
+)
+from navbench.stats.intervals import _cluster_bootstrap, bootstrap, wilson_bounds
+from navbench.stats.paired import mcnemar
+
+Z = scipy_stats.norm.ppf(0.975)
+
+
+def test_wilson_with_a_fractional_count_is_scipys_on_whole_ones():
+    for k, n in ((0, 7), (3, 7), (7, 7), (41, 50)):
+        assert wilson_bounds(k, n) == pytest.approx(wilson_interval(k, n))
+
+
+def test_mcnemar_is_statsmodels_exact_test():
+    contingency = pytest.importorskip("statsmodels.stats.contingency_tables")
+    for b, c in ((8, 0), (7, 1), (5, 5), (12, 3)):
+        theirs = contingency.mcnemar([[20, b], [c, 9]], exact=True).pvalue
+        assert mcnemar(b, c) == pytest.approx(theirs)
+
+
+def test_newcombe_by_hand_when_every_pair_is_discordant_one_way():
+    # p1 = 1, p2 = 0, no correlation (margins empty): each Wilson bound is z^2 / (n + z^2)
+    # from its rate, so the lower limit is 1 - sqrt(2) z^2 / (n + z^2).
+    n = 10
+    low, high = newcombe_interval(0, n, 0, 0)
+    assert low == pytest.approx(1 - math.sqrt(2) * Z**2 / (n + Z**2)) and high == 1.0
+    assert newcombe_interval(0, 0, n, 0) == pytest.approx((-1.0, -low))
+
+
+def test_newcombe_covers_the_true_paired_difference_95_percent_of_the_time():
+    rng = np.random.default_rng(7)
+    # Correlated paired successes: p1 = 0.8, p2 = 0.7.
+    cells = np.array([0.65, 0.15, 0.05, 0.15])
+    covered = 0
+    trials = 2000
+    for _ in range(trials):
+        table = rng.multinomial(60, cells)
+        low, high = newcombe_interval(*map(int, table))
+        covered += low <= 0.1 <= high
+    assert 0.93 <= covered / trials <= 0.975
+
+
+def test_hodges_lehmann_is_the_median_of_walsh_averages_and_inverts_the_exact_test():
+    assert hodges_lehmann([1, 2, 3]).value == 2.0  # Walsh: 1, 1.5, 2, 2, 2.5, 3
+    d = np.random.default_rng(3).normal(0.4, 1.0, 16)
+    estimate = hodges_lehmann(d)
+    assert estimate.low < estimate.value < estimate.high
+    # A shift inside the interval is not rejected by scipy's exact signed-rank test at 5 %;
+    # one just outside it is.
+    for theta, rejected in (
+        (estimate.low + 1e-6, False),
+        (estimate.high - 1e-6, False),
+        (estimate.low - 1e-3, True),
+        (estimate.high + 1e-3, True),
+    ):
+        p = scipy_stats.wilcoxon(d - theta, method="exact").pvalue
+        assert bool(p < 0.05) == rejected, (theta, p)
+
+
+def test_the_direction_comes_from_the_signed_ranks_not_the_mean():
+    # B is higher on 27 of 30 episodes, by a little; A is higher on 3, by a lot.
+    differences = [0.05 + 0.001 * i for i in range(27)] + [-0.9, -0.95, -1.0]
+    assert np.mean(differences) < 0
+    d = shift_difference(differences, 0.05)
+    assert d.direction == 1 and d.estimate.value > 0 and d.p < 0.05
+    one_sided = scipy_stats.wilcoxon(differences, alternative="greater").pvalue
+    assert one_sided < 0.01
+
+
+def test_the_27_of_30_case_reads_the_right_way_round_in_the_verdict():
+    rows = []
+    for i in range(30):
+        b_length = 100.0 if i < 27 else 400.0  # B is optimal on 27, four times longer on 3
+        a_length = 110.0 if i < 27 else 100.0
+        for method, length in (("a", a_length), ("b", b_length)):
+            rows.append(
+                {
+                    "algorithm": method,
+                    "difficulty": "hard",
+                    "variation": "default",
+                    "scenario_hash": f"s{i}",
+                    "seed": i,
+                    "success": True,
+                    "path_length": length,
+                    "optimal_length": 100.0,
+                }
+            )
+    standings = {s.method: s for s in where_each_wins(rows)}
+    assert standings["b"].best and not standings["a"].best
+    assert standings["a"].verdict.startswith("below b in SPL")
+    (sentence,) = sentences(standings.values()).values()
+    assert "b is best" in sentence and "a by" in sentence and "in SPL" in sentence
+
+
+def test_tost_claims_equivalence_only_with_enough_episodes():
+    assert tost_success((300, 0, 0, 0), 0.05) < 0.05
+    assert tost_success((10, 0, 0, 0), 0.05) > 0.05  # ten agreeing episodes prove little
+    # Its p-value is the alpha at which the (1 - 2 alpha) interval touches the margin.
+    p = tost_success((100, 0, 0, 0), 0.05)
+    assert newcombe_interval(100, 0, 0, 0, 1 - 2 * p)[1] == pytest.approx(0.05, abs=1e-6)
+    close = shift_difference(list(np.linspace(-0.01, 0.01, 40)), 0.05)
+    far = shift_difference(list(np.linspace(0.08, 0.12, 40)), 0.05)
+    assert close.tost_p < 0.05 and far.tost_p > 0.5
+    # A different but small success rate is not called equivalent with a wide interval.
+    wide = success_difference([True] * 20, [True] * 18 + [False] * 2, 0.05)
+    assert wide.tost_p > 0.05 and wide.p > 0.05
+
+
+def test_the_smallest_detectable_difference_needs_all_discordant_episodes_one_way():
+    # 16 comparisons: the most extreme needs 10 against 0 (2 / 2^10 < 0.05 / 16 < 2 / 2^9).
+    assert detectable_success(50, 0.05, 16) == pytest.approx(10 / 50)
+    assert detectable_success(300, 0.05, 1) == pytest.approx(6 / 300)
+    assert detectable_success(5, 0.05, 16) is None  # five episodes can never show it
+
+
+def test_the_scenario_is_the_unit_when_planner_seeds_repeat_it():
+    # 5 scenarios x 3 seeds, all solved: 15 episodes would give Wilson [0.80, 1.00]; the
+    # scenarios give [0.57, 1.00].
+    successes = [True] * 15
+    scenarios = [f"s{i // 3}" for i in range(15)]
+    pooled = success_rate(successes)
+    clustered = success_rate(successes, clusters=scenarios)
+    assert pooled.low == pytest.approx(0.796, abs=1e-3) and pooled.n == 15
+    assert clustered.low == pytest.approx(wilson_interval(5, 5)[0]) and clustered.n == 5
+    assert clustered.low == pytest.approx(0.566, abs=1e-3)
+    rows = [
+        {"success": True, "outcome": "goal", "path_length": 100.0 + i, "scenario_hash": s}
+        for i, s in enumerate(scenarios)
+    ]
+    assert summarise_method(rows)["success"] == clustered
+    assert summarise_method(rows)["path_length_mean"].n == 5
+
+
+def test_a_cluster_bootstrap_of_single_values_is_the_ordinary_bootstrap():
+    values = np.random.default_rng(0).normal(size=20)
+    for statistic, fn in (("mean", np.mean), ("median", np.median)):
+        ordinary = bootstrap(list(values), statistic)
+        clustered = _cluster_bootstrap(values, list(range(20)), fn, float(fn(values)), 0.95, 12345)
+        assert clustered == ordinary
+    # Whole clusters are drawn: identical values within a scenario widen nothing, and the
+    # interval is that of the scenarios' values.
+    repeated = np.repeat(values[:6], 3)
+    clusters = [i // 3 for i in range(18)]
+    assert bootstrap(list(repeated), clusters=clusters).n == 6
+    whole, scenarios = bootstrap(list(repeated), clusters=clusters), bootstrap(list(values[:6]))
+    assert (whole.value, whole.low, whole.high) == pytest.approx(
+        (scenarios.value, scenarios.low, scenarios.high)
+    )
