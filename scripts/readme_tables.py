@@ -1,13 +1,16 @@
-"""The README's tables, from the main job's results that the project ships.
+"""The README's claims, from the results of ``examples/conditions.toml`` that the project ships.
 
-``docs/results/main-job/`` holds ``episodes.csv``, ``baselines.csv`` and ``manifest.json`` of
-one run of the README's first command. This script renders the README's two tables from
-``episodes.csv``, with navbench's own statistics, and writes them between the README's
-``<!-- results:NAME -->`` and ``<!-- /results:NAME -->`` markers; ``--check`` only says whether
-the README holds what the results give (``tests/test_readme.py`` runs it).
+``docs/results/conditions/`` holds ``episodes.csv.gz``, ``baselines.csv`` and ``manifest.json``
+of one run of the main job's conditions at 300 scenarios each, on test maps. This script
+renders the README's sentences and tables from the episodes, with navbench's own statistics,
+and writes them between the README's ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->``
+markers; ``--check`` only says whether the README holds what the results give
+(``tests/test_readme.py`` runs it). Only rows of test maps are used: a row of a development or
+training map stops the script.
 
-Usage: ``python scripts/readme_tables.py [--check]`` (after ``navbench benchmark --out
-docs/results/main-job`` to take new results in).
+Usage: ``python scripts/readme_tables.py [--check]`` (after ``navbench benchmark
+examples/conditions.toml --out results/conditions``, then copying its episodes.csv gzipped,
+baselines.csv and manifest.json in, to take new results in).
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ from navbench.report.wins import sentences, where_each_wins
 from navbench.stats import summarise_method
 
 ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "docs" / "results" / "main-job"
+RESULTS = ROOT / "docs" / "results" / "conditions"
 README = ROOT / "README.md"
 
 
@@ -37,7 +40,7 @@ def wins_table(rows: Sequence[Mapping[str, Any]]) -> str:
 
 
 def thesis_table(rows: Sequence[Mapping[str, Any]]) -> str:
-    """The thesis comparison: the main job's methods on its 100 hard maps, the map known."""
+    """The thesis comparison: the thesis's methods on 300 hard maps, the map known."""
     thesis = [r for r in rows if r["difficulty"] == "hard" and r.get("variation") == "default"]
     header = (
         "method",
@@ -83,6 +86,14 @@ def power_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
     )
 
 
+def test_rows(rows: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
+    """``rows``, all of test maps: the README quotes nothing tuned or trained on."""
+    other = sorted({str(r["seed_family"]) for r in rows} - {"test"})
+    if other:
+        raise SystemExit(f"the shipped results hold rows of {', '.join(other)} maps")
+    return list(rows)
+
+
 TABLES = {"wins": wins_table, "power": power_sentence, "thesis": thesis_table}
 
 
@@ -101,12 +112,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="only say if the README is current")
     args = parser.parse_args(argv)
-    rows = load_episodes(str(RESULTS / "episodes.csv"))
+    rows = test_rows(load_episodes(str(RESULTS / "episodes.csv.gz")))
     text = README.read_text(encoding="utf-8")
     fresh = render(text, rows)
     if args.check:
         if fresh != text:
-            print("README.md's tables differ from docs/results/main-job: run this script")
+            print("README.md's tables differ from docs/results/conditions: run this script")
             return 1
         return 0
     README.write_text(fresh, encoding="utf-8")

@@ -25,9 +25,18 @@ def test_every_kind_of_method_declares_what_it_is_given():
     assert knowledge_of("dwa", EnvConfig(map_knowledge="sensed"), options).startswith("map: none")
     # The shipped policy's card says what its training had that its test does not.
     ppo = knowledge_of("ppo", EnvConfig(), options)
-    assert ppo.startswith("map: none; pose: observation; shield: none; trained with: ")
+    assert ppo.startswith(
+        "map: none; pose: exact, in its observation; shield: none; trained with: "
+    )
     for privilege in ("geodesic reward", "demonstrations from the exact solver", "exact clearance"):
         assert privilege in ppo
+    # The default environment is two of its training domains; moving obstacles are none.
+    assert ppo.endswith("training domain: fixed, random (trained in this environment)")
+    moving = knowledge_of("ppo", EnvConfig(moving_obstacles=4), options)
+    assert moving.endswith("none (nearest: fixed, which differs in moving_obstacles)")
+    assert "shield: sensed points, kept 2 px off" in knowledge_of(
+        "dstar_lite", EnvConfig(), options
+    )
     assert training_privileges(None) == "undeclared (no model card)"
     assert training_privileges({"config": {"env": {"reward": {}}}}) == (
         "nothing beyond its observation"

@@ -73,7 +73,7 @@ def test_replayed_actions_do_in_the_environment_exactly_what_the_search_saw(hard
         assert info["is_success"] and not truncated
 
 
-def test_no_method_takes_fewer_steps_than_lattice_on_a_suite():
+def test_no_method_takes_fewer_steps_than_the_lattice_found_on_this_suite():
     suite = generate_suite("hard-random", 6, 500)
     run = Evaluation(("lattice", "optimal", "astar", "rrtstar", "ppo"), suite)
     rows = evaluate(run)

@@ -120,7 +120,7 @@ def test_every_command_of_the_readme_and_the_docs_runs(tmp_path, plugin_path):
         assert result.returncode == 0, f"{command}\n{result.stderr[-2000:]}"
         assert "Traceback" not in result.stderr, command
     written = ("results/quick/report.html", "suite.json", "room.json", "map.png", "episode.gif")
-    for name in (*written, "results/report.html", "results/robustness/ray_noise.png"):
+    for name in (*written, "results/evaluate/report.html", "results/robustness/ray_noise.png"):
         assert (tmp_path / name).stat().st_size > 0, name
 
 

@@ -1,6 +1,8 @@
 """Planners of partially known maps: D* Lite against A* on the same grids, and the two sensed
 planners side by side through whole episodes."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -229,3 +231,32 @@ def test_of_equally_short_paths_d_star_lite_drives_the_one_a_star_finds():
     _, astar_path, _, _ = grid_astar(free, 0, 0, 3, 10, False)
     assert out[:length].tolist() == np.asarray(astar_path).tolist()
     assert out[1].tolist() == [1, 1]
+
+
+def test_a_corner_between_two_rays_is_kept_off_by_the_shields_margin():
+    # A development map on which astar_replan, with no margin, sideswipes a rectangle's corner
+    # that stands between two of its rays (the rays hit the faces beside it) after 17 steps:
+    # the margin that the grid and the shield keep from every hit covers the corner.
+    from navbench.scenarios import generate_scenario
+
+    scenario = generate_scenario("hard-random", 900042)
+    config = EnvConfig(map_knowledge="sensed")
+    bare = run_episode(
+        make_method("astar_replan", MethodOptions(shield_margin=0.0)), scenario, 900042, config
+    )
+    assert bare.outcome == "collision"
+    x, y, heading = bare.final_pose
+    contact = min(
+        (
+            (math.hypot(max(b[0] - x, 0, x - b[2]), max(b[1] - y, 0, y - b[3])), b)
+            for b in scenario.boxes
+        ),
+        key=lambda t: t[0],
+    )[1]
+    # The contact is a corner (outside both of the box's spans), met side-on.
+    assert not (contact[0] <= x <= contact[2]) and not (contact[1] <= y <= contact[3])
+    corner = (min(max(x, contact[0]), contact[2]), min(max(y, contact[1]), contact[3]))
+    bearing = abs(math.remainder(math.atan2(corner[1] - y, corner[0] - x) - heading, 2 * math.pi))
+    assert bearing > math.radians(45)
+    kept = run_episode(make_method("astar_replan", MethodOptions()), scenario, 900042, config)
+    assert kept.outcome == "goal"

@@ -182,10 +182,35 @@ def load_episodes(path: str, difficulty: str | None = None) -> list[dict[str, An
     rows = frame.to_dict("records")
     for r in rows:
         r["success"] = str(r["success"]).lower() in ("true", "1", "1.0")
+        if r.get("extended_success") is not None:
+            r["extended_success"] = str(r["extended_success"]).lower() in ("true", "1", "1.0")
         for key, value in r.items():
             if isinstance(value, str):
                 r[key] = unescape_cell(value)
     return rows
+
+
+#: The banner :func:`mark_stale` puts at the top of a report older than its rows.
+STALE_BANNER = '<div id="stale" style="background:#fde2e1;border:2px solid #c0392b;padding:.6rem">'
+
+
+def mark_stale(report: Path, episodes: Path) -> bool:
+    """Put a banner at the top of ``report`` (if there is one) saying that the rows of
+    ``episodes`` changed after it was written and that ``navbench report`` rebuilds it; returns
+    whether it did. A report marked already keeps its one banner."""
+    try:
+        page = report.read_text(encoding="utf-8")
+    except OSError:
+        return False
+    if STALE_BANNER in page or "<body>" not in page:
+        return STALE_BANNER in page
+    banner = (
+        f"{STALE_BANNER}<strong>This report is stale:</strong> the rows of {episodes.name} "
+        "changed after it was written. Rebuild it with <code>navbench report --episodes "
+        f"{episodes}</code>.</div>"
+    )
+    write_atomic(report, page.replace("<body>", "<body>" + banner, 1))
+    return True
 
 
 def _check_cells(frame: Any, path: str) -> None:

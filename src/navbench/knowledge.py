@@ -7,12 +7,13 @@ show it beside the method:
 - ``map``: ``full`` (the static map's rectangles; never the moving obstacles), ``sensed``
   (only what the method's own rays have revealed), ``navigation function`` (the static map,
   as distances to the goal) or ``none``;
-- ``pose``: ``exact``, ``noisy`` (``pose_noise`` px) or ``observation`` (a policy's float32
-  features);
+- ``pose``: ``exact`` or ``noisy`` (``pose_noise`` px, the same draws for every method: a
+  policy's observation holds the noisy pose its rivals' trackers are given);
 - ``shield``: what a tracker refuses to drive into (the map, the sensed points, the current
   rays), or ``none``;
 - for learned methods, ``trained with``: what training used that testing does not, read from
-  the model's card (geodesic reward, demonstrations from the exact solver, exact clearance).
+  the model's card (geodesic reward, demonstrations from the exact solver, exact clearance),
+  and ``training domain``: whether this environment is one the policy was trained in.
 
 A plug-in declares its own with a ``knowledge`` attribute (a string, or a callable of the
 environment configuration); without one it is ``undeclared``.
@@ -20,11 +21,12 @@ environment configuration); without one it is ``undeclared``.
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
 from navbench.env.config import EnvConfig
-from navbench.model_cards import card_of, shipped_model, training_privileges
+from navbench.model_cards import card_of, shipped_model, training_domain, training_privileges
 from navbench.registry import MethodOptions, get_method, make_method
 
 
@@ -33,8 +35,19 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
     spec = get_method(algorithm)
     pose = f"noisy ({config.pose_noise:g} px)" if config.pose_noise > 0 else "exact"
     if spec.kind == "learned":
-        trained = training_privileges(model_card(algorithm, options.model))
-        parts = {"map": "none", "pose": "observation", "shield": "none", "trained with": trained}
+        card = model_card(algorithm, options.model)
+        seen = (
+            "exact"
+            if config.pose_noise == 0
+            else f"noisy ({config.pose_noise:g} px, the trackers' draws)"
+        )
+        parts = {
+            "map": "none",
+            "pose": f"{seen}, in its observation",
+            "shield": "none",
+            "trained with": training_privileges(card),
+            "training domain": training_domain(card, dataclasses.asdict(config)),
+        }
     elif spec.source != "navbench":
         declared = getattr(make_method(algorithm, options), "knowledge", None)
         return str(declared(config) if callable(declared) else declared or "undeclared")
@@ -51,7 +64,8 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
         }
     else:
         known = config.map_knowledge == "full"
-        parts = {"map": "full" if known else "sensed", "pose": pose, "shield": "sensed points"}
+        shield = f"sensed points, kept {options.shield_margin:g} px off"
+        parts = {"map": "full" if known else "sensed", "pose": pose, "shield": shield}
     return "; ".join(f"{key}: {value}" for key, value in parts.items())
 
 

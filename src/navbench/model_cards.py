@@ -71,3 +71,29 @@ def training_privileges(card: Mapping[str, Any] | None) -> str:
     if isinstance(reward, Mapping) and (reward.get("clearance_margin") or 0) > 0:
         found.append("exact clearance in the reward")
     return ", ".join(found) if found else "nothing beyond its observation"
+
+
+#: Environment fields a policy's training domain is matched on: the reward shapes training
+#: only, and a policy never sees the map.
+DOMAIN_IGNORED = ("reward", "map_knowledge")
+
+
+def training_domain(card: Mapping[str, Any] | None, env: Mapping[str, Any]) -> str:
+    """Whether the environment ``env`` (an ``EnvConfig`` as a mapping) is one of the training
+    domains on the card: ``NAME (trained in this environment)``, ``none (nearest:
+    NAME, which differs in FIELDS)``, or ``undeclared``."""
+    config = card.get("config") if isinstance(card, Mapping) else None
+    if not isinstance(config, Mapping) or not isinstance(config.get("env"), Mapping):
+        return "undeclared (no model card)"
+    domains = config.get("domains") or [{"name": "its environment", "env": {}}]
+    seen = {k: v for k, v in env.items() if k not in DOMAIN_IGNORED}
+    differences = []
+    for domain in domains:
+        trained = {**config["env"], **(domain.get("env") or {})}
+        differ = sorted(k for k, v in seen.items() if trained.get(k, v) != v)
+        differences.append((len(differ), str(domain.get("name")), differ))
+    count, name, fields = min(differences)
+    names = [n for c, n, _ in differences if c == 0]
+    if count == 0:
+        return f"{', '.join(names)} (trained in this environment)"
+    return f"none (nearest: {name}, which differs in {', '.join(fields)})"

@@ -31,6 +31,11 @@ ENTRY_POINT_GROUP = "navbench.methods"
 MethodKind = Literal["planner", "online", "learned"]
 
 
+#: The iteration budget that RRT* and RRT-Connect's tuning cards chose (the other OMPL
+#: planners keep :data:`navbench.planners.ompl.DEFAULT_BUDGET`).
+TUNED_BUDGET = 1500
+
+
 @dataclass(frozen=True)
 class MethodOptions:
     """Settings of the methods; each method reads the ones that concern it."""
@@ -45,6 +50,9 @@ class MethodOptions:
     """Exact solver: polygon segments per quarter circle of a rounded corner."""
     simplify: bool = False
     """OMPL planners: shortcut and smooth the path after planning."""
+    shield_margin: float = 2.0
+    """``astar_replan``, ``dstar_lite``: px kept between the robot's surface and every sensed
+    point, in the grid and the shield (chosen on development maps: its tuning card)."""
     model: str | None = None
     """Learned policies: the model file (default: the model navbench ships)."""
     trust_model: bool = False
@@ -105,7 +113,7 @@ def _sensed(name: str, incremental: bool, summary: str) -> MethodSpec:
     def build(options: MethodOptions) -> Any:
         from navbench.planners.sensed import SensedPlanner
 
-        return SensedPlanner(name, incremental, options.resolution)
+        return SensedPlanner(name, incremental, options.resolution, options.shield_margin)
 
     return MethodSpec(name, "online", summary, build)
 
@@ -151,12 +159,23 @@ BUILTIN_METHODS: tuple[MethodSpec, ...] = (
     MethodSpec(
         "lattice",
         "online",
-        "the fewest steps the three primitives allow (a lattice search)",
+        "the fewest steps a lattice search finds with the three primitives",
         _lattice,
     ),
     _ompl("rrt", "RRT", "RRT (LaValle 1998), the first path found"),
-    _ompl("rrtconnect", "RRTConnect", "RRT-Connect (Kuffner and LaValle 2000), two trees"),
-    _ompl("rrtstar", "RRTstar", "RRT* (Karaman and Frazzoli 2011), rewired until the budget"),
+    # The main job's two sampling planners run the budget their tuning cards chose.
+    _ompl(
+        "rrtconnect",
+        "RRTConnect",
+        "RRT-Connect (Kuffner and LaValle 2000), two trees",
+        budget=TUNED_BUDGET,
+    ),
+    _ompl(
+        "rrtstar",
+        "RRTstar",
+        "RRT* (Karaman and Frazzoli 2011), rewired until the budget",
+        budget=TUNED_BUDGET,
+    ),
     _ompl(
         "informed_rrtstar",
         "InformedRRTstar",

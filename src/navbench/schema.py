@@ -51,6 +51,17 @@ class EpisodeRow:
     method: str
     optimal_steps: int | None
     steps_ratio: float | None
+    optimal_steps_lower_bound: int | None
+    seed_family: str
+    final_distance: float | None
+    extended_success: bool | None
+    extended_steps: int | None
+    mean_clearance: float | None
+    angle_over_length: float | None
+    max_turn: float | None
+    barn_score: float | None
+    min_mover_distance: float | None
+    near_miss_steps: int | None
 
     def to_dict(self) -> dict[str, Any]:
         """The row as a mapping of column to value, in column order."""
@@ -63,6 +74,14 @@ EPISODE_COLUMNS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Epis
 NUMERIC_COLUMNS: tuple[str, ...] = tuple(
     f.name for f in dataclasses.fields(EpisodeRow) if str(f.type).split(" |")[0] in ("int", "float")
 )
+
+#: Columns of true or false (``extended_success`` may be empty: nothing was driven).
+BOOLEAN_COLUMNS = ("success", "extended_success")
+
+#: Columns that describe the scenario rather than the method's run: a replacement row that
+#: leaves one empty keeps the value the row it replaces had (another command's ``evaluate``
+#: without ``--optimal-steps`` does not erase what a benchmark's lattice found).
+SCENARIO_COLUMNS = ("optimal_steps",)
 
 #: Columns that hold wall-clock measurements: the only ones two identical runs may differ in.
 TIMING_COLUMNS = ("planning_time_s", "decision_time_s")
@@ -120,7 +139,8 @@ BASELINE_COLUMNS: tuple[str, ...] = (
 #: hash) on one scenario and seed replace each other, whichever run wrote them: re-running a
 #: command, or another command that runs the same method on the same scenarios, never
 #: duplicates a row, and a summary counts each (identity, scenario, seed) once.
-EPISODE_KEY = ("algorithm", "config_hash", "scenario_hash", "seed")
+#: The suite is part of the key: a second suite that holds the same map keeps its own rows.
+EPISODE_KEY = ("suite", "algorithm", "config_hash", "scenario_hash", "seed")
 BASELINE_KEY = ("run_id", "algorithm")
 
 

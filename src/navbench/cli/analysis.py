@@ -4,10 +4,17 @@ episodes file."""
 from __future__ import annotations
 
 import argparse
+import sys
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
-from navbench.cli.common import add_model_options, method_options
+from navbench.cli.common import (
+    add_family_option,
+    add_margin_options,
+    add_model_options,
+    method_options,
+)
 from navbench.cli.tables import add_format_option, show_summary
 from navbench.errors import InputError
 from navbench.io import check_output_file
@@ -26,11 +33,14 @@ def add_commands(commands: Any) -> None:
         help="processes that re-run the failure gallery's episodes (default 1)",
     )
     report.add_argument("-o", "--output", type=Path, default=Path("results/report.html"))
+    add_margin_options(report)
+    add_family_option(report)
     report.set_defaults(run=run_report)
 
     summary = commands.add_parser("summary", help="print the summary table")
     summary.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
     summary.add_argument("--difficulty", help="only rows of this difficulty")
+    add_family_option(summary)
     add_format_option(summary)
     summary.set_defaults(run=run_summary)
     add_seed_commands(commands)
@@ -40,14 +50,16 @@ def run_report(args: argparse.Namespace) -> int:
     from navbench.evaluation.pool import WorkerPool
     from navbench.io import load_episodes
     from navbench.report.figures import write_report
+    from navbench.report.pairs import Margins
     from navbench.scenarios import load_suite
 
     check_output_file(args.output, "-o")
+    margins = Margins(args.success_margin, args.spl_margin)
     if args.max_failures < 0:
         raise InputError(f"--max-failures must be 0 or more, got {args.max_failures}")
     if args.workers < 1:
         raise InputError(f"--workers must be at least 1, got {args.workers}")
-    rows = load_episodes(str(args.episodes))
+    rows = of_family(load_episodes(str(args.episodes)), args.seed_family, args.episodes)
     suite = load_suite(args.scenarios).scenarios if args.scenarios else None
     with WorkerPool(args.workers) as pool:
         drawn = write_report(
@@ -58,6 +70,7 @@ def run_report(args: argparse.Namespace) -> int:
             suite,
             args.max_failures,
             pool=pool,
+            margins=margins,
         )
     print(f"wrote the report of {len(rows)} episodes ({drawn} failures drawn) to {args.output}")
     return 0
@@ -66,8 +79,34 @@ def run_report(args: argparse.Namespace) -> int:
 def run_summary(args: argparse.Namespace) -> int:
     from navbench.io import load_episodes
 
-    show_summary(load_episodes(str(args.episodes), args.difficulty), args.format)
+    rows = load_episodes(str(args.episodes), args.difficulty)
+    show_summary(of_family(rows, args.seed_family, args.episodes), args.format)
     return 0
+
+
+def of_family(
+    rows: list[dict[str, Any]], family: str | None, episodes: Path
+) -> list[dict[str, Any]]:
+    """The rows of maps of seed ``family`` (all with ``None``); says on stderr when rows of
+    development or training maps remain, which are no test results."""
+    from navbench.scenarios.seeds import seed_family
+
+    def family_of(row: dict[str, Any]) -> str:
+        return str(row.get("seed_family") or seed_family(int(row["seed"])))
+
+    if family is not None:
+        rows = [r for r in rows if family_of(r) == family]
+        if not rows:
+            raise InputError(f"{episodes} holds no rows of {family} maps")
+    counts = Counter(family_of(r) for r in rows)
+    flagged = [f"{counts[f]} on {f} maps" for f in ("development", "training") if counts[f]]
+    if flagged:
+        print(
+            f"navbench: of {len(rows)} rows, {' and '.join(flagged)}: not test results (see "
+            "navbench.scenarios.seeds; --seed-family test keeps only those)",
+            file=sys.stderr,
+        )
+    return rows
 
 
 def add_seed_commands(commands: Any) -> None:

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 from pathlib import Path
 from typing import Any
 
-from navbench.cli.common import progress_bar, trust_model
+from navbench.cli.common import add_cap_option, add_margin_options, progress_bar, trust_model
 from navbench.cli.tables import add_format_option
 from navbench.errors import InputError
 from navbench.io import check_output_folder
@@ -44,6 +45,8 @@ def add_commands(commands: Any) -> None:
         help="seeds of each sampling planner per scenario, to measure their spread (default: "
         "the file's, 1)",
     )
+    add_cap_option(benchmark, default=None)
+    add_margin_options(benchmark)
     benchmark.add_argument(
         "--no-progress",
         action="store_true",
@@ -60,11 +63,16 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
     from navbench.evaluation.pool import WorkerPool
     from navbench.registry import MethodOptions
     from navbench.report.figures import write_report
+    from navbench.report.pairs import Margins
+    from navbench.scenarios.seeds import family_note
 
     check_output_folder(args.out, "--out")
+    margins = Margins(args.success_margin, args.spl_margin)
     spec, base = load_spec(args.file)
     if args.planner_seeds is not None:
         spec = dataclasses.replace(spec, planner_seeds=args.planner_seeds)
+    if args.cap_multiplier is not None:
+        spec = dataclasses.replace(spec, cap_multiplier=args.cap_multiplier)
     trusted = trust_model(args)
     workers = args.workers if args.workers is not None else spec.workers
     if workers < 1:
@@ -84,6 +92,9 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
             trust_model=trusted,
             pool=pool,
         )
+        note = family_note(int(r["seed"]) for r in rows)
+        if note is not None:
+            print(f"navbench: {note}", file=sys.stderr)
         write_report(
             rows,
             args.out / "episodes.csv",
@@ -92,9 +103,10 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
             figures_folder=args.out / "figures",
             title="navbench benchmark",
             pool=pool,
+            margins=margins,
         )
     show_summary(rows, args.format)
-    show_wins(rows, args.format)
+    show_wins(rows, args.format, margins)
     print(
         f"wrote {len(rows)} episode rows, the figures, report.html and manifest.json to {args.out}"
         " (every column of both tables is in report.html and baselines.csv)"

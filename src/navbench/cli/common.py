@@ -176,3 +176,39 @@ def progress_bar(enabled: bool) -> Callable[[Any], contextlib.AbstractContextMan
             yield advance
 
     return bar
+
+
+def add_cap_option(parser: argparse.ArgumentParser, default: float | None = 2.0) -> None:
+    """``--cap-multiplier``: how far past the step cap an unfinished episode drives on (a
+    benchmark's default, ``None``, is its file's)."""
+    parser.add_argument(
+        "--cap-multiplier",
+        type=float,
+        default=default,
+        metavar="M",
+        help="an episode still running at the step cap is a timeout, then drives on to M times "
+        "the cap for the rows' extended_success: slow, or lost? (default: 2; 1 stops at the cap)",
+    )
+
+
+def add_margin_options(parser: argparse.ArgumentParser) -> None:
+    """The equivalence margins of the paired tests (TOST)."""
+    parser.add_argument(
+        "--success-margin",
+        type=float,
+        default=0.05,
+        help="equivalence margin of success, in proportion (default: 0.05, 5 points)",
+    )
+    parser.add_argument(
+        "--spl-margin", type=float, default=0.05, help="equivalence margin of SPL (default: 0.05)"
+    )
+
+
+def add_family_option(parser: argparse.ArgumentParser) -> None:
+    """``--seed-family``: keep only the rows of maps of one seed family."""
+    parser.add_argument(
+        "--seed-family",
+        choices=("test", "development", "training"),
+        help="only the rows of maps of this seed family (default: every row; rows of "
+        "development or training maps are flagged)",
+    )

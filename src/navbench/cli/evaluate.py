@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.cli.common import (
+    add_cap_option,
     add_generation_options,
     add_model_options,
     algorithm_help,
@@ -35,11 +36,12 @@ def add_commands(commands: Any) -> None:
         "configuration under the same label are refused",
     )
     add_generation_options(evaluate, count=100, count_flag="--episodes")
+    evaluate.add_argument("--scenarios", type=Path, help="a suite file instead of generated maps")
     evaluate.add_argument(
-        "--scenarios", type=Path, help="a suite file to run instead of generated scenarios"
-    )
-    evaluate.add_argument(
-        "--out", type=Path, default=Path("results"), help="results folder (default: results)"
+        "--out",
+        type=Path,
+        default=Path("results/evaluate"),
+        help="results folder (default: results/evaluate, apart from the main job's results/)",
     )
     evaluate.add_argument("--csv", type=Path, help="send the summary rows here instead")
     evaluate.add_argument(
@@ -90,6 +92,7 @@ def add_commands(commands: Any) -> None:
         help="run each sampling planner with K seeds per scenario; the summary gives the "
         "spread across them (default: 1)",
     )
+    add_cap_option(evaluate)
     evaluate.add_argument(
         "--no-progress",
         action="store_true",
@@ -146,6 +149,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
         labels=tuple(args.label.split(",")) if args.label is not None else None,
         optimal_steps=args.optimal_steps,
         planner_seeds=args.planner_seeds,
+        cap_multiplier=args.cap_multiplier,
     )
     rows, summaries = run_into(
         run,

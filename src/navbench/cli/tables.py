@@ -91,6 +91,7 @@ SUMMARY_SHOWN = (
     ("variation", "condition"),
     ("episodes", "n"),
     ("success (95 % CI)", "success"),
+    ("success at 2x the cap", "2x cap"),
     ("path px (solved)", "path px"),
     ("optimality ratio", "length ratio"),
     ("steps ratio", "steps ratio"),
@@ -116,12 +117,12 @@ def show_summary(rows: Sequence[Mapping[str, Any]], form: str = "auto") -> None:
     show("Summary", COLUMNS, summary_rows(rows), SUMMARY_SHOWN, form)
 
 
-def show_wins(rows: Sequence[Mapping[str, Any]], form: str = "auto") -> None:
+def show_wins(rows: Sequence[Mapping[str, Any]], form: str = "auto", margins: Any = None) -> None:
     """Where each method wins (:mod:`navbench.report.wins`)."""
     from navbench.report.wins import HEADER, sentences, where_each_wins, wins_rows
 
     title = "Who wins where (every pair tested, Holm; see report.html)"
-    standings = where_each_wins(rows)
+    standings = where_each_wins(rows, margins)
     table = wins_rows(standings)
     show(title, HEADER, table, WINS_SHOWN, form, lead=f"\n{title}:")
     print()

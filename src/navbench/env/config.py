@@ -148,8 +148,10 @@ class EnvConfig:
     motion_noise_turn: float = 0.0
     """Standard deviation in radians of a turn."""
     pose_noise: float = 0.0
-    """Standard deviation in px of the position a planner's path tracker is given each step
-    (per axis); the robot itself moves from its true pose."""
+    """Standard deviation in px of the position every method is told each step in navbench's
+    episode loop (per axis): a planner's tracker, an online planner, and a learned policy,
+    whose observation's pose and goal entries the loop computes from the same draws. The robot
+    itself moves from its true pose, and the environment's own observation stays exact."""
     moving_obstacles: int = 0
     """Number of moving square obstacles added to every map (:mod:`navbench.env.movers`):
     they glide at ``obstacle_speed`` and bounce off walls and rectangles, their start and

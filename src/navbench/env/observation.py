@@ -61,6 +61,28 @@ TWO_PI = 2.0 * math.pi
 
 
 @kernel
+def pose_features(row, x, y, heading, goal_x, goal_y, width, height):
+    """Write the pose and goal entries of one observation ``row`` for a robot at ``(x, y)``
+    with ``heading``; returns its distance to the goal. The episode loop calls it too, to hand
+    a policy the same noisy pose the planners' trackers are given."""
+    gx = goal_x - x
+    gy = goal_y - y
+    dist = math.sqrt(gx * gx + gy * gy)
+    row[OBS_X] = 2.0 * x / width - 1.0
+    row[OBS_Y] = 2.0 * y / height - 1.0
+    row[OBS_COS] = math.cos(heading)
+    row[OBS_SIN] = math.sin(heading)
+    row[OBS_GOAL_DISTANCE] = min(dist / math.sqrt(width * width + height * height), 1.0)
+    if dist > 0.0:
+        row[OBS_GOAL_X] = gx / dist
+        row[OBS_GOAL_Y] = gy / dist
+    else:
+        row[OBS_GOAL_X] = 0.0
+        row[OBS_GOAL_Y] = 0.0
+    return dist
+
+
+@kernel
 def observe(i, state, world, movers, sensing, noise, params, counter):
     """Write robot ``i``'s observation row: its rays see the rectangles, the walls and the
     moving obstacles, noisy when the configuration says so (draw ``counter`` of the robot's
@@ -73,20 +95,7 @@ def observe(i, state, world, movers, sensing, noise, params, counter):
     heading = state.pose[i, HEADING]
     width = world.geom[i, ARENA_WIDTH]
     height = world.geom[i, ARENA_HEIGHT]
-    gx = world.goal[i, 0] - x
-    gy = world.goal[i, 1] - y
-    dist = math.sqrt(gx * gx + gy * gy)
-    obs[i, OBS_X] = 2.0 * x / width - 1.0
-    obs[i, OBS_Y] = 2.0 * y / height - 1.0
-    obs[i, OBS_COS] = math.cos(heading)
-    obs[i, OBS_SIN] = math.sin(heading)
-    obs[i, OBS_GOAL_DISTANCE] = min(dist / math.sqrt(width * width + height * height), 1.0)
-    if dist > 0.0:
-        obs[i, OBS_GOAL_X] = gx / dist
-        obs[i, OBS_GOAL_Y] = gy / dist
-    else:
-        obs[i, OBS_GOAL_X] = 0.0
-        obs[i, OBS_GOAL_Y] = 0.0
+    dist = pose_features(obs[i], x, y, heading, world.goal[i, 0], world.goal[i, 1], width, height)
     n_rays = obs.shape[1] - OBS_RAYS
     ch, sh = math.cos(heading), math.sin(heading)
     for k in range(n_rays):

@@ -163,6 +163,8 @@ class BenchmarkSpec:
     the evaluations that run ``lattice``)."""
     planner_seeds: int = 1
     """Seeds of each sampling planner per scenario."""
+    cap_multiplier: float = 2.0
+    """How far past the step cap an unfinished episode drives on, for ``extended_success``."""
 
     def __post_init__(self) -> None:
         check_methods(self.algorithms, "algorithms")
@@ -299,6 +301,7 @@ def _runs(
                 labels=tuple(e.label or e.name for e in group),
                 optimal_steps=spec.optimal_steps,
                 planner_seeds=spec.planner_seeds,
+                cap_multiplier=spec.cap_multiplier,
             )
         )
     return runs

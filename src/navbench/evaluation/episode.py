@@ -20,7 +20,9 @@ import numpy as np
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.env.noise import POSE_NOISE, noise_streams
+from navbench.env.observation import pose_features
 from navbench.errors import WorkerCrashedError
+from navbench.geometry import clearance
 from navbench.methods import OnlineMethod, PlannerMethod
 from navbench.planners.base import PlanResult, length_to_goal_disc
 from navbench.planners.tracker import make_tracker
@@ -57,6 +59,24 @@ class EpisodeResult:
     """Where the robot ended, with its heading."""
     plan_path: tuple[tuple[float, float], ...] = field(default=(), repr=False)
     """A planner's waypoints (empty for policies)."""
+    final_distance: float | None = None
+    """How far the robot's centre ended from the goal disc (0 on success)."""
+    extended_success: bool | None = None
+    """Whether the goal was reached within the extended cap (the cap times the evaluation's
+    ``cap_multiplier``): tells a slow method from a lost one."""
+    extended_steps: int | None = None
+    """Steps to the goal within the extended cap (``None`` when not reached)."""
+    mean_clearance: float | None = None
+    """Mean exact distance from the robot's surface to the static map over the poses
+    visited, the start included."""
+    angle_over_length: float | None = None
+    """Total absolute heading change over path length, rad per px."""
+    max_turn: float | None = None
+    """The largest absolute heading change of one step, rad."""
+    min_mover_distance: float | None = None
+    """Least distance from the robot's surface to a moving obstacle's (``None``: none)."""
+    near_miss_steps: int | None = None
+    """Steps that ended within one robot radius of a moving obstacle's surface."""
 
     @property
     def success(self) -> bool:
@@ -75,8 +95,14 @@ def run_episode(
     budget: int | None = None,
     render_mode: str | None = None,
     on_frame: Callable[[np.ndarray], None] | None = None,
+    cap_multiplier: float = 1.0,
 ) -> EpisodeResult:
     """Run ``method`` on ``scenario`` once. A planner that raises yields an ``error`` result.
+
+    An episode still running at ``config.max_steps`` ends there as a timeout, and its result
+    is what it was then; with ``cap_multiplier`` above 1 it then drives on, to the cap times
+    the multiplier, only for ``extended_success`` and ``extended_steps``. Nothing a method
+    sees depends on the cap, so the first ``max_steps`` are those of a run with the cap alone.
 
     With ``render_mode`` the episode is drawn after the reset and after every step (with a
     planner's plan); ``rgb_array`` frames go to ``on_frame``.
@@ -93,59 +119,148 @@ def run_episode(
     online = isinstance(method, OnlineMethod)
     if online:
         method.begin(scenario, config)
-    # What a planner's tracker or an online planner is told of the pose (policies see the
-    # observation instead).
+    # What a planner's tracker, an online planner and a policy's observation are told of the
+    # pose: the true one, or the same noisy draws for every method.
     sensed_pose = _pose_sensor(scenario, config)
-    env = NavigationEnv(config=config, render_mode=render_mode)
+    cap, limit = config.max_steps, extended_cap(config.max_steps, cap_multiplier)
+    env = NavigationEnv(
+        config=dataclasses.replace(config, max_steps=limit), render_mode=render_mode
+    )
     env.plan = plan.path if plan is not None else None
     obs, _ = env.reset(options={"scenario": scenario})
     _show(env, on_frame)
-    reward, steps, turns = 0.0, 0, 0
-    min_clearance = math.inf
+    track = _Track(env.pose, config.turn_angle)
+    at_cap: EpisodeResult | None = None
     done, info = False, {}
     while not done:
+        started = time.perf_counter()
         if plan is not None:
-            started = time.perf_counter()
             action = tracker.act(sensed_pose(env.pose))
-            decision += time.perf_counter() - started
         elif online:
-            started = time.perf_counter()
             action = method.act(sensed_pose(env.pose), obs)
-            decision += time.perf_counter() - started
         else:
-            started = time.perf_counter()
+            seen = obs if config.pose_noise == 0 else _observed(obs, sensed_pose(env.pose), env)
             action, _ = method.predict(
-                obs, episode_start=np.array([steps == 0]), deterministic=True
+                seen, episode_start=np.array([track.steps == 0]), deterministic=True
             )
-            decision += time.perf_counter() - started
+        decision += time.perf_counter() - started
         action = int(np.asarray(action))
         obs, step_reward, terminated, truncated, info = env.step(action)
-        reward += step_reward
-        steps += 1
-        turns += action != 0
-        min_clearance = min(min_clearance, info["clearance"])
+        track.add(env, action, step_reward, info["clearance"])
         done = terminated or truncated
         _show(env, on_frame)
+        if not done and track.steps == cap:
+            at_cap = _result(track, "timeout", env, scenario, plan, online, method, decision)
     env.close()
-    trail = env.trail
+    if at_cap is None:
+        result = _result(track, info["outcome"], env, scenario, plan, online, method, decision)
+        return dataclasses.replace(
+            result,
+            extended_success=result.success,
+            extended_steps=result.steps if result.success else None,
+        )
+    reached = info["outcome"] == "goal"
+    return dataclasses.replace(
+        at_cap, extended_success=reached, extended_steps=track.steps if reached else None
+    )
+
+
+def extended_cap(cap: int, multiplier: float) -> int:
+    """The step cap times ``multiplier`` (at least the cap itself)."""
+    return max(cap, math.ceil(cap * multiplier))
+
+
+def _observed(obs: np.ndarray, pose: tuple[float, float, float], env: NavigationEnv) -> np.ndarray:
+    """``obs`` with its pose and goal entries as seen from the (noisy) ``pose``; the rays stay
+    what the sensor measured from the true pose."""
+    seen = obs.copy()
+    scenario = env.scenario
+    pose_features(seen, pose[0], pose[1], pose[2], *scenario.goal, *scenario.arena)
+    return seen
+
+
+class _Track:
+    """What the episode measures step by step, so that its result can be taken at the cap."""
+
+    def __init__(self, start: tuple[float, float, float], turn_angle: float) -> None:
+        self.poses = [start]
+        self.steps = 0
+        self.reward = 0.0
+        self.turns = 0
+        self.turn_angle = turn_angle
+        self.min_clearance = math.inf
+        self.mover_gaps: list[float] = []
+
+    def add(self, env: NavigationEnv, action: int, reward: float, clearance: float) -> None:
+        self.poses.append(env.pose)
+        self.steps += 1
+        self.reward += reward
+        self.turns += action != 0
+        self.min_clearance = min(self.min_clearance, clearance)
+        boxes = env.moving_obstacles
+        if len(boxes):
+            x, y, _ = env.pose
+            gx = np.maximum.reduce([boxes[:, 0] - x, np.zeros(len(boxes)), x - boxes[:, 2]])
+            gy = np.maximum.reduce([boxes[:, 1] - y, np.zeros(len(boxes)), y - boxes[:, 3]])
+            self.mover_gaps.append(float(np.hypot(gx, gy).min()) - env.scenario.robot_radius)
+
+
+def _result(
+    track: _Track,
+    outcome: str,
+    env: NavigationEnv,
+    scenario: Scenario,
+    plan: PlanResult | None,
+    online: bool,
+    method: Any,
+    decision: float,
+) -> EpisodeResult:
+    """The episode's result as it stands after ``track.steps`` steps."""
+    trail = [(x, y) for x, y, _ in track.poses]
+    success = outcome == "goal"
     effort = method.statistics() if online else {}
+    path = _driven(trail, success, scenario)
+    headings = np.asarray([h for _, _, h in track.poses])
+    turned = np.abs((np.diff(headings) + math.pi) % (2 * math.pi) - math.pi)
+    x, y, _ = track.poses[-1]
+    gaps = track.mover_gaps
     return EpisodeResult(
-        _outcome(info["outcome"], plan),
-        path_length=_driven(trail, info["is_success"], scenario),
+        _outcome(outcome, plan),
+        path_length=path,
         planned_length=plan.planned_length if plan else None,
-        steps=steps,
-        reward=reward,
+        steps=track.steps,
+        reward=track.reward,
         nodes_expanded=plan.nodes_expanded if plan else effort.get("nodes_expanded"),
         collision_checks=plan.collision_checks if plan else None,
         planning_time_s=plan.planning_time_s if plan else effort.get("planning_time_s"),
-        decision_time_s=decision / steps,
+        decision_time_s=decision / track.steps,
         replans=effort.get("replans"),
-        min_clearance=min_clearance,
-        total_turning=turns * config.turn_angle,
+        min_clearance=track.min_clearance,
+        total_turning=track.turns * track.turn_angle,
         trail=tuple(trail),
-        final_pose=env.pose,
+        final_pose=track.poses[-1],
         plan_path=plan.path if plan else (),
+        final_distance=0.0 if success else _goal_gap(x, y, scenario),
+        mean_clearance=_mean_clearance(trail, scenario),
+        angle_over_length=float(turned.sum()) / path if path > 0 else None,
+        max_turn=float(turned.max()) if turned.size else 0.0,
+        min_mover_distance=min(gaps) if gaps else None,
+        near_miss_steps=sum(g < scenario.robot_radius for g in gaps) if gaps else None,
     )
+
+
+def _goal_gap(x: float, y: float, scenario: Scenario) -> float:
+    gx, gy = scenario.goal
+    return max(0.0, math.hypot(gx - x, gy - y) - scenario.goal_radius)
+
+
+def _mean_clearance(trail: list[tuple[float, float]], scenario: Scenario) -> float:
+    """The mean exact clearance to the static map (rectangles and walls) of the centres."""
+    boxes = scenario.boxes
+    width, height = scenario.arena
+    radius = scenario.robot_radius
+    total = sum(clearance(x, y, radius, boxes, len(boxes), width, height) for x, y in trail)
+    return total / len(trail)
 
 
 def _outcome(outcome: str, plan: PlanResult | None) -> str:
@@ -162,8 +277,9 @@ def _driven(trail: list[tuple[float, float]], success: bool, scenario: Scenario)
 
 
 def _pose_sensor(scenario: Scenario, config: EnvConfig) -> Callable[[Any], Any]:
-    """What the tracker is told of the pose: the true one, or with ``config.pose_noise`` px of
-    Gaussian noise per axis from the scenario's own stream (the same draws for every planner)."""
+    """What a method is told of the pose each step: the true one, or with ``config.pose_noise``
+    px of Gaussian noise per axis from the scenario's own stream (the same draws for every
+    method, a policy's observation included)."""
     if config.pose_noise == 0:
         return lambda pose: pose
     (stream,) = noise_streams(scenario, 1, tag=POSE_NOISE)

@@ -20,9 +20,9 @@ from filelock import FileLock, Timeout
 from navbench.errors import InputError
 from navbench.evaluation.benchmark import BenchmarkSpec, evaluations, manifest
 from navbench.evaluation.pool import WorkerPool, shared_or_own
-from navbench.evaluation.records import merge_rows, read_rows
+from navbench.evaluation.records import keep_scenario_columns, merge_rows, read_rows
 from navbench.evaluation.runner import Evaluation, evaluate
-from navbench.io import load_episodes, write_atomic
+from navbench.io import load_episodes, mark_stale, write_atomic
 from navbench.schema import BASELINE_COLUMNS, BASELINE_KEY, EPISODE_COLUMNS, EPISODE_KEY
 from navbench.stats import baseline_row
 
@@ -85,14 +85,35 @@ def run_into(
             )
         labels = [run.label(a) for a in run.algorithms]
         summaries = [baseline_row([r for r in rows if r["algorithm"] == label]) for label in labels]
-        merge_rows(out / "episodes.csv", EPISODE_COLUMNS, rows, EPISODE_KEY)
-        merge_rows(summary_path, BASELINE_COLUMNS, summaries, BASELINE_KEY)
+        episodes = out / "episodes.csv"
+        merge_rows(episodes, EPISODE_COLUMNS, rows, EPISODE_KEY, inherit=keep_scenario_columns)
+        rebuild_baselines(episodes, summary_path, own=summary_path == out / "baselines.csv")
+        mark_stale(out / "report.html", episodes)
         resolved = json.dumps(run.resolved(), indent=2) + "\n"
         write_atomic(out / f"run-{run.run_id()}.json", resolved)
         journal.unlink()
     finally:
         live.release()
     return rows, summaries
+
+
+def rebuild_baselines(episodes: Path, summary_path: Path, own: bool) -> None:
+    """Summarise every (run, method) of ``episodes`` anew into ``summary_path``: a run whose
+    rows another run replaced is summarised over the rows it still has. In the folder's own
+    ``baselines.csv`` (``own``), a run with no rows left is removed; a summary file elsewhere
+    may hold other folders' runs, which are kept."""
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for row in load_episodes(str(episodes)):
+        groups.setdefault((str(row["run_id"]), str(row["algorithm"])), []).append(row)
+    summaries = [baseline_row(group) for group in groups.values()]
+    present = set(groups)
+    merge_rows(
+        summary_path,
+        BASELINE_COLUMNS,
+        summaries,
+        BASELINE_KEY,
+        keep=(lambda r: (r["run_id"], r["algorithm"]) in present) if own else None,
+    )
 
 
 def live_lock_path(out: Path, run: Evaluation) -> Path:

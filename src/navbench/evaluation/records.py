@@ -10,7 +10,7 @@ from __future__ import annotations
 import csv
 import io
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +18,7 @@ from filelock import FileLock
 
 from navbench.errors import InputError
 from navbench.io import escape_cell, write_atomic
+from navbench.schema import SCENARIO_COLUMNS
 
 
 def format_value(value: Any) -> str:
@@ -81,28 +82,63 @@ def _checked_rows(
     return rows
 
 
+#: Completes a replacement row from the row it replaces (both as the file's text).
+Inherit = Callable[[dict[str, str], dict[str, str]], dict[str, str]]
+
+
 def merge_rows(
-    path: Path, columns: Sequence[str], new_rows: Iterable[Mapping[str, Any]], key: Sequence[str]
+    path: Path,
+    columns: Sequence[str],
+    new_rows: Iterable[Mapping[str, Any]],
+    key: Sequence[str],
+    inherit: Inherit | None = None,
+    keep: Callable[[dict[str, str]], bool] | None = None,
 ) -> int:
     """Add ``new_rows`` to the file at ``path`` (replacing rows with the same ``key``),
     atomically. Returns the number of rows in the file afterwards.
 
+    ``inherit(new, old)`` completes a replacement from the row it replaces (a replacement never
+    silently makes a row poorer); ``keep(row)`` says which of the other existing rows stay.
     The read, merge and write hold a lock on the file (``.<name>.lock`` beside it), so that two
     commands writing one results folder at once both keep their rows."""
     with FileLock(path.parent / f".{path.name}.lock"):
-        return _merge_rows(path, columns, new_rows, key)
+        return _merge_rows(path, columns, new_rows, key, inherit, keep)
 
 
 def _merge_rows(
-    path: Path, columns: Sequence[str], new_rows: Iterable[Mapping[str, Any]], key: Sequence[str]
+    path: Path,
+    columns: Sequence[str],
+    new_rows: Iterable[Mapping[str, Any]],
+    key: Sequence[str],
+    inherit: Inherit | None,
+    keep: Callable[[dict[str, str]], bool] | None,
 ) -> int:
     existing = read_rows(path, columns)
     formatted = [{c: format_value(row.get(c)) for c in columns} for row in new_rows]
+    if inherit is not None:
+        old = {tuple(r[k] for k in key): r for r in existing}
+        formatted = [
+            inherit(r, old[k]) if (k := tuple(r[c] for c in key)) in old else r for r in formatted
+        ]
     replaced = {tuple(r[k] for k in key) for r in formatted}
     kept = [r for r in existing if tuple(r[k] for k in key) not in replaced]
+    if keep is not None:
+        kept = [r for r in kept if keep(r)]
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
     writer.writeheader()
     writer.writerows(kept + formatted)
     write_atomic(path, buffer.getvalue())
     return len(kept) + len(formatted)
+
+
+def keep_scenario_columns(new: dict[str, str], old: dict[str, str]) -> dict[str, str]:
+    """A replacement episode row keeps the scenario's columns (:data:`SCENARIO_COLUMNS`) that
+    it leaves empty and the old row had, with the steps ratio they give."""
+    out = dict(new)
+    for column in SCENARIO_COLUMNS:
+        if out[column] == "" and old[column] != "":
+            out[column] = old[column]
+    if out["optimal_steps"] and out["success"] == "true" and out["steps_ratio"] == "":
+        out["steps_ratio"] = repr(int(out["steps"]) / int(out["optimal_steps"]))
+    return out

@@ -45,8 +45,8 @@ def replay(
 
 
 def replay_numbered(
-    item: tuple[int, Scenario, tuple[str, ...], MethodOptions],
+    item: tuple[int, Scenario, tuple[str, ...], MethodOptions, EnvConfig],
 ) -> tuple[int, dict[str, EpisodeResult]]:
     """:func:`replay` of one numbered item, for a worker pool that returns them in any order."""
-    number, scenario, algorithms, options = item
-    return number, replay(scenario, algorithms, options)
+    number, scenario, algorithms, options, config = item
+    return number, replay(scenario, algorithms, options, config)

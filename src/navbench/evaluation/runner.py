@@ -16,15 +16,15 @@ from pathlib import Path
 from typing import Any
 
 from navbench import __version__, interrupt
-from navbench.env.config import EnvConfig
+from navbench.env.config import NOISE_FIELDS, EnvConfig
 from navbench.env.dynamics import check_moving_obstacles_fit
-from navbench.errors import InputError
+from navbench.errors import InputError, WorkerCrashedError
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
 from navbench.evaluation.pool import WorkerPool, shared_or_own
 from navbench.hashing import content_hash
 from navbench.knowledge import knowledge_of
-from navbench.planners.lattice import exact_motion, fewest_steps
+from navbench.planners.lattice import exact_motion, fewest_steps, steps_lower_bound
 from navbench.planners.optimal import shortest_path
 from navbench.registry import (
     MethodOptions,
@@ -34,6 +34,7 @@ from navbench.registry import (
     make_method,
 )
 from navbench.scenarios import Scenario, Suite
+from navbench.scenarios.seeds import seed_family
 from navbench.schema import EpisodeRow
 from navbench.validation import check_count
 
@@ -61,9 +62,19 @@ class Evaluation:
     planner_seeds: int = 1
     """Seeds of each sampling planner per scenario (:func:`planner_seed`); other methods run
     once."""
+    cap_multiplier: float = 2.0
+    """An episode still running at the step cap is a timeout; it then drives on to the cap
+    times this, for the rows' ``extended_success`` (slow, or lost?). 1: stop at the cap."""
 
     def __post_init__(self) -> None:
         check_labels(self.algorithms, self.labels)
+        multiplier = self.cap_multiplier
+        if isinstance(multiplier, bool) or not isinstance(multiplier, int | float):
+            raise InputError(f"cap_multiplier must be a number of at least 1, got {multiplier!r}")
+        if not math.isfinite(multiplier) or multiplier < 1 or multiplier > MAX_CAP_MULTIPLIER:
+            raise InputError(
+                f"cap_multiplier must be from 1 to {MAX_CAP_MULTIPLIER}, got {multiplier!r}"
+            )
         check_count("planner_seeds", self.planner_seeds)
         if self.planner_seeds > MAX_PLANNER_SEEDS:
             raise InputError(
@@ -124,11 +135,15 @@ class Evaluation:
             # Labels only when they rename, so that a label equal to the name is no new run.
             **({"labels": list(self.labels)} if self.labels not in (None, self.algorithms) else {}),
             "suite": suite_hash(self.suite),
+            # Rows are keyed by the suite's name too: the same maps under another name are
+            # another run, whose rows and summary stand beside the first's.
+            "suite_name": self.suite.name,
             "seed": self.seed,
             # The content hash leaves seeds out; the planners' seeds shape the rows too.
             "seeds": [self.episode_seed(i) for i in range(len(self.suite))],
             # Only when asked: results folders written without them keep their ids.
             **({"optimal_steps": True} if self.steps_optimum else {}),
+            "cap_multiplier": self.cap_multiplier,
             **({"planner_seeds": self.planner_seeds} if self.planner_seeds > 1 else {}),
         }
         return content_hash(blob, 12)
@@ -147,6 +162,7 @@ class Evaluation:
             "seed": self.seed,
             "budget": self.budget,
             "planner_seeds": self.planner_seeds,
+            "cap_multiplier": self.cap_multiplier,
             "variation": self.variation,
             "env": dataclasses.asdict(self.config),
             "knowledge": {a: knowledge_of(a, self.config, self.options) for a in self.algorithms},
@@ -156,6 +172,8 @@ class Evaluation:
 
 #: The most seeds a sampling planner runs per scenario.
 MAX_PLANNER_SEEDS = 100
+#: The longest extension of the step cap.
+MAX_CAP_MULTIPLIER = 10
 
 
 def planner_seed(seed: int, repeat: int) -> int:
@@ -207,6 +225,7 @@ class _Task:
     steps_optimum: bool
     repeats: tuple[int, ...]
     """Seeds per algorithm (:meth:`Evaluation.repeats`)."""
+    cap_multiplier: float = 1.0
 
 
 def _run_task(
@@ -238,7 +257,37 @@ def _run_one(task: _Task, algorithm: str, repeat: int, feasible: bool) -> Episod
     except Exception as exc:  # a method that cannot be built is an error row
         return EpisodeResult("error", message=f"{type(exc).__name__}: {exc}")
     seed = planner_seed(task.seed, repeat)
-    return run_episode(method, task.scenario, seed, task.config, task.budget)
+    _warm_up(algorithm, method, task, seed)
+    return run_episode(
+        method, task.scenario, seed, task.config, task.budget, cap_multiplier=task.cap_multiplier
+    )
+
+
+#: The methods this process has run once already, with what of the environment chooses which
+#: compiled code runs (a kernel compiles at its first call, whatever the values).
+_WARM: set[tuple[Any, ...]] = set()
+
+
+def _warm_up(algorithm: str, method: Any, task: _Task, seed: int) -> None:
+    """Run ``algorithm`` once, untimed, the first time this process meets it under this
+    environment: Numba compiles a kernel at its first call (seconds, for D* Lite and the
+    lattice), and that compile must not land in the first row's timing columns. The per-
+    scenario caches the run filled are emptied, so that the timed run searches afresh."""
+    config = task.config
+    noisy = any(getattr(config, name) > 0 for name in NOISE_FIELDS)
+    key = (algorithm, task.options, config.map_knowledge, config.moving_obstacles > 0, noisy)
+    if key in _WARM:
+        return
+    _WARM.add(key)
+    try:
+        run_episode(
+            make_method(algorithm, task.options), task.scenario, seed, task.config, task.budget
+        )
+    except WorkerCrashedError:
+        raise
+    except Exception:  # the timed run meets (and records) the same failure
+        pass
+    fewest_steps.cache_clear()
 
 
 def evaluate(
@@ -279,6 +328,7 @@ def evaluate(
             run.config,
             run.steps_optimum,
             counts,
+            run.cap_multiplier,
         )
         for i, s in enumerate(run.suite.scenarios)
     ]
@@ -398,4 +448,31 @@ def _row(
         method=algorithm,
         optimal_steps=fewest,
         steps_ratio=result.steps / fewest if result.success and fewest else None,
+        optimal_steps_lower_bound=(
+            steps_lower_bound(task.scenario, run.config, lower)
+            if optimal is not None and exact_motion(run.config)
+            else None
+        ),
+        seed_family=seed_family(task.seed),
+        final_distance=result.final_distance,
+        extended_success=result.extended_success,
+        extended_steps=result.extended_steps,
+        mean_clearance=result.mean_clearance,
+        angle_over_length=result.angle_over_length,
+        max_turn=result.max_turn,
+        barn_score=barn_score(result, optimal, run.config.forward_step),
+        min_mover_distance=result.min_mover_distance,
+        near_miss_steps=result.near_miss_steps,
     ).to_dict()
+
+
+def barn_score(result: EpisodeResult, optimal: float | None, top_speed: float) -> float | None:
+    """BARN's score (Perille et al. 2020): success x OT / clip(AT, 2 OT, 8 OT), with OT the
+    exact optimum's length over the robot's top speed (px per step) and AT the steps taken;
+    ``None`` without an optimum or when nothing was driven."""
+    if optimal is None or not math.isfinite(optimal) or optimal <= 0 or result.steps is None:
+        return None
+    if not result.success:
+        return 0.0
+    best = optimal / top_speed
+    return best / min(max(result.steps, 2 * best), 8 * best)

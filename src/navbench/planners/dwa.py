@@ -38,8 +38,9 @@ from navbench.scenarios import Scenario
 LOOKAHEAD = 4
 #: Clearance (px) beyond which more room earns nothing.
 CLEARANCE_CAP = 24.0
-#: Weight of the clearance term against progress per step (px per step).
-CLEARANCE_WEIGHT = 0.05
+#: Weight of the clearance term against progress per step (px per step), chosen on development
+#: maps (its tuning card: 0.4 solved 0.80 of them, 0.05 0.73).
+CLEARANCE_WEIGHT = 0.4
 #: Room (px) a trajectory keeps from a ray's hit point beyond the robot's radius.
 MARGIN = 1.0
 #: Grid side (px) of the navigation function.
@@ -49,14 +50,21 @@ FIELD_CELL = 8.0
 class DynamicWindow:
     """The dynamic window approach: ``begin`` a scenario, then ``act`` every step."""
 
-    def __init__(self, name: str = "dwa") -> None:
+    def __init__(
+        self,
+        name: str = "dwa",
+        lookahead: int = LOOKAHEAD,
+        clearance_weight: float = CLEARANCE_WEIGHT,
+    ) -> None:
         self.name = name
+        self.lookahead = int(lookahead)
+        self.clearance_weight = float(clearance_weight)
 
     def options(self) -> dict[str, Any]:
         return {
             "map": "the static map's navigation function (full) or none (sensed)",
-            "lookahead": LOOKAHEAD,
-            "clearance_weight": CLEARANCE_WEIGHT,
+            "lookahead": self.lookahead,
+            "clearance_weight": self.clearance_weight,
         }
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
@@ -111,7 +119,7 @@ class DynamicWindow:
             h = heading + k * cfg.turn_angle
             dx, dy = math.cos(h), math.sin(h)
             room = disc_travel(x, y, dx, dy, radius, obstacles, len(obstacles), width, height)
-            travel = min(LOOKAHEAD * cfg.forward_step, max(room, 0.0))
+            travel = min(self.lookahead * cfg.forward_step, max(room, 0.0))
             self.scored += 1
             if travel < cfg.forward_step:
                 continue  # not even one step: no trajectory this way
@@ -119,7 +127,7 @@ class DynamicWindow:
             steps = abs(int(k)) + math.ceil(travel / cfg.forward_step)
             clear = disc_clearance((ex, ey), self.scenario.robot_radius, obstacles, (width, height))
             score = (here - self._to_goal(ex, ey)) / steps
-            score += CLEARANCE_WEIGHT * min(clear, CLEARANCE_CAP)
+            score += self.clearance_weight * min(clear, CLEARANCE_CAP)
             if score > best + 1e-9:
                 best, best_turn = score, int(k)
         if best == -math.inf:

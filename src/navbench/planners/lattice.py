@@ -21,6 +21,7 @@ where pure pursuit took 19-41 % more, in a few ms each.
 from __future__ import annotations
 
 import functools
+import math
 from typing import Any
 
 import numpy as np
@@ -32,6 +33,7 @@ from navbench.planners.lattice_search import (
     LEFT,
     RESOLUTION,
     LatticePlan,
+    _lower_bound,
     corridor_mask,
     heading_count,
     search,
@@ -120,3 +122,28 @@ class LatticePlanner:
             "replans": 1,
             "planning_time_s": self.plan.seconds,  # the search's own, if it was kept
         }
+
+
+def steps_lower_bound(scenario: Scenario, config: EnvConfig, length_floor: float | None) -> int:
+    """A certified floor under the steps of any way into the goal disc from the scenario's
+    start with the primitives of ``config``: the forward steps to cover ``length_floor`` (a
+    lower bound on the shortest way's length, the exact optimum's) or the straight line to
+    the disc, plus the turns to face it (the heuristic's argument, with the environment's own
+    disc, not the search's safer one). Unlike the lattice's answer, no method can take fewer."""
+    goal = (float(scenario.goal[0]), float(scenario.goal[1]), float(scenario.goal_radius))
+    x, y = scenario.start
+    h = scenario.start_heading
+    around = 0.0 if length_floor is None or not math.isfinite(length_floor) else length_floor
+    return int(
+        _lower_bound(
+            float(x),
+            float(y),
+            math.cos(h),
+            math.sin(h),
+            goal,
+            float(config.forward_step),
+            float(config.turn_angle),
+            0.0,
+            float(around),
+        )
+    )

@@ -21,8 +21,11 @@ whenever D* Lite repairs, its path costs what A*'s from scratch does; what diffe
 and the time.
 
 The path tracker drives the current plan, its collision shield made of the confirmed points
-(never the true map). The robot's own cell counts as free for planning: it cannot be
-inside an obstacle, though its cell centre may lie within a radius of one.
+(never the true map), each grown into a square that keeps ``shield_margin`` px (2) from the
+robot's surface, the margin by which the grid's cells are inflated beyond the radius too: a
+corner can stand between two rays that hit the faces beside it, and the margin covers it.
+The robot's own cell counts as free for planning: it cannot be inside an obstacle, though its
+cell centre may lie within a radius of one.
 """
 
 from __future__ import annotations
@@ -48,6 +51,12 @@ HIT_CELL = 4.0
 #: Hits needed before a square counts as an obstacle: a noisy ray's phantom hit in free space
 #: seldom falls in the same square twice, a real surface is seen again and again.
 CONFIRMATIONS = 2
+#: The default margin (px) that the grid and the shield keep between the robot's surface and
+#: every sensed point, as a navigation stack inflates its costmap: the sensed planners'
+#: collisions were all corners met side-on, standing between two rays that hit the faces beside
+#: them; the margin grows those hits over the corner. Chosen on development maps (its tuning
+#: card, navbench/tuning/).
+SHIELD_MARGIN = 2.0
 
 
 class SensedGrid:
@@ -61,13 +70,20 @@ class SensedGrid:
             block the grid and shield the tracker from the start, and are never cleared.
         clears: Let rays clear what they see through (moving obstacles leave the squares they
             were seen in): a square a ray passes through loses one of its hits.
+        margin: px kept between the robot's surface and a hit, beyond its radius.
     """
 
     def __init__(
-        self, scenario: Scenario, resolution: float, prior: bool = False, clears: bool = False
+        self,
+        scenario: Scenario,
+        resolution: float,
+        prior: bool = False,
+        clears: bool = False,
+        margin: float = 0.0,
     ) -> None:
         self.resolution = resolution
-        self.radius = scenario.robot_radius
+        # Hits block the cells within the robot's radius and the margin of them.
+        self.radius = scenario.robot_radius + margin
         self.clears = clears
         width, height = scenario.arena
         self.cols = math.ceil(width / resolution)
@@ -223,16 +239,24 @@ def _cover_cells(xs, ys, px, py, radius, sign, cover, blocked, base, flipped):
 class SensedPlanner:
     """A planner on the sensed grid; ``incremental`` chooses D* Lite over A* from scratch."""
 
-    def __init__(self, name: str, incremental: bool, resolution: float = 12.0) -> None:
+    def __init__(
+        self,
+        name: str,
+        incremental: bool,
+        resolution: float = 12.0,
+        margin: float = SHIELD_MARGIN,
+    ) -> None:
         self.name = name
         self.incremental = incremental
         self.resolution = float(resolution)
+        self.margin = float(margin)
 
     def options(self) -> dict[str, Any]:
         return {
             "map": "sensed by its own rays",
             "replanning": "D* Lite, incremental" if self.incremental else "A* from scratch",
             "resolution": self.resolution,
+            "shield_margin": self.margin,
         }
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
@@ -245,6 +269,7 @@ class SensedPlanner:
             self.resolution,
             prior=config.map_knowledge == "full",
             clears=config.moving_obstacles > 0,
+            margin=self.margin,
         )
         self.goal = self.grid.cell(*scenario.goal)
         self.start = self.grid.cell(*scenario.start)
@@ -294,8 +319,17 @@ class SensedPlanner:
         inside = (
             np.hypot(shield[:, 0] - pose[0], shield[:, 1] - pose[1]) < self.scenario.robot_radius
         )
-        inside &= (shield[:, 0] == shield[:, 2]) & (shield[:, 1] == shield[:, 3])
-        self.tracker.shield(shield[~inside])
+        points = (shield[:, 0] == shield[:, 2]) & (shield[:, 1] == shield[:, 3])
+        shield = shield[~(inside & points)]
+        # Each point grows into a square of the margin's half-side, kept that far from the
+        # robot's surface (a point within the margin of the disc already stays a point).
+        margin = self.margin
+        grow = points[~(inside & points)] & (
+            np.hypot(shield[:, 0] - pose[0], shield[:, 1] - pose[1])
+            > self.scenario.robot_radius + margin * math.sqrt(2)
+        )
+        shield[grow] += np.array([-margin, -margin, margin, margin])
+        self.tracker.shield(shield)
         return self.tracker.act(pose)
 
     def _replan(self, changed: np.ndarray) -> None:

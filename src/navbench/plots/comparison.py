@@ -41,7 +41,9 @@ def comparison_figure(rows: Sequence[Mapping[str, Any]], title: str) -> tuple[Fi
     methods = list(dict.fromkeys(r["algorithm"] for r in rows))
     by_method = {m: [r for r in rows if r["algorithm"] == m] for m in methods}
     summaries = {m: summarise_method(by_method[m]) for m in methods}
-    fig = Figure(figsize=(4.2 * 3, 3.6 * 2), layout="constrained")
+    # Wider with more methods, so that six two-line tick labels stay apart.
+    width = max(4.2, 0.75 * len(methods) + 0.9)
+    fig = Figure(figsize=(width * 3, 3.8 * 2), layout="constrained")
     axes = fig.subplots(2, 3)
     panels = list(PANELS)
     if any(r.get("steps_ratio") is not None for r in rows):
@@ -50,14 +52,15 @@ def comparison_figure(rows: Sequence[Mapping[str, Any]], title: str) -> tuple[Fi
         marks = [_estimate(key, by_method[m], summaries[m]) for m in methods]
         for i, (m, (est, hatched)) in enumerate(zip(methods, marks)):
             _mark(ax, i, est, key, method_colour(m), hatched)
-        ax.set_title(name)
-        ax.set_ylabel(unit)
+        ax.set_title(name, fontsize=10)
+        ax.set_ylabel(unit, fontsize=8)
         ax.set_xticks(
             range(len(methods)),
             [_label(m, by_method[m]) for m in methods],
             rotation=30,
             ha="right",
             rotation_mode="anchor",
+            fontsize=8,
         )
         _limits(ax, key, [est for est, _ in marks if est.value is not None])
     fig.suptitle(title)

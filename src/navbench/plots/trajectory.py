@@ -79,7 +79,8 @@ def trajectory_figure(
     for ax, scenario, scenario_runs in zip(axes, scenarios, runs):
         draw_map(ax, scenario)
         draw_runs(ax, scenario_runs)
-        ax.legend(loc="lower left", fontsize=7, framealpha=0.8)
+        # Below the map, never over it.
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.04), ncol=3, fontsize=7)
     for ax in axes[n:]:
         ax.set_axis_off()
     if title:

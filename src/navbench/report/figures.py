@@ -25,6 +25,8 @@ from navbench.report.html import (
     png_data_uri,
     provenance,
 )
+from navbench.report.pairs import Margins, condition_of
+from navbench.report.text import condition_title
 from navbench.scenarios import Scenario
 
 
@@ -43,13 +45,14 @@ def comparison_figures(
     for difficulty, variation in dict.fromkeys(_condition(r) for r in rows):
         subset = [r for r in rows if _condition(r) == (difficulty, variation)]
         label = difficulty if variation == "default" else f"{difficulty}, {variation}"
-        fig, _ = comparison_figure(subset, f"navbench comparison — {label}")
+        title = condition_title(f"{difficulty} / {variation}")
+        fig, _ = comparison_figure(subset, title[:1].upper() + title[1:])
         # Drawn once, for the file and the page alike: a draw is most of a figure's cost.
         png = figure_png(fig, FIGURE_DPI)
         if folder is not None:
             name = safe_file_name(label.replace(", ", "_").replace(" ", "-"))
             write_atomic(inside(folder, f"comparison_{name}.png"), png)
-        figures[f"Comparison of methods, {label}"] = png_data_uri(png)
+        figures[f"Comparison of methods: {title}"] = png_data_uri(png)
     return figures
 
 
@@ -134,34 +137,80 @@ def failure_gallery(
     options: MethodOptions,
     limit: int,
     pool: WorkerPool | None = None,
+    runs: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> list[tuple[str, str]]:
-    """``(caption, picture)`` of up to ``limit`` failed episodes, every method re-run on each
-    scenario (the runs are deterministic, so the pictures show what the rows record); the
-    re-runs go to ``pool``'s workers when given."""
+    """``(caption, picture)`` of up to ``limit`` failed episodes: one of each (condition,
+    method, cause), taken in turn from every condition so that each is shown, and each drawn
+    with only the methods that ran that scenario under that variation, re-run (the runs are
+    deterministic, so the pictures show what the rows record) in that run's environment
+    (``runs``: the folder's run configurations); the re-runs go to ``pool``'s workers."""
     from navbench.evaluation.replay import replay_numbered, scenario_of_row
     from navbench.plots.trajectory import trajectory_figure
 
-    # Re-runs use the default environment and the report's options, so only rows of the
-    # default variation, of methods under their own names, are drawn (a labelled method may
-    # have had options of its own).
-    own = [r for r in rows if r["algorithm"] == (r.get("method") or r["algorithm"])]
-    methods = tuple(dict.fromkeys(r["algorithm"] for r in own))
-    failed = [r for r in own if not r["success"] and r.get("variation", "default") == "default"]
-    drawn = []
-    for row in failed[:limit]:
+    runs = runs or {}
+    picked = _one_of_each_cause(rows, limit)
+    items, drawn = [], []
+    for row in picked:
         try:
-            drawn.append((row, scenario_of_row(row, suite)))
+            scenario = scenario_of_row(row, suite)
+            config = _run_config(runs.get(str(row["run_id"])))
         except InputError:
-            continue  # a scenario that cannot be recovered is left out of the gallery
-    items = [(i, scenario, methods, options) for i, (_, scenario) in enumerate(drawn)]
+            continue  # a scenario or environment that cannot be recovered is left out
+        methods = _methods_on(rows, row)
+        items.append((len(items), scenario, methods, options, config))
+        drawn.append((row, scenario))
     with shared_or_own(pool, 1) as running:  # without a pool, one worker: this process
         replays = dict(running.map_unordered(replay_numbered, items))
     gallery = []
     for i, (row, scenario) in enumerate(drawn):
         fig, _ = trajectory_figure([scenario], [replays[i]])
-        caption = f"{row['algorithm']}: {row['outcome']} on {scenario.id}"
+        condition = condition_title(condition_of(row))
+        cause = str(row["outcome"]).replace("_", " ")
+        caption = f"{condition}: {row['algorithm']}, {cause} on {scenario.id}"
         gallery.append((caption, figure_data_uri(fig)))
     return gallery
+
+
+def _one_of_each_cause(rows: Sequence[Mapping[str, Any]], limit: int) -> list[Mapping[str, Any]]:
+    """The first failed row of each (condition, method, outcome), condition by condition in
+    turn until ``limit``. Only methods under their own names are re-run (a labelled method may
+    have had options of its own)."""
+    groups: dict[str, dict[tuple[str, str], Mapping[str, Any]]] = {}
+    for r in rows:
+        if r["success"] or r["algorithm"] != (r.get("method") or r["algorithm"]):
+            continue
+        causes = groups.setdefault(condition_of(r), {})
+        causes.setdefault((str(r["algorithm"]), str(r["outcome"])), r)
+    queues = [list(causes.values()) for causes in groups.values()]
+    picked: list[Mapping[str, Any]] = []
+    while len(picked) < limit and any(queues):
+        for queue in queues:
+            if queue and len(picked) < limit:
+                picked.append(queue.pop(0))
+    return picked
+
+
+def _methods_on(rows: Sequence[Mapping[str, Any]], row: Mapping[str, Any]) -> tuple[str, ...]:
+    """The methods (under their own names) that ran ``row``'s scenario under its variation."""
+    same = (row.get("suite"), row["scenario_hash"], row.get("variation"), row["difficulty"])
+    return tuple(
+        dict.fromkeys(
+            str(r["algorithm"])
+            for r in rows
+            if (r.get("suite"), r["scenario_hash"], r.get("variation"), r["difficulty"]) == same
+            and r["algorithm"] == (r.get("method") or r["algorithm"])
+        )
+    )
+
+
+def _run_config(run: Mapping[str, Any] | None) -> Any:
+    """The environment a run was evaluated in (the defaults when its file is not there)."""
+    from navbench.env.config import EnvConfig
+    from navbench.validation import from_mapping
+
+    if run is None or not isinstance(run.get("env"), Mapping):
+        return EnvConfig()
+    return from_mapping(EnvConfig, run["env"], f"run {run.get('run_id')}'s env")
 
 
 def write_report(
@@ -174,15 +223,23 @@ def write_report(
     figures_folder: Path | None = None,
     title: str = "navbench report",
     pool: WorkerPool | None = None,
+    margins: Margins | None = None,
 ) -> int:
     """Write the report of ``rows`` (read from ``episodes``) to ``output``, the comparison
     charts also into ``figures_folder`` when given; returns the number of failures drawn.
     The failure gallery's re-runs go to ``pool``'s workers when given."""
     figures = comparison_figures(rows, figures_folder)
-    gallery = failure_gallery(rows, suite, options, max_failures, pool)
+    runs = run_configurations(episodes.parent)
+    gallery = failure_gallery(rows, suite, options, max_failures, pool, runs)
     robustness = robustness_figures(rows, episodes)
     page = build_report(
-        rows, figures, gallery, provenance(episodes), title=title, robustness=robustness
+        rows,
+        figures,
+        gallery,
+        provenance(episodes),
+        title=title,
+        robustness=robustness,
+        margins=margins,
     )
     write_atomic(output, page)
     return len(gallery)

@@ -17,12 +17,14 @@ from pathlib import Path
 from typing import Any
 
 from navbench.model_cards import card_of, model_file, training_privileges
+from navbench.plots.wins import wins_figure
 from navbench.provenance import machine
 from navbench.report.pairs import HEADER as PAIRS_HEADER
 from navbench.report.pairs import Margins, pair_rows, pairwise
 from navbench.report.summary import COLUMNS, summary_rows
 from navbench.report.wins import HEADER as WINS_HEADER
 from navbench.report.wins import sentences, where_each_wins, wins_rows
+from navbench.tuning_cards import card_summary, tuning_card
 
 EPISODE_TABLE_COLUMNS = (
     "algorithm",
@@ -163,6 +165,8 @@ def build_report(
 ) -> str:
     """The report page. ``figures`` maps captions to data URIs; ``gallery`` holds
     ``(caption, data URI)`` of failed episodes."""
+    margins = margins or Margins()
+    provenance = {**provenance, "tuning_cards": tuning_cards(rows)}
     pairs = pairwise(rows, margins)
     standings = where_each_wins(rows, margins)
     parts = [
@@ -172,9 +176,14 @@ def build_report(
         "<p>Means and medians are over <em>successful</em> episodes, with percentile bootstrap "
         "95 % intervals; success rates carry Wilson 95 % intervals; paired differences are "
         "taken over the scenarios both methods solved. n/a marks what does not apply.</p>",
+        *_family_warning(rows),
         "<h2>Who wins where</h2>",
+        f'<img src="{figure_data_uri(wins_figure(standings))}" alt="success per condition and '
+        'method, the best set filled">',
         "<ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in sentences(standings).values()),
         "</ul>",
+        f"<p>Equivalence margins (TOST): success {margins.success:g}, SPL {margins.spl:g}. "
+        "Timeouts: success at twice the step cap is in the summary.</p>",
         f"<p>{html.escape(WINS_METHOD)}</p>",
         _table(WINS_HEADER, wins_rows(standings)),
         "<h2>Summary</h2>",
@@ -218,6 +227,33 @@ def build_report(
     parts.append(f"<pre>{html.escape(json.dumps(provenance, indent=2, default=str))}</pre>")
     parts.append(f"<script>{SCRIPT}</script></body></html>")
     return "\n".join(parts)
+
+
+def tuning_cards(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The tuning card of every classical method the rows ran, as the provenance shows it
+    (learned methods' model cards are under ``policy_training``)."""
+    out: dict[str, Any] = {}
+    for method in dict.fromkeys(str(r.get("method") or r["algorithm"]) for r in rows):
+        card = tuning_card(method)
+        if card is not None:
+            out[method] = card_summary(card)
+    return out
+
+
+def _family_warning(rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    """A warning above everything when rows come from development or training maps."""
+    from collections import Counter
+
+    counts = Counter(str(r.get("seed_family") or "test") for r in rows)
+    flagged = [f"{counts[f]} on {f} maps" for f in ("development", "training") if counts[f]]
+    if not flagged:
+        return []
+    return [
+        '<p style="background:#fff3cd;border:1px solid #d39e00;padding:.5rem"><strong>Not '
+        f"test results:</strong> of {len(rows)} rows, {html.escape(' and '.join(flagged))} "
+        "(seed families: navbench.scenarios.seeds). Tune on development maps; report test "
+        "maps, once.</p>"
+    ]
 
 
 def provenance(episodes_path: Path) -> dict[str, Any]:

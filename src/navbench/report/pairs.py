@@ -8,7 +8,8 @@ one episode per scenario):
   against the success margin;
 - SPL: the Hodges-Lehmann shift with its interval, Wilcoxon's signed-rank test, and TOST against
   the SPL margin. Per-episode SPL counts a failure as 0, so it mixes success and path;
-- path length and steps, on the episodes *both* solved: Hodges-Lehmann and Wilcoxon.
+- path length, steps, mean clearance and turning per px, on the episodes *both* solved:
+  Hodges-Lehmann and Wilcoxon.
 
 The family of Holm's correction is every pair of every condition of the table, separately for
 each metric and for the equivalence tests; each difference also says the smallest difference its
@@ -28,9 +29,16 @@ from navbench.stats import holm, spl_terms
 from navbench.stats.differences import Difference, shift_difference, success_difference
 from navbench.stats.intervals import CONFIDENCE
 
+#: The metrics compared on the episodes both solved, with the unit the table gives them.
+JOINT_METRICS = {
+    "path_length": ("path px", "+.1f"),
+    "steps": ("steps", "+.1f"),
+    "mean_clearance": ("mean clearance px", "+.1f"),
+    "angle_over_length": ("turning rad/px", "+.4f"),
+}
 #: The metrics compared, in the table's order. Success and SPL over every paired episode;
-#: path length and steps over the episodes both solved.
-METRICS = ("success", "spl", "path_length", "steps")
+#: the others over the episodes both solved.
+METRICS = ("success", "spl", *JOINT_METRICS)
 #: Adjusted p-values under this are differences.
 ALPHA = 1 - CONFIDENCE
 
@@ -51,7 +59,7 @@ class Margins:
                 )
 
 
-Episodes = dict[tuple[str, int], Mapping[str, Any]]
+Episodes = dict[tuple[str, str, int], Mapping[str, Any]]
 
 
 def condition_of(row: Mapping[str, Any]) -> str:
@@ -64,7 +72,8 @@ def episodes_by_condition(rows: Sequence[Mapping[str, Any]]) -> dict[str, dict[s
     groups: dict[str, dict[str, Episodes]] = {}
     for r in rows:
         methods = groups.setdefault(condition_of(r), {})
-        methods.setdefault(r["algorithm"], {})[(str(r["scenario_hash"]), int(r["seed"]))] = r
+        episode = (str(r.get("suite") or ""), str(r["scenario_hash"]), int(r["seed"]))
+        methods.setdefault(r["algorithm"], {})[episode] = r
     return groups
 
 
@@ -132,7 +141,7 @@ def _pair(
         [x[0] - y[0] for x, y in spl_pairs if x and y], margins.spl, family=family
     )
     both = [k for k in common if ours[k]["success"] and theirs[k]["success"]]
-    for metric in ("path_length", "steps"):
+    for metric in JOINT_METRICS:
         diffs = [
             float(ours[k][metric]) - float(theirs[k][metric])
             for k in both
@@ -157,10 +166,11 @@ HEADER = (
     "Wilcoxon p (Holm)",
     "TOST p (Holm)",
     "both solved",
-    "path px A - B, HL [95 % CI]",
-    "Wilcoxon p (Holm)",
-    "steps A - B, HL [95 % CI]",
-    "Wilcoxon p (Holm)",
+    *(
+        cell
+        for name, _ in JOINT_METRICS.values()
+        for cell in (f"{name} A - B, HL [95 % CI]", "Wilcoxon p (Holm)")
+    ),
 )
 
 
@@ -183,8 +193,8 @@ def pair_rows(pairs: Sequence[Pair]) -> list[list[str]]:
             p_text(spl.tost_p),
             str(p.solved),
         ]
-        for metric in ("path_length", "steps"):
+        for metric, (_, form) in JOINT_METRICS.items():
             d = p.differences[metric]
-            row += [interval_text(d.estimate, "+.1f"), p_text(d.p)]
+            row += [interval_text(d.estimate, form), p_text(d.p)]
         out.append(row)
     return out

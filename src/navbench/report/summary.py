@@ -36,6 +36,12 @@ COLUMNS = (
     "SPL",
     "failures",
     "planner seeds: sd success / sd px",
+    "success at 2x the cap",
+    "mean clearance px (solved)",
+    "turning rad/px (solved)",
+    "BARN score",
+    "min px to a mover",
+    "near-miss steps",
 )
 
 
@@ -83,6 +89,12 @@ def summary_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
                 "n/a" if s["spl"] is None else f"{s['spl']:.3f}",
                 failures,
                 _spread(seed_spread(subset)),
+                fmt(s["extended_success"], 2),
+                fmt(s["mean_clearance_mean"], 1),
+                fmt(s["angle_over_length_mean"], 4),
+                fmt(s["barn_score_mean"], 3),
+                fmt(s["min_mover_distance_mean"], 1),
+                fmt(s["near_miss_steps_mean"], 1),
             ]
         )
     return table

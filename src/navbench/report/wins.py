@@ -34,6 +34,7 @@ from navbench.report.pairs import (
     pairwise,
 )
 from navbench.report.text import condition_title, interval_text, p_text
+from navbench.schema import short_knowledge
 from navbench.stats import Estimate, bootstrap, spl_terms, success_rate
 from navbench.stats.summaries import scenario_clusters
 
@@ -249,7 +250,7 @@ def wins_rows(standings: Sequence[Standing]) -> list[list[str]]:
             [
                 condition_title(s.condition),
                 s.method,
-                s.knowledge,
+                short_knowledge(s.knowledge),
                 str(s.episodes),
                 interval_text(s.success),
                 interval_text(s.spl),

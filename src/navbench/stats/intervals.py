@@ -24,7 +24,13 @@ METRICS = (
     "steps",
     "steps_ratio",
     "planning_time_s",
+    "mean_clearance",
+    "angle_over_length",
+    "max_turn",
 )
+#: Metrics summarised over every episode that has them: BARN's score counts a failure as 0;
+#: the moving obstacles' are there only where obstacles moved.
+ALL_EPISODE_METRICS = ("barn_score", "min_mover_distance", "near_miss_steps")
 
 
 @dataclass(frozen=True)

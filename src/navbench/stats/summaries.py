@@ -12,7 +12,7 @@ from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-from navbench.stats.intervals import METRICS, bootstrap, spl, success_rate
+from navbench.stats.intervals import ALL_EPISODE_METRICS, METRICS, bootstrap, spl, success_rate
 
 
 def failure_breakdown(rows: Sequence[Mapping[str, Any]]) -> dict[str, int]:
@@ -33,10 +33,16 @@ def summarise_method(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "spl": spl(rows),
         "failures": failure_breakdown(rows),
     }
+    extended = [
+        r["success"] if r.get("extended_success") is None else r["extended_success"] for r in rows
+    ]
+    summary["extended_success"] = success_rate(extended, clusters=clusters)
     for metric in METRICS:
         values = [r.get(metric) for r in solved]
         summary[f"{metric}_mean"] = bootstrap(values, "mean", clusters=solved_clusters)
         summary[f"{metric}_median"] = bootstrap(values, "median", clusters=solved_clusters)
+    for metric in ALL_EPISODE_METRICS:
+        summary[f"{metric}_mean"] = bootstrap([r.get(metric) for r in rows], clusters=clusters)
     return summary
 
 
