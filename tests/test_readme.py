@@ -40,10 +40,13 @@ def test_the_readme_tables_are_the_shipped_results():
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     from navbench.io import load_episodes
 
-    rows = load_episodes(str(tables.RESULTS / "episodes.csv"))
+    rows = load_episodes(str(tables.RESULTS / "episodes.csv.gz"))
     assert tables.render(readme, rows) == readme
-    altered = readme.replace("| rrtstar | 1.00 [0.96, 1.00] |", "| rrtstar | 0.99 [0.96, 1.00] |")
+    altered = readme.replace("| rrtstar | 1.00 [0.99, 1.00] |", "| rrtstar | 0.99 [0.99, 1.00] |")
     assert altered != readme and tables.render(altered, rows) == readme
+    # Only test maps: a row of a development map stops the script.
+    with pytest.raises(SystemExit, match="development"):
+        tables.test_rows([*rows[:3], dict(rows[0], seed_family="development")])
 
 
 def test_readme_opens_with_an_install_and_run_and_an_install_and_test_command():

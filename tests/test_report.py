@@ -289,3 +289,37 @@ def test_a_terminal_gets_tables_that_fit_its_width(results, capsys, monkeypatch)
     assert "given" not in text  # the long declaration is left to the files
     markdown = main(["summary", "--episodes", str(out / "episodes.csv"), "--format", "markdown"])
     assert markdown == 0 and capsys.readouterr().out.startswith("| method | given |")
+
+
+def test_the_gallery_takes_one_failure_of_each_cause_from_every_condition_in_turn():
+    from navbench.report.figures import _methods_on, _one_of_each_cause
+
+    def row(method, scenario, outcome, variation="default"):
+        return {
+            "algorithm": method,
+            "method": method,
+            "difficulty": "hard-random" if variation != "default" else "hard",
+            "variation": variation,
+            "suite": "s",
+            "scenario_hash": scenario,
+            "success": outcome == "goal",
+            "outcome": outcome,
+        }
+
+    rows = [
+        row("astar", "m1", "collision"),
+        row("astar", "m2", "collision"),  # the same cause again: not drawn twice
+        row("rrt", "m1", "budget"),
+        row("dwa", "m3", "timeout", "random-moving"),
+        row("astar", "m3", "goal", "random-moving"),
+        row("ppo", "m3", "collision", "random-moving"),
+        row("ppo", "m1", "goal"),  # ppo ran m1 in the default condition only
+    ]
+    picked = _one_of_each_cause(rows, 3)
+    assert [(r["algorithm"], r["outcome"]) for r in picked] == [
+        ("astar", "collision"),
+        ("dwa", "timeout"),
+        ("rrt", "budget"),
+    ]
+    assert _methods_on(rows, picked[1]) == ("dwa", "astar", "ppo")
+    assert _methods_on(rows, picked[0]) == ("astar", "rrt", "ppo")

@@ -106,6 +106,7 @@ WINS_SHOWN = (
     ("success (95 % CI)", "success"),
     ("SPL (95 % CI)", "SPL"),
     ("in the best set", "best set"),
+    ("smallest detectable success difference", "detectable"),
     ("verdict", "against the leader (paired, Holm)"),
 )
 

@@ -129,7 +129,8 @@ def steps_lower_bound(scenario: Scenario, config: EnvConfig, length_floor: float
     start with the primitives of ``config``: the forward steps to cover ``length_floor`` (a
     lower bound on the shortest way's length, the exact optimum's) or the straight line to
     the disc, plus the turns to face it (the heuristic's argument, with the environment's own
-    disc, not the search's safer one). Unlike the lattice's answer, no method can take fewer."""
+    disc, not the search's safer one). No way into the disc is shorter; the lattice's own answer
+    is only the fewest its search found."""
     goal = (float(scenario.goal[0]), float(scenario.goal[1]), float(scenario.goal_radius))
     x, y = scenario.start
     h = scenario.start_heading

@@ -31,7 +31,11 @@ PANELS = (
     ("SPL", "success weighted by path length (95 % CI)", "spl"),
 )
 #: The steps panel where the rows know the fewest steps.
-STEPS_RATIO_PANEL = ("Steps ratio (solved)", "steps / fewest (lattice), mean (95 % CI)", "steps")
+STEPS_RATIO_PANEL = (
+    "Steps ratio (solved)",
+    "steps / fewest found (lattice), mean (95 % CI)",
+    "steps",
+)
 RATIOS = ("ratio", "steps")
 
 

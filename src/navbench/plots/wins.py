@@ -8,6 +8,7 @@ others, with the Wilson 95 % interval as a whisker and the episodes as n.
 
 from __future__ import annotations
 
+import math
 import textwrap
 from collections.abc import Sequence
 from typing import Any
@@ -24,6 +25,10 @@ def wins_figure(standings: Sequence[Any]) -> Figure:
     for s in standings:
         conditions.setdefault(s.condition, []).append(s)
     tallest = max(len(group) for group in conditions.values())
+    # One axis for every panel, from a tenth below the lowest interval: differences near 1
+    # stay visible, and the axis says where it starts.
+    lows = [s.success.low for s in standings if s.success.low is not None]
+    left = max(0.0, math.floor((min(lows, default=0.0) - 0.05) * 10) / 10)
     columns = len(conditions)
     fig = Figure(figsize=(max(6.0, 3.1 * columns), 1.5 + 0.42 * tallest), layout="constrained")
     axes = fig.subplots(1, columns, squeeze=False, sharex=True)[0]
@@ -37,7 +42,7 @@ def wins_figure(standings: Sequence[Any]) -> Figure:
             fontsize=8,
         )
         ax.set_ylim(-0.6, tallest - 0.4)
-        ax.set_xlim(0.0, 1.05)
+        ax.set_xlim(left, 1.02)
         ax.grid(axis="x", alpha=0.3)
         n = max(s.episodes for s in group)
         ax.set_title(

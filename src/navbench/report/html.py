@@ -83,6 +83,9 @@ img { max-width: 100%; border: 1px solid #dde; margin: .4rem 0; }
 .gallery figure { margin: 0; } figcaption { font-size: 12px; color: #555; }
 code, pre { background: #f4f5f8; padding: 1px 4px; } pre { padding: .6rem; overflow: auto; }
 .scroll { max-height: 520px; overflow: auto; }
+.first { display: flex; flex-wrap: wrap; gap: 1rem; align-items: flex-start; }
+.first .picture { flex: 3 1 560px; } .first .words { flex: 2 1 320px; }
+.first h2 { margin-top: 0; }
 """
 
 SCRIPT = """
@@ -173,17 +176,16 @@ def build_report(
         '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">',
         f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>",
         f"<h1>{html.escape(title)}</h1>",
-        "<p>Means and medians are over <em>successful</em> episodes, with percentile bootstrap "
-        "95 % intervals; success rates carry Wilson 95 % intervals; paired differences are "
-        "taken over the scenarios both methods solved. n/a marks what does not apply.</p>",
         *_family_warning(rows),
-        "<h2>Who wins where</h2>",
+        '<div class="first"><div class="picture">',
         f'<img src="{figure_data_uri(wins_figure(standings))}" alt="success per condition and '
-        'method, the best set filled">',
-        "<ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in sentences(standings).values()),
-        "</ul>",
+        'method, the best set filled"></div><div class="words"><h2>Who wins where</h2><ul>',
+        "".join(f"<li>{html.escape(t)}</li>" for t in sentences(standings).values()),
+        "</ul></div></div>",
         f"<p>Equivalence margins (TOST): success {margins.success:g}, SPL {margins.spl:g}. "
-        "Timeouts: success at twice the step cap is in the summary.</p>",
+        "Timeouts: success at twice the step cap is in the summary. Means and medians are over "
+        "<em>successful</em> episodes, with percentile bootstrap 95 % intervals; success rates "
+        "carry Wilson 95 % intervals. n/a marks what does not apply.</p>",
         f"<p>{html.escape(WINS_METHOD)}</p>",
         _table(WINS_HEADER, wins_rows(standings)),
         "<h2>Summary</h2>",

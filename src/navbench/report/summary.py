@@ -42,6 +42,7 @@ COLUMNS = (
     "BARN score",
     "min px to a mover",
     "near-miss steps",
+    "fewest steps found - certified floor",
 )
 
 
@@ -95,9 +96,23 @@ def summary_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
                 fmt(s["barn_score_mean"], 3),
                 fmt(s["min_mover_distance_mean"], 1),
                 fmt(s["near_miss_steps_mean"], 1),
+                _floor_gap(subset),
             ]
         )
     return table
+
+
+def _floor_gap(rows: Sequence[Mapping[str, Any]]) -> str:
+    """How far the lattice's fewest steps found may be from the true fewest: the mean and the
+    largest of ``optimal_steps - optimal_steps_lower_bound`` over the scenarios that have both."""
+    gaps = {
+        r.get("scenario_hash"): r["optimal_steps"] - r["optimal_steps_lower_bound"]
+        for r in rows
+        if r.get("optimal_steps") is not None and r.get("optimal_steps_lower_bound") is not None
+    }
+    if not gaps:
+        return "n/a"
+    return f"{sum(gaps.values()) / len(gaps):.1f} (at most {max(gaps.values()):g})"
 
 
 def _spread(spread: Mapping[str, Any]) -> str:

@@ -4,9 +4,10 @@ sentence a reader can quote.
 A *condition* is the rows of one profile under one environment variation (``hard / default``
 is the thesis comparison; ``hard-random / random-moving`` is random tasks among moving
 obstacles). Every pair of its methods is compared on the same episodes
-(:mod:`navbench.report.pairs`). Method X *beats* Y when X's success is significantly higher,
-or when their success is not significantly different and X's SPL is significantly higher
-(Holm-adjusted p under 0.05, the direction from each test's own statistic).
+(:mod:`navbench.report.pairs`). Method X *beats* Y when X's success is significantly higher
+(Holm-adjusted p under 0.05, the direction from the test's own statistic); and, among the
+methods no other beats on success, when X's SPL is significantly higher. In two stages, so that
+a method that loses on success cannot knock out, on SPL alone, one that does not.
 
 The *best set* of a condition is every method no other method beats. It is read off the whole
 family of pairwise tests, Holm-corrected together; no single best is picked from the data first
@@ -62,14 +63,6 @@ class Versus:
         """+1 when this method is significantly higher, -1 lower, 0 neither."""
         return self.sign * self.pair.significant(metric)
 
-    def beats(self) -> bool:
-        success = self.significant("success")
-        return success > 0 or (success == 0 and self.significant("spl") > 0)
-
-    def beaten(self) -> bool:
-        success = self.significant("success")
-        return success < 0 or (success == 0 and self.significant("spl") < 0)
-
 
 @dataclass(frozen=True)
 class Standing:
@@ -99,7 +92,7 @@ class Standing:
             return "best, " + _relation(v, ref)
         if v.significant("success") < 0:
             return f"below {ref} in success, {interval_text(v.difference('success'), '+.2f')}"
-        if v.beaten():
+        if ref in self.beaten_by:
             return f"below {ref} in SPL, {interval_text(v.difference('spl'), '+.3f')}"
         return f"beaten by {', '.join(self.beaten_by)}; against {ref}: " + _relation(v, ref)
 
@@ -126,10 +119,8 @@ def where_each_wins(
     for condition, methods in episodes_by_condition(rows).items():
         versus = _versus(condition, pairs)
         estimates = {m: _estimates(eps) for m, eps in methods.items()}
-        beaten_by = {
-            m: tuple(o for o, v in versus.get(m, {}).items() if v.beaten()) for m in methods
-        }
-        best = [m for m in methods if not beaten_by[m]] or list(methods)
+        beaten_by = _beaten_by(methods, versus.get)
+        best = [m for m in methods if not beaten_by[m]]
         leader = max(best, key=lambda m: tuple(_value(e) for e in estimates[m]))
         for method, episodes in methods.items():
             out.append(
@@ -146,6 +137,25 @@ def where_each_wins(
                 )
             )
     return out
+
+
+def _beaten_by(methods: Sequence[str], versus: Any) -> dict[str, tuple[str, ...]]:
+    """Who beats each method: first on success; then, among the methods no one beats on success
+    (whose success no other method's is significantly above), on SPL. In two stages, since a
+    method that loses on success cannot knock out, on SPL, one that does not."""
+    on_success = {
+        m: tuple(o for o, v in (versus(m) or {}).items() if v.significant("success") < 0)
+        for m in methods
+    }
+    # The highest success is never significantly below another's, so this is never empty.
+    first = [m for m in methods if not on_success[m]]
+    on_spl = {
+        m: tuple(o for o in first if o != m and (versus(m) or {})[o].significant("spl") < 0)
+        for m in first
+    }
+    if all(on_spl[m] for m in first):  # a cycle of SPL wins: the success stage decides
+        on_spl = {m: () for m in first}
+    return {m: on_success[m] + on_spl.get(m, ()) for m in methods}
 
 
 def _versus(condition: str, pairs: Sequence[Pair]) -> dict[str, dict[str, Versus]]:
@@ -197,18 +207,24 @@ def _sentence(condition: str, group: Sequence[Standing]) -> str:
             detectable = [s.versus.pair.differences["success"].detectable for s in best if s.versus]
             shown = max((d for d in detectable if d is not None), default=None)
             if shown is not None:
-                text += f" (differences under {shown:.2f} in success could not be detected)"
-    behind = []
+                text += f" (at this n no success difference under {shown:.2f} could be detected)"
+    behind, beaten = [], []
     for s in sorted(rest, key=lambda s: -_value(s.success)):
         if s.versus is not None and s.versus.significant("success") < 0:
             behind.append(f"{s.method} by {_points(s.versus.difference('success'))} in success")
-        elif s.versus is not None and s.versus.beaten():
+        elif s.versus is not None and lead.method in s.beaten_by:
             behind.append(f"{s.method} by {_points(s.versus.difference('spl'), 3)} in SPL")
         else:
-            behind.append(f"{s.method} (beaten by {', '.join(s.beaten_by)})")
+            beaten.append(f"{s.method} is beaten by {' and '.join(s.beaten_by)}")
     if behind:
         text += f"; {lead.method} leads " + ", ".join(behind)
+    if beaten:
+        text += "; " + "; ".join(beaten)
     return text + "."
+
+
+def _detectable(value: float | None) -> str:
+    return "n/a (too few episodes)" if value is None else f"{value:.2f}"
 
 
 def _points(difference: Estimate, digits: int = 2) -> str:
@@ -233,6 +249,7 @@ HEADER = (
     "vs the leader: solved only by the leader / only by this",
     "McNemar p (Holm)",
     "Wilcoxon p on SPL (Holm)",
+    "smallest detectable success difference",
     "verdict",
 )
 
@@ -258,6 +275,7 @@ def wins_rows(standings: Sequence[Standing]) -> list[list[str]]:
                 discordant,
                 "—" if v is None else p_text(v.pair.differences["success"].p),
                 "—" if v is None else p_text(v.pair.differences["spl"].p),
+                "—" if v is None else _detectable(v.pair.differences["success"].detectable),
                 s.verdict,
             ]
         )

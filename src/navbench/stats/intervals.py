@@ -117,6 +117,15 @@ def bootstrap(
         return Estimate(point, point, point, int(data.size))
     if clusters is not None and len(set(kept := [clusters[i] for i in keep])) < data.size:
         return _cluster_bootstrap(data, kept, fn, point, confidence, random_state)
+    low, high = _percentile(data, fn, True, confidence, random_state)
+    return Estimate(point, low, high, int(data.size))
+
+
+def _percentile(
+    data: np.ndarray, fn: Any, vectorized: bool, confidence: float, random_state: int
+) -> tuple[float, float]:
+    """scipy's percentile bootstrap interval of ``fn`` over ``data``, with navbench's
+    resamples and a fixed random state."""
     result = scipy_stats.bootstrap(
         (data,),
         fn,
@@ -124,10 +133,10 @@ def bootstrap(
         n_resamples=BOOTSTRAP_RESAMPLES,
         method="percentile",
         random_state=np.random.default_rng(random_state),
-        vectorized=True,
+        vectorized=vectorized,
     )
     ci = result.confidence_interval
-    return Estimate(point, float(ci.low), float(ci.high), int(data.size))
+    return float(ci.low), float(ci.high)
 
 
 def _cluster_bootstrap(
@@ -148,17 +157,8 @@ def _cluster_bootstrap(
     def over_clusters(indices: np.ndarray) -> float:
         return float(fn(np.concatenate([groups[int(i)] for i in indices])))
 
-    result = scipy_stats.bootstrap(
-        (np.arange(len(groups)),),
-        over_clusters,
-        confidence_level=confidence,
-        n_resamples=BOOTSTRAP_RESAMPLES,
-        method="percentile",
-        random_state=np.random.default_rng(random_state),
-        vectorized=False,
-    )
-    ci = result.confidence_interval
-    return Estimate(point, float(ci.low), float(ci.high), len(groups))
+    low, high = _percentile(np.arange(len(groups)), over_clusters, False, confidence, random_state)
+    return Estimate(point, low, high, len(groups))
 
 
 def spl(rows: Sequence[Mapping[str, Any]]) -> float | None:
