@@ -9,13 +9,15 @@ import pytest
 from scipy import stats as scipy_stats
 
 from navbench.report.wins import sentences, where_each_wins
-from navbench.stats import success_rate, summarise_method, wilson_interval
+from navbench.stats import Estimate, success_rate, summarise_method, wilson_interval
 from navbench.stats.differences import (
+    detectable_shift,
     detectable_success,
     hodges_lehmann,
     newcombe_interval,
     shift_difference,
     success_difference,
+    tost_shift,
     tost_success,
 )
 from navbench.stats.intervals import _cluster_bootstrap, bootstrap, wilson_bounds
@@ -141,6 +143,7 @@ def test_the_scenario_is_the_unit_when_planner_seeds_repeat_it():
     assert pooled.low == pytest.approx(0.796, abs=1e-3) and pooled.n == 15
     assert clustered.low == pytest.approx(wilson_interval(5, 5)[0]) and clustered.n == 5
     assert clustered.low == pytest.approx(0.566, abs=1e-3)
+    assert clustered.value == 1.0 and clustered.high == 1.0
     rows = [
         {"success": True, "outcome": "goal", "path_length": 100.0 + i, "scenario_hash": s}
         for i, s in enumerate(scenarios)
@@ -164,3 +167,108 @@ def test_a_cluster_bootstrap_of_single_values_is_the_ordinary_bootstrap():
     assert (whole.value, whole.low, whole.high) == pytest.approx(
         (scenarios.value, scenarios.low, scenarios.high)
     )
+
+
+def test_a_success_difference_carries_every_part_of_its_verdict():
+    first = [True] * 12 + [False] * 8
+    second = [True] * 5 + [False] * 15  # 7 solved by the first only, none by the second only
+    d = success_difference(first, second, 0.05, family=3)
+    assert d.estimate.value == pytest.approx(7 / 20) and d.estimate.n == 20
+    assert (d.estimate.low, d.estimate.high) == pytest.approx(newcombe_interval(5, 7, 0, 8))
+    assert d.p == mcnemar(7, 0) and d.direction == 1 and d.margin == 0.05
+    assert d.tost_p == tost_success((5, 7, 0, 8), 0.05)
+    assert d.detectable == pytest.approx(7 / 20)  # 2 / 2^7 < 0.05 / 3 < 2 / 2^6
+    assert success_difference(second, first, 0.05).direction == -1
+    assert success_difference(first, first, 0.05).direction == 0
+    empty = success_difference([], [], 0.05)
+    assert (empty.estimate, empty.p, empty.direction, empty.tost_p) == (
+        Estimate(None, None, None, 0),
+        None,
+        0,
+        None,
+    )
+    assert empty.margin == 0.05 and empty.detectable is None
+    with pytest.raises(ValueError, match="differ in length: 2 and 1"):
+        success_difference([True, False], [True], 0.05)
+
+
+def test_a_shift_difference_tests_the_differences_that_are_not_zero():
+    differences = [0.0, 0.0, 1.0, 2.0, 3.5, -0.5, 1.5]
+    d = shift_difference(differences, 0.25, family=2)
+    nonzero = [1.0, 2.0, 3.5, -0.5, 1.5]
+    assert d.estimate == Estimate(*_values(hodges_lehmann(nonzero)), 5)
+    assert d.p == pytest.approx(scipy_stats.wilcoxon(nonzero).pvalue)
+    assert d.direction == 1 and d.margin == 0.25
+    assert d.tost_p == tost_shift(np.asarray(differences), 0.25)
+    assert d.detectable == pytest.approx(detectable_shift(np.asarray(differences), 0.05, 2))
+    assert shift_difference([-x for x in differences], 0.25).direction == -1
+    zeros = shift_difference([0.0, 0.0, 0.0], 0.25)
+    assert zeros.p == 1.0 and zeros.direction == 0 and zeros.estimate.n == 0
+    assert shift_difference([1.0, -1.0], None).tost_p is None
+    empty = shift_difference([], 0.25)
+    assert (empty.estimate, empty.p, empty.tost_p, empty.detectable) == (
+        Estimate(None, None, None, 0),
+        None,
+        None,
+        None,
+    )
+    # The detectable shift: (z(1 - a / 2m) + z(0.8)) sd / sqrt(n), the sample sd.
+    z = scipy_stats.norm.ppf(1 - 0.05 / 4) + scipy_stats.norm.ppf(0.8)
+    sd = np.std(differences, ddof=1)
+    assert detectable_shift(np.asarray(differences), 0.05, 2) == pytest.approx(
+        z * sd / math.sqrt(7)
+    )
+    assert detectable_shift(np.asarray([1.0]), 0.05) is None
+
+
+def _values(estimate):
+    return estimate.value, estimate.low, estimate.high
+
+
+def test_the_smallest_detectable_difference_at_the_boundary():
+    # 2 x 0.5^5 is exactly 0.0625: at that alpha five discordant episodes are not enough.
+    assert detectable_success(100, 0.0625) == pytest.approx(6 / 100)
+    assert detectable_success(6, 0.0625) == 1.0 and detectable_success(5, 0.0625) is None
+    assert detectable_success(0, 0.05) is None
+    # Just above the boundary five suffice.
+    assert detectable_success(100, 0.0626) == pytest.approx(5 / 100)
+
+
+def test_tost_of_a_table_that_is_nowhere_near_equivalent_is_one():
+    assert tost_success((0, 10, 0, 0), 0.05) == 1.0
+    assert 0 < tost_success((200, 2, 1, 0), 0.05) < 0.05
+    assert tost_shift(np.asarray([0.3, 0.4, 0.5]), 0.05) == pytest.approx(
+        max(
+            scipy_stats.wilcoxon(np.asarray([0.35, 0.45, 0.55]), alternative="greater").pvalue,
+            scipy_stats.wilcoxon(np.asarray([0.25, 0.35, 0.45]), alternative="less").pvalue,
+        )
+    )
+    assert tost_shift(np.asarray([]), 0.05) is None and tost_shift(np.asarray([0.1]), 0) == 1.0
+
+
+def test_the_summary_gives_success_at_twice_the_cap_and_the_all_episode_metrics():
+    rows = [
+        {"success": True, "outcome": "goal", "extended_success": True, "barn_score": 0.4},
+        {"success": False, "outcome": "timeout", "extended_success": True, "barn_score": 0.0},
+        {"success": False, "outcome": "timeout", "extended_success": False, "barn_score": 0.0},
+        {"success": False, "outcome": "no_path", "extended_success": None, "barn_score": None},
+    ]
+    for i, r in enumerate(rows):
+        r.update(scenario_hash=f"s{i // 2}", path_length=100.0, near_miss_steps=i)
+    s = summarise_method(rows)
+    # Two scenarios: (1 + 1) / 2 and (0 + 0) / 2 at twice the cap; 1/2 and 0/2 at the cap.
+    assert s["extended_success"].value == pytest.approx(0.5) and s["extended_success"].n == 2
+    assert s["success"].value == pytest.approx(0.25) and s["success"].n == 2
+    assert s["barn_score_mean"].value == pytest.approx(0.4 / 3) and s["barn_score_mean"].n == 2
+    assert s["near_miss_steps_mean"].value == pytest.approx(1.5)
+    assert s["mean_clearance_mean"].value is None
+
+
+def test_a_cluster_bootstrap_of_one_scenario_has_no_interval():
+    assert bootstrap([1.0, 2.0, 3.0], clusters=["a", "a", "a"]) == Estimate(2.0, None, None, 1)
+    two = bootstrap([1.0, 2.0, 3.0, 5.0], clusters=["a", "a", "b", "b"])
+    assert two.n == 2 and two.low < two.value < two.high
+    with pytest.raises(ValueError, match="3 values but 2 clusters"):
+        from navbench.stats.intervals import _grouped
+
+        _grouped([1, 2, 3], ["a", "b"])

@@ -213,7 +213,10 @@ def _sentence(condition: str, group: Sequence[Standing]) -> str:
         if s.versus is not None and s.versus.significant("success") < 0:
             behind.append(f"{s.method} by {_points(s.versus.difference('success'))} in success")
         elif s.versus is not None and lead.method in s.beaten_by:
-            behind.append(f"{s.method} by {_points(s.versus.difference('spl'), 3)} in SPL")
+            behind.append(
+                f"{s.method} by {_points(s.versus.difference('spl'), 3)} in SPL (its success "
+                f"{s.success.value:.2f}, not significantly different)"
+            )
         else:
             beaten.append(f"{s.method} is beaten by {' and '.join(s.beaten_by)}")
     if behind:
