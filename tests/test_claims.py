@@ -272,3 +272,41 @@ def test_a_cluster_bootstrap_of_one_scenario_has_no_interval():
         from navbench.stats.intervals import _grouped
 
         _grouped([1, 2, 3], ["a", "b"])
+
+
+def test_newcombe_with_correlated_pairs_and_the_exact_signed_rank_null():
+    # The correlation of the 2 x 2 table narrows or widens the interval: golden values of the
+    # formula (Newcombe 1998, method 10) for a negative and a positive correlation.
+    assert newcombe_interval(36, 12, 2, 0) == pytest.approx((0.05693, 0.34043), abs=1e-5)
+    assert newcombe_interval(40, 5, 3, 12) == pytest.approx((-0.05997, 0.12706), abs=1e-5)
+    with pytest.raises(ValueError, match="at least one pair"):
+        newcombe_interval(0, 0, 0, 0)
+    # The null of the signed-rank sum, against every one of the 2^8 sign patterns.
+    import itertools
+
+    from navbench.stats.differences import signed_rank_null
+
+    counts = np.zeros(37)
+    for signs in itertools.product((0, 1), repeat=8):
+        counts[sum(rank for rank, plus in zip(range(1, 9), signs) if plus)] += 1
+    assert signed_rank_null(8) == pytest.approx(counts / 256)
+    assert signed_rank_null(1) == pytest.approx([0.5, 0.5])
+    # Hodges-Lehmann counts what it was given; one difference has no interval.
+    assert hodges_lehmann([0.5, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5]).n == 7
+    assert hodges_lehmann([2.0]) == Estimate(2.0, None, None, 1)
+    assert hodges_lehmann([]) == Estimate(None, None, None, 0)
+    empty = shift_difference([], 0.25)
+    assert empty.direction == 0 and empty.margin == 0.25
+
+
+def test_a_success_difference_counts_both_kinds_of_discordant_episode():
+    first = [True, True, True, False, False]
+    second = [True, False, False, True, False]  # both 1, first only 2, second only 1, neither 1
+    d = success_difference(first, second, 0.05)
+    assert d.estimate.value == pytest.approx(1 / 5)
+    assert (d.estimate.low, d.estimate.high) == pytest.approx(newcombe_interval(1, 2, 1, 1))
+    assert d.tost_p == tost_success((1, 2, 1, 1), 0.05) and d.p == mcnemar(2, 1)
+    many = [True] * 30 + [False] * 30
+    assert success_difference(many, many[::-1], 0.05).detectable == detectable_success(60, 0.05)
+    values = list(np.linspace(-1.0, 2.0, 12))
+    assert shift_difference(values, 0.1).detectable == detectable_shift(np.asarray(values), 0.05)
