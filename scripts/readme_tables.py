@@ -28,6 +28,7 @@ from navbench.report.summary import markdown
 from navbench.report.text import interval_text
 from navbench.report.wins import sentences, where_each_wins
 from navbench.stats import summarise_method
+from navbench.stats.differences import fewest_discordant
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results" / "conditions"
@@ -76,7 +77,7 @@ def power_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
     discordant episodes, all one way, that pass Holm's strictest step (McNemar's exact p of k
     against 0 is 2^(1-k))."""
     pairs = pairwise(rows)
-    needed = next(k for k in range(1, 64) if len(pairs) * 2.0 ** (1 - k) < ALPHA)
+    needed = fewest_discordant(ALPHA, len(pairs))
     sizes = sorted({p.episodes for p in pairs})
     shown = ", ".join(f"{needed / n:.2f} at n = {n}" for n in sizes)
     return (

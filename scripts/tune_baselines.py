@@ -17,6 +17,7 @@ Usage: ``python scripts/tune_baselines.py [--episodes 100] [--workers 2] [--meth
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import multiprocessing
@@ -93,16 +94,23 @@ def method_for(name: str, parameter: str, value: Any) -> Any:
     return make_method(name, MethodOptions(**{parameter: value}))
 
 
+@functools.lru_cache(maxsize=1024)
+def development_map(profile: str, index: int) -> tuple[Any, Any]:
+    """Development map ``index`` of ``profile`` and its exact optimum, made once per worker:
+    every candidate of every method meets the same maps."""
+    scenario = generate_scenario(profile, DEVELOPMENT_SEED_MIN + index)
+    return scenario, shortest_path(scenario)
+
+
 def run_one(task: tuple[str, str, Any, str, dict[str, Any], int]) -> dict[str, Any]:
     """One episode of one candidate: success, SPL term, outcome."""
     name, parameter, value, profile, env, index = task
-    scenario = generate_scenario(profile, DEVELOPMENT_SEED_MIN + index)
+    scenario, optimum = development_map(profile, index)
     budget = value if parameter == "budget" else None
     config = EnvConfig(**env)
     result = run_episode(
         method_for(name, parameter, value), scenario, scenario.seed, config, budget
     )
-    optimum = shortest_path(scenario)
     term = 0.0
     if result.success and optimum.feasible:
         term = optimum.length / max(result.path_length, optimum.length)

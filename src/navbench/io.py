@@ -14,7 +14,7 @@ from typing import Any
 
 from navbench.errors import InputError
 from navbench.overrides import get_dotted
-from navbench.schema import NUMERIC_COLUMNS, REQUIRED_COLUMNS
+from navbench.schema import BOOLEAN_COLUMNS, NUMERIC_COLUMNS, REQUIRED_COLUMNS
 
 
 def write_atomic(path: Path, text: str | bytes) -> Path:
@@ -181,9 +181,10 @@ def load_episodes(path: str, difficulty: str | None = None) -> list[dict[str, An
     frame = frame.astype(object).where(frame.notna(), None)
     rows = frame.to_dict("records")
     for r in rows:
-        r["success"] = str(r["success"]).lower() in ("true", "1", "1.0")
-        if r.get("extended_success") is not None:
-            r["extended_success"] = str(r["extended_success"]).lower() in ("true", "1", "1.0")
+        for column in BOOLEAN_COLUMNS:
+            # success is never empty (checked above); extended_success may be.
+            if column == "success" or r.get(column) is not None:
+                r[column] = str(r[column]).lower() in ("true", "1", "1.0")
         for key, value in r.items():
             if isinstance(value, str):
                 r[key] = unescape_cell(value)

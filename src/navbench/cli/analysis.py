@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -89,17 +88,13 @@ def of_family(
 ) -> list[dict[str, Any]]:
     """The rows of maps of seed ``family`` (all with ``None``); says on stderr when rows of
     development or training maps remain, which are no test results."""
-    from navbench.scenarios.seeds import seed_family
-
-    def family_of(row: dict[str, Any]) -> str:
-        return str(row.get("seed_family") or seed_family(int(row["seed"])))
+    from navbench.scenarios.seeds import family_of_row, flagged_families
 
     if family is not None:
-        rows = [r for r in rows if family_of(r) == family]
+        rows = [r for r in rows if family_of_row(r) == family]
         if not rows:
             raise InputError(f"{episodes} holds no rows of {family} maps")
-    counts = Counter(family_of(r) for r in rows)
-    flagged = [f"{counts[f]} on {f} maps" for f in ("development", "training") if counts[f]]
+    flagged = flagged_families(rows)
     if flagged:
         print(
             f"navbench: of {len(rows)} rows, {' and '.join(flagged)}: not test results (see "

@@ -316,18 +316,14 @@ class SensedPlanner:
             shield = np.vstack([shield, self.grid.scan])
         # A point inside the robot's disc cannot be real (the robot never overlaps anything):
         # it is a noisy ray's, and in the shield it would block every heading.
-        inside = (
-            np.hypot(shield[:, 0] - pose[0], shield[:, 1] - pose[1]) < self.scenario.robot_radius
-        )
+        radius, margin = self.scenario.robot_radius, self.margin
+        away = np.hypot(shield[:, 0] - pose[0], shield[:, 1] - pose[1])
         points = (shield[:, 0] == shield[:, 2]) & (shield[:, 1] == shield[:, 3])
-        shield = shield[~(inside & points)]
+        keep = ~(points & (away < radius))
+        shield, points, away = shield[keep], points[keep], away[keep]
         # Each point grows into a square of the margin's half-side, kept that far from the
         # robot's surface (a point within the margin of the disc already stays a point).
-        margin = self.margin
-        grow = points[~(inside & points)] & (
-            np.hypot(shield[:, 0] - pose[0], shield[:, 1] - pose[1])
-            > self.scenario.robot_radius + margin * math.sqrt(2)
-        )
+        grow = points & (away > radius + margin * math.sqrt(2))
         shield[grow] += np.array([-margin, -margin, margin, margin])
         self.tracker.shield(shield)
         return self.tracker.act(pose)

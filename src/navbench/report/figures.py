@@ -45,7 +45,7 @@ def comparison_figures(
     for difficulty, variation in dict.fromkeys(_condition(r) for r in rows):
         subset = [r for r in rows if _condition(r) == (difficulty, variation)]
         label = difficulty if variation == "default" else f"{difficulty}, {variation}"
-        title = condition_title(f"{difficulty} / {variation}")
+        title = condition_title(condition_of(subset[0]))
         fig, _ = comparison_figure(subset, title[:1].upper() + title[1:])
         # Drawn once, for the file and the page alike: a draw is most of a figure's cost.
         png = figure_png(fig, FIGURE_DPI)

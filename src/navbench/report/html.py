@@ -24,6 +24,7 @@ from navbench.report.pairs import Margins, pair_rows, pairwise
 from navbench.report.summary import COLUMNS, summary_rows
 from navbench.report.wins import HEADER as WINS_HEADER
 from navbench.report.wins import sentences, where_each_wins, wins_rows
+from navbench.scenarios.seeds import flagged_families
 from navbench.tuning_cards import card_summary, tuning_card
 
 EPISODE_TABLE_COLUMNS = (
@@ -244,10 +245,7 @@ def tuning_cards(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 
 def _family_warning(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     """A warning above everything when rows come from development or training maps."""
-    from collections import Counter
-
-    counts = Counter(str(r.get("seed_family") or "test") for r in rows)
-    flagged = [f"{counts[f]} on {f} maps" for f in ("development", "training") if counts[f]]
+    flagged = flagged_families(rows)
     if not flagged:
         return []
     return [

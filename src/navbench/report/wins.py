@@ -53,11 +53,7 @@ class Versus:
 
     def difference(self, metric: str) -> Estimate:
         e = self.pair.differences[metric].estimate
-        if self.sign > 0 or e.value is None:
-            return e
-        low = None if e.high is None else -e.high
-        high = None if e.low is None else -e.low
-        return Estimate(-e.value, low, high, e.n)
+        return e if self.sign > 0 else _negated(e)
 
     def significant(self, metric: str) -> int:
         """+1 when this method is significantly higher, -1 lower, 0 neither."""
@@ -101,8 +97,7 @@ def _relation(v: Versus, reference: str) -> str:
     """How a method that ``reference`` does not beat stands to it."""
     if v.pair.equivalent("success") and v.pair.equivalent("spl"):
         return f"equivalent to {reference} (TOST)"
-    success = v.pair.differences["success"]
-    detectable = "n/a" if success.detectable is None else f"{success.detectable:.2f}"
+    detectable = _detectable(v.pair.differences["success"].detectable)
     return (
         f"not significantly different from {reference} (n = {v.pair.episodes}, smallest "
         f"detectable success difference {detectable})"
@@ -232,13 +227,16 @@ def _detectable(value: float | None) -> str:
 
 def _points(difference: Estimate, digits: int = 2) -> str:
     """A leader's margin, positive: ``0.12 [0.08, 0.16]``."""
-    flipped = Estimate(
-        -(difference.value or 0.0),
-        None if difference.high is None else -difference.high,
-        None if difference.low is None else -difference.low,
-        difference.n,
+    return interval_text(_negated(difference), f".{digits}f")
+
+
+def _negated(e: Estimate) -> Estimate:
+    """The difference the other way round: B minus A, its interval flipped."""
+    if e.value is None:
+        return e
+    return Estimate(
+        -e.value, None if e.high is None else -e.high, None if e.low is None else -e.low, e.n
     )
-    return interval_text(flipped, f".{digits}f")
 
 
 HEADER = (

@@ -9,7 +9,9 @@ and tested on (docs/training.md):
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections import Counter
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 DEVELOPMENT_SEED_MIN = 900_000
 TRAIN_SEED_MIN = 1_000_000
@@ -39,3 +41,16 @@ def family_note(seeds: Iterable[int | None]) -> str | None:
             f"{DEVELOPMENT_SEED_MIN:,}"
         )
     return None
+
+
+def family_of_row(row: Mapping[str, Any]) -> str:
+    """A result row's seed family: its ``seed_family`` column, or (a row written before the
+    column) the family of its seed."""
+    return str(row.get("seed_family") or seed_family(int(row["seed"])))
+
+
+def flagged_families(rows: Iterable[Mapping[str, Any]]) -> list[str]:
+    """How many of ``rows`` are of development maps and of training maps, in words
+    (``["2 on development maps"]``); empty when every row is of a test map."""
+    counts = Counter(family_of_row(r) for r in rows)
+    return [f"{counts[f]} on {f} maps" for f in ("development", "training") if counts[f]]

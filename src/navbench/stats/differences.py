@@ -123,15 +123,21 @@ def tost_success(table: tuple[int, int, int, int], margin: float) -> float:
     return high
 
 
-def detectable_success(n: int, alpha: float, family: int = 1) -> float | None:
-    """The smallest success difference that ``n`` paired episodes could ever call significant
-    at ``alpha`` / ``family`` (Holm's first, strictest step): k / n, with k the fewest
-    discordant episodes, all one way, whose exact McNemar p (2 x 0.5^k) is under it."""
-    if n == 0:
-        return None
+def fewest_discordant(alpha: float, family: int = 1) -> int:
+    """The fewest discordant episodes, all one way, whose exact McNemar p (2 x 0.5^k) is under
+    ``alpha`` / ``family`` (Holm's first, strictest step)."""
     k = 1
     while 2 * 0.5**k >= alpha / family:
         k += 1
+    return k
+
+
+def detectable_success(n: int, alpha: float, family: int = 1) -> float | None:
+    """The smallest success difference that ``n`` paired episodes could ever call significant
+    at ``alpha`` / ``family``: :func:`fewest_discordant` over n (``None`` when n is fewer)."""
+    if n == 0:
+        return None
+    k = fewest_discordant(alpha, family)
     return k / n if k <= n else None
 
 
