@@ -46,6 +46,8 @@ MOVING_SINGLE_TARGET = 50_000
 MOVING_BATCH_TARGET = 200_000
 #: A batch whose resets draw from maps made ahead of time (as training does with a pool).
 POOL_TARGET = 1_000_000
+#: The unicycle's steps/s against the primitives', one env and a batch alike.
+UNICYCLE_RATIO = 0.5
 
 
 def rate(run: Callable[[int], int], seconds: float) -> float:
@@ -57,13 +59,21 @@ def rate(run: Callable[[int], int], seconds: float) -> float:
     return steps / (time.perf_counter() - start)
 
 
+def random_actions(rng: np.random.Generator, n_actions: int, shape: tuple[int, ...]) -> np.ndarray:
+    """Uniformly random actions: of ``n_actions`` discrete ones, or (``n_actions = 0``) the
+    unicycle's velocity commands in ``[-1, 1]^2``."""
+    if n_actions == 0:
+        return rng.uniform(-1.0, 1.0, (*shape, 2))
+    return rng.integers(0, n_actions, shape)
+
+
 def single_env_runner(env_id: str, n_actions: int, **kwargs: object) -> Callable[[int], int]:
     env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
 
     def run(chunk: int) -> int:
-        for action in rng.integers(0, n_actions, chunk).tolist():
+        for action in random_actions(rng, n_actions, (chunk,)):
             _, _, terminated, truncated, _ = env.step(action)
             if terminated or truncated:
                 env.reset()
@@ -127,7 +137,7 @@ def vector_runner(env: gym.vector.VectorEnv, n_actions: int) -> Callable[[int], 
 
     def run(chunk: int) -> int:
         batches = max(1, chunk // n)
-        for actions in rng.integers(0, n_actions, (batches, n)):
+        for actions in random_actions(rng, n_actions, (batches, n)):
             env.step(actions)
         return batches * n
 
@@ -220,10 +230,39 @@ def main() -> None:
         STREET_TARGET,
     )
     print(f"{'  the same, against the hard maps':<34} {street / single:5.2f}x")
+    unicycle_rates(args, single, batch, pooled_static, pool)
     print(
         f"{'  the same, geodesic progress':<34} {geodesic:>12,.0f} steps/s   "
         f"{geodesic / batch:5.2f}x the default reward"
     )
+
+
+def unicycle_rates(
+    args: argparse.Namespace, single: float, batch: float, pooled: float, pool: list[Scenario]
+) -> None:
+    """The unicycle robot (velocity commands, arcs swept exactly) against the primitives
+    measured above, with uniformly random commands: at least 0.5x each."""
+    config = {"action": "unicycle"}
+    one = rate(
+        single_env_runner(navbench.ENV_ID, 0, difficulty="hard", config=config), args.seconds
+    )
+    many = rate(
+        vector_runner(BatchedNavigationEnv(args.batch, "hard", config=config), 0), args.seconds
+    )
+    from_pool = rate(
+        vector_runner(BatchedNavigationEnv(args.batch, "hard", config=config, pool=pool), 0),
+        args.seconds,
+    )
+    for label, value, reference in (
+        ("unicycle, one env", one, single),
+        (f"unicycle, batch of {args.batch}", many, batch),
+        (f"unicycle, batch of {args.batch}, pool", from_pool, pooled),
+    ):
+        verdict = "meets" if value >= UNICYCLE_RATIO * reference else "MISSES"
+        print(
+            f"{label:<34} {value:>12,.0f} steps/s   {value / reference:5.2f}x the primitives "
+            f"({verdict} the {UNICYCLE_RATIO}x target)"
+        )
 
 
 if __name__ == "__main__":

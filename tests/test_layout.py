@@ -40,6 +40,14 @@ def test_each_parameter_index_reads_the_configuration_field_it_names():
         motion_noise_turn=0.03,
         obstacle_size=30.0,
         reward=RewardWeights(progress_distance="geodesic", geodesic_cell=5.0, geodesic_heading=1),
+        action="unicycle",
+        v_min=-0.1,
+        v_max=0.5,
+        omega_max=1.5,
+        a_max=2.0,
+        alpha_max=3.0,
+        dt=0.2,
+        metres_per_px=0.025,
     )
     vector = parameters.parameter_vector(config)
     assert vector.shape == (len(parameters.PARAMETERS),)
@@ -57,6 +65,16 @@ def test_each_parameter_index_reads_the_configuration_field_it_names():
         "P_STEP_NOISE": 0.4,
         "P_TURN_NOISE": 0.03,
         "P_HALF_SIZE": 15.0,
+        # The unicycle's limits in px and seconds: 0.5 m/s at 2.5 cm/px is 20 px/s.
+        "P_STEP_REACH": 4.0,
+        "P_UNICYCLE": 1.0,
+        "P_V_MIN": -4.0,
+        "P_V_MAX": 20.0,
+        "P_SPEED": 20.0,
+        "P_OMEGA_MAX": 1.5,
+        "P_A_MAX": 80.0,
+        "P_ALPHA_MAX": 3.0,
+        "P_DT": 0.2,
     }
     indices = {name: getattr(parameters, name) for name in dir(parameters) if name[:2] == "P_"}
     assert indices.keys() == expected.keys()

@@ -170,11 +170,10 @@ def run_evaluate(args: argparse.Namespace) -> int:
 def environment(assignments: list[str]) -> tuple[Any, str]:
     """The environment configuration that ``--env`` sets, and the variation's name: the
     assignments themselves, or ``default`` with none."""
-    from navbench.env.config import EnvConfig
+    from navbench.env.config import EnvConfig, env_config
     from navbench.overrides import assignments as parse
-    from navbench.validation import from_mapping
 
     if not assignments:
         return EnvConfig(), "default"
-    config = from_mapping(EnvConfig, parse(assignments, "--env"), "--env")
+    config = env_config(parse(assignments, "--env"), "--env")
     return config, ",".join(a.strip() for a in assignments)

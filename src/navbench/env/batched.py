@@ -20,14 +20,13 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
 from navbench.env.dynamics import GOAL, OUTCOME_NAMES, RobotBatch
-from navbench.env.navigation import new_scenario, observation_space
+from navbench.env.navigation import action_space, new_scenario, observation_space
 from navbench.errors import InputError
 from navbench.scenarios import Profile, Scenario, get_profile, with_task
 from navbench.validation import check_count
@@ -82,7 +81,7 @@ class BatchedNavigationEnv(VectorEnv):
         if task is not None:
             self.profile = with_task(self.profile, task)
         self.single_observation_space = observation_space(self.config)
-        self.single_action_space = spaces.Discrete(3)
+        self.single_action_space = action_space(self.config)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.robots = RobotBatch(num_envs, self.config)
@@ -115,12 +114,7 @@ class BatchedNavigationEnv(VectorEnv):
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        actions = np.asarray(actions)
-        if actions.shape != (self.num_envs,):
-            raise InputError(f"actions must have shape ({self.num_envs},), got {actions.shape}")
-        if actions.dtype.kind not in "iu" or actions.min() < 0 or actions.max() > 2:
-            raise InputError("actions must be integers 0 (forward), 1 (left) or 2 (right)")
-        self.robots.actions[:] = actions
+        self.robots.actions[:] = self._checked(np.asarray(actions))
         self.robots.step()
         result, obs = self.robots.result, self.robots.sensing.obs
         terminated = result.terminated.copy()
@@ -146,6 +140,19 @@ class BatchedNavigationEnv(VectorEnv):
             for i in done:
                 self._load(int(i), None)
         return obs.copy(), rewards, terminated, truncated, infos
+
+    def _checked(self, actions: np.ndarray) -> np.ndarray:
+        """``actions`` if they are one valid action per sub-environment, else a clear error
+        (a unicycle's commands out of ``[-1, 1]`` are clipped by the step)."""
+        shape = self.robots.actions.shape
+        if actions.shape != shape:
+            raise InputError(f"actions must have shape {shape}, got {actions.shape}")
+        if self.config.unicycle:
+            if actions.dtype.kind not in "iuf" or np.isnan(actions).any():
+                raise InputError("unicycle actions must be numbers (a, b), none of them NaN")
+        elif actions.dtype.kind not in "iu" or actions.min() < 0 or actions.max() > 2:
+            raise InputError("actions must be integers 0 (forward), 1 (left) or 2 (right)")
+        return actions
 
     def _load(self, i: int, scenario: Scenario | None) -> None:
         if scenario is None and self.pool is not None:

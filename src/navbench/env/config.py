@@ -16,6 +16,7 @@ from typing import Any, Literal
 import numpy as np
 
 from navbench.env.layout import observation_size
+from navbench.env.robots import expand_presets
 from navbench.errors import InputError
 from navbench.scenarios.scenario import Arena
 from navbench.validation import check_count, check_non_negative, check_positive, from_mapping
@@ -107,6 +108,8 @@ NOISE_FIELDS = ("ray_noise", "ray_dropout", "motion_noise_step", "motion_noise_t
 MAX_MOVING_OBSTACLES = 32
 #: The levels of ``EnvConfig.map_knowledge``.
 MAP_KNOWLEDGE = ("auto", "full", "sensed")
+#: The robot's action modes (``EnvConfig.action``).
+ACTION_MODES = ("primitives", "unicycle")
 
 #: The weights of :class:`RewardWeights`, in the order of the compiled step's vector.
 WEIGHT_FIELDS: tuple[str, ...] = tuple(
@@ -133,9 +136,35 @@ class EnvConfig:
     turn_angle: float = math.pi / 14
     """Heading change in radians of action 1 (left, +) and action 2 (right, -)."""
     n_rays: int = 24
-    """Number of range rays, evenly spaced over 360 degrees starting at the heading."""
+    """Number of range rays (the lidar's beams), evenly spaced over ``lidar_fov``: over a
+    full turn from the heading, or from the right edge of a narrower field to its left."""
     ray_range: float = 240.0
     """Maximum range of a ray in px, measured from the robot's centre."""
+    lidar_fov: float = 2 * math.pi
+    """The rays' field of view in radians, centred on the heading, in (0, 2 pi]. A full turn
+    spaces ``n_rays`` rays ``2 pi / n_rays`` apart from the heading (the thesis's); a
+    narrower field puts the first ray at ``-fov / 2`` and the last at ``+fov / 2``."""
+    action: Literal["primitives", "unicycle"] = "primitives"
+    """The robot's actions: the thesis's three ``primitives`` (``Discrete(3)``), or a
+    ``unicycle``'s velocity command (``Box(-1, 1, (2,))`` scaled to ``(v, omega)``, limited by
+    ``a_max`` and ``alpha_max`` over each control period ``dt``; see the environment's card).
+    The unicycle's defaults are a ROBOTIS TurtleBot3 Burger's (:mod:`navbench.env.robots`)."""
+    v_min: float = 0.0
+    """The unicycle's least linear velocity, m/s (negative to allow reverse)."""
+    v_max: float = 0.22
+    """The unicycle's greatest linear velocity, m/s (the TurtleBot3 Burger's 0.22)."""
+    omega_max: float = 2.84
+    """The unicycle's greatest angular velocity either way, rad/s (the Burger's 2.84)."""
+    a_max: float = 2.5
+    """The unicycle's linear acceleration limit, m/s^2 (the Burger's navigation setting)."""
+    alpha_max: float = 3.2
+    """The unicycle's angular acceleration limit, rad/s^2 (the Burger's navigation setting)."""
+    dt: float = 0.25
+    """The control period in seconds, in (0, 1]: one step of either action mode. It turns
+    steps into ``time_s``; at 0.25 s the primitives' 6 px step is 0.24 m/s at 1 cm/px."""
+    metres_per_px: float = 0.01
+    """Metres per pixel: the scale that makes the arena, radii, ray range, speeds and times
+    metric (at 0.01 the 12 px robot is the Burger's 0.12 m circle, the arena 7.68 x 5.76 m)."""
     max_steps: int = 400
     """Episodes are truncated after this many steps."""
     ray_noise: float = 0.0
@@ -181,6 +210,7 @@ class EnvConfig:
             check_positive(name, getattr(self, name))
         for name in ("n_rays", "max_steps"):
             check_count(name, getattr(self, name))
+        self._check_robot()
         for name in NOISE_FIELDS:
             check_non_negative(name, getattr(self, name))
         if self.ray_dropout > 1:
@@ -207,6 +237,24 @@ class EnvConfig:
                 f"{self.arena_width} x {self.arena_height} arena"
             )
 
+    def _check_robot(self) -> None:
+        """Refuse an action mode, limit, period, scale or field of view that cannot be."""
+        if self.action not in ACTION_MODES:
+            raise InputError(
+                f"action must be one of {', '.join(ACTION_MODES)}, got {self.action!r}"
+            )
+        for name in ("v_max", "omega_max", "a_max", "alpha_max", "dt", "metres_per_px"):
+            check_positive(name, getattr(self, name))
+        if not (isinstance(self.v_min, int | float) and math.isfinite(self.v_min)):
+            raise InputError(f"v_min must be a finite number, got {self.v_min!r}")
+        if self.v_min > self.v_max:
+            raise InputError(f"v_min={self.v_min:g} is above v_max={self.v_max:g}")
+        if self.dt > 1:
+            raise InputError(f"dt must be in (0, 1] seconds, got {self.dt!r}")
+        fov = self.lidar_fov
+        if not (isinstance(fov, int | float) and 0 < fov <= 2 * math.pi + 1e-12):
+            raise InputError(f"lidar_fov must be in (0, 2 pi] radians, got {fov!r}")
+
     def _check_moving_fit(self) -> None:
         """Refuse more moving obstacles than the arena could hold with the room each needs
         (its side plus ``2 r`` on every side; see :mod:`navbench.env.movers`), before any map."""
@@ -228,6 +276,26 @@ class EnvConfig:
         return any(getattr(self, n) > 0 for n in NOISE_FIELDS if n != "pose_noise")
 
     @property
+    def unicycle(self) -> bool:
+        """Whether the robot takes velocity commands (else the three primitives)."""
+        return self.action == "unicycle"
+
+    @property
+    def speed_px(self) -> float:
+        """The robot's greatest speed in px per second: ``v_max`` over the scale for the
+        unicycle, a forward primitive per control period for the primitives."""
+        if self.unicycle:
+            return max(self.v_max, -self.v_min) / self.metres_per_px
+        return self.forward_step / self.dt
+
+    @property
+    def step_reach(self) -> float:
+        """The farthest the robot's centre can move in one step, px (the near set's margin)."""
+        if self.unicycle:
+            return self.speed_px * self.dt
+        return self.forward_step
+
+    @property
     def arena(self) -> Arena:
         """The arena and radii that generated maps are made for."""
         return Arena(self.arena_width, self.arena_height, self.robot_radius, self.goal_radius)
@@ -235,7 +303,7 @@ class EnvConfig:
     @property
     def observation_size(self) -> int:
         """Length of the observation vector: the pose and goal features, then the rays."""
-        return observation_size(self.n_rays)
+        return observation_size(self.n_rays, self.action)
 
 
 def resolve_config(config: EnvConfig | Mapping[str, Any] | None) -> EnvConfig:
@@ -246,5 +314,11 @@ def resolve_config(config: EnvConfig | Mapping[str, Any] | None) -> EnvConfig:
     if isinstance(config, EnvConfig):
         return config
     if isinstance(config, Mapping):
-        return from_mapping(EnvConfig, config, "config")
+        return env_config(config, "config")
     raise InputError(f"config must be an EnvConfig or a mapping, got {type(config).__name__}")
+
+
+def env_config(settings: Mapping[str, Any], where: str) -> EnvConfig:
+    """An :class:`EnvConfig` built strictly from ``settings``, whose ``robot`` and ``lidar``
+    may name presets (:mod:`navbench.env.robots`); ``where`` names the input in messages."""
+    return from_mapping(EnvConfig, expand_presets(settings, where), where)

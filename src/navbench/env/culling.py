@@ -11,7 +11,7 @@ import math
 
 from navbench.compiled import kernel
 from navbench.env.layout import ARENA_HEIGHT, ARENA_WIDTH, ROBOT_RADIUS, X, Y
-from navbench.env.parameters import P_FORWARD, P_RANGE
+from navbench.env.parameters import P_RANGE, P_STEP_REACH
 from navbench.geometry import clearance, point_box_distance
 
 #: Maps with more rectangles than this are culled: the kernel tests only the robot's *near
@@ -27,7 +27,7 @@ def _near_reach(i, geom, params):
     """Distance from the anchor within which the near set holds every rectangle: the ray range
     (rays), the step and the radius (the swept disc), and twice the slack (the robot may be a
     slack away from the anchor, and the other slack keeps the clearance's fallback rare)."""
-    return params[P_RANGE] + params[P_FORWARD] + geom[i, ROBOT_RADIUS] + 2.0 * NEAR_SLACK
+    return params[P_RANGE] + params[P_STEP_REACH] + geom[i, ROBOT_RADIUS] + 2.0 * NEAR_SLACK
 
 
 @kernel

@@ -74,6 +74,7 @@ from navbench.env.parameters import (
     W_TIME_TURN,
     parameter_vector,
 )
+from navbench.env.unicycle import step_unicycle_batch
 from navbench.errors import InputError
 from navbench.scenarios import Scenario
 
@@ -237,6 +238,7 @@ class RobotBatch:
             potential=np.zeros((n, 2)),
             clearance=np.zeros(n),
             travelled=np.zeros(n),
+            velocity=np.zeros((n, 2)),
         )
         # Room for 8 rectangles a robot to begin with; a larger map grows it (_load_boxes).
         self.world = World(
@@ -259,12 +261,16 @@ class RobotBatch:
         )
         self.sensing = Sensing(
             obs=np.zeros((n, config.observation_size), dtype=np.float32),
-            rays=ray_table(config.n_rays),
+            rays=ray_table(config.n_rays, config.lidar_fov),
         )
         self.noise = Noise(keys=np.zeros(n, dtype=np.uint64))
         #: The actions the next :meth:`step` takes when it is given none (an environment writes
-        #: its action here and so skips the step's check of a given array).
-        self.actions = np.zeros(n, dtype=np.int64)
+        #: its action here and so skips the step's check of a given array): one primitive a
+        #: robot, or one velocity command ``(a, b)`` a robot for the unicycle.
+        if config.unicycle:
+            self.actions = np.zeros((n, 2))
+        else:
+            self.actions = np.zeros(n, dtype=np.int64)
         self.result = StepResult(
             reward=np.zeros(n),
             terms=np.zeros((n, N_TERMS)),
@@ -280,7 +286,8 @@ class RobotBatch:
         array is replaced."""
         structures = (self.state, self.world, self.movers, self.sensing, self.noise, self.result)
         self._arguments = (*map(tuple, structures), self.params, self.weights)
-        self._step = bound(step_batch, self.actions, *self._arguments)
+        kernel = step_unicycle_batch if self.config.unicycle else step_batch
+        self._step = bound(kernel, self.actions, *self._arguments)
 
     def __getstate__(self) -> dict[str, object]:
         # The bound step is compiled code, which does not pickle: it is bound again on load.
@@ -331,6 +338,7 @@ class RobotBatch:
         state.steps[row] = 0
         state.prev_action[row] = -1
         state.travelled[row] = 0.0
+        state.velocity[row] = 0.0
         result.terminated[row] = False
         result.truncated[row] = False
         result.outcome[row] = RUNNING
@@ -393,18 +401,20 @@ class RobotBatch:
         self.movers.count[row] = count
 
     def step(self, actions: np.ndarray | None = None) -> None:
-        """Advance every robot by one action (``FORWARD``, ``LEFT`` or ``RIGHT``): those given,
-        or those written into :attr:`actions`."""
+        """Advance every robot by one action (``FORWARD``, ``LEFT`` or ``RIGHT``, or a
+        unicycle's ``(a, b)``): those given, or those written into :attr:`actions`."""
         if actions is None:
             actions = self.actions
         elif not (
             isinstance(actions, np.ndarray)
-            and actions.dtype == np.int64
+            and actions.dtype == self.actions.dtype
             and actions.shape == self.actions.shape
             and actions.flags.c_contiguous
         ):
             # The bound step takes exactly the type it was compiled for.
-            actions = np.ascontiguousarray(actions, dtype=np.int64).reshape(self.actions.shape)
+            actions = np.ascontiguousarray(actions, dtype=self.actions.dtype).reshape(
+                self.actions.shape
+            )
         self._step(actions, *self._arguments)
 
 

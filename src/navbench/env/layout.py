@@ -51,6 +51,28 @@ OBS_GOAL_Y = FEATURE_NAMES.index("goal_y")
 #: Index of the first ray reading: ray ``k`` is ``obs[OBS_RAYS + k]``.
 OBS_RAYS = len(OBSERVATION_FEATURES)
 
+#: The unicycle's observation (``EnvConfig.action = "unicycle"``): its pose enters only
+#: relative to the goal, and its velocity is part of it; the rays follow at ``UNI_RAYS``.
+UNICYCLE_FEATURES: tuple[tuple[str, float], ...] = (
+    ("goal_distance", 0.0),
+    ("goal_cos", -1.0),
+    ("goal_sin", -1.0),
+    ("speed", -1.0),
+    ("turn_rate", -1.0),
+)
+UNICYCLE_NAMES: tuple[str, ...] = tuple(name for name, _ in UNICYCLE_FEATURES)
+UNI_GOAL_DISTANCE = UNICYCLE_NAMES.index("goal_distance")
+"""The goal's distance over the arena's diagonal, clipped to [0, 1]."""
+UNI_GOAL_COS = UNICYCLE_NAMES.index("goal_cos")
+"""The goal's bearing in the robot's frame: its cosine (``UNI_GOAL_SIN``: its sine, positive
+toward increasing heading)."""
+UNI_GOAL_SIN = UNICYCLE_NAMES.index("goal_sin")
+UNI_SPEED = UNICYCLE_NAMES.index("speed")
+"""The linear velocity over the greatest speed either way, in [-1, 1]."""
+UNI_TURN_RATE = UNICYCLE_NAMES.index("turn_rate")
+"""The angular velocity over ``omega_max``, in [-1, 1]."""
+UNI_RAYS = len(UNICYCLE_FEATURES)
+
 #: Columns of a pose: centre x, y (px) and heading (rad, in [-pi, pi)).
 X, Y, HEADING = 0, 1, 2
 
@@ -78,21 +100,29 @@ RAY_ANGLE_COS = RAY_ROWS.index("angle_cos")
 RAY_ANGLE_SIN = RAY_ROWS.index("angle_sin")
 
 
-def observation_low(n_rays: int) -> np.ndarray:
+def features_of(action: str = "primitives") -> tuple[tuple[str, float], ...]:
+    """The leading features of an observation in action mode ``action``."""
+    return UNICYCLE_FEATURES if action == "unicycle" else OBSERVATION_FEATURES
+
+
+def observation_low(n_rays: int, action: str = "primitives") -> np.ndarray:
     """The least value of each entry of an observation with ``n_rays`` rays (float32)."""
-    lows = [low for _, low in OBSERVATION_FEATURES] + [0.0] * n_rays
+    lows = [low for _, low in features_of(action)] + [0.0] * n_rays
     return np.array(lows, dtype=np.float32)
 
 
-def observation_size(n_rays: int) -> int:
+def observation_size(n_rays: int, action: str = "primitives") -> int:
     """Length of an observation with ``n_rays`` rays."""
-    return OBS_RAYS + n_rays
+    return len(features_of(action)) + n_rays
 
 
-def ray_distances(observation: np.ndarray, n_rays: int, ray_range: float) -> np.ndarray:
-    """An observation's ``n_rays`` ray readings in px (float64), ray ``k`` at heading
-    ``+ 2 pi k / n_rays``."""
-    return np.asarray(observation[OBS_RAYS : OBS_RAYS + n_rays], dtype=np.float64) * ray_range
+def ray_distances(
+    observation: np.ndarray, n_rays: int, ray_range: float, action: str = "primitives"
+) -> np.ndarray:
+    """An observation's ``n_rays`` ray readings in px (float64), in the order of the rays'
+    angles (:func:`navbench.env.observation.ray_angles`)."""
+    first = len(features_of(action))
+    return np.asarray(observation[first : first + n_rays], dtype=np.float64) * ray_range
 
 
 class RobotState(NamedTuple):
@@ -110,6 +140,9 @@ class RobotState(NamedTuple):
     """``(N,)`` float: free distance from the robot's surface to the nearest obstacle."""
     travelled: np.ndarray
     """``(N,)`` float: distance driven in the last step."""
+    velocity: np.ndarray
+    """``(N, 2)`` float: the unicycle's linear (px/s) and angular (rad/s) velocity (zeros
+    for the primitives)."""
 
 
 class World(NamedTuple):

@@ -26,9 +26,32 @@ FORWARD, LEFT, RIGHT = 0, 1, 2
 def observation_space(config: EnvConfig) -> spaces.Box:
     """The observation box for ``config``: the pose and goal features, then the rays
     (:mod:`navbench.env.layout`)."""
-    low = observation_low(config.n_rays)
+    low = observation_low(config.n_rays, config.action)
     high = np.ones(config.observation_size, dtype=np.float32)
     return spaces.Box(low, high, dtype=np.float32)
+
+
+def action_space(config: EnvConfig) -> spaces.Space:
+    """``Discrete(3)`` for the primitives, ``Box(-1, 1, (2,))`` for the unicycle."""
+    if config.unicycle:
+        return spaces.Box(-1.0, 1.0, (2,), dtype=np.float32)
+    return spaces.Discrete(3)
+
+
+def velocity_command(action: Any) -> np.ndarray:
+    """A unicycle action as the two float64 numbers the step takes.
+
+    Raises:
+        InputError: when it is not two numbers, or one is NaN (out of ``[-1, 1]`` is clipped
+            by the step, Gymnasium's convention).
+    """
+    try:
+        command = np.asarray(action, dtype=np.float64).reshape(2)
+    except (TypeError, ValueError):
+        raise InputError(f"a unicycle action must be two numbers (a, b), got {action!r}") from None
+    if np.isnan(command).any():
+        raise InputError(f"a unicycle action must not be NaN, got {action!r}")
+    return command
 
 
 def new_scenario(profile: Profile, config: EnvConfig, rng: np.random.Generator) -> Scenario:
@@ -190,7 +213,7 @@ class NavigationEnv(gym.Env):
                 f"got {render_mode!r}"
             )
         self.render_mode = render_mode
-        self.action_space = spaces.Discrete(3)
+        self.action_space = action_space(self.config)
         self.observation_space = observation_space(self.config)
         self.scenario: Scenario | None = None
         self.trail: list[tuple[float, float]] = []
@@ -222,14 +245,10 @@ class NavigationEnv(gym.Env):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self.scenario is None:
             raise RuntimeError("call reset() before step()")
-        try:
-            index = int(action)
-        except (TypeError, ValueError):
-            index = -1
-        if index != action or not 0 <= index <= 2:
-            raise InputError(f"action must be 0 (forward), 1 (left) or 2 (right), got {action!r}")
         robots = self._robots
-        robots.actions[0] = index
+        robots.actions[0] = (
+            velocity_command(action) if self.config.unicycle else self._primitive(action)
+        )
         robots.step()
         pose = robots.state.pose[0]
         self.trail.append((float(pose[0]), float(pose[1])))
@@ -243,6 +262,16 @@ class NavigationEnv(gym.Env):
             bool(robots.result.truncated[0]),
             info,
         )
+
+    @staticmethod
+    def _primitive(action: Any) -> int:
+        try:
+            index = int(action)
+        except (TypeError, ValueError):
+            index = -1
+        if index != action or not 0 <= index <= 2:
+            raise InputError(f"action must be 0 (forward), 1 (left) or 2 (right), got {action!r}")
+        return index
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -294,7 +323,15 @@ class NavigationEnv(gym.Env):
     @property
     def rays(self) -> np.ndarray:
         """Current ray distances in px."""
-        return ray_distances(self._robots.sensing.obs[0], self.config.n_rays, self.config.ray_range)
+        cfg = self.config
+        return ray_distances(self._robots.sensing.obs[0], cfg.n_rays, cfg.ray_range, cfg.action)
+
+    @property
+    def velocity(self) -> tuple[float, float]:
+        """The unicycle's linear (px/s) and angular (rad/s) velocity now (zeros for the
+        primitives)."""
+        v, omega = self._robots.state.velocity[0]
+        return (float(v), float(omega))
 
     def _info(self) -> dict[str, Any]:
         state, result = self._robots.state, self._robots.result

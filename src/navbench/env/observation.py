@@ -37,6 +37,12 @@ from navbench.env.layout import (
     RAY_ROWS,
     RAY_SIN,
     ROBOT_RADIUS,
+    UNI_GOAL_COS,
+    UNI_GOAL_DISTANCE,
+    UNI_GOAL_SIN,
+    UNI_RAYS,
+    UNI_SPEED,
+    UNI_TURN_RATE,
     Movers,
     Noise,
     RobotState,
@@ -52,8 +58,11 @@ from navbench.env.parameters import (
     P_GEODESIC,
     P_HEADING,
     P_NOISY,
+    P_OMEGA_MAX,
     P_RANGE,
     P_RAY_NOISE,
+    P_SPEED,
+    P_UNICYCLE,
 )
 from navbench.geometry import cast_rays, point_box_distance, ray_exit_box
 
@@ -83,10 +92,53 @@ def pose_features(row, x, y, heading, goal_x, goal_y, width, height):
 
 
 @kernel
+def unicycle_features(row, x, y, heading, v, omega, goal_x, goal_y, width, height, params):
+    """Write the goal and velocity entries of one unicycle observation ``row`` (see
+    :data:`~navbench.env.layout.UNICYCLE_FEATURES`); returns the distance to the goal. The
+    episode loop calls it too, from the noisy pose the trackers are given."""
+    gx = goal_x - x
+    gy = goal_y - y
+    dist = math.sqrt(gx * gx + gy * gy)
+    row[UNI_GOAL_DISTANCE] = min(dist / math.sqrt(width * width + height * height), 1.0)
+    if dist > 0.0:
+        ch, sh = math.cos(heading), math.sin(heading)
+        row[UNI_GOAL_COS] = (gx * ch + gy * sh) / dist
+        row[UNI_GOAL_SIN] = (gy * ch - gx * sh) / dist
+    else:
+        row[UNI_GOAL_COS] = 1.0
+        row[UNI_GOAL_SIN] = 0.0
+    row[UNI_SPEED] = min(max(v / params[P_SPEED], -1.0), 1.0)
+    row[UNI_TURN_RATE] = min(max(omega / params[P_OMEGA_MAX], -1.0), 1.0)
+    return dist
+
+
+@kernel
 def observe(i, state, world, movers, sensing, noise, params, counter):
-    """Write robot ``i``'s observation row: its rays see the rectangles, the walls and the
-    moving obstacles, noisy when the configuration says so (draw ``counter`` of the robot's
-    noise key). Returns its distance to the goal."""
+    """Write robot ``i``'s observation row: its pose and goal features (the primitives') or
+    its goal and velocity features (the unicycle's), then its rays (:func:`sense`). Returns
+    its distance to the goal."""
+    obs = sensing.obs
+    x = state.pose[i, X]
+    y = state.pose[i, Y]
+    heading = state.pose[i, HEADING]
+    width = world.geom[i, ARENA_WIDTH]
+    height = world.geom[i, ARENA_HEIGHT]
+    gx, gy = world.goal[i, 0], world.goal[i, 1]
+    if params[P_UNICYCLE] != 0.0:
+        v, omega = state.velocity[i, 0], state.velocity[i, 1]
+        dist = unicycle_features(obs[i], x, y, heading, v, omega, gx, gy, width, height, params)
+        sense(i, state, world, movers, sensing, noise, params, counter, UNI_RAYS)
+    else:
+        dist = pose_features(obs[i], x, y, heading, gx, gy, width, height)
+        sense(i, state, world, movers, sensing, noise, params, counter, OBS_RAYS)
+    return dist
+
+
+@kernel
+def sense(i, state, world, movers, sensing, noise, params, counter, first):
+    """Write robot ``i``'s rays into its observation row from column ``first``: they see the
+    rectangles, the walls and the moving obstacles, noisy when the configuration says so
+    (draw ``counter`` of the robot's noise key)."""
     obs = sensing.obs
     rays = sensing.rays
     ray_range = params[P_RANGE]
@@ -95,8 +147,7 @@ def observe(i, state, world, movers, sensing, noise, params, counter):
     heading = state.pose[i, HEADING]
     width = world.geom[i, ARENA_WIDTH]
     height = world.geom[i, ARENA_HEIGHT]
-    dist = pose_features(obs[i], x, y, heading, world.goal[i, 0], world.goal[i, 1], width, height)
-    n_rays = obs.shape[1] - OBS_RAYS
+    n_rays = obs.shape[1] - first
     ch, sh = math.cos(heading), math.sin(heading)
     for k in range(n_rays):
         # The heading's direction turned by the ray's fixed angle (four products where a sine
@@ -122,18 +173,27 @@ def observe(i, state, world, movers, sensing, noise, params, counter):
                 d = ray_range
             else:
                 d = min(max(d + params[P_RAY_NOISE] * normal(key, counter, k), 0.0), ray_range)
-        obs[i, OBS_RAYS + k] = min(d / ray_range, 1.0)
-    return dist
+        obs[i, first + k] = min(d / ray_range, 1.0)
 
 
-def ray_table(n_rays: int) -> np.ndarray:
-    """The rays array :func:`observe` works in (:attr:`~navbench.env.layout.Sensing.rays`):
-    five rows of scratch, then the cosine and sine of ray ``k``'s angle ``2 pi k / n_rays`` to
-    the heading."""
+def ray_angles(n_rays: int, fov: float = TWO_PI) -> np.ndarray:
+    """Each ray's angle to the heading: ``2 pi k / n_rays`` over a full turn (the thesis's),
+    else evenly from ``-fov / 2`` to ``+fov / 2`` (the heading itself for one ray)."""
+    if fov >= TWO_PI:
+        return np.array([k * (TWO_PI / n_rays) for k in range(n_rays)])
+    if n_rays == 1:
+        return np.zeros(1)
+    return np.array([-0.5 * fov + k * (fov / (n_rays - 1)) for k in range(n_rays)])
+
+
+def ray_table(n_rays: int, fov: float = TWO_PI) -> np.ndarray:
+    """The rays array :func:`sense` works in (:attr:`~navbench.env.layout.Sensing.rays`):
+    five rows of scratch, then the cosine and sine of each ray's angle to the heading
+    (:func:`ray_angles`)."""
     table = np.zeros((len(RAY_ROWS), n_rays))
-    for k in range(n_rays):
-        table[RAY_ANGLE_COS, k] = math.cos(k * (TWO_PI / n_rays))
-        table[RAY_ANGLE_SIN, k] = math.sin(k * (TWO_PI / n_rays))
+    for k, angle in enumerate(ray_angles(n_rays, fov)):
+        table[RAY_ANGLE_COS, k] = math.cos(angle)
+        table[RAY_ANGLE_SIN, k] = math.sin(angle)
     return table
 
 

@@ -32,6 +32,16 @@ PARAMETERS: tuple[tuple[str, Callable[[EnvConfig], float]], ...] = (
     ("motion_noise_step", lambda c: c.motion_noise_step),
     ("motion_noise_turn", lambda c: c.motion_noise_turn),
     ("obstacle_half_size", lambda c: 0.5 * c.obstacle_size),
+    ("step_reach", lambda c: c.step_reach),
+    # The unicycle's limits, in px and seconds (the configuration's are in metres).
+    ("unicycle", lambda c: float(c.unicycle)),
+    ("v_min", lambda c: c.v_min / c.metres_per_px),
+    ("v_max", lambda c: c.v_max / c.metres_per_px),
+    ("speed", lambda c: c.speed_px),
+    ("omega_max", lambda c: c.omega_max),
+    ("a_max", lambda c: c.a_max / c.metres_per_px),
+    ("alpha_max", lambda c: c.alpha_max),
+    ("dt", lambda c: c.dt),
 )
 PARAMETER_NAMES: tuple[str, ...] = tuple(name for name, _ in PARAMETERS)
 
@@ -54,6 +64,15 @@ P_DROPOUT = PARAMETER_NAMES.index("ray_dropout")
 P_STEP_NOISE = PARAMETER_NAMES.index("motion_noise_step")
 P_TURN_NOISE = PARAMETER_NAMES.index("motion_noise_turn")
 P_HALF_SIZE = PARAMETER_NAMES.index("obstacle_half_size")
+P_STEP_REACH = PARAMETER_NAMES.index("step_reach")
+P_UNICYCLE = PARAMETER_NAMES.index("unicycle")
+P_V_MIN = PARAMETER_NAMES.index("v_min")
+P_V_MAX = PARAMETER_NAMES.index("v_max")
+P_SPEED = PARAMETER_NAMES.index("speed")
+P_OMEGA_MAX = PARAMETER_NAMES.index("omega_max")
+P_A_MAX = PARAMETER_NAMES.index("a_max")
+P_ALPHA_MAX = PARAMETER_NAMES.index("alpha_max")
+P_DT = PARAMETER_NAMES.index("dt")
 
 # Indices into the reward-weight vector (RewardWeights.as_array()).
 W_PROGRESS = WEIGHT_FIELDS.index("progress")

@@ -36,7 +36,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from navbench.env.config import EnvConfig
+from navbench.env.config import EnvConfig, env_config
 from navbench.errors import InputError
 from navbench.evaluation.runner import MAX_PLANNER_SEEDS, Evaluation, check_labels
 from navbench.hashing import content_hash, plain
@@ -234,7 +234,7 @@ def evaluations(
     options = MethodOptions(model=spec.model, trust_model=trust_model)
     out = []
     for variation in swept_variations(spec):
-        config = from_mapping(EnvConfig, variation.env, f"variations[{variation.name}].env")
+        config = env_config(variation.env, f"variations[{variation.name}].env")
         # A sweep over map knowledge leaves out, at its sensed level, the methods that need the
         # whole map; every other level keeps them.
         methods = [m for m in spec.algorithms if knowledge_conflict(_entry(m).name, config) is None]
@@ -251,7 +251,7 @@ def evaluations(
             runs = _runs(methods, suite, spec.seeds[0], spec, base, setting)
             out += [(f"{suite.name} / {variation.name}", run) for run in runs]
     for condition in spec.conditions:
-        config = from_mapping(EnvConfig, condition.env, f"conditions[{condition.name}].env")
+        config = env_config(condition.env, f"conditions[{condition.name}].env")
         seed = condition.seed if condition.seed is not None else spec.seeds[0]
         episodes = condition.episodes or spec.episodes
         suite = generate_suite(condition.difficulty, episodes, seed, config.arena)

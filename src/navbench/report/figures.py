@@ -205,12 +205,11 @@ def _methods_on(rows: Sequence[Mapping[str, Any]], row: Mapping[str, Any]) -> tu
 
 def _run_config(run: Mapping[str, Any] | None) -> Any:
     """The environment a run was evaluated in (the defaults when its file is not there)."""
-    from navbench.env.config import EnvConfig
-    from navbench.validation import from_mapping
+    from navbench.env.config import EnvConfig, env_config
 
     if run is None or not isinstance(run.get("env"), Mapping):
         return EnvConfig()
-    return from_mapping(EnvConfig, run["env"], f"run {run.get('run_id')}'s env")
+    return env_config(run["env"], f"run {run.get('run_id')}'s env")
 
 
 def write_report(

@@ -15,7 +15,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
-from navbench.env.config import EnvConfig
+from navbench.env.config import EnvConfig, env_config
 from navbench.errors import InputError
 from navbench.hashing import plain
 from navbench.overrides import assignments
@@ -276,7 +276,7 @@ class TrainConfig:
             merged = {**base, **domain.env}
             if isinstance(domain.env.get("reward"), dict):  # a reward override keeps the rest
                 merged["reward"] = {**base["reward"], **domain.env["reward"]}
-            env = from_mapping(EnvConfig, merged, f"domains[{domain.name}].env")
+            env = env_config(merged, f"domains[{domain.name}].env")
             if env.n_rays != self.env.n_rays:
                 raise InputError(
                     f"domains[{domain.name}].env changes n_rays: every domain's observation "
