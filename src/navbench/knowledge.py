@@ -53,6 +53,8 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
         return str(declared(config) if callable(declared) else declared or "undeclared")
     elif spec.kind == "planner":
         parts = {"map": "full", "pose": pose, "shield": "the map"}
+        if config.unicycle:
+            parts["tracker"] = "regulated pure pursuit"
     elif algorithm == "lattice":
         parts = {"map": "full", "pose": "exact", "shield": "none (it searched exact motion)"}
     elif algorithm == "dwa":
@@ -62,10 +64,20 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
             "pose": pose,
             "shield": "the map and the current rays" if known else "the current rays",
         }
+    elif algorithm == "mppi":
+        known = config.map_knowledge in ("auto", "full")
+        parts = {
+            "map": "navigation function and distance field" if known else "sensed",
+            "pose": pose,
+            "shield": "the map and the current rays" if known else "the current rays",
+            "movers": "predicted at constant velocity from the rays",
+        }
     else:
         known = config.map_knowledge == "full"
         shield = f"sensed points, kept {options.shield_margin:g} px off"
         parts = {"map": "full" if known else "sensed", "pose": pose, "shield": shield}
+        if config.unicycle:
+            parts["tracker"] = "regulated pure pursuit"
     return "; ".join(f"{key}: {value}" for key, value in parts.items())
 
 

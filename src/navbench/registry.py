@@ -130,6 +130,12 @@ def _dwa(options: MethodOptions) -> Any:
     return DynamicWindow()
 
 
+def _mppi(options: MethodOptions) -> Any:
+    from navbench.planners.mppi import Mppi
+
+    return Mppi()
+
+
 def _learned(name: str, sb3_class: str, summary: str) -> MethodSpec:
     def build(options: MethodOptions) -> Any:
         return _load_policy(name, options.model, options.trust_model)
@@ -188,6 +194,9 @@ BUILTIN_METHODS: tuple[MethodSpec, ...] = (
     _sensed("astar_replan", False, "A* on the grid its rays have sensed, replanned from scratch"),
     _sensed("dstar_lite", True, "D* Lite (Koenig and Likhachev 2002) on the grid its rays sensed"),
     MethodSpec("dwa", "online", "the dynamic window approach (Fox et al. 1997), local", _dwa),
+    MethodSpec(
+        "mppi", "online", "Model Predictive Path Integral control (pytorch-mppi), unicycle", _mppi
+    ),
     _learned("ppo", "PPO", "a Stable-Baselines3 PPO model (default: the shipped one)"),
     _learned(
         "recurrent_ppo",
@@ -213,7 +222,15 @@ def knowledge_conflict(name: str, config: Any) -> str | None:
     if getattr(config, "map_knowledge", "auto") == "sensed" and whole_map:
         return (
             f"{name} plans on the whole map, so it cannot run with map_knowledge='sensed'; "
-            "the methods of sensed maps are astar_replan, dstar_lite and dwa"
+            "the methods of sensed maps are astar_replan, dstar_lite, dwa and mppi"
+        )
+    unicycle = getattr(config, "action", "primitives") == "unicycle"
+    if name == "mppi" and config is not None and not unicycle:
+        return "mppi commands the unicycle's velocities; run it with --env action=unicycle"
+    if name == "lattice" and unicycle:
+        return (
+            "lattice searches and replays the three primitives; it has no unicycle variant "
+            "(the unicycle's planners are driven by Regulated Pure Pursuit)"
         )
     if name == "lattice" and config is not None:
         from navbench.planners.lattice import exact_motion

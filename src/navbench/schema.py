@@ -62,6 +62,10 @@ class EpisodeRow:
     barn_score: float | None
     min_mover_distance: float | None
     near_miss_steps: int | None
+    time_s: float | None
+    time_ratio: float | None
+    length_unit: str
+    action: str
 
     def to_dict(self) -> dict[str, Any]:
         """The row as a mapping of column to value, in column order."""
@@ -82,6 +86,18 @@ BOOLEAN_COLUMNS = ("success", "extended_success")
 #: leaves one empty keeps the value the row it replaces had (another command's ``evaluate``
 #: without ``--optimal-steps`` does not erase what a benchmark's lattice found).
 SCENARIO_COLUMNS = ("optimal_steps",)
+
+#: Columns of lengths: px on the primitives, metres on the unicycle (``length_unit`` says).
+LENGTH_COLUMNS = (
+    "path_length",
+    "planned_length",
+    "optimal_length",
+    "min_clearance",
+    "optimal_lower_bound",
+    "final_distance",
+    "mean_clearance",
+    "min_mover_distance",
+)
 
 #: Columns that hold wall-clock measurements: the only ones two identical runs may differ in.
 TIMING_COLUMNS = ("planning_time_s", "decision_time_s")
@@ -133,6 +149,9 @@ BASELINE_COLUMNS: tuple[str, ...] = (
     "planner_seeds",
     "seed_sd_success",
     "seed_sd_path_length",
+    "length_unit",
+    "mean_time_s",
+    "mean_time_ratio",
 )
 
 #: Rows of one method identity (its label, in the ``algorithm`` column, and its configuration

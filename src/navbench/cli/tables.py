@@ -92,9 +92,11 @@ SUMMARY_SHOWN = (
     ("episodes", "n"),
     ("success (95 % CI)", "success"),
     ("success at 2x the cap", "2x cap"),
-    ("path px (solved)", "path px"),
+    ("path (solved)", "path"),
+    ("lengths in", "unit"),
     ("optimality ratio", "length ratio"),
     ("steps ratio", "steps ratio"),
+    ("time ratio", "time ratio"),
     ("SPL", "SPL"),
     ("failures", "failures"),
 )

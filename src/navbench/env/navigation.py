@@ -327,6 +327,11 @@ class NavigationEnv(gym.Env):
         return ray_distances(self._robots.sensing.obs[0], cfg.n_rays, cfg.ray_range, cfg.action)
 
     @property
+    def parameters(self) -> np.ndarray:
+        """The compiled step's parameter vector (:mod:`navbench.env.parameters`)."""
+        return self._robots.params
+
+    @property
     def velocity(self) -> tuple[float, float]:
         """The unicycle's linear (px/s) and angular (rad/s) velocity now (zeros for the
         primitives)."""

@@ -20,7 +20,7 @@ import numpy as np
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.env.noise import POSE_NOISE, noise_streams
-from navbench.env.observation import pose_features
+from navbench.env.observation import pose_features, unicycle_features
 from navbench.errors import WorkerCrashedError
 from navbench.geometry import clearance
 from navbench.methods import OnlineMethod, PlannerMethod
@@ -129,13 +129,14 @@ def run_episode(
     env.plan = plan.path if plan is not None else None
     obs, _ = env.reset(options={"scenario": scenario})
     _show(env, on_frame)
-    track = _Track(env.pose, config.turn_angle)
+    track = _Track(env.pose, None if config.unicycle else config.turn_angle)
     at_cap: EpisodeResult | None = None
     done, info = False, {}
     while not done:
         started = time.perf_counter()
         if plan is not None:
-            action = tracker.act(sensed_pose(env.pose))
+            told = sensed_pose(env.pose)
+            action = tracker.act(told, env.velocity) if config.unicycle else tracker.act(told)
         elif online:
             action = method.act(sensed_pose(env.pose), obs)
         else:
@@ -144,7 +145,7 @@ def run_episode(
                 seen, episode_start=np.array([track.steps == 0]), deterministic=True
             )
         decision += time.perf_counter() - started
-        action = int(np.asarray(action))
+        action = _as_action(action, config)
         obs, step_reward, terminated, truncated, info = env.step(action)
         track.add(env, action, step_reward, info["clearance"])
         done = terminated or truncated
@@ -170,19 +171,32 @@ def extended_cap(cap: int, multiplier: float) -> int:
     return max(cap, math.ceil(cap * multiplier))
 
 
+def _as_action(action: Any, config: EnvConfig) -> Any:
+    """A method's action as the environment takes it: one primitive, or a velocity command."""
+    if config.unicycle:
+        return np.asarray(action, dtype=np.float64).reshape(2)
+    return int(np.asarray(action))
+
+
 def _observed(obs: np.ndarray, pose: tuple[float, float, float], env: NavigationEnv) -> np.ndarray:
     """``obs`` with its pose and goal entries as seen from the (noisy) ``pose``; the rays stay
-    what the sensor measured from the true pose."""
+    what the sensor measured from the true pose (and the unicycle's velocity what odometry
+    measured)."""
     seen = obs.copy()
     scenario = env.scenario
-    pose_features(seen, pose[0], pose[1], pose[2], *scenario.goal, *scenario.arena)
+    if env.config.unicycle:
+        v, omega = env.velocity
+        params = env.parameters
+        unicycle_features(seen, *pose, v, omega, *scenario.goal, *scenario.arena, params)
+    else:
+        pose_features(seen, pose[0], pose[1], pose[2], *scenario.goal, *scenario.arena)
     return seen
 
 
 class _Track:
     """What the episode measures step by step, so that its result can be taken at the cap."""
 
-    def __init__(self, start: tuple[float, float, float], turn_angle: float) -> None:
+    def __init__(self, start: tuple[float, float, float], turn_angle: float | None) -> None:
         self.poses = [start]
         self.steps = 0
         self.reward = 0.0
@@ -195,7 +209,8 @@ class _Track:
         self.poses.append(env.pose)
         self.steps += 1
         self.reward += reward
-        self.turns += action != 0
+        if self.turn_angle is not None:  # the primitives' turns (the unicycle's: headings)
+            self.turns += action != 0
         self.min_clearance = min(self.min_clearance, clearance)
         boxes = env.moving_obstacles
         if len(boxes):
@@ -236,7 +251,9 @@ def _result(
         decision_time_s=decision / track.steps,
         replans=effort.get("replans"),
         min_clearance=track.min_clearance,
-        total_turning=track.turns * track.turn_angle,
+        total_turning=(
+            float(turned.sum()) if track.turn_angle is None else track.turns * track.turn_angle
+        ),
         trail=tuple(trail),
         final_pose=track.poses[-1],
         plan_path=plan.path if plan else (),

@@ -21,6 +21,7 @@ from navbench.env.dynamics import check_moving_obstacles_fit
 from navbench.errors import InputError, WorkerCrashedError
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
+from navbench.evaluation.measures import barn_score, in_metres, time_ratio
 from navbench.evaluation.pool import WorkerPool, shared_or_own
 from navbench.hashing import content_hash
 from navbench.knowledge import knowledge_of
@@ -415,7 +416,8 @@ def _row(
             return None
         return length / optimal
 
-    return EpisodeRow(
+    config = run.config
+    row = EpisodeRow(
         run_id=run_id,
         suite=run.suite.name,
         scenario_id=task.scenario.id,
@@ -460,19 +462,12 @@ def _row(
         mean_clearance=result.mean_clearance,
         angle_over_length=result.angle_over_length,
         max_turn=result.max_turn,
-        barn_score=barn_score(result, optimal, run.config.forward_step),
+        barn_score=barn_score(result, optimal, config.step_reach),
         min_mover_distance=result.min_mover_distance,
         near_miss_steps=result.near_miss_steps,
+        time_s=result.steps * config.dt if result.steps is not None else None,
+        time_ratio=time_ratio(result, optimal, config),
+        length_unit="m" if config.unicycle else "px",
+        action=config.action,
     ).to_dict()
-
-
-def barn_score(result: EpisodeResult, optimal: float | None, top_speed: float) -> float | None:
-    """BARN's score (Perille et al. 2020): success x OT / clip(AT, 2 OT, 8 OT), with OT the
-    exact optimum's length over the robot's top speed (px per step) and AT the steps taken;
-    ``None`` without an optimum or when nothing was driven."""
-    if optimal is None or not math.isfinite(optimal) or optimal <= 0 or result.steps is None:
-        return None
-    if not result.success:
-        return 0.0
-    best = optimal / top_speed
-    return best / min(max(result.steps, 2 * best), 8 * best)
+    return in_metres(row, config.metres_per_px) if config.unicycle else row

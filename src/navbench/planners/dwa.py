@@ -1,4 +1,5 @@
-"""``dwa``: the dynamic window approach (Fox, Burgard and Thrun, 1997) over the three primitives.
+"""``dwa``: the dynamic window approach (Fox, Burgard and Thrun, 1997) over the three primitives
+(on the unicycle, the window in velocity space: :mod:`navbench.planners.dwa_velocity`).
 
 A local method: every step it looks at what its rays see *now*, treats it as static, and picks
 the command whose short trajectory scores best. With the robot's primitives (a 6 px step, a
@@ -31,7 +32,10 @@ import numpy as np
 from navbench.env.config import EnvConfig
 from navbench.env.geodesic import distance_field, field_distance
 from navbench.env.layout import ray_distances
+from navbench.env.observation import ray_angles
 from navbench.geometry import disc_clearance, disc_travel
+from navbench.planners.dwa_velocity import VelocityWindow
+from navbench.planners.pure_pursuit import observed_velocity, velocity_action
 from navbench.scenarios import Scenario
 
 #: Forward steps of a trajectory after its turns.
@@ -88,11 +92,27 @@ class DynamicWindow:
         self.turns = np.concatenate([[0], *zip(-self.turns[::-1], self.turns[::-1])])
         self.scored = 0
         self.decisions = 0
+        self.offsets = np.arange(config.n_rays) * (2 * math.pi / config.n_rays)
+        if config.lidar_fov < 2 * math.pi:
+            self.offsets = ray_angles(config.n_rays, config.lidar_fov)
+        #: On the unicycle, the dynamic window in velocity space (the paper's own).
+        self.window = (
+            VelocityWindow(config, scenario.robot_radius, scenario.arena, self._to_goal)
+            if config.unicycle
+            else None
+        )
         self.planning_time_s = 0.0
 
-    def act(self, pose: tuple[float, float, float], observation: np.ndarray) -> int:
+    def act(self, pose: tuple[float, float, float], observation: np.ndarray) -> Any:
         started = time.perf_counter()
-        action = self._choose(pose, self._obstacles(pose, observation))
+        obstacles = self._obstacles(pose, observation)
+        if self.window is not None:
+            v, omega = self.window.choose(
+                pose, observed_velocity(observation, self.config), obstacles
+            )
+            action: Any = velocity_action(self.config, v, omega)
+        else:
+            action = self._choose(pose, obstacles)
         self.planning_time_s += time.perf_counter() - started
         self.decisions += 1
         return action
@@ -100,9 +120,9 @@ class DynamicWindow:
     def _obstacles(self, pose: tuple[float, float, float], observation: np.ndarray) -> np.ndarray:
         """The rectangles it knows and the points its rays hit now, as boxes."""
         cfg = self.config
-        ranges = ray_distances(observation, cfg.n_rays, cfg.ray_range)
+        ranges = ray_distances(observation, cfg.n_rays, cfg.ray_range, cfg.action)
         hit = ranges < cfg.ray_range - 1e-6
-        angles = pose[2] + np.arange(cfg.n_rays)[hit] * (2 * math.pi / cfg.n_rays)
+        angles = pose[2] + self.offsets[hit]
         points = np.column_stack(
             [pose[0] + ranges[hit] * np.cos(angles), pose[1] + ranges[hit] * np.sin(angles)]
         )
@@ -145,8 +165,9 @@ class DynamicWindow:
         return value if math.isfinite(value) else straight + 1e6
 
     def statistics(self) -> dict[str, Any]:
+        scored = self.scored + (self.window.scored if self.window is not None else 0)
         return {
-            "nodes_expanded": self.scored,
+            "nodes_expanded": scored,
             "replans": self.decisions,
             "planning_time_s": self.planning_time_s,
         }

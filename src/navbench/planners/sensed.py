@@ -40,9 +40,11 @@ import numpy as np
 from navbench.compiled import kernel
 from navbench.env.config import EnvConfig
 from navbench.env.layout import ray_distances
+from navbench.env.observation import ray_angles
 from navbench.planners.astar import SearchArrays, occupancy_grid
 from navbench.planners.dstar_lite import DStarLite
-from navbench.planners.tracker import PathTracker
+from navbench.planners.pure_pursuit import observed_velocity, turn_in_place
+from navbench.planners.tracker import PathTracker, RegulatedPurePursuit, follower
 from navbench.scenarios import Scenario
 
 #: Hits are pooled in squares of this side (px): a square blocks the planning grid and shields
@@ -115,13 +117,18 @@ class SensedGrid:
         return row * self.cols + col
 
     def sense(
-        self, pose: tuple[float, float, float], ranges: np.ndarray, ray_range: float
+        self,
+        pose: tuple[float, float, float],
+        ranges: np.ndarray,
+        ray_range: float,
+        offsets: np.ndarray | None = None,
     ) -> np.ndarray:
         """Mark what the rays ``ranges`` (px) from ``pose`` hit (and, when clearing, what they
-        saw through); the cells whose status changed."""
+        saw through); the cells whose status changed. ``offsets`` are the rays' angles to the
+        heading (default: evenly over a full turn)."""
         x, y, heading = pose
         n = len(ranges)
-        angles = heading + np.arange(n) * (2 * math.pi / n)
+        angles = heading + (np.arange(n) * (2 * math.pi / n) if offsets is None else offsets)
         hit = ranges < ray_range - 1e-6
         points = np.column_stack(
             [x + ranges[hit] * np.cos(angles[hit]), y + ranges[hit] * np.sin(angles[hit])]
@@ -276,9 +283,10 @@ class SensedPlanner:
         self.free = ~self.grid.blocked
         self.free.ravel()[self.start] = True
         self.exact_rays = config.ray_noise == 0 and config.ray_dropout == 0
+        self.ray_offsets = ray_angles(config.n_rays, config.lidar_fov)
         self.search = DStarLite(self.free, self.start, self.goal) if self.incremental else None
         self.arrays = None if self.incremental else SearchArrays(self.free.shape)
-        self.tracker: PathTracker | None = None
+        self.tracker: PathTracker | RegulatedPurePursuit | None = None
         self.nodes_expanded = 0
         self.replans = 0
         self.planning_time_s = 0.0
@@ -291,8 +299,9 @@ class SensedPlanner:
         """Sense, replan when the grid changed (from the robot's cell), and take the
         tracker's action."""
         self.decisions += 1
-        ranges = ray_distances(observation, self.config.n_rays, self.config.ray_range)
-        changed = self.grid.sense(pose, ranges, self.config.ray_range)
+        cfg = self.config
+        ranges = ray_distances(observation, cfg.n_rays, cfg.ray_range, cfg.action)
+        changed = self.grid.sense(pose, ranges, cfg.ray_range, self.ray_offsets)
         cell = self.grid.cell(pose[0], pose[1])
         if cell != self.start:
             # The override of the robot's cell moves with it: a cell it leaves or enters that
@@ -307,7 +316,8 @@ class SensedPlanner:
         if self.tracker is None or changed.size:
             self._replan(changed.astype(np.int64))
         if self.tracker is None:
-            return 1  # no way through what is known: turn in place and look again
+            # No way through what is known: turn in place and look again.
+            return turn_in_place(cfg) if cfg.unicycle else 1
         shield = self.grid.shield()
         if self.exact_rays:
             # Exact rays never hit a phantom, so the shield takes what they hit now too: a face
@@ -326,6 +336,8 @@ class SensedPlanner:
         grow = points & (away > radius + margin * math.sqrt(2))
         shield[grow] += np.array([-margin, -margin, margin, margin])
         self.tracker.shield(shield)
+        if cfg.unicycle:
+            return self.tracker.act(pose, observed_velocity(observation, cfg))
         return self.tracker.act(pose)
 
     def _replan(self, changed: np.ndarray) -> None:
@@ -360,9 +372,7 @@ class SensedPlanner:
         centres = (cells[:, ::-1] + 0.5) * self.resolution
         here = self.grid.xs[self.start % cols], self.grid.ys[self.start // cols]
         waypoints = [tuple(map(float, here)), *(tuple(map(float, p)) for p in centres[1:])]
-        self.tracker = PathTracker(
-            waypoints, self.scenario, self.config, obstacles=self.grid.shield()
-        )
+        self.tracker = follower(waypoints, self.scenario, self.config, self.grid.shield())
 
     def statistics(self) -> dict[str, Any]:
         """The episode's planning effort."""

@@ -32,6 +32,7 @@ import numpy as np
 from navbench.env.config import EnvConfig
 from navbench.geometry import SAFETY, disc_travel
 from navbench.planners import lattice
+from navbench.planners.pure_pursuit import RegulatedPurePursuit
 from navbench.scenarios import Scenario
 
 
@@ -162,11 +163,27 @@ class ReplayTracker:
         return self.fallback.act(pose)
 
 
+def follower(
+    path: Sequence[tuple[float, float]],
+    scenario: Scenario,
+    config: EnvConfig,
+    obstacles: np.ndarray,
+) -> PathTracker | RegulatedPurePursuit:
+    """The follower of a plan made as the robot goes, its collision check on ``obstacles``:
+    Regulated Pure Pursuit on the unicycle, the pure-pursuit follower on the primitives."""
+    if config.unicycle:
+        return RegulatedPurePursuit(path, scenario, config, obstacles=obstacles)
+    return PathTracker(path, scenario, config, obstacles=obstacles)
+
+
 def make_tracker(
     path: Sequence[tuple[float, float]], scenario: Scenario, config: EnvConfig
-) -> PathTracker | ReplayTracker:
-    """The tracker of a planner's ``path``: its lattice refinement replayed where motion is
-    exact, the map static and the pose exact, else the pure-pursuit follower."""
+) -> PathTracker | ReplayTracker | RegulatedPurePursuit:
+    """The tracker of a planner's ``path``: on the unicycle, Regulated Pure Pursuit; on the
+    primitives, its lattice refinement replayed where motion is exact, the map static and the
+    pose exact, else the pure-pursuit follower."""
+    if config.unicycle:
+        return RegulatedPurePursuit(path, scenario, config)
     pursuit = PathTracker(path, scenario, config)
     if config.pose_noise > 0 or not lattice.exact_motion(config):
         return pursuit

@@ -26,23 +26,26 @@ COLUMNS = (
     "suite",
     "variation",
     "episodes",
+    "lengths in",
     "success (95 % CI)",
-    "path px (solved)",
-    "planned px (solved)",
+    "path (solved)",
+    "planned (solved)",
     "optimality ratio",
     "steps (solved)",
     "steps ratio",
     "planning ms",
     "SPL",
     "failures",
-    "planner seeds: sd success / sd px",
+    "planner seeds: sd success / sd path",
     "success at 2x the cap",
-    "mean clearance px (solved)",
-    "turning rad/px (solved)",
+    "mean clearance (solved)",
+    "turning rad per length (solved)",
     "BARN score",
-    "min px to a mover",
+    "min gap to a mover",
     "near-miss steps",
     "fewest steps found - certified floor",
+    "time s (solved)",
+    "time ratio",
 )
 
 
@@ -71,6 +74,7 @@ def summary_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
     table = []
     for (method, difficulty, suite, variation), subset in groups.items():
         s = summarise_method(subset)
+        digits = 2 if _unit(subset) == "m" else 1  # a centimetre, or a pixel
         failures = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "none"
         table.append(
             [
@@ -80,9 +84,10 @@ def summary_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
                 suite,
                 variation,
                 str(s["episodes"]),
+                _unit(subset),
                 fmt(s["success"], 2),
-                fmt(s["path_length_mean"], 1),
-                fmt(s["planned_length_mean"], 1),
+                fmt(s["path_length_mean"], digits),
+                fmt(s["planned_length_mean"], digits),
                 fmt(s["optimality_ratio_mean"], 3),
                 fmt(s["steps_mean"], 1),
                 fmt(s["steps_ratio_mean"], 3),
@@ -91,15 +96,23 @@ def summary_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
                 failures,
                 _spread(seed_spread(subset)),
                 fmt(s["extended_success"], 2),
-                fmt(s["mean_clearance_mean"], 1),
-                fmt(s["angle_over_length_mean"], 4),
+                fmt(s["mean_clearance_mean"], digits),
+                fmt(s["angle_over_length_mean"], 4 - digits + 1),
                 fmt(s["barn_score_mean"], 3),
-                fmt(s["min_mover_distance_mean"], 1),
+                fmt(s["min_mover_distance_mean"], digits),
                 fmt(s["near_miss_steps_mean"], 1),
                 _floor_gap(subset),
+                fmt(s["time_s_mean"], 1),
+                fmt(s["time_ratio_mean"], 3),
             ]
         )
     return table
+
+
+def _unit(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The unit of the rows' lengths: ``px`` (the primitives'), ``m`` (the unicycle's)."""
+    units = {str(r.get("length_unit") or "px") for r in rows}
+    return units.pop() if len(units) == 1 else "px and m (mixed: do not average)"
 
 
 def _floor_gap(rows: Sequence[Mapping[str, Any]]) -> str:
@@ -131,11 +144,14 @@ def summary_rows_table(summaries: Sequence[Mapping[str, Any]]) -> str:
         ("algorithm", "algorithm", "{}"),
         ("episodes", "episodes", "{}"),
         ("success", "success_rate", "{:.2f}"),
-        ("mean px", "mean_path_length", "{:.1f}"),
-        ("median px", "median_path_length", "{:.1f}"),
+        ("mean path", "mean_path_length", "{:.2f}"),
+        ("median", "median_path_length", "{:.2f}"),
+        ("unit", "length_unit", "{}"),
         ("ratio", "mean_optimality_ratio", "{:.3f}"),
         ("steps", "mean_steps", "{:.1f}"),
         ("steps ratio", "mean_steps_ratio", "{:.3f}"),
+        ("time s", "mean_time_s", "{:.1f}"),
+        ("time ratio", "mean_time_ratio", "{:.3f}"),
         ("reward", "mean_reward", "{:.1f}"),
         ("nodes", "mean_nodes_expanded", "{:.1f}"),
         ("plan ms", "mean_planning_time_s", "{:.1f}"),

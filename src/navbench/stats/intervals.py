@@ -27,6 +27,8 @@ METRICS = (
     "mean_clearance",
     "angle_over_length",
     "max_turn",
+    "time_s",
+    "time_ratio",
 )
 #: Metrics summarised over every episode that has them: BARN's score counts a failure as 0;
 #: the moving obstacles' are there only where obstacles moved.
