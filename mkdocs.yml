@@ -48,6 +48,7 @@ nav:
       - astar_replan: methods/astar_replan.md
       - dstar_lite: methods/dstar_lite.md
       - dwa: methods/dwa.md
+      - mppi: methods/mppi.md
       - ppo: methods/ppo.md
       - recurrent_ppo: methods/recurrent_ppo.md
       - a2c: methods/a2c.md

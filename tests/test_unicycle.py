@@ -252,3 +252,38 @@ def test_a_lidar_spans_its_field_of_view():
 def test_impossible_robots_are_refused_by_name(settings, field):
     with pytest.raises(InputError, match=field):
         EnvConfig(**settings)
+
+
+def test_a_square_moving_into_a_turning_robot_is_met_where_a_sub_stepped_reference_meets_it():
+    from navbench.env.unicycle import _mover_contact
+
+    rng = np.random.default_rng(11)
+    met = 0
+    for _ in range(800):
+        half, radius = float(rng.uniform(5, 15)), float(rng.uniform(5, 15))
+        centre = rng.uniform(-60, 60, 2)
+        if max(abs(centre[0]) - half, 0) ** 2 + max(abs(centre[1]) - half, 0) ** 2 <= radius**2:
+            continue  # it starts in contact
+        heading = float(rng.uniform(-math.pi, math.pi))
+        kappa, length = float(rng.normal(0, 0.1)), float(rng.uniform(0, 40))
+        speed = rng.uniform(-30, 30, 2)
+        seg = np.zeros((1, 5))
+        seg[0, 1:3], seg[0, 3:5] = centre, speed
+        mx, my = math.cos(heading), math.sin(heading)
+        got, _ = _mover_contact(0.0, 0.0, mx, my, kappa, length, radius, half, seg, 1)
+        times = np.linspace(0, 1, 2001)[1:]
+        first = math.inf
+        for s in times:
+            x, y, _, _ = arc_end(0.0, 0.0, mx, my, kappa, length * s)
+            cx, cy = centre + speed * s
+            gap = math.hypot(max(abs(x - cx) - half, 0), max(abs(y - cy) - half, 0))
+            if gap < radius:
+                first = s
+                break
+        if math.isinf(first):
+            assert math.isinf(got) or got > 1 - 1e-3
+            continue
+        met += 1
+        # Never past the contact; at most one reference step short of it.
+        assert first - 1 / 2000 - 1e-6 <= got <= first + 1e-9
+    assert met > 50  # the square meets the robot in about a tenth of the draws

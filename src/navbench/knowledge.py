@@ -46,7 +46,9 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
             "pose": f"{seen}, in its observation",
             "shield": "none",
             "trained with": training_privileges(card),
-            "training domain": training_domain(card, dataclasses.asdict(config)),
+            "training domain": training_domain(
+                card, dataclasses.asdict(config), dataclasses.asdict(EnvConfig())
+            ),
         }
     elif spec.source != "navbench":
         declared = getattr(make_method(algorithm, options), "knowledge", None)

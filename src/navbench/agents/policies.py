@@ -12,7 +12,7 @@ import numpy as np
 
 from navbench.agents import weights
 from navbench.env.config import EnvConfig
-from navbench.env.navigation import observation_space
+from navbench.env.navigation import action_space, observation_space
 from navbench.errors import InputError
 from navbench.model_cards import model_name, shipped_model
 
@@ -51,6 +51,14 @@ class LearnedPolicy:
         self.policy = getattr(model, "policy", model)
         self.recurrent = weights.is_recurrent_policy(self.policy)
         self._memory: Any = None
+
+    def check_environment(self, config: EnvConfig) -> None:
+        """Refuse an environment whose action mode or spaces the model was not trained for.
+
+        Raises:
+            InputError: naming the model file, its action mode and the environment's.
+        """
+        _check_spaces(self.model, self.path, config)
 
     def predict(
         self,
@@ -149,14 +157,23 @@ def _load_archive(path: Path, algo: str, model_class: Any, trust: bool) -> Any:
         raise InputError(f"{path}: cannot load it as a {algo} model: {exc}") from None
 
 
-def _check_spaces(model: Any, path: Path, config: EnvConfig | None) -> int:
+def _check_spaces(model: Any, path: Path | None, config: EnvConfig | None) -> int:
     """The model's frame stack, after checking its spaces against the environment's."""
     from gymnasium import spaces
 
-    single = observation_space(config or EnvConfig())
+    config = config or EnvConfig()
+    trained_for = "unicycle" if isinstance(model.action_space, spaces.Box) else "primitives"
+    if trained_for != config.action:
+        raise InputError(
+            f"{path}: the model was trained for action={trained_for} "
+            f"({_brief(model.action_space)}), the environment has action={config.action}; "
+            f"evaluate it with --env action={trained_for}, or train one for action="
+            f"{config.action}"
+        )
+    single = observation_space(config)
     frames = max(1, model.observation_space.shape[0] // single.shape[0])
     expected_obs = stacked_space(single, frames)
-    expected_act = spaces.Discrete(3)
+    expected_act = action_space(config)
     if model.observation_space != expected_obs or model.action_space != expected_act:
         raise InputError(
             f"{path}: the model's spaces do not match the environment's: observation "

@@ -86,6 +86,13 @@ class NavigationEnv(gym.Env):
     with a rectangle or wall. Contact before the full step is a **collision**: the robot is left
     at the contact point (never overlapping) and the episode terminates. Turns never collide.
 
+    With ``config.action = "unicycle"`` the action is ``Box(-1, 1, (2,))`` instead: a velocity
+    command scaled to ``v`` in ``[v_min, v_max]`` and ``omega`` in ``[-omega_max, omega_max]``
+    (clipped to the box; NaN is refused), granted within ``a_max`` and ``alpha_max`` over the
+    control period ``dt`` and held for it, so the robot drives a circular arc, swept exactly
+    (:mod:`navbench.env.unicycle`). Its defaults are a TurtleBot3 Burger's, in metres at
+    ``metres_per_px`` (:mod:`navbench.env.robots`).
+
     ## Observation Space
 
     ``Box(31,)`` of float32 (with the default 24 rays):
@@ -101,7 +108,14 @@ class NavigationEnv(gym.Env):
     | 6 | y of the unit vector to the goal | [-1, 1] |
     | 7 + i | ray i, at heading + i * 2pi/24: distance to the nearest rectangle or wall | [0, 1] |
 
-    Rays start at the robot's centre; a reading is the distance / 240 px, clipped to 1.
+    Rays start at the robot's centre; a reading is the distance / 240 px, clipped to 1. With
+    ``lidar_fov`` under a full turn, the rays spread from ``-fov / 2`` to ``+fov / 2``.
+
+    The unicycle's observation has no absolute position: the goal's distance over the arena's
+    diagonal, the cosine and sine of its bearing in the robot's frame, ``v`` and ``omega`` over
+    their limits, then the rays (``Box(29,)`` with 24 rays). Its reward has the same terms,
+    but for ``directional`` (always 0), ``time`` (``-time_forward`` a step) and
+    ``oscillation`` (``-oscillation`` times the change of ``omega`` over its whole range).
 
     ## Rewards
 
@@ -189,8 +203,9 @@ class NavigationEnv(gym.Env):
 
     ## Version History
 
-    - v0: initial version; the noise fields, the moving obstacles (both off by default) and the
-      random task were added later without changing the default dynamics, sensing or reward.
+    - v0: initial version; the noise fields, the moving obstacles (both off by default), the
+      random task, the lidar's field of view and the unicycle robot were added later without
+      changing the default dynamics, sensing or reward.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}

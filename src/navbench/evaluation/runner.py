@@ -88,9 +88,14 @@ class Evaluation:
             conflict = knowledge_conflict(algorithm, self.config)
             if conflict is not None:
                 raise InputError(conflict)
-            check = getattr(make_method(algorithm, self.options), "check_arena", None)
+            method = make_method(algorithm, self.options)
+            check = getattr(method, "check_arena", None)
             if check is not None:
                 check(width, height)
+            # A learned policy refuses an action mode or spaces it was not trained for.
+            fits = getattr(method, "check_environment", None)
+            if fits is not None:
+                fits(self.config)
 
     def repeats(self, algorithm: str) -> int:
         """How many seeds ``algorithm`` runs per scenario."""
