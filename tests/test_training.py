@@ -130,8 +130,12 @@ def test_unknown_keys_and_wrong_types_are_errors_naming_the_key(tmp_path):
     bad.write_text("hard:\n  total_timestep: 5\n")
     with pytest.raises(InputError, match="bad.yaml\\[hard\\]: unknown key 'total_timestep'"):
         load_train_config("ppo", "hard", path=bad)
-    with pytest.raises(InputError, match="unknown algorithm 'sac'"):
+    with pytest.raises(InputError, match="unknown algorithm 'trpo'"):
+        load_train_config("trpo", "hard")
+    with pytest.raises(InputError, match="sac learns continuous actions"):
         load_train_config("sac", "hard")
+    with pytest.raises(InputError, match="dqn learns discrete actions"):
+        load_train_config("dqn", "hard", overrides=["env.action=unicycle"])
 
 
 @pytest.mark.parametrize("algo", ["ppo", "recurrent_ppo", "a2c", "dqn"])
@@ -720,3 +724,37 @@ def test_demonstrations_are_apportioned_in_whole_episodes_that_add_up():
     assert apportion(2000, [16, 8, 8]) == [1000, 500, 500]
     assert apportion(7, [1, 1]) == [4, 3]
     assert sum(apportion(101, [5, 3, 3, 1])) == 101
+
+
+#: A few hundred steps of each continuous learner on the unicycle robot.
+CONTINUOUS = {
+    "ppo": TINY_HYPER["ppo"],
+    "sac": ["hyperparams.learning_starts=50", "hyperparams.buffer_size=1000"],
+    "td3": ["hyperparams.learning_starts=50", "hyperparams.buffer_size=1000"],
+}
+
+
+@pytest.mark.parametrize("algo", sorted(CONTINUOUS))
+def test_each_continuous_learner_trains_resumes_and_loads_on_the_unicycle(algo, tmp_path):
+    run = tmp_path / algo
+    # The recipe's own environments, which its domains split.
+    tiny = [t for t in TINY if not t.startswith("n_envs")]
+    overrides = ["env.action=unicycle", *tiny, "demonstrations=4", *CONTINUOUS[algo]]
+    config = load_train_config(algo, "hard", overrides=["total_timesteps=256", *overrides])
+    assert config.env.unicycle and config.domains  # the hard-unicycle recipe, domains and all
+    train(config, run, progress_bar=False)
+    longer = load_train_config(algo, "hard", overrides=["total_timesteps=512", *overrides])
+    path = train(longer, run, resume=True, progress_bar=False)
+    state = json.loads((run / "config.json").read_text())["state"]
+    assert state["timesteps"] >= 512 and state["resumes"] == 1
+    assert state["cloned"]["episodes"] == 4  # warm-started from the pursuit-driven optimum
+    policy = load_learned(algo, path, action="unicycle")
+    archive = load_learned(algo, run / "model.zip", trust=True, action="unicycle")
+    observations = np.random.default_rng(0).uniform(-1, 1, (200, 2 * 29)).astype(np.float32)
+    actions = policy.model.predict(observations, deterministic=True)[0]
+    assert actions.shape == (200, 2) and np.all(np.abs(actions) <= 1)
+    assert np.allclose(actions, archive.model.predict(observations, deterministic=True)[0])
+    result = run_episode(policy, load_suite_scenario(), 0, EnvConfig(action="unicycle"))
+    assert result.outcome in {"goal", "collision", "timeout"}
+    with pytest.raises(InputError, match="trained for action=unicycle"):
+        load_learned(algo, path)  # on the primitives

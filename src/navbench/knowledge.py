@@ -35,7 +35,7 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
     spec = get_method(algorithm)
     pose = f"noisy ({config.pose_noise:g} px)" if config.pose_noise > 0 else "exact"
     if spec.kind == "learned":
-        card = model_card(algorithm, options.model)
+        card = model_card(algorithm, options.model, config.action)
         seen = (
             "exact"
             if config.pose_noise == 0
@@ -83,6 +83,8 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
     return "; ".join(f"{key}: {value}" for key, value in parts.items())
 
 
-def model_card(algorithm: str, model: str | None) -> dict[str, Any] | None:
+def model_card(
+    algorithm: str, model: str | None, action: str = "primitives"
+) -> dict[str, Any] | None:
     """The card (``.json`` beside the model file) of a learned method's model, if any."""
-    return card_of(Path(model) if model is not None else shipped_model(algorithm))
+    return card_of(Path(model) if model is not None else shipped_model(algorithm, action))

@@ -24,10 +24,12 @@ def models_folder() -> Path:
     return Path(str(resources.files("navbench") / "models"))
 
 
-def shipped_model(algo: str = "ppo") -> Path:
-    """The model navbench ships for ``algo`` (trained by ``navbench train``; see its
-    ``.json`` beside it for the command, configuration and training curve)."""
-    return models_folder() / f"{algo}_hard{WEIGHTS_SUFFIX}"
+def shipped_model(algo: str = "ppo", action: str = "primitives") -> Path:
+    """The model navbench ships for ``algo`` on the robot of ``action`` (trained by ``navbench
+    train``; see its ``.json`` beside it for the command, configuration and training curve):
+    ``<algo>_hard`` for the primitives, ``<algo>_unicycle`` for the unicycle."""
+    kind = "unicycle" if action == "unicycle" else "hard"
+    return models_folder() / f"{algo}_{kind}{WEIGHTS_SUFFIX}"
 
 
 def model_name(path: Path) -> str:

@@ -54,7 +54,10 @@ class MethodOptions:
     """``astar_replan``, ``dstar_lite``: px kept between the robot's surface and every sensed
     point, in the grid and the shield (chosen on development maps: its tuning card)."""
     model: str | None = None
-    """Learned policies: the model file (default: the model navbench ships)."""
+    """Learned policies: the model file (default: the model navbench ships for ``action``)."""
+    action: str = "primitives"
+    """The robot's action mode (``EnvConfig.action``), which picks a learned method's shipped
+    model; an evaluation sets it from its environment."""
     trust_model: bool = False
     """Learned policies: also load Stable-Baselines3 archives, which are unpickled and so can
     run code (the user's ``--trust-model``; a benchmark file cannot set it)."""
@@ -138,24 +141,26 @@ def _mppi(options: MethodOptions) -> Any:
 
 def _learned(name: str, sb3_class: str, summary: str) -> MethodSpec:
     def build(options: MethodOptions) -> Any:
-        return _load_policy(name, options.model, options.trust_model)
+        return _load_policy(name, options.model, options.trust_model, options.action)
 
     return MethodSpec(name, "learned", summary, build, sb3_class=sb3_class)
 
 
 @functools.lru_cache(maxsize=8)
-def _load_policy(name: str, model: str | None, trust: bool) -> Any:
+def _load_policy(name: str, model: str | None, trust: bool, action: str) -> Any:
     """Load each model once per process (a worker runs many scenarios with it)."""
-    return load_learned(name, model, trust=trust)
+    return load_learned(name, model, trust=trust, action=action)
 
 
-def load_learned(name: str, path: Any = None, config: Any = None, trust: bool = False) -> Any:
-    """The learned method ``name`` with the model at ``path`` (default: the shipped one), its
-    spaces checked against the environment of ``config``; a Stable-Baselines3 archive only with
-    ``trust`` (:func:`navbench.agents.policies.load_policy`)."""
+def load_learned(
+    name: str, path: Any = None, config: Any = None, trust: bool = False, action: str = "primitives"
+) -> Any:
+    """The learned method ``name`` with the model at ``path`` (default: the one shipped for
+    ``action``), its spaces checked against the environment of ``config``; a Stable-Baselines3
+    archive only with ``trust`` (:func:`navbench.agents.policies.load_policy`)."""
     from navbench.agents.policies import load_policy
 
-    return load_policy(name, sb3_class(name), path, config, trust)
+    return load_policy(name, sb3_class(name), path, config, trust, action)
 
 
 #: The built-in methods, in the order summaries list them.
@@ -205,6 +210,8 @@ BUILTIN_METHODS: tuple[MethodSpec, ...] = (
     ),
     _learned("a2c", "A2C", "a Stable-Baselines3 A2C model"),
     _learned("dqn", "DQN", "a Stable-Baselines3 DQN model"),
+    _learned("sac", "SAC", "a Stable-Baselines3 SAC model (the unicycle's continuous commands)"),
+    _learned("td3", "TD3", "a Stable-Baselines3 TD3 model (the unicycle's continuous commands)"),
 )
 
 

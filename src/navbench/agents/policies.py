@@ -106,6 +106,7 @@ def load_policy(
     path: str | Path | None = None,
     config: EnvConfig | None = None,
     trust: bool = False,
+    action: str = "primitives",
 ) -> LearnedPolicy:
     """Load the ``algo`` policy at ``path`` (default: the shipped one) and check its spaces.
 
@@ -123,9 +124,11 @@ def load_policy(
     # workers' thread pools would fight over two cores).
     torch.set_num_threads(1)
 
-    path = Path(path) if path is not None else shipped_model(algo)
+    shipped = shipped_model(algo, action)
+    path = Path(path) if path is not None else shipped
     if not path.is_file():
-        hint = "" if path != shipped_model(algo) else " (navbench ships no model for it)"
+        robot = "" if action == "primitives" else f" on the {action} robot"
+        hint = "" if path != shipped else f" (navbench ships no {algo} model{robot})"
         raise InputError(f"{path}: no such model file{hint}; train one with navbench train")
     # A weights-only file is a zip archive too (torch.save's format): its name decides.
     if path.suffix == weights.SUFFIX:
@@ -137,7 +140,7 @@ def load_policy(
             f"{path}: not a model: navbench loads {weights.FORMAT} files ({weights.SUFFIX}) "
             "and, with --trust-model, Stable-Baselines3 archives (.zip)"
         )
-    frames = _check_spaces(model, path, config)
+    frames = _check_spaces(model, path, config or EnvConfig(action=action))
     return LearnedPolicy(algo, model, path, frames)
 
 

@@ -33,11 +33,18 @@ def _classes() -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
     from stable_baselines3.common.policies import ActorCriticPolicy
     from stable_baselines3.common.torch_layers import FlattenExtractor
     from stable_baselines3.dqn.policies import DQNPolicy
+    from stable_baselines3.sac.policies import SACPolicy
+    from stable_baselines3.td3.policies import TD3Policy
     from torch import nn
 
     from navbench.agents.features import GoalFrameFeatures
 
-    policies = {"ActorCriticPolicy": ActorCriticPolicy, "DQNPolicy": DQNPolicy}
+    policies = {
+        "ActorCriticPolicy": ActorCriticPolicy,
+        "DQNPolicy": DQNPolicy,
+        "SACPolicy": SACPolicy,
+        "TD3Policy": TD3Policy,
+    }
     try:
         from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
     except ImportError:  # sb3-contrib is in the rl extra; without it no LSTM policy loads
@@ -59,6 +66,10 @@ _KEPT = (
     "n_lstm_layers",
     "shared_lstm",
     "enable_critic_lstm",
+    # A continuous policy's: the Gaussian's starting spread, the critics of SAC and TD3.
+    "log_std_init",
+    "n_critics",
+    "share_features_extractor",
 )
 
 
@@ -88,11 +99,33 @@ def describe(policy: Any, algo: str) -> dict[str, Any]:
             "low": np.asarray(space.low, dtype=float).tolist(),
             "high": np.asarray(space.high, dtype=float).tolist(),
         },
-        "actions": int(policy.action_space.n),
+        **_action_description(policy.action_space),
         "activation": params["activation_fn"].__name__,
         "features_extractor": params["features_extractor_class"].__name__,
         "settings": {k: params[k] for k in _KEPT if k in params},
     }
+
+
+def _action_description(space: Any) -> dict[str, Any]:
+    """A discrete space by its count (``actions``), a continuous one by its bounds."""
+    if hasattr(space, "n"):
+        return {"actions": int(space.n)}
+    return {
+        "action_box": {
+            "low": np.asarray(space.low, dtype=float).tolist(),
+            "high": np.asarray(space.high, dtype=float).tolist(),
+        }
+    }
+
+
+def _action_space(description: dict[str, Any]) -> Any:
+    from gymnasium import spaces
+
+    if "action_box" in description:
+        box = description["action_box"]
+        low = np.array(box["low"], dtype=np.float32)
+        return spaces.Box(low, np.array(box["high"], dtype=np.float32), dtype=np.float32)
+    return spaces.Discrete(int(description["actions"]))
 
 
 def export_policy(model: Any, algo: str, path: Path) -> Path:
@@ -157,7 +190,7 @@ def _build(description: Any, path: Path, algo: str) -> Any:
         low = np.array(observation["low"], dtype=np.float32)
         high = np.array(observation["high"], dtype=np.float32)
         space = spaces.Box(low=low, high=high, dtype=np.float32)
-        actions = spaces.Discrete(int(description["actions"]))
+        actions = _action_space(description)
         settings = {k: v for k, v in description["settings"].items() if k in _KEPT}
     except (KeyError, TypeError, ValueError) as exc:
         raise InputError(f"{path}: the description names an unknown part: {exc}") from None

@@ -15,13 +15,15 @@ def add_commands(commands: Any) -> None:
     train = commands.add_parser(
         "train",
         help="train a learned policy (Stable-Baselines3) on the batched env",
-        description="Train PPO, RecurrentPPO, A2C or DQN with the hyperparameters of "
+        description="Train PPO, RecurrentPPO, A2C, DQN, SAC or TD3 with the hyperparameters of "
         "navbench/training/hyperparams/<algo>.yaml for the difficulty, overridden by --config "
         "and --set. The run folder keeps the model, checkpoints, evaluations and the resolved "
         "configuration; Ctrl-C saves the model first.",
     )
     train.add_argument(
-        "--algo", default="ppo", help="ppo, recurrent_ppo, a2c or dqn (default: ppo)"
+        "--algo",
+        default="ppo",
+        help="ppo, recurrent_ppo, a2c, dqn, or on the unicycle sac and td3 (default: ppo)",
     )
     train.add_argument("--difficulty", default="hard", help="warmup, medium or hard")
     train.add_argument("--config", type=Path, help="a YAML file in the format of ppo.yaml")
@@ -31,6 +33,14 @@ def add_commands(commands: Any) -> None:
         default=[],
         metavar="KEY=VALUE",
         help="override one setting, e.g. --set hyperparams.learning_rate=1e-4",
+    )
+    train.add_argument(
+        "--env",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="an environment setting, e.g. --env action=unicycle (the unicycle robot, whose "
+        "recipes are the files' <difficulty>-unicycle sections); the same as --set env.FIELD",
     )
     train.add_argument("--timesteps", type=int, help="total environment steps")
     train.add_argument("--n-envs", type=int, help="environments in the batched VecEnv")
@@ -79,7 +89,7 @@ def run_train(args: argparse.Namespace) -> int:
     from navbench.training.config import load_train_config
     from navbench.training.loop import train
 
-    overrides = list(args.set)
+    overrides = [f"env.{assignment}" for assignment in args.env] + list(args.set)
     for flag, key in (
         (args.timesteps, "total_timesteps"),
         (args.n_envs, "n_envs"),

@@ -110,6 +110,19 @@ MAX_MOVING_OBSTACLES = 32
 MAP_KNOWLEDGE = ("auto", "full", "sensed")
 #: The robot's action modes (``EnvConfig.action``).
 ACTION_MODES = ("primitives", "unicycle")
+#: Fields of :class:`EnvConfig` added after results were first published, each with the
+#: default that keeps what came before (see :meth:`EnvConfig.identity`).
+LATER_FIELDS = (
+    "lidar_fov",
+    "action",
+    "v_min",
+    "v_max",
+    "omega_max",
+    "a_max",
+    "alpha_max",
+    "dt",
+    "metres_per_px",
+)
 
 #: The weights of :class:`RewardWeights`, in the order of the compiled step's vector.
 WEIGHT_FIELDS: tuple[str, ...] = tuple(
@@ -269,6 +282,18 @@ class EnvConfig:
                 f"obstacles of obstacle_size={self.obstacle_size:g} with the room a "
                 f"{self.robot_radius:g} px robot needs around each"
             )
+
+    def identity(self) -> dict[str, Any]:
+        """The fields as a mapping for a method's configuration hash, but for those added
+        after results were first published (:data:`LATER_FIELDS`) while they keep their
+        defaults: rows made before the fields existed keep their hashes, and a new setting
+        changes them."""
+        fields = dataclasses.asdict(self)
+        defaults = dataclasses.asdict(EnvConfig())
+        for name in LATER_FIELDS:
+            if fields[name] == defaults[name]:
+                del fields[name]
+        return fields
 
     @property
     def noisy(self) -> bool:

@@ -48,7 +48,9 @@ class NavigationVecEnv(VecEnv):
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions).reshape(self.num_envs).astype(np.int64, copy=False)
+        shape = self.batch.robots.actions.shape  # (N,) primitives, (N, 2) velocity commands
+        dtype = self.batch.robots.actions.dtype
+        self._actions = np.asarray(actions).reshape(shape).astype(dtype, copy=False)
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         if self._actions is None:
@@ -118,7 +120,9 @@ class MixedVecEnv(VecEnv):
         return np.concatenate([g.reset() for g in self.groups])
 
     def step_async(self, actions: np.ndarray) -> None:
-        actions = np.asarray(actions).reshape(self.num_envs)
+        actions = np.asarray(actions).reshape(self.num_envs, -1)
+        if actions.shape[1] == 1:
+            actions = actions[:, 0]  # one primitive a robot
         for k, group in enumerate(self.groups):
             group.step_async(actions[self._bounds[k] : self._bounds[k + 1]])
 

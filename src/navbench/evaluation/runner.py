@@ -69,6 +69,10 @@ class Evaluation:
 
     def __post_init__(self) -> None:
         check_labels(self.algorithms, self.labels)
+        if self.options.action != self.config.action:
+            # The robot picks a learned method's shipped model.
+            options = dataclasses.replace(self.options, action=self.config.action)
+            object.__setattr__(self, "options", options)
         multiplier = self.cap_multiplier
         if isinstance(multiplier, bool) or not isinstance(multiplier, int | float):
             raise InputError(f"cap_multiplier must be a number of at least 1, got {multiplier!r}")
@@ -130,7 +134,7 @@ class Evaluation:
             # Of navbench's methods only the sampling planners (with a default budget) read
             # the budget; a plug-in's may, for all navbench knows.
             "budget": self.budget if _reads_budget(algorithm, method) else None,
-            "env": dataclasses.asdict(self.config),
+            "env": self.config.identity(),
         }
         return content_hash(blob, 16)
 

@@ -60,13 +60,16 @@ class PursuitSettings:
     """The least lookahead, m."""
     max_lookahead: float = 0.6
     """The greatest lookahead, m."""
-    regulated_min_radius: float = 0.9
-    """Arcs of a smaller radius (m) slow the robot in proportion."""
+    regulated_min_radius: float = 0.4
+    """Arcs of a smaller radius (m) slow the robot in proportion (Nav2's 0.9 is for its larger
+    robots; on 40 development maps, random tasks, 0.9 / 0.4 / 0.2 m with the proximity at
+    0.05 m gave time ratios 1.32 / 1.30 / 1.29, every map solved)."""
     regulated_min_speed: float = 0.1
     """The least speed (m/s) the regulation leaves (Nav2's is half its default speed, as this
     is of the Burger's)."""
-    proximity_distance: float = 0.1
-    """Clearance (m) under which the robot slows in proportion."""
+    proximity_distance: float = 0.05
+    """Clearance (m) under which the robot slows in proportion (0.1 m: time ratio 1.38 on
+    the same maps)."""
     approach_distance: float = 0.3
     """Distance (m) to the goal under which the robot slows in proportion."""
     rotate_min_angle: float = 0.785

@@ -18,7 +18,7 @@ from typing import Any, Literal
 from navbench.env.config import EnvConfig, env_config
 from navbench.errors import InputError
 from navbench.hashing import plain
-from navbench.overrides import assignments
+from navbench.overrides import assignments, get_dotted
 from navbench.registry import BUILTIN_METHODS, get_method
 from navbench.validation import from_mapping
 
@@ -105,6 +105,53 @@ class DQNHyperparams:
     features: Features = "observation"
 
 
+@dataclass(frozen=True)
+class SACHyperparams:
+    """Stable-Baselines3 SAC (continuous actions: the unicycle robot); SB3's defaults but for
+    the networks' width and a buffer sized to the runs."""
+
+    learning_rate: float = 3e-4
+    lr_schedule: Schedule = "constant"
+    buffer_size: int = 300_000
+    learning_starts: int = 10_000
+    batch_size: int = 256
+    tau: float = 0.005
+    gamma: float = 0.99
+    train_freq: int = 1
+    gradient_steps: int = 1
+    ent_coef: str = "auto"
+    """The entropy weight, or ``auto`` to tune it to the target entropy."""
+    policy_layers: tuple[int, ...] = (256, 256)
+    """Hidden layers of the actor."""
+    q_layers: tuple[int, ...] = (256, 256)
+    """Hidden layers of each critic."""
+    features: Features = "observation"
+
+
+@dataclass(frozen=True)
+class TD3Hyperparams:
+    """Stable-Baselines3 TD3 (continuous actions: the unicycle robot), with Gaussian
+    exploration noise of ``action_noise`` on each command."""
+
+    learning_rate: float = 1e-3
+    lr_schedule: Schedule = "constant"
+    buffer_size: int = 300_000
+    learning_starts: int = 10_000
+    batch_size: int = 256
+    tau: float = 0.005
+    gamma: float = 0.99
+    train_freq: int = 1
+    gradient_steps: int = 1
+    policy_delay: int = 2
+    target_policy_noise: float = 0.2
+    target_noise_clip: float = 0.5
+    action_noise: float = 0.1
+    """Standard deviation of the exploration noise, of the [-1, 1] range."""
+    policy_layers: tuple[int, ...] = (256, 256)
+    q_layers: tuple[int, ...] = (256, 256)
+    features: Features = "observation"
+
+
 #: Hyperparameters by Stable-Baselines3 class: a learned method of the registry can be trained
 #: when its class is one of these.
 HYPERPARAMS: dict[str, type] = {
@@ -112,7 +159,14 @@ HYPERPARAMS: dict[str, type] = {
     "RecurrentPPO": RecurrentPPOHyperparams,
     "A2C": A2CHyperparams,
     "DQN": DQNHyperparams,
+    "SAC": SACHyperparams,
+    "TD3": TD3Hyperparams,
 }
+
+#: The Stable-Baselines3 classes of continuous actions only (the unicycle robot), and of
+#: discrete actions only (the primitives).
+CONTINUOUS_ONLY = frozenset({"SAC", "TD3"})
+DISCRETE_ONLY = frozenset({"DQN"})
 
 #: The Stable-Baselines3 classes whose policy is recurrent (an LSTM state per episode).
 RECURRENT = frozenset({"RecurrentPPO"})
@@ -249,6 +303,25 @@ class TrainConfig:
             )
         self.algo_params()  # validates hyperparams
         self.domain_envs()  # validates the domains
+        self._check_action_mode()
+
+    def _check_action_mode(self) -> None:
+        """Refuse an algorithm of the other kind of actions than the robot's."""
+        if self.algo_class in CONTINUOUS_ONLY and not self.env.unicycle:
+            raise InputError(
+                f"{self.algo} learns continuous actions: train it on the unicycle robot "
+                "(--env action=unicycle)"
+            )
+        if self.algo_class in DISCRETE_ONLY and self.env.unicycle:
+            raise InputError(
+                f"{self.algo} learns discrete actions: train it on the primitives, not "
+                "action=unicycle"
+            )
+        if self.env.unicycle and self.algo_params().features == "goal_frame":
+            raise InputError(
+                "hyperparams.features=goal_frame rotates the primitives' observation; the "
+                "unicycle's is in the robot's frame already: use features=observation"
+            )
 
     def domain_envs(self) -> list[tuple[Domain, EnvConfig]]:
         """Each domain with its environment configuration (one domain of every sub-environment
@@ -284,6 +357,11 @@ class TrainConfig:
                 )
             out.append((domain, env))
         return out
+
+    @property
+    def algo_class(self) -> str:
+        """The Stable-Baselines3 class that trains ``algo``."""
+        return str(get_method(self.algo).sb3_class)
 
     def algo_params(self) -> Any:
         """The hyperparameters as the algorithm's typed dataclass."""
@@ -322,14 +400,18 @@ def load_train_config(
     hyperparams_class(algo)  # refuses an algorithm that cannot be trained
     path = path or default_file(algo)
     data = read_yaml(path)
-    section = data.get(difficulty, {})
+    # The unicycle robot has recipes of its own (``<difficulty>-unicycle``), picked when the
+    # command line asks for that robot.
+    action = get_dotted(assignments(overrides, "--set"), "env.action")
+    key = f"{difficulty}-unicycle" if action == "unicycle" else difficulty
+    section = data.get(key, data.get(difficulty, {}) if action != "unicycle" else {})
     if not isinstance(section, dict):
         raise InputError(f"{path}: section {difficulty!r} must be a mapping")
     merged = assignments(overrides, "--set", {"algo": algo, "difficulty": difficulty, **section})
     hyper = merged.pop("hyperparams", {}) or {}
     if not isinstance(hyper, dict):
         raise InputError(f"{path}: hyperparams must be a mapping")
-    where = f"{path.name}[{difficulty}]"
+    where = f"{path.name}[{key}]"
     config = from_mapping(TrainConfig, merged, where)
     from_mapping(hyperparams_class(algo), hyper, f"{where}.hyperparams")
     return dataclasses.replace(config, hyperparams=hyper)

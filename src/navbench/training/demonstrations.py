@@ -25,7 +25,7 @@ from navbench.env.config import EnvConfig
 from navbench.env.navigation import TRAIN_SEED_MIN, NavigationEnv
 from navbench.errors import InputError
 from navbench.planners.optimal import shortest_path
-from navbench.planners.tracker import PathTracker
+from navbench.planners.tracker import PathTracker, RegulatedPurePursuit
 from navbench.scenarios import Profile, generate_scenario
 
 #: Demonstration maps are drawn from seeds this far above the start of training seeds, with
@@ -94,8 +94,12 @@ def collect(
         stack = FrameStack(frames, obs.shape[0])
         rewards = []
         while True:
-            label = teacher.act(env.pose)
-            action = int(rng.integers(3)) if rng.random() < noise else label
+            if config.unicycle:
+                label = teacher.act(env.pose, env.velocity)
+                action = rng.uniform(-1.0, 1.0, 2) if rng.random() < noise else label
+            else:
+                label = teacher.act(env.pose)
+                action = int(rng.integers(3)) if rng.random() < noise else label
             observations.append(stack.push(obs, not rewards))
             starts.append(not rewards)
             actions.append(label)
@@ -107,7 +111,7 @@ def collect(
         returns.append(_discounted(np.asarray(rewards), gamma))
     return Demonstrations(
         observations=np.asarray(observations, dtype=np.float32),
-        actions=np.asarray(actions, dtype=np.int64),
+        actions=np.asarray(actions, dtype=np.float32 if config.unicycle else np.int64),
         returns=np.concatenate(returns).astype(np.float32),
         starts=np.asarray(starts, dtype=bool),
         episodes=episodes,
@@ -115,10 +119,13 @@ def collect(
     )
 
 
-def _teacher(scenario: Any, config: EnvConfig, margin: float) -> PathTracker | None:
+def _teacher(
+    scenario: Any, config: EnvConfig, margin: float
+) -> PathTracker | RegulatedPurePursuit | None:
     """The teacher's tracker on ``scenario``: the shortest path of a disc ``margin`` px wider,
     or of the robot itself where the wider disc does not fit (a random task's start or goal
-    near a wall or a rectangle); ``None`` if neither has a path."""
+    near a wall or a rectangle), driven by the path tracker (Regulated Pure Pursuit on the
+    unicycle); ``None`` if neither has a path."""
     for extra in (margin, 0.0):
         try:
             wider = dataclasses.replace(scenario, robot_radius=scenario.robot_radius + extra)
@@ -126,6 +133,8 @@ def _teacher(scenario: Any, config: EnvConfig, margin: float) -> PathTracker | N
         except InputError:  # the wider disc does not fit where the robot starts or ends
             continue
         if plan.feasible:
+            if config.unicycle:
+                return RegulatedPurePursuit(plan.path, wider, config)
             return PathTracker(plan.path, wider, config)
     return None
 
@@ -155,6 +164,8 @@ def clone(
     from navbench.agents.weights import is_recurrent_policy
 
     policy = model.policy
+    if not hasattr(policy, "evaluate_actions"):
+        return _clone_actor(policy, demos, epochs, batch_size, learning_rate, seed)
     optimiser = torch.optim.Adam(policy.parameters(), lr=learning_rate)
     obs = torch.as_tensor(demos.observations)
     actions = torch.as_tensor(demos.actions)
@@ -189,6 +200,49 @@ def clone(
             total += float(imitation.detach())
             batches += 1
         history.append(total / batches)
+    policy.set_training_mode(False)
+    return history
+
+
+def _clone_actor(
+    policy: Any,
+    demos: Demonstrations,
+    epochs: int,
+    batch_size: int,
+    learning_rate: float,
+    seed: int,
+) -> list[float]:
+    """SAC's or TD3's actor fitted to the teacher's commands (mean squared error of its
+    deterministic, squashed action); the critics learn from the run itself. Each epoch's mean
+    error is returned."""
+    import torch
+
+    actor = policy.actor
+    optimiser = torch.optim.Adam(actor.parameters(), lr=learning_rate)
+    obs = torch.as_tensor(demos.observations)
+    # A squashed action never reaches the bounds, so the labels stop a hair inside them.
+    labels = torch.as_tensor(demos.actions).clamp(-0.98, 0.98)
+    generator = torch.Generator().manual_seed(seed)
+    history = []
+    policy.set_training_mode(True)
+    for _ in range(epochs):
+        order = torch.randperm(obs.shape[0], generator=generator)
+        total, batches = 0.0, 0
+        for first in range(0, obs.shape[0], batch_size):
+            index = order[first : first + batch_size]
+            if hasattr(actor, "action_dist"):  # SAC: the squashed mean
+                predicted = actor(obs[index], deterministic=True)
+            else:
+                predicted = actor(obs[index])
+            loss = torch.nn.functional.mse_loss(predicted, labels[index])
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+            total += float(loss.detach())
+            batches += 1
+        history.append(total / batches)
+    if hasattr(policy, "actor_target"):  # TD3 starts its target actor where the clone is
+        policy.actor_target.load_state_dict(actor.state_dict())
     policy.set_training_mode(False)
     return history
 

@@ -24,10 +24,12 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from navbench.agents.weights import export_policy
 from navbench.errors import InputError
 from navbench.registry import sb3_class
-from navbench.training.config import TrainConfig, is_recurrent
+from navbench.training.config import CONTINUOUS_ONLY, TrainConfig, is_recurrent
 from navbench.training.state import RunState
 from navbench.training.suites import map_pool, stage_profile, stages
 
@@ -85,6 +87,15 @@ def build_model(config: TrainConfig, venv: Any, run_dir: Path) -> Any:
             policy_kwargs.update({k: getattr(params, k) for k in RECURRENT_SETTINGS})
         n_steps = max(1, params.n_steps_total // config.n_envs)
         return cls(policy, venv, n_steps=n_steps, policy_kwargs=policy_kwargs, **kwargs, **common)
+    if config.algo_class in CONTINUOUS_ONLY:
+        # An actor and its critics; TD3 explores with Gaussian noise on each command.
+        policy_kwargs["net_arch"] = {"pi": list(params.policy_layers), "qf": list(params.q_layers)}
+        if "action_noise" in kwargs:
+            from stable_baselines3.common.noise import NormalActionNoise
+
+            sigma = kwargs.pop("action_noise")
+            kwargs["action_noise"] = NormalActionNoise(np.zeros(2), np.full(2, sigma))
+        return cls("MlpPolicy", venv, policy_kwargs=policy_kwargs, **kwargs, **common)
     policy_kwargs["net_arch"] = list(params.q_layers)
     return cls("MlpPolicy", venv, policy_kwargs=policy_kwargs, **kwargs, **common)
 
@@ -233,7 +244,10 @@ def warm_start(model: Any, config: TrainConfig, difficulty: str) -> dict[str, An
         "episodes": demos.episodes,
         "teacher_successes": demos.successes,
         "samples": int(demos.actions.shape[0]),
-        "cross_entropy": [round(h, 4) for h in history],
+        # The discrete policies' cross-entropy, SAC's and TD3's actors' squared error.
+        ("cross_entropy" if hasattr(model.policy, "evaluate_actions") else "imitation_mse"): [
+            round(h, 4) for h in history
+        ],
         "clone_seconds": round(time.perf_counter() - started, 1),
     }
 

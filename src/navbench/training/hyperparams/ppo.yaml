@@ -60,3 +60,41 @@ hard:
     lr_schedule: linear
     gamma: 0.995
     ent_coef: 0.003
+# The unicycle robot (`navbench train --algo ppo --env action=unicycle`): a Gaussian policy over
+# the velocity command, the TurtleBot3 Burger's limits. Random tasks, then random tasks under
+# noise and among 4 moving obstacles; the geodesic progress reward with a cost per period of
+# time (so that the time to the goal counts, not only the path), and a cost on changing omega;
+# a warm start cloned from the exact solver's path driven by Regulated Pure Pursuit.
+hard-unicycle:
+  total_timesteps: 3000000
+  n_envs: 32
+  update_threads: 1
+  map_pool: 10000
+  eval_freq: 250000
+  eval_episodes: 50
+  demonstrations: 2000
+  domains:
+    - {name: random, envs: 16, task: random}
+    - name: noisy
+      envs: 8
+      task: random
+      env: {ray_noise: 2.0, ray_dropout: 0.02, motion_noise_step: 0.5, motion_noise_turn: 0.02}
+    - {name: moving, envs: 8, task: random, env: {moving_obstacles: 4}}
+  frame_stack: 2
+  env:
+    action: unicycle
+    reward:
+      progress: 0.05
+      progress_distance: geodesic
+      directional: 0.0
+      alignment: 0.0
+      goal: 10.0
+      collision: 10.0
+      time_forward: 0.15
+      clearance_margin: 6.0
+      safety: 0.15
+      oscillation: 0.1
+  hyperparams:
+    lr_schedule: linear
+    gamma: 0.995
+    ent_coef: 0.0
