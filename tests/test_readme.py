@@ -88,6 +88,7 @@ NOT_RUN = {
     "results/seeds": "reads the seeds' evaluations; test_seeds.py runs navbench seeds",
     "runs/a2c": "reads the output of navbench train (see above)",
     "runs/dqn": "reads the output of navbench train (see above)",
+    "runs/ppo_unicycle": "reads the output of navbench train (see above)",
 }
 
 

@@ -145,3 +145,20 @@ def test_named_robots_and_lidars_fill_fields_beneath_the_ones_set():
     assert obs.shape == (5 + 1081,) and np.all((obs >= -1) & (obs <= 1))
     with pytest.raises(Exception, match="robot must be one of"):
         NavigationEnv(config={"robot": "tank"})
+
+
+@pytest.mark.parametrize(
+    ("flag", "message"),
+    [
+        ("--mppi-samples=0", "mppi.samples"),
+        ("--mppi-horizon=0", "mppi.horizon"),
+        ("--mppi-temperature=-1", "mppi.temperature"),
+    ],
+)
+def test_impossible_mppi_settings_are_refused_before_anything_is_written(
+    tmp_path, capsys, flag, message
+):
+    out = tmp_path / "out"
+    args = ["evaluate", "--algo", "mppi", "--env", "action=unicycle", "--episodes", "1"]
+    assert main([*args, flag, "--no-progress", "--out", str(out)]) == 2
+    assert message in capsys.readouterr().err and not out.exists()

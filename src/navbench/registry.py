@@ -55,6 +55,12 @@ class MethodOptions:
     point, in the grid and the shield (chosen on development maps: its tuning card)."""
     model: str | None = None
     """Learned policies: the model file (default: the model navbench ships for ``action``)."""
+    mppi_samples: int = 256
+    """``mppi``: command sequences sampled each control period."""
+    mppi_horizon: int = 12
+    """``mppi``: control periods each sequence looks ahead."""
+    mppi_temperature: float = 1.0
+    """``mppi``: the path integral's temperature."""
     action: str = "primitives"
     """The robot's action mode (``EnvConfig.action``), which picks a learned method's shipped
     model; an evaluation sets it from its environment."""
@@ -134,9 +140,14 @@ def _dwa(options: MethodOptions) -> Any:
 
 
 def _mppi(options: MethodOptions) -> Any:
-    from navbench.planners.mppi import Mppi
+    from navbench.planners.mppi import Mppi, MppiSettings
 
-    return Mppi()
+    settings = MppiSettings(
+        samples=options.mppi_samples,
+        horizon=options.mppi_horizon,
+        temperature=options.mppi_temperature,
+    )
+    return Mppi(settings=settings)
 
 
 def _learned(name: str, sb3_class: str, summary: str) -> MethodSpec:

@@ -66,6 +66,12 @@ def add_commands(commands: Any) -> None:
     evaluate.add_argument(
         "--simplify", action="store_true", help="OMPL planners: simplify the path after planning"
     )
+    for flag, kind, text in (
+        ("--mppi-samples", int, "command sequences sampled each period (default: 256)"),
+        ("--mppi-horizon", int, "periods each sequence looks ahead (default: 12)"),
+        ("--mppi-temperature", float, "the path integral's temperature (default: 1)"),
+    ):
+        evaluate.add_argument(flag, type=kind, help=f"mppi: {text}")
     add_model_options(evaluate, "learned methods: the model file, .pt (default: the shipped model)")
     evaluate.add_argument(
         "--resume", action="store_true", help="continue an interrupted run of the same command"
@@ -124,6 +130,11 @@ def run_evaluate(args: argparse.Namespace) -> int:
         simplify=args.simplify,
         model=str(args.model) if args.model is not None else None,
         trust_model=trust_model(args),
+        **{
+            f"mppi_{name}": value
+            for name in ("samples", "horizon", "temperature")
+            if (value := getattr(args, f"mppi_{name}")) is not None
+        },
     )
     episodes_path = args.out / "episodes.csv"
     summary_path = args.csv or args.out / "baselines.csv"
