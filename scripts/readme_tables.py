@@ -1,7 +1,9 @@
-"""The README's claims, from the results of ``examples/conditions.toml`` that the project ships.
+"""The README's claims, from the results of ``examples/conditions.toml`` and
+``examples/unicycle.toml`` that the project ships.
 
 ``docs/results/conditions/`` holds ``episodes.csv.gz``, ``baselines.csv`` and ``manifest.json``
-of one run of the main job's conditions at 300 scenarios each, on test maps. This script
+of one run of the main job's conditions at 300 scenarios each, on test maps;
+``docs/results/unicycle/`` the same of the unicycle robot's 200 test tasks. This script
 renders the README's sentences and tables from the episodes, with navbench's own statistics,
 and writes them between the README's ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->``
 markers; ``--check`` only says whether the README holds what the results give
@@ -32,6 +34,7 @@ from navbench.stats.differences import fewest_discordant
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results" / "conditions"
+UNICYCLE = ROOT / "docs" / "results" / "unicycle"
 README = ROOT / "README.md"
 
 
@@ -72,6 +75,40 @@ def thesis_table(rows: Sequence[Mapping[str, Any]]) -> str:
     return markdown(header, table)
 
 
+def unicycle_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The unicycle robot's methods on the same 200 test tasks, beside the discrete policy on
+    the primitives robot, then the sentences of its conditions."""
+    header = ("condition", "method", "success (95 % CI)", "time ratio, solved", "SPL", "failures")
+    table = []
+    conditions = dict.fromkeys(str(r.get("variation")) for r in rows)
+    for condition in conditions:
+        subset = [r for r in rows if r.get("variation") == condition]
+        title = "the primitives robot" if condition == "default" else condition_title(condition)
+        for method in dict.fromkeys(r["algorithm"] for r in subset):
+            s = summarise_method([r for r in subset if r["algorithm"] == method])
+            failures = ", ".join(f"{k.replace('_', ' ')} {n}" for k, n in s["failures"].items())
+            ratio = s["time_ratio_mean"]
+            table.append(
+                [
+                    title,
+                    method,
+                    interval_text(s["success"]),
+                    "n/a" if ratio is None or ratio.value is None else f"{ratio.value:.3f}",
+                    f"{s['spl']:.3f}",
+                    failures or "none",
+                ]
+            )
+    robot = [r for r in rows if r.get("variation") != "default"]
+    said = "\n".join(f"- {text}" for text in sentences(where_each_wins(robot)).values())
+    return markdown(header, table) + "\n\n" + said
+
+
+def condition_title(variation: str) -> str:
+    from navbench.report.text import VARIATION_TITLES
+
+    return VARIATION_TITLES.get(variation, variation)
+
+
 def power_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
     """How large a success difference the table's episodes could detect at all: the fewest
     discordant episodes, all one way, that pass Holm's strictest step (McNemar's exact p of k
@@ -95,16 +132,22 @@ def test_rows(rows: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
     return list(rows)
 
 
-TABLES = {"wins": wins_table, "power": power_sentence, "thesis": thesis_table}
+#: Each marked block: the shipped results it is rendered from, and how.
+TABLES = {
+    "wins": (RESULTS, wins_table),
+    "power": (RESULTS, power_sentence),
+    "thesis": (RESULTS, thesis_table),
+    "unicycle": (UNICYCLE, unicycle_table),
+}
 
 
-def render(readme: str, rows: Sequence[Mapping[str, Any]]) -> str:
-    """``readme`` with every marked table rendered anew from ``rows``."""
-    for name, table in TABLES.items():
+def render(readme: str, results: Mapping[Path, Sequence[Mapping[str, Any]]]) -> str:
+    """``readme`` with every marked table rendered anew from the ``results`` of its folder."""
+    for name, (folder, table) in TABLES.items():
         pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(<!-- /results:{name} -->)", re.S)
         if not pattern.search(readme):
             raise SystemExit(f"README.md has no <!-- results:{name} --> block")
-        rendered = table(rows)
+        rendered = table(results[folder])
         readme = pattern.sub(lambda m, t=rendered: m.group(1) + t + "\n" + m.group(2), readme)
     return readme
 
@@ -113,12 +156,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="only say if the README is current")
     args = parser.parse_args(argv)
-    rows = test_rows(load_episodes(str(RESULTS / "episodes.csv.gz")))
+    results = {
+        folder: test_rows(load_episodes(str(folder / "episodes.csv.gz")))
+        for folder in {folder for folder, _ in TABLES.values()}
+    }
     text = README.read_text(encoding="utf-8")
-    fresh = render(text, rows)
+    fresh = render(text, results)
     if args.check:
         if fresh != text:
-            print("README.md's tables differ from docs/results/conditions: run this script")
+            print("README.md's tables differ from docs/results: run this script")
             return 1
         return 0
     README.write_text(fresh, encoding="utf-8")

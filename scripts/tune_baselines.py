@@ -39,6 +39,8 @@ from navbench.tuning_cards import CARDS
 KNOWN = ("hard-random", {})
 SENSED = ("hard-random", {"map_knowledge": "sensed"})
 THESIS = ("hard", {})
+UNICYCLE = ("hard-random", {"action": "unicycle"})
+UNICYCLE_MOVING = ("hard-random", {"action": "unicycle", "moving_obstacles": 4})
 
 
 @dataclass(frozen=True)
@@ -73,6 +75,9 @@ TUNINGS = {
         (THESIS,),
         "the smallest budget within 0.01 of the best's success and SPL",
     ),
+    # Its samples (256) and horizon (12 periods, 3 s) are what 20 ms a step affords
+    # (benchmarks/controllers.py); its temperature is tuned.
+    "mppi": Tuning("mppi_temperature", (0.1, 0.3, 1.0, 3.0), (UNICYCLE, UNICYCLE_MOVING)),
 }
 #: Methods with nothing to tune, and why.
 UNTUNED = {

@@ -12,8 +12,9 @@ from hypothesis.extra.numpy import arrays
 from navbench.cli import main
 from navbench.env.config import EnvConfig
 from navbench.env.culling import CULL_ABOVE
-from navbench.env.dynamics import COLLISION, GOAL, RobotBatch
+from navbench.env.dynamics import RobotBatch
 from navbench.env.layout import OBS_RAYS
+from navbench.env.outcome import COLLISION, GOAL
 from navbench.errors import InputError
 from navbench.geometry import clearance, disc_travel, ray_distance
 from navbench.planners.movingai import suite_from_movingai

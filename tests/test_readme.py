@@ -40,10 +40,14 @@ def test_the_readme_tables_are_the_shipped_results():
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     from navbench.io import load_episodes
 
-    rows = load_episodes(str(tables.RESULTS / "episodes.csv.gz"))
-    assert tables.render(readme, rows) == readme
+    results = {
+        folder: load_episodes(str(folder / "episodes.csv.gz"))
+        for folder in (tables.RESULTS, tables.UNICYCLE)
+    }
+    rows = results[tables.RESULTS]
+    assert tables.render(readme, results) == readme
     altered = readme.replace("| rrtstar | 1.00 [0.99, 1.00] |", "| rrtstar | 0.99 [0.99, 1.00] |")
-    assert altered != readme and tables.render(altered, rows) == readme
+    assert altered != readme and tables.render(altered, results) == readme
     # Only test maps: a row of a development map stops the script.
     with pytest.raises(SystemExit, match="development"):
         tables.test_rows([*rows[:3], dict(rows[0], seed_family="development")])

@@ -15,6 +15,7 @@ DEFAULTS = {
     "dwa": lambda: DynamicWindow().clearance_weight,
     "rrtstar": lambda: make_method("rrtstar", MethodOptions()).options()["default_budget"],
     "rrtconnect": lambda: make_method("rrtconnect", MethodOptions()).options()["default_budget"],
+    "mppi": lambda: make_method("mppi", MethodOptions()).options()["temperature"],
 }
 
 

@@ -287,3 +287,20 @@ def test_a_square_moving_into_a_turning_robot_is_met_where_a_sub_stepped_referen
         # Never past the contact; at most one reference step short of it.
         assert first - 1 / 2000 - 1e-6 <= got <= first + 1e-9
     assert met > 50  # the square meets the robot in about a tenth of the draws
+
+
+def test_a_crawl_with_a_turn_is_a_tiny_circle_tested_once_round():
+    # Almost no speed and a full turn rate: a curvature of 1e12 per px, millions of turns in a
+    # step. One revolution is tested (the rest repeats it), in no time.
+    boxes = np.array([[50.0, 0.0, 60.0, 10.0]])
+    free = arc_travel(20.0, 20.0, 1.0, 0.0, 1e12, 0.5, 12.0, boxes, 1, 100.0, 100.0)
+    assert math.isinf(free)
+    x, y, mx, my = arc_end(20.0, 20.0, 1.0, 0.0, 1e12, 0.5)
+    assert math.hypot(x - 20.0, y - 20.0) <= 2e-12 and math.hypot(mx, my) == pytest.approx(1.0)
+    # And the robot told to creep and turn does so, step after step.
+    scenario = generate_suite("hard", 1, 61).scenarios[0]
+    env = NavigationEnv(config=UNICYCLE)
+    env.reset(options={"scenario": scenario})
+    for _ in range(20):
+        env.step([-1.0 + 1e-12, 1.0])
+    assert env.velocity[0] < 1e-9 and env.velocity[1] > 0

@@ -36,6 +36,7 @@ from navbench.compiled import kernel
 from navbench.geometry import point_box_distance
 
 INF = math.inf
+TWO_PI = 2.0 * math.pi
 #: An arc is taken in pieces that turn at most this much, so that ``e`` stays monotone (it
 #: is, up to a half turn) and well away from the tangent's pole.
 PIECE_TURN = 0.5 * math.pi
@@ -194,6 +195,10 @@ def arc_travel(ox, oy, mx, my, kappa, length, radius, boxes, n_boxes, width, hei
         return 0.0
     driven = 0.0
     piece = length if kappa == 0.0 else PIECE_TURN / abs(kappa)
+    if abs(kappa) * length > TWO_PI:
+        # Round and round a small circle (a command of almost no speed and some turn): after
+        # one revolution the disc only passes where it has been, so one is all to test.
+        length = TWO_PI / abs(kappa)
     while driven < length:
         s = min(piece, length - driven)
         limit = parameter_of(kappa, s)
@@ -219,14 +224,19 @@ def arc_travel(ox, oy, mx, my, kappa, length, radius, boxes, n_boxes, width, hei
 @kernel
 def arc_end(ox, oy, mx, my, kappa, s):
     """Where the arc's centre is after arc length ``s``, and the direction of motion there:
-    ``(x, y, mx, my)``."""
+    ``(x, y, mx, my)``. Whole revolutions return to the start, so only the rest is driven."""
+    total = kappa * s
+    if abs(total) > TWO_PI:
+        s = (abs(total) % TWO_PI) / abs(kappa)
     driven = 0.0
     piece = s if kappa == 0.0 else PIECE_TURN / abs(kappa)
+    px, py, dx, dy = ox, oy, mx, my
     while driven < s:
         step = min(piece, s - driven)
-        ox, oy = arc_point(ox, oy, mx, my, kappa, parameter_of(kappa, step))
+        px, py = arc_point(px, py, dx, dy, kappa, parameter_of(kappa, step))
         turn = kappa * step
         c, t = math.cos(turn), math.sin(turn)
-        mx, my = c * mx - t * my, t * mx + c * my
+        dx, dy = c * dx - t * dy, t * dx + c * dy
         driven += step
-    return ox, oy, mx, my
+    c, t = math.cos(total), math.sin(total)
+    return px, py, c * mx - t * my, t * mx + c * my

@@ -66,12 +66,7 @@ def add_commands(commands: Any) -> None:
     evaluate.add_argument(
         "--simplify", action="store_true", help="OMPL planners: simplify the path after planning"
     )
-    for flag, kind, text in (
-        ("--mppi-samples", int, "command sequences sampled each period (default: 256)"),
-        ("--mppi-horizon", int, "periods each sequence looks ahead (default: 12)"),
-        ("--mppi-temperature", float, "the path integral's temperature (default: 1)"),
-    ):
-        evaluate.add_argument(flag, type=kind, help=f"mppi: {text}")
+    add_mppi_options(evaluate)
     add_model_options(evaluate, "learned methods: the model file, .pt (default: the shipped model)")
     evaluate.add_argument(
         "--resume", action="store_true", help="continue an interrupted run of the same command"
@@ -105,6 +100,16 @@ def add_commands(commands: Any) -> None:
         help="hide the progress bar (shown only on a terminal)",
     )
     evaluate.set_defaults(run=run_evaluate)
+
+
+def add_mppi_options(parser: argparse.ArgumentParser) -> None:
+    """``mppi``'s settings (default: its tuned ones)."""
+    for flag, kind, text in (
+        ("--mppi-samples", int, "command sequences sampled each period (default: 256)"),
+        ("--mppi-horizon", int, "periods each sequence looks ahead (default: 12)"),
+        ("--mppi-temperature", float, "the path integral's temperature (default: 1)"),
+    ):
+        parser.add_argument(flag, type=kind, help=f"mppi: {text}")
 
 
 def run_evaluate(args: argparse.Namespace) -> int:

@@ -25,8 +25,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
-from navbench.env.dynamics import GOAL, OUTCOME_NAMES, RobotBatch
+from navbench.env.dynamics import RobotBatch
 from navbench.env.navigation import action_space, new_scenario, observation_space
+from navbench.env.outcome import GOAL, OUTCOME_NAMES
 from navbench.errors import InputError
 from navbench.scenarios import Profile, Scenario, get_profile, with_task
 from navbench.validation import check_count

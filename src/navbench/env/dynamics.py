@@ -14,7 +14,9 @@ obstacles (:mod:`navbench.env.movers`) advance in the same step, and the robot's
 them is swept in relative motion: the step stops at the first contact with either kind.
 
 What the robot senses is :mod:`navbench.env.observation`; noise is drawn by step and source
-from the scenario's key (:mod:`navbench.env.noise`).
+from the scenario's key (:mod:`navbench.env.noise`). The unicycle robot's step
+(``EnvConfig.action = "unicycle"``) is :func:`navbench.env.unicycle.step_unicycle_batch`, on
+the same structures: :class:`RobotBatch` binds one or the other.
 """
 
 from __future__ import annotations
@@ -50,8 +52,8 @@ from navbench.env.layout import (
 from navbench.env.motion import drive
 from navbench.env.noise import ENV_NOISE, MOVERS, scenario_key
 from navbench.env.observation import aim, clearance_of, observe, observe_row, potential, ray_table
+from navbench.env.outcome import RUNNING, end_step
 from navbench.env.parameters import (
-    P_MAX_STEPS,
     T_ALIGNMENT,
     T_DIRECTIONAL,
     T_OSCILLATION,
@@ -77,10 +79,6 @@ from navbench.env.parameters import (
 from navbench.env.unicycle import step_unicycle_batch
 from navbench.errors import InputError
 from navbench.scenarios import Scenario
-
-#: Outcome codes of :attr:`StepResult.outcome`.
-RUNNING, GOAL, COLLISION, TIMEOUT = 0, 1, 2, 3
-OUTCOME_NAMES = {GOAL: "goal", COLLISION: "collision", TIMEOUT: "timeout"}
 
 #: The actions of the three primitives.
 FORWARD, LEFT, RIGHT = 0, 1, 2
@@ -191,17 +189,7 @@ def step_batch(actions, state, world, movers, sensing, noise, result, params, we
             + t_terminal
         )
 
-        done = reached or collided
-        result.terminated[i] = done
-        result.truncated[i] = (not done) and state.steps[i] >= params[P_MAX_STEPS]
-        if reached:
-            result.outcome[i] = GOAL
-        elif collided:
-            result.outcome[i] = COLLISION
-        elif result.truncated[i]:
-            result.outcome[i] = TIMEOUT
-        else:
-            result.outcome[i] = RUNNING
+        end_step(i, result, state.steps, params, reached, collided)
         state.prev_action[i] = action
         state.potential[i, POTENTIAL_DISTANCE] = now
         state.potential[i, POTENTIAL_AIM] = heading_aim

@@ -77,27 +77,10 @@ def drive(i, action, state, world, movers, noise, params, counter):
         elif heading < -math.pi:
             heading += TWO_PI
     half = params[P_HALF_SIZE]
-    boxes = movers.boxes
-    velocity = movers.velocity
+    moving.advance(i, movers, world, half, width, height)
     seg = movers.segments
-    ends = movers.ends
     for j in range(movers.count[i]):
-        b = boxes[i, j]
-        count, vx, vy = moving.segments(
-            0.5 * (b[0] + b[2]),
-            0.5 * (b[1] + b[3]),
-            velocity[i, j, 0],
-            velocity[i, j, 1],
-            half,
-            world.all_boxes[i],
-            world.n_all[i],
-            width,
-            height,
-            seg[j],
-        )
-        ends[j, 0] = count
-        ends[j, 1] = vx
-        ends[j, 2] = vy
+        count = int(movers.ends[j, 0])
         when, speed = moving.contact_time(
             x, y, intended * dx, intended * dy, radius, half, seg[j], count
         )
@@ -106,20 +89,7 @@ def drive(i, action, state, world, movers, noise, params, counter):
             # Stop a hair short of the contact, in the relative motion's own units.
             stop = max(when - CONTACT_GAP / speed, 0.0) if speed > 0.0 else when
             moved = intended * stop
-    for j in range(movers.count[i]):
-        count = int(ends[j, 0])
-        cx, cy = moving.position_at(seg[j], count, stop)
-        boxes[i, j, 0] = cx - half
-        boxes[i, j, 1] = cy - half
-        boxes[i, j, 2] = cx + half
-        boxes[i, j, 3] = cy + half
-        if stop < 1.0:
-            s = moving.segment_at(seg[j], count, stop)
-            velocity[i, j, 0] = seg[j, s, 3]
-            velocity[i, j, 1] = seg[j, s, 4]
-        else:
-            velocity[i, j, 0] = ends[j, 1]
-            velocity[i, j, 1] = ends[j, 2]
+    moving.place_at(i, movers, half, stop)
     pose[i, X] = x + moved * dx
     pose[i, Y] = y + moved * dy
     pose[i, HEADING] = heading

@@ -189,6 +189,52 @@ def contact_time(cx, cy, ux, uy, radius, half, seg, count):
 
 
 @kernel
+def advance(i, movers, world, half, width, height):
+    """Robot ``i``'s moving obstacles' straight pieces over the step, into the movers' scratch
+    (``movers`` a :class:`~navbench.env.layout.Movers`, ``world`` a
+    :class:`~navbench.env.layout.World`)."""
+    boxes, velocity, seg, ends = movers.boxes, movers.velocity, movers.segments, movers.ends
+    for j in range(movers.count[i]):
+        b = boxes[i, j]
+        count, vx, vy = segments(
+            0.5 * (b[0] + b[2]),
+            0.5 * (b[1] + b[3]),
+            velocity[i, j, 0],
+            velocity[i, j, 1],
+            half,
+            world.all_boxes[i],
+            world.n_all[i],
+            width,
+            height,
+            seg[j],
+        )
+        ends[j, 0] = count
+        ends[j, 1] = vx
+        ends[j, 2] = vy
+
+
+@kernel
+def place_at(i, movers, half, stop):
+    """Robot ``i``'s moving obstacles where they are at time ``stop`` of the step (after
+    :func:`advance`), each with its velocity then."""
+    boxes, velocity, seg, ends = movers.boxes, movers.velocity, movers.segments, movers.ends
+    for j in range(movers.count[i]):
+        count = int(ends[j, 0])
+        cx, cy = position_at(seg[j], count, stop)
+        boxes[i, j, 0] = cx - half
+        boxes[i, j, 1] = cy - half
+        boxes[i, j, 2] = cx + half
+        boxes[i, j, 3] = cy + half
+        if stop < 1.0:
+            s = segment_at(seg[j], count, stop)
+            velocity[i, j, 0] = seg[j, s, 3]
+            velocity[i, j, 1] = seg[j, s, 4]
+        else:
+            velocity[i, j, 0] = ends[j, 1]
+            velocity[i, j, 1] = ends[j, 2]
+
+
+@kernel
 def place(
     key,
     count,

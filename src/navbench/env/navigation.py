@@ -10,8 +10,9 @@ import numpy as np
 from gymnasium import spaces
 
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
-from navbench.env.dynamics import GOAL, OUTCOME_NAMES, RobotBatch
+from navbench.env.dynamics import RobotBatch
 from navbench.env.layout import observation_low, ray_distances
+from navbench.env.outcome import GOAL, OUTCOME_NAMES
 from navbench.errors import InputError
 from navbench.scenarios import Profile, Scenario, generate_scenario, get_profile, with_task
 

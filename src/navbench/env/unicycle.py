@@ -51,12 +51,12 @@ from navbench.env.layout import (
 )
 from navbench.env.noise import STEP_CHANNEL, TURN_CHANNEL, normal
 from navbench.env.observation import aim, clearance_of, observe, potential
+from navbench.env.outcome import end_step
 from navbench.env.parameters import (
     P_A_MAX,
     P_ALPHA_MAX,
     P_DT,
     P_HALF_SIZE,
-    P_MAX_STEPS,
     P_NOISY,
     P_OMEGA_MAX,
     P_STEP_NOISE,
@@ -83,8 +83,6 @@ from navbench.env.parameters import (
 )
 from navbench.geometry import disc_travel, point_box_distance
 
-#: Outcome codes, as :mod:`navbench.env.dynamics` names them.
-RUNNING, GOAL, COLLISION, TIMEOUT = 0, 1, 2, 3
 #: How far short of a contact (px) the robot is left, as in :mod:`navbench.env.motion`.
 CONTACT_GAP = 1e-6
 #: Conservative advancement stops at this distance (px) from a moving obstacle: a contact.
@@ -145,49 +143,6 @@ def _mover_contact(ox, oy, mx, my, kappa, length, radius, half, seg, count):
 
 
 @kernel
-def _move_movers(i, movers, world, half, width, height):
-    """Each moving obstacle's straight pieces over the step, into the movers' scratch."""
-    boxes, velocity, seg, ends = movers.boxes, movers.velocity, movers.segments, movers.ends
-    for j in range(movers.count[i]):
-        b = boxes[i, j]
-        count, vx, vy = moving.segments(
-            0.5 * (b[0] + b[2]),
-            0.5 * (b[1] + b[3]),
-            velocity[i, j, 0],
-            velocity[i, j, 1],
-            half,
-            world.all_boxes[i],
-            world.n_all[i],
-            width,
-            height,
-            seg[j],
-        )
-        ends[j, 0] = count
-        ends[j, 1] = vx
-        ends[j, 2] = vy
-
-
-@kernel
-def _place_movers(i, movers, half, stop):
-    """Each moving obstacle where it is at time ``stop`` of the step, with its velocity."""
-    boxes, velocity, seg, ends = movers.boxes, movers.velocity, movers.segments, movers.ends
-    for j in range(movers.count[i]):
-        count = int(ends[j, 0])
-        cx, cy = moving.position_at(seg[j], count, stop)
-        boxes[i, j, 0] = cx - half
-        boxes[i, j, 1] = cy - half
-        boxes[i, j, 2] = cx + half
-        boxes[i, j, 3] = cy + half
-        if stop < 1.0:
-            s = moving.segment_at(seg[j], count, stop)
-            velocity[i, j, 0] = seg[j, s, 3]
-            velocity[i, j, 1] = seg[j, s, 4]
-        else:
-            velocity[i, j, 0] = ends[j, 1]
-            velocity[i, j, 1] = ends[j, 2]
-
-
-@kernel
 def drive_arc(i, v, omega, state, world, movers, noise, params, counter):
     """Drive robot ``i`` at ``(v, omega)`` for one period and its moving obstacles with it,
     everything stopped at the first contact; returns ``(collided, distance driven)``."""
@@ -217,7 +172,7 @@ def drive_arc(i, v, omega, state, world, movers, noise, params, counter):
             contact = free / length
             stop = max(free - CONTACT_GAP, 0.0) / length
     half = params[P_HALF_SIZE]
-    _move_movers(i, movers, world, half, width, height)
+    moving.advance(i, movers, world, half, width, height)
     seg, ends = movers.segments, movers.ends
     for j in range(movers.count[i]):
         count = int(ends[j, 0])
@@ -230,7 +185,7 @@ def drive_arc(i, v, omega, state, world, movers, noise, params, counter):
         if when < contact:
             contact = when
             stop = max(when - CONTACT_GAP / rate, 0.0) if rate > 0.0 else when
-    _place_movers(i, movers, half, stop)
+    moving.place_at(i, movers, half, stop)
     moved = length * stop
     ex, ey, _, _ = arc_end(x, y, mx, my, kappa, moved)
     heading += turn * stop
@@ -275,17 +230,7 @@ def step_unicycle_batch(actions, state, world, movers, sensing, noise, result, p
             t_terminal = -weights[W_COLLISION]
         result.terms[i, T_TERMINAL] = t_terminal
         result.reward[i] += t_terminal
-        done = reached or collided
-        result.terminated[i] = done
-        result.truncated[i] = (not done) and state.steps[i] >= params[P_MAX_STEPS]
-        if reached:
-            result.outcome[i] = GOAL
-        elif collided:
-            result.outcome[i] = COLLISION
-        elif result.truncated[i]:
-            result.outcome[i] = TIMEOUT
-        else:
-            result.outcome[i] = RUNNING
+        end_step(i, result, state.steps, params, reached, collided)
         state.prev_action[i] = 0
 
 

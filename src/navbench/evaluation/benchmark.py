@@ -336,6 +336,26 @@ def manifest(spec: BenchmarkSpec, runs: list[tuple[str, Evaluation]]) -> dict[st
     }
 
 
+#: The main job's conditions on the unicycle robot: the map known, unknown, and 4 moving
+#: obstacles, 30 random tasks each (the three fit the main job's budget beside the rest).
+UNICYCLE_CONDITIONS: tuple[Condition, ...] = (
+    Condition(
+        "unicycle-known", ("ppo", "astar", "dwa", "mppi"), env={"action": "unicycle"}, episodes=30
+    ),
+    Condition(
+        "unicycle-unknown",
+        ("ppo", "astar_replan", "dwa", "mppi"),
+        env={"action": "unicycle", "map_knowledge": "sensed"},
+        episodes=30,
+    ),
+    Condition(
+        "unicycle-moving",
+        ("ppo", "astar", "dwa", "mppi"),
+        env={"action": "unicycle", "moving_obstacles": 4, "obstacle_speed": 2.0},
+        episodes=30,
+    ),
+)
+
 #: Where a planner's assumptions break, in the main job: random tasks with the map known and
 #: unknown, noisy sensing and motion, moving obstacles. Each lists the learned policy and the
 #: classical methods that fit it (a method handed the whole map cannot run on a sensed one).
@@ -365,6 +385,10 @@ CONDITIONS: tuple[Condition, ...] = (
         env={"moving_obstacles": 4, "obstacle_speed": 2.0},
         episodes=50,
     ),
+    # The same questions on the field's robot: velocity commands under acceleration limits
+    # (a TurtleBot3 Burger's), the plans driven by Regulated Pure Pursuit, the continuous
+    # policy (ppo on this robot loads its own model), the velocity-space dwa and mppi.
+    *UNICYCLE_CONDITIONS,
 )
 
 #: What ``navbench benchmark`` runs with no file: the thesis comparison, then the conditions.

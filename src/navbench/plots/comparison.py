@@ -52,6 +52,8 @@ def comparison_figure(rows: Sequence[Mapping[str, Any]], title: str) -> tuple[Fi
     panels = list(PANELS)
     if any(r.get("steps_ratio") is not None for r in rows):
         panels[3] = STEPS_RATIO_PANEL
+    if rows and all(r.get("length_unit") == "m" for r in rows):  # the unicycle's rows
+        panels[1] = ("Path length (solved)", "m, mean (bootstrap 95 % CI)", "path_length_mean")
     for ax, (name, unit, key) in zip(axes.flat, panels):
         marks = [_estimate(key, by_method[m], summaries[m]) for m in methods]
         for i, (m, (est, hatched)) in enumerate(zip(methods, marks)):

@@ -29,12 +29,13 @@ from navbench.stats import holm, spl_terms
 from navbench.stats.differences import Difference, shift_difference, success_difference
 from navbench.stats.intervals import CONFIDENCE
 
-#: The metrics compared on the episodes both solved, with the unit the table gives them.
+#: The metrics compared on the episodes both solved, with the unit the table gives them (a
+#: length is in px on the primitives, in m on the unicycle: its condition's rows say which).
 JOINT_METRICS = {
-    "path_length": ("path px", "+.1f"),
+    "path_length": ("path (px | m)", "+.2f"),
     "steps": ("steps", "+.1f"),
-    "mean_clearance": ("mean clearance px", "+.1f"),
-    "angle_over_length": ("turning rad/px", "+.4f"),
+    "mean_clearance": ("mean clearance (px | m)", "+.2f"),
+    "angle_over_length": ("turning rad per (px | m)", "+.4f"),
 }
 #: The metrics compared, in the table's order. Success and SPL over every paired episode;
 #: the others over the episodes both solved.

@@ -29,6 +29,9 @@ VARIATION_TITLES = {
     "random-unknown": "the map unknown",
     "random-noisy": "noisy rays, motion and pose",
     "random-moving": "moving obstacles",
+    "unicycle-known": "the unicycle robot, the map known",
+    "unicycle-unknown": "the unicycle robot, the map unknown",
+    "unicycle-moving": "the unicycle robot, moving obstacles",
 }
 DIFFICULTY_TITLES = {
     "easy": "easy maps",
