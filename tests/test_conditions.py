@@ -111,10 +111,19 @@ def test_the_main_job_adds_the_conditions_with_the_methods_that_fit_them():
     labels = [label for label, _ in evaluations(spec, base)]
     assert labels[0] == "hard-seed123 / default"
     conditions = {c.name: c for c in spec.conditions}
-    assert set(conditions) == {"random-known", "random-unknown", "random-noisy", "random-moving"}
-    assert "astar" not in conditions["random-unknown"].algorithms
-    for condition in conditions.values():
+    robots = {"random": "primitives", "unicycle": "unicycle"}
+    assert set(conditions) == {
+        f"{robot}-{what}" for robot in robots for what in ("known", "unknown", "moving")
+    } | {"random-noisy"}
+    for name, condition in conditions.items():
         assert "ppo" in condition.algorithms and condition.difficulty == "hard-random"
+        assert condition.env.get("action", "primitives") == robots[name.split("-")[0]]
+        if name.endswith("unknown"):
+            assert "astar" not in condition.algorithms
+            assert condition.env["map_knowledge"] == "sensed"
+    # The unicycle's conditions run its field controllers and its own policy.
+    for name in ("unicycle-known", "unicycle-moving"):
+        assert set(conditions[name].algorithms) == {"ppo", "astar", "dwa", "mppi"}
 
 
 def _rows(method, successes, spl_length=100.0):

@@ -106,9 +106,9 @@ class DQNHyperparams:
 
 
 @dataclass(frozen=True)
-class SACHyperparams:
-    """Stable-Baselines3 SAC (continuous actions: the unicycle robot); SB3's defaults but for
-    the networks' width and a buffer sized to the runs."""
+class OffPolicyHyperparams:
+    """What Stable-Baselines3's SAC and TD3 share (continuous actions: the unicycle robot):
+    SB3's defaults but for the networks' width and a buffer sized to the runs."""
 
     learning_rate: float = 3e-4
     lr_schedule: Schedule = "constant"
@@ -119,8 +119,6 @@ class SACHyperparams:
     gamma: float = 0.99
     train_freq: int = 1
     gradient_steps: int = 1
-    ent_coef: str = "auto"
-    """The entropy weight, or ``auto`` to tune it to the target entropy."""
     policy_layers: tuple[int, ...] = (256, 256)
     """Hidden layers of the actor."""
     q_layers: tuple[int, ...] = (256, 256)
@@ -129,27 +127,24 @@ class SACHyperparams:
 
 
 @dataclass(frozen=True)
-class TD3Hyperparams:
-    """Stable-Baselines3 TD3 (continuous actions: the unicycle robot), with Gaussian
-    exploration noise of ``action_noise`` on each command."""
+class SACHyperparams(OffPolicyHyperparams):
+    """Stable-Baselines3 SAC."""
+
+    ent_coef: str = "auto"
+    """The entropy weight, or ``auto`` to tune it to the target entropy."""
+
+
+@dataclass(frozen=True)
+class TD3Hyperparams(OffPolicyHyperparams):
+    """Stable-Baselines3 TD3, with Gaussian exploration noise of ``action_noise`` on each
+    command."""
 
     learning_rate: float = 1e-3
-    lr_schedule: Schedule = "constant"
-    buffer_size: int = 300_000
-    learning_starts: int = 10_000
-    batch_size: int = 256
-    tau: float = 0.005
-    gamma: float = 0.99
-    train_freq: int = 1
-    gradient_steps: int = 1
     policy_delay: int = 2
     target_policy_noise: float = 0.2
     target_noise_clip: float = 0.5
     action_noise: float = 0.1
     """Standard deviation of the exploration noise, of the [-1, 1] range."""
-    policy_layers: tuple[int, ...] = (256, 256)
-    q_layers: tuple[int, ...] = (256, 256)
-    features: Features = "observation"
 
 
 #: Hyperparameters by Stable-Baselines3 class: a learned method of the registry can be trained
