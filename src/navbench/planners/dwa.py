@@ -95,12 +95,18 @@ class DynamicWindow:
         self.offsets = np.arange(config.n_rays) * (2 * math.pi / config.n_rays)
         if config.lidar_fov < 2 * math.pi:
             self.offsets = ray_angles(config.n_rays, config.lidar_fov)
-        #: On the unicycle, the dynamic window in velocity space (the paper's own).
+        #: On the unicycle, the dynamic window in velocity space (the paper's own), its arcs
+        #: kept the primitives' margin off everything.
         self.window = (
-            VelocityWindow(config, scenario.robot_radius, scenario.arena, self._to_goal)
+            VelocityWindow(config, scenario.robot_radius + MARGIN, scenario.arena, self._to_goal)
             if config.unicycle
             else None
         )
+        #: On the unicycle without the map, among static obstacles: every point its rays have
+        #: hit (one a 2 px cell), since its arcs, longer than a primitive's step, can pass a
+        #: corner that the rays of the moment miss between them.
+        self.remembers = config.unicycle and not self.knows_map and config.moving_obstacles == 0
+        self.seen: dict[tuple[int, int], tuple[float, float]] = {}
         self.planning_time_s = 0.0
 
     def act(self, pose: tuple[float, float, float], observation: np.ndarray) -> Any:
@@ -126,6 +132,10 @@ class DynamicWindow:
         points = np.column_stack(
             [pose[0] + ranges[hit] * np.cos(angles), pose[1] + ranges[hit] * np.sin(angles)]
         )
+        if self.remembers:
+            for px, py in points:
+                self.seen.setdefault((int(px // 2), int(py // 2)), (px, py))
+            points = np.array(list(self.seen.values())).reshape(-1, 2)
         return np.ascontiguousarray(np.vstack([self.static, np.hstack([points, points])]))
 
     def _choose(self, pose: tuple[float, float, float], obstacles: np.ndarray) -> int:
