@@ -162,3 +162,11 @@ def test_impossible_mppi_settings_are_refused_before_anything_is_written(
     args = ["evaluate", "--algo", "mppi", "--env", "action=unicycle", "--episodes", "1"]
     assert main([*args, flag, "--no-progress", "--out", str(out)]) == 2
     assert message in capsys.readouterr().err and not out.exists()
+
+
+def test_a_unicycle_failure_is_replayed_with_the_unicycle_s_own_policy():
+    from navbench.evaluation.replay import replay
+
+    scenario = generate_suite("hard", 1, 71).scenarios[0]
+    replayed = replay(scenario, ("ppo",), MethodOptions(), UNICYCLE)["ppo"]
+    assert replayed.outcome in {"goal", "collision", "timeout"} and len(replayed.trail) > 1

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -38,8 +39,9 @@ def replay(
     seed: int | None = None,
 ) -> dict[str, EpisodeResult]:
     """Run each of ``algorithms`` on ``scenario`` (deterministically) for drawing."""
-    options = options or MethodOptions()
     config = config or EnvConfig()
+    # The robot picks a learned method's model, as the run's evaluation did.
+    options = dataclasses.replace(options or MethodOptions(), action=config.action)
     seed = scenario.seed if seed is None and scenario.seed is not None else (seed or 0)
     return {a: run_episode(make_method(a, options), scenario, seed, config) for a in algorithms}
 

@@ -31,6 +31,7 @@ VARIATION_TITLES = {
     "random-moving": "moving obstacles",
     "unicycle-known": "the unicycle robot, the map known",
     "unicycle-unknown": "the unicycle robot, the map unknown",
+    "unicycle-noisy": "the unicycle robot, noisy rays, motion and pose",
     "unicycle-moving": "the unicycle robot, moving obstacles",
 }
 DIFFICULTY_TITLES = {
