@@ -13,6 +13,7 @@ from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.evaluation.episode import run_episode
 from navbench.geometry import clearance
+from navbench.model_cards import shipped_model
 from navbench.planners.dwa_velocity import VelocityWindow
 from navbench.planners.pure_pursuit import RegulatedPurePursuit
 from navbench.registry import MethodOptions, make_method
@@ -120,7 +121,12 @@ def test_unicycle_rows_are_in_metres_and_seconds(tmp_path):
 @pytest.mark.parametrize(
     ("algo", "env", "message"),
     [
-        ("ppo", ["--env", "action=unicycle"], "trained for action=primitives"),
+        # The primitives' shipped model, given the unicycle.
+        (
+            "ppo",
+            ["--env", "action=unicycle", "--model", str(shipped_model("ppo"))],
+            "trained for action=primitives",
+        ),
         ("mppi", [], "action=unicycle"),
         ("lattice", ["--env", "action=unicycle"], "no unicycle variant"),
     ],

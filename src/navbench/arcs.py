@@ -24,6 +24,8 @@ As in the straight test, a box grown by the radius is two crossed boxes (entered
 edge: a line root whose point lies on the edge) and four corner circles; the walls are four
 lines. ``e`` grows with ``s`` while the swept angle is under pi, so longer arcs are taken in
 quarter turns. The roots are found with the numerically stable form of the quadratic formula.
+The per-box and wall tests are compiled functions of their own, not inlined into every caller:
+inlined, they made the unicycle's step take 25 s to compile.
 """
 
 from __future__ import annotations
@@ -142,7 +144,7 @@ def _circle_entry(ox, oy, mx, my, kappa, cx, cy, radius, limit):
     return INF
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def _disc_box_arc(ox, oy, mx, my, kappa, radius, x0, y0, x1, y1, limit):
     """Least ``e`` in ``[0, limit]`` at which the disc, clear of the box at the start, touches
     it: the arc against the box grown by the radius (two crossed boxes, four circles)."""
@@ -154,7 +156,7 @@ def _disc_box_arc(ox, oy, mx, my, kappa, radius, x0, y0, x1, y1, limit):
     return min(e, _circle_entry(ox, oy, mx, my, kappa, x1, y1, radius, limit))
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def _walls_exit(ox, oy, mx, my, kappa, radius, width, height, limit):
     """Least ``e`` in ``[0, limit]`` at which the centre leaves ``[r, W - r] x [r, H - r]``."""
     e = _line_entry(ox, oy, mx, my, kappa, 1.0, 0.0, radius, 0.0, 0.0, limit, False)

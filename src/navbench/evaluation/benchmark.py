@@ -337,22 +337,22 @@ def manifest(spec: BenchmarkSpec, runs: list[tuple[str, Evaluation]]) -> dict[st
 
 
 #: The main job's conditions on the unicycle robot: the map known, unknown, and 4 moving
-#: obstacles, 30 random tasks each (the three fit the main job's budget beside the rest).
+#: obstacles, 10 random tasks each: to be seen, not to decide (examples/unicycle.toml decides).
 UNICYCLE_CONDITIONS: tuple[Condition, ...] = (
     Condition(
-        "unicycle-known", ("ppo", "astar", "dwa", "mppi"), env={"action": "unicycle"}, episodes=30
+        "unicycle-known", ("ppo", "astar", "dwa", "mppi"), env={"action": "unicycle"}, episodes=10
     ),
     Condition(
         "unicycle-unknown",
         ("ppo", "astar_replan", "dwa", "mppi"),
         env={"action": "unicycle", "map_knowledge": "sensed"},
-        episodes=30,
+        episodes=10,
     ),
     Condition(
         "unicycle-moving",
         ("ppo", "astar", "dwa", "mppi"),
         env={"action": "unicycle", "moving_obstacles": 4, "obstacle_speed": 2.0},
-        episodes=30,
+        episodes=10,
     ),
 )
 

@@ -135,7 +135,11 @@ class DynamicWindow:
         if self.remembers:
             for px, py in points:
                 self.seen.setdefault((int(px // 2), int(py // 2)), (px, py))
-            points = np.array(list(self.seen.values())).reshape(-1, 2)
+            # Only what an arc of the window can reach: its longest, the radius and a margin.
+            known = np.array(list(self.seen.values())).reshape(-1, 2)
+            reach = self.window.reach + 2 * self.scenario.robot_radius
+            near = np.hypot(known[:, 0] - pose[0], known[:, 1] - pose[1]) <= reach
+            points = known[near]
         return np.ascontiguousarray(np.vstack([self.static, np.hstack([points, points])]))
 
     def _choose(self, pose: tuple[float, float, float], obstacles: np.ndarray) -> int:

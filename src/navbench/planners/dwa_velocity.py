@@ -92,6 +92,8 @@ class VelocityWindow:
         self._v_min, self._v_max = config.v_min * px, config.v_max * px
         self._accel = config.a_max * px
         self._margin = self.settings.margin * px
+        #: The farthest an arc of the window reaches, px: its top speed held for sim_time.
+        self.reach = max(abs(self._v_min), self._v_max) * self.settings.sim_time
 
     def window(self, velocity: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
         """The sampled linear (px/s) and angular (rad/s) velocities reachable in one period

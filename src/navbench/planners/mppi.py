@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from navbench.arcs import arc_travel
+from navbench.compiled import kernel
 from navbench.env.config import EnvConfig
 from navbench.env.geodesic import distance_field, field_distance
 from navbench.env.layout import ray_distances
@@ -258,7 +259,8 @@ class CostMap:
         if knows_map:
             field = distance_field(scenario.boxes, scenario.arena, scenario.goal,
                                    scenario.robot_radius, scenario.goal_radius, 8.0)  # fmt: skip
-            nav = np.array([[field_distance(field, 8.0, x, y) for x in xs] for y in ys])
+            nav = np.empty((self.rows, self.cols))
+            _field_grid(field, 8.0, xs, ys, nav)
             finite = nav[np.isfinite(nav)]
             nav[~np.isfinite(nav)] = (finite.max() if finite.size else 0.0) + 1000.0
         else:
@@ -267,8 +269,8 @@ class CostMap:
         self.nav = torch.as_tensor(nav)
         # Distance from each cell centre to the nearest rectangle or wall, less the half cell
         # diagonal, so the lookup never overstates the room.
-        static = np.array([[clearance(x, y, 0.0, self.boxes, len(self.boxes), width, height)
-                            for x in xs] for y in ys])  # fmt: skip
+        static = np.empty((self.rows, self.cols))
+        _clearance_grid(np.ascontiguousarray(self.boxes), width, height, xs, ys, static)
         self._static = static - COST_CELL / math.sqrt(2)
         self.hits = np.zeros((self.rows, self.cols), dtype=bool)
         self.sensed_map = not knows_map
@@ -310,6 +312,22 @@ class CostMap:
     def room(self, x: Any, y: Any) -> Any:
         r, c = self._cell(x, y)
         return self.space[r, c]
+
+
+@kernel
+def _field_grid(field, cell, xs, ys, out):
+    """The navigation function at every ``(xs[c], ys[r])``, into ``out``."""
+    for r in range(ys.shape[0]):
+        for c in range(xs.shape[0]):
+            out[r, c] = field_distance(field, cell, xs[c], ys[r])
+
+
+@kernel
+def _clearance_grid(boxes, width, height, xs, ys, out):
+    """The distance from every ``(xs[c], ys[r])`` to the nearest box or wall, into ``out``."""
+    for r in range(ys.shape[0]):
+        for c in range(xs.shape[0]):
+            out[r, c] = clearance(xs[c], ys[r], 0.0, boxes, boxes.shape[0], width, height)
 
 
 class MoverTracks:
