@@ -53,6 +53,8 @@ nav:
       - recurrent_ppo: methods/recurrent_ppo.md
       - a2c: methods/a2c.md
       - dqn: methods/dqn.md
+      - sac: methods/sac.md
+      - td3: methods/td3.md
   - Conditions: conditions.md
   - Metrics: metrics.md
   - The report: report.md

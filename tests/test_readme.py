@@ -93,6 +93,8 @@ NOT_RUN = {
     "runs/a2c": "reads the output of navbench train (see above)",
     "runs/dqn": "reads the output of navbench train (see above)",
     "runs/ppo_unicycle": "reads the output of navbench train (see above)",
+    "runs/sac_unicycle": "reads the output of navbench train (see above)",
+    "runs/td3_unicycle": "reads the output of navbench train (see above)",
 }
 
 
