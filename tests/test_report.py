@@ -51,7 +51,10 @@ def test_summary_prints_a_markdown_table(results, capsys):
     assert table[1].startswith("|---|") and len(table) == 2 + 3
     # What each method was given stands beside it.
     given = "map: full; pose: exact; shield: the map"
-    assert table[3].startswith(f"| optimal | {given} | hard | hard-seed123 | default | 6 | 1.00 [")
+    # Then the unit of its lengths (px on the primitives), and its success.
+    assert table[3].startswith(
+        f"| optimal | {given} | hard | hard-seed123 | default | 6 | px | 1.00 ["
+    )
 
 
 def test_bad_episode_files_and_empty_selections_get_clear_messages(results, tmp_path, capsys):
