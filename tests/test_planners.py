@@ -34,7 +34,7 @@ def test_every_builtin_method_keeps_the_protocol_of_its_kind_and_no_other():
     from navbench.registry import BUILTIN_METHODS
 
     for spec in BUILTIN_METHODS:
-        if spec.name in ("a2c", "dqn"):
+        if spec.name in ("a2c", "dqn", "sac", "td3"):
             continue  # no model ships for them; ppo's class is theirs
         method = make_method(spec.name, MethodOptions())
         assert missing(type(method), spec.kind) == (), spec.name
