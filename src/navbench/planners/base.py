@@ -74,3 +74,34 @@ def length_to_goal_disc(
                 return total + t * seg
         total += seg
     return total
+
+
+class PlanCourse:
+    """A plan as the path trackers follow it: its waypoints through to the goal point (a plan
+    may end on the rim of the goal disc; aimed through it at the goal point, a robot does not
+    circle the rim a hair outside), and the progress made along it, which never goes back (so
+    loops in a plan are followed in order)."""
+
+    def __init__(self, path: Sequence[tuple[float, float]], goal: tuple[float, float]) -> None:
+        points = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+        if points.shape[0] == 0:
+            raise ValueError("a plan to follow needs at least one waypoint")
+        self.points = np.vstack([points, np.asarray(goal, dtype=np.float64)])
+        seg = np.diff(self.points, axis=0)
+        self.seg_len = np.hypot(seg[:, 0], seg[:, 1])
+        self.cum = np.concatenate([[0.0], np.cumsum(self.seg_len)])
+        self.progress = 0.0
+
+    def advance(self, p: np.ndarray, reach: float) -> None:
+        """Move the progress to the plan's point closest to ``p`` at or after it, and no more
+        than ``reach`` beyond it."""
+        a = self.points[:-1]
+        d = np.diff(self.points, axis=0)
+        length2 = np.maximum(self.seg_len**2, 1e-12)
+        t = np.clip(np.einsum("ij,ij->i", p - a, d) / length2, 0.0, 1.0)
+        dist = np.hypot(*(a + t[:, None] * d - p).T)
+        along = self.cum[:-1] + t * self.seg_len
+        window = (along >= self.progress - 1e-9) & (along <= self.progress + reach)
+        if window.any():
+            i = np.flatnonzero(window)[np.argmin(dist[window])]
+            self.progress = max(self.progress, along[i])

@@ -92,9 +92,7 @@ class DynamicWindow:
         self.turns = np.concatenate([[0], *zip(-self.turns[::-1], self.turns[::-1])])
         self.scored = 0
         self.decisions = 0
-        self.offsets = np.arange(config.n_rays) * (2 * math.pi / config.n_rays)
-        if config.lidar_fov < 2 * math.pi:
-            self.offsets = ray_angles(config.n_rays, config.lidar_fov)
+        self.offsets = ray_angles(config.n_rays, config.lidar_fov)
         #: On the unicycle, the dynamic window in velocity space (the paper's own), its arcs
         #: kept the primitives' margin off everything.
         self.window = (

@@ -34,7 +34,6 @@ from typing import Any
 
 import numpy as np
 
-from navbench.arcs import arc_travel
 from navbench.compiled import kernel
 from navbench.env.config import EnvConfig
 from navbench.env.geodesic import distance_field, field_distance
@@ -42,10 +41,9 @@ from navbench.env.layout import ray_distances
 from navbench.env.noise import scenario_key
 from navbench.env.observation import ray_angles
 from navbench.env.parameters import parameter_vector
-from navbench.env.unicycle import command_velocity
 from navbench.errors import InputError
 from navbench.geometry import clearance
-from navbench.planners.pure_pursuit import observed_velocity, turn_in_place
+from navbench.planners.pure_pursuit import Brakes, observed_velocity, turn_in_place
 from navbench.scenarios import Scenario
 from navbench.validation import check_count, check_positive
 
@@ -116,6 +114,10 @@ class Mppi:
         self.torch = torch
         self.scenario, self.config = scenario, config
         self.params = parameter_vector(config)
+        # A half-pixel margin beyond one period and the braking, as the pursuit keeps.
+        self.brakes = Brakes(
+            config, scenario, config.a_max / config.metres_per_px, 0.5, self.params
+        )
         self.knows_map = config.map_knowledge in ("auto", "full")
         self.offsets = ray_angles(config.n_rays, config.lidar_fov)
         self.cost_map = CostMap(scenario, config, self.knows_map, torch)
@@ -231,17 +233,7 @@ class Mppi:
         return turn_in_place(self.config, 1.0 if side > 0 else -1.0)
 
     def _free(self, pose, velocity, command, obstacles) -> bool:
-        cfg = self.config
-        v, omega = command_velocity(command[0], command[1], velocity[0], velocity[1], self.params)
-        if v <= 0.0:
-            return True
-        accel = cfg.a_max / cfg.metres_per_px
-        need = v * cfg.dt + v * v / (2.0 * accel) + 0.5
-        x, y, heading = pose
-        free = arc_travel(x, y, math.cos(heading), math.sin(heading), omega / v, need,
-                          self.scenario.robot_radius, obstacles, obstacles.shape[0],
-                          *self.scenario.arena)  # fmt: skip
-        return free > need
+        return self.brakes.clear(pose, velocity, command, obstacles)
 
 
 class CostMap:

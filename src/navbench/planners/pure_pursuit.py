@@ -39,6 +39,7 @@ from navbench.env.layout import UNI_SPEED, UNI_TURN_RATE
 from navbench.env.parameters import parameter_vector
 from navbench.env.unicycle import command_velocity
 from navbench.geometry import clearance, disc_travel
+from navbench.planners.base import PlanCourse
 from navbench.scenarios import Scenario
 from navbench.validation import check_non_negative, check_positive
 
@@ -119,15 +120,7 @@ class RegulatedPurePursuit:
         self.scenario = scenario
         self.settings = settings or PursuitSettings()
         self.params = parameter_vector(config)
-        points = np.asarray(path, dtype=np.float64).reshape(-1, 2)
-        if points.shape[0] == 0:
-            raise ValueError("a plan to follow needs at least one waypoint")
-        # Aim through the plan's last point at the goal itself (the plan may end on the rim).
-        self._points = np.vstack([points, np.asarray(scenario.goal, dtype=np.float64)])
-        seg = np.diff(self._points, axis=0)
-        self._seg_len = np.hypot(seg[:, 0], seg[:, 1])
-        self._cum = np.concatenate([[0.0], np.cumsum(self._seg_len)])
-        self._progress = 0.0
+        self._course = PlanCourse(path, scenario.goal)
         #: The heading a blocked robot turns to before it drives on (``None``: pursuing).
         self._escape: float | None = None
         self.shield(scenario.boxes if obstacles is None else obstacles)
@@ -247,18 +240,9 @@ class RegulatedPurePursuit:
     ) -> bool:
         """Whether the command ``(v, omega)`` (px/s, rad/s), as the base will grant it from
         ``velocity``, drives one period and can then brake, clear of every obstacle."""
-        a, b = self._action(v, omega)
-        v_g, w_g = command_velocity(a, b, velocity[0], velocity[1], self.params)
-        if v_g <= 0.0:
-            return True  # turning in place never touches anything that stands still
-        cfg = self.config
-        braking = v_g * v_g / (2.0 * cfg.a_max * self._px)
-        need = v_g * cfg.dt + braking + self.settings.braking_margin * self._px
-        x, y, heading = pose
-        free = arc_travel(x, y, math.cos(heading), math.sin(heading), w_g / v_g, need,
-                          self.scenario.robot_radius, self._boxes, self._boxes.shape[0],
-                          self.scenario.arena_width, self.scenario.arena_height)  # fmt: skip
-        return free > need
+        brakes = Brakes(self.config, self.scenario, self.config.a_max * self._px,
+                        self.settings.braking_margin * self._px, self.params)  # fmt: skip
+        return brakes.clear(pose, velocity, self._action(v, omega), self._boxes)
 
     def _action(self, v: float, omega: float) -> np.ndarray:
         return velocity_action(self.config, v, omega)
@@ -269,22 +253,50 @@ class RegulatedPurePursuit:
         """The first point of the plan, beyond the progress so far, ``lookahead`` px from the
         robot (the goal if none is that far)."""
         p = np.array([x, y])
-        a = self._points[:-1]
-        d = np.diff(self._points, axis=0)
-        length2 = np.maximum(self._seg_len**2, 1e-12)
-        t = np.clip(np.einsum("ij,ij->i", p - a, d) / length2, 0.0, 1.0)
-        dist = np.hypot(*(a + t[:, None] * d - p).T)
-        along = self._cum[:-1] + t * self._seg_len
-        window = (along >= self._progress - 1e-9) & (along <= self._progress + 2 * lookahead)
-        if window.any():
-            i = np.flatnonzero(window)[np.argmin(dist[window])]
-            self._progress = max(self._progress, along[i])
-        first = max(int(np.searchsorted(self._cum, self._progress, side="right")) - 1, 0)
-        for j in range(first, len(self._seg_len)):
-            point = _circle_exit(p, self._points[j], self._points[j + 1], lookahead)
+        course = self._course
+        course.advance(p, 2 * lookahead)
+        points = course.points
+        first = max(int(np.searchsorted(course.cum, course.progress, side="right")) - 1, 0)
+        for j in range(first, len(course.seg_len)):
+            point = _circle_exit(p, points[j], points[j + 1], lookahead)
             if point is not None:
                 return point
-        return float(self._points[-1, 0]), float(self._points[-1, 1])
+        return float(points[-1, 0]), float(points[-1, 1])
+
+
+@dataclass(frozen=True)
+class Brakes:
+    """The check a controller of the unicycle makes of a command: the arc the base will grant
+    for it, from the robot's velocity, must drive one period and then brake to a stop, ``margin``
+    px short of every obstacle."""
+
+    config: EnvConfig
+    scenario: Scenario
+    accel: float
+    """The linear acceleration limit, px/s^2."""
+    margin: float
+    params: np.ndarray
+    """The step's parameter vector, which the granted command is computed from."""
+
+    def clear(
+        self,
+        pose: tuple[float, float, float],
+        velocity: tuple[float, float],
+        command: np.ndarray,
+        boxes: np.ndarray,
+    ) -> bool:
+        """Whether ``command`` (the action ``(a, b)``) passes, from ``velocity`` (px/s, rad/s)
+        at ``pose``, against ``boxes``."""
+        v, omega = command_velocity(command[0], command[1], velocity[0], velocity[1], self.params)
+        if v <= 0.0:
+            return True  # turning in place never touches anything that stands still
+        need = v * self.config.dt + v * v / (2.0 * self.accel) + self.margin
+        x, y, heading = pose
+        scenario = self.scenario
+        free = arc_travel(x, y, math.cos(heading), math.sin(heading), omega / v, need,
+                          scenario.robot_radius, boxes, boxes.shape[0],
+                          scenario.arena_width, scenario.arena_height)  # fmt: skip
+        return free > need
 
 
 def velocity_action(config: EnvConfig, v: float, omega: float) -> np.ndarray:

@@ -32,6 +32,7 @@ import numpy as np
 from navbench.env.config import EnvConfig
 from navbench.geometry import SAFETY, disc_travel
 from navbench.planners import lattice
+from navbench.planners.base import PlanCourse
 from navbench.planners.pure_pursuit import RegulatedPurePursuit
 from navbench.scenarios import Scenario
 
@@ -59,17 +60,7 @@ class PathTracker:
         self.config = config or EnvConfig()
         self.scenario = scenario
         self.lookahead = lookahead
-        points = np.asarray(path, dtype=np.float64).reshape(-1, 2)
-        if points.shape[0] == 0:
-            raise ValueError("a plan to track needs at least one waypoint")
-        # A plan may end on the rim of the goal disc; aim through it at the goal point, or the
-        # robot would circle the rim a hair outside.
-        points = np.vstack([points, np.asarray(scenario.goal, dtype=np.float64)])
-        self._points = points
-        seg = np.diff(points, axis=0)
-        self._seg_len = np.hypot(seg[:, 0], seg[:, 1])
-        self._cum = np.concatenate([[0.0], np.cumsum(self._seg_len)])
-        self._progress = 0.0
+        self._course = PlanCourse(path, scenario.goal)
         # The shield checks the map's boxes, or what the planner knows of them.
         self._boxes = np.ascontiguousarray(scenario.boxes if obstacles is None else obstacles)
         turns = math.ceil(math.pi / self.config.turn_angle)
@@ -120,23 +111,14 @@ class PathTracker:
     def _target(self, x: float, y: float) -> tuple[float, float]:
         """The plan's point ``lookahead`` px beyond the closest point at or after the progress
         made so far (progress never goes back, so loops in a plan are followed in order)."""
-        p = np.array([x, y])
-        a = self._points[:-1]
-        d = np.diff(self._points, axis=0)
-        length2 = np.maximum(self._seg_len**2, 1e-12)
-        t = np.clip(np.einsum("ij,ij->i", p - a, d) / length2, 0.0, 1.0)
-        closest = a + t[:, None] * d
-        dist = np.hypot(*(closest - p).T)
-        along = self._cum[:-1] + t * self._seg_len
+        course = self._course
         # Only look ahead of the progress so far, and not further than one lookahead beyond it.
-        window = (along >= self._progress - 1e-9) & (along <= self._progress + 2 * self.lookahead)
-        if window.any():
-            i = np.flatnonzero(window)[np.argmin(dist[window])]
-            self._progress = max(self._progress, along[i])
-        s = min(self._progress + self.lookahead, self._cum[-1])
-        j = min(int(np.searchsorted(self._cum, s, side="right")) - 1, len(self._seg_len) - 1)
-        u = 0.0 if self._seg_len[j] == 0 else (s - self._cum[j]) / self._seg_len[j]
-        point = self._points[j] + u * (self._points[j + 1] - self._points[j])
+        course.advance(np.array([x, y]), 2 * self.lookahead)
+        points, cum, seg_len = course.points, course.cum, course.seg_len
+        s = min(course.progress + self.lookahead, cum[-1])
+        j = min(int(np.searchsorted(cum, s, side="right")) - 1, len(seg_len) - 1)
+        u = 0.0 if seg_len[j] == 0 else (s - cum[j]) / seg_len[j]
+        point = points[j] + u * (points[j + 1] - points[j])
         return float(point[0]), float(point[1])
 
 
