@@ -16,7 +16,8 @@ The anchor: Polyanya (Cui, Harabor and Grastien, IJCAI 2017) answers exact any-a
 paths for a point on MovingAI maps of this size in milliseconds (its paper's figures);
 navbench's optimum is for a disc, certified by a lower bound, on a few thousand polygon vertices.
 
-Usage: ``python benchmarks/real_maps.py [--count 20] [--methods optimal,astar,...]``
+Usage: ``python benchmarks/real_maps.py [--count 20] [--methods optimal,astar,...]
+[--clearance PX]``
 """
 
 from __future__ import annotations
@@ -42,8 +43,9 @@ WORST_TARGET_MS = 1000.0
 OUTSIDE_TARGET_S = 0.5
 
 
-def maps(count: int):
-    """``(name, suite, seconds to convert)`` for each map found."""
+def maps(count: int, clearance: float):
+    """``(name, suite, seconds to convert)`` for each map found, each problem proven for the
+    robot's radius plus ``clearance`` px (the converters' ``--clearance``)."""
     for name, scen in (
         ("Boston_0_256", "Boston_0_256-even-10.scen"),
         ("den520d", "den520d-even-1.scen"),
@@ -54,11 +56,13 @@ def maps(count: int):
             continue
         started = time.perf_counter()
         suite, _ = suite_from_movingai(
-            MOVINGAI / f"{name}.map", MOVINGAI / scen, cell=3.0, count=count
+            MOVINGAI / f"{name}.map", MOVINGAI / scen, cell=3.0, count=count, clearance=clearance
         )
         yield name, suite, time.perf_counter() - started
     started = time.perf_counter()
-    suite, _ = suite_from_ros(ROOT / "data" / "ros" / "depot.yaml", count=count, seed=1)
+    suite, _ = suite_from_ros(
+        ROOT / "data" / "ros" / "depot.yaml", count=count, seed=1, clearance=clearance
+    )
     yield "depot (ROS)", suite, time.perf_counter() - started
 
 
@@ -114,8 +118,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=20)
     parser.add_argument("--methods", default="optimal,astar,rrtconnect,astar_replan,dstar_lite")
+    parser.add_argument(
+        "--clearance", type=float, default=0.0, help="px a side each problem must spare"
+    )
     args = parser.parse_args()
-    for name, suite, seconds in maps(args.count):
+    for name, suite, seconds in maps(args.count, args.clearance):
         first = suite[0]
         print(
             f"{name}: {len(first.obstacles)} rectangles, {first.arena_width:g} x "

@@ -27,7 +27,8 @@ def test_defaults_fit_a_grid_born_map_and_leave_generated_maps_as_they_were():
     fitted = fit_to_suite(MethodOptions(), room)
     assert fitted.resolution == 4.0  # a third of the 12 px radius, finer than the cells
     assert fitted.extension == 24.0  # the robot's diameter
-    assert math.isclose(fitted.budget_scale, 1024 * 1024 / (768 * 576))
+    # Twice the area's share of the tuned budget: a grid map's passages are narrow.
+    assert math.isclose(fitted.budget_scale, 2 * 1024 * 1024 / (768 * 576))
     # What the user sets stays.
     assert fit_to_suite(MethodOptions(resolution=8.0), room).resolution == 8.0
     # A generated map keeps the tuned defaults, so its rows keep their configuration hashes.
@@ -43,7 +44,7 @@ def test_rows_and_summaries_say_which_grid_and_budget_each_method_used():
     suite = type(room)(room.name, room.scenarios[:2], room.extras)
     rows = evaluate(Evaluation(("astar", "rrtconnect", "optimal"), suite))
     settings = {r["algorithm"]: r["settings"] for r in rows}
-    budget = round(1500 * 1024 * 1024 / (768 * 576))
+    budget = round(1500 * 2 * 1024 * 1024 / (768 * 576))
     assert settings == {
         "astar": "grid 4 px",
         "rrtconnect": f"budget {budget}; step 24 px",

@@ -107,6 +107,12 @@ class MethodSpec:
 DEFAULT_RESOLUTION = 12.0
 #: The arena the sampling planners' budgets were tuned on (the thesis's, px).
 TUNED_AREA = 768.0 * 576.0
+#: On a grid-born map the sampling planners' budgets are this many times their area's share:
+#: a street or game map's passages are a few px wider than the robot, where the thesis's 8
+#: rectangles leave tens, so the same density of samples finds them less often. Measured
+#: (``benchmarks/real_maps.py``, 20 problems with 1 px to spare): RRT* planned 17 of 20 on
+#: den520d and 18 of 20 on brc202d at the area's share, all 40 at twice it.
+GRID_MAP_BUDGET_FACTOR = 2.0
 
 
 def grid_resolution(options: MethodOptions) -> float:
@@ -123,21 +129,25 @@ def fit_to_suite(options: MethodOptions, suite: Suite) -> MethodOptions:
       grid cells whose centres the robot fits on.
     - The sampling planners' budgets scale with the arena's area over the thesis arena's
       (never below 1), so that their samples stay as dense as where they were tuned; on a
-      grid-born map the tree planners step at most the robot's diameter (OMPL's default, a
-      fifth of the arena's diagonal, is almost always blocked in a street or a corridor).
+      grid-born map twice that (:data:`GRID_MAP_BUDGET_FACTOR`), and the tree planners step
+      at most the robot's diameter (OMPL's default, a fifth of the arena's diagonal, is almost
+      always blocked in a street or a corridor).
     """
     changes: dict[str, Any] = {}
     source = suite.extras.get("source") if isinstance(suite.extras, dict) else None
     cell = source.get("cell_px") if isinstance(source, dict) else None
-    if isinstance(cell, int | float) and cell > 0:
+    grid_born = isinstance(cell, int | float) and cell > 0
+    if grid_born:
         radius = min(s.robot_radius for s in suite)
         if options.resolution is None:
             changes["resolution"] = float(min(cell, radius / 3))
         if options.extension is None:
             changes["extension"] = 2.0 * radius
-    area = max(s.arena_width * s.arena_height for s in suite)
-    if options.budget_scale == 1.0 and area > TUNED_AREA:
-        changes["budget_scale"] = area / TUNED_AREA
+    scale = max(max(s.arena_width * s.arena_height for s in suite) / TUNED_AREA, 1.0)
+    if grid_born:
+        scale *= GRID_MAP_BUDGET_FACTOR
+    if options.budget_scale == 1.0 and scale > 1.0:
+        changes["budget_scale"] = scale
     return dataclasses.replace(options, **changes) if changes else options
 
 

@@ -50,8 +50,9 @@ def add_commands(commands: Any) -> None:
     convert.add_argument(
         "--clearance",
         type=float,
-        default=0.0,
-        help="keep only problems a disc this many px wider a side could solve too (default: 0)",
+        default=None,
+        # The converter's DEFAULT_CLEARANCE, not imported: navbench.scenarios compiles on import.
+        help="keep only problems a disc this many px wider a side could solve too (default: 1)",
     )
     convert.add_argument("-o", "--output", type=Path, required=True, help="suite file to write")
     convert.set_defaults(run=run_from_movingai)
@@ -96,8 +97,9 @@ def _add_ros_commands(scenario_commands: Any) -> None:
     from_ros.add_argument(
         "--clearance",
         type=float,
-        default=0.0,
-        help="keep only problems a disc this many px wider a side could solve too (default: 0)",
+        default=None,
+        help="keep only problems a disc this many px wider a side could solve too (default: 1 "
+        "for drawn tasks, 0 for --tasks)",
     )
     from_ros.add_argument("-o", "--output", type=Path, required=True, help="suite file to write")
     from_ros.set_defaults(run=run_from_ros)

@@ -24,7 +24,7 @@ from navbench.geometry import boxes_from_rects, disc_clearance
 from navbench.planners.astar import grid_astar
 from navbench.planners.optimal import proven_length
 from navbench.scenarios import Scenario, Suite
-from navbench.scenarios.movingai import blocked_rectangles, load_map, load_scen
+from navbench.scenarios.movingai import DEFAULT_CLEARANCE, blocked_rectangles, load_map, load_scen
 from navbench.validation import check_count, check_non_negative, check_positive
 
 
@@ -95,7 +95,7 @@ def suite_from_movingai(
     seed: int = 0,
     robot_radius: float = 12.0,
     goal_radius: float = 18.0,
-    clearance: float = 0.0,
+    clearance: float | None = None,
 ) -> tuple[Suite, int]:
     """A suite of up to ``count`` solvable problems on the MovingAI map at ``map_path``, and how
     many problems were tried.
@@ -103,7 +103,9 @@ def suite_from_movingai(
     Problems come from ``scen_path`` in file order, or, without one, as pairs of passable cells
     drawn with ``seed``. Each start and goal is its cell's centre; the start heading faces the
     goal. A problem is kept when the robot's disc fits at the start and the exact solver finds
-    a path into the goal disc; its length is kept in the scenario as ``optimal_length``.
+    a path into the goal disc, and a disc ``clearance`` px wider a side has one too (None:
+    :data:`~navbench.scenarios.movingai.DEFAULT_CLEARANCE`); its length is kept in the scenario
+    as ``optimal_length``.
 
     Raises:
         InputError: for an unreadable or empty map, a cell size or count out of range, a
@@ -112,6 +114,7 @@ def suite_from_movingai(
     map_path = Path(map_path)
     check_positive("--cell", cell)
     check_count("--count", count)
+    clearance = DEFAULT_CLEARANCE if clearance is None else clearance
     check_non_negative("--clearance", clearance)
     passable = load_map(map_path)
     rows, cols = passable.shape

@@ -24,7 +24,7 @@ from navbench.io import safe_file_name
 from navbench.planners.movingai import drawn_pairs
 from navbench.planners.optimal import proven_length
 from navbench.scenarios import Scenario, Suite
-from navbench.scenarios.movingai import blocked_rectangles
+from navbench.scenarios.movingai import DEFAULT_CLEARANCE, blocked_rectangles
 from navbench.scenarios.ros_maps import (
     MapFrame,
     Task,
@@ -48,18 +48,22 @@ def suite_from_ros(
     metres_per_px: float = DEFAULT_METRES_PER_PX,
     robot_radius: float = 12.0,
     goal_radius: float = 18.0,
-    clearance: float = 0.0,
+    clearance: float | None = None,
 ) -> tuple[Suite, int]:
     """A suite on the map at ``yaml_path`` and how many tasks were tried.
 
     With ``tasks_path`` every task must lie inside the map, clear of obstacles and be
     solvable, or the whole call is refused; without it, up to ``count`` solvable pairs of
-    free cells are drawn with ``seed``. With ``clearance``, a task must also be solvable by a
-    disc that much wider a side (:func:`navbench.planners.optimal.has_slack`).
+    free cells are drawn with ``seed``. A task must also be solvable by a disc ``clearance``
+    px wider a side (:func:`navbench.planners.optimal.has_slack`): by default 0 for the given
+    tasks (the user's own), :data:`~navbench.scenarios.movingai.DEFAULT_CLEARANCE` for
+    drawn ones.
     """
     yaml_path = Path(yaml_path)
     check_positive("--metres-per-px", metres_per_px)
     check_count("--count", count)
+    if clearance is None:
+        clearance = 0.0 if tasks_path is not None else DEFAULT_CLEARANCE
     check_non_negative("--clearance", clearance)
     ros_map = load_ros_map(yaml_path)
     passable = ros_map.passable(unknown_free)

@@ -16,6 +16,12 @@ import numpy as np
 
 from navbench.errors import InputError
 
+#: The converters keep a drawn problem only if a disc this many px wider a side could solve it
+#: too (1 px, a centimetre at the default scale): a MovingAI street at 3 px a cell can leave
+#: the robot's centre a band of a fraction of a px, which no tracker nor grid holds, and which
+#: is not what a user means by a street (``benchmarks/real_maps.py`` measures both).
+DEFAULT_CLEARANCE = 1.0
+
 #: Terrain letters a MovingAI agent may stand on; every other letter is blocked.
 PASSABLE = frozenset(".GS")
 
