@@ -67,6 +67,11 @@ class EpisodeRow:
     length_unit: str
     action: str
     settings: str = ""
+    pedestrian_collisions: int | None = None
+    min_pedestrian_distance: float | None = None
+    personal_space_steps: int | None = None
+    time_to_goal: float | None = None
+    pedestrian_delay_s: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The row as a mapping of column to value, in column order."""
@@ -88,6 +93,15 @@ BOOLEAN_COLUMNS = ("success", "extended_success")
 #: without ``--optimal-steps`` does not erase what a benchmark's lattice found).
 SCENARIO_COLUMNS = ("optimal_steps",)
 
+#: The social metrics, on rows among pedestrians (:mod:`navbench.evaluation.social`).
+SOCIAL_COLUMNS = (
+    "pedestrian_collisions",
+    "min_pedestrian_distance",
+    "personal_space_steps",
+    "time_to_goal",
+    "pedestrian_delay_s",
+)
+
 #: Columns of lengths: px on the primitives, metres on the unicycle (``length_unit`` says).
 LENGTH_COLUMNS = (
     "path_length",
@@ -98,6 +112,7 @@ LENGTH_COLUMNS = (
     "final_distance",
     "mean_clearance",
     "min_mover_distance",
+    "min_pedestrian_distance",
 )
 
 #: Columns that hold wall-clock measurements: the only ones two identical runs may differ in.

@@ -110,6 +110,11 @@ MAX_MOVING_OBSTACLES = 32
 MAP_KNOWLEDGE = ("auto", "full", "sensed")
 #: The robot's action modes (``EnvConfig.action``).
 ACTION_MODES = ("primitives", "unicycle")
+#: The crowd models (:mod:`navbench.env.crowd`) and where their pedestrians walk.
+PEDESTRIAN_MODELS = ("orca", "social_force")
+PEDESTRIAN_LAYOUTS = ("free", "circle", "square")
+#: The most pedestrians a map may hold (each row of the compiled step is sized for them).
+MAX_PEDESTRIANS = 64
 #: Fields of :class:`EnvConfig` added after results were first published, each with the
 #: default that keeps what came before (see :meth:`EnvConfig.identity`).
 LATER_FIELDS = (
@@ -122,6 +127,13 @@ LATER_FIELDS = (
     "alpha_max",
     "dt",
     "metres_per_px",
+    "pedestrians",
+    "pedestrian_model",
+    "pedestrian_layout",
+    "pedestrian_speed",
+    "pedestrian_radius",
+    "pedestrians_see_robot",
+    "personal_space",
 )
 
 #: The weights of :class:`RewardWeights`, in the order of the compiled step's vector.
@@ -202,6 +214,28 @@ class EnvConfig:
     """Speed of the moving obstacles in px per step (the robot's forward step is 6)."""
     obstacle_size: float = 24.0
     """Side of a moving obstacle in px."""
+    pedestrians: int = 0
+    """Number of pedestrians (:mod:`navbench.env.crowd`): discs that walk to goals drawn from
+    the scenario and back, avoiding the rectangles, each other and (if they see it) the
+    robot, as ``pedestrian_model`` has them. The rays see them; contact is a collision.
+    0: none."""
+    pedestrian_model: Literal["orca", "social_force"] = "orca"
+    """``orca`` (reciprocal velocity obstacles, van den Berg et al. 2011, the ``pyrvo``
+    package) or ``social_force`` (Helbing and Molnar 1995, the ``pysocialforce`` package)."""
+    pedestrian_layout: Literal["free", "circle", "square"] = "free"
+    """Where they start and walk to: ``free``, both drawn from the map's free space;
+    ``circle``, CrowdNav's circle crossing (on a circle round the arena's centre, each to the
+    opposite point); ``square``, CrowdNav's square crossing (from one side to the other)."""
+    pedestrian_speed: float = 0.5
+    """Their preferred speed, m/s (the robot's top speed is 0.22 m/s, a TurtleBot3's)."""
+    pedestrian_radius: float = 0.2
+    """Their radius, m."""
+    pedestrians_see_robot: bool = True
+    """Whether they avoid the robot; false is CrowdNav's invisible robot, where every method
+    meets the same motions."""
+    personal_space: float = 0.5
+    """The social metrics' personal-space radius, m: a step that ends with the robot's surface
+    nearer than this to a pedestrian's counts in ``personal_space_steps``."""
     map_knowledge: Literal["auto", "full", "sensed"] = "auto"
     """What the planners that plan as they go (``astar_replan``, ``dstar_lite``, ``dwa``)
     start from: the whole static map (``full``), or only what their rays reveal
@@ -239,6 +273,7 @@ class EnvConfig:
         check_non_negative("obstacle_speed", self.obstacle_speed)
         check_positive("obstacle_size", self.obstacle_size)
         self._check_moving_fit()
+        self._check_pedestrians()
         if self.map_knowledge not in MAP_KNOWLEDGE:
             raise InputError(
                 f"map_knowledge must be one of {', '.join(MAP_KNOWLEDGE)}, "
@@ -282,6 +317,42 @@ class EnvConfig:
                 f"obstacles of obstacle_size={self.obstacle_size:g} with the room a "
                 f"{self.robot_radius:g} px robot needs around each"
             )
+
+    def _check_pedestrians(self) -> None:
+        """Refuse a count, model, layout, speed or radius that cannot be, and more
+        pedestrians than the arena could hold (each in a square of its diameter), before any
+        map; :mod:`navbench.env.crowd` refuses those a map's free space cannot hold."""
+        check_count("pedestrians", self.pedestrians, minimum=0)
+        if self.pedestrians > MAX_PEDESTRIANS:
+            raise InputError(
+                f"pedestrians must be at most {MAX_PEDESTRIANS}, got {self.pedestrians}"
+            )
+        for name, value, allowed in (
+            ("pedestrian_model", self.pedestrian_model, PEDESTRIAN_MODELS),
+            ("pedestrian_layout", self.pedestrian_layout, PEDESTRIAN_LAYOUTS),
+        ):
+            if value not in allowed:
+                raise InputError(f"{name} must be one of {', '.join(allowed)}, got {value!r}")
+        check_non_negative("pedestrian_speed", self.pedestrian_speed)
+        check_positive("pedestrian_radius", self.pedestrian_radius)
+        check_positive("personal_space", self.personal_space)
+        if not isinstance(self.pedestrians_see_robot, bool):
+            raise InputError(
+                f"pedestrians_see_robot must be true or false, got {self.pedestrians_see_robot!r}"
+            )
+        side = 2 * self.pedestrian_radius / self.metres_per_px
+        fit = math.floor(self.arena_width / side) * math.floor(self.arena_height / side)
+        if self.pedestrians > fit:
+            raise InputError(
+                f"pedestrians={self.pedestrians} do not fit: a {self.arena_width:g} x "
+                f"{self.arena_height:g} px arena holds at most {fit} of pedestrian_radius="
+                f"{self.pedestrian_radius:g} m"
+            )
+
+    @property
+    def pedestrian_radius_px(self) -> float:
+        """A pedestrian's radius in px."""
+        return self.pedestrian_radius / self.metres_per_px
 
     def identity(self) -> dict[str, Any]:
         """The fields as a mapping for a method's configuration hash, but for those added

@@ -29,6 +29,7 @@ import numpy as np
 from navbench.compiled import bound, kernel
 from navbench.env import movers as moving
 from navbench.env.config import REWARD_TERMS, EnvConfig
+from navbench.env.crowd import Crowd
 from navbench.env.culling import refresh_near
 from navbench.env.geodesic import distance_field
 from navbench.env.layout import (
@@ -38,6 +39,12 @@ from navbench.env.layout import (
     OBS_GOAL_Y,
     OBS_RAYS,
     OBS_SIN,
+    PED_DX,
+    PED_DY,
+    PED_RADIUS,
+    PED_X,
+    PED_Y,
+    PERSON_FIELDS,
     POTENTIAL_AIM,
     POTENTIAL_DISTANCE,
     Movers,
@@ -246,12 +253,17 @@ class RobotBatch:
             velocity=np.zeros((n, m, 2)),
             segments=np.zeros((m, moving.MAX_BOUNCES + 1, 5)),
             ends=np.zeros((m, 3)),
+            people=np.zeros((n, max(config.pedestrians, 1), len(PERSON_FIELDS))),
+            n_people=np.zeros(n, dtype=np.int64),
+            hit_person=np.zeros(n, dtype=np.bool_),
         )
         self.sensing = Sensing(
             obs=np.zeros((n, config.observation_size), dtype=np.float32),
             rays=ray_table(config.n_rays, config.lidar_fov),
         )
         self.noise = Noise(keys=np.zeros(n, dtype=np.uint64))
+        #: Each row's crowd model, for the rows with pedestrians.
+        self.crowds: dict[int, Crowd] = {}
         #: The actions the next :meth:`step` takes when it is given none (an environment writes
         #: its action here and so skips the step's check of a given array): one primitive a
         #: robot, or one velocity command ``(a, b)`` a robot for the unicycle.
@@ -339,6 +351,7 @@ class RobotBatch:
             # too dear to take on a large map where nothing is drawn).
             self.noise.keys[row] = scenario_key(scenario, ENV_NOISE)
         self._place_movers(row, scenario)
+        self._place_people(row, scenario)
         # The step's arguments as far as the noise keys: state, world, movers, sensing, noise.
         observe_row(row, *self._arguments[:5], self.params)
 
@@ -388,6 +401,21 @@ class RobotBatch:
             )
         self.movers.count[row] = count
 
+    def _place_people(self, row: int, scenario: Scenario) -> None:
+        """Robot ``row``'s pedestrians where ``scenario``'s stream puts them, with the crowd
+        that will move them (:mod:`navbench.env.crowd`)."""
+        self.movers.n_people[row] = 0
+        self.crowds.pop(row, None)
+        if self.config.pedestrians == 0:
+            return
+        crowd = Crowd(scenario, self.config)
+        self.crowds[row] = crowd
+        people = self.movers.people[row]
+        people[: crowd.count, PED_X : PED_Y + 1] = crowd.positions
+        people[: crowd.count, PED_DX : PED_DY + 1] = 0.0
+        people[: crowd.count, PED_RADIUS] = crowd.radius
+        self.movers.n_people[row] = crowd.count
+
     def step(self, actions: np.ndarray | None = None) -> None:
         """Advance every robot by one action (``FORWARD``, ``LEFT`` or ``RIGHT``, or a
         unicycle's ``(a, b)``): those given, or those written into :attr:`actions`."""
@@ -403,7 +431,14 @@ class RobotBatch:
             actions = np.ascontiguousarray(actions, dtype=self.actions.dtype).reshape(
                 self.actions.shape
             )
+        crowds, people, pose = self.crowds, self.movers.people, self.state.pose
+        # The crowd models choose the pedestrians' step from where the robot is; the compiled
+        # step moves everything; the models learn where the step left them.
+        for row, crowd in crowds.items():
+            people[row, : crowd.count, PED_DX : PED_DY + 1] = crowd.displacements(pose[row, :2])
         self._step(actions, *self._arguments)
+        for row, crowd in crowds.items():
+            crowd.moved_to(people[row, : crowd.count, PED_X : PED_Y + 1])
 
 
 def check_moving_obstacles_fit(scenarios: Sequence[Scenario], config: EnvConfig) -> None:

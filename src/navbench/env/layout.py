@@ -11,7 +11,7 @@ handful of arrays. The arrays are grouped into named structures, each built in o
 | :class:`World` | rectangles (all, and the near set tested), goal, arena, radii, field |
 | :class:`Sensing` | the observation row, and the rays' scratch and fixed directions |
 | :class:`Noise` | the key every noise draw of the robot is hashed from |
-| :class:`Movers` | the moving obstacles: boxes, count, velocities, and the step's scratch |
+| :class:`Movers` | the moving obstacles and the pedestrians, and the step's scratch |
 | :class:`StepResult` | what a step returns: reward, its terms, the end flags and the outcome |
 
 Numba reads the integer constants below as compile-time constants, and takes the structures as
@@ -99,6 +99,15 @@ RAY_REACH = RAY_ROWS.index("reach")
 RAY_ANGLE_COS = RAY_ROWS.index("angle_cos")
 RAY_ANGLE_SIN = RAY_ROWS.index("angle_sin")
 
+#: The columns of a pedestrian's row of :attr:`Movers.people`: its centre, its displacement
+#: over the coming step (px; the crowd model writes it before the step), and its radius.
+PERSON_FIELDS: tuple[str, ...] = ("x", "y", "dx", "dy", "radius")
+PED_X = PERSON_FIELDS.index("x")
+PED_Y = PERSON_FIELDS.index("y")
+PED_DX = PERSON_FIELDS.index("dx")
+PED_DY = PERSON_FIELDS.index("dy")
+PED_RADIUS = PERSON_FIELDS.index("radius")
+
 
 def features_of(action: str = "primitives") -> tuple[tuple[str, float], ...]:
     """The leading features of an observation in action mode ``action``."""
@@ -185,7 +194,8 @@ class Noise(NamedTuple):
 
 
 class Movers(NamedTuple):
-    """The moving obstacles (M per robot) and the step's scratch for them."""
+    """The moving obstacles (M per robot), the pedestrians (P per robot) and the step's
+    scratch."""
 
     boxes: np.ndarray
     """``(N, M, 4)`` float: each obstacle as ``(x0, y0, x1, y1)``."""
@@ -197,6 +207,13 @@ class Movers(NamedTuple):
     """``(M, B, 5)`` float: scratch, each obstacle's straight pieces between bounces."""
     ends: np.ndarray
     """``(M, 3)`` float: scratch, each obstacle's piece count and final velocity."""
+    people: np.ndarray
+    """``(N, P, 5)`` float: each pedestrian's row of :data:`PERSON_FIELDS`
+    (:mod:`navbench.env.people`)."""
+    n_people: np.ndarray
+    """``(N,)`` int: how many rows of ``people`` are the robot's."""
+    hit_person: np.ndarray
+    """``(N,)`` bool: the last step ended in contact with a pedestrian."""
 
 
 class StepResult(NamedTuple):

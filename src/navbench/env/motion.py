@@ -15,6 +15,7 @@ import numba
 import numpy as np
 
 from navbench.env import movers as moving
+from navbench.env import people
 from navbench.env.layout import ARENA_HEIGHT, ARENA_WIDTH, HEADING, ROBOT_RADIUS, X, Y
 from navbench.env.noise import STEP_CHANNEL, TURN_CHANNEL, normal
 from navbench.env.parameters import (
@@ -90,6 +91,18 @@ def drive(i, action, state, world, movers, noise, params, counter):
             stop = max(when - CONTACT_GAP / speed, 0.0) if speed > 0.0 else when
             moved = intended * stop
     moving.place_at(i, movers, half, stop)
+    people.clip_people(i, movers, world)
+    movers.hit_person[i] = False
+    for j in range(movers.n_people[i]):
+        when, speed = people.line_contact(
+            x, y, intended * dx, intended * dy, radius, movers.people[i, j]
+        )
+        if when < contact:
+            contact = when
+            stop = max(when - CONTACT_GAP / speed, 0.0) if speed > 0.0 else when
+            moved = intended * stop
+            movers.hit_person[i] = True
+    people.place_people(i, movers, stop)
     pose[i, X] = x + moved * dx
     pose[i, Y] = y + moved * dy
     pose[i, HEADING] = heading

@@ -10,9 +10,10 @@ import numpy as np
 from gymnasium import spaces
 
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
+from navbench.env.crowd import Crowd
 from navbench.env.dynamics import RobotBatch
-from navbench.env.layout import observation_low, ray_distances
-from navbench.env.outcome import GOAL, OUTCOME_NAMES
+from navbench.env.layout import PED_DX, PED_DY, PED_X, PED_Y, observation_low, ray_distances
+from navbench.env.outcome import COLLISION, GOAL, OUTCOME_NAMES
 from navbench.errors import InputError
 from navbench.scenarios import Profile, Scenario, generate_scenario, get_profile, with_task
 
@@ -309,6 +310,8 @@ class NavigationEnv(gym.Env):
             self.config.ray_range,
             self.plan,
             self.moving_obstacles,
+            self.pedestrians,
+            self.pedestrian_radius,
         )
 
     def close(self) -> None:
@@ -337,6 +340,28 @@ class NavigationEnv(gym.Env):
         return movers.velocity[0, : movers.count[0]].copy()
 
     @property
+    def pedestrians(self) -> np.ndarray:
+        """Centres of the pedestrians where they are now, ``(P, 2)`` px."""
+        movers = self._robots.movers
+        return movers.people[0, : movers.n_people[0], PED_X : PED_Y + 1].copy()
+
+    @property
+    def pedestrian_velocities(self) -> np.ndarray:
+        """What each pedestrian moved in the last step, ``(P, 2)`` px (0 before the first)."""
+        movers = self._robots.movers
+        return movers.people[0, : movers.n_people[0], PED_DX : PED_DY + 1].copy()
+
+    @property
+    def crowd(self) -> Crowd | None:
+        """The crowd model moving the pedestrians (:mod:`navbench.env.crowd`), if any."""
+        return self._robots.crowds.get(0)
+
+    @property
+    def pedestrian_radius(self) -> float:
+        """A pedestrian's radius, px."""
+        return self.config.pedestrian_radius_px
+
+    @property
     def rays(self) -> np.ndarray:
         """Current ray distances in px."""
         cfg = self.config
@@ -357,7 +382,11 @@ class NavigationEnv(gym.Env):
     def _info(self) -> dict[str, Any]:
         state, result = self._robots.state, self._robots.result
         code = int(result.outcome[0])
+        hit_person = code == COLLISION and bool(self._robots.movers.hit_person[0])
         return {
+            "collided_with": ("pedestrian" if hit_person else "obstacle")
+            if code == COLLISION
+            else None,
             "reward_terms": dict(zip(REWARD_TERMS, result.terms[0].tolist())),
             "outcome": OUTCOME_NAMES.get(code),
             "is_success": code == GOAL,

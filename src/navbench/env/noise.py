@@ -27,7 +27,7 @@ from navbench.scenarios import Scenario
 NOISE_STREAMS = 20261214
 
 #: Tags of the families of draws a scenario's key is made for.
-ENV_NOISE, POSE_NOISE, MOVERS = 0, 1, 2
+ENV_NOISE, POSE_NOISE, MOVERS, PEDESTRIANS = 0, 1, 2, 3
 
 #: Normal channels of a forward step's and a turn's noise (ray k uses uniform channels 2k,
 #: 2k + 1 and 2R + k, R rays: far below these).

@@ -64,6 +64,7 @@ from navbench.env.parameters import (
     P_SPEED,
     P_UNICYCLE,
 )
+from navbench.env.people import cast_rays_people, people_clearance
 from navbench.geometry import cast_rays, point_box_distance, ray_exit_box
 
 TWO_PI = 2.0 * math.pi
@@ -164,6 +165,8 @@ def sense(i, state, world, movers, sensing, noise, params, counter, first):
     cast_rays(x, y, rays, world.boxes[i], world.n_boxes[i])
     if movers.count[i] > 0:
         cast_rays(x, y, rays, movers.boxes[i], movers.count[i])
+    if movers.n_people[i] > 0:
+        cast_rays_people(x, y, rays, movers.people[i], movers.n_people[i])
     key = noise.keys[i]
     for k in range(n_rays):
         d = rays[RAY_REACH, k]
@@ -223,14 +226,14 @@ def aim(i, pose, fields, params, previous):
 
 @kernel
 def clearance_of(i, x, y, world, movers, params):
-    """Free distance from robot ``i``'s surface at ``(x, y)`` to the nearest rectangle, wall or
-    moving obstacle."""
+    """Free distance from robot ``i``'s surface at ``(x, y)`` to the nearest rectangle, wall,
+    moving obstacle or pedestrian."""
     room = exact_clearance(i, x, y, world, params)
     radius = world.geom[i, ROBOT_RADIUS]
     for j in range(movers.count[i]):
         b = movers.boxes[i, j]
         room = min(room, point_box_distance(x, y, b[0], b[1], b[2], b[3]) - radius)
-    return room
+    return min(room, people_clearance(i, x, y, radius, movers))
 
 
 @kernel

@@ -63,6 +63,8 @@ class Renderer:
         ray_range: float = 240.0,
         plan: Sequence[tuple[float, float]] | None = None,
         movers: np.ndarray | None = None,
+        people: np.ndarray | None = None,
+        person_radius: float = 0.0,
     ) -> np.ndarray | None:
         """Draw one frame; returns an ``(H, W, 3)`` uint8 array in ``rgb_array`` mode.
 
@@ -74,11 +76,14 @@ class Renderer:
             ray_range: Range of a ray, for colouring by proximity.
             plan: A planner's waypoints, drawn dashed.
             movers: Boxes ``(x0, y0, x1, y1)`` of the moving obstacles where they are now.
+            people: Centres of the pedestrians, drawn as discs of ``person_radius``.
         """
         if self._surface is None:
             self._surface = pygame.Surface(self.size)
         surface = self._surface
         draw_scene(surface, scenario, pose, rays, trail, ray_range, plan, movers)
+        for px, py in people if people is not None else ():
+            pygame.draw.circle(surface, MOVER, (float(px), float(py)), person_radius)
         if self.mode == "human":
             self._show(surface)
             return None

@@ -22,6 +22,7 @@ from navbench.env.navigation import NavigationEnv
 from navbench.env.noise import POSE_NOISE, noise_streams
 from navbench.env.observation import pose_features, unicycle_features
 from navbench.errors import WorkerCrashedError
+from navbench.evaluation.social import SocialTrack
 from navbench.geometry import clearance
 from navbench.methods import OnlineMethod, PlannerMethod
 from navbench.planners.base import PlanResult, length_to_goal_disc
@@ -77,6 +78,13 @@ class EpisodeResult:
     """Least distance from the robot's surface to a moving obstacle's (``None``: none)."""
     near_miss_steps: int | None = None
     """Steps that ended within one robot radius of a moving obstacle's surface."""
+    pedestrian_collisions: int | None = None
+    """Among pedestrians (:mod:`navbench.evaluation.social`, ``None`` elsewhere): 1 when the
+    episode ended in contact with one."""
+    min_pedestrian_distance: float | None = None
+    personal_space_steps: int | None = None
+    time_to_goal: float | None = None
+    pedestrian_delay_s: float | None = None
 
     @property
     def success(self) -> bool:
@@ -130,6 +138,7 @@ def run_episode(
     obs, _ = env.reset(options={"scenario": scenario})
     _show(env, on_frame)
     track = _Track(env.pose, None if config.unicycle else config.turn_angle)
+    track.social = SocialTrack.of(env)
     at_cap: EpisodeResult | None = None
     done, info = False, {}
     while not done:
@@ -148,10 +157,12 @@ def run_episode(
         action = _as_action(action, config)
         obs, step_reward, terminated, truncated, info = env.step(action)
         track.add(env, action, step_reward, info["clearance"])
+        track.collided_with = info["collided_with"]
         done = terminated or truncated
         _show(env, on_frame)
         if not done and track.steps == cap:
             at_cap = _result(track, "timeout", env, scenario, plan, online, method, decision)
+            track.social = None  # the social metrics stand as they were at the cap
     env.close()
     if at_cap is None:
         result = _result(track, info["outcome"], env, scenario, plan, online, method, decision)
@@ -204,6 +215,8 @@ class _Track:
         self.turn_angle = turn_angle
         self.min_clearance = math.inf
         self.mover_gaps: list[float] = []
+        self.social: SocialTrack | None = None
+        self.collided_with: str | None = None
 
     def add(self, env: NavigationEnv, action: int, reward: float, clearance: float) -> None:
         self.poses.append(env.pose)
@@ -218,6 +231,8 @@ class _Track:
             gx = np.maximum.reduce([boxes[:, 0] - x, np.zeros(len(boxes)), x - boxes[:, 2]])
             gy = np.maximum.reduce([boxes[:, 1] - y, np.zeros(len(boxes)), y - boxes[:, 3]])
             self.mover_gaps.append(float(np.hypot(gx, gy).min()) - env.scenario.robot_radius)
+        if self.social is not None:
+            self.social.add(env)
 
 
 def _result(
@@ -239,6 +254,11 @@ def _result(
     turned = np.abs((np.diff(headings) + math.pi) % (2 * math.pi) - math.pi)
     x, y, _ = track.poses[-1]
     gaps = track.mover_gaps
+    social = (
+        track.social.metrics(track.steps, outcome, track.collided_with, env.config.dt)
+        if track.social is not None
+        else {}
+    )
     return EpisodeResult(
         _outcome(outcome, plan),
         path_length=path,
@@ -263,6 +283,7 @@ def _result(
         max_turn=float(turned.max()) if turned.size else 0.0,
         min_mover_distance=min(gaps) if gaps else None,
         near_miss_steps=sum(g < scenario.robot_radius for g in gaps) if gaps else None,
+        **social,
     )
 
 

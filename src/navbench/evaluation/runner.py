@@ -18,6 +18,7 @@ from typing import Any
 from navbench import __version__, interrupt
 from navbench.env.config import NOISE_FIELDS, EnvConfig
 from navbench.env.dynamics import check_moving_obstacles_fit
+from navbench.env.walking import check_pedestrians_fit
 from navbench.errors import InputError, WorkerCrashedError
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
@@ -38,7 +39,7 @@ from navbench.registry import (
 )
 from navbench.scenarios import Scenario, Suite
 from navbench.scenarios.seeds import seed_family
-from navbench.schema import EpisodeRow
+from navbench.schema import SOCIAL_COLUMNS, EpisodeRow
 from navbench.validation import check_count
 
 
@@ -92,6 +93,7 @@ class Evaluation:
         # A method that can tell a setting will fail on this arena says so before any work.
         width, height = self.suite[0].arena
         check_moving_obstacles_fit(self.suite, self.config)
+        check_pedestrians_fit(self.suite, self.config)
         for algorithm in self.algorithms:
             conflict = knowledge_conflict(algorithm, self.config)
             if conflict is not None:
@@ -485,5 +487,6 @@ def _row(
         length_unit="m" if config.unicycle else "px",
         action=config.action,
         settings=settings,
+        **{name: getattr(result, name) for name in SOCIAL_COLUMNS},
     ).to_dict()
     return in_metres(row, config.metres_per_px) if config.unicycle else row

@@ -1,0 +1,102 @@
+"""Environment throughput among pedestrians: steps per second with 10 pedestrians against the
+same environment without them, measured here in the same process.
+
+The reference runs are navbench's own: one env (``gymnasium.make``, its wrappers included) and
+a compiled batch of 64 on hard maps with no pedestrians, random actions from a fixed seed,
+resetting whenever an episode ends. The same runs are then made with 10 pedestrians of each
+crowd model (``orca``: the ``pyrvo`` package; ``social_force``: ``pysocialforce``) among the
+rectangles (``pedestrian_layout = "free"``, the default) and in CrowdNav's circle crossing.
+Targets (issue 30): one env with 10 ORCA pedestrians at least 0.3x the env without them, and a
+batch of 64 at least 0.3x the batch without them.
+
+Each crowd model is called once a step per environment, from Python: ``pyrvo`` has no call
+that steps several simulations at once, so a batch costs its size times one simulation's step.
+The script also prints one ORCA ``do_step`` alone (the package's own cost) and the rest of a
+crowd's step (navbench's Python around it), which bound what a batch can reach.
+
+Usage: ``python benchmarks/crowd_throughput.py [--seconds 3] [--batch 64]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import navbench  # noqa: F401 (registers the environment)
+from env_throughput import rate, single_env_runner, vector_runner
+from navbench.env.batched import BatchedNavigationEnv
+from navbench.env.crowd import Crowd
+from navbench.env.navigation import NavigationEnv
+
+TARGET_RATIO = 0.3
+PEDESTRIANS = 10
+
+
+def crowd_config(model: str, layout: str = "free") -> dict:
+    return {"pedestrians": PEDESTRIANS, "pedestrian_model": model, "pedestrian_layout": layout}
+
+
+def report(label: str, value: float, reference: float) -> None:
+    ratio = value / reference
+    verdict = "meets" if ratio >= TARGET_RATIO else "MISSES"
+    print(
+        f"{label:<44} {value:>10,.0f} steps/s   {ratio:5.2f}x without pedestrians "
+        f"({verdict} the {TARGET_RATIO}x target)"
+    )
+
+
+def crowd_step_costs(seconds: float) -> None:
+    """One ORCA crowd's step on a hard map, split into the package's ``do_step`` and the rest."""
+    env = NavigationEnv(difficulty="hard", config=crowd_config("orca"))
+    env.reset(seed=0)
+    crowd: Crowd = env.crowd
+    sim = crowd.model.sim
+    robot = env.pose[:2]
+    steps, started, in_package = 0, time.perf_counter(), 0.0
+    do_step = sim.do_step
+
+    def timed() -> None:
+        nonlocal in_package
+        t = time.perf_counter()
+        do_step()
+        in_package += time.perf_counter() - t
+
+    sim.do_step = timed  # type: ignore[method-assign]
+    while time.perf_counter() - started < seconds:
+        moves = crowd.displacements(robot)
+        crowd.moved_to(crowd.positions + moves)
+        steps += 1
+    total = (time.perf_counter() - started) / steps
+    package = in_package / steps
+    print(
+        f"one ORCA crowd of {PEDESTRIANS}: {total * 1e6:.0f} us a step, of which pyrvo's "
+        f"do_step {package * 1e6:.0f} us and navbench's Python {(total - package) * 1e6:.0f} us"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=3.0, help="time per measurement")
+    parser.add_argument("--batch", type=int, default=64, help="environments in the batch")
+    args = parser.parse_args()
+    single = rate(single_env_runner("navbench/Navigation-v0", 3), args.seconds)
+    print(f"{'one env, no pedestrians':<44} {single:>10,.0f} steps/s   (the reference)")
+    for model, layout in (("orca", "free"), ("social_force", "free"), ("orca", "circle")):
+        runner = single_env_runner("navbench/Navigation-v0", 3, config=crowd_config(model, layout))
+        report(f"one env, {PEDESTRIANS} {model} ({layout})", rate(runner, args.seconds), single)
+    batch = rate(vector_runner(BatchedNavigationEnv(args.batch, "hard"), 3), args.seconds)
+    print(
+        f"{f'batch of {args.batch}, no pedestrians':<44} {batch:>10,.0f} steps/s   (the reference)"
+    )
+    for model in ("orca", "social_force"):
+        env = BatchedNavigationEnv(args.batch, "hard", config=crowd_config(model))
+        report(
+            f"batch of {args.batch}, {PEDESTRIANS} {model}",
+            rate(vector_runner(env, 3), args.seconds),
+            batch,
+        )
+    crowd_step_costs(args.seconds)
+
+
+if __name__ == "__main__":
+    main()

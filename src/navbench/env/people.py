@@ -1,0 +1,153 @@
+"""Pedestrians in the compiled step: discs that move in a straight line over each step.
+
+Where each pedestrian goes is decided outside the kernel, once a step, by a crowd model (ORCA
+or the social force model, :mod:`navbench.env.crowd`), which writes each one's displacement
+over the coming step into :attr:`~navbench.env.layout.Movers.people`. The kernel then treats
+the step as the moving obstacles' is treated:
+
+- **No pedestrian enters a rectangle or a wall.** Its displacement is first cut short at its
+  first contact with the static map (the swept disc test the robot's own motion uses), so a
+  model that would push one into a wall (the social force model's forces are soft) stops it
+  at the wall.
+- **Contact with the robot is exact in relative motion.** Over the step both discs move at
+  constant velocity along straight lines (the primitives) or the robot along its arc (the
+  unicycle): the first contact is the root of a quadratic for a straight step, and
+  conservative advancement for an arc (nothing closes the gap faster than the two speeds'
+  sum). The step stops at the first contact of the robot with anything, so a pedestrian never
+  overlaps the robot either: the episode ends in a collision, recorded as a pedestrian's
+  (:attr:`~navbench.env.layout.Movers.hit_person`).
+- **The rays see them** (ray-circle intersection), and the exact clearance counts them.
+"""
+
+from __future__ import annotations
+
+import math
+
+from navbench.compiled import kernel
+from navbench.env.layout import (
+    ARENA_HEIGHT,
+    ARENA_WIDTH,
+    PED_DX,
+    PED_DY,
+    PED_RADIUS,
+    PED_X,
+    PED_Y,
+    RAY_COS,
+    RAY_REACH,
+    RAY_SIN,
+)
+from navbench.geometry import disc_travel
+
+INF = math.inf
+#: A pedestrian cut short by a wall stops this far before it (px), as the robot does.
+CONTACT_GAP = 1e-6
+#: Conservative advancement stops at this gap (px): a contact.
+ADVANCE_TOUCH = 1e-9
+#: Conservative advancement's most steps (short of the true contact, never past it).
+ADVANCE_STEPS = 200
+
+
+@kernel
+def clip_people(i, movers, world):
+    """Cut each of robot ``i``'s pedestrians' displacements short at its first contact with
+    a rectangle or a wall (every rectangle, not the robot's near set: they walk the whole
+    map)."""
+    people = movers.people
+    width = world.geom[i, ARENA_WIDTH]
+    height = world.geom[i, ARENA_HEIGHT]
+    for j in range(movers.n_people[i]):
+        p = people[i, j]
+        length = math.sqrt(p[PED_DX] * p[PED_DX] + p[PED_DY] * p[PED_DY])
+        if length == 0.0:
+            continue
+        ux, uy = p[PED_DX] / length, p[PED_DY] / length
+        boxes, n_boxes = world.all_boxes[i], world.n_all[i]
+        free = disc_travel(p[PED_X], p[PED_Y], ux, uy, p[PED_RADIUS], boxes, n_boxes, width, height)
+        if free < length:
+            scale = max(free - CONTACT_GAP, 0.0) / length
+            p[PED_DX] *= scale
+            p[PED_DY] *= scale
+
+
+@kernel
+def line_contact(cx, cy, ux, uy, radius, p):
+    """First time (0 to 1) at which the robot's disc at ``(cx, cy)``, moving by ``(ux, uy)``
+    over the step, touches the pedestrian ``p`` (a row of ``people``), and the relative speed
+    then (px per step); ``inf`` if they do not touch."""
+    qx = cx - p[PED_X]
+    qy = cy - p[PED_Y]
+    wx = ux - p[PED_DX]
+    wy = uy - p[PED_DY]
+    reach = radius + p[PED_RADIUS]
+    c = qx * qx + qy * qy - reach * reach
+    a = wx * wx + wy * wy
+    speed = math.sqrt(a)
+    if c <= 0.0:
+        return 0.0, speed
+    b = qx * wx + qy * wy
+    if a == 0.0 or b >= 0.0:
+        return INF, 0.0
+    disc = b * b - a * c
+    if disc < 0.0:
+        return INF, 0.0
+    t = (-b - math.sqrt(disc)) / a
+    return (t, speed) if t <= 1.0 else (INF, 0.0)
+
+
+@kernel
+def arc_gap(x, y, radius, p, s):
+    """The gap between the robot's disc centred at ``(x, y)`` and pedestrian ``p`` at time
+    ``s`` of the step."""
+    dx = x - (p[PED_X] + s * p[PED_DX])
+    dy = y - (p[PED_Y] + s * p[PED_DY])
+    return math.sqrt(dx * dx + dy * dy) - radius - p[PED_RADIUS]
+
+
+@kernel
+def person_speed(p):
+    """A pedestrian's speed, px per step."""
+    return math.sqrt(p[PED_DX] * p[PED_DX] + p[PED_DY] * p[PED_DY])
+
+
+@kernel
+def place_people(i, movers, stop):
+    """Robot ``i``'s pedestrians where they are at time ``stop`` of the step."""
+    people = movers.people
+    for j in range(movers.n_people[i]):
+        people[i, j, PED_X] += stop * people[i, j, PED_DX]
+        people[i, j, PED_Y] += stop * people[i, j, PED_DY]
+
+
+@kernel
+def cast_rays_people(x, y, rays, people, count):
+    """Shorten each ray's reach to its first pedestrian along it."""
+    for j in range(count):
+        p = people[j]
+        qx = x - p[PED_X]
+        qy = y - p[PED_Y]
+        c = qx * qx + qy * qy - p[PED_RADIUS] * p[PED_RADIUS]
+        for k in range(rays.shape[1]):
+            if c <= 0.0:  # the centre inside a pedestrian: never, but a reading of 0 if so
+                rays[RAY_REACH, k] = 0.0
+                continue
+            b = qx * rays[RAY_COS, k] + qy * rays[RAY_SIN, k]
+            if b >= 0.0:
+                continue
+            disc = b * b - c
+            if disc < 0.0:
+                continue
+            t = -b - math.sqrt(disc)
+            if t < rays[RAY_REACH, k]:
+                rays[RAY_REACH, k] = t
+
+
+@kernel
+def people_clearance(i, x, y, radius, movers):
+    """Free distance from the robot's surface at ``(x, y)`` to its nearest pedestrian's."""
+    room = INF
+    people = movers.people
+    for j in range(movers.n_people[i]):
+        dx = x - people[i, j, PED_X]
+        dy = y - people[i, j, PED_Y]
+        room = min(room, math.sqrt(dx * dx + dy * dy) - radius - people[i, j, PED_RADIUS])
+    return room

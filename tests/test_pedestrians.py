@@ -1,0 +1,215 @@
+"""Pedestrians who react: they never overlap the robot or a rectangle, the rays see them, the
+invisible robot's motions are every method's, reactive motions are a function of the robot's
+trajectory, ORCA's crowd reaches its goals, and bad settings are refused."""
+
+import math
+
+import numpy as np
+import pytest
+
+from helpers import box_scenario
+from navbench.cli import main
+from navbench.env.config import EnvConfig
+from navbench.env.crowd import Crowd
+from navbench.env.navigation import NavigationEnv
+from navbench.errors import InputError
+from navbench.evaluation.social import step_without_robot
+from navbench.geometry import disc_clearance
+from navbench.scenarios import generate_scenario, get_profile
+
+HARD = get_profile("hard")
+
+
+def _env(**fields) -> NavigationEnv:
+    return NavigationEnv(config={"pedestrians": 8, **fields})
+
+
+def _actions(env: NavigationEnv, rng: np.random.Generator) -> object:
+    if env.config.unicycle:
+        return rng.uniform((0.0, -0.6), (1.0, 0.6))  # mostly forward: it gets among them
+    return int(rng.choice(3, p=(0.6, 0.2, 0.2)))  # mostly forward: it gets among them
+
+
+@pytest.mark.parametrize("model", ["orca", "social_force"])
+@pytest.mark.parametrize("action", ["primitives", "unicycle"])
+def test_a_pedestrian_never_overlaps_the_robot_or_a_rectangle(model, action):
+    # People who do not see the robot walk into it too: contacts from every side.
+    env = _env(pedestrian_model=model, action=action, max_steps=150, pedestrians_see_robot=False)
+    rng = np.random.default_rng(1)
+    radius = env.pedestrian_radius
+    steps = person_hits = 0
+    closest = math.inf
+    for seed in range(16):
+        env.reset(seed=seed)
+        scenario = env.scenario
+        done = False
+        while not done:
+            _, _, terminated, truncated, info = env.step(_actions(env, rng))
+            done = terminated or truncated
+            steps += 1
+            x, y, _ = env.pose
+            for px, py in env.pedestrians:
+                assert disc_clearance((px, py), radius, scenario.boxes, scenario.arena) >= -1e-6
+                gap = math.hypot(px - x, py - y) - radius - scenario.robot_radius
+                assert gap >= -1e-6
+                closest = min(closest, gap)
+            person_hits += info["collided_with"] == "pedestrian"
+    assert steps > 300
+    # The test is about contacts that happen, and end episodes.
+    assert closest < 1e-3
+    assert person_hits > 0
+
+
+def test_the_rays_see_a_pedestrian_and_contact_is_a_collision_with_one():
+    scenario = box_scenario([], start=(100.0, 288.0), goal=(700.0, 288.0))
+    config = EnvConfig(pedestrians=1, pedestrians_see_robot=False, pedestrian_speed=0.0)
+    env = NavigationEnv(config=config)
+    env.reset(options={"scenario": scenario})
+    radius = env.pedestrian_radius
+    # Stand it 60 px ahead of the robot (its model told, so that it stays), then read the
+    # forward ray.
+    env.crowd.moved_to(np.array([[160.0, 288.0]]))
+    env._robots.movers.people[0, 0, :2] = (160.0, 288.0)
+    env.step(1)
+    env.step(2)  # turned back to heading 0
+    # (ORCA keeps positions in float32 metres: a micrometre's rounding.)
+    assert env.rays[0] == pytest.approx(60.0 - radius, abs=1e-4)
+    outcomes = []
+    for _ in range(20):
+        _, _, terminated, _, info = env.step(0)
+        outcomes.append(info["collided_with"])
+        if terminated:
+            break
+    assert outcomes[-1] == "pedestrian"
+    x, _, _ = env.pose
+    assert 160.0 - x - radius - scenario.robot_radius == pytest.approx(0.0, abs=1e-5)
+
+
+def _motions(config: EnvConfig, actions: list[int], seed: int) -> list[np.ndarray]:
+    env = NavigationEnv(config=config)
+    env.reset(options={"scenario": generate_scenario(HARD, seed)})
+    motions = [env.pedestrians]
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        motions.append(env.pedestrians)
+        if terminated or truncated:
+            break
+    return motions
+
+
+@pytest.mark.parametrize("model", ["orca", "social_force"])
+def test_the_invisible_robot_meets_the_same_motions_whatever_it_does(model):
+    config = EnvConfig(pedestrians=8, pedestrian_model=model, pedestrians_see_robot=False)
+    rng = np.random.default_rng(0)
+    turning = _motions(config, [1] * 120, 7)
+    driving = _motions(config, rng.integers(0, 3, 120).tolist(), 7)
+    common = min(len(turning), len(driving)) - 1  # the last step may stop at a contact
+    assert common > 10
+    for a, b in zip(turning[:common], driving[:common], strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_reacting_pedestrians_move_as_the_robots_trajectory_has_them():
+    config = EnvConfig(pedestrians=8)
+    rng = np.random.default_rng(3)
+    actions = rng.integers(0, 3, 120).tolist()
+    first, again = _motions(config, actions, 11), _motions(config, actions, 11)
+    for a, b in zip(first, again, strict=True):
+        np.testing.assert_array_equal(a, b)
+    # And they do react: a robot that turns in place meets other motions.
+    turning = _motions(config, [1] * 120, 11)
+    assert any(not np.array_equal(a, b) for a, b in zip(first, turning, strict=False))
+
+
+@pytest.mark.parametrize("layout", ["circle", "square"])
+def test_an_orca_crowd_reaches_its_goals_in_an_empty_arena(layout):
+    scenario = box_scenario([])
+    config = EnvConfig(pedestrians=10, pedestrian_layout=layout, pedestrians_see_robot=False)
+    crowd = Crowd(scenario, config)
+    ways = crowd.ways
+    robot = np.asarray(scenario.start)
+    for _ in range(400):
+        crowd.moved_to(crowd.positions + crowd.displacements(robot))
+        if all(step is not None for step in ways.arrived):
+            break
+    assert all(step is not None for step in ways.arrived)
+    # Each crossing took at least its straight line at full stride.
+    for (start, goal), step in zip(ways.ends, ways.arrived, strict=True):
+        assert step >= (math.dist(start, goal) - crowd.arrival) / crowd.stride - 1
+
+
+def test_the_layouts_put_pedestrians_where_crowdnav_does():
+    scenario = box_scenario([])
+    width, height = scenario.arena
+    circle = Crowd(scenario, EnvConfig(pedestrians=10, pedestrian_layout="circle"))
+    centre = np.array([width / 2, height / 2])
+    ring = 0.5 * min(width, height) - 2 * circle.radius
+    for start, goal in circle.ways.ends:
+        assert abs(np.linalg.norm(start - centre) - ring) <= 2 * circle.radius
+        # The goal lies across the centre from the start.
+        assert np.linalg.norm(start + goal - 2 * centre) <= 4 * circle.radius
+    square = Crowd(scenario, EnvConfig(pedestrians=10, pedestrian_layout="square"))
+    quarter = width / 4
+    for (x0, _), (x1, _) in square.ways.ends:
+        assert (x0 <= quarter and x1 >= width - quarter) or (
+            x0 >= width - quarter and x1 <= quarter
+        )
+
+
+def test_an_orca_crowd_among_rectangles_walks_round_them_to_its_goals():
+    scenario = generate_scenario(HARD, 5)
+    crowd = Crowd(scenario, EnvConfig(pedestrians=6, pedestrians_see_robot=False))
+    ways = crowd.ways
+    starts = ways.ends[:, 0].copy()
+    for _ in range(400):
+        step_without_robot(crowd, scenario)
+        for x, y in crowd.positions:
+            assert disc_clearance((x, y), crowd.radius, scenario.boxes, scenario.arena) >= -1e-6
+        if all(step is not None for step in ways.arrived):
+            break
+    assert all(step is not None for step in ways.arrived)
+    # Some walked round a rectangle: their way was longer than the straight line.
+    straight = np.hypot(*(ways.ends[:, 1] - starts).T) / crowd.stride
+    assert any(step > 1.2 * line for step, line in zip(ways.arrived, straight, strict=True))
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "says"),
+    [
+        ("pedestrians", -1, "pedestrians must be an integer >= 0"),
+        ("pedestrians", 2.5, "pedestrians must be an integer >= 0"),
+        ("pedestrian_speed", -0.1, "pedestrian_speed must be a non-negative finite number"),
+        ("pedestrian_speed", math.inf, "pedestrian_speed must be a non-negative finite number"),
+        ("pedestrian_model", "boids", "pedestrian_model must be one of orca, social_force"),
+        ("pedestrian_layout", "spiral", "pedestrian_layout must be one of free, circle, square"),
+        ("personal_space", 0.0, "personal_space must be a positive finite number"),
+        ("pedestrians", 60, "pedestrians=60 do not fit"),
+    ],
+)
+def test_bad_pedestrian_settings_are_refused_naming_the_field(field, value, says):
+    fields = {"pedestrian_radius": 0.5} if field == "pedestrians" and value == 60 else {}
+    with pytest.raises(InputError, match=says.replace(".", r"\.")):
+        EnvConfig(**{field: value, **fields})
+
+
+def test_more_pedestrians_than_a_map_holds_is_refused_before_any_row(tmp_path, capsys):
+    out = tmp_path / "out"
+    code = main(
+        [
+            "evaluate",
+            "--algo",
+            "astar",
+            "--episodes",
+            "2",
+            "--env",
+            "pedestrians=40",
+            "--env",
+            "pedestrian_radius=0.45",
+            "--no-progress",
+            "--out",
+            str(out),
+        ]
+    )
+    assert code == 2
+    assert "pedestrians=40" in capsys.readouterr().err
+    assert not (out / "episodes.csv").exists()
