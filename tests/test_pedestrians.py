@@ -2,6 +2,7 @@
 invisible robot's motions are every method's, reactive motions are a function of the robot's
 trajectory, ORCA's crowd reaches its goals, and bad settings are refused."""
 
+import csv
 import math
 
 import numpy as np
@@ -13,8 +14,9 @@ from navbench.env.config import EnvConfig
 from navbench.env.crowd import Crowd
 from navbench.env.navigation import NavigationEnv
 from navbench.errors import InputError
-from navbench.evaluation.social import step_without_robot
+from navbench.evaluation.social import SocialTrack, step_without_robot
 from navbench.geometry import disc_clearance
+from navbench.registry import MethodOptions, make_method
 from navbench.scenarios import generate_scenario, get_profile
 
 HARD = get_profile("hard")
@@ -213,3 +215,87 @@ def test_more_pedestrians_than_a_map_holds_is_refused_before_any_row(tmp_path, c
     assert code == 2
     assert "pedestrians=40" in capsys.readouterr().err
     assert not (out / "episodes.csv").exists()
+
+
+def test_the_orca_robot_avoids_a_pedestrian_walking_head_on():
+    # Open space: the robot drives from the left to the right, a pedestrian walks the other way
+    # on the same line (who sees the robot; the square layout's draw is replaced by hand), a
+    # little slower than the robot, so that it does not catch the robot up on its way back.
+    scenario = box_scenario([], start=(100.0, 288.0), goal=(700.0, 288.0))
+    config = EnvConfig(
+        pedestrians=1, pedestrian_layout="square", pedestrian_speed=0.2, max_steps=400
+    )
+    method = make_method("orca_robot", MethodOptions())
+    env = NavigationEnv(config=config)
+    env.reset(options={"scenario": scenario})
+    crowd = env.crowd
+    crowd.ways.ends[0] = ((500.0, 296.0), (60.0, 296.0))
+    crowd.moved_to(np.array([[500.0, 296.0]]))
+    env._robots.movers.people[0, 0, :2] = (500.0, 296.0)
+    obs = env._robots.sensing.obs[0].copy()
+    method.begin(scenario, config)
+    gaps, info = [], {}
+    for _ in range(config.max_steps):
+        method.see_people(env.pedestrians, env.pedestrian_velocities, env.pedestrian_radius)
+        obs, _, terminated, truncated, info = env.step(method.act(env.pose, obs))
+        x, y, _ = env.pose
+        ((px, py),) = env.pedestrians
+        gaps.append(math.hypot(px - x, py - y) - env.pedestrian_radius - scenario.robot_radius)
+        if terminated or truncated:
+            break
+    assert info["outcome"] == "goal"
+    # They passed each other: the pedestrian ended behind the robot, never touched.
+    assert min(gaps) > 0
+    assert env.pedestrians[0][0] < env.pose[0]
+
+
+def test_the_social_metrics_of_a_hand_made_trajectory():
+    # The robot (radius 12) steps along y = 0 while one pedestrian (radius 20) stands at
+    # (100, 60): surface gaps 60 - 32 = 28 px at x = 100, more elsewhere.
+    class Stub:
+        pass
+
+    crowd = Stub()
+    crowd.ways = Stub()
+    crowd.ways.arrived = [30, None, 12]
+    alone = Stub()
+    alone.ways = Stub()
+    alone.ways.arrived = [20, 15, None]
+    # A personal space of 40 px (0.4 m at 0.01 m/px); no run without the robot while it steps.
+    track = SocialTrack(12.0, 20.0, 40.0, crowd, None)
+    env = Stub()
+    env.scenario = box_scenario([])
+    env.pedestrians = np.array([[100.0, 60.0]])
+    robot_xs = [40.0, 70.0, 100.0, 130.0, 200.0]
+    for x in robot_xs:
+        env.pose = (x, 0.0, 0.0)
+        track.add(env)
+    track.alone = alone
+    metrics = track.metrics(steps=40, outcome="goal", collided_with=None, dt=0.25)
+    expected = [math.hypot(100.0 - x, 60.0) - 32.0 for x in robot_xs]
+    assert metrics["min_pedestrian_distance"] == pytest.approx(28.0)
+    assert metrics["personal_space_steps"] == sum(g < 40.0 for g in expected) == 3
+    assert metrics["pedestrian_collisions"] == 0
+    assert metrics["time_to_goal"] == pytest.approx(10.0)
+    # Pedestrian 0: 30 - 20 steps late; pedestrian 1 had not arrived at 40 steps: 40 - 15;
+    # pedestrian 2 never arrived without the robot: not counted. Mean of 2.5 s and 6.25 s.
+    assert metrics["pedestrian_delay_s"] == pytest.approx((10 * 0.25 + 25 * 0.25) / 2)
+    collided = track.metrics(steps=7, outcome="collision", collided_with="pedestrian", dt=0.25)
+    assert collided["pedestrian_collisions"] == 1
+    assert collided["time_to_goal"] is None
+
+
+def test_rows_among_pedestrians_carry_the_social_metrics(tmp_path):
+    out = tmp_path / "out"
+    argv = ["evaluate", "--algo", "orca_robot,dwa", "--episodes", "3", "--no-progress"]
+    assert main([*argv, "--env", "pedestrians=6", "--out", str(out)]) == 0
+    rows = list(csv.DictReader((out / "episodes.csv").open()))
+    assert len(rows) == 6
+    for row in rows:
+        assert row["personal_space_steps"] != ""
+        assert row["min_pedestrian_distance"] != ""
+        assert row["pedestrian_collisions"] in ("0", "1")
+        assert (row["time_to_goal"] != "") == (row["outcome"] == "goal")
+        assert (row["pedestrian_collisions"] == "1") <= (row["outcome"] == "collision")
+    orca = [r for r in rows if r["algorithm"] == "orca_robot"]
+    assert all("pedestrians: exact positions and velocities" in r["knowledge"] for r in orca)

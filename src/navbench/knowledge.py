@@ -66,6 +66,13 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
             "pose": pose,
             "shield": "the map and the current rays" if known else "the current rays",
         }
+    elif algorithm in ("orca_robot", "social_force_robot"):
+        parts = {
+            "map": "full, and as a navigation function",
+            "pose": pose,
+            "shield": "none (the crowd model's own avoidance)",
+            "pedestrians": "exact positions and velocities",
+        }
     elif algorithm == "mppi":
         known = config.map_knowledge in ("auto", "full")
         parts = {

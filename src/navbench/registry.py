@@ -208,6 +208,18 @@ def _lattice(options: MethodOptions) -> Any:
     return LatticePlanner()
 
 
+def _orca_robot(options: MethodOptions) -> Any:
+    from navbench.planners.orca_robot import OrcaRobot
+
+    return OrcaRobot()
+
+
+def _social_force_robot(options: MethodOptions) -> Any:
+    from navbench.planners.social_force_robot import SocialForceRobot
+
+    return SocialForceRobot()
+
+
 def _dwa(options: MethodOptions) -> Any:
     from navbench.planners.dwa import DynamicWindow
 
@@ -285,6 +297,18 @@ BUILTIN_METHODS: tuple[MethodSpec, ...] = (
     _sensed("astar_replan", False, "A* on the grid its rays have sensed, replanned from scratch"),
     _sensed("dstar_lite", True, "D* Lite (Koenig and Likhachev 2002) on the grid its rays sensed"),
     MethodSpec("dwa", "online", "the dynamic window approach (Fox et al. 1997), local", _dwa),
+    MethodSpec(
+        "orca_robot",
+        "online",
+        "the robot as one more ORCA agent (van den Berg et al. 2011), CrowdNav's baseline",
+        _orca_robot,
+    ),
+    MethodSpec(
+        "social_force_robot",
+        "online",
+        "the robot driven by the social force model (Helbing and Molnar 1995)",
+        _social_force_robot,
+    ),
     MethodSpec(
         "mppi", "online", "Model Predictive Path Integral control (pytorch-mppi), unicycle", _mppi
     ),

@@ -128,7 +128,7 @@ class ORCA:
             speed,
         )
         # The rectangles only (see the module's note on walls).
-        for polygon in _obstacle_polygons(crowd.scenario, self.scale):
+        for polygon in obstacle_polygons(crowd.scenario, self.scale):
             sim.add_obstacle(polygon)
         sim.process_obstacles()
         for x, y in crowd.positions:
@@ -173,7 +173,7 @@ class SocialForce:
     """The crowd as ``pysocialforce`` pedestrians, in metres and seconds."""
 
     def __init__(self, crowd: Crowd) -> None:
-        simulator_class = _social_force_simulator()
+        simulator_class = social_force_simulator()
         self.crowd = crowd
         config = crowd.config
         self.scale = config.metres_per_px
@@ -189,10 +189,10 @@ class SocialForce:
         if crowd.see_robot:
             state[-1, 0:2] = np.asarray(crowd.scenario.start) * self.scale
             state[-1, 4:6] = state[-1, 0:2]
-        sim = simulator_class(state, obstacles=_obstacle_edges(crowd.scenario, self.scale))
+        sim = simulator_class(state, obstacles=obstacle_edges(crowd.scenario, self.scale))
         sim.peds.step_width = self.dt
         sim.peds.agent_radius = config.pedestrian_radius
-        sim.forces = sim.make_forces(_social_force_config(sim.config))
+        sim.forces = sim.make_forces(social_force_config(sim.config))
         self.sim = sim
 
     def step(self, preferred: np.ndarray, robot: np.ndarray, robot_velocity: np.ndarray):
@@ -217,7 +217,7 @@ class SocialForce:
         state[:n, 0:2] = self.crowd.positions * self.scale
 
 
-def _obstacle_polygons(scenario: Scenario, scale: float) -> list[list[tuple[float, float]]]:
+def obstacle_polygons(scenario: Scenario, scale: float) -> list[list[tuple[float, float]]]:
     """The rectangles as counter-clockwise polygons in metres (ORCA's)."""
     return [
         [(x0 * scale, y0 * scale), (x1 * scale, y0 * scale), (x1 * scale, y1 * scale),
@@ -226,7 +226,7 @@ def _obstacle_polygons(scenario: Scenario, scale: float) -> list[list[tuple[floa
     ]  # fmt: skip
 
 
-def _obstacle_edges(scenario: Scenario, scale: float) -> list[tuple[float, float, float, float]]:
+def obstacle_edges(scenario: Scenario, scale: float) -> list[tuple[float, float, float, float]]:
     """The rectangles' edges as pysocialforce's ``(x1, x2, y1, y2)``, in metres. Not the walls:
     its obstacle force reaches 3 m, so in a 7.68 x 5.76 m arena the walls would push on everyone
     everywhere and keep them off goals near a wall; the step fences them in instead."""
@@ -237,13 +237,13 @@ def _obstacle_edges(scenario: Scenario, scale: float) -> list[tuple[float, float
     return edges
 
 
-def _social_force_config(config: Any) -> Any:
+def social_force_config(config: Any) -> Any:
     """pysocialforce's defaults without its group forces (a crowd of strangers)."""
     config.config.setdefault("scene", {})["enable_group"] = False
     return config
 
 
-def _social_force_simulator() -> type:
+def social_force_simulator() -> type:
     """``pysocialforce.Simulator``, imported without the side effects of its import: it sets
     the root logger to DEBUG with a handler of its own and opens ``file.log`` in the current
     directory. Both are undone here: its handlers drop everything, the file is never created,

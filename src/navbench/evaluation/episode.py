@@ -147,6 +147,8 @@ def run_episode(
             told = sensed_pose(env.pose)
             action = tracker.act(told, env.velocity) if config.unicycle else tracker.act(told)
         elif online:
+            if hasattr(method, "see_people"):  # the methods given the pedestrians' states
+                method.see_people(env.pedestrians, env.pedestrian_velocities, env.pedestrian_radius)
             action = method.act(sensed_pose(env.pose), obs)
         else:
             seen = obs if config.pose_noise == 0 else _observed(obs, sensed_pose(env.pose), env)
