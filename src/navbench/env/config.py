@@ -226,8 +226,10 @@ class EnvConfig:
     """Where they start and walk to: ``free``, both drawn from the map's free space;
     ``circle``, CrowdNav's circle crossing (on a circle round the arena's centre, each to the
     opposite point); ``square``, CrowdNav's square crossing (from one side to the other)."""
-    pedestrian_speed: float = 0.5
-    """Their preferred speed, m/s (the robot's top speed is 0.22 m/s, a TurtleBot3's)."""
+    pedestrian_speed: float = 0.25
+    """Their preferred speed, m/s: by default about the robot's own (a TurtleBot3's 0.22 m/s;
+    the primitives' 0.24), as CrowdNav has people and robot equally fast. People walk at about
+    1.3 m/s; at twice the robot's speed or more, no method here avoids them for long."""
     pedestrian_radius: float = 0.2
     """Their radius, m."""
     pedestrians_see_robot: bool = True

@@ -39,6 +39,9 @@ ORCA_NEIGHBOUR_DIST = 10.0
 ORCA_MAX_NEIGHBOURS = 10
 ORCA_TIME_HORIZON = 5.0
 ORCA_TIME_HORIZON_OBST = 5.0
+#: The social force model's obstacle force reaches this far (m) beyond a pedestrian's surface:
+#: 2.5 times its decay length (0.2 m), where a single wall point's push has fallen to 8 %.
+OBSTACLE_REACH = 0.5
 #: pysocialforce stops a pedestrian within 0.5 m of its goal (its own rule), so an end counts
 #: as reached within this many metres (px: over the scale).
 SOCIAL_FORCE_ARRIVAL = 0.6
@@ -238,8 +241,14 @@ def obstacle_edges(scenario: Scenario, scale: float) -> list[tuple[float, float,
 
 
 def social_force_config(config: Any) -> Any:
-    """pysocialforce's defaults without its group forces (a crowd of strangers)."""
+    """pysocialforce's defaults but two: no group forces (a crowd of strangers), and the
+    obstacle force's reach cut from 3 m to :data:`OBSTACLE_REACH`. pysocialforce sums the
+    repulsion of every point it samples along an edge (10 a metre) within the reach, where
+    Helbing and Molnar's model takes the nearest wall point: at 3 m a rectangle a metre away
+    pushes as hard as the goal pulls, and a TurtleBot-speed robot among the paper's rectangles
+    is pushed back into the wall behind it."""
     config.config.setdefault("scene", {})["enable_group"] = False
+    config.config.setdefault("obstacle_force", {})["threshold"] = OBSTACLE_REACH
     return config
 
 

@@ -14,7 +14,10 @@ What it knows:
 - ``map_knowledge = "full"`` (its ``auto``): the static map, through a navigation function
   (the geodesic distance to the goal on an 8 px grid, :mod:`navbench.env.geodesic`), which is
   the goal term, as in the global dynamic window of Brock and Khatib (1999); the rectangles
-  also shield its trajectories. Moving obstacles it knows only from its rays.
+  also shield its trajectories. Moving obstacles it knows only from its rays. Among
+  pedestrians it predicts them at constant velocity from its rays (the hits the map does not
+  explain, tracked between steps, :mod:`navbench.planners.ray_tracks`): a trajectory must not
+  cross the path a moving hit sweeps over the lookahead.
 - ``map_knowledge = "sensed"``: only its rays; the goal term is the straight-line distance,
   so it can be trapped in a dead end, as the classical local method is.
 
@@ -36,6 +39,7 @@ from navbench.env.observation import ray_angles
 from navbench.geometry import disc_clearance, disc_travel
 from navbench.planners.dwa_velocity import VelocityWindow
 from navbench.planners.pure_pursuit import observed_velocity, velocity_action
+from navbench.planners.ray_tracks import MoverTracks
 from navbench.scenarios import Scenario
 
 #: Forward steps of a trajectory after its turns.
@@ -49,6 +53,8 @@ CLEARANCE_WEIGHT = 0.4
 MARGIN = 1.0
 #: Grid side (px) of the navigation function.
 FIELD_CELL = 8.0
+#: A hit farther than this (px) from the static map is unexplained by it: something moving.
+UNEXPLAINED = 2.0
 
 
 class DynamicWindow:
@@ -105,6 +111,9 @@ class DynamicWindow:
         #: corner that the rays of the moment miss between them.
         self.remembers = config.unicycle and not self.knows_map and config.moving_obstacles == 0
         self.seen: dict[tuple[int, int], tuple[float, float]] = {}
+        #: Among pedestrians: the hits that move, each with its velocity (constant over the
+        #: lookahead).
+        self.tracks = MoverTracks(config.dt) if config.pedestrians > 0 else None
         self.planning_time_s = 0.0
 
     def act(self, pose: tuple[float, float, float], observation: np.ndarray) -> Any:
@@ -138,7 +147,29 @@ class DynamicWindow:
             reach = self.window.reach + 2 * self.scenario.robot_radius
             near = np.hypot(known[:, 0] - pose[0], known[:, 1] - pose[1]) <= reach
             points = known[near]
+        if self.tracks is not None:
+            return np.ascontiguousarray(np.vstack([self.static, self._predicted(points)]))
         return np.ascontiguousarray(np.vstack([self.static, np.hstack([points, points])]))
+
+    def _predicted(self, points: np.ndarray) -> np.ndarray:
+        """The hits as boxes, each that moves grown to the path it sweeps at its velocity over
+        the lookahead: what a trajectory of the window must not cross (the constant-velocity
+        prediction of the dynamic window among people)."""
+        if self.knows_map and len(points):
+            width, height = self.scenario.arena
+            room = np.array([disc_clearance((px, py), 0.0, self.static, (width, height))
+                             for px, py in points])  # fmt: skip
+            loose = room > UNEXPLAINED
+        else:
+            loose = np.ones(len(points), dtype=bool)
+        assert self.tracks is not None
+        self.tracks.update(points[loose])
+        moving = self.tracks.points + self.lookahead * self.tracks.velocities
+        sweeps = np.hstack(
+            [np.minimum(self.tracks.points, moving), np.maximum(self.tracks.points, moving)]
+        )
+        still = points[~loose]
+        return np.vstack([np.hstack([still, still]), sweeps])
 
     def _choose(self, pose: tuple[float, float, float], obstacles: np.ndarray) -> int:
         x, y, heading = pose

@@ -56,8 +56,9 @@ class SocialForceRobot(CrowdRobot):
         scale, dt = config.metres_per_px, config.dt
         state = self.sim.peds.state
         position = np.asarray(robot) * scale
+        # Its position is the robot's; its velocity stays the model's own (the primitives'
+        # robot stands while it turns, which would reset the model's walk every turn).
         state[0, 0:2] = position
-        state[0, 2:4] = np.asarray(own) * scale / dt
         direction = np.asarray(preferred)
         norm = float(np.hypot(*direction)) or 1.0
         state[0, 4:6] = position + direction / norm * GOAL_AHEAD

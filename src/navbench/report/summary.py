@@ -48,6 +48,10 @@ COLUMNS = (
     "fewest steps found - certified floor",
     "time s (solved)",
     "time ratio",
+    "pedestrian collisions",
+    "min gap to a pedestrian",
+    "personal-space steps",
+    "pedestrian delay s",
 )
 
 
@@ -107,6 +111,10 @@ def summary_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
                 _floor_gap(subset),
                 fmt(s["time_s_mean"], 1),
                 fmt(s["time_ratio_mean"], 3),
+                fmt(s["pedestrian_collisions_mean"], 2),
+                fmt(s["min_pedestrian_distance_mean"], digits),
+                fmt(s["personal_space_steps_mean"], 1),
+                fmt(s["pedestrian_delay_s_mean"], 2),
             ]
         )
     return table

@@ -86,6 +86,8 @@ class Profile:
 
 #: The thesis difficulty profiles (docs/design.md).
 PROFILES: dict[str, Profile] = {
+    # No rectangles: the open space of CrowdNav's circle and square crossings (pedestrians).
+    "open": Profile("open", 0, (36, 84), (60, 144), 44),
     "warmup": Profile("warmup", 4, (36, 84), (60, 144), 44),
     "medium": Profile("medium", 6, (42, 108), (72, 192), 48),
     "hard": Profile("hard", 8, (48, 132), (84, 220), 56),

@@ -29,10 +29,20 @@ METRICS = (
     "max_turn",
     "time_s",
     "time_ratio",
+    "time_to_goal",
 )
 #: Metrics summarised over every episode that has them: BARN's score counts a failure as 0;
 #: the moving obstacles' are there only where obstacles moved.
-ALL_EPISODE_METRICS = ("barn_score", "min_mover_distance", "near_miss_steps")
+ALL_EPISODE_METRICS = (
+    "barn_score",
+    "min_mover_distance",
+    "near_miss_steps",
+    # The social metrics, where pedestrians walk (docs/metrics.md).
+    "pedestrian_collisions",
+    "min_pedestrian_distance",
+    "personal_space_steps",
+    "pedestrian_delay_s",
+)
 
 
 @dataclass(frozen=True)
