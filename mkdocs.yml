@@ -48,6 +48,8 @@ nav:
       - astar_replan: methods/astar_replan.md
       - dstar_lite: methods/dstar_lite.md
       - dwa: methods/dwa.md
+      - orca_robot: methods/orca_robot.md
+      - social_force_robot: methods/social_force_robot.md
       - mppi: methods/mppi.md
       - ppo: methods/ppo.md
       - recurrent_ppo: methods/recurrent_ppo.md

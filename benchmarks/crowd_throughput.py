@@ -22,6 +22,8 @@ from __future__ import annotations
 import argparse
 import time
 
+import numpy as np
+
 import navbench  # noqa: F401 (registers the environment)
 from env_throughput import rate, single_env_runner, vector_runner
 from navbench.env.batched import BatchedNavigationEnv
@@ -46,32 +48,27 @@ def report(label: str, value: float, reference: float) -> None:
 
 
 def crowd_step_costs(seconds: float) -> None:
-    """One ORCA crowd's step on a hard map, split into the package's ``do_step`` and the rest."""
-    env = NavigationEnv(difficulty="hard", config=crowd_config("orca"))
-    env.reset(seed=0)
-    crowd: Crowd = env.crowd
-    sim = crowd.model.sim
-    robot = env.pose[:2]
-    steps, started, in_package = 0, time.perf_counter(), 0.0
-    do_step = sim.do_step
-
-    def timed() -> None:
-        nonlocal in_package
-        t = time.perf_counter()
-        do_step()
-        in_package += time.perf_counter() - t
-
-    sim.do_step = timed  # type: ignore[method-assign]
-    while time.perf_counter() - started < seconds:
-        moves = crowd.displacements(robot)
-        crowd.moved_to(crowd.positions + moves)
-        steps += 1
-    total = (time.perf_counter() - started) / steps
-    package = in_package / steps
-    print(
-        f"one ORCA crowd of {PEDESTRIANS}: {total * 1e6:.0f} us a step, of which pyrvo's "
-        f"do_step {package * 1e6:.0f} us and navbench's Python {(total - package) * 1e6:.0f} us"
-    )
+    """One ORCA crowd's step, in open space and on a hard map: the whole of it, and pyrvo's
+    ``do_step`` alone (the package's own cost, the floor of the crowd's)."""
+    for difficulty, layout in (("open", "circle"), ("hard", "free")):
+        env = NavigationEnv(difficulty=difficulty, config=crowd_config("orca", layout))
+        env.reset(seed=0)
+        crowd: Crowd = env.crowd
+        robot = np.asarray(env.pose[:2])
+        steps, started = 0, time.perf_counter()
+        while time.perf_counter() - started < seconds / 2:
+            crowd.moved_to(crowd.positions + crowd.displacements(robot))
+            steps += 1
+        total = (time.perf_counter() - started) / steps
+        sim = crowd.model.sim
+        started = time.perf_counter()
+        for _ in range(steps):
+            sim.do_step()
+        package = (time.perf_counter() - started) / steps
+        print(
+            f"one ORCA crowd of {PEDESTRIANS} ({difficulty}, {layout}): {total * 1e6:.0f} us a "
+            f"step, of which pyrvo's do_step {package * 1e6:.0f} us"
+        )
 
 
 def main() -> None:

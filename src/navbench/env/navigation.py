@@ -203,11 +203,27 @@ class NavigationEnv(gym.Env):
     denominator of the optimality ratio and of SPL, is still the static map's: with moving
     obstacles it is a lower bound on the best possible path, not the best path itself.
 
+    ## Pedestrians
+
+    Off by default. ``config.pedestrians`` discs of ``pedestrian_radius`` (0.2 m) walk at
+    ``pedestrian_speed`` (0.25 m/s) between a start and a goal drawn from the scenario
+    (``pedestrian_layout``: ``free`` among the rectangles, CrowdNav's ``circle`` and ``square``
+    crossings), moved each step by a crowd model (``pedestrian_model``: ``orca`` through
+    ``pyrvo``, ``social_force`` through ``pysocialforce``) that avoids the rectangles, the
+    others and, with ``pedestrians_see_robot``, the robot (:mod:`navbench.env.crowd`,
+    :mod:`navbench.env.walking`). The step cuts a person short at the static map and tests
+    contact with the robot exactly in relative motion (:mod:`navbench.env.people`): none ever
+    overlaps the robot or a rectangle, and contact is a collision, with
+    ``info["collided_with"] == "pedestrian"`` (``"obstacle"`` for anything else). The rays see
+    them. ``env.pedestrians`` and ``env.pedestrian_velocities`` give their centres and last
+    motions. With ``pedestrians_see_robot=False`` every method meets the same motions; with it,
+    the same robot trajectory meets the same motions.
+
     ## Version History
 
     - v0: initial version; the noise fields, the moving obstacles (both off by default), the
-      random task, the lidar's field of view and the unicycle robot were added later without
-      changing the default dynamics, sensing or reward.
+      random task, the lidar's field of view, the unicycle robot and the pedestrians were added
+      later without changing the default dynamics, sensing or reward.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}

@@ -100,6 +100,12 @@ class Sweep:
     field such as ``map_knowledge``)."""
     env: dict[str, Any] = field(default_factory=dict)
     """Fields of EnvConfig every level is set on (``moving_obstacles`` for a speed sweep)."""
+    difficulties: tuple[str, ...] = ()
+    """The profiles this sweep runs on (default: the file's ``difficulties``): CrowdNav's
+    circle crossing in open space, and pedestrians among rectangles, in one file."""
+    name: str = ""
+    """Names the sweep's variations (``circle/pedestrians=5``), so that two sweeps of one
+    field can stand in one file; the robustness curve draws each as its own line."""
 
     def __post_init__(self) -> None:
         if not self.levels:
@@ -108,7 +114,7 @@ class Sweep:
     def label(self, level: int | float | str) -> str:
         """The variation name of one level: ``field=level``."""
         shown = f"{level:g}" if isinstance(level, int | float) else str(level)
-        return f"{self.field}={shown}"
+        return f"{self.name}/{self.field}={shown}" if self.name else f"{self.field}={shown}"
 
 
 @dataclass(frozen=True)
@@ -237,7 +243,7 @@ def evaluations(
     user's, never the file's: a shared benchmark file cannot make navbench unpickle a model."""
     options = MethodOptions(model=spec.model, trust_model=trust_model)
     out = []
-    for variation in swept_variations(spec):
+    for variation, difficulties in _with_difficulties(spec):
         config = env_config(variation.env, f"variations[{variation.name}].env")
         # A sweep over map knowledge leaves out, at its sensed level, the methods that need the
         # whole map; every other level keeps them.
@@ -246,7 +252,7 @@ def evaluations(
             continue
         suites = [
             generate_suite(d, spec.episodes, s, config.arena)
-            for d in spec.difficulties
+            for d in difficulties
             for s in spec.seeds
         ]
         suites += [load_suite(base / p) for p in spec.suites]
@@ -329,6 +335,20 @@ def swept_variations(spec: BenchmarkSpec) -> list[Variation]:
                     label = f"{variation.name}/{label}"
                 out.append(Variation(label, env))
     return out
+
+
+def _with_difficulties(spec: BenchmarkSpec) -> list[tuple[Variation, tuple[str, ...]]]:
+    """Each variation of :func:`swept_variations` with the profiles it runs on."""
+    variations = swept_variations(spec)
+    if not spec.sweeps:
+        return [(v, spec.difficulties) for v in variations]
+    profiles = [
+        sweep.difficulties or spec.difficulties
+        for sweep in spec.sweeps
+        for _ in spec.variations
+        for _ in sweep.levels
+    ]
+    return list(zip(variations, profiles, strict=True))
 
 
 def manifest(spec: BenchmarkSpec, runs: list[tuple[str, Evaluation]]) -> dict[str, Any]:

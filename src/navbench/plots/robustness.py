@@ -12,6 +12,9 @@ from navbench.plots.colours import method_colour
 from navbench.schema import short_knowledge
 from navbench.stats import Estimate, spl_estimate, success_rate
 
+#: Line styles of the sweeps drawn in one figure, in order.
+STYLES = ("-", "--", ":", "-.")
+
 
 def robustness_figure(
     rows: Sequence[Mapping[str, Any]], levels: Sequence[float | str], field: str
@@ -19,7 +22,9 @@ def robustness_figure(
     """``rows[i]`` was run at ``levels[i]`` of ``field``; two panels, a line per method.
     Numeric levels sit on a numeric axis; words (``map_knowledge``) on evenly spaced ticks,
     in the order they first appear."""
-    methods = list(dict.fromkeys(r["algorithm"] for r in rows))
+    groups = [_group(r, field) for r in rows]
+    lines = list(dict.fromkeys((r["algorithm"], g) for r, g in zip(rows, groups, strict=True)))
+    named = len(set(groups)) > 1
     words = any(isinstance(v, str) for v in levels)
     if words:
         order = list(dict.fromkeys(str(v) for v in levels))
@@ -27,15 +32,22 @@ def robustness_figure(
     xs = sorted(set(levels))
     fig = Figure(figsize=(10, 3.8), layout="constrained")
     success_ax, spl_ax = fig.subplots(1, 2)
-    for method in methods:
+    styles = {g: STYLES[k % len(STYLES)] for k, g in enumerate(dict.fromkeys(groups))}
+    for method, group in lines:
         colour = method_colour(method)
+        label = _label(method, rows) + (f", {group}" if named else "")
+        mine = [
+            (r, v)
+            for r, v, g in zip(rows, levels, groups, strict=True)
+            if r["algorithm"] == method and g == group
+        ]
         for ax, estimate in ((success_ax, _success), (spl_ax, spl_estimate)):
             points = []
             for x in xs:
-                subset = [r for r, v in zip(rows, levels) if v == x and r["algorithm"] == method]
+                subset = [r for r, v in mine if v == x]
                 if subset:
                     points.append((x, estimate(subset)))
-            _line(ax, points, _label(method, rows), colour)
+            _line(ax, points, label, colour, styles[group])
     for ax, title in (
         (success_ax, "Success rate (Wilson 95 % CI)"),
         (spl_ax, "SPL (bootstrap 95 % CI)"),
@@ -62,7 +74,17 @@ def _success(rows: Sequence[Mapping[str, Any]]) -> Estimate:
     return success_rate([r["success"] for r in rows])
 
 
-def _line(ax: Any, points: list[tuple[float, Estimate]], label: str, colour: str) -> None:
+def _group(row: Mapping[str, Any], field: str) -> str:
+    """The sweep a row belongs to: its variation without the ``field=level`` part (a named
+    sweep's name), empty for an unnamed one."""
+    variation = str(row.get("variation") or "")
+    parts = [p for p in variation.split("/") if p and not p.startswith(f"{field}=")]
+    return "/".join(p for p in parts if p != "default")
+
+
+def _line(
+    ax: Any, points: list[tuple[float, Estimate]], label: str, colour: str, style: str = "-"
+) -> None:
     known = [(x, e) for x, e in points if e.value is not None]
     if not known:
         return
@@ -70,4 +92,7 @@ def _line(ax: Any, points: list[tuple[float, Estimate]], label: str, colour: str
     values = [e.value for _, e in known]
     low = [e.value - (e.low if e.low is not None else e.value) for _, e in known]
     high = [(e.high if e.high is not None else e.value) - e.value for _, e in known]
-    ax.errorbar(xs, values, yerr=[low, high], marker="o", capsize=3, label=label, color=colour)
+    ax.errorbar(
+        xs, values, yerr=[low, high], marker="o", capsize=3, label=label, color=colour,
+        linestyle=style,
+    )  # fmt: skip
