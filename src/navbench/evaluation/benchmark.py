@@ -3,8 +3,8 @@
 With no file, ``navbench benchmark`` runs :data:`MAIN_JOB`: the thesis comparison (the hard
 profile, 100 scenarios from seed 123, the shipped PPO model against A*, the exact optimum, RRT*
 and RRT-Connect), then the conditions where a planner's assumptions break (:data:`CONDITIONS`):
-random tasks with the map known and unknown, noisy sensing and motion, moving obstacles, each
-for the learned policy and the classical methods that fit it. A benchmark file (TOML or YAML)
+random tasks with the map known and unknown, noisy sensing and motion, moving obstacles,
+pedestrians, each for the learned policy and the classical methods that fit it. A benchmark file (TOML or YAML)
 describes larger grids, algorithms x profiles x seeds x suite files x environment variations,
 and optionally sweeps and conditions::
 
@@ -385,7 +385,7 @@ UNICYCLE_CONDITIONS: tuple[Condition, ...] = (
 )
 
 #: Where a planner's assumptions break, in the main job: random tasks with the map known and
-#: unknown, noisy sensing and motion, moving obstacles. Each lists the learned policy and the
+#: unknown, noisy sensing and motion, moving obstacles, pedestrians. Each lists the learned policy and the
 #: classical methods that fit it (a method handed the whole map cannot run on a sensed one).
 CONDITIONS: tuple[Condition, ...] = (
     Condition("random-known", ("ppo", "astar", "optimal", "dwa", "lattice"), episodes=50),
@@ -413,6 +413,9 @@ CONDITIONS: tuple[Condition, ...] = (
         env={"moving_obstacles": 4, "obstacle_speed": 2.0},
         episodes=50,
     ),
+    # People who react: 5 ORCA pedestrians among the rectangles; CrowdNav's ORCA baseline
+    # (told their states) against the dynamic window and the policy (their rays only).
+    Condition("random-crowd", ("ppo", "orca_robot", "dwa"), env={"pedestrians": 5}, episodes=50),
     # The same questions on the field's robot: velocity commands under acceleration limits
     # (a TurtleBot3 Burger's), the plans driven by Regulated Pure Pursuit, the continuous
     # policy (ppo on this robot loads its own model), the velocity-space dwa and mppi.

@@ -29,12 +29,14 @@ VARIATION_TITLES = {
     "random-unknown": "the map unknown",
     "random-noisy": "noisy rays, motion and pose",
     "random-moving": "moving obstacles",
+    "random-crowd": "5 pedestrians who react",
     "unicycle-known": "the unicycle robot, the map known",
     "unicycle-unknown": "the unicycle robot, the map unknown",
     "unicycle-noisy": "the unicycle robot, noisy rays, motion and pose",
     "unicycle-moving": "the unicycle robot, moving obstacles",
 }
 DIFFICULTY_TITLES = {
+    "open": "open space",
     "easy": "easy maps",
     "medium": "medium maps",
     "hard": "the thesis's hard maps",
