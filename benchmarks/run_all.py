@@ -2,7 +2,8 @@
 
 Runs, each in its own process so that one's caches and memory do not flatter another's:
 
-- environment throughput (benchmarks/env_throughput.py, against CartPole-v1);
+- environment throughput (benchmarks/env_throughput.py, against CartPole-v1), and among
+  pedestrians against the same environment without them (benchmarks/crowd_throughput.py);
 - planners: A* against pyastar2d, the exact solver, OMPL (benchmarks/planners.py);
 - real maps: conversion, the exact optimum and each episode outside planning
   (benchmarks/real_maps.py);
@@ -58,6 +59,8 @@ def main() -> None:
     seconds = ["--seconds", "1"] if args.quick else []
     section("environment throughput")
     subprocess.run([python, str(HERE / "env_throughput.py"), *seconds], check=True)
+    section("environment throughput among pedestrians")
+    subprocess.run([python, str(HERE / "crowd_throughput.py"), *seconds], check=True)
     section("start-up")
     subprocess.run([python, str(HERE / "startup_time.py")], check=True)
     section("planners")
