@@ -414,8 +414,9 @@ CONDITIONS: tuple[Condition, ...] = (
         episodes=50,
     ),
     # People who react: 5 ORCA pedestrians among the rectangles; CrowdNav's ORCA baseline
-    # (told their states) against the dynamic window and the policy (their rays only).
-    Condition("random-crowd", ("ppo", "orca_robot", "dwa"), env={"pedestrians": 5}, episodes=50),
+    # (told their states) against the dynamic window and the policy (their rays only). 20
+    # tasks, to be seen within the 3 minutes (examples/conditions.toml decides, at 300).
+    Condition("random-crowd", ("ppo", "orca_robot", "dwa"), env={"pedestrians": 5}, episodes=20),
     # The same questions on the field's robot: velocity commands under acceleration limits
     # (a TurtleBot3 Burger's), the plans driven by Regulated Pure Pursuit, the continuous
     # policy (ppo on this robot loads its own model), the velocity-space dwa and mppi.
