@@ -5,7 +5,8 @@ The reference runs are navbench's own: one env (``gymnasium.make``, its wrappers
 a compiled batch of 64 on hard maps with no pedestrians, random actions from a fixed seed,
 resetting whenever an episode ends. The same runs are then made with 10 pedestrians of each
 crowd model (``orca``: the ``pyrvo`` package; ``social_force``: ``pysocialforce``) among the
-rectangles (``pedestrian_layout = "free"``, the default) and in CrowdNav's circle crossing.
+rectangles (``pedestrian_layout = "free"``, the default) and in CrowdNav's circle crossing in
+open space (the ``open`` profile).
 Targets (issue 30): one env with 10 ORCA pedestrians at least 0.3x the env without them, and a
 batch of 64 at least 0.3x the batch without them.
 
@@ -78,9 +79,17 @@ def main() -> None:
     args = parser.parse_args()
     single = rate(single_env_runner("navbench/Navigation-v0", 3), args.seconds)
     print(f"{'one env, no pedestrians':<44} {single:>10,.0f} steps/s   (the reference)")
-    for model, layout in (("orca", "free"), ("social_force", "free"), ("orca", "circle")):
-        runner = single_env_runner("navbench/Navigation-v0", 3, config=crowd_config(model, layout))
-        report(f"one env, {PEDESTRIANS} {model} ({layout})", rate(runner, args.seconds), single)
+    for model, layout, difficulty in (
+        ("orca", "free", "hard"),
+        ("social_force", "free", "hard"),
+        ("orca", "circle", "open"),
+    ):
+        config = crowd_config(model, layout)
+        runner = single_env_runner(
+            "navbench/Navigation-v0", 3, difficulty=difficulty, config=config
+        )
+        label = f"one env, {PEDESTRIANS} {model} ({layout}, {difficulty})"
+        report(label, rate(runner, args.seconds), single)
     batch = rate(vector_runner(BatchedNavigationEnv(args.batch, "hard"), 3), args.seconds)
     print(
         f"{f'batch of {args.batch}, no pedestrians':<44} {batch:>10,.0f} steps/s   (the reference)"

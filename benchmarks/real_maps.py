@@ -43,7 +43,7 @@ WORST_TARGET_MS = 1000.0
 OUTSIDE_TARGET_S = 0.5
 
 
-def maps(count: int, clearance: float):
+def maps(count: int, clearance: float | None):
     """``(name, suite, seconds to convert)`` for each map found, each problem proven for the
     robot's radius plus ``clearance`` px (the converters' ``--clearance``)."""
     for name, scen in (
@@ -119,7 +119,10 @@ def main() -> None:
     parser.add_argument("--count", type=int, default=20)
     parser.add_argument("--methods", default="optimal,astar,rrtconnect,astar_replan,dstar_lite")
     parser.add_argument(
-        "--clearance", type=float, default=0.0, help="px a side each problem must spare"
+        "--clearance",
+        type=float,
+        default=None,
+        help="px a side each problem must spare (default: the converters', 1)",
     )
     args = parser.parse_args()
     for name, suite, seconds in maps(args.count, args.clearance):
