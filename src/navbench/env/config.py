@@ -310,8 +310,7 @@ class EnvConfig:
         (its side plus ``2 r`` on every side; see :mod:`navbench.env.movers`), before any map."""
         if self.moving_obstacles == 0:
             return
-        room = self.obstacle_size + 2 * (2 * self.robot_radius + 1)
-        fit = math.floor(self.arena_width / room) * math.floor(self.arena_height / room)
+        fit = self._squares_that_fit(self.obstacle_size + 2 * (2 * self.robot_radius + 1))
         if self.moving_obstacles > fit:
             raise InputError(
                 f"moving_obstacles={self.moving_obstacles} do not fit: a "
@@ -342,14 +341,17 @@ class EnvConfig:
             raise InputError(
                 f"pedestrians_see_robot must be true or false, got {self.pedestrians_see_robot!r}"
             )
-        side = 2 * self.pedestrian_radius / self.metres_per_px
-        fit = math.floor(self.arena_width / side) * math.floor(self.arena_height / side)
+        fit = self._squares_that_fit(2 * self.pedestrian_radius / self.metres_per_px)
         if self.pedestrians > fit:
             raise InputError(
                 f"pedestrians={self.pedestrians} do not fit: a {self.arena_width:g} x "
                 f"{self.arena_height:g} px arena holds at most {fit} of pedestrian_radius="
                 f"{self.pedestrian_radius:g} m"
             )
+
+    def _squares_that_fit(self, side: float) -> int:
+        """How many squares of ``side`` px the arena holds in a grid."""
+        return math.floor(self.arena_width / side) * math.floor(self.arena_height / side)
 
     @property
     def pedestrian_radius_px(self) -> float:

@@ -18,6 +18,7 @@ free cells around it, which is continuous in the point.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numba
 import numpy as np
@@ -225,3 +226,16 @@ def distance_field(
     field = np.empty((rows, cols))
     _dijkstra(free, float(goal[0]), float(goal[1]), float(goal_radius), float(cell), _MOVES, field)
     return field
+
+
+def goal_field(scenario: Any, cell: float = DEFAULT_CELL) -> np.ndarray:
+    """:func:`distance_field` to ``scenario``'s goal disc for its robot: the static map as a
+    navigation function (``dwa``'s, the crowd robots')."""
+    return distance_field(
+        scenario.boxes,
+        scenario.arena,
+        scenario.goal,
+        scenario.robot_radius,
+        scenario.goal_radius,
+        cell,
+    )

@@ -4,9 +4,9 @@ With no file, ``navbench benchmark`` runs :data:`MAIN_JOB`: the thesis compariso
 profile, 100 scenarios from seed 123, the shipped PPO model against A*, the exact optimum, RRT*
 and RRT-Connect), then the conditions where a planner's assumptions break (:data:`CONDITIONS`):
 random tasks with the map known and unknown, noisy sensing and motion, moving obstacles,
-pedestrians, each for the learned policy and the classical methods that fit it. A benchmark file (TOML or YAML)
-describes larger grids, algorithms x profiles x seeds x suite files x environment variations,
-and optionally sweeps and conditions::
+pedestrians, each for the learned policy and the classical methods that fit it. A benchmark
+file (TOML or YAML) describes larger grids, algorithms x profiles x seeds x suite files x
+environment variations, and optionally sweeps and conditions::
 
     algorithms = ["ppo", "astar", "optimal", "rrtstar", "rrtconnect"]
     difficulties = ["medium", "hard"]
@@ -385,8 +385,9 @@ UNICYCLE_CONDITIONS: tuple[Condition, ...] = (
 )
 
 #: Where a planner's assumptions break, in the main job: random tasks with the map known and
-#: unknown, noisy sensing and motion, moving obstacles, pedestrians. Each lists the learned policy and the
-#: classical methods that fit it (a method handed the whole map cannot run on a sensed one).
+#: unknown, noisy sensing and motion, moving obstacles, pedestrians. Each lists the learned
+#: policy and the classical methods that fit it (a method handed the whole map cannot run on a
+#: sensed one).
 CONDITIONS: tuple[Condition, ...] = (
     Condition("random-known", ("ppo", "astar", "optimal", "dwa", "lattice"), episodes=50),
     Condition(

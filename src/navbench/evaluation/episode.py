@@ -147,9 +147,7 @@ def run_episode(
             told = sensed_pose(env.pose)
             action = tracker.act(told, env.velocity) if config.unicycle else tracker.act(told)
         elif online:
-            if hasattr(method, "see_people"):  # the methods given the pedestrians' states
-                method.see_people(env.pedestrians, env.pedestrian_velocities, env.pedestrian_radius)
-            action = method.act(sensed_pose(env.pose), obs)
+            action = _online_action(method, env, sensed_pose(env.pose), obs)
         else:
             seen = obs if config.pose_noise == 0 else _observed(obs, sensed_pose(env.pose), env)
             action, _ = method.predict(
@@ -177,6 +175,14 @@ def run_episode(
     return dataclasses.replace(
         at_cap, extended_success=reached, extended_steps=track.steps if reached else None
     )
+
+
+def _online_action(method: Any, env: NavigationEnv, pose: Any, obs: np.ndarray) -> Any:
+    """An online method's action; the methods that declare it (``see_people``) are told the
+    pedestrians' states first."""
+    if hasattr(method, "see_people"):
+        method.see_people(env.pedestrians, env.pedestrian_velocities, env.pedestrian_radius)
+    return method.act(pose, obs)
 
 
 def extended_cap(cap: int, multiplier: float) -> int:

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from navbench.env.config import EnvConfig
-from navbench.env.geodesic import distance_field, field_direction
+from navbench.env.geodesic import field_direction, goal_field
 from navbench.planners.pure_pursuit import velocity_action
 from navbench.scenarios import Scenario
 
@@ -61,14 +61,7 @@ class CrowdRobot:
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
         self.scenario, self.config = scenario, config
-        self.field = distance_field(
-            scenario.boxes,
-            scenario.arena,
-            scenario.goal,
-            scenario.robot_radius,
-            scenario.goal_radius,
-            FIELD_CELL,
-        )
+        self.field = goal_field(scenario, FIELD_CELL)
         self.previous = None
         self.model_ready = False
 

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from navbench.env.config import EnvConfig
-from navbench.env.geodesic import distance_field, field_distance
+from navbench.env.geodesic import field_distance, goal_field
 from navbench.env.layout import ray_distances
 from navbench.env.observation import ray_angles
 from navbench.geometry import disc_clearance, disc_travel
@@ -81,18 +81,7 @@ class DynamicWindow:
         self.scenario = scenario
         self.config = config
         self.knows_map = config.map_knowledge in ("auto", "full")
-        self.field = (
-            distance_field(
-                scenario.boxes,
-                scenario.arena,
-                scenario.goal,
-                scenario.robot_radius,
-                scenario.goal_radius,
-                FIELD_CELL,
-            )
-            if self.knows_map
-            else None
-        )
+        self.field = goal_field(scenario, FIELD_CELL) if self.knows_map else None
         self.static = scenario.boxes if self.knows_map else np.zeros((0, 4))
         self.turns = np.arange(-math.ceil(math.pi / config.turn_angle), 0)
         self.turns = np.concatenate([[0], *zip(-self.turns[::-1], self.turns[::-1])])
