@@ -299,3 +299,12 @@ def test_rows_among_pedestrians_carry_the_social_metrics(tmp_path):
         assert (row["pedestrian_collisions"] == "1") <= (row["outcome"] == "collision")
     orca = [r for r in rows if r["algorithm"] == "orca_robot"]
     assert all("pedestrians: exact positions and velocities" in r["knowledge"] for r in orca)
+
+
+def test_the_report_says_that_pairs_among_reacting_pedestrians_pair_scenarios():
+    from navbench.report.html import _crowd_note
+
+    reacting = [{"pedestrian_delay_s": 0.5}, {"pedestrian_delay_s": float("nan")}]
+    assert "pair pairs scenarios, not motions" in _crowd_note(reacting)[0]
+    # Without pedestrians, or where they do not see the robot, there is nothing to say.
+    assert _crowd_note([{"pedestrian_delay_s": None}, {"pedestrian_delay_s": float("nan")}]) == []

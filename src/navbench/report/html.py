@@ -193,6 +193,7 @@ def build_report(
         _table(COLUMNS, summary_rows(rows)),
         "<h2>Paired comparisons</h2>",
         f"<p>{html.escape(PAIRS_METHOD)}</p>",
+        *_crowd_note(rows),
         _table(PAIRS_HEADER, pair_rows(pairs)),
         "<h2>Figures</h2>",
     ]
@@ -241,6 +242,23 @@ def tuning_cards(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         if card is not None:
             out[method] = card_summary(card)
     return out
+
+
+def _crowd_note(rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Where pedestrians saw the robot (the rows carry their delay), what a pair pairs."""
+    if not any(_given(r.get("pedestrian_delay_s")) for r in rows):
+        return []
+    return [
+        "<p>Among pedestrians who see the robot, a pair pairs scenarios, not motions: the "
+        "pedestrians react to each method's own robot, so two methods meet the same starts, "
+        "goals and crowd model but not the same motions (with pedestrians_see_robot=false they "
+        "meet the same ones).</p>"
+    ]
+
+
+def _given(value: Any) -> bool:
+    """Whether a row's cell holds a number (not empty, None or NaN)."""
+    return isinstance(value, int | float) and value == value
 
 
 def _family_warning(rows: Sequence[Mapping[str, Any]]) -> list[str]:
