@@ -4,9 +4,9 @@ Optimal reciprocal collision avoidance (van den Berg, Guy, Lin and Manocha 2011)
 ``pyrvo`` package, with the settings the pedestrians' own ORCA uses (:mod:`navbench.env.crowd`):
 the rectangles are its obstacles, the pedestrians its neighbours at the positions and
 velocities it is told each step (it assumes they keep them), the robot a step's length wider
-than it is (its safety space), and its own preferred velocity is
-the way down the navigation function at its top speed (:mod:`navbench.planners.crowd_robot`).
-It is given the static map and the pedestrians' exact positions and velocities.
+than it is (its safety space), and its own preferred velocity the way down the navigation
+function at its top speed (:mod:`navbench.planners.crowd_robot`). It is given the static map
+and the pedestrians' exact positions and velocities.
 """
 
 from __future__ import annotations
