@@ -48,27 +48,39 @@ def report(label: str, value: float, reference: float) -> None:
     )
 
 
+class TimedSimulator:
+    """Stands in for a crowd's pyrvo simulator, timing its ``do_step`` calls."""
+
+    def __init__(self, sim: object) -> None:
+        self.sim, self.seconds = sim, 0.0
+
+    def do_step(self) -> None:
+        started = time.perf_counter()
+        self.sim.do_step()
+        self.seconds += time.perf_counter() - started
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self.sim, name)
+
+
 def crowd_step_costs(seconds: float) -> None:
     """One ORCA crowd's step, in open space and on a hard map: the whole of it, and pyrvo's
-    ``do_step`` alone (the package's own cost, the floor of the crowd's)."""
+    ``do_step`` within it (the package's own cost, the floor of the crowd's)."""
     for difficulty, layout in (("open", "circle"), ("hard", "free")):
         env = NavigationEnv(difficulty=difficulty, config=crowd_config("orca", layout))
         env.reset(seed=0)
         crowd: Crowd = env.crowd
+        timed = TimedSimulator(crowd.model.sim)
+        crowd.model.sim = timed
         robot = np.asarray(env.pose[:2])
         steps, started = 0, time.perf_counter()
         while time.perf_counter() - started < seconds / 2:
             crowd.moved_to(crowd.positions + crowd.displacements(robot))
             steps += 1
         total = (time.perf_counter() - started) / steps
-        sim = crowd.model.sim
-        started = time.perf_counter()
-        for _ in range(steps):
-            sim.do_step()
-        package = (time.perf_counter() - started) / steps
         print(
             f"one ORCA crowd of {PEDESTRIANS} ({difficulty}, {layout}): {total * 1e6:.0f} us a "
-            f"step, of which pyrvo's do_step {package * 1e6:.0f} us"
+            f"step, of which pyrvo's do_step {timed.seconds / steps * 1e6:.0f} us"
         )
 
 

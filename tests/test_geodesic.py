@@ -7,7 +7,7 @@ import pytest
 
 from helpers import box_scenario
 from navbench.env.config import EnvConfig, RewardWeights, resolve_config
-from navbench.env.geodesic import distance_field, field_distance
+from navbench.env.geodesic import field_distance, goal_field
 from navbench.env.navigation import NavigationEnv
 from navbench.errors import InputError
 from navbench.planners.optimal import shortest_path
@@ -20,14 +20,7 @@ CUP = [(200, 180, 200, 20), (200, 376, 200, 20), (400, 180, 20, 216)]
 
 
 def field_of(scenario, cell=8.0):
-    return distance_field(
-        scenario.boxes,
-        scenario.arena,
-        scenario.goal,
-        scenario.robot_radius,
-        scenario.goal_radius,
-        cell,
-    )
+    return goal_field(scenario, cell)
 
 
 @pytest.mark.parametrize("cell", [4.0, 8.0])
