@@ -114,7 +114,10 @@ def test_the_main_job_adds_the_conditions_with_the_methods_that_fit_them():
     robots = {"random": "primitives", "unicycle": "unicycle"}
     assert set(conditions) == {
         f"{robot}-{what}" for robot in robots for what in ("known", "unknown", "moving")
-    } | {"random-noisy"}
+    } | {"random-noisy", "random-crowd"}
+    # Among pedestrians, CrowdNav's ORCA baseline (told their states) beside those that see rays.
+    crowd = conditions["random-crowd"]
+    assert crowd.env["pedestrians"] > 0 and "orca_robot" in crowd.algorithms
     for name, condition in conditions.items():
         # Each robot's shipped learned policy: the discrete PPO, the continuous SAC.
         learner = "sac" if name.startswith("unicycle") else "ppo"
