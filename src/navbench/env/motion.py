@@ -91,18 +91,11 @@ def drive(i, action, state, world, movers, noise, params, counter):
             stop = max(when - CONTACT_GAP / speed, 0.0) if speed > 0.0 else when
             moved = intended * stop
     moving.place_at(i, movers, half, stop)
-    people.clip_people(i, movers, world)
-    movers.hit_person[i] = False
-    for j in range(movers.n_people[i]):
-        when, speed = people.line_contact(
-            x, y, intended * dx, intended * dy, radius, movers.people[i, j]
-        )
-        if when < contact:
-            contact = when
-            stop = max(when - CONTACT_GAP / speed, 0.0) if speed > 0.0 else when
-            moved = intended * stop
-            movers.hit_person[i] = True
-    people.place_people(i, movers, stop)
+    contact, stop = people.first_contact(
+        i, x, y, dx, dy, 0.0, intended, radius, movers, world, contact, stop
+    )
+    if movers.hit_person[i]:
+        moved = intended * stop
     pose[i, X] = x + moved * dx
     pose[i, Y] = y + moved * dy
     pose[i, HEADING] = heading

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 
+from navbench.arcs import arc_end
 from navbench.compiled import kernel
 from navbench.env.layout import (
     ARENA_HEIGHT,
@@ -41,10 +42,24 @@ from navbench.geometry import disc_travel
 INF = math.inf
 #: A pedestrian cut short by a wall stops this far before it (px), as the robot does.
 CONTACT_GAP = 1e-6
-#: Conservative advancement stops at this gap (px): a contact.
+#: Conservative advancement (a pedestrian's or a moving obstacle's contact with the unicycle's
+#: arc) stops at this gap (px): a contact.
 ADVANCE_TOUCH = 1e-9
-#: Conservative advancement's most steps (short of the true contact, never past it).
+#: Conservative advancement's most steps; a contact is declared where it stands after them
+#: (short of the true contact, never past it).
 ADVANCE_STEPS = 200
+
+
+@kernel
+def clipped(x, y, dx, dy, radius, boxes, n_boxes, width, height):
+    """The fraction (0 to 1) of the displacement ``(dx, dy)`` that a disc of ``radius`` at
+    ``(x, y)`` makes before its first contact with a rectangle or a wall, stopped
+    :data:`CONTACT_GAP` short of it."""
+    length = math.sqrt(dx * dx + dy * dy)
+    if length == 0.0:
+        return 1.0
+    free = disc_travel(x, y, dx / length, dy / length, radius, boxes, n_boxes, width, height)
+    return max(free - CONTACT_GAP, 0.0) / length if free < length else 1.0
 
 
 @kernel
@@ -55,18 +70,40 @@ def clip_people(i, movers, world):
     people = movers.people
     width = world.geom[i, ARENA_WIDTH]
     height = world.geom[i, ARENA_HEIGHT]
+    boxes, n_boxes = world.all_boxes[i], world.n_all[i]
     for j in range(movers.n_people[i]):
         p = people[i, j]
-        length = math.sqrt(p[PED_DX] * p[PED_DX] + p[PED_DY] * p[PED_DY])
-        if length == 0.0:
-            continue
-        ux, uy = p[PED_DX] / length, p[PED_DY] / length
-        boxes, n_boxes = world.all_boxes[i], world.n_all[i]
-        free = disc_travel(p[PED_X], p[PED_Y], ux, uy, p[PED_RADIUS], boxes, n_boxes, width, height)
-        if free < length:
-            scale = max(free - CONTACT_GAP, 0.0) / length
+        scale = clipped(
+            p[PED_X], p[PED_Y], p[PED_DX], p[PED_DY], p[PED_RADIUS], boxes, n_boxes, width, height
+        )
+        if scale < 1.0:
             p[PED_DX] *= scale
             p[PED_DY] *= scale
+
+
+@kernel
+def first_contact(i, x, y, mx, my, kappa, length, radius, movers, world, contact, stop):
+    """The step's first contact and stop (fractions of the step) once robot ``i``'s
+    pedestrians are counted, the robot driving ``length`` px from ``(x, y)`` along the unit
+    direction ``(mx, my)``, straight (``kappa = 0``: the primitives, a straight arc) or on the
+    arc of curvature ``kappa`` (the unicycle); ``contact`` and ``stop`` are those of
+    everything else. Each pedestrian is cut short at the static map first, and all are placed
+    where the step stops; :attr:`~navbench.env.layout.Movers.hit_person` says whether one was
+    the first contact."""
+    clip_people(i, movers, world)
+    movers.hit_person[i] = False
+    for j in range(movers.n_people[i]):
+        p = movers.people[i, j]
+        if kappa == 0.0:
+            when, rate = line_contact(x, y, length * mx, length * my, radius, p)
+        else:
+            when, rate = arc_contact(x, y, mx, my, kappa, length, radius, p)
+        if when < contact:
+            contact = when
+            stop = max(when - CONTACT_GAP / rate, 0.0) if rate > 0.0 else when
+            movers.hit_person[i] = True
+    place_people(i, movers, stop)
+    return contact, stop
 
 
 @kernel
@@ -95,18 +132,25 @@ def line_contact(cx, cy, ux, uy, radius, p):
 
 
 @kernel
-def arc_gap(x, y, radius, p, s):
-    """The gap between the robot's disc centred at ``(x, y)`` and pedestrian ``p`` at time
-    ``s`` of the step."""
-    dx = x - (p[PED_X] + s * p[PED_DX])
-    dy = y - (p[PED_Y] + s * p[PED_DY])
-    return math.sqrt(dx * dx + dy * dy) - radius - p[PED_RADIUS]
-
-
-@kernel
-def person_speed(p):
-    """A pedestrian's speed, px per step."""
-    return math.sqrt(p[PED_DX] * p[PED_DX] + p[PED_DY] * p[PED_DY])
+def arc_contact(ox, oy, mx, my, kappa, length, radius, p):
+    """First time (0 to 1) at which the disc driving ``length`` px on the arc touches the
+    pedestrian ``p``; ``inf`` if it does not; and the bound on the relative speed (px per
+    step). Conservative advancement, as for a moving obstacle
+    (:func:`navbench.env.unicycle._mover_contact`): nothing closes the gap faster than the two
+    speeds' sum."""
+    bound = length + math.sqrt(p[PED_DX] * p[PED_DX] + p[PED_DY] * p[PED_DY])
+    s = 0.0
+    for _ in range(ADVANCE_STEPS):
+        px, py, _, _ = arc_end(ox, oy, mx, my, kappa, length * s)
+        dx = px - (p[PED_X] + s * p[PED_DX])
+        dy = py - (p[PED_Y] + s * p[PED_DY])
+        gap = math.sqrt(dx * dx + dy * dy) - radius - p[PED_RADIUS]
+        if gap <= ADVANCE_TOUCH:
+            return s, bound
+        s += gap / bound
+        if s > 1.0:
+            return INF, bound
+    return s, bound
 
 
 @kernel

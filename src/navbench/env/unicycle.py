@@ -82,15 +82,11 @@ from navbench.env.parameters import (
     W_SAFETY_THRESHOLD,
     W_TIME_FORWARD,
 )
+from navbench.env.people import ADVANCE_STEPS, ADVANCE_TOUCH
 from navbench.geometry import disc_travel, point_box_distance
 
 #: How far short of a contact (px) the robot is left, as in :mod:`navbench.env.motion`.
 CONTACT_GAP = 1e-6
-#: Conservative advancement stops at this distance (px) from a moving obstacle: a contact.
-ADVANCE_TOUCH = 1e-9
-#: Conservative advancement's most steps; a contact is declared where it stands after them
-#: (short of the true contact, never past it).
-ADVANCE_STEPS = 200
 TWO_PI = 2.0 * math.pi
 
 
@@ -187,7 +183,7 @@ def drive_arc(i, v, omega, state, world, movers, noise, params, counter):
             contact = when
             stop = max(when - CONTACT_GAP / rate, 0.0) if rate > 0.0 else when
     moving.place_at(i, movers, half, stop)
-    contact, stop = _people_contact(
+    contact, stop = people.first_contact(
         i, x, y, mx, my, kappa, length, radius, movers, world, contact, stop
     )
     moved = length * stop
@@ -197,45 +193,6 @@ def drive_arc(i, v, omega, state, world, movers, noise, params, counter):
     heading = (heading + math.pi) % TWO_PI - math.pi
     pose[i, X], pose[i, Y], pose[i, HEADING] = ex, ey, heading
     return contact <= 1.0, moved
-
-
-@kernel
-def _people_contact(i, x, y, mx, my, kappa, length, radius, movers, world, contact, stop):
-    """The step's first contact and stop (fractions of the period) once robot ``i``'s
-    pedestrians are counted: each is cut short at the static map, tested against the arc,
-    and placed where the step stops."""
-    people.clip_people(i, movers, world)
-    movers.hit_person[i] = False
-    for j in range(movers.n_people[i]):
-        p = movers.people[i, j]
-        if kappa == 0.0:
-            when, rate = people.line_contact(x, y, length * mx, length * my, radius, p)
-        else:
-            when, rate = _person_arc_contact(x, y, mx, my, kappa, length, radius, p)
-        if when < contact:
-            contact = when
-            stop = max(when - CONTACT_GAP / rate, 0.0) if rate > 0.0 else when
-            movers.hit_person[i] = True
-    people.place_people(i, movers, stop)
-    return contact, stop
-
-
-@kernel
-def _person_arc_contact(ox, oy, mx, my, kappa, length, radius, p):
-    """First time (0 to 1) at which the disc driving ``length`` px on the arc touches the
-    pedestrian ``p``; ``inf`` if it does not; and the bound on the relative speed (px per
-    step). Conservative advancement, as for a moving obstacle (:func:`_mover_contact`)."""
-    bound = length + people.person_speed(p)
-    s = 0.0
-    for _ in range(ADVANCE_STEPS):
-        px, py, _, _ = arc_end(ox, oy, mx, my, kappa, length * s)
-        gap = people.arc_gap(px, py, radius, p, s)
-        if gap <= ADVANCE_TOUCH:
-            return s, bound
-        s += gap / bound
-        if s > 1.0:
-            return np.inf, bound
-    return s, bound
 
 
 @kernel

@@ -19,16 +19,12 @@ Measured step by step by the episode loop, for every method alike:
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import Any
 
 import numpy as np
 
 from navbench.env.crowd import Crowd
-from navbench.geometry import disc_travel
-
-#: How far short of a wall the run without the robot stops a pedestrian, as the step does.
-CONTACT_GAP = 1e-6
+from navbench.env.people import clipped
 
 
 @dataclasses.dataclass
@@ -97,14 +93,8 @@ def step_without_robot(crowd: Crowd, scenario: Any) -> None:
     boxes = scenario.boxes
     width, height = scenario.arena
     positions = crowd.positions.copy()
-    for k, (dx, dy) in enumerate(moves):
-        length = math.hypot(dx, dy)
-        if length == 0:
-            continue
+    for k, (dx, dy) in enumerate(moves.tolist()):
         x, y = positions[k]
-        free = disc_travel(
-            x, y, dx / length, dy / length, crowd.radius, boxes, len(boxes), width, height
-        )
-        scale = min(1.0, max(free - CONTACT_GAP, 0.0) / length) if free < length else 1.0
+        scale = clipped(x, y, dx, dy, crowd.radius, boxes, len(boxes), width, height)
         positions[k] = (x + dx * scale, y + dy * scale)
     crowd.moved_to(positions)
