@@ -39,7 +39,7 @@ from navbench.env.observation import ray_angles
 from navbench.geometry import disc_clearance, disc_travel
 from navbench.planners.dwa_velocity import VelocityWindow
 from navbench.planners.pure_pursuit import observed_velocity, velocity_action
-from navbench.planners.ray_tracks import MoverTracks
+from navbench.planners.ray_tracks import MoverTracks, unexplained
 from navbench.scenarios import Scenario
 
 #: Forward steps of a trajectory after its turns.
@@ -53,8 +53,6 @@ CLEARANCE_WEIGHT = 0.4
 MARGIN = 1.0
 #: Grid side (px) of the navigation function.
 FIELD_CELL = 8.0
-#: A hit farther than this (px) from the static map is unexplained by it: something moving.
-UNEXPLAINED = 2.0
 
 
 class DynamicWindow:
@@ -145,10 +143,7 @@ class DynamicWindow:
         the lookahead: what a trajectory of the window must not cross (the constant-velocity
         prediction of the dynamic window among people)."""
         if self.knows_map and len(points):
-            width, height = self.scenario.arena
-            room = np.array([disc_clearance((px, py), 0.0, self.static, (width, height))
-                             for px, py in points])  # fmt: skip
-            loose = room > UNEXPLAINED
+            loose = unexplained(points, self.static, self.scenario.arena)
         else:
             loose = np.ones(len(points), dtype=bool)
         assert self.tracks is not None

@@ -44,7 +44,7 @@ from navbench.env.parameters import parameter_vector
 from navbench.errors import InputError
 from navbench.geometry import clearance
 from navbench.planners.pure_pursuit import Brakes, observed_velocity, turn_in_place
-from navbench.planners.ray_tracks import MoverTracks
+from navbench.planners.ray_tracks import MoverTracks, unexplained
 from navbench.scenarios import Scenario
 from navbench.validation import check_count, check_positive
 
@@ -275,10 +275,7 @@ class CostMap:
         if self.sensed_map:
             self._remember(points)
             return points
-        width, height = self.scenario.arena
-        room = np.array([clearance(px, py, 0.0, self.boxes, len(self.boxes), width, height)
-                         for px, py in points])  # fmt: skip
-        return points[room > 2.0]
+        return points[unexplained(points, self.boxes, self.scenario.arena)]
 
     def _remember(self, points: np.ndarray) -> None:
         from scipy.ndimage import distance_transform_edt

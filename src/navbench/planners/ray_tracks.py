@@ -9,8 +9,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from navbench.geometry import disc_clearance
+
 #: How far (px) two of the rays' unexplained hits may lie to belong to one moving obstacle.
 CLUSTER_GAP = 30.0
+#: A hit farther than this (px) from the static map is unexplained by it: something moving.
+UNEXPLAINED = 2.0
+
+
+def unexplained(points: np.ndarray, boxes: np.ndarray, arena: tuple[float, float]) -> np.ndarray:
+    """Which of the rays' hit ``points`` the static map (``boxes``, the walls) does not
+    explain: a mask."""
+    room = np.array([disc_clearance((px, py), 0.0, boxes, arena) for px, py in points])
+    return room.reshape(-1) > UNEXPLAINED
 
 
 class MoverTracks:
