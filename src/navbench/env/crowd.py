@@ -113,27 +113,19 @@ class ORCA:
     """The crowd as ``pyrvo`` agents, in metres and seconds."""
 
     def __init__(self, crowd: Crowd) -> None:
-        import pyrvo
-
         self.crowd = crowd
         config = crowd.config
         self.scale = config.metres_per_px
         self.dt = config.dt
-        sim = pyrvo.RVOSimulator()
-        sim.set_time_step(self.dt)
-        speed = config.pedestrian_speed
+        sim = orca_simulator(crowd.scenario, self.scale, self.dt)
         sim.set_agent_defaults(
             ORCA_NEIGHBOUR_DIST,
             ORCA_MAX_NEIGHBOURS,
             ORCA_TIME_HORIZON,
             ORCA_TIME_HORIZON_OBST,
             config.pedestrian_radius,
-            speed,
+            config.pedestrian_speed,
         )
-        # The rectangles only (see the module's note on walls).
-        for polygon in obstacle_polygons(crowd.scenario, self.scale):
-            sim.add_obstacle(polygon)
-        sim.process_obstacles()
         for x, y in crowd.positions:
             sim.add_agent((x * self.scale, y * self.scale))
         self.robot_agent = None
@@ -176,7 +168,6 @@ class SocialForce:
     """The crowd as ``pysocialforce`` pedestrians, in metres and seconds."""
 
     def __init__(self, crowd: Crowd) -> None:
-        simulator_class = social_force_simulator()
         self.crowd = crowd
         config = crowd.config
         self.scale = config.metres_per_px
@@ -192,11 +183,9 @@ class SocialForce:
         if crowd.see_robot:
             state[-1, 0:2] = np.asarray(crowd.scenario.start) * self.scale
             state[-1, 4:6] = state[-1, 0:2]
-        sim = simulator_class(state, obstacles=obstacle_edges(crowd.scenario, self.scale))
-        sim.peds.step_width = self.dt
-        sim.peds.agent_radius = config.pedestrian_radius
-        sim.forces = sim.make_forces(social_force_config(sim.config))
-        self.sim = sim
+        self.sim = social_force_simulation(
+            state, crowd.scenario, self.scale, self.dt, config.pedestrian_radius
+        )
 
     def step(self, preferred: np.ndarray, robot: np.ndarray, robot_velocity: np.ndarray):
         state = self.sim.peds.state
@@ -218,6 +207,32 @@ class SocialForce:
         state = self.sim.peds.state
         n = self.crowd.count
         state[:n, 0:2] = self.crowd.positions * self.scale
+
+
+def orca_simulator(scenario: Scenario, scale: float, dt: float) -> Any:
+    """A ``pyrvo`` simulator stepping ``dt`` s with ``scenario``'s rectangles as its obstacles
+    (the walls not: see the module's note), in metres at ``scale`` m/px; no agents yet."""
+    import pyrvo
+
+    sim = pyrvo.RVOSimulator()
+    sim.set_time_step(dt)
+    for polygon in obstacle_polygons(scenario, scale):
+        sim.add_obstacle(polygon)
+    sim.process_obstacles()
+    return sim
+
+
+def social_force_simulation(
+    state: np.ndarray, scenario: Scenario, scale: float, dt: float, radius: float
+) -> Any:
+    """A ``pysocialforce`` simulation of the rows of ``state`` (``x, y, vx, vy, goal x, goal
+    y`` in metres, m/s) stepping ``dt`` s, its obstacles ``scenario``'s rectangles' edges, its
+    agents of ``radius`` m, with navbench's settings (:func:`social_force_config`)."""
+    sim = social_force_simulator()(state, obstacles=obstacle_edges(scenario, scale))
+    sim.peds.step_width = dt
+    sim.peds.agent_radius = radius
+    sim.forces = sim.make_forces(social_force_config(sim.config))
+    return sim
 
 
 def obstacle_polygons(scenario: Scenario, scale: float) -> list[list[tuple[float, float]]]:

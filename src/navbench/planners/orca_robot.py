@@ -16,7 +16,7 @@ from navbench.env.crowd import (
     ORCA_NEIGHBOUR_DIST,
     ORCA_TIME_HORIZON,
     ORCA_TIME_HORIZON_OBST,
-    obstacle_polygons,
+    orca_simulator,
 )
 from navbench.planners.crowd_robot import CrowdRobot
 
@@ -31,16 +31,10 @@ class OrcaRobot(CrowdRobot):
     name = "orca_robot"
 
     def start_model(self, robot: tuple[float, float]) -> None:
-        import pyrvo
-
         config = self.config
         assert config is not None
         scale = config.metres_per_px
-        sim = pyrvo.RVOSimulator()
-        sim.set_time_step(config.dt)
-        for polygon in obstacle_polygons(self.scenario, scale):
-            sim.add_obstacle(polygon)
-        sim.process_obstacles()
+        sim = orca_simulator(self.scenario, scale, config.dt)
         settings = (ORCA_NEIGHBOUR_DIST, ORCA_MAX_NEIGHBOURS, ORCA_TIME_HORIZON)
         top_speed = config.step_reach * scale / config.dt
         sim.add_agent(

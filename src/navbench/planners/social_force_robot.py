@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from navbench.env.crowd import obstacle_edges, social_force_config, social_force_simulator
+from navbench.env.crowd import social_force_simulation
 from navbench.planners.crowd_robot import CrowdRobot
 
 #: Its goal lies this many metres ahead along the preferred way (past pysocialforce's own
@@ -27,7 +27,6 @@ class SocialForceRobot(CrowdRobot):
     name = "social_force_robot"
 
     def start_model(self, robot: tuple[float, float]) -> None:
-        simulator = social_force_simulator()
         config = self.config
         assert config is not None
         scale = config.metres_per_px
@@ -44,11 +43,9 @@ class SocialForceRobot(CrowdRobot):
         state[0, 4:6] = state[0, 0:2] + 2 * state[0, 2:4]
         state[1:, 0:2] = self.people * scale
         state[1:, 2:4] = self.people_velocity * scale / config.dt
-        sim = simulator(state, obstacles=obstacle_edges(self.scenario, scale))
-        sim.peds.step_width = config.dt
-        sim.peds.agent_radius = self.scenario.robot_radius * scale
-        sim.forces = sim.make_forces(social_force_config(sim.config))
-        self.sim = sim
+        self.sim = social_force_simulation(
+            state, self.scenario, scale, config.dt, self.scenario.robot_radius * scale
+        )
 
     def model_velocity(self, robot, own, preferred):
         config = self.config
