@@ -114,7 +114,7 @@ def suite_from_movingai(
     map_path = Path(map_path)
     check_positive("--cell", cell)
     check_count("--count", count)
-    clearance = _checked_clearance(clearance)
+    clearance = checked_clearance(clearance)
     passable = load_map(map_path)
     rows, cols = passable.shape
     obstacles = tuple(
@@ -169,8 +169,9 @@ def suite_from_movingai(
     return Suite(f"movingai-{map_path.stem}", tuple(scenarios), extras), tried
 
 
-def _checked_clearance(clearance: float | None) -> float:
-    """The clearance asked for, or the default; a negative one is refused."""
+def checked_clearance(clearance: float | None) -> float:
+    """The clearance asked for, or the converters' default
+    (:data:`~navbench.scenarios.movingai.DEFAULT_CLEARANCE`); a negative one is refused."""
     clearance = DEFAULT_CLEARANCE if clearance is None else clearance
     check_non_negative("--clearance", clearance)
     return clearance

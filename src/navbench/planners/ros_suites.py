@@ -21,10 +21,10 @@ import numpy as np
 from navbench.errors import InputError
 from navbench.geometry import boxes_from_rects, disc_clearance
 from navbench.io import safe_file_name
-from navbench.planners.movingai import drawn_pairs
+from navbench.planners.movingai import checked_clearance, drawn_pairs
 from navbench.planners.optimal import proven_length
 from navbench.scenarios import Scenario, Suite
-from navbench.scenarios.movingai import DEFAULT_CLEARANCE, blocked_rectangles
+from navbench.scenarios.movingai import blocked_rectangles
 from navbench.scenarios.ros_maps import (
     MapFrame,
     Task,
@@ -33,7 +33,7 @@ from navbench.scenarios.ros_maps import (
     write_ros_map,
     write_tasks,
 )
-from navbench.validation import check_count, check_non_negative, check_positive
+from navbench.validation import check_count, check_positive
 
 #: The environment's default scale: 1 px is 1 cm, so the 12 px robot is a 0.12 m disc.
 DEFAULT_METRES_PER_PX = 0.01
@@ -62,9 +62,10 @@ def suite_from_ros(
     yaml_path = Path(yaml_path)
     check_positive("--metres-per-px", metres_per_px)
     check_count("--count", count)
-    if clearance is None:
-        clearance = 0.0 if tasks_path is not None else DEFAULT_CLEARANCE
-    check_non_negative("--clearance", clearance)
+    # The user's own tasks are taken as they are unless a clearance is asked for.
+    clearance = checked_clearance(
+        0.0 if clearance is None and tasks_path is not None else clearance
+    )
     ros_map = load_ros_map(yaml_path)
     passable = ros_map.passable(unknown_free)
     if not passable.any():
