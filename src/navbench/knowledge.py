@@ -26,7 +26,13 @@ from pathlib import Path
 from typing import Any
 
 from navbench.env.config import EnvConfig
-from navbench.model_cards import card_of, shipped_model, training_domain, training_privileges
+from navbench.model_cards import (
+    card_of,
+    observed_pedestrians,
+    shipped_model,
+    training_domain,
+    training_privileges,
+)
 from navbench.registry import MethodOptions, get_method, make_method
 
 
@@ -50,6 +56,8 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
                 card, dataclasses.asdict(config), dataclasses.asdict(EnvConfig())
             ),
         }
+        if config.pedestrians > 0:
+            parts["pedestrians"] = _pedestrians_seen(observed_pedestrians(card))
     elif spec.source != "navbench":
         declared = getattr(make_method(algorithm, options), "knowledge", None)
         return str(declared(config) if callable(declared) else declared or "undeclared")
@@ -88,6 +96,16 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
         if config.unicycle:
             parts["tracker"] = "regulated pure pursuit"
     return "; ".join(f"{key}: {value}" for key, value in parts.items())
+
+
+def _pedestrians_seen(slots: int) -> str:
+    """What a policy's observation holds of the pedestrians."""
+    if slots == 0:
+        return "through its rays only"
+    return (
+        f"its rays, and the exact positions and velocities of the nearest {slots} within "
+        "their range"
+    )
 
 
 def model_card(

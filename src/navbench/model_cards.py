@@ -75,9 +75,10 @@ def training_privileges(card: Mapping[str, Any] | None) -> str:
     return ", ".join(found) if found else "nothing beyond its observation"
 
 
-#: Environment fields a policy's training domain is matched on: the reward shapes training
-#: only, and a policy never sees the map.
-DOMAIN_IGNORED = ("reward", "map_knowledge")
+#: Environment fields a policy's training domain is not matched on: the reward shapes training
+#: only, a policy never sees the map, and it runs with the pedestrians' slots it was trained
+#: with.
+DOMAIN_IGNORED = ("reward", "map_knowledge", "observed_pedestrians")
 
 
 def training_domain(
@@ -106,3 +107,11 @@ def training_domain(
     if count == 0:
         return f"{', '.join(names)} (trained in this environment)"
     return f"none (nearest: {name}, which differs in {', '.join(fields)})"
+
+
+def observed_pedestrians(card: Mapping[str, Any] | None) -> int:
+    """The slots of pedestrians' states the card's policy was trained with (0 if none)."""
+    config = card.get("config") if isinstance(card, Mapping) else None
+    env = config.get("env") if isinstance(config, Mapping) else None
+    slots = env.get("observed_pedestrians", 0) if isinstance(env, Mapping) else 0
+    return slots if isinstance(slots, int) else 0

@@ -318,6 +318,14 @@ BUILTIN_METHODS: tuple[MethodSpec, ...] = (
         "RecurrentPPO",
         "an sb3-contrib RecurrentPPO model (an LSTM policy: memory instead of stacked frames)",
     ),
+    # Trained among pedestrians (their recipes: training/hyperparams/ppo_crowd*.yaml): the
+    # one sees them through its rays only, the other is also given their states.
+    _learned("ppo_crowd", "PPO", "PPO trained among pedestrians, which sees them by its rays"),
+    _learned(
+        "ppo_crowd_states",
+        "PPO",
+        "PPO trained among pedestrians, also given their states within its rays' range",
+    ),
     _learned("a2c", "A2C", "a Stable-Baselines3 A2C model"),
     _learned("dqn", "DQN", "a Stable-Baselines3 DQN model"),
     _learned("sac", "SAC", "a Stable-Baselines3 SAC model (the unicycle's continuous commands)"),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import zipfile
 from pathlib import Path
@@ -37,10 +38,20 @@ class FrameStack:
 class LearnedPolicy:
     """A trained model answering ``predict(obs)`` deterministically (stacking the last
     ``frames`` observations first when it was trained on a stack, and carrying a recurrent
-    policy's memory from step to step until the next ``episode_start``)."""
+    policy's memory from step to step until the next ``episode_start``). A policy trained
+    with pedestrians' states in its observation runs in an environment that gives it as
+    many (:meth:`environment`)."""
 
-    def __init__(self, algo: str, model: Any, path: Path | None, frames: int = 1) -> None:
+    def __init__(
+        self,
+        algo: str,
+        model: Any,
+        path: Path | None,
+        frames: int = 1,
+        observed_pedestrians: int = 0,
+    ) -> None:
         self.algo = algo
+        self.observed_pedestrians = observed_pedestrians
         self.model = model
         self.path = path
         self.name = algo
@@ -58,7 +69,13 @@ class LearnedPolicy:
         Raises:
             InputError: naming the model file, its action mode and the environment's.
         """
-        _check_spaces(self.model, self.path, config)
+        _check_spaces(self.model, self.path, self.environment(config))
+
+    def environment(self, config: EnvConfig) -> EnvConfig:
+        """The environment ``config`` with the pedestrians' slots this policy observes."""
+        if config.observed_pedestrians == self.observed_pedestrians:
+            return config
+        return dataclasses.replace(config, observed_pedestrians=self.observed_pedestrians)
 
     def predict(
         self,
@@ -146,8 +163,13 @@ def load_policy(
             f"{path}: not a model: navbench loads {weights.FORMAT} files ({weights.SUFFIX}) "
             "and, with --trust-model, Stable-Baselines3 archives (.zip)"
         )
-    frames = _check_spaces(model, path, config or EnvConfig(action=action))
-    return LearnedPolicy(algo, model, path, frames)
+    config = config or EnvConfig(action=action)
+    # A weights-only file says how many pedestrians' states its observation holds; an SB3
+    # archive does not, so it takes the environment's.
+    slots = getattr(model, "observed_pedestrians", config.observed_pedestrians)
+    config = dataclasses.replace(config, observed_pedestrians=slots)
+    frames = _check_spaces(model, path, config)
+    return LearnedPolicy(algo, model, path, frames, slots)
 
 
 def _load_archive(path: Path, algo: str, model_class: Any, trust: bool) -> Any:

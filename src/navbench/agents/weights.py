@@ -78,8 +78,9 @@ def is_recurrent_policy(policy: Any) -> bool:
     return hasattr(policy, "lstm_actor")
 
 
-def describe(policy: Any, algo: str) -> dict[str, Any]:
-    """The description of an SB3 ``policy`` of the learned method ``algo``."""
+def describe(policy: Any, algo: str, observed_pedestrians: int = 0) -> dict[str, Any]:
+    """The description of an SB3 ``policy`` of the learned method ``algo``, trained with
+    ``observed_pedestrians`` slots in its observation (``EnvConfig.observed_pedestrians``)."""
     params = policy._get_constructor_parameters()
     if is_recurrent_policy(policy):
         # sb3-contrib keeps the memory's settings out of the constructor parameters.
@@ -90,7 +91,10 @@ def describe(policy: Any, algo: str) -> dict[str, Any]:
             enable_critic_lstm=policy.enable_critic_lstm,
         )
     space = policy.observation_space
+    # Only a policy that was given pedestrians' states says so: older files stay byte for byte.
+    slots = {"observed_pedestrians": observed_pedestrians} if observed_pedestrians else {}
     return {
+        **slots,
         "format": FORMAT,
         "algo": algo,
         "policy": type(policy).__name__,
@@ -128,14 +132,15 @@ def _action_space(description: dict[str, Any]) -> Any:
     return spaces.Discrete(int(description["actions"]))
 
 
-def export_policy(model: Any, algo: str, path: Path) -> Path:
-    """Write the policy of the SB3 ``model`` as a weights-only file at ``path``, atomically."""
+def export_policy(model: Any, algo: str, path: Path, observed_pedestrians: int = 0) -> Path:
+    """Write the policy of the SB3 ``model`` as a weights-only file at ``path``, atomically
+    (with the pedestrians' slots its observation was trained with)."""
     import torch
 
     path = Path(path)
     blob = {
         "format": FORMAT,
-        "description": json.dumps(describe(model.policy, algo)),
+        "description": json.dumps(describe(model.policy, algo, observed_pedestrians)),
         "state_dict": {k: v.detach().cpu() for k, v in model.policy.state_dict().items()},
     }
     tmp = path.with_name(f".{path.name}.tmp")
@@ -148,7 +153,8 @@ def export_policy(model: Any, algo: str, path: Path) -> Path:
 
 
 def load_weights(path: Path, algo: str) -> Any:
-    """The policy in the weights-only file ``path``, ready for ``predict``.
+    """The policy in the weights-only file ``path``, ready for ``predict``; its
+    ``observed_pedestrians`` is the slots of pedestrians' states its observation holds.
 
     Raises:
         InputError: when the file is not such a file, is for another method, or names a class
@@ -173,6 +179,10 @@ def load_weights(path: Path, algo: str) -> Any:
     except (RuntimeError, TypeError, AttributeError) as exc:
         raise InputError(f"{path}: the weights do not fit the described network: {exc}") from None
     policy.set_training_mode(False)
+    slots = description.get("observed_pedestrians", 0)
+    if not isinstance(slots, int) or slots < 0:
+        raise InputError(f"{path}: observed_pedestrians must be a count, got {slots!r}")
+    policy.observed_pedestrians = slots
     return policy
 
 

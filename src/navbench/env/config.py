@@ -134,6 +134,7 @@ LATER_FIELDS = (
     "pedestrian_radius",
     "pedestrians_see_robot",
     "personal_space",
+    "observed_pedestrians",
 )
 
 #: The weights of :class:`RewardWeights`, in the order of the compiled step's vector.
@@ -238,6 +239,11 @@ class EnvConfig:
     personal_space: float = 0.5
     """The social metrics' personal-space radius, m: a step that ends with the robot's surface
     nearer than this to a pedestrian's counts in ``personal_space_steps``."""
+    observed_pedestrians: int = 0
+    """Slots in the observation, after the rays, for the states of the nearest pedestrians
+    within the rays' range (their exact positions and last motions in the robot's frame, as
+    CrowdNav's policies are given them; :data:`~navbench.env.layout.PERSON_SLOT_FEATURES`).
+    0: the rays alone see them. A policy trained with slots runs with its own count."""
     map_knowledge: Literal["auto", "full", "sensed"] = "auto"
     """What the planners that plan as they go (``astar_replan``, ``dstar_lite``, ``dwa``)
     start from: the whole static map (``full``), or only what their rays reveal
@@ -337,6 +343,12 @@ class EnvConfig:
         check_non_negative("pedestrian_speed", self.pedestrian_speed)
         check_positive("pedestrian_radius", self.pedestrian_radius)
         check_positive("personal_space", self.personal_space)
+        check_count("observed_pedestrians", self.observed_pedestrians, minimum=0)
+        if self.observed_pedestrians > MAX_PEDESTRIANS:
+            raise InputError(
+                f"observed_pedestrians must be at most {MAX_PEDESTRIANS}, "
+                f"got {self.observed_pedestrians}"
+            )
         if not isinstance(self.pedestrians_see_robot, bool):
             raise InputError(
                 f"pedestrians_see_robot must be true or false, got {self.pedestrians_see_robot!r}"
@@ -402,8 +414,9 @@ class EnvConfig:
 
     @property
     def observation_size(self) -> int:
-        """Length of the observation vector: the pose and goal features, then the rays."""
-        return observation_size(self.n_rays, self.action)
+        """Length of the observation vector: the pose and goal features, the rays, then the
+        pedestrians' slots."""
+        return observation_size(self.n_rays, self.action, self.observed_pedestrians)
 
 
 def resolve_config(config: EnvConfig | Mapping[str, Any] | None) -> EnvConfig:

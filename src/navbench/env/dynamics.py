@@ -118,7 +118,7 @@ def step_batch(actions, state, world, movers, sensing, noise, result, params, we
     noise = Noise(*noise)
     result = StepResult(*result)
     obs = sensing.obs
-    n_rays = obs.shape[1] - OBS_RAYS
+    n_rays = sensing.rays.shape[1]
     side = max(1, n_rays // 4)
     for i in range(actions.shape[0]):
         action = actions[i]

@@ -73,6 +73,19 @@ UNI_TURN_RATE = UNICYCLE_NAMES.index("turn_rate")
 """The angular velocity over ``omega_max``, in [-1, 1]."""
 UNI_RAYS = len(UNICYCLE_FEATURES)
 
+#: What the observation holds of each pedestrian it is given (``EnvConfig.observed_pedestrians``
+#: slots after the rays, nearest first), in the robot's frame: the centre's offset over the
+#: ray range (x ahead, y to the left), its last step's displacement over twice the robot's
+#: longest step, and 1 in a filled slot (all five 0 in an empty one).
+PERSON_SLOT_FEATURES: tuple[tuple[str, float], ...] = (
+    ("person_x", -1.0),
+    ("person_y", -1.0),
+    ("person_vx", -1.0),
+    ("person_vy", -1.0),
+    ("person_seen", 0.0),
+)
+SLOT_SIZE = len(PERSON_SLOT_FEATURES)
+
 #: Columns of a pose: centre x, y (px) and heading (rad, in [-pi, pi)).
 X, Y, HEADING = 0, 1, 2
 
@@ -114,15 +127,17 @@ def features_of(action: str = "primitives") -> tuple[tuple[str, float], ...]:
     return UNICYCLE_FEATURES if action == "unicycle" else OBSERVATION_FEATURES
 
 
-def observation_low(n_rays: int, action: str = "primitives") -> np.ndarray:
-    """The least value of each entry of an observation with ``n_rays`` rays (float32)."""
+def observation_low(n_rays: int, action: str = "primitives", slots: int = 0) -> np.ndarray:
+    """The least value of each entry of an observation with ``n_rays`` rays and ``slots``
+    pedestrians' states (float32)."""
     lows = [low for _, low in features_of(action)] + [0.0] * n_rays
+    lows += [low for _, low in PERSON_SLOT_FEATURES] * slots
     return np.array(lows, dtype=np.float32)
 
 
-def observation_size(n_rays: int, action: str = "primitives") -> int:
-    """Length of an observation with ``n_rays`` rays."""
-    return len(features_of(action)) + n_rays
+def observation_size(n_rays: int, action: str = "primitives", slots: int = 0) -> int:
+    """Length of an observation with ``n_rays`` rays and ``slots`` pedestrians' states."""
+    return len(features_of(action)) + n_rays + SLOT_SIZE * slots
 
 
 def ray_distances(
@@ -181,7 +196,8 @@ class Sensing(NamedTuple):
     """What the robots sense, and the rays' working space."""
 
     obs: np.ndarray
-    """``(N, OBS_RAYS + R)`` float32: the features of :data:`FEATURE_NAMES`, then the rays."""
+    """``(N, OBS_RAYS + R + 5 S)`` float32: the features of :data:`FEATURE_NAMES`, then the
+    rays, then ``S`` pedestrians' states (:data:`PERSON_SLOT_FEATURES`)."""
     rays: np.ndarray
     """``(7, R)`` float: the rows of :data:`RAY_ROWS`."""
 

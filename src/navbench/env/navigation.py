@@ -26,9 +26,9 @@ FORWARD, LEFT, RIGHT = 0, 1, 2
 
 
 def observation_space(config: EnvConfig) -> spaces.Box:
-    """The observation box for ``config``: the pose and goal features, then the rays
-    (:mod:`navbench.env.layout`)."""
-    low = observation_low(config.n_rays, config.action)
+    """The observation box for ``config``: the pose and goal features, the rays, then the
+    pedestrians' slots (:mod:`navbench.env.layout`)."""
+    low = observation_low(config.n_rays, config.action, config.observed_pedestrians)
     high = np.ones(config.observation_size, dtype=np.float32)
     return spaces.Box(low, high, dtype=np.float32)
 

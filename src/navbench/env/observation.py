@@ -62,9 +62,10 @@ from navbench.env.parameters import (
     P_RANGE,
     P_RAY_NOISE,
     P_SPEED,
+    P_STEP_REACH,
     P_UNICYCLE,
 )
-from navbench.env.people import cast_rays_people, people_clearance
+from navbench.env.people import cast_rays_people, observe_people, people_clearance
 from navbench.geometry import cast_rays, point_box_distance, ray_exit_box
 
 TWO_PI = 2.0 * math.pi
@@ -116,8 +117,9 @@ def unicycle_features(row, x, y, heading, v, omega, goal_x, goal_y, width, heigh
 @kernel
 def observe(i, state, world, movers, sensing, noise, params, counter):
     """Write robot ``i``'s observation row: its pose and goal features (the primitives') or
-    its goal and velocity features (the unicycle's), then its rays (:func:`sense`). Returns
-    its distance to the goal."""
+    its goal and velocity features (the unicycle's), then its rays (:func:`sense`), then the
+    pedestrians' states when the row has slots for them
+    (:func:`~navbench.env.people.observe_people`). Returns its distance to the goal."""
     obs = sensing.obs
     x = state.pose[i, X]
     y = state.pose[i, Y]
@@ -128,10 +130,15 @@ def observe(i, state, world, movers, sensing, noise, params, counter):
     if params[P_UNICYCLE] != 0.0:
         v, omega = state.velocity[i, 0], state.velocity[i, 1]
         dist = unicycle_features(obs[i], x, y, heading, v, omega, gx, gy, width, height, params)
-        sense(i, state, world, movers, sensing, noise, params, counter, UNI_RAYS)
+        first = UNI_RAYS
     else:
         dist = pose_features(obs[i], x, y, heading, gx, gy, width, height)
-        sense(i, state, world, movers, sensing, noise, params, counter, OBS_RAYS)
+        first = OBS_RAYS
+    sense(i, state, world, movers, sensing, noise, params, counter, first)
+    slots_from = first + sensing.rays.shape[1]
+    if slots_from < obs.shape[1]:
+        reach, step_reach = params[P_RANGE], params[P_STEP_REACH]
+        observe_people(i, x, y, heading, movers, obs[i], slots_from, reach, step_reach)
     return dist
 
 
@@ -148,7 +155,7 @@ def sense(i, state, world, movers, sensing, noise, params, counter, first):
     heading = state.pose[i, HEADING]
     width = world.geom[i, ARENA_WIDTH]
     height = world.geom[i, ARENA_HEIGHT]
-    n_rays = obs.shape[1] - first
+    n_rays = rays.shape[1]
     ch, sh = math.cos(heading), math.sin(heading)
     for k in range(n_rays):
         # The heading's direction turned by the ray's fixed angle (four products where a sine

@@ -17,6 +17,9 @@ the step as the moving obstacles' is treated:
   overlaps the robot either: the episode ends in a collision, recorded as a pedestrian's
   (:attr:`~navbench.env.layout.Movers.hit_person`).
 - **The rays see them** (ray-circle intersection), and the exact clearance counts them.
+- **An observation may hold their states** (``EnvConfig.observed_pedestrians``, as CrowdNav's
+  policies are given them): the nearest within the rays' range, in the robot's frame
+  (:func:`observe_people`).
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ from navbench.env.layout import (
     RAY_COS,
     RAY_REACH,
     RAY_SIN,
+    SLOT_SIZE,
 )
 from navbench.geometry import disc_travel
 
@@ -195,3 +199,48 @@ def people_clearance(i, x, y, radius, movers):
         dy = y - people[i, j, PED_Y]
         room = min(room, math.sqrt(dx * dx + dy * dy) - radius - people[i, j, PED_RADIUS])
     return room
+
+
+@kernel
+def observe_people(i, x, y, heading, movers, row, first, reach, step_reach):
+    """Write into ``row`` from column ``first`` the states of robot ``i``'s nearest
+    pedestrians whose surface is within ``reach`` of its centre at ``(x, y)``, nearest first,
+    one slot of :data:`~navbench.env.layout.PERSON_SLOT_FEATURES` each (as many as ``row``
+    has room for; an empty slot is zeros). Offsets are over ``reach``, displacements over
+    twice ``step_reach`` (a pedestrian up to twice the robot's speed keeps its scale), both
+    clipped to [-1, 1] and turned into the robot's frame."""
+    slots = (row.shape[0] - first) // SLOT_SIZE
+    for k in range(first, row.shape[0]):
+        row[k] = 0.0
+    people = movers.people[i]
+    count = movers.n_people[i]
+    ch, sh = math.cos(heading), math.sin(heading)
+    taken = -1.0  # the distance of the last slot filled: each slot takes the next farther
+    last = -1
+    for s in range(slots):
+        best, best_j = INF, -1
+        for j in range(count):
+            dx = people[j, PED_X] - x
+            dy = people[j, PED_Y] - y
+            d = math.sqrt(dx * dx + dy * dy) - people[j, PED_RADIUS]
+            later = d > taken or (d == taken and j > last)  # ties in index order
+            if d <= reach and later and (d < best or (d == best and j < best_j)):
+                best, best_j = d, j
+        if best_j < 0:
+            return
+        taken, last = best, best_j
+        dx = people[best_j, PED_X] - x
+        dy = people[best_j, PED_Y] - y
+        vx, vy = people[best_j, PED_DX], people[best_j, PED_DY]
+        scale = 2.0 * step_reach
+        at = first + s * SLOT_SIZE
+        row[at] = _unit((dx * ch + dy * sh) / reach)
+        row[at + 1] = _unit((dy * ch - dx * sh) / reach)
+        row[at + 2] = _unit((vx * ch + vy * sh) / scale)
+        row[at + 3] = _unit((vy * ch - vx * sh) / scale)
+        row[at + 4] = 1.0
+
+
+@kernel
+def _unit(value):
+    return min(max(value, -1.0), 1.0)

@@ -207,7 +207,7 @@ def step_unicycle_batch(actions, state, world, movers, sensing, noise, result, p
     noise = Noise(*noise)
     result = StepResult(*result)
     obs = sensing.obs
-    n_rays = obs.shape[1] - UNI_RAYS
+    n_rays = sensing.rays.shape[1]
     for i in range(actions.shape[0]):
         refresh_near(i, state.pose, world, params, False)
         counter = state.steps[i] + 1

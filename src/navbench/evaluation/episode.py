@@ -127,6 +127,10 @@ def run_episode(
     online = isinstance(method, OnlineMethod)
     if online:
         method.begin(scenario, config)
+    # A policy that observes pedestrians' states gets its slots (nothing else changes).
+    environment = getattr(method, "environment", None)
+    if environment is not None:
+        config = environment(config)
     # What a planner's tracker, an online planner and a policy's observation are told of the
     # pose: the true one, or the same noisy draws for every method.
     sensed_pose = _pose_sensor(scenario, config)

@@ -67,7 +67,8 @@ class SuiteEvalCallback(BaseCallback):
     def evaluate(self) -> dict[str, Any]:
         stage = self.state.stage
         difficulty = self.state.difficulty
-        policy = LearnedPolicy(self.config.algo, self.model, None, self.config.frame_stack)
+        slots = self.config.env.observed_pedestrians
+        policy = LearnedPolicy(self.config.algo, self.model, None, self.config.frame_stack, slots)
         results, optima, rates = [], [], {}
         # Each domain on its own development suite and conditions; the success rate kept is
         # the mean over the domains (their suites are of one size).
@@ -125,7 +126,12 @@ class SuiteEvalCallback(BaseCallback):
                 "ratio": ratio,
             }
             self.model.save(self.run_dir / "best_model.zip")
-            export_policy(self.model, self.config.algo, self.run_dir / "best_model.pt")
+            export_policy(
+                self.model,
+                self.config.algo,
+                self.run_dir / "best_model.pt",
+                self.config.env.observed_pedestrians,
+            )
 
     def _promote(self, row: dict[str, Any]) -> None:
         stage = self.state.stage + 1

@@ -209,6 +209,9 @@ class Domain:
     env: dict[str, Any] = field(default_factory=dict)
     """Fields of the run's ``env`` to override in this domain (``ray_noise``,
     ``moving_obstacles``, ...); the observation must keep its shape."""
+    difficulty: str | None = None
+    """The profile of this domain's maps (``open``, ``medium``, ...), in place of the run's
+    ``difficulty``: a policy for crowds meets them in open space and among rectangles."""
 
 
 @dataclass(frozen=True)
@@ -345,10 +348,10 @@ class TrainConfig:
             if isinstance(domain.env.get("reward"), dict):  # a reward override keeps the rest
                 merged["reward"] = {**base["reward"], **domain.env["reward"]}
             env = env_config(merged, f"domains[{domain.name}].env")
-            if env.n_rays != self.env.n_rays:
+            if env.observation_size != self.env.observation_size:
                 raise InputError(
-                    f"domains[{domain.name}].env changes n_rays: every domain's observation "
-                    "must have the policy's shape"
+                    f"domains[{domain.name}].env changes the observation's size (n_rays or "
+                    "observed_pedestrians): every domain's must have the policy's shape"
                 )
             out.append((domain, env))
         return out
@@ -399,9 +402,7 @@ def load_train_config(
     # command line asks for that robot.
     action = get_dotted(assignments(overrides, "--set"), "env.action")
     key = f"{difficulty}-unicycle" if action == "unicycle" else difficulty
-    section = data.get(key, data.get(difficulty, {}) if action != "unicycle" else {})
-    if not isinstance(section, dict):
-        raise InputError(f"{path}: section {difficulty!r} must be a mapping")
+    section = _section(path, data, key, difficulty, action)
     merged = assignments(overrides, "--set", {"algo": algo, "difficulty": difficulty, **section})
     hyper = merged.pop("hyperparams", {}) or {}
     if not isinstance(hyper, dict):
@@ -410,3 +411,32 @@ def load_train_config(
     config = from_mapping(TrainConfig, merged, where)
     from_mapping(hyperparams_class(algo), hyper, f"{where}.hyperparams")
     return dataclasses.replace(config, hyperparams=hyper)
+
+
+def _section(
+    path: Path, data: dict[str, Any], key: str, difficulty: str, action: Any, depth: int = 0
+) -> dict[str, Any]:
+    """The recipe section ``key`` of the file ``path`` (read into ``data``), over the same
+    section of the file its ``base`` names (beside it), if any: a recipe that differs from
+    another in a few settings says only those."""
+    section = data.get(key, data.get(difficulty, {}) if action != "unicycle" else {})
+    if not isinstance(section, dict):
+        raise InputError(f"{path}: section {difficulty!r} must be a mapping")
+    if "base" not in section:
+        return section
+    base_path = path.parent / str(section["base"])
+    if depth > 4 or base_path.resolve() == path.resolve():
+        raise InputError(f"{path}: section {key!r} has a base that comes back to itself")
+    base = _section(base_path, read_yaml(base_path), key, difficulty, action, depth + 1)
+    return _merged(base, {k: v for k, v in section.items() if k != "base"})
+
+
+def _merged(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    """``over`` on top of ``base``, mapping into mapping (a list or a value replaces)."""
+    out = dict(base)
+    for name, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(name), dict):
+            out[name] = _merged(out[name], value)
+        else:
+            out[name] = value
+    return out

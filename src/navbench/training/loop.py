@@ -262,7 +262,7 @@ def _finish(
 ) -> None:
     model.save(run_dir / "model.zip")
     model.save(run_dir / "checkpoints" / f"model_{model.num_timesteps}_steps.zip")
-    export_policy(model, config.algo, run_dir / "model.pt")
+    export_policy(model, config.algo, run_dir / "model.pt", config.env.observed_pedestrians)
     state.timesteps = int(model.num_timesteps)
     state.wall_clock_s += seconds
     state.interrupted = interrupted

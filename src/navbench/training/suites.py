@@ -34,7 +34,7 @@ def stages(config: TrainConfig) -> list[str]:
 def stage_profile(config: TrainConfig, difficulty: str, domain: Domain | None = None) -> Profile:
     """The training profile of one stage (in one domain: its task), with the randomisation
     bands if asked."""
-    profile = _task(get_profile(difficulty), config, domain)
+    profile = _task(get_profile(_difficulty(difficulty, domain)), config, domain)
     if config.randomise:
         profile = dataclasses.replace(
             profile,
@@ -62,9 +62,13 @@ def map_pool(
 def eval_suite(config: TrainConfig, difficulty: str, domain: Domain | None = None) -> Suite:
     """The fixed held-out suite of one stage (of one domain: its task; no bands), from the
     development seeds."""
-    return generate_suite(
-        _task(get_profile(difficulty), config, domain), config.eval_episodes, EVAL_SEED
-    )
+    profile = get_profile(_difficulty(difficulty, domain))
+    return generate_suite(_task(profile, config, domain), config.eval_episodes, EVAL_SEED)
+
+
+def _difficulty(stage: str, domain: Domain | None) -> str:
+    """The profile of a domain's maps: its own, else the stage's."""
+    return domain.difficulty if domain is not None and domain.difficulty else stage
 
 
 def _task(profile: Profile, config: TrainConfig, domain: Domain | None) -> Profile:
