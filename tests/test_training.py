@@ -706,7 +706,7 @@ def test_domains_split_the_environments_demonstrations_and_evaluations(tmp_path)
     [
         ("[{name: a, envs: 3}]", "must add up to n_envs"),
         ("[{name: a, envs: 2}, {name: a, envs: 2}]", "different names"),
-        ("[{name: a, envs: 4, env: {n_rays: 12}}]", "changes n_rays"),
+        ("[{name: a, envs: 4, env: {n_rays: 12}}]", "changes the observation.s size"),
         ("[{name: a, envs: 4, env: {ray_noise: -1}}]", "ray_noise"),
         ("[{name: a, envs: 4, task: circle}]", "task"),
         ("[{name: a, envs: 4, colour: red}]", "colour"),

@@ -11,7 +11,7 @@
 # costs what one with a rectangle does. The warm start clones the exact solver's tracker,
 # which ignores the pedestrians: it teaches the way to the goal, PPO the way round people.
 hard:
-  total_timesteps: 1500000
+  total_timesteps: 4000000
   n_envs: 32
   update_threads: 1
   map_pool: 2000
