@@ -14,10 +14,11 @@ from navbench.env.config import EnvConfig
 from navbench.env.crowd import Crowd
 from navbench.env.navigation import NavigationEnv
 from navbench.errors import InputError
+from navbench.evaluation.episode import run_episode
 from navbench.evaluation.social import SocialTrack, step_without_robot
 from navbench.geometry import disc_clearance
 from navbench.registry import MethodOptions, make_method
-from navbench.scenarios import generate_scenario, get_profile
+from navbench.scenarios import generate_scenario, generate_suite, get_profile
 
 HARD = get_profile("hard")
 
@@ -247,6 +248,16 @@ def test_the_orca_robot_avoids_a_pedestrian_walking_head_on():
     # They passed each other: the pedestrian ended behind the robot, never touched.
     assert min(gaps) > 0
     assert env.pedestrians[0][0] < env.pose[0]
+
+
+@pytest.mark.parametrize("action", ["primitives", "unicycle"])
+def test_the_social_force_robot_gets_through_the_passages_and_never_into_the_map(action):
+    # Its model has no obstacles (their summed push stalled it at every passage); the map is
+    # its navigation function's and its shield's.
+    method = make_method("social_force_robot", MethodOptions())
+    suite = generate_suite(get_profile("hard-random"), 6, 900200)
+    outcomes = [run_episode(method, s, 0, EnvConfig(action=action)).outcome for s in suite]
+    assert "collision" not in outcomes and outcomes.count("goal") >= 5
 
 
 def test_the_social_metrics_of_a_hand_made_trajectory():

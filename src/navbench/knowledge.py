@@ -78,7 +78,9 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
         parts = {
             "map": "full, and as a navigation function",
             "pose": pose,
-            "shield": "none (the crowd model's own avoidance)",
+            "shield": "none (the crowd model's own avoidance)"
+            if algorithm == "orca_robot"
+            else "the map (its model has no obstacles)",
             "pedestrians": "exact positions and velocities",
         }
     elif algorithm == "mppi":

@@ -23,7 +23,8 @@ def add_commands(commands: Any) -> None:
     train.add_argument(
         "--algo",
         default="ppo",
-        help="ppo, recurrent_ppo, a2c, dqn, or on the unicycle sac and td3 (default: ppo)",
+        help="ppo, recurrent_ppo, a2c, dqn, the crowd recipes ppo_crowd and ppo_crowd_states, "
+        "or on the unicycle sac and td3 (default: ppo)",
     )
     train.add_argument("--difficulty", default="hard", help="warmup, medium or hard")
     train.add_argument("--config", type=Path, help="a YAML file in the format of ppo.yaml")

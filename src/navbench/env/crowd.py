@@ -223,12 +223,19 @@ def orca_simulator(scenario: Scenario, scale: float, dt: float) -> Any:
 
 
 def social_force_simulation(
-    state: np.ndarray, scenario: Scenario, scale: float, dt: float, radius: float
+    state: np.ndarray,
+    scenario: Scenario,
+    scale: float,
+    dt: float,
+    radius: float,
+    obstacles: bool = True,
 ) -> Any:
     """A ``pysocialforce`` simulation of the rows of ``state`` (``x, y, vx, vy, goal x, goal
-    y`` in metres, m/s) stepping ``dt`` s, its obstacles ``scenario``'s rectangles' edges, its
-    agents of ``radius`` m, with navbench's settings (:func:`social_force_config`)."""
-    sim = social_force_simulator()(state, obstacles=obstacle_edges(scenario, scale))
+    y`` in metres, m/s) stepping ``dt`` s, its obstacles ``scenario``'s rectangles' edges
+    (none without ``obstacles``), its agents of ``radius`` m, with navbench's settings
+    (:func:`social_force_config`)."""
+    edges = obstacle_edges(scenario, scale) if obstacles else None
+    sim = social_force_simulator()(state, obstacles=edges)
     sim.peds.step_width = dt
     sim.peds.agent_radius = radius
     sim.forces = sim.make_forces(social_force_config(sim.config))

@@ -217,7 +217,9 @@ class NavigationEnv(gym.Env):
     ``info["collided_with"] == "pedestrian"`` (``"obstacle"`` for anything else). The rays see
     them. ``env.pedestrians`` and ``env.pedestrian_velocities`` give their centres and last
     motions. With ``pedestrians_see_robot=False`` every method meets the same motions; with it,
-    the same robot trajectory meets the same motions.
+    the same robot trajectory meets the same motions. ``observed_pedestrians = K`` appends K
+    slots of five floats to the observation, after the rays: the nearest pedestrians within
+    the rays' range, in the robot's frame (``navbench.env.layout.PERSON_SLOT_FEATURES``).
 
     ## Version History
 

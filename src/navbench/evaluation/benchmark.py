@@ -388,6 +388,11 @@ UNICYCLE_CONDITIONS: tuple[Condition, ...] = (
 #: unknown, noisy sensing and motion, moving obstacles, pedestrians. Each lists the learned
 #: policy and the classical methods that fit it (a method handed the whole map cannot run on a
 #: sensed one).
+#: The crowd condition's methods: the baselines told the pedestrians' states, the dynamic
+#: window, and the policies trained without people, among them, and among them told their
+#: states.
+CROWD_METHODS = ("ppo", "ppo_crowd", "ppo_crowd_states", "orca_robot", "social_force_robot", "dwa")
+
 CONDITIONS: tuple[Condition, ...] = (
     Condition("random-known", ("ppo", "astar", "optimal", "dwa", "lattice"), episodes=50),
     Condition(
@@ -414,10 +419,9 @@ CONDITIONS: tuple[Condition, ...] = (
         env={"moving_obstacles": 4, "obstacle_speed": 2.0},
         episodes=50,
     ),
-    # People who react: 5 ORCA pedestrians among the rectangles; CrowdNav's ORCA baseline
-    # (told their states) against the dynamic window and the policy (their rays only). 20
-    # tasks, to be seen within the 3 minutes (examples/conditions.toml decides, at 300).
-    Condition("random-crowd", ("ppo", "orca_robot", "dwa"), env={"pedestrians": 5}, episodes=20),
+    # People who react: 5 ORCA pedestrians among the rectangles. 20 tasks, to be seen within
+    # the 3 minutes (examples/conditions.toml decides, at 300).
+    Condition("random-crowd", CROWD_METHODS, env={"pedestrians": 5}, episodes=20),
     # The same questions on the field's robot: velocity commands under acceleration limits
     # (a TurtleBot3 Burger's), the plans driven by Regulated Pure Pursuit, the continuous
     # policy (ppo on this robot loads its own model), the velocity-space dwa and mppi.

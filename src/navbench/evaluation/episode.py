@@ -125,12 +125,7 @@ def run_episode(
         tracker = make_tracker(plan.path, scenario, config)
         decision += time.perf_counter() - started
     online = isinstance(method, OnlineMethod)
-    if online:
-        method.begin(scenario, config)
-    # A policy that observes pedestrians' states gets its slots (nothing else changes).
-    environment = getattr(method, "environment", None)
-    if environment is not None:
-        config = environment(config)
+    config = _begin(method, scenario, config, online)
     # What a planner's tracker, an online planner and a policy's observation are told of the
     # pose: the true one, or the same noisy draws for every method.
     sensed_pose = _pose_sensor(scenario, config)
@@ -179,6 +174,15 @@ def run_episode(
     return dataclasses.replace(
         at_cap, extended_success=reached, extended_steps=track.steps if reached else None
     )
+
+
+def _begin(method: Any, scenario: Scenario, config: EnvConfig, online: bool) -> EnvConfig:
+    """Start an online method on ``scenario``; the environment the method runs in: a policy
+    that observes pedestrians' states gets its slots (nothing else changes)."""
+    if online:
+        method.begin(scenario, config)
+    environment = getattr(method, "environment", None)
+    return environment(config) if environment is not None else config
 
 
 def _online_action(method: Any, env: NavigationEnv, pose: Any, obs: np.ndarray) -> Any:

@@ -1,24 +1,41 @@
 """``social_force_robot``: the robot driven by the social force model.
 
 The social force model (Helbing and Molnar 1995) through the ``pysocialforce`` package, with
-the pedestrians' own settings (:mod:`navbench.env.crowd`): the rectangles' edges repel it, the
-pedestrians at the positions and velocities it is told each step repel it, and its goal lies
-along the way down the navigation function (:mod:`navbench.planners.crowd_robot`); in the
-model it walks at a pedestrian's preferred speed (the forces are made for people), and it
-drives the direction the model gives it at its own speed. It is given
-the static map and the pedestrians' exact positions and velocities.
+the pedestrians' own settings (:mod:`navbench.env.crowd`): the pedestrians at the positions
+and velocities it is told each step repel it, and its goal lies along the way down the
+navigation function (:mod:`navbench.planners.crowd_robot`); in the model it walks at a
+pedestrian's preferred speed (the forces are made for people), and it drives the direction the
+model gives it at its own speed. It is given the static map and the pedestrians' exact
+positions and velocities.
+
+The static map is the navigation function's, not the model's: pysocialforce sums the push of
+every point of an edge within its reach, and in the thesis's corridors a reach that keeps the
+robot off the walls also holds it back in every passage. Measured on 20 development tasks of
+``hard-random`` among 5 pedestrians (seed 900100): with the pedestrians' reach of 0.5 m it
+reached no goal, at 0.05 m 5, with none and the map as a shield 16 (``orca_robot``: 15). The
+shield: it never steps forward into a rectangle; where the people push it toward one, it
+turns toward its preferred way instead.
 """
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 import numpy as np
 
+from navbench.arcs import arc_travel
 from navbench.env.crowd import social_force_simulation
-from navbench.planners.crowd_robot import CrowdRobot
+from navbench.geometry import SAFETY, disc_travel
+from navbench.planners.crowd_robot import FORWARD, LEFT, RIGHT, CrowdRobot
+from navbench.planners.pure_pursuit import observed_velocity, turn_in_place
 
 #: Its goal lies this many metres ahead along the preferred way (past pysocialforce's own
 #: 0.5 m stop rule).
 GOAL_AHEAD = 1.2
+#: The unicycle's shield keeps this many px beyond its command's arc: the velocity the robot
+#: is granted under its acceleration limits drives a slightly different one.
+UNICYCLE_MARGIN = 3.0
 
 
 class SocialForceRobot(CrowdRobot):
@@ -43,9 +60,62 @@ class SocialForceRobot(CrowdRobot):
         state[0, 4:6] = state[0, 0:2] + 2 * state[0, 2:4]
         state[1:, 0:2] = self.people * scale
         state[1:, 2:4] = self.people_velocity * scale / config.dt
+        radius = self.scenario.robot_radius * scale
         self.sim = social_force_simulation(
-            state, self.scenario, scale, config.dt, self.scenario.robot_radius * scale
+            state, self.scenario, scale, config.dt, radius, obstacles=False
         )
+
+    def act(self, pose: tuple[float, float, float], observation: np.ndarray) -> Any:
+        self.observation = observation  # the unicycle's shield reads its turn rate
+        return super().act(pose, observation)
+
+    def action(
+        self, heading: float, velocity: tuple[float, float], preferred: tuple[float, float]
+    ) -> Any:
+        """The model's action, unless it would drive into the static map: then the turn toward
+        the preferred way (the unicycle: stopping as it turns)."""
+        chosen = super().action(heading, velocity, preferred)
+        config = self.config
+        assert config is not None
+        if not self._into_map(heading, chosen):
+            return chosen
+        toward = math.remainder(math.atan2(preferred[1], preferred[0]) - heading, 2 * math.pi)
+        if config.unicycle:
+            return turn_in_place(config, 1.0 if toward > 0 else -1.0)
+        return LEFT if toward > 0 else RIGHT
+
+    def _into_map(self, heading: float, chosen: Any) -> bool:
+        """Whether the step ``chosen`` from the robot's pose would touch a rectangle or a wall:
+        a forward step's straight line, or the arc of the unicycle's command for a period."""
+        config = self.config
+        assert config is not None and self.previous is not None
+        x, y = self.previous
+        s = self.scenario
+        c, n = math.cos(heading), math.sin(heading)
+        if not config.unicycle:
+            if chosen != FORWARD:
+                return False
+            room = disc_travel(
+                x, y, c, n, s.robot_radius, s.boxes, len(s.boxes), s.arena_width, s.arena_height
+            )
+            return room <= config.forward_step + SAFETY
+        a, b = float(chosen[0]), float(chosen[1])
+        v_min, v_max = config.v_min / config.metres_per_px, config.v_max / config.metres_per_px
+        v = v_min + 0.5 * (a + 1.0) * (v_max - v_min)
+        if v <= 0.0:
+            return False
+        length = v * config.dt + UNICYCLE_MARGIN
+        # The turn rate goes from the present one toward the command's under alpha_max: the
+        # arc driven lies between the two arcs, so both must be clear.
+        _, omega_now = observed_velocity(self.observation, config)
+        for omega in (b * config.omega_max, omega_now):
+            room = arc_travel(
+                x, y, c, n, omega / v, length, s.robot_radius, s.boxes, len(s.boxes),
+                s.arena_width, s.arena_height,
+            )  # fmt: skip
+            if room < length:
+                return True
+        return False
 
     def model_velocity(self, robot, own, preferred):
         config = self.config
