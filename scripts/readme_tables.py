@@ -1,10 +1,12 @@
 """The README's claims, from the results of ``examples/conditions.toml``,
-``examples/unicycle.toml`` and ``examples/real_maps.toml`` that the project ships.
+``examples/unicycle.toml`` and ``examples/real_maps.toml`` that the project ships, and the
+crowd tables of ``docs/conditions.md``, from those of ``examples/crowds.toml``.
 
 ``docs/results/conditions/`` holds ``episodes.csv.gz``, ``baselines.csv`` and ``manifest.json``
 of one run of the main job's conditions at 300 scenarios each, on test maps;
 ``docs/results/unicycle/`` the same of the unicycle robot's 200 test tasks, and
-``docs/results/real_maps/`` of the real maps' 10 test problems each. This script
+``docs/results/real_maps/`` of the real maps' 10 test problems each, ``docs/results/crowds/``
+of the crowd-density sweep's 50 test scenarios a level. This script
 renders the README's sentences and tables from the episodes, with navbench's own statistics,
 and writes them between the README's ``<!-- results:NAME -->`` and ``<!-- /results:NAME -->``
 markers; ``--check`` only says whether the README holds what the results give
@@ -37,7 +39,9 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results" / "conditions"
 UNICYCLE = ROOT / "docs" / "results" / "unicycle"
 REAL_MAPS = ROOT / "docs" / "results" / "real_maps"
+CROWDS = ROOT / "docs" / "results" / "crowds"
 README = ROOT / "README.md"
+CONDITIONS_PAGE = ROOT / "docs" / "conditions.md"
 
 
 def wins_table(rows: Sequence[Mapping[str, Any]]) -> str:
@@ -134,6 +138,61 @@ def real_maps_table(rows: Sequence[Mapping[str, Any]]) -> str:
     return markdown(header, table) + f"\n\nSuccess over 10 problems each. The settings: {said}."
 
 
+def crowds_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Success at each crowd density: a method a row, a layout and count a column."""
+    levels = list(dict.fromkeys(str(r["variation"]) for r in rows))
+    header = ["method"] + [level.replace("/pedestrians=", ", ") for level in levels]
+    table = []
+    for method in dict.fromkeys(r["algorithm"] for r in rows):
+        cells = [method]
+        for level in levels:
+            own = [r for r in rows if r["algorithm"] == method and r["variation"] == level]
+            cells.append(f"{summarise_method(own)['success'].value:.2f}")
+        table.append(cells)
+    return markdown(header, table)
+
+
+def social_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The social metrics among 10 pedestrians, each layout: means over the episodes (time to
+    the goal over those solved), then the sentences of every level."""
+    header = (
+        "layout",
+        "method",
+        "success",
+        "pedestrian collisions",
+        "min distance, px",
+        "personal-space steps",
+        "time to goal, s",
+        "pedestrians' delay, s",
+    )
+    table = []
+    for level in ("circle/pedestrians=10", "rectangles/pedestrians=10"):
+        subset = [r for r in rows if r["variation"] == level]
+        for method in dict.fromkeys(r["algorithm"] for r in subset):
+            own = [r for r in subset if r["algorithm"] == method]
+            cells = [_mean(own, name) for name in SOCIAL_SHOWN]
+            table.append([level.split("/")[0], method, *cells])
+    said = "\n".join(f"- {text}" for text in sentences(where_each_wins(rows)).values())
+    return markdown(header, table) + "\n\n" + said
+
+
+#: The social table's columns after the method, as the rows name them.
+SOCIAL_SHOWN = (
+    "success",
+    "pedestrian_collisions",
+    "min_pedestrian_distance",
+    "personal_space_steps",
+    "time_to_goal",
+    "pedestrian_delay_s",
+)
+
+
+def _mean(rows: Sequence[Mapping[str, Any]], name: str) -> str:
+    values = [float(r[name]) for r in rows if r.get(name) not in (None, "")]
+    values = [v for v in values if v == v]  # NaN: an empty cell
+    return f"{sum(values) / len(values):.2f}" if values else "n/a"
+
+
 def condition_title(variation: str) -> str:
     from navbench.report.text import VARIATION_TITLES
 
@@ -163,25 +222,32 @@ def test_rows(rows: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
     return list(rows)
 
 
-#: Each marked block: the shipped results it is rendered from, and how.
+#: Each marked block: the shipped results it is rendered from, how, and the page it is on.
 TABLES = {
-    "wins": (RESULTS, wins_table),
-    "power": (RESULTS, power_sentence),
-    "thesis": (RESULTS, thesis_table),
-    "unicycle": (UNICYCLE, unicycle_table),
-    "real_maps": (REAL_MAPS, real_maps_table),
+    "wins": (RESULTS, wins_table, README),
+    "power": (RESULTS, power_sentence, README),
+    "thesis": (RESULTS, thesis_table, README),
+    "unicycle": (UNICYCLE, unicycle_table, README),
+    "real_maps": (REAL_MAPS, real_maps_table, README),
+    "crowds": (CROWDS, crowds_table, CONDITIONS_PAGE),
+    "social": (CROWDS, social_table, CONDITIONS_PAGE),
 }
 
 
-def render(readme: str, results: Mapping[Path, Sequence[Mapping[str, Any]]]) -> str:
-    """``readme`` with every marked table rendered anew from the ``results`` of its folder."""
-    for name, (folder, table) in TABLES.items():
+def render(
+    page: str, results: Mapping[Path, Sequence[Mapping[str, Any]]], path: Path = README
+) -> str:
+    """``page`` (the text of ``path``) with every marked table of that page rendered anew from
+    the ``results`` of its folder."""
+    for name, (folder, table, where) in TABLES.items():
+        if where != path:
+            continue
         pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(<!-- /results:{name} -->)", re.S)
-        if not pattern.search(readme):
-            raise SystemExit(f"README.md has no <!-- results:{name} --> block")
+        if not pattern.search(page):
+            raise SystemExit(f"{path.name} has no <!-- results:{name} --> block")
         rendered = table(results[folder])
-        readme = pattern.sub(lambda m, t=rendered: m.group(1) + t + "\n" + m.group(2), readme)
-    return readme
+        page = pattern.sub(lambda m, t=rendered: m.group(1) + t + "\n" + m.group(2), page)
+    return page
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -190,16 +256,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     results = {
         folder: test_rows(load_episodes(str(folder / "episodes.csv.gz")))
-        for folder in {folder for folder, _ in TABLES.values()}
+        for folder in {folder for folder, _, _ in TABLES.values()}
     }
-    text = README.read_text(encoding="utf-8")
-    fresh = render(text, results)
-    if args.check:
+    stale = []
+    for path in dict.fromkeys(where for _, _, where in TABLES.values()):
+        text = path.read_text(encoding="utf-8")
+        fresh = render(text, results, path)
         if fresh != text:
-            print("README.md's tables differ from docs/results: run this script")
-            return 1
-        return 0
-    README.write_text(fresh, encoding="utf-8")
+            stale.append(path.name)
+            if not args.check:
+                path.write_text(fresh, encoding="utf-8")
+    if args.check and stale:
+        print(f"{', '.join(stale)}: the tables differ from docs/results: run this script")
+        return 1
     return 0
 
 

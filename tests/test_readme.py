@@ -42,10 +42,14 @@ def test_the_readme_tables_are_the_shipped_results():
 
     results = {
         folder: load_episodes(str(folder / "episodes.csv.gz"))
-        for folder in (tables.RESULTS, tables.UNICYCLE, tables.REAL_MAPS)
+        for folder in (tables.RESULTS, tables.UNICYCLE, tables.REAL_MAPS, tables.CROWDS)
     }
     rows = results[tables.RESULTS]
     assert tables.render(readme, results) == readme
+    # The crowd tables of the conditions page are the crowd sweep's.
+    page = tables.CONDITIONS_PAGE.read_text(encoding="utf-8")
+    assert tables.render(page, results, tables.CONDITIONS_PAGE) == page
+    assert "| ppo_crowd_states |" in page
     altered = readme.replace("| rrtstar | 1.00 [0.99, 1.00] |", "| rrtstar | 0.99 [0.99, 1.00] |")
     assert altered != readme and tables.render(altered, results) == readme
     # Only test maps: a row of a development map stops the script.
