@@ -24,18 +24,18 @@ from typing import Any
 
 import numpy as np
 
-from navbench.arcs import arc_travel
 from navbench.env.crowd import social_force_simulation
+from navbench.env.parameters import parameter_vector
 from navbench.geometry import SAFETY, disc_travel
 from navbench.planners.crowd_robot import FORWARD, LEFT, RIGHT, CrowdRobot
-from navbench.planners.pure_pursuit import observed_velocity, turn_in_place
+from navbench.planners.pure_pursuit import Brakes, observed_velocity, turn_in_place
 
 #: Its goal lies this many metres ahead along the preferred way (past pysocialforce's own
 #: 0.5 m stop rule).
 GOAL_AHEAD = 1.2
-#: The unicycle's shield keeps this many px beyond its command's arc: the velocity the robot
-#: is granted under its acceleration limits drives a slightly different one.
-UNICYCLE_MARGIN = 3.0
+#: The unicycle's shield keeps this many px short of the static map beyond a period and the
+#: braking (as mppi's does).
+BRAKING_MARGIN = 0.5
 
 
 class SocialForceRobot(CrowdRobot):
@@ -65,8 +65,13 @@ class SocialForceRobot(CrowdRobot):
             state, self.scenario, scale, config.dt, radius, obstacles=False
         )
 
+    def begin(self, scenario: Any, config: Any) -> None:
+        super().begin(scenario, config)
+        scale, params = config.metres_per_px, parameter_vector(config)
+        self.brakes = Brakes(config, scenario, config.a_max / scale, BRAKING_MARGIN, params)
+
     def act(self, pose: tuple[float, float, float], observation: np.ndarray) -> Any:
-        self.observation = observation  # the unicycle's shield reads its turn rate
+        self.observation = observation  # the unicycle's shield reads its velocity
         return super().act(pose, observation)
 
     def action(
@@ -86,36 +91,23 @@ class SocialForceRobot(CrowdRobot):
 
     def _into_map(self, heading: float, chosen: Any) -> bool:
         """Whether the step ``chosen`` from the robot's pose would touch a rectangle or a wall:
-        a forward step's straight line, or the arc of the unicycle's command for a period."""
+        a forward step's straight line, or the unicycle's command by :class:`Brakes`."""
         config = self.config
         assert config is not None and self.previous is not None
         x, y = self.previous
         s = self.scenario
-        c, n = math.cos(heading), math.sin(heading)
-        if not config.unicycle:
-            if chosen != FORWARD:
-                return False
-            room = disc_travel(
-                x, y, c, n, s.robot_radius, s.boxes, len(s.boxes), s.arena_width, s.arena_height
-            )
-            return room <= config.forward_step + SAFETY
-        a, b = float(chosen[0]), float(chosen[1])
-        v_min, v_max = config.v_min / config.metres_per_px, config.v_max / config.metres_per_px
-        v = v_min + 0.5 * (a + 1.0) * (v_max - v_min)
-        if v <= 0.0:
+        if config.unicycle:
+            # The unicycle controllers' own check: the arc the base grants from its present
+            # velocity, one period and the braking after it, a margin short of everything.
+            velocity = observed_velocity(self.observation, config)
+            return not self.brakes.clear((x, y, heading), velocity, np.asarray(chosen), s.boxes)
+        if chosen != FORWARD:
             return False
-        length = v * config.dt + UNICYCLE_MARGIN
-        # The turn rate goes from the present one toward the command's under alpha_max: the
-        # arc driven lies between the two arcs, so both must be clear.
-        _, omega_now = observed_velocity(self.observation, config)
-        for omega in (b * config.omega_max, omega_now):
-            room = arc_travel(
-                x, y, c, n, omega / v, length, s.robot_radius, s.boxes, len(s.boxes),
-                s.arena_width, s.arena_height,
-            )  # fmt: skip
-            if room < length:
-                return True
-        return False
+        c, n = math.cos(heading), math.sin(heading)
+        room = disc_travel(
+            x, y, c, n, s.robot_radius, s.boxes, len(s.boxes), s.arena_width, s.arena_height
+        )
+        return room <= config.forward_step + SAFETY
 
     def model_velocity(self, robot, own, preferred):
         config = self.config
