@@ -4,6 +4,7 @@ the shipped results', and it stays short enough to read in ten minutes."""
 
 import re
 import shlex
+import shutil
 from pathlib import Path
 
 import pytest
@@ -35,23 +36,18 @@ def test_the_readme_tables_are_the_shipped_results():
     )
     tables = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tables)
+    # The README and the conditions page each hold what their results render to.
     assert tables.main(["--check"]) == 0
-    # The check can fail: a README with another figure in a table is not the results'.
+    assert "| ppo_crowd_states |" in tables.CONDITIONS_PAGE.read_text(encoding="utf-8")
+    # The check can fail: a README with another figure in a table is not the results'. (One
+    # table is rendered, not the page: every table is, above, and each costs seconds.)
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     from navbench.io import load_episodes
 
-    results = {
-        folder: load_episodes(str(folder / "episodes.csv.gz"))
-        for folder in (tables.RESULTS, tables.UNICYCLE, tables.REAL_MAPS, tables.CROWDS)
-    }
-    rows = results[tables.RESULTS]
-    assert tables.render(readme, results) == readme
-    # The crowd tables of the conditions page are the crowd sweep's.
-    page = tables.CONDITIONS_PAGE.read_text(encoding="utf-8")
-    assert tables.render(page, results, tables.CONDITIONS_PAGE) == page
-    assert "| ppo_crowd_states |" in page
+    rows = load_episodes(str(tables.RESULTS / "episodes.csv.gz"))
+    thesis = tables.thesis_table(rows)
     altered = readme.replace("| rrtstar | 1.00 [0.99, 1.00] |", "| rrtstar | 0.99 [0.99, 1.00] |")
-    assert altered != readme and tables.render(altered, results) == readme
+    assert thesis in readme and altered != readme and thesis not in altered
     # Only test maps: a row of a development map stops the script.
     with pytest.raises(SystemExit, match="development"):
         tables.test_rows([*rows[:3], dict(rows[0], seed_family="development")])
@@ -119,15 +115,21 @@ def test_every_command_of_the_readme_and_the_docs_is_accepted_by_the_parser():
 def test_every_command_of_the_readme_and_the_docs_runs(tmp_path, plugin_path):
     from conftest import run_navbench
 
-    for shipped in ("examples", "data"):
-        (tmp_path / shipped).symlink_to(ROOT / shipped)
+    (tmp_path / "data").symlink_to(ROOT / "data")
+    # The example benchmark files run here at a few scenarios a cell, not their own 20 or 50:
+    # the same grids through the same code, in a fifth of the time (their full runs are the
+    # experiments' records).
+    shutil.copytree(ROOT / "examples", tmp_path / "examples", symlinks=True)
+    for example in (tmp_path / "examples").glob("*.toml"):
+        text = example.read_text(encoding="utf-8")
+        example.write_text(re.sub(r"(?m)^episodes = \d+$", "episodes = 4", text), "utf-8")
     # The experiments' records are not re-run: their commands take hours (they parse, above).
     pages = [p for p in sorted((ROOT / "docs").rglob("*.md")) if "experiments" not in p.parts]
     listed = readme_commands() + [c for page in pages for c in readme_commands(page)]
     commands = list(dict.fromkeys(c for c in listed if not any(key in c for key in NOT_RUN)))
     # Commands that write a suite run first: later sections read what earlier ones list.
     commands.sort(key=lambda c: not c.startswith("navbench scenarios"))
-    for command in commands:
+    for command in one_process_per_suite(commands):
         result = run_navbench(
             [*shlex.split(command)[1:], *progress_off(command)], tmp_path, plugin_path
         )
@@ -136,6 +138,28 @@ def test_every_command_of_the_readme_and_the_docs_runs(tmp_path, plugin_path):
     written = ("results/quick/report.html", "suite.json", "room.json", "map.png", "episode.gif")
     for name in (*written, "results/evaluate/report.html", "results/robustness/ray_noise.png"):
         assert (tmp_path / name).stat().st_size > 0, name
+
+
+def one_process_per_suite(commands: list[str]) -> list[str]:
+    """``commands``, with the method pages' ``navbench evaluate --algo A REST`` lines that
+    share their REST (the same scenarios, into the default results folder) joined into one
+    ``--algo A,B,...``, where the first of them stood: the same rows, without a fresh
+    interpreter, PyTorch and the compiled kernels' loading for each of twenty methods."""
+    joined: dict[str, list[str]] = {}
+    out: list[str] = []
+    for command in commands:
+        words = shlex.split(command)
+        if words[:3] != ["navbench", "evaluate", "--algo"] or "--out" in words:
+            out.append(command)
+            continue
+        rest = shlex.join(words[4:])
+        if rest not in joined:
+            joined[rest] = []
+            out.append(rest)  # a placeholder, replaced below
+        joined[rest] += [a for a in words[3].split(",") if a not in joined[rest]]
+    return [
+        f"navbench evaluate --algo {','.join(joined[c])} {c}" if c in joined else c for c in out
+    ]
 
 
 def progress_off(command: str) -> list[str]:

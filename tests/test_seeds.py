@@ -159,3 +159,22 @@ def test_the_intervals_are_rliables_stratified_bootstrap_over_seeds_and_scenario
     assert agg.mean["success"] == pytest.approx((points["success"][1], ci[0, 1], ci[1, 1]))
     for point, low, high in (agg.iqm["success"], agg.mean["success"]):
         assert low < point < high
+
+
+def test_scenarios_that_share_a_map_but_not_a_seed_are_told_apart():
+    # The shipped crowd sweep's circle crossings: every map of the open profile is one empty
+    # arena with one start and goal, and its 50 scenarios differ in the pedestrians their seeds
+    # draw. Told apart by content hash alone they were one scenario: an interval that
+    # resamples one cluster spans nearly all of [0, 1], and seeds were matched on one episode.
+    from pathlib import Path
+
+    from navbench.io import load_episodes
+    from navbench.stats import summarise_method
+
+    shipped = Path(__file__).parents[1] / "docs" / "results" / "crowds" / "episodes.csv.gz"
+    rows = [r for r in load_episodes(str(shipped)) if r["variation"] == "circle/pedestrians=10"]
+    assert len({r["scenario_hash"] for r in rows}) == 1
+    success = summarise_method([r for r in rows if r["algorithm"] == "orca_robot"])["success"]
+    assert success.n == 50 and success.high - success.low < 0.35
+    (agg,) = aggregate(rows, {"crowd": ["ppo_crowd", "ppo_crowd_states"]}, reps=200)
+    assert agg.scenarios == 50

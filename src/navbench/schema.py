@@ -180,6 +180,19 @@ EPISODE_KEY = ("suite", "algorithm", "config_hash", "scenario_hash", "seed")
 BASELINE_KEY = ("run_id", "algorithm")
 
 
+def scenario_key(row: Any) -> tuple[str, str, str]:
+    """The scenario a row ran, the unit intervals resample and seeds are matched on: its
+    suite, id and content hash. The hash alone does not tell scenarios apart where only their
+    seed differs: every map of the open profile is one empty arena with the same start and
+    goal, and its scenarios differ in the pedestrians, noise and movers their seeds draw. A
+    sampling planner's repeats on one scenario (their ``seed`` columns differ) share it."""
+    return (
+        str(row.get("suite") or ""),
+        str(row.get("scenario_id") or ""),
+        str(row["scenario_hash"]),
+    )
+
+
 def short_knowledge(knowledge: str) -> str:
     """The map part of a row's ``knowledge`` declaration, for a figure's tick label or legend."""
     for part in str(knowledge).split("; "):

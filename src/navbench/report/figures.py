@@ -28,6 +28,7 @@ from navbench.report.html import (
 from navbench.report.pairs import Margins, condition_of
 from navbench.report.text import condition_title
 from navbench.scenarios import Scenario
+from navbench.schema import scenario_key
 
 
 def _condition(row: Mapping[str, Any]) -> tuple[str, str]:
@@ -192,12 +193,12 @@ def _one_of_each_cause(rows: Sequence[Mapping[str, Any]], limit: int) -> list[Ma
 
 def _methods_on(rows: Sequence[Mapping[str, Any]], row: Mapping[str, Any]) -> tuple[str, ...]:
     """The methods (under their own names) that ran ``row``'s scenario under its variation."""
-    same = (row.get("suite"), row["scenario_hash"], row.get("variation"), row["difficulty"])
+    same = (scenario_key(row), row.get("variation"), row["difficulty"])
     return tuple(
         dict.fromkeys(
             str(r["algorithm"])
             for r in rows
-            if (r.get("suite"), r["scenario_hash"], r.get("variation"), r["difficulty"]) == same
+            if (scenario_key(r), r.get("variation"), r["difficulty"]) == same
             and r["algorithm"] == (r.get("method") or r["algorithm"])
         )
     )

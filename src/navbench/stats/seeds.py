@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from navbench.errors import InputError
+from navbench.schema import scenario_key
 from navbench.stats.intervals import CONFIDENCE, RANDOM_STATE, spl_terms
 
 #: Bootstrap resamples of the intervals.
@@ -43,11 +44,13 @@ def score_matrix(
     rows: Sequence[Mapping[str, Any]], labels: Sequence[str], score: str
 ) -> tuple[np.ndarray, list[str]]:
     """``(seeds, scenarios)`` scores of the labels on the scenarios all of them ran, and those
-    scenarios' hashes (sorted)."""
-    by_label: dict[str, dict[str, Mapping[str, Any]]] = {label: {} for label in labels}
+    scenarios' keys (:func:`~navbench.schema.scenario_key`, sorted)."""
+    by_label: dict[str, dict[tuple[str, str, str], Mapping[str, Any]]] = {
+        label: {} for label in labels
+    }
     for r in rows:
         if r["algorithm"] in by_label:
-            by_label[r["algorithm"]][str(r["scenario_hash"])] = r
+            by_label[r["algorithm"]][scenario_key(r)] = r
     missing = [label for label, episodes in by_label.items() if not episodes]
     if missing:
         raise InputError(f"no rows carry the label {missing[0]!r}")

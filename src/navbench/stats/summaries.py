@@ -12,6 +12,7 @@ from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
+from navbench.schema import scenario_key
 from navbench.stats.intervals import ALL_EPISODE_METRICS, METRICS, bootstrap, spl, success_rate
 
 
@@ -47,9 +48,12 @@ def summarise_method(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 
 
 def scenario_clusters(rows: Sequence[Mapping[str, Any]]) -> list[str]:
-    """Each row's scenario, the unit its intervals resample (a row without a scenario hash is
-    its own)."""
-    return [str(r.get("scenario_hash") or f"row {i}") for i, r in enumerate(rows)]
+    """Each row's scenario (:func:`~navbench.schema.scenario_key`), the unit its intervals
+    resample (a row without a scenario hash is its own)."""
+    return [
+        "/".join(scenario_key(r)) if r.get("scenario_hash") else f"row {i}"
+        for i, r in enumerate(rows)
+    ]
 
 
 def settings_used(rows: Sequence[Mapping[str, Any]]) -> str:
@@ -120,9 +124,9 @@ def seed_spread(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     ran with several seeds, the mean of each scenario's standard deviation of success (0 or 1)
     and of solved path length (where two or more seeds solved it). ``None`` where one seed
     ran."""
-    by_scenario: dict[str, list[Mapping[str, Any]]] = {}
+    by_scenario: dict[tuple[str, str, str], list[Mapping[str, Any]]] = {}
     for r in rows:
-        by_scenario.setdefault(str(r["scenario_hash"]), []).append(r)
+        by_scenario.setdefault(scenario_key(r), []).append(r)
     repeated = [group for group in by_scenario.values() if len(group) > 1]
     seeds = max((len(g) for g in by_scenario.values()), default=1)
     if not repeated:
