@@ -101,6 +101,40 @@ def test_the_states_recipe_is_the_rays_recipe_with_slots():
     assert [d.difficulty for d in rays.domains] == ["open", "open", "medium", None]
 
 
+@pytest.mark.parametrize("algo", ["ppo_crowd", "ppo_crowd_states"])
+def test_each_shipped_crowd_policy_is_its_recipes_best_seed_on_development_suites(algo):
+    # One command retrains the shipped model (its card's configuration is the recipe's with
+    # that seed), and of the recipe's three seeds it had the highest mean development success
+    # over the four conditions its card lists: the choice the card says was made.
+    import hashlib
+    import json
+    import re
+    from pathlib import Path
+
+    import navbench
+
+    folder = Path(navbench.__file__).parent / "models"
+    card = json.loads((folder / f"{algo}_hard.json").read_text())
+    command = re.fullmatch(
+        rf"navbench train --algo {algo} --seed (\d+) --out \S+ \(.*\)", card["trained_with"]
+    )
+    assert command, card["trained_with"]
+    seed = int(command[1])
+    assert load_train_config(algo, "hard", overrides=[f"seed={seed}"]).to_dict() == card["config"]
+    weights = (folder / f"{algo}_hard.pt").read_bytes()
+    assert hashlib.sha256(weights).hexdigest() == card["model_sha256"]
+    seeds = card["seeds"]["per seed"]
+    assert len(seeds) == 3 and f"seed {seed} (shipped)" in seeds
+    best = max(seeds, key=lambda s: seeds[s]["mean success over the four"])
+    assert best == f"seed {seed} (shipped)"
+    conditions = [c for c in card["seeds"] if c not in ("note", "per seed")]
+    for name, figures in seeds.items():
+        mean = sum(figures[c] for c in conditions) / len(conditions)
+        assert len(conditions) == 4 and figures["mean success over the four"] == pytest.approx(
+            mean, abs=1e-4
+        ), name
+
+
 def test_a_policy_trained_with_slots_runs_with_them_wherever_it_is_evaluated(tmp_path):
     config = load_train_config(
         "ppo_crowd_states",
