@@ -1,7 +1,8 @@
 # PPO among pedestrians who react (ORCA, the pyrvo package), on the primitives: the recipe of
 # the shipped model src/navbench/models/ppo_crowd_hard.json, which `navbench train --algo
-# ppo_crowd --seed 2` retrains (seed 2 of three, chosen on development suites: its card). The policy sees the pedestrians through its rays only; its twin
-# ppo_crowd_states (ppo_crowd_states.yaml) is also given their states, and is otherwise this.
+# ppo_crowd --seed 2` retrains (seed 2 of three, chosen on development suites: its card).
+# The policy sees the pedestrians through its rays only; its twin ppo_crowd_states
+# (ppo_crowd_states.yaml) is also given their states, and is otherwise this.
 #
 # Four domains, each a condition the crowd benchmarks meet (seeds of at least 1,000,000 for
 # training, development suites from 900000 for the choice of checkpoint, never a test suite):
