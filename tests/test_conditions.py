@@ -118,8 +118,8 @@ def test_the_main_job_adds_the_conditions_with_the_methods_that_fit_them():
     # Among pedestrians, CrowdNav's ORCA baseline (told their states) beside those that see rays.
     crowd = conditions["random-crowd"]
     assert crowd.env["pedestrians"] > 0 and "orca_robot" in crowd.algorithms
-    # ... and the policies trained among them: on their rays, and told their states.
-    assert {"ppo_crowd", "ppo_crowd_states"} <= set(crowd.algorithms)
+    # ... and the policy trained among them beside the one that never met a pedestrian.
+    assert {"ppo", "ppo_crowd", "dwa"} <= set(crowd.algorithms)
     for name, condition in conditions.items():
         # Each robot's shipped learned policy: the discrete PPO, the continuous SAC.
         learner = "sac" if name.startswith("unicycle") else "ppo"

@@ -388,10 +388,12 @@ UNICYCLE_CONDITIONS: tuple[Condition, ...] = (
 #: unknown, noisy sensing and motion, moving obstacles, pedestrians. Each lists the learned
 #: policy and the classical methods that fit it (a method handed the whole map cannot run on a
 #: sensed one).
-#: The crowd condition's methods: the baselines told the pedestrians' states, the dynamic
-#: window, and the policies trained without people, among them, and among them told their
-#: states.
-CROWD_METHODS = ("ppo", "ppo_crowd", "ppo_crowd_states", "orca_robot", "social_force_robot", "dwa")
+#: The crowd condition's methods: CrowdNav's ORCA baseline (told the pedestrians' states), the
+#: dynamic window (its rays only), and the policies trained without people and among them.
+#: Four, to hold the main job's 3 minutes: ``ppo_crowd_states`` and ``social_force_robot``
+#: (pysocialforce's Python model steps every decision) run with the others in
+#: examples/conditions.toml and examples/crowds.toml.
+CROWD_METHODS = ("ppo", "ppo_crowd", "orca_robot", "dwa")
 
 CONDITIONS: tuple[Condition, ...] = (
     Condition("random-known", ("ppo", "astar", "optimal", "dwa", "lattice"), episodes=50),
