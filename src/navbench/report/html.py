@@ -172,7 +172,7 @@ def build_report(
     margins = margins or Margins()
     provenance = {**provenance, "tuning_cards": tuning_cards(rows)}
     pairs = pairwise(rows, margins)
-    standings = where_each_wins(rows, margins)
+    standings = where_each_wins(rows, margins, pairs)
     parts = [
         '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">',
         f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>",

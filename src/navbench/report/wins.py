@@ -105,10 +105,14 @@ def _relation(v: Versus, reference: str) -> str:
 
 
 def where_each_wins(
-    rows: Sequence[Mapping[str, Any]], margins: Margins | None = None
+    rows: Sequence[Mapping[str, Any]],
+    margins: Margins | None = None,
+    pairs: Sequence[Pair] | None = None,
 ) -> list[Standing]:
-    """A standing per (condition, method), conditions and methods in the order they appear."""
-    pairs = pairwise(rows, margins)
+    """A standing per (condition, method), conditions and methods in the order they appear.
+    ``pairs`` is :func:`pairwise` of the same rows and margins when the caller has it already
+    (its tests are most of the cost)."""
+    pairs = pairwise(rows, margins) if pairs is None else pairs
     knows = {(condition_of(r), r["algorithm"]): r.get("knowledge") for r in rows}
     out = []
     for condition, methods in episodes_by_condition(rows).items():
