@@ -2,6 +2,7 @@
 second verbatim, every command of it and of the docs is one the parser takes, its tables are
 the shipped results', and it stays short enough to read in ten minutes."""
 
+import itertools
 import re
 import shlex
 import shutil
@@ -111,35 +112,6 @@ def test_every_command_of_the_readme_and_the_docs_is_accepted_by_the_parser():
             pytest.fail(f"the README's command is refused: {command}")
 
 
-@pytest.mark.slow
-def test_every_command_of_the_readme_and_the_docs_runs(tmp_path, plugin_path):
-    from conftest import run_navbench
-
-    (tmp_path / "data").symlink_to(ROOT / "data")
-    # The example benchmark files run here at a few scenarios a cell, not their own 20 or 50:
-    # the same grids through the same code, in a fifth of the time (their full runs are the
-    # experiments' records).
-    shutil.copytree(ROOT / "examples", tmp_path / "examples", symlinks=True)
-    for example in (tmp_path / "examples").glob("*.toml"):
-        text = example.read_text(encoding="utf-8")
-        example.write_text(re.sub(r"(?m)^episodes = \d+$", "episodes = 4", text), "utf-8")
-    # The experiments' records are not re-run: their commands take hours (they parse, above).
-    pages = [p for p in sorted((ROOT / "docs").rglob("*.md")) if "experiments" not in p.parts]
-    listed = readme_commands() + [c for page in pages for c in readme_commands(page)]
-    commands = list(dict.fromkeys(c for c in listed if not any(key in c for key in NOT_RUN)))
-    # Commands that write a suite run first: later sections read what earlier ones list.
-    commands.sort(key=lambda c: not c.startswith("navbench scenarios"))
-    for command in one_process_per_suite(commands):
-        result = run_navbench(
-            [*shlex.split(command)[1:], *progress_off(command)], tmp_path, plugin_path
-        )
-        assert result.returncode == 0, f"{command}\n{result.stderr[-2000:]}"
-        assert "Traceback" not in result.stderr, command
-    written = ("results/quick/report.html", "suite.json", "room.json", "map.png", "episode.gif")
-    for name in (*written, "results/evaluate/report.html", "results/robustness/ray_noise.png"):
-        assert (tmp_path / name).stat().st_size > 0, name
-
-
 def one_process_per_suite(commands: list[str]) -> list[str]:
     """``commands``, with the method pages' ``navbench evaluate --algo A REST`` lines that
     share their REST (the same scenarios, into the default results folder) joined into one
@@ -165,3 +137,107 @@ def one_process_per_suite(commands: list[str]) -> list[str]:
 def progress_off(command: str) -> list[str]:
     runs = command.startswith(("navbench evaluate", "navbench benchmark"))
     return ["--no-progress"] if runs else []
+
+
+def commands_run() -> list[str]:
+    """The README's and the docs' commands that the tests run, each once, in order (the
+    experiments' records are not re-run: their commands take hours; they parse, above)."""
+    pages = [p for p in sorted((ROOT / "docs").rglob("*.md")) if "experiments" not in p.parts]
+    listed = readme_commands() + [c for page in pages for c in readme_commands(page)]
+    commands = list(dict.fromkeys(c for c in listed if not any(key in c for key in NOT_RUN)))
+    return one_process_per_suite(commands)
+
+
+def results_folder(command: str) -> str:
+    """The results folder a command writes (``--out``, or the default of ``evaluate`` and
+    ``benchmark``) or reads (``--episodes``); for any other command, the command itself."""
+    words = shlex.split(command)
+    value = dict(itertools.pairwise(words))
+    if "--out" in value:
+        return value["--out"]
+    if value.get("--episodes", "").endswith(".csv"):  # a reader (evaluate's is a count)
+        return str(Path(value["--episodes"]).parent)
+    defaults = {"evaluate": "results/evaluate", "benchmark": "results"}
+    return defaults.get(words[1], command)
+
+
+def chains(commands: list[str]) -> dict[str, list[str]]:
+    """The commands after the suites are written, in runs that share a results folder: a run
+    reads only what its own commands wrote (and the suites), so runs go in any order, each on
+    any test worker."""
+    out: dict[str, list[str]] = {}
+    for command in commands:
+        if not command.startswith("navbench scenarios"):
+            out.setdefault(results_folder(command), []).append(command)
+    return out
+
+
+def run_commands(commands: list[str], folder: Path, plugin: Path) -> None:
+    """Run each command in ``folder``; each must succeed without a traceback and write every
+    file or folder it names with ``-o``."""
+    from conftest import run_navbench
+
+    for command in commands:
+        words = shlex.split(command)
+        result = run_navbench([*words[1:], *progress_off(command)], folder, plugin)
+        assert result.returncode == 0, f"{command}\n{result.stderr[-2000:]}"
+        assert "Traceback" not in result.stderr, command
+        if "-o" in words:
+            written = folder / words[words.index("-o") + 1]
+            assert written.is_dir() or written.stat().st_size > 0, command
+
+
+@pytest.fixture(scope="session")
+def suites_folder(tmp_path_factory, plugin_path):
+    """A folder with the data, the example files and every suite the commands read, written by
+    the pages' own ``navbench scenarios`` commands. The example benchmark files run there at a
+    few scenarios a cell, not their own 20 or 50: the same grids through the same code, in a
+    fifth of the time (their full runs are the experiments' records)."""
+    folder = tmp_path_factory.mktemp("readme")
+    (folder / "data").symlink_to(ROOT / "data")
+    shutil.copytree(ROOT / "examples", folder / "examples", symlinks=True)
+    for example in (folder / "examples").glob("*.toml"):
+        text = example.read_text(encoding="utf-8")
+        example.write_text(re.sub(r"(?m)^episodes = \d+$", "episodes = 4", text), "utf-8")
+    writers = [c for c in commands_run() if c.startswith("navbench scenarios")]
+    run_commands(writers, folder, plugin_path)
+    return folder
+
+
+def test_the_pages_suite_commands_write_their_suites(suites_folder):
+    for name in ("suite.json", "random.json", "room.json", "depot.json", "map.png"):
+        assert (suites_folder / name).stat().st_size > 0, name
+
+
+RUNS = chains(commands_run())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("folder", list(RUNS))
+def test_every_command_of_the_readme_and_the_docs_runs(folder, suites_folder, plugin_path):
+    # Each results folder's commands in a copy of the suites' folder of their own, so that
+    # separate runs (on separate test workers, in any order) never meet.
+    workspace = suites_folder.parent / f"run-{safe_name(folder)}"
+    shutil.copytree(suites_folder, workspace, symlinks=True, dirs_exist_ok=True)
+    run_commands(RUNS[folder], workspace, plugin_path)
+    expected = {
+        "results/quick": "results/quick/report.html",
+        "results/evaluate": "results/evaluate/report.html",
+        "results/robustness": "results/robustness/ray_noise.png",
+    }
+    if folder in expected:
+        assert (workspace / expected[folder]).stat().st_size > 0
+
+
+def test_the_runs_cover_the_results_folders_the_readers_read():
+    # A command that reads a folder runs after the command that writes it, in the same run.
+    runs = chains(commands_run())
+    for commands in runs.values():
+        first = shlex.split(commands[0])
+        readers = [c for c in commands if "--episodes" in shlex.split(c)]
+        assert not readers or first[1] in ("evaluate", "benchmark"), commands
+    assert {"results/quick", "results/evaluate", "results/robustness"} <= set(runs)
+
+
+def safe_name(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9]+", "-", text).strip("-")[:60]

@@ -1,5 +1,6 @@
 """A killed run resumes and ends with exactly the rows of an uninterrupted run."""
 
+import contextlib
 import csv
 import json
 import os
@@ -172,6 +173,12 @@ def pool_workers(pid):
     return children(servers[0]) if servers else kids
 
 
+def kill(pid):
+    """SIGKILL ``pid``, if it has not ended (and been reaped) since it was listed."""
+    with contextlib.suppress(ProcessLookupError):
+        os.kill(pid, signal.SIGKILL)
+
+
 def planner_queries(pid):
     """The OMPL planners' per-query processes: the children of the pool's workers."""
     return [q for w in pool_workers(pid) for q in children(w)]
@@ -210,7 +217,13 @@ def test_a_killed_worker_ends_the_run_cleanly_and_it_resumes(
             time.sleep(0.01)
         assert targets, "found no process to kill"
         workers = pool_workers(process.pid)
-        os.kill(targets[0], signal.SIGKILL)
+        kill(targets[0])
+        # A planner's query lives a fraction of a second and may have ended before the signal
+        # reached it, so queries are killed until the run ends (a worker lives for the run).
+        while victim is planner_queries and process.poll() is None:
+            for query in planner_queries(process.pid):
+                kill(query)
+            time.sleep(0.01)
         _, stderr = process.communicate(timeout=60)
         assert process.returncode == 2, stderr
         assert "killed" in stderr or "died" in stderr
