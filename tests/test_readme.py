@@ -184,7 +184,8 @@ def run_commands(commands: list[str], folder: Path, plugin: Path) -> None:
         assert "Traceback" not in result.stderr, command
         if "-o" in words:
             written = folder / words[words.index("-o") + 1]
-            assert written.is_dir() or written.stat().st_size > 0, command
+            wrote = written.is_dir() or (written.is_file() and written.stat().st_size > 0)
+            assert wrote, f"{command} wrote no {written.name}"
 
 
 @pytest.fixture(scope="session")
@@ -217,7 +218,7 @@ RUNS = chains(commands_run())
 def test_every_command_of_the_readme_and_the_docs_runs(folder, suites_folder, plugin_path):
     # Each results folder's commands in a copy of the suites' folder of their own, so that
     # separate runs (on separate test workers, in any order) never meet.
-    workspace = suites_folder.parent / f"run-{safe_name(folder)}"
+    workspace = suites_folder.parent / f"run-{list(RUNS).index(folder)}"
     shutil.copytree(suites_folder, workspace, symlinks=True, dirs_exist_ok=True)
     run_commands(RUNS[folder], workspace, plugin_path)
     expected = {
@@ -233,11 +234,6 @@ def test_the_runs_cover_the_results_folders_the_readers_read():
     # A command that reads a folder runs after the command that writes it, in the same run.
     runs = chains(commands_run())
     for commands in runs.values():
-        first = shlex.split(commands[0])
-        readers = [c for c in commands if "--episodes" in shlex.split(c)]
-        assert not readers or first[1] in ("evaluate", "benchmark"), commands
+        readers = [c for c in commands if "episodes.csv" in c]
+        assert not readers or shlex.split(commands[0])[1] in ("evaluate", "benchmark"), commands
     assert {"results/quick", "results/evaluate", "results/robustness"} <= set(runs)
-
-
-def safe_name(text: str) -> str:
-    return re.sub(r"[^A-Za-z0-9]+", "-", text).strip("-")[:60]
