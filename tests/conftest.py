@@ -68,3 +68,29 @@ def run_navbench(args, cwd, extra_path=None, timeout=600):
         text=True,
         timeout=timeout,
     )
+
+
+def shipped_card(model: str, algo: str, flags: str = "", overrides: tuple[str, ...] = ()):
+    """The card of the shipped ``models/<model>.pt``, checked against what it claims: one
+    ``navbench train --algo ALGO FLAGS--seed N`` command retrains it (its configuration is the
+    recipe's, with ``overrides``, at that seed), and its weights hash is the file's. Returns the
+    card, the recipe's configuration and the seed."""
+    import hashlib
+    import json
+    import re
+
+    import navbench
+    from navbench.training.config import load_train_config
+
+    folder = Path(navbench.__file__).parent / "models"
+    card = json.loads((folder / f"{model}.json").read_text())
+    command = re.fullmatch(
+        rf"navbench train --algo {algo} {flags}--seed (\d+) --out \S+ \(.*\)", card["trained_with"]
+    )
+    assert command, card["trained_with"]  # nothing set beside the section but the seed
+    seed = int(command[1])
+    config = load_train_config(algo, "hard", overrides=[*overrides, f"seed={seed}"])
+    assert config.to_dict() == card["config"]  # every field, the hyperparameters resolved
+    weights = (folder / f"{model}.pt").read_bytes()
+    assert hashlib.sha256(weights).hexdigest() == card["model_sha256"]
+    return card, config, seed

@@ -106,23 +106,9 @@ def test_each_shipped_crowd_policy_is_its_recipes_best_seed_on_development_suite
     # One command retrains the shipped model (its card's configuration is the recipe's with
     # that seed), and of the recipe's three seeds it had the highest mean development success
     # over the four conditions its card lists: the choice the card says was made.
-    import hashlib
-    import json
-    import re
-    from pathlib import Path
+    from conftest import shipped_card
 
-    import navbench
-
-    folder = Path(navbench.__file__).parent / "models"
-    card = json.loads((folder / f"{algo}_hard.json").read_text())
-    command = re.fullmatch(
-        rf"navbench train --algo {algo} --seed (\d+) --out \S+ \(.*\)", card["trained_with"]
-    )
-    assert command, card["trained_with"]
-    seed = int(command[1])
-    assert load_train_config(algo, "hard", overrides=[f"seed={seed}"]).to_dict() == card["config"]
-    weights = (folder / f"{algo}_hard.pt").read_bytes()
-    assert hashlib.sha256(weights).hexdigest() == card["model_sha256"]
+    card, _, seed = shipped_card(f"{algo}_hard", algo)
     seeds = card["seeds"]["per seed"]
     assert len(seeds) == 3 and f"seed {seed} (shipped)" in seeds
     best = max(seeds, key=lambda s: seeds[s]["mean success over the four"])

@@ -3,7 +3,6 @@ curriculum, and loading models back with clear errors."""
 
 import json
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -53,14 +52,9 @@ def test_defaults_are_the_thesis_hyperparameters():
 
 
 def test_the_hard_recipe_is_the_shipped_models_so_one_command_retrains_it():
-    card = json.loads((Path(navbench.__file__).parent / "models" / "ppo_hard.json").read_text())
-    command = re.fullmatch(
-        r"navbench train --algo ppo --difficulty hard --seed (\d+) --out \S+ \(.*\)",
-        card["trained_with"],
-    )
-    assert command, card["trained_with"]  # nothing set beside the section but the seed
-    config = load_train_config("ppo", "hard", overrides=[f"seed={command[1]}"])
-    assert config.to_dict() == card["config"]  # every field, the hyperparameters resolved
+    from conftest import shipped_card
+
+    card, config, _ = shipped_card("ppo_hard", "ppo", "--difficulty hard ")
     assert [d.name for d in config.domains] == ["fixed", "random", "noisy"]
     assert len(card["privileged_inputs"]) == 3 and set(card["suites"]) == {
         "training",
@@ -762,22 +756,13 @@ def test_each_continuous_learner_trains_resumes_and_loads_on_the_unicycle(algo, 
 
 @pytest.mark.parametrize("algo", ["sac", "ppo"])
 def test_the_unicycle_recipe_is_the_shipped_continuous_models_and_it_drives_the_unicycle(algo):
-    import hashlib
+    from conftest import shipped_card
 
-    folder = Path(navbench.__file__).parent / "models"
-    card = json.loads((folder / f"{algo}_unicycle.json").read_text())
-    command = re.fullmatch(
-        rf"navbench train --algo {algo} --env action=unicycle --seed (\d+) --out \S+ \(.*\)",
-        card["trained_with"],
+    card, config, _ = shipped_card(
+        f"{algo}_unicycle", algo, "--env action=unicycle ", overrides=("env.action=unicycle",)
     )
-    assert command, card["trained_with"]
-    config = load_train_config(
-        algo, "hard", overrides=["env.action=unicycle", f"seed={command[1]}"]
-    )
-    assert config.to_dict() == card["config"] and card["action"] == "unicycle"
+    assert card["action"] == "unicycle"
     assert [d.name for d in config.domains] == ["random", "noisy", "moving"]
-    weights = (folder / f"{algo}_unicycle.pt").read_bytes()
-    assert hashlib.sha256(weights).hexdigest() == card["model_sha256"]
     # The default model of the learner on the unicycle is this one, and it drives that robot.
     policy = load_learned(algo, action="unicycle")
     assert policy.path.name == f"{algo}_unicycle.pt"
