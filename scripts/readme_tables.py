@@ -31,7 +31,13 @@ from navbench.io import load_episodes
 from navbench.report.pairs import ALPHA, pairwise
 from navbench.report.summary import markdown
 from navbench.report.text import interval_text
-from navbench.report.wins import sentences, where_each_wins
+from navbench.report.wins import (
+    LEADING_HEADER,
+    decision_statement,
+    leading_rows,
+    sentences,
+    where_each_wins,
+)
 from navbench.stats import summarise_method
 from navbench.stats.differences import fewest_discordant
 
@@ -45,8 +51,11 @@ CONDITIONS_PAGE = ROOT / "docs" / "conditions.md"
 
 
 def wins_table(rows: Sequence[Mapping[str, Any]]) -> str:
-    """Per condition, one sentence: who is best there and by how much they lead."""
-    return "\n".join(f"- {text}" for text in sentences(where_each_wins(rows)).values())
+    """The compact table of each condition's best set, then one sentence per condition: who
+    is best there, whom they beat and by how much."""
+    standings = where_each_wins(rows)
+    said = "\n".join(f"- {text}" for text in sentences(standings).values())
+    return markdown(LEADING_HEADER, leading_rows(standings)) + "\n\n" + said
 
 
 def thesis_table(rows: Sequence[Mapping[str, Any]]) -> str:
@@ -200,17 +209,18 @@ def condition_title(variation: str) -> str:
 
 
 def power_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
-    """How large a success difference the table's episodes could detect at all: the fewest
-    discordant episodes, all one way, that pass Holm's strictest step (McNemar's exact p of k
-    against 0 is 2^(1-k))."""
+    """The decision rule and its family, and how large a success difference the table's
+    scenarios could detect at all: the fewest discordant scenarios, all one way, that pass
+    Holm's strictest step (McNemar's exact p of k against 0 is 2^(1-k))."""
     pairs = pairwise(rows)
-    needed = fewest_discordant(ALPHA, len(pairs))
+    family = pairs[0].family.tests
+    needed = fewest_discordant(ALPHA, family)
     sizes = sorted({p.episodes for p in pairs})
     shown = ", ".join(f"{needed / n:.2f} at n = {n}" for n in sizes)
     return (
-        f"with {len(pairs)} pairs in the family, a difference in success is significant only "
-        f"when at least {needed} episodes are solved by one method and not the other, all the "
-        f"same way: the smallest detectable difference is {shown}."
+        f"{decision_statement(pairs)} A difference in success is significant only when at "
+        f"least {needed} scenarios are solved by one method and not the other, all the same "
+        f"way: the smallest detectable difference is {shown}."
     )
 
 

@@ -1,6 +1,6 @@
 """The statistics behind who wins: paired differences of success (Newcombe), Hodges-Lehmann
-with Wilcoxon, equivalence (TOST), the smallest detectable difference, the scenario as the
-unit (clusters), and the best set."""
+with Wilcoxon-Pratt, equivalence (TOST), the smallest detectable difference, the scenario as
+the unit (clusters). The decision rule and the mean's tests: tests/test_verdicts.py."""
 
 import math
 
@@ -8,16 +8,16 @@ import numpy as np
 import pytest
 from scipy import stats as scipy_stats
 
-from navbench.report.wins import sentences, where_each_wins
 from navbench.stats import Estimate, success_rate, summarise_method, wilson_interval
 from navbench.stats.differences import (
     detectable_shift,
     detectable_success,
     hodges_lehmann,
     newcombe_interval,
+    mean_difference,
     shift_difference,
     success_difference,
-    tost_shift,
+    tost_mean,
     tost_success,
 )
 from navbench.stats.intervals import _cluster_bootstrap, bootstrap, wilson_bounds
@@ -45,6 +45,14 @@ def test_newcombe_by_hand_when_every_pair_is_discordant_one_way():
     low, high = newcombe_interval(0, n, 0, 0)
     assert low == pytest.approx(1 - math.sqrt(2) * Z**2 / (n + Z**2)) and high == 1.0
     assert newcombe_interval(0, 0, n, 0) == pytest.approx((-1.0, -low))
+
+
+def test_newcombe_by_hand_with_an_empty_margin():
+    # Wilson 12/12 is [0.7575, 1], 4/12 is [0.1381, 0.6094], no correlation (a margin is
+    # empty): 2/3 - sqrt(0.2425^2 + 0.2761^2), 2/3 + (1/3 - 0.1381).
+    low, high = newcombe_interval(4, 8, 0, 0)
+    assert low == pytest.approx(2 / 3 - math.hypot(0.2425, 0.2761), abs=2e-4)
+    assert high == pytest.approx(2 / 3 + (1 / 3 - 0.1381), abs=2e-4)
 
 
 def test_newcombe_covers_the_true_paired_difference_95_percent_of_the_time():
@@ -77,39 +85,18 @@ def test_hodges_lehmann_is_the_median_of_walsh_averages_and_inverts_the_exact_te
         assert bool(p < 0.05) == rejected, (theta, p)
 
 
-def test_the_direction_comes_from_the_signed_ranks_not_the_mean():
+def test_a_shift_reads_the_signed_ranks_and_a_mean_difference_the_mean():
     # B is higher on 27 of 30 episodes, by a little; A is higher on 3, by a lot.
     differences = [0.05 + 0.001 * i for i in range(27)] + [-0.9, -0.95, -1.0]
     assert np.mean(differences) < 0
-    d = shift_difference(differences, 0.05)
-    assert d.direction == 1 and d.estimate.value > 0 and d.p < 0.05
+    shift = shift_difference(differences)
+    assert shift.direction == 1 and shift.estimate.value > 0 and shift.p < 0.05
     one_sided = scipy_stats.wilcoxon(differences, alternative="greater").pvalue
     assert one_sided < 0.01
-
-
-def test_the_27_of_30_case_reads_the_right_way_round_in_the_verdict():
-    rows = []
-    for i in range(30):
-        b_length = 100.0 if i < 27 else 400.0  # B is optimal on 27, four times longer on 3
-        a_length = 110.0 if i < 27 else 100.0
-        for method, length in (("a", a_length), ("b", b_length)):
-            rows.append(
-                {
-                    "algorithm": method,
-                    "difficulty": "hard",
-                    "variation": "default",
-                    "scenario_hash": f"s{i}",
-                    "seed": i,
-                    "success": True,
-                    "path_length": length,
-                    "optimal_length": 100.0,
-                }
-            )
-    standings = {s.method: s for s in where_each_wins(rows)}
-    assert standings["b"].best and not standings["a"].best
-    assert standings["a"].verdict.startswith("below b in SPL")
-    (sentence,) = sentences(standings.values()).values()
-    assert "b is best" in sentence and "a by" in sentence and "in SPL" in sentence
+    # The quantity a mean claim names: its direction, estimate and test are the mean's.
+    mean = mean_difference(differences, 0.05)
+    assert mean.direction == -1 and mean.estimate.value == pytest.approx(np.mean(differences))
+    assert mean.test == "sign-flip" and mean.p > 0.05  # three large losses against 27 gains
 
 
 def test_tost_claims_equivalence_only_with_enough_episodes():
@@ -118,8 +105,8 @@ def test_tost_claims_equivalence_only_with_enough_episodes():
     # Its p-value is the alpha at which the (1 - 2 alpha) interval touches the margin.
     p = tost_success((100, 0, 0, 0), 0.05)
     assert newcombe_interval(100, 0, 0, 0, 1 - 2 * p)[1] == pytest.approx(0.05, abs=1e-6)
-    close = shift_difference(list(np.linspace(-0.01, 0.01, 40)), 0.05)
-    far = shift_difference(list(np.linspace(0.08, 0.12, 40)), 0.05)
+    close = mean_difference(list(np.linspace(-0.01, 0.01, 40)), 0.05)
+    far = mean_difference(list(np.linspace(0.08, 0.12, 40)), 0.05)
     assert close.tost_p < 0.05 and far.tost_p > 0.5
     # A different but small success rate is not called equivalent with a wide interval.
     wide = success_difference([True] * 20, [True] * 18 + [False] * 2, 0.05)
@@ -192,20 +179,18 @@ def test_a_success_difference_carries_every_part_of_its_verdict():
         success_difference([True, False], [True], 0.05)
 
 
-def test_a_shift_difference_tests_the_differences_that_are_not_zero():
+def test_a_shift_difference_keeps_its_zero_differences_as_pratt_does():
     differences = [0.0, 0.0, 1.0, 2.0, 3.5, -0.5, 1.5]
-    d = shift_difference(differences, 0.25, family=2)
-    nonzero = [1.0, 2.0, 3.5, -0.5, 1.5]
-    assert d.estimate == Estimate(*_values(hodges_lehmann(nonzero)), 5)
-    assert d.p == pytest.approx(scipy_stats.wilcoxon(nonzero).pvalue)
-    assert d.direction == 1 and d.margin == 0.25
-    assert d.tost_p == tost_shift(np.asarray(differences), 0.25)
-    assert d.detectable == pytest.approx(detectable_shift(np.asarray(differences), 0.05, 2))
-    assert shift_difference([-x for x in differences], 0.25).direction == -1
-    zeros = shift_difference([0.0, 0.0, 0.0], 0.25)
-    assert zeros.p == 1.0 and zeros.direction == 0 and zeros.estimate.n == 0
-    assert shift_difference([1.0, -1.0], None).tost_p is None
-    empty = shift_difference([], 0.25)
+    d = shift_difference(differences)
+    assert d.estimate == hodges_lehmann(differences) and d.estimate.n == 7
+    assert d.p == pytest.approx(scipy_stats.wilcoxon(differences, zero_method="pratt").pvalue)
+    assert d.test == "Wilcoxon-Pratt" and d.direction == 1 and d.tost_p is None
+    # Dropping the zeros, as Wilcoxon did, shifts the estimate away from 0.
+    assert hodges_lehmann([x for x in differences if x]).value > d.estimate.value
+    assert shift_difference([-x for x in differences]).direction == -1
+    zeros = shift_difference([0.0, 0.0, 0.0])
+    assert zeros.p == 1.0 and zeros.direction == 0 and zeros.estimate.value == 0.0
+    empty = shift_difference([])
     assert (empty.estimate, empty.p, empty.tost_p, empty.detectable) == (
         Estimate(None, None, None, 0),
         None,
@@ -219,6 +204,9 @@ def test_a_shift_difference_tests_the_differences_that_are_not_zero():
         z * sd / math.sqrt(7)
     )
     assert detectable_shift(np.asarray([1.0]), 0.05) is None
+    assert mean_difference(differences, 0.25, family=2).detectable == pytest.approx(
+        detectable_shift(np.asarray(differences), 0.05, 2)
+    )
 
 
 def _values(estimate):
@@ -237,13 +225,13 @@ def test_the_smallest_detectable_difference_at_the_boundary():
 def test_tost_of_a_table_that_is_nowhere_near_equivalent_is_one():
     assert tost_success((0, 10, 0, 0), 0.05) == 1.0
     assert 0 < tost_success((200, 2, 1, 0), 0.05) < 0.05
-    assert tost_shift(np.asarray([0.3, 0.4, 0.5]), 0.05) == pytest.approx(
-        max(
-            scipy_stats.wilcoxon(np.asarray([0.35, 0.45, 0.55]), alternative="greater").pvalue,
-            scipy_stats.wilcoxon(np.asarray([0.25, 0.35, 0.45]), alternative="less").pvalue,
-        )
-    )
-    assert tost_shift(np.asarray([]), 0.05) is None and tost_shift(np.asarray([0.1]), 0) == 1.0
+    # TOST of a mean: the larger of the two one-sided t tests against the margins.
+    d = np.asarray([0.3, 0.4, 0.5])
+    lower = scipy_stats.ttest_1samp(d, -0.05, alternative="greater").pvalue
+    upper = scipy_stats.ttest_1samp(d, 0.05, alternative="less").pvalue
+    assert tost_mean(d, 0.05) == pytest.approx(max(lower, upper))
+    assert tost_mean(np.asarray([0.01, 0.01]), 0.05) == 0.0  # no spread, inside the margin
+    assert tost_mean(np.asarray([0.1]), 0.05) == 1.0
 
 
 def test_the_summary_gives_success_at_twice_the_cap_and_the_all_episode_metrics():
@@ -295,8 +283,8 @@ def test_newcombe_with_correlated_pairs_and_the_exact_signed_rank_null():
     assert hodges_lehmann([0.5, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5]).n == 7
     assert hodges_lehmann([2.0]) == Estimate(2.0, None, None, 1)
     assert hodges_lehmann([]) == Estimate(None, None, None, 0)
-    empty = shift_difference([], 0.25)
-    assert empty.direction == 0 and empty.margin == 0.25
+    empty = mean_difference([], 0.25)
+    assert empty.direction == 0 and empty.margin == 0.25 and empty.p is None
 
 
 def test_a_success_difference_counts_both_kinds_of_discordant_episode():
@@ -309,4 +297,4 @@ def test_a_success_difference_counts_both_kinds_of_discordant_episode():
     many = [True] * 30 + [False] * 30
     assert success_difference(many, many[::-1], 0.05).detectable == detectable_success(60, 0.05)
     values = list(np.linspace(-1.0, 2.0, 12))
-    assert shift_difference(values, 0.1).detectable == detectable_shift(np.asarray(values), 0.05)
+    assert mean_difference(values, 0.1).detectable == detectable_shift(np.asarray(values), 0.05)

@@ -150,24 +150,29 @@ def _rows(method, successes, spl_length=100.0):
 
 
 def test_the_wins_table_pairs_episodes_and_tests_them():
+    n = 300  # enough for TOST to call all-solved methods equivalent within 5 points
     rows = (
-        _rows("best", [True] * 10)
-        + _rows("weak", [True, True] + [False] * 8)
-        + _rows("same", [True] * 10, spl_length=100.0)
-        + _rows("longer", [True] * 10, spl_length=125.0)
+        _rows("best", [True] * n)
+        + _rows("weak", [True] * 60 + [False] * (n - 60))
+        + _rows("same", [True] * n, spl_length=100.0)
+        + _rows("longer", [True] * n, spl_length=125.0)
     )
     standings = {s.method: s for s in where_each_wins(rows)}
     assert standings["best"].verdict == "best (leads)" and standings["best"].versus is None
     weak = standings["weak"].versus
-    assert weak.pair.discordant == (8, 0) and weak.sign == -1  # the pair is (best, weak)
-    # McNemar: 8 discordant episodes, all one way: 2 / 2^8, then Holm over the six pairs.
-    assert weak.pair.differences["success"].p == pytest.approx(6 * 2 / 2**8)
+    assert weak.pair.discordant == (240, 0) and weak.sign == -1  # the pair is (best, weak)
+    # McNemar: 240 discordant episodes, all one way: 2 / 2^240, then Holm over the family of
+    # 24 tests (six pairs, four tests each), this the least of them.
+    assert weak.pair.differences["success"].p == pytest.approx(24 * 2 / 2**240)
     assert standings["weak"].verdict.startswith("below best in success, -0.80")
     assert standings["same"].best and not standings["longer"].best and not standings["weak"].best
-    assert standings["same"].verdict.startswith("best, not significantly different from best")
+    assert standings["same"].verdict == "best, equivalent to best in success and mean SPL (TOST)"
     assert "tied" not in " ".join(s.verdict for s in standings.values())
-    assert standings["longer"].verdict == "below best in SPL, -0.200 [-0.200, -0.200]"
+    assert standings["longer"].verdict == (
+        "below best in mean SPL, -0.200 [-0.200, -0.200] (equivalent in success)"
+    )
     assert standings["longer"].beaten_by == ("best", "same")
+    assert standings["longer"].beaten_on == ("spl", "spl")
     # Another condition has a best of its own.
     other = [dict(r, variation="moving") for r in _rows("weak", [True] * 4)]
     standings = where_each_wins(rows + other)

@@ -9,6 +9,7 @@ from navbench.cli import main
 from navbench.evaluation.runner import Evaluation, evaluate, planner_seed
 from navbench.report.pairs import pair_rows, pairwise
 from navbench.scenarios import Suite, generate_suite
+from navbench.stats.differences import newcombe_interval
 from navbench.stats import baseline_row as summarise
 
 
@@ -25,7 +26,7 @@ def _row(method, scenario, success, length, steps, variation="default"):
     }
 
 
-def test_every_pair_gets_mcnemar_and_wilcoxon_with_holm_across_the_report():
+def test_every_pair_gets_its_tests_with_holm_across_the_report():
     rows = []
     for s in range(12):
         rows.append(_row("a", s, True, 100.0 + s, 50 + s))
@@ -35,28 +36,36 @@ def test_every_pair_gets_mcnemar_and_wilcoxon_with_holm_across_the_report():
     assert [(p.a, p.b) for p in pairs] == [("a", "b"), ("a", "c"), ("b", "c")]
     ab, ac, _ = pairs
     assert ab.discordant == (8, 0) and ab.episodes == 12 and ab.solved == 4
-    # Exact McNemar: 2 * 0.5**8 for 8 against 0, Holm: the least of three p times 3.
-    assert ab.differences["success"].p == pytest.approx(min(1.0, 3 * 2 * 0.5**8))
+    # One family of 12 verdict tests (success, mean SPL and their TOSTs, three pairs); the
+    # rows have no optimum, so only success and its TOST test anything. Exact McNemar:
+    # 2 * 0.5**8 for 8 against 0; Holm: the least of the family times its 12 tests.
+    assert ab.family.tests == 12
+    assert ab.differences["success"].p == pytest.approx(12 * 2 * 0.5**8)
     assert ab.differences["success"].estimate.value == pytest.approx(8 / 12)
     assert ac.differences["success"].p == 1.0 and ac.discordant == (0, 0)
+    assert ab.differences["spl"].p is None
     # a is 10 + 0.1 s px shorter than c on all 12 both solved: Hodges-Lehmann is the median
     # of the Walsh averages, -10.55; the exact signed-rank p of 12 differences of one sign is
-    # 2 / 2**12, times 3 (Holm: the least of three p-values).
+    # 2 / 2**12, Holm-adjusted in the descriptive family of 15 (efficiency and four metrics).
+    assert ac.descriptive.tests == 15
     assert ac.differences["path_length"].estimate.value == pytest.approx(-10.55)
     assert ac.differences["steps"].estimate.value == pytest.approx(-3.0)
-    assert ac.differences["path_length"].p == pytest.approx(3 * 2 / 2**12, rel=1e-6)
+    assert 2 / 2**12 < ac.differences["path_length"].p <= 15 * 2 / 2**12 + 1e-12
     assert ac.differences["path_length"].direction == -1
+    assert ac.differences["efficiency"].direction == -1  # a's paths are the shorter
+    assert ac.differences["efficiency"].estimate.value < 1
     assert ab.differences["path_length"].p == 1.0  # no difference where both solved
-    # Newcombe by hand: Wilson 12/12 is [0.7575, 1], 4/12 is [0.1381, 0.6094], no correlation
-    # (a margin is empty): 2/3 - sqrt(0.2425^2 + 0.2761^2), 2/3 + (1/3 - 0.1381).
+    # The verdict's interval is Newcombe's at the family's simultaneous level.
+    low, high = newcombe_interval(4, 8, 0, 0, 1 - 0.05 / 12)
     cells = pair_rows(pairs)
-    assert cells[0][:6] == [
+    assert cells[0][:7] == [
         "hard / default",
         "a vs b",
         "12",
         "8 / 0",
-        "+0.67 [+0.30, +0.86]",
-        "0.023",
+        f"+0.67 [{low:+.2f}, {high:+.2f}]",
+        "McNemar",
+        "0.094",
     ]
 
 

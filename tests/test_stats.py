@@ -122,15 +122,20 @@ def test_the_paired_tests_at_their_edges():
     assert wilcoxon([0.0, 0.0, 0.0]) == 1.0  # no difference at all
     ones = [1.0] * 8
     assert wilcoxon(ones) == pytest.approx(scipy_stats.wilcoxon(ones).pvalue)
-    assert wilcoxon([1.0, 0.0, 2.0, -0.5, 3.0]) == pytest.approx(
-        scipy_stats.wilcoxon([1.0, 2.0, -0.5, 3.0]).pvalue  # zero differences dropped
+    with_zeros = [0.0] * 10 + [float(x) for x in np.linspace(-0.5, 2.0, 30)]
+    assert wilcoxon(with_zeros) == pytest.approx(
+        scipy_stats.wilcoxon(with_zeros, zero_method="pratt").pvalue  # zeros ranked (Pratt)
     )
+    dropped = scipy_stats.wilcoxon(with_zeros, zero_method="wilcox").pvalue
+    assert wilcoxon(with_zeros) != pytest.approx(dropped)
     assert mcnemar(0, 0) == 1.0
     assert mcnemar(10, 0) == pytest.approx(2 * 0.5**10)
     assert mcnemar(3, 7) == pytest.approx(scipy_stats.binomtest(3, 10, 0.5).pvalue)
     # Holm: the smallest times m, then running maxima, capped at 1; None passes through.
     assert holm([0.01, None, 0.04, 0.03]) == pytest.approx([0.03, None, 0.06, 0.06])
     assert holm([0.6, 0.7]) == [1.0, 1.0]
+    # A family larger than its p-values (tests that had nothing to test) is stricter.
+    assert holm([0.01, 0.02], family=4) == pytest.approx([0.04, 0.06])
 
 
 def test_bootstrap_drops_what_is_not_a_number_and_degenerates_only_when_constant():

@@ -121,13 +121,26 @@ def show_summary(rows: Sequence[Mapping[str, Any]], form: str = "auto") -> None:
 
 
 def show_wins(rows: Sequence[Mapping[str, Any]], form: str = "auto", margins: Any = None) -> None:
-    """Where each method wins (:mod:`navbench.report.wins`)."""
-    from navbench.report.wins import HEADER, sentences, where_each_wins, wins_rows
+    """Where each method wins (:mod:`navbench.report.wins`): the compact table of each
+    condition's best set, every method's standing, and the sentences."""
+    from navbench.report.pairs import pairwise
+    from navbench.report.wins import (
+        HEADER,
+        LEADING_HEADER,
+        decision_statement,
+        leading_rows,
+        sentences,
+        where_each_wins,
+        wins_rows,
+    )
 
-    title = "Who wins where (every pair tested, Holm; see report.html)"
-    standings = where_each_wins(rows, margins)
-    table = wins_rows(standings)
-    show(title, HEADER, table, WINS_SHOWN, form, lead=f"\n{title}:")
+    pairs = pairwise(rows, margins)
+    standings = where_each_wins(rows, margins, pairs)
+    title = "Who wins where (one Holm family; see report.html)"
+    shown = tuple((name, name) for name in LEADING_HEADER)
+    show(title, LEADING_HEADER, leading_rows(standings), shown, form, lead=f"\n{title}:")
+    show("Every method", HEADER, wins_rows(standings), WINS_SHOWN, form, lead="\nEvery method:")
     print()
+    print(decision_statement(pairs))
     for text in sentences(standings).values():
         print(f"- {text}")

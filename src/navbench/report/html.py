@@ -23,7 +23,14 @@ from navbench.report.pairs import HEADER as PAIRS_HEADER
 from navbench.report.pairs import Margins, pair_rows, pairwise
 from navbench.report.summary import COLUMNS, summary_rows
 from navbench.report.wins import HEADER as WINS_HEADER
-from navbench.report.wins import sentences, where_each_wins, wins_rows
+from navbench.report.wins import (
+    LEADING_HEADER,
+    decision_statement,
+    leading_rows,
+    sentences,
+    where_each_wins,
+    wins_rows,
+)
 from navbench.scenarios.seeds import flagged_families
 from navbench.tuning_cards import card_summary, tuning_card
 
@@ -44,28 +51,31 @@ EPISODE_TABLE_COLUMNS = (
 )
 
 WINS_METHOD = (
-    "Every pair of methods of a condition is compared on the same episodes (scenario and seed): "
-    "success by McNemar's exact test with Newcombe's interval of the difference, SPL by "
-    "Wilcoxon's signed-rank test with the Hodges-Lehmann shift and its interval, each direction "
-    "from its test's own statistic, Holm-corrected over every pair of the report. A method beats"
-    " another when its success is significantly higher; among the methods no other beats on "
-    "success, also when its SPL is significantly higher. The best set is every method no other "
-    "beats, read off that whole family of tests (no best is chosen first and then tested "
-    "against), so with probability 95 % no method truly as good as all others is left out. "
-    "Equivalence is claimed only by TOST against the margins stated below; any other pair is not"
-    " significantly different, with its n and the smallest success difference it could detect. "
-    "Success counts a scenario once, by its mean over planner seeds (Wilson's interval over "
-    "scenarios); per-episode SPL counts a failure as 0, so it mixes success and path: path and "
-    "steps are compared on the episodes both solved."
+    "Every pair of methods of a condition is compared on the same scenarios (scenario and "
+    "seed; a learned recipe's scenario is the mean over its training seeds): success by "
+    "McNemar's exact test with Newcombe's interval of the difference (a recipe's fractional "
+    "successes: the sign-flip test of the mean difference), mean SPL by the sign-flip "
+    "permutation test of the mean difference with its t interval, each direction from the "
+    "mean. A method beats another when its success is significantly higher, or, when the two "
+    "are equivalent in success by TOST, when its mean SPL is significantly higher; without "
+    "equivalence in success an SPL difference decides nothing. The best set is every method "
+    "no other beats, read off the whole family (no best is chosen first and then tested "
+    "against). Equivalence is claimed only by TOST against the margins stated below; any other "
+    "pair is not significantly different, with its n and the smallest success difference it "
+    "could detect. Efficiency, path and steps are compared on the episodes both solved, "
+    "apart from the verdicts."
 )
 PAIRS_METHOD = (
-    "Every pair of methods in a condition, A minus B, on the episodes both ran: success with "
-    "Newcombe's 95 % interval, McNemar's exact test and TOST against the success margin; the "
-    "smallest success difference the episodes could detect (the fewest discordant episodes, "
-    "all one way, that pass Holm's strictest step, over n); SPL by Hodges-Lehmann over the "
-    "episodes whose SPL differs, Wilcoxon and TOST against the SPL margin; path length and "
-    "steps by Hodges-Lehmann and Wilcoxon on the episodes both solved. Holm's correction runs "
-    "over all the pairs of the report, for each test separately."
+    "Every pair of methods in a condition, A minus B, on the scenarios both ran. Behind the "
+    "verdicts: success with Newcombe's interval, McNemar's exact test and TOST against the "
+    "success margin; the smallest success difference the scenarios could detect (the fewest "
+    "discordant scenarios, all one way, that pass Holm's strictest step, over n); mean SPL "
+    "with its t interval, the sign-flip permutation test and TOST against the SPL margin. "
+    "These tests are one Holm family, their intervals simultaneous at its level. Descriptive, "
+    "on the episodes both solved and in a Holm family of their own: efficiency as the "
+    "geometric mean ratio A / B of path lengths (times on the unicycle) with the sign-flip "
+    "test of the log ratios, and path length, steps, clearance and turning by Hodges-Lehmann "
+    "and Wilcoxon's test with Pratt's treatment of zero differences."
 )
 
 STYLE = """
@@ -84,9 +94,9 @@ img { max-width: 100%; border: 1px solid #dde; margin: .4rem 0; }
 .gallery figure { margin: 0; } figcaption { font-size: 12px; color: #555; }
 code, pre { background: #f4f5f8; padding: 1px 4px; } pre { padding: .6rem; overflow: auto; }
 .scroll { max-height: 520px; overflow: auto; }
-.first { display: flex; flex-wrap: wrap; gap: 1rem; align-items: flex-start; }
-.first .picture { flex: 3 1 560px; } .first .words { flex: 2 1 320px; }
-.first h2 { margin-top: 0; }
+.wide { max-width: 100%; overflow-x: auto; }
+.lead td, .lead th { text-align: left; }
+.first li { margin: .25rem 0; }
 """
 
 SCRIPT = """
@@ -134,9 +144,11 @@ def _table(
     body: Sequence[Sequence[str]],
     sortable: bool = False,
     raw: Sequence[Sequence[Any]] | None = None,
+    css: str = "",
 ) -> str:
-    cls = ' class="sortable"' if sortable else ""
-    out = [f"<table{cls}><thead><tr>"]
+    classes = " ".join(c for c in ("sortable" if sortable else "", css) if c)
+    cls = f' class="{classes}"' if classes else ""
+    out = [f'<div class="wide"><table{cls}><thead><tr>']
     out += [f"<th>{html.escape(h)}</th>" for h in header]
     out.append("</tr></thead><tbody>")
     for i, row in enumerate(body):
@@ -146,7 +158,7 @@ def _table(
             for c, v in zip(row, values)
         )
         out.append(f"<tr>{cells}</tr>")
-    out.append("</tbody></table>")
+    out.append("</tbody></table></div>")
     return "".join(out)
 
 
@@ -178,15 +190,19 @@ def build_report(
         f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>",
         f"<h1>{html.escape(title)}</h1>",
         *_family_warning(rows),
-        '<div class="first"><div class="picture">',
-        f'<img src="{figure_data_uri(wins_figure(standings))}" alt="success per condition and '
-        'method, the best set filled"></div><div class="words"><h2>Who wins where</h2><ul>',
+        '<h2>Who wins where</h2>',
+        f"<p>{html.escape(decision_statement(pairs))}</p>",
+        _table(LEADING_HEADER, leading_rows(standings), css="lead"),
+        '<div class="first"><ul>',
         "".join(f"<li>{html.escape(t)}</li>" for t in sentences(standings).values()),
-        "</ul></div></div>",
+        "</ul></div>",
+        f'<img src="{figure_data_uri(wins_figure(standings))}" alt="success per condition and '
+        'method, the best set filled">',
         f"<p>Equivalence margins (TOST): success {margins.success:g}, SPL {margins.spl:g}. "
         "Timeouts: success at twice the step cap is in the summary. Means and medians are over "
         "<em>successful</em> episodes, with percentile bootstrap 95 % intervals; success rates "
-        "carry Wilson 95 % intervals. n/a marks what does not apply.</p>",
+        "carry Wilson 95 % intervals (each method's own, uncorrected). n/a marks what does not "
+        "apply.</p>",
         f"<p>{html.escape(WINS_METHOD)}</p>",
         _table(WINS_HEADER, wins_rows(standings)),
         "<h2>Summary</h2>",

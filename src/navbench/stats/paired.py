@@ -1,7 +1,8 @@
 """Paired tests of two methods on the same episodes, and the correction for many of them.
 
 - McNemar's exact test on success (a two-sided binomial test on the discordant episodes);
-- Wilcoxon's signed-rank test on per-episode differences (zero differences dropped);
+- Wilcoxon's signed-rank test on per-episode differences (zero differences ranked, then not
+  counted: Pratt's treatment, scipy's ``zero_method="pratt"``);
 - Holm's step-down correction of a table's p-values;
 - the mean difference of a metric over the scenarios both methods solved, with its bootstrap
   interval and win / tie / loss counts.
@@ -19,13 +20,13 @@ from navbench.stats.intervals import Estimate, bootstrap
 
 
 def wilcoxon(differences: Sequence[float]) -> float | None:
-    """Wilcoxon's signed-rank p-value of paired differences (zero differences dropped): 1 when
-    all are zero, ``None`` when there are none."""
+    """Wilcoxon's signed-rank p-value of paired differences with Pratt's treatment of zeros: 1
+    when all are zero, ``None`` when there are none."""
     if not differences:
         return None
     if all(d == 0 for d in differences):
         return 1.0
-    return float(scipy_stats.wilcoxon(differences, zero_method="wilcox").pvalue)
+    return float(scipy_stats.wilcoxon(differences, zero_method="pratt").pvalue)
 
 
 def mcnemar(only_first: int, only_second: int) -> float:
@@ -36,12 +37,14 @@ def mcnemar(only_first: int, only_second: int) -> float:
     return float(scipy_stats.binomtest(only_first, discordant, 0.5).pvalue)
 
 
-def holm(p_values: Sequence[float | None]) -> list[float | None]:
-    """Holm's step-down adjustment of the p-values that are not ``None``."""
+def holm(p_values: Sequence[float | None], family: int | None = None) -> list[float | None]:
+    """Holm's step-down adjustment of the p-values that are not ``None``, in a family of
+    ``family`` tests (default: as many as there are p-values; a larger family, one that counts
+    tests that had nothing to test, is stricter and still controls the error rate)."""
     indexed = sorted((p, i) for i, p in enumerate(p_values) if p is not None)
     adjusted: list[float | None] = list(p_values)
     running = 0.0
-    m = len(indexed)
+    m = max(len(indexed), family or 0)
     for rank, (p, i) in enumerate(indexed):
         running = max(running, min(1.0, (m - rank) * p))
         adjusted[i] = running
