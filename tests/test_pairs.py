@@ -9,8 +9,8 @@ from navbench.cli import main
 from navbench.evaluation.runner import Evaluation, evaluate, planner_seed
 from navbench.report.pairs import pair_rows, pairwise
 from navbench.scenarios import Suite, generate_suite
-from navbench.stats.differences import newcombe_interval
 from navbench.stats import baseline_row as summarise
+from navbench.stats.differences import newcombe_interval
 
 
 def _row(method, scenario, success, length, steps, variation="default"):

@@ -218,7 +218,8 @@ def test_a_recipe_is_judged_over_its_seeds_with_the_scenario_as_the_unit():
 def test_the_sign_flip_test_exactly_and_by_monte_carlo():
     # Exact: the share of all 2^k sign assignments whose |sum| reaches the observed.
     d = [0.3, -0.1, 0.25, 0.4, 0.05, -0.2, 0.15, 0.35]
-    sums = [abs(sum(s * x for s, x in zip(signs, d))) for signs in itertools.product((-1, 1), repeat=8)]
+    assignments = itertools.product((-1, 1), repeat=8)
+    sums = [abs(sum(s * x for s, x in zip(signs, d))) for signs in assignments]
     assert sign_flip_p(d) == pytest.approx(np.mean(np.asarray(sums) >= abs(sum(d)) - 1e-12))
     # On differences of -1, 0 and 1 it is McNemar's exact test; zeros change nothing.
     binary = [1.0] * 9 + [-1.0] * 2 + [0.0] * 30

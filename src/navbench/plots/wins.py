@@ -20,7 +20,6 @@ from matplotlib.figure import Figure
 from navbench.plots.colours import method_colour
 from navbench.report.text import condition_title
 
-
 #: Panels a row.
 COLUMNS = 3
 #: The grid's width: 10.4 in at the report's 110 dpi is 1,144 px, inside its 1,200 px column.

@@ -190,7 +190,7 @@ def build_report(
         f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>",
         f"<h1>{html.escape(title)}</h1>",
         *_family_warning(rows),
-        '<h2>Who wins where</h2>',
+        "<h2>Who wins where</h2>",
         f"<p>{html.escape(decision_statement(pairs))}</p>",
         _table(LEADING_HEADER, leading_rows(standings), css="lead"),
         '<div class="first"><ul>',

@@ -33,8 +33,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-import numpy as np
-
 from navbench.errors import InputError
 from navbench.report.text import interval_text, p_text
 from navbench.stats import holm, spl_terms
@@ -203,9 +201,7 @@ def pairwise(rows: Sequence[Mapping[str, Any]], margins: Margins | None = None) 
     return drafts
 
 
-def scenario_values(
-    episodes: Episodes, keys: Sequence[Any], metric: str
-) -> list[float | None]:
+def scenario_values(episodes: Episodes, keys: Sequence[Any], metric: str) -> list[float | None]:
     """Each scenario's value of ``metric`` for one method, the mean over its training seeds:
     ``success`` (0 to 1), ``spl`` (``None`` where an optimum is unknown), or a metric over the
     seeds that solved it (``None`` where none did)."""
