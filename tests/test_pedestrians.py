@@ -261,8 +261,9 @@ def test_the_social_force_robot_gets_through_the_passages_and_never_into_the_map
 
 
 def test_the_social_metrics_of_a_hand_made_trajectory():
-    # The robot (radius 12) steps along y = 0 while one pedestrian (radius 20) stands at
-    # (100, 60): surface gaps 60 - 32 = 28 px at x = 100, more elsewhere.
+    # The robot (radius 12) steps along y = 0 from x = 10 while one pedestrian (radius 20)
+    # stands at (100, 60): the surface gap is least, 60 - 32 = 28 px, at x = 100, which no
+    # step ends at: the closest approach within the step from 85 to 115 finds it.
     class Stub:
         pass
 
@@ -272,28 +273,57 @@ def test_the_social_metrics_of_a_hand_made_trajectory():
     alone = Stub()
     alone.ways = Stub()
     alone.ways.arrived = [20, 15, None]
+    person = np.array([[100.0, 60.0]])
     # A personal space of 40 px (0.4 m at 0.01 m/px); no run without the robot while it steps.
-    track = SocialTrack(12.0, 20.0, 40.0, crowd, None)
+    track = SocialTrack(12.0, 20.0, 40.0, crowd, None, (10.0, 0.0, 0.0), person)
     env = Stub()
     env.scenario = box_scenario([])
-    env.pedestrians = np.array([[100.0, 60.0]])
-    robot_xs = [40.0, 70.0, 100.0, 130.0, 200.0]
+    env.pedestrians = person
+    robot_xs = [40.0, 85.0, 115.0, 200.0]
     for x in robot_xs:
         env.pose = (x, 0.0, 0.0)
         track.add(env)
     track.alone = alone
-    metrics = track.metrics(steps=40, outcome="goal", collided_with=None, dt=0.25)
-    expected = [math.hypot(100.0 - x, 60.0) - 32.0 for x in robot_xs]
-    assert metrics["min_pedestrian_distance"] == pytest.approx(28.0)
-    assert metrics["personal_space_steps"] == sum(g < 40.0 for g in expected) == 3
+    metrics = track.metrics(steps=4, outcome="goal", collided_with=None, dt=0.25)
+    ends = [math.hypot(100.0 - x, 60.0) - 32.0 for x in robot_xs]
+    assert min(ends) > 29.0 and metrics["min_pedestrian_distance"] == pytest.approx(28.0)
+    assert metrics["personal_space_steps"] == sum(g < 40.0 for g in ends) == 2
+    # Inside the personal space while |x - 100| < sqrt(72^2 - 60^2): of the step 40 -> 85
+    # from 60.2 on, all of 85 -> 115, and of 115 -> 200 up to 139.8; entered once in 1 s.
+    edge = math.sqrt(72.0**2 - 60.0**2)
+    inside = (85 - (100 - edge)) / 45 + 1.0 + ((100 + edge) - 115) / 85
+    assert metrics["personal_space_share"] == pytest.approx(inside / 4)
+    assert metrics["personal_space_entries_per_s"] == pytest.approx(1 / (4 * 0.25))
     assert metrics["pedestrian_collisions"] == 0
-    assert metrics["time_to_goal"] == pytest.approx(10.0)
-    # Pedestrian 0: 30 - 20 steps late; pedestrian 1 had not arrived at 40 steps: 40 - 15;
-    # pedestrian 2 never arrived without the robot: not counted. Mean of 2.5 s and 6.25 s.
-    assert metrics["pedestrian_delay_s"] == pytest.approx((10 * 0.25 + 25 * 0.25) / 2)
+    assert metrics["time_to_goal"] == pytest.approx(1.0)
+    # Arrivals censored at the episode's end (40 steps): pedestrian 0 arrives 30 - 20 steps
+    # late; 1 not by the end with the robot, 40 - 15; 2 not by the end without it, 12 - 40.
+    later = track.metrics(steps=40, outcome="goal", collided_with=None, dt=0.25)
+    assert later["pedestrian_delay_s"] == pytest.approx((10 + 25 - 28) * 0.25 / 3)
     collided = track.metrics(steps=7, outcome="collision", collided_with="pedestrian", dt=0.25)
     assert collided["pedestrian_collisions"] == 1
     assert collided["time_to_goal"] is None
+    # Pedestrians who do not see the robot walk the same motions: no delay, on every episode.
+    track.alone = None
+    assert (
+        track.metrics(steps=40, outcome="goal", collided_with=None, dt=0.25)["pedestrian_delay_s"]
+        == 0.0
+    )
+
+
+def test_the_closest_approach_over_an_arc_step():
+    from navbench.evaluation.social import robot_positions, step_distances
+
+    # A quarter circle of radius 100 about (0, 100), from (0, 0) heading 0 to (100, 100).
+    start, end = (0.0, 0.0, 0.0), (100.0, 100.0, math.pi / 2)
+    middle = robot_positions(start, end, np.array([0.5]))[0]
+    assert middle == pytest.approx([100 * math.sin(math.pi / 4), 100 - 100 * math.cos(math.pi / 4)])
+    # A pedestrian 10 px outside the arc's middle: 10 px at closest, though 65+ at both ends.
+    outside = middle + 0.1 * (middle - np.array([0.0, 100.0]))
+    closest, _ = step_distances(start, end, outside[None], outside[None])
+    assert closest == pytest.approx(10.0, abs=1e-9)
+    centre = np.array([[0.0, 100.0]])
+    assert step_distances(start, end, centre, centre)[0] == pytest.approx(100.0)
 
 
 def test_rows_among_pedestrians_carry_the_social_metrics(tmp_path):
@@ -309,7 +339,12 @@ def test_rows_among_pedestrians_carry_the_social_metrics(tmp_path):
         assert (row["time_to_goal"] != "") == (row["outcome"] == "goal")
         assert (row["pedestrian_collisions"] == "1") <= (row["outcome"] == "collision")
     orca = [r for r in rows if r["algorithm"] == "orca_robot"]
-    assert all("pedestrians: exact positions and velocities" in r["knowledge"] for r in orca)
+    shared = "crowd model: the pedestrians' own (orca, their parameters), and they answer it"
+    assert all(
+        "pedestrians: every pedestrian's exact position and velocity" in r["knowledge"]
+        for r in orca
+    )
+    assert all(shared in r["knowledge"] for r in orca)
 
 
 def test_the_report_says_that_pairs_among_reacting_pedestrians_pair_scenarios():
@@ -317,5 +352,6 @@ def test_the_report_says_that_pairs_among_reacting_pedestrians_pair_scenarios():
 
     reacting = [{"pedestrian_delay_s": 0.5}, {"pedestrian_delay_s": float("nan")}]
     assert "pair pairs scenarios, not motions" in _crowd_note(reacting)[0]
-    # Without pedestrians, or where they do not see the robot, there is nothing to say.
+    # Without pedestrians, or where they do not see the robot (no delay at all), nothing.
     assert _crowd_note([{"pedestrian_delay_s": None}, {"pedestrian_delay_s": float("nan")}]) == []
+    assert _crowd_note([{"pedestrian_delay_s": 0.0}, {"pedestrian_delay_s": 0.0}]) == []

@@ -2,6 +2,7 @@
 family, what a policy sees under pose noise; and a results folder whose files agree."""
 
 import csv
+import dataclasses
 import math
 
 import numpy as np
@@ -9,7 +10,7 @@ import pytest
 
 from navbench.cli import main
 from navbench.env.config import EnvConfig
-from navbench.evaluation.episode import _pose_sensor, run_episode
+from navbench.evaluation.episode import EpisodeResult, _pose_sensor, run_episode
 from navbench.evaluation.orchestration import run_into
 from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.geometry import disc_clearance
@@ -65,7 +66,7 @@ def test_near_misses_are_counted_among_moving_obstacles():
     assert any(r["near_miss_steps"] for r in rows)
 
 
-def test_barn_score_and_the_certified_floor_on_steps():
+def test_the_certified_floor_on_steps_and_no_barn_score_off_barns_worlds():
     rows = evaluate(Evaluation(("lattice", "astar", "ppo"), _suite(4)))
     for r in rows:
         floor = r["optimal_steps_lower_bound"]
@@ -73,12 +74,29 @@ def test_barn_score_and_the_certified_floor_on_steps():
         assert r["optimal_steps"] >= floor
         if r["success"]:
             assert r["steps"] >= floor  # no method ever beats the floor
-            best = r["optimal_length"] / 6.0
-            expected = best / min(max(r["steps"], 2 * best), 8 * best)
-            assert r["barn_score"] == pytest.approx(expected) and r["barn_score"] <= 0.5
-        else:
-            assert r["barn_score"] == 0.0
+        # With OT from the robot's own top speed the clip would saturate (every solved
+        # episode 0.5): BARN's score is BARN's worlds' alone.
+        assert r["barn_score"] is None
         assert r["seed_family"] == "test"
+
+
+def test_barn_score_is_run_py_by_hand():
+    from navbench.evaluation.measures import BARN_REFERENCE_KEY, barn_formula, barn_score
+
+    # A 12 m reference path: OT = 6 s. AT is clipped to [12 s, 48 s].
+    assert barn_formula(True, 12.0, 20.0) == pytest.approx(6 / 20)
+    assert barn_formula(True, 12.0, 5.0) == pytest.approx(0.5)  # faster than 2 OT: the cap
+    assert barn_formula(True, 12.0, 100.0) == pytest.approx(6 / 48)  # slower than 8 OT
+    assert barn_formula(False, 12.0, 20.0) == 0.0
+    # Solved episodes of different times score differently: the score tells methods apart.
+    assert barn_formula(True, 10.2, 15.0) != barn_formula(True, 10.2, 25.0)
+    scenario = dataclasses.replace(_suite(1)[0], extras={BARN_REFERENCE_KEY: 12.0})
+    config = EnvConfig(action="unicycle")
+    solved = EpisodeResult("goal", steps=100)
+    time_s = 100 * config.dt
+    assert 12 < time_s < 48
+    assert barn_score(solved, scenario, config) == pytest.approx(6 / time_s)
+    assert barn_score(solved, _suite(1)[0], config) is None
 
 
 def test_rows_say_their_seed_family_and_the_summary_flags_development_maps(tmp_path, capsys):

@@ -81,8 +81,10 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
             "shield": "none (the crowd model's own avoidance)"
             if algorithm == "orca_robot"
             else "the map (its model has no obstacles)",
-            "pedestrians": "exact positions and velocities",
+            "pedestrians": "every pedestrian's exact position and velocity, through walls",
         }
+        model = "orca" if algorithm == "orca_robot" else "social_force"
+        parts["crowd model"] = _shared_model(model, config)
     elif algorithm == "mppi":
         known = config.map_knowledge in ("auto", "full")
         parts = {
@@ -106,8 +108,20 @@ def _pedestrians_seen(slots: int) -> str:
         return "through its rays only"
     return (
         f"its rays, and the exact positions and velocities of the nearest {slots} within "
-        "their range"
+        "their range, through walls (not occluded)"
     )
+
+
+def _shared_model(model: str, config: EnvConfig) -> str:
+    """What a crowd baseline shares with the pedestrians: CrowdNav makes the robot invisible
+    to them because a robot that runs the crowd's own model among agents that reciprocate it
+    is playing the crowd's game."""
+    if config.pedestrian_model != model:
+        return f"its own ({model}); the pedestrians walk by {config.pedestrian_model}"
+    shared = f"the pedestrians' own ({model}, their parameters)"
+    if config.pedestrians_see_robot:
+        return f"{shared}, and they answer it in kind (they see the robot)"
+    return f"{shared}; they do not see the robot"
 
 
 def model_card(

@@ -32,6 +32,37 @@ def shipped_model(algo: str = "ppo", action: str = "primitives") -> Path:
     return models_folder() / f"{algo}_{kind}{WEIGHTS_SUFFIX}"
 
 
+def training_seed(card: Mapping[str, Any] | None) -> int | None:
+    """The training seed a model's card names (``None`` for a model without one)."""
+    seed = card.get("training_seed") if isinstance(card, Mapping) else None
+    return seed if isinstance(seed, int) and not isinstance(seed, bool) else None
+
+
+def recipe_models(algo: str = "ppo", action: str = "primitives") -> list[tuple[int | None, Path]]:
+    """Every training seed's model of the recipe navbench ships for ``algo`` on the robot of
+    ``action``, in the order of the seeds: ``(seed, model file)``, the shipped model among them.
+    The shipped card's ``recipe_seeds`` names them (seed to file, beside it); a card without
+    the list gives the shipped model alone.
+
+    Raises:
+        FileNotFoundError: when the card names a seed's file that is not there.
+    """
+    shipped = shipped_model(algo, action)
+    card = card_of(shipped)
+    seeds = card.get("recipe_seeds") if isinstance(card, Mapping) else None
+    if not isinstance(seeds, Mapping) or not seeds:
+        return [(training_seed(card), shipped)]
+    out = []
+    for seed, name in sorted(seeds.items(), key=lambda item: int(item[0])):
+        path = shipped.with_name(str(name))
+        if not path.is_file():
+            raise FileNotFoundError(
+                f"{shipped.with_suffix('.json')} names {path}, which is missing"
+            )
+        out.append((int(seed), path))
+    return out
+
+
 def model_name(path: Path) -> str:
     """How rows and configuration hashes name a model file: a shipped one by its place in the
     package, the same wherever navbench is installed (so that two checkouts give the same

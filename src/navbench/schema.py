@@ -72,6 +72,9 @@ class EpisodeRow:
     personal_space_steps: int | None = None
     time_to_goal: float | None = None
     pedestrian_delay_s: float | None = None
+    training_seed: int | None = None
+    personal_space_share: float | None = None
+    personal_space_entries_per_s: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The row as a mapping of column to value, in column order."""
@@ -100,6 +103,8 @@ SOCIAL_COLUMNS = (
     "personal_space_steps",
     "time_to_goal",
     "pedestrian_delay_s",
+    "personal_space_share",
+    "personal_space_entries_per_s",
 )
 
 #: Columns of lengths: px on the primitives, metres on the unicycle (``length_unit`` says).

@@ -39,7 +39,12 @@ from typing import Any
 
 from navbench.env.config import EnvConfig, env_config
 from navbench.errors import InputError
-from navbench.evaluation.runner import MAX_PLANNER_SEEDS, Evaluation, check_labels
+from navbench.evaluation.runner import (
+    MAX_PLANNER_SEEDS,
+    TRAINING_SEEDS,
+    Evaluation,
+    check_labels,
+)
 from navbench.hashing import content_hash, plain
 from navbench.overrides import set_dotted
 from navbench.provenance import machine
@@ -175,9 +180,18 @@ class BenchmarkSpec:
     """Seeds of each sampling planner per scenario."""
     cap_multiplier: float = 2.0
     """How far past the step cap an unfinished episode drives on, for ``extended_success``."""
+    training_seeds: str = "shipped"
+    """Learned methods without a model of the file's: ``shipped`` (the one model navbench
+    ships) or ``all`` (every training seed of its recipe, one row each: a recipe judged over
+    its seeds)."""
 
     def __post_init__(self) -> None:
         check_methods(self.algorithms, "algorithms")
+        if self.training_seeds not in TRAINING_SEEDS:
+            raise InputError(
+                f"training_seeds must be one of {', '.join(TRAINING_SEEDS)}, got "
+                f"{self.training_seeds!r}"
+            )
         if not 1 <= self.episodes <= MAX_SCENARIOS:
             raise InputError(
                 f"episodes must be from 1 to {MAX_SCENARIOS:,} (scenarios per generated suite), "
@@ -314,6 +328,7 @@ def _runs(
                 optimal_steps=spec.optimal_steps,
                 planner_seeds=spec.planner_seeds,
                 cap_multiplier=spec.cap_multiplier,
+                training_seeds=spec.training_seeds,
             )
         )
     return runs

@@ -85,6 +85,8 @@ class EpisodeResult:
     personal_space_steps: int | None = None
     time_to_goal: float | None = None
     pedestrian_delay_s: float | None = None
+    personal_space_share: float | None = None
+    personal_space_entries_per_s: float | None = None
 
     @property
     def success(self) -> bool:

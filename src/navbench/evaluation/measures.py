@@ -1,5 +1,5 @@
-"""What an episode row derives from the episode: BARN's score, the time ratio, and the
-unicycle's lengths in metres."""
+"""What an episode row derives from the episode: BARN's score (on BARN's worlds), the time
+ratio, and the unicycle's lengths in metres."""
 
 from __future__ import annotations
 
@@ -11,16 +11,34 @@ from navbench.evaluation.episode import EpisodeResult
 from navbench.schema import LENGTH_COLUMNS
 
 
-def barn_score(result: EpisodeResult, optimal: float | None, top_speed: float) -> float | None:
-    """BARN's score (Perille et al. 2020): success x OT / clip(AT, 2 OT, 8 OT), with OT the
-    exact optimum's length over the robot's top speed (px per step) and AT the steps taken;
-    ``None`` without an optimum or when nothing was driven."""
-    if optimal is None or not math.isfinite(optimal) or optimal <= 0 or result.steps is None:
+#: BARN's optimal speed, m/s: ``run.py`` divides the reference path by the Jackal's top speed.
+BARN_OPTIMAL_SPEED_M_S = 2.0
+#: The scenario extra that holds BARN's reference path length, in metres (the path file's
+#: cells in world coordinates, the start and goal included, as ``run.py`` sums them).
+BARN_REFERENCE_KEY = "barn_reference_length_m"
+
+
+def barn_score(result: EpisodeResult, scenario: Any, config: EnvConfig) -> float | None:
+    """BARN's score exactly as the challenge's ``run.py`` computes it: ``success x OT /
+    clip(AT, 2 OT, 8 OT)``, with OT the reference path's length over 2 m/s and AT the
+    episode's time in seconds. Defined on BARN's worlds only (a scenario that carries the
+    reference length, :data:`BARN_REFERENCE_KEY`): elsewhere, with OT from our robots' own
+    top speeds, the clip saturates and every solved episode scores the same, so the column
+    stays empty (``None``), as it does when nothing was driven."""
+    reference = getattr(scenario, "extras", {}).get(BARN_REFERENCE_KEY)
+    if not isinstance(reference, int | float) or not math.isfinite(reference) or reference <= 0:
         return None
-    if not result.success:
+    if result.steps is None:
+        return None
+    return barn_formula(bool(result.success), float(reference), result.steps * config.dt)
+
+
+def barn_formula(success: bool, reference_length_m: float, time_s: float) -> float:
+    """``run.py``'s score of one run: OT = the reference length / 2 m/s, AT = ``time_s``."""
+    if not success:
         return 0.0
-    best = optimal / top_speed
-    return best / min(max(result.steps, 2 * best), 8 * best)
+    optimal_time = reference_length_m / BARN_OPTIMAL_SPEED_M_S
+    return optimal_time / min(max(time_s, 2 * optimal_time), 8 * optimal_time)
 
 
 def time_ratio(result: EpisodeResult, optimal: float | None, config: EnvConfig) -> float | None:

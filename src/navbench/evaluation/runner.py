@@ -25,13 +25,15 @@ from navbench.evaluation.journal import JournalWriter, read_journal
 from navbench.evaluation.measures import barn_score, in_metres, time_ratio
 from navbench.evaluation.pool import WorkerPool, shared_or_own
 from navbench.hashing import content_hash
-from navbench.knowledge import knowledge_of
+from navbench.knowledge import knowledge_of, model_card
+from navbench.model_cards import recipe_models, training_seed
 from navbench.planners.lattice import exact_motion, fewest_steps, steps_lower_bound
 from navbench.planners.optimal import shortest_path
 from navbench.registry import (
     MethodOptions,
     fit_to_suite,
     get_method,
+    is_learned,
     is_stochastic,
     knowledge_conflict,
     make_method,
@@ -69,6 +71,11 @@ class Evaluation:
     cap_multiplier: float = 2.0
     """An episode still running at the step cap is a timeout; it then drives on to the cap
     times this, for the rows' ``extended_success`` (slow, or lost?). 1: stop at the cap."""
+    training_seeds: str = "shipped"
+    """Learned methods without a model file of the user's: ``shipped`` runs the one model
+    navbench ships, ``all`` every training seed of its recipe
+    (:func:`navbench.model_cards.recipe_models`), one row per seed and scenario: a recipe is
+    judged over its seeds."""
 
     def __post_init__(self) -> None:
         check_labels(self.algorithms, self.labels)
@@ -85,6 +92,11 @@ class Evaluation:
             raise InputError(
                 f"cap_multiplier must be from 1 to {MAX_CAP_MULTIPLIER}, got {multiplier!r}"
             )
+        if self.training_seeds not in TRAINING_SEEDS:
+            raise InputError(
+                f"training_seeds must be one of {', '.join(TRAINING_SEEDS)}, got "
+                f"{self.training_seeds!r}"
+            )
         check_count("planner_seeds", self.planner_seeds)
         if self.planner_seeds > MAX_PLANNER_SEEDS:
             raise InputError(
@@ -98,14 +110,35 @@ class Evaluation:
             conflict = knowledge_conflict(algorithm, self.config)
             if conflict is not None:
                 raise InputError(conflict)
-            method = make_method(algorithm, self.options)
-            check = getattr(method, "check_arena", None)
-            if check is not None:
-                check(width, height)
-            # A learned policy refuses an action mode or spaces it was not trained for.
-            fits = getattr(method, "check_environment", None)
-            if fits is not None:
-                fits(self.config)
+            for options in self.variants(algorithm):
+                method = make_method(algorithm, options)
+                check = getattr(method, "check_arena", None)
+                if check is not None:
+                    check(width, height)
+                # A learned policy refuses an action mode or spaces it was not trained for.
+                fits = getattr(method, "check_environment", None)
+                if fits is not None:
+                    fits(self.config)
+
+    def variants(self, algorithm: str) -> tuple[MethodOptions, ...]:
+        """The options ``algorithm`` runs with: one, or for a learned recipe run over its
+        training seeds one per seed's model."""
+        if self.training_seeds != "all" or not is_learned(algorithm) or self.options.model:
+            return (self.options,)
+        try:
+            models = recipe_models(algorithm, self.config.action)
+        except FileNotFoundError as exc:
+            raise InputError(str(exc)) from None
+        return tuple(dataclasses.replace(self.options, model=str(path)) for _, path in models)
+
+    def entries(self) -> tuple[tuple[str, MethodOptions, int], ...]:
+        """What one scenario runs, in row order: ``(algorithm, options, repeats)`` for every
+        algorithm and each of its :meth:`variants`."""
+        return tuple(
+            (algorithm, options, self.repeats(algorithm))
+            for algorithm in self.algorithms
+            for options in self.variants(algorithm)
+        )
 
     def repeats(self, algorithm: str) -> int:
         """How many seeds ``algorithm`` runs per scenario."""
@@ -131,9 +164,10 @@ class Evaluation:
         scenario = self.suite[index]
         return scenario.seed if scenario.seed is not None else self.seed + index
 
-    def config_hash(self, algorithm: str) -> str:
-        """Hash of what shapes one algorithm's rows: its settings, budget and the environment."""
-        method = make_method(algorithm, self.options)
+    def config_hash(self, algorithm: str, options: MethodOptions | None = None) -> str:
+        """Hash of what shapes one algorithm's rows: its settings (``options``, default the
+        run's), budget and the environment."""
+        method = make_method(algorithm, options or self.options)
         blob = {
             "algorithm": algorithm,
             "options": method.options(),
@@ -147,7 +181,7 @@ class Evaluation:
     def run_id(self) -> str:
         """Identifies the run: the same command and seed give the same id."""
         blob = {
-            "algorithms": [self.config_hash(a) for a in self.algorithms],
+            "algorithms": [self.config_hash(a, o) for a, o, _ in self.entries()],
             # Labels only when they rename, so that a label equal to the name is no new run.
             **({"labels": list(self.labels)} if self.labels not in (None, self.algorithms) else {}),
             "suite": suite_hash(self.suite),
@@ -179,17 +213,44 @@ class Evaluation:
             "budget": self.budget,
             "planner_seeds": self.planner_seeds,
             "cap_multiplier": self.cap_multiplier,
+            **({"training_seeds": self._recipes()} if self.training_seeds == "all" else {}),
             "variation": self.variation,
             "env": dataclasses.asdict(self.config),
             "knowledge": {a: knowledge_of(a, self.config, self.options) for a in self.algorithms},
             "navbench_version": __version__,
         }
 
+    def _recipes(self) -> dict[str, list[dict[str, Any]]]:
+        """Each learned recipe's seeds as ``resolved`` records them: seed, model, hash."""
+        out = {}
+        for algorithm in self.algorithms:
+            if not is_learned(algorithm):
+                continue
+            out[algorithm] = [
+                {
+                    "training_seed": training_seed_of(algorithm, options),
+                    **make_method(algorithm, options).options(),
+                    "config_hash": self.config_hash(algorithm, options),
+                }
+                for options in self.variants(algorithm)
+            ]
+        return out
 
+
+#: What :attr:`Evaluation.training_seeds` takes.
+TRAINING_SEEDS = ("shipped", "all")
 #: The most seeds a sampling planner runs per scenario.
 MAX_PLANNER_SEEDS = 100
 #: The longest extension of the step cap.
 MAX_CAP_MULTIPLIER = 10
+
+
+def training_seed_of(algorithm: str, options: MethodOptions) -> int | None:
+    """The training seed of a learned method's model, from its card (``None`` for any other
+    method, or a model without a card that names one)."""
+    if not is_learned(algorithm):
+        return None
+    return training_seed(model_card(algorithm, options.model, options.action))
 
 
 def planner_seed(seed: int, repeat: int) -> int:
@@ -234,13 +295,11 @@ class _Task:
     index: int
     scenario: Scenario
     seed: int
-    algorithms: tuple[str, ...]
-    options: MethodOptions
+    entries: tuple[tuple[str, MethodOptions, int], ...]
+    """``(algorithm, options, planner seeds)`` in row order (:meth:`Evaluation.entries`)."""
     budget: int | None
     config: EnvConfig
     steps_optimum: bool
-    repeats: tuple[int, ...]
-    """Seeds per algorithm (:meth:`Evaluation.repeats`)."""
     cap_multiplier: float = 1.0
 
 
@@ -251,9 +310,9 @@ def _run_task(
     every method on it."""
     optimum = shortest_path(task.scenario)
     results = []
-    for algorithm, count in zip(task.algorithms, task.repeats):
+    for algorithm, options, count in task.entries:
         for repeat in range(count):
-            results.append(_run_one(task, algorithm, repeat, optimum.feasible))
+            results.append(_run_one(task, algorithm, options, repeat, optimum.feasible))
     if not optimum.feasible:
         return task.index, None, None, None, results
     steps = None
@@ -263,17 +322,19 @@ def _run_task(
     return task.index, optimum.length, optimum.lower_bound, steps, results
 
 
-def _run_one(task: _Task, algorithm: str, repeat: int, feasible: bool) -> EpisodeResult:
+def _run_one(
+    task: _Task, algorithm: str, options: MethodOptions, repeat: int, feasible: bool
+) -> EpisodeResult:
     if not feasible:
         return EpisodeResult(
             "infeasible", message="no collision-free path into the goal disc exists"
         )
     try:
-        method = make_method(algorithm, task.options)
+        method = make_method(algorithm, options)
     except Exception as exc:  # a method that cannot be built is an error row
         return EpisodeResult("error", message=f"{type(exc).__name__}: {exc}")
     seed = planner_seed(task.seed, repeat)
-    _warm_up(algorithm, method, task, seed)
+    _warm_up(algorithm, method, options, task, seed)
     return run_episode(
         method, task.scenario, seed, task.config, task.budget, cap_multiplier=task.cap_multiplier
     )
@@ -284,21 +345,19 @@ def _run_one(task: _Task, algorithm: str, repeat: int, feasible: bool) -> Episod
 _WARM: set[tuple[Any, ...]] = set()
 
 
-def _warm_up(algorithm: str, method: Any, task: _Task, seed: int) -> None:
+def _warm_up(algorithm: str, method: Any, options: MethodOptions, task: _Task, seed: int) -> None:
     """Run ``algorithm`` once, untimed, the first time this process meets it under this
     environment: Numba compiles a kernel at its first call (seconds, for D* Lite and the
     lattice), and that compile must not land in the first row's timing columns. The per-
     scenario caches the run filled are emptied, so that the timed run searches afresh."""
     config = task.config
     noisy = any(getattr(config, name) > 0 for name in NOISE_FIELDS)
-    key = (algorithm, task.options, config.map_knowledge, config.moving_obstacles > 0, noisy)
+    key = (algorithm, options, config.map_knowledge, config.moving_obstacles > 0, noisy)
     if key in _WARM:
         return
     _WARM.add(key)
     try:
-        run_episode(
-            make_method(algorithm, task.options), task.scenario, seed, task.config, task.budget
-        )
+        run_episode(make_method(algorithm, options), task.scenario, seed, task.config, task.budget)
     except WorkerCrashedError:
         raise
     except Exception:  # the timed run meets (and records) the same failure
@@ -332,24 +391,22 @@ def evaluate(
     check_count("workers", workers)
     if backend not in ("local", "ray"):
         raise InputError(f"backend must be 'local' or 'ray', got {backend!r}")
-    counts = tuple(run.repeats(a) for a in run.algorithms)
+    entries = run.entries()
     tasks = [
         _Task(
             i,
             s,
             run.episode_seed(i),
-            run.algorithms,
-            run.options,
+            entries,
             run.budget,
             run.config,
             run.steps_optimum,
-            counts,
             run.cap_multiplier,
         )
         for i, s in enumerate(run.suite.scenarios)
     ]
     run_id = run.run_id()
-    finished = read_journal(journal, run_id, len(tasks), sum(counts))
+    finished = read_journal(journal, run_id, len(tasks), sum(count for *_, count in entries))
     pending = [t for t in tasks if t.index not in finished]
     if on_scenario is not None and finished:
         on_scenario(len(finished))
@@ -363,21 +420,35 @@ def evaluate(
             interrupt.check()
             if on_scenario is not None:
                 on_scenario(len(finished))
-    hashes = {a: run.config_hash(a) for a in run.algorithms}
-    knows = {a: knowledge_of(a, run.config, run.options) for a in run.algorithms}
-    used = {a: settings_of(make_method(a, run.options), run.budget) for a in run.algorithms}
     rows = []
-    for k, algorithm in enumerate(run.algorithms):
-        first = sum(counts[:k])  # where this algorithm's results start in a task's list
+    first = 0  # where an entry's results start in a task's list
+    for algorithm, options, count in entries:
+        declared = _Declared(
+            run.config_hash(algorithm, options),
+            knowledge_of(algorithm, run.config, options),
+            settings_of(make_method(algorithm, options), run.budget),
+            training_seed_of(algorithm, options),
+        )
         for task in tasks:
             optimal, lower, steps, results = finished[task.index]
-            declared = (hashes[algorithm], knows[algorithm], used[algorithm])
             optimum = (optimal, lower, steps)
-            for repeat in range(counts[k]):
+            for repeat in range(count):
                 seed = planner_seed(task.seed, repeat)
                 result = results[first + repeat]
                 rows.append(_row(run, run_id, declared, algorithm, (task, seed), optimum, result))
+        first += count
     return rows
+
+
+@dataclass(frozen=True)
+class _Declared:
+    """What an entry's rows say of it beside its results."""
+
+    config_hash: str
+    knowledge: str
+    settings: str
+    """The settings the map chose (the grid, the budget, the step)."""
+    training_seed: int | None
 
 
 def _execute(
@@ -417,14 +488,12 @@ def _execute_ray(tasks: Sequence[_Task], address: str | None) -> Iterator[tuple[
 def _row(
     run: Evaluation,
     run_id: str,
-    declared: tuple[str, str, str],
+    declared: _Declared,
     algorithm: str,
     episode: tuple[_Task, int],
     optimum: tuple[float | None, float | None, int | None],
     result: EpisodeResult,
 ) -> dict[str, Any]:
-    # The configuration's hash, what the method was given, the settings the map chose.
-    config_hash, knowledge, settings = declared
     optimal, lower, fewest = optimum  # shortest length, its lower bound, fewest steps
     task, seed = episode
 
@@ -455,7 +524,7 @@ def _row(
         decision_time_s=result.decision_time_s,
         min_clearance=result.min_clearance,
         total_turning=result.total_turning,
-        config_hash=config_hash,
+        config_hash=declared.config_hash,
         navbench_version=__version__,
         collision_checks=result.collision_checks,
         planned_ratio=ratio(result.planned_length),
@@ -463,7 +532,7 @@ def _row(
         message=result.message,
         variation=run.variation,
         replans=result.replans,
-        knowledge=knowledge,
+        knowledge=declared.knowledge,
         method=algorithm,
         optimal_steps=fewest,
         steps_ratio=result.steps / fewest if result.success and fewest else None,
@@ -479,14 +548,15 @@ def _row(
         mean_clearance=result.mean_clearance,
         angle_over_length=result.angle_over_length,
         max_turn=result.max_turn,
-        barn_score=barn_score(result, optimal, config.step_reach),
+        barn_score=barn_score(result, task.scenario, config),
         min_mover_distance=result.min_mover_distance,
         near_miss_steps=result.near_miss_steps,
         time_s=result.steps * config.dt if result.steps is not None else None,
         time_ratio=time_ratio(result, optimal, config),
         length_unit="m" if config.unicycle else "px",
         action=config.action,
-        settings=settings,
+        settings=declared.settings,
+        training_seed=declared.training_seed,
         **{name: getattr(result, name) for name in SOCIAL_COLUMNS},
     ).to_dict()
     return in_metres(row, config.metres_per_px) if config.unicycle else row

@@ -262,7 +262,8 @@ def tuning_cards(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 
 def _crowd_note(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     """Where pedestrians saw the robot (the rows carry their delay), what a pair pairs."""
-    if not any(_given(r.get("pedestrian_delay_s")) for r in rows):
+    # Pedestrians who do not see the robot are never delayed by it (exactly 0).
+    if not any(_given(r.get("pedestrian_delay_s")) and r["pedestrian_delay_s"] != 0 for r in rows):
         return []
     return [
         "<p>Among pedestrians who see the robot, a pair pairs scenarios, not motions: the "

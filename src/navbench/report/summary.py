@@ -50,8 +50,9 @@ COLUMNS = (
     "time ratio",
     "pedestrian collisions",
     "min gap to a pedestrian",
-    "personal-space steps",
-    "pedestrian delay s",
+    "personal-space share of time",
+    "personal-space entries per s",
+    "pedestrian delay s (n)",
 )
 
 
@@ -113,11 +114,18 @@ def summary_rows(rows: Sequence[Mapping[str, Any]]) -> list[list[str]]:
                 fmt(s["time_ratio_mean"], 3),
                 fmt(s["pedestrian_collisions_mean"], 2),
                 fmt(s["min_pedestrian_distance_mean"], digits),
-                fmt(s["personal_space_steps_mean"], 1),
-                fmt(s["pedestrian_delay_s_mean"], 2),
+                fmt(s["personal_space_share_mean"], 3),
+                fmt(s["personal_space_entries_per_s_mean"], 3),
+                _with_n(s["pedestrian_delay_s_mean"], 2),
             ]
         )
     return table
+
+
+def _with_n(est: Estimate | None, digits: int) -> str:
+    """An estimate with the number of scenarios behind it, where it applies."""
+    shown = fmt(est, digits)
+    return shown if est is None or est.value is None else f"{shown} (n = {est.n})"
 
 
 def _unit(rows: Sequence[Mapping[str, Any]]) -> str:

@@ -313,9 +313,11 @@ def _given_words(knowledge: str) -> str:
     if "exact" in seen and "nearest" not in seen:
         told = "every pedestrian's exact state"
     elif "nearest" in seen:
-        told = "its rays and the nearest pedestrians' states"
+        told = "its rays and the nearest pedestrians' states, through walls"
     else:
         told = "pedestrians by its rays"
+    if "pedestrians' own" in parts.get("crowd model", ""):
+        told += ", the crowd's own model"
     return f"{words}, {told}"
 
 

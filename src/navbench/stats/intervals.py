@@ -41,6 +41,8 @@ ALL_EPISODE_METRICS = (
     "pedestrian_collisions",
     "min_pedestrian_distance",
     "personal_space_steps",
+    "personal_space_share",
+    "personal_space_entries_per_s",
     "pedestrian_delay_s",
 )
 
