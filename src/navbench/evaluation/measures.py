@@ -10,7 +10,6 @@ from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import EpisodeResult
 from navbench.schema import LENGTH_COLUMNS
 
-
 #: BARN's optimal speed, m/s: ``run.py`` divides the reference path by the Jackal's top speed.
 BARN_OPTIMAL_SPEED_M_S = 2.0
 #: The scenario extra that holds BARN's reference path length, in metres (the path file's
