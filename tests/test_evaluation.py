@@ -246,15 +246,15 @@ def test_env_overrides_set_the_run_environment_and_name_its_variation(tmp_path, 
 
 
 def test_pose_noise_feeds_every_planner_the_same_draws(hard_suite):
-    from navbench.evaluation.episode import _pose_sensor
+    from navbench.env.pose import PoseSensor
 
     config = EnvConfig(pose_noise=3.0)
-    sensors = [_pose_sensor(hard_suite[0], config) for _ in range(2)]
+    sensors = [PoseSensor(hard_suite[0], config.pose_noise) for _ in range(2)]
     readings = [[s((100.0, 200.0, 0.5)) for _ in range(50)] for s in sensors]
     assert readings[0] == readings[1]
     offsets = np.array([(x - 100.0, y - 200.0) for x, y, _ in readings[0]])
     assert 1.5 < offsets.std() < 4.5 and all(h == 0.5 for *_, h in readings[0])
-    assert _pose_sensor(hard_suite[0], EnvConfig())((1.0, 2.0, 3.0)) == (1.0, 2.0, 3.0)
+    assert PoseSensor(hard_suite[0], 0.0)((1.0, 2.0, 3.0)) == (1.0, 2.0, 3.0)
     # A planner still drives on noisy poses, through the same loop into the same rows.
     noisy = run_episode(make_method("astar", MethodOptions()), hard_suite[0], 0, config)
     exact = run_episode(make_method("astar", MethodOptions()), hard_suite[0], 0, EnvConfig())

@@ -10,7 +10,9 @@ import pytest
 
 from navbench.cli import main
 from navbench.env.config import EnvConfig
-from navbench.evaluation.episode import EpisodeResult, _pose_sensor, run_episode
+from navbench.env.navigation import NavigationEnv
+from navbench.env.pose import PoseSensor
+from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.orchestration import run_into
 from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.geometry import disc_clearance
@@ -146,7 +148,7 @@ def test_a_policy_sees_the_noisy_pose_its_rivals_trackers_are_given():
             return 0, None
 
     result = run_episode(Recorder(), scenario, 1, config)
-    sensed = _pose_sensor(scenario, config)
+    sensed = PoseSensor(scenario, config.pose_noise)
     width, height = scenario.arena
     true = [scenario.start, *result.trail[1:]]
     for obs, (x, y) in zip(seen, true):
@@ -157,6 +159,45 @@ def test_a_policy_sees_the_noisy_pose_its_rivals_trackers_are_given():
     rows = evaluate(Evaluation(("ppo",), _suite(1), config=config))
     assert "pose: noisy (3 px, the trackers' draws)" in rows[0]["knowledge"]
     assert "training domain: none (nearest:" in rows[0]["knowledge"]
+
+
+def test_the_gymnasium_environment_observes_the_noisy_pose_the_episode_loop_gives():
+    # A user who trains through gym.make with pose noise trains on what evaluation feeds a
+    # policy: the same draws, from the scenario's own stream.
+    import gymnasium as gym
+
+    scenario = _suite(1)[0]
+    config = EnvConfig(pose_noise=3.0, max_steps=6)
+    seen = []
+
+    class Recorder:
+        def predict(self, obs, episode_start=None, deterministic=True):
+            seen.append(obs.copy())
+            return 0, None
+
+    run_episode(Recorder(), scenario, 1, config)
+    env = gym.make("navbench/Navigation-v0", config=config)
+    exact = NavigationEnv(config=dataclasses.replace(config, pose_noise=0.0))
+    obs, _ = env.reset(options={"scenario": scenario})
+    true, _ = exact.reset(options={"scenario": scenario})
+    made = [obs]
+    for _ in range(len(seen) - 1):
+        made.append(env.step(0)[0])
+        true = exact.step(0)[0]
+    assert np.array_equal(np.asarray(made), np.asarray(seen))
+    assert not np.allclose(made[-1][:2], true[:2])  # the position entries are not the pose's
+    assert np.array_equal(made[-1][7:], true[7:])  # the rays are measured from the true pose
+    env.close()
+    # The batched environment that training steps draws the same.
+    from navbench.env.batched import BatchedNavigationEnv
+
+    batch = BatchedNavigationEnv(2, config=config)
+    obs, _ = batch.reset(options={"scenarios": [scenario, scenario]})
+    rows = [obs]
+    for _ in range(len(seen) - 1):
+        rows.append(batch.step(np.zeros(2, dtype=np.int64))[0])
+    assert np.array_equal(np.asarray(rows)[:, 0], np.asarray(seen))
+    assert np.array_equal(np.asarray(rows)[:, 1], np.asarray(seen))
 
 
 def test_a_second_suite_with_the_same_maps_keeps_the_first_suites_rows(tmp_path):

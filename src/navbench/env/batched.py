@@ -28,6 +28,7 @@ from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
 from navbench.env.dynamics import RobotBatch
 from navbench.env.navigation import action_space, new_scenario, observation_space
 from navbench.env.outcome import GOAL, OUTCOME_NAMES
+from navbench.env.pose import PoseSensor, observed
 from navbench.errors import InputError
 from navbench.scenarios import Profile, Scenario, get_profile, with_task
 from navbench.validation import check_count
@@ -87,6 +88,7 @@ class BatchedNavigationEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.robots = RobotBatch(num_envs, self.config)
         self.scenarios: list[Scenario | None] = [None] * num_envs
+        self._pose_sensors: list[PoseSensor | None] = [None] * num_envs
         self._generators = [seeding.np_random()[0] for _ in range(num_envs)]
         self._started = False
 
@@ -108,7 +110,7 @@ class BatchedNavigationEnv(VectorEnv):
         for i in range(self.num_envs):
             self._load(i, given[i] if given is not None else None)
         self._started = True
-        return self.robots.sensing.obs.copy(), {}
+        return self._observations(range(self.num_envs)), {}
 
     def step(
         self, actions: np.ndarray
@@ -117,7 +119,8 @@ class BatchedNavigationEnv(VectorEnv):
             raise RuntimeError("call reset() before step()")
         self.robots.actions[:] = self._checked(np.asarray(actions))
         self.robots.step()
-        result, obs = self.robots.result, self.robots.sensing.obs
+        result = self.robots.result
+        obs = self._observations(range(self.num_envs))
         terminated = result.terminated.copy()
         truncated = result.truncated.copy()
         rewards = result.reward.copy()
@@ -140,7 +143,25 @@ class BatchedNavigationEnv(VectorEnv):
             infos["_outcome"] = terminated | truncated
             for i in done:
                 self._load(int(i), None)
-        return obs.copy(), rewards, terminated, truncated, infos
+            obs[done] = self._observations(done)[done]
+        return obs, rewards, terminated, truncated, infos
+
+    def _observations(self, which: Any) -> np.ndarray:
+        """A copy of the observations, those of ``which`` made from the pose each robot is
+        told (:mod:`navbench.env.pose`: one draw per step from its scenario's stream, as the
+        single environment and the episode loop draw)."""
+        obs = self.robots.sensing.obs.copy()
+        if self.config.pose_noise == 0:
+            return obs
+        poses, velocities = self.robots.state.pose, self.robots.state.velocity
+        for i in which:
+            sensor, scenario = self._pose_sensors[i], self.scenarios[i]
+            assert sensor is not None and scenario is not None
+            pose = tuple(float(v) for v in poses[i])
+            velocity = (float(velocities[i][0]), float(velocities[i][1]))
+            told = sensor(pose)  # type: ignore[arg-type]
+            observed(obs[i], told, scenario, self.config.unicycle, velocity, self.robots.params)
+        return obs
 
     def _checked(self, actions: np.ndarray) -> np.ndarray:
         """``actions`` if they are one valid action per sub-environment, else a clear error
@@ -164,6 +185,7 @@ class BatchedNavigationEnv(VectorEnv):
             raise InputError(f"scenario {i} must be a Scenario, got {type(scenario).__name__}")
         self.scenarios[i] = scenario
         self.robots.load(i, scenario)
+        self._pose_sensors[i] = PoseSensor(scenario, self.config.pose_noise)
 
     def _seeds(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
         if seed is None:

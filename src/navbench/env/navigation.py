@@ -14,6 +14,7 @@ from navbench.env.crowd import Crowd
 from navbench.env.dynamics import RobotBatch
 from navbench.env.layout import PED_DX, PED_DY, PED_X, PED_Y, observation_low, ray_distances
 from navbench.env.outcome import COLLISION, GOAL, OUTCOME_NAMES
+from navbench.env.pose import PoseSensor, observed
 from navbench.errors import InputError
 from navbench.scenarios import Profile, Scenario, generate_scenario, get_profile, with_task
 
@@ -184,8 +185,11 @@ class NavigationEnv(gym.Env):
     Off by default. ``config`` fields: ``ray_noise`` (px, Gaussian, added to each ray reading,
     clipped to [0, range]), ``ray_dropout`` (probability that a ray reads its maximum range),
     ``motion_noise_step`` (px, Gaussian, on the length of a forward step, never below 0) and
-    ``motion_noise_turn`` (rad, Gaussian, on a turn); ``pose_noise`` (px per axis) is what a
-    planner's path tracker is told of the pose in the episode loop. Each source draws from its
+    ``motion_noise_turn`` (rad, Gaussian, on a turn); ``pose_noise`` (px per axis, Gaussian, on
+    the position the observation is made from: its position, goal distance and bearing entries;
+    :attr:`sensed_pose` is that pose, which the episode loop tells planners' trackers and online
+    methods, so that a policy trained here and every method evaluated meet the same draws).
+    Each source draws from its
     own stream seeded by the scenario (its seed, else its content hash), one draw per step
     whatever the action, so every method on the same scenario meets the same draws. The reward
     sees the noisy rays as the policy does; collisions and the clearance are exact.
@@ -256,6 +260,9 @@ class NavigationEnv(gym.Env):
         self.plan: Sequence[tuple[float, float]] | None = None
         self._robots = RobotBatch(1, self.config)
         self._renderer: Any = None
+        self._pose_sensor: PoseSensor | None = None
+        #: The pose the last observation was made from: the true one, or with ``pose_noise``.
+        self.sensed_pose: tuple[float, float, float] | None = None
 
     # -- Gymnasium API -------------------------------------------------------------------
 
@@ -272,10 +279,11 @@ class NavigationEnv(gym.Env):
             )
         self.scenario = scenario
         self._robots.load(0, scenario)
+        self._pose_sensor = PoseSensor(scenario, self.config.pose_noise)
         self.trail = [scenario.start]
         if self.render_mode == "human":
             self.render()
-        return self._robots.sensing.obs[0].copy(), {"scenario": scenario}
+        return self._observation(), {"scenario": scenario}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self.scenario is None:
@@ -291,11 +299,29 @@ class NavigationEnv(gym.Env):
         if self.render_mode == "human":
             self.render()
         return (
-            robots.sensing.obs[0].copy(),
+            self._observation(),
             float(robots.result.reward[0]),
             bool(robots.result.terminated[0]),
             bool(robots.result.truncated[0]),
             info,
+        )
+
+    def _observation(self) -> np.ndarray:
+        """The observation of the step just taken, from the pose the robot is told
+        (:mod:`navbench.env.pose`): one draw per step, the same draws the episode loop's
+        trackers are told (:attr:`sensed_pose`)."""
+        obs = self._robots.sensing.obs[0].copy()
+        assert self._pose_sensor is not None and self.scenario is not None
+        self.sensed_pose = self._pose_sensor(self.pose)
+        if self.config.pose_noise == 0:
+            return obs
+        return observed(
+            obs,
+            self.sensed_pose,
+            self.scenario,
+            self.config.unicycle,
+            self.velocity,
+            self.parameters,
         )
 
     @staticmethod

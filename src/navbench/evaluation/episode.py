@@ -19,8 +19,6 @@ import numpy as np
 
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
-from navbench.env.noise import POSE_NOISE, noise_streams
-from navbench.env.observation import pose_features, unicycle_features
 from navbench.errors import WorkerCrashedError
 from navbench.evaluation.social import SocialTrack
 from navbench.geometry import clearance
@@ -128,9 +126,6 @@ def run_episode(
         decision += time.perf_counter() - started
     online = isinstance(method, OnlineMethod)
     config = _begin(method, scenario, config, online)
-    # What a planner's tracker, an online planner and a policy's observation are told of the
-    # pose: the true one, or the same noisy draws for every method.
-    sensed_pose = _pose_sensor(scenario, config)
     cap, limit = config.max_steps, extended_cap(config.max_steps, cap_multiplier)
     env = NavigationEnv(
         config=dataclasses.replace(config, max_steps=limit), render_mode=render_mode
@@ -144,15 +139,16 @@ def run_episode(
     done, info = False, {}
     while not done:
         started = time.perf_counter()
+        # What a planner's tracker, an online planner and a policy's observation are told of
+        # the pose: the true one, or the environment's noisy draw (the same for every method).
+        told = env.sensed_pose
         if plan is not None:
-            told = sensed_pose(env.pose)
             action = tracker.act(told, env.velocity) if config.unicycle else tracker.act(told)
         elif online:
-            action = _online_action(method, env, sensed_pose(env.pose), obs)
+            action = _online_action(method, env, told, obs)
         else:
-            seen = obs if config.pose_noise == 0 else _observed(obs, sensed_pose(env.pose), env)
             action, _ = method.predict(
-                seen, episode_start=np.array([track.steps == 0]), deterministic=True
+                obs, episode_start=np.array([track.steps == 0]), deterministic=True
             )
         decision += time.perf_counter() - started
         action = _as_action(action, config)
@@ -205,21 +201,6 @@ def _as_action(action: Any, config: EnvConfig) -> Any:
     if config.unicycle:
         return np.asarray(action, dtype=np.float64).reshape(2)
     return int(np.asarray(action))
-
-
-def _observed(obs: np.ndarray, pose: tuple[float, float, float], env: NavigationEnv) -> np.ndarray:
-    """``obs`` with its pose and goal entries as seen from the (noisy) ``pose``; the rays stay
-    what the sensor measured from the true pose (and the unicycle's velocity what odometry
-    measured)."""
-    seen = obs.copy()
-    scenario = env.scenario
-    if env.config.unicycle:
-        v, omega = env.velocity
-        params = env.parameters
-        unicycle_features(seen, *pose, v, omega, *scenario.goal, *scenario.arena, params)
-    else:
-        pose_features(seen, pose[0], pose[1], pose[2], *scenario.goal, *scenario.arena)
-    return seen
 
 
 class _Track:
@@ -330,22 +311,6 @@ def _driven(trail: list[tuple[float, float]], success: bool, scenario: Scenario)
     if success:
         return length_to_goal_disc(trail, scenario.goal, scenario.goal_radius)
     return _polyline_length(trail)
-
-
-def _pose_sensor(scenario: Scenario, config: EnvConfig) -> Callable[[Any], Any]:
-    """What a method is told of the pose each step: the true one, or with ``config.pose_noise``
-    px of Gaussian noise per axis from the scenario's own stream (the same draws for every
-    method, a policy's observation included)."""
-    if config.pose_noise == 0:
-        return lambda pose: pose
-    (stream,) = noise_streams(scenario, 1, tag=POSE_NOISE)
-    sigma = config.pose_noise
-
-    def sensed(pose: Any) -> Any:
-        dx, dy = stream.normal(0.0, sigma, 2)
-        return (pose[0] + dx, pose[1] + dy, pose[2])
-
-    return sensed
 
 
 def _plan(method: Any, scenario: Scenario, seed: int, budget: int | None) -> PlanResult:
