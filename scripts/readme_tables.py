@@ -91,9 +91,10 @@ def thesis_table(rows: Sequence[Mapping[str, Any]]) -> str:
 
 
 def unicycle_table(rows: Sequence[Mapping[str, Any]]) -> str:
-    """The unicycle robot's methods on the same 200 test tasks, beside the discrete policy on
-    the primitives robot, then the sentences of its conditions."""
-    header = ("condition", "method", "success (95 % CI)", "time ratio, solved", "SPL", "failures")
+    """The unicycle robot's methods on the same test tasks, beside the discrete policy on the
+    primitives robot (time in seconds: each robot's own top speed would make two clocks),
+    then the sentences of its conditions and of the two robots paired on the same tasks."""
+    header = ("condition", "method", "success (95 % CI)", "time s, solved", "SPL", "failures")
     table = []
     conditions = dict.fromkeys(str(r.get("variation")) for r in rows)
     for condition in conditions:
@@ -102,20 +103,33 @@ def unicycle_table(rows: Sequence[Mapping[str, Any]]) -> str:
         for method in dict.fromkeys(r["algorithm"] for r in subset):
             s = summarise_method([r for r in subset if r["algorithm"] == method])
             failures = ", ".join(f"{k.replace('_', ' ')} {n}" for k, n in s["failures"].items())
-            ratio = s["time_ratio_mean"]
+            time = s["time_s_mean"]
             table.append(
                 [
                     title,
                     method,
                     interval_text(s["success"]),
-                    "n/a" if ratio is None or ratio.value is None else f"{ratio.value:.3f}",
+                    "n/a" if time is None or time.value is None else f"{time.value:.1f}",
                     f"{s['spl']:.3f}",
                     failures or "none",
                 ]
             )
     robot = [r for r in rows if r.get("variation") != "default"]
-    said = "\n".join(f"- {text}" for text in sentences(where_each_wins(robot)).values())
+    said = "\n".join(
+        f"- {text}" for text in sentences(where_each_wins(robot + both_robots(rows))).values()
+    )
     return markdown(header, table) + "\n\n" + said
+
+
+def both_robots(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """The primitives robot's rows and the unicycle's with the map known as one condition,
+    paired on the same tasks: each method named with its robot, efficiency in seconds."""
+    out = []
+    for r in rows:
+        robot = {"default": "primitives", "unicycle-known": "unicycle"}.get(str(r["variation"]))
+        if robot is not None:
+            out.append(dict(r, variation="robots-known", algorithm=f"{r['algorithm']}-{robot}"))
+    return out
 
 
 def real_maps_table(rows: Sequence[Mapping[str, Any]]) -> str:

@@ -89,6 +89,7 @@ def shipped_card(model: str, algo: str, flags: str = "", overrides: tuple[str, .
     )
     assert command, card["trained_with"]  # nothing set beside the section but the seed
     seed = int(command[1])
+    assert card["training_seed"] == seed  # the rows' training_seed comes from it
     config = load_train_config(algo, "hard", overrides=[*overrides, f"seed={seed}"])
     assert config.to_dict() == card["config"]  # every field, the hyperparameters resolved
     weights = (folder / f"{model}.pt").read_bytes()

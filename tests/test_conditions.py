@@ -114,10 +114,16 @@ def test_the_main_job_adds_the_conditions_with_the_methods_that_fit_them():
     robots = {"random": "primitives", "unicycle": "unicycle"}
     assert set(conditions) == {
         f"{robot}-{what}" for robot in robots for what in ("known", "unknown", "moving")
-    } | {"random-noisy", "random-crowd"}
-    # Among pedestrians, CrowdNav's ORCA baseline (told their states) beside those that see rays.
+    } | {"random-noisy", "random-crowd", "random-crowd-invisible"}
+    # Among pedestrians, CrowdNav's ORCA baseline (told their states) beside those that see rays,
+    # with the pedestrians reacting to the robot and, as in CrowdNav, not seeing it.
     crowd = conditions["random-crowd"]
     assert crowd.env["pedestrians"] > 0 and "orca_robot" in crowd.algorithms
+    invisible = conditions["random-crowd-invisible"]
+    assert invisible.env == {**crowd.env, "pedestrians_see_robot": False}
+    assert invisible.algorithms == crowd.algorithms
+    # Every learned method runs all of its recipe's training seeds.
+    assert spec.training_seeds == "all"
     # ... and the policy trained among them beside the one that never met a pedestrian.
     assert {"ppo", "ppo_crowd", "dwa"} <= set(crowd.algorithms)
     for name, condition in conditions.items():

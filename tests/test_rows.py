@@ -12,6 +12,7 @@ from navbench.cli import main
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.env.pose import PoseSensor
+from navbench.errors import InputError
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.orchestration import run_into
 from navbench.evaluation.runner import Evaluation, evaluate
@@ -263,3 +264,41 @@ def test_a_first_run_times_the_method_not_the_compiler():
         assert set(methods) == {"dstar_lite", "lattice"}, column
         for method, (first, warm) in methods.items():
             assert first[1] < 5 * warm[1] + 0.05, (column, method, first, warm)
+
+
+def test_a_recipe_runs_each_training_seed_and_its_rows_say_which(tmp_path):
+    suite = _suite(2)
+    shipped = Evaluation(("ppo", "astar"), suite)
+    recipe = Evaluation(("ppo", "astar"), suite, training_seeds="all")
+    # One model by default: the run and its rows are what they always were.
+    assert [e[0] for e in shipped.entries()] == ["ppo", "astar"]
+    assert len(recipe.entries()) == 4 and recipe.run_id() != shipped.run_id()
+    rows = evaluate(recipe)
+    seeds = [r["training_seed"] for r in rows if r["algorithm"] == "ppo"]
+    assert seeds == [3, 3, 4, 4, 5, 5]
+    hashes = {r["training_seed"]: r["config_hash"] for r in rows if r["algorithm"] == "ppo"}
+    assert len(set(hashes.values())) == 3 and hashes[4] == shipped.config_hash("ppo")
+    assert all(r["training_seed"] is None for r in rows if r["algorithm"] == "astar")
+    # The shipped seed's rows are the default run's.
+    again = {
+        (r["scenario_id"], r["success"], r["path_length"])
+        for r in evaluate(shipped)
+        if r["algorithm"] == "ppo"
+    }
+    assert again == {
+        (r["scenario_id"], r["success"], r["path_length"])
+        for r in rows
+        if r["algorithm"] == "ppo" and r["training_seed"] == 4
+    }
+    # A results folder takes both: the seeds pool under one label by design.
+    out = tmp_path / "out"
+    assert (
+        main(["evaluate", "--algo", "ppo", "--episodes", "2", "--out", str(out), "--no-progress"])
+        == 0
+    )
+    argv = ["evaluate", "--algo", "ppo", "--episodes", "2", "--training-seeds", "all"]
+    assert main([*argv, "--out", str(out), "--no-progress"]) == 0
+    written = load_episodes(str(out / "episodes.csv"))
+    assert sorted(r["training_seed"] for r in written) == [3, 3, 4, 4, 5, 5]
+    with pytest.raises(InputError, match="training_seeds must be one of shipped, all"):
+        Evaluation(("ppo",), suite, training_seeds="some")

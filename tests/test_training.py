@@ -63,6 +63,31 @@ def test_the_hard_recipe_is_the_shipped_models_so_one_command_retrains_it():
     }
 
 
+#: The shipped recipes whose every training seed ships (``recipe_seeds`` on the shipped card):
+#: the shipped model's name, the algorithm, the command's flags and the recipe's overrides.
+RECIPES = (("ppo_hard", "ppo", "--difficulty hard ", (), "primitives"),)
+
+
+@pytest.mark.parametrize(("shipped", "algo", "flags", "overrides", "action"), RECIPES)
+def test_every_seed_of_a_shipped_recipe_ships_with_a_card_that_retrains_it(
+    shipped, algo, flags, overrides, action
+):
+    import json
+
+    from conftest import shipped_card
+    from navbench.model_cards import models_folder, recipe_models
+
+    card = json.loads((models_folder() / f"{shipped}.json").read_text())
+    seeds = card["recipe_seeds"]
+    assert len(seeds) >= 3 and seeds[str(card["training_seed"])] == f"{shipped}.pt"
+    for seed, file in seeds.items():
+        own, _, trained = shipped_card(file.removesuffix(".pt"), algo, flags, overrides)
+        assert trained == int(seed) == own["training_seed"]
+    models = recipe_models(algo, action)
+    assert [s for s, _ in models] == sorted(int(s) for s in seeds)
+    assert {p.name for _, p in models} == set(seeds.values())
+
+
 def test_resets_draw_from_a_pool_of_training_maps_made_ahead_of_time():
     from navbench.env.navigation import TRAIN_SEED_MIN
     from navbench.training.loop import training_envs

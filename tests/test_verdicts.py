@@ -263,3 +263,29 @@ def test_efficiency_is_the_geometric_mean_ratio_on_episodes_both_solved():
     (pair,) = pairwise(first + second)
     assert pair.solved == 2
     assert pair.differences["efficiency"].estimate.value == pytest.approx(math.sqrt(1.1 * 1.2))
+
+
+def test_a_second_range_says_which_verdicts_replicate(review):
+    from navbench.report.replication import counts, replicate, replication_sentence
+
+    rows, _, standings = review
+    beats = sum(len(s.beaten_by) for s in standings.values())
+    same = replicate(rows, rows)
+    assert len(same) == beats and counts(same)["held"] == beats
+    # On a second range where astar and dwa swapped their rows among movers, the verdict
+    # that dwa beats astar there reverses; one where astar_replan's rows are gone is absent.
+    moving = "random-moving"
+    swapped = []
+    for r in rows:
+        if r["variation"] == moving and r["algorithm"] in ("astar", "dwa"):
+            r = dict(r, algorithm="dwa" if r["algorithm"] == "astar" else "astar")
+        if not (r["variation"] == "random-noisy" and r["algorithm"] == "astar_replan"):
+            swapped.append(r)
+    again = {
+        (x.verdict.winner, x.verdict.loser, x.verdict.condition): x.outcome
+        for x in replicate(rows, swapped)
+    }
+    assert again[("dwa", "astar", "hard-random / random-moving")] == "reversed"
+    assert again[("astar_replan", "astar", "hard-random / random-noisy")] == "absent"
+    sentence = replication_sentence(replicate(rows, swapped))
+    assert "reversed" in sentence and "held on the second, independent range" in sentence

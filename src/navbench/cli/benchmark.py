@@ -8,7 +8,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from navbench.cli.common import add_cap_option, add_margin_options, progress_bar, trust_model
+from navbench.cli.common import (
+    add_cap_option,
+    add_margin_options,
+    add_training_seeds_option,
+    progress_bar,
+    trust_model,
+)
 from navbench.cli.tables import add_format_option
 from navbench.errors import InputError
 from navbench.io import check_output_folder
@@ -45,6 +51,7 @@ def add_commands(commands: Any) -> None:
         help="seeds of each sampling planner per scenario, to measure their spread (default: "
         "the file's, 1)",
     )
+    add_training_seeds_option(benchmark, default=None)
     add_cap_option(benchmark, default=None)
     add_margin_options(benchmark)
     benchmark.add_argument(
@@ -73,6 +80,8 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
         spec = dataclasses.replace(spec, planner_seeds=args.planner_seeds)
     if args.cap_multiplier is not None:
         spec = dataclasses.replace(spec, cap_multiplier=args.cap_multiplier)
+    if args.training_seeds is not None:
+        spec = dataclasses.replace(spec, training_seeds=args.training_seeds)
     trusted = trust_model(args)
     workers = args.workers if args.workers is not None else spec.workers
     if workers < 1:

@@ -212,3 +212,15 @@ def add_family_option(parser: argparse.ArgumentParser) -> None:
         help="only the rows of maps of this seed family (default: every row; rows of "
         "development or training maps are flagged)",
     )
+
+
+def add_training_seeds_option(parser: argparse.ArgumentParser, default: str | None) -> None:
+    """``--training-seeds``: the shipped model of each learned method, or its recipe's seeds."""
+    parser.add_argument(
+        "--training-seeds",
+        choices=("shipped", "all"),
+        default=default,
+        help="learned methods without --model: the one model navbench ships (shipped), or "
+        "every training seed of its recipe, one row each (all: a recipe judged over its "
+        "seeds)" + ("" if default else "; default: the file's, shipped"),
+    )

@@ -11,6 +11,7 @@ from navbench.cli.common import (
     add_cap_option,
     add_generation_options,
     add_model_options,
+    add_training_seeds_option,
     algorithm_help,
     profile_of,
     progress_bar,
@@ -78,6 +79,7 @@ def add_commands(commands: Any) -> None:
         help="run each sampling planner with K seeds per scenario; the summary gives the "
         "spread across them (default: 1)",
     )
+    add_training_seeds_option(evaluate, default="shipped")
     add_cap_option(evaluate)
     evaluate.add_argument(
         "--no-progress",
@@ -179,6 +181,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
         optimal_steps=args.optimal_steps,
         planner_seeds=args.planner_seeds,
         cap_multiplier=args.cap_multiplier,
+        training_seeds=args.training_seeds,
     )
     rows, summaries = run_into(
         run,

@@ -439,6 +439,14 @@ CONDITIONS: tuple[Condition, ...] = (
     # People who react: 5 ORCA pedestrians among the rectangles. 20 tasks, to be seen within
     # the 3 minutes (examples/conditions.toml decides, at 300).
     Condition("random-crowd", CROWD_METHODS, env={"pedestrians": 5}, episodes=20),
+    # CrowdNav's setting: the pedestrians do not see the robot, so a robot that runs their
+    # own model is not answered in kind (orca_robot's reciprocity assumption is false).
+    Condition(
+        "random-crowd-invisible",
+        CROWD_METHODS,
+        env={"pedestrians": 5, "pedestrians_see_robot": False},
+        episodes=20,
+    ),
     # The same questions on the field's robot: velocity commands under acceleration limits
     # (a TurtleBot3 Burger's), the plans driven by Regulated Pure Pursuit, the continuous
     # policy (ppo on this robot loads its own model), the velocity-space dwa and mppi.
@@ -447,5 +455,8 @@ CONDITIONS: tuple[Condition, ...] = (
 
 #: What ``navbench benchmark`` runs with no file: the thesis comparison, then the conditions.
 #: ``lattice`` gives the fewest steps wherever motion is exact, so the thesis comparison and the
-#: known-map condition carry a steps ratio.
-MAIN_JOB = BenchmarkSpec(algorithms=(*DEFAULT_ALGORITHMS, "lattice"), conditions=CONDITIONS)
+#: known-map condition carry a steps ratio. Every learned method runs each training seed of its
+#: recipe: a recipe is judged over its seeds.
+MAIN_JOB = BenchmarkSpec(
+    algorithms=(*DEFAULT_ALGORITHMS, "lattice"), conditions=CONDITIONS, training_seeds="all"
+)

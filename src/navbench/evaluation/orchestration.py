@@ -152,18 +152,23 @@ def check_run_state(out: Path, run: Evaluation, resume: bool) -> None:
 
 def check_identities(episodes: Path, run: Evaluation) -> None:
     """Refuse, before any work, a run whose label already names another configuration of the
-    same profile and variation in ``episodes``: the two would pool in every summary."""
+    same profile and variation in ``episodes``: the two would pool in every summary. A
+    recipe's training seeds are one label with a configuration per seed, which pool by
+    design (a recipe is judged over its seeds)."""
     if not episodes.exists():
         return
-    ours = {run.label(a): run.config_hash(a) for a in run.algorithms}
+    ours: dict[str, set[str]] = {}
+    for algorithm, options, _ in run.entries():
+        ours.setdefault(run.label(algorithm), set()).add(run.config_hash(algorithm, options))
     for row in read_rows(episodes, EPISODE_COLUMNS):
         label = row["algorithm"]
         same_condition = (row["difficulty"], row["variation"]) == (run.difficulty, run.variation)
-        if label in ours and same_condition and row["config_hash"] != ours[label]:
+        if label in ours and same_condition and row["config_hash"] not in ours[label]:
+            theirs = ", ".join(sorted(ours[label]))
             raise InputError(
                 f"{episodes} already holds {label!r} on {run.difficulty} / {run.variation} with "
                 f"another configuration (config_hash {row['config_hash']}, this run's is "
-                f"{ours[label]}); give this run its own --label, or write to another --out"
+                f"{theirs}); give this run its own --label, or write to another --out"
             )
 
 

@@ -30,10 +30,12 @@ VARIATION_TITLES = {
     "random-noisy": "noisy rays, motion and pose",
     "random-moving": "moving obstacles",
     "random-crowd": "5 pedestrians who react",
+    "random-crowd-invisible": "5 pedestrians who do not see the robot",
     "unicycle-known": "the unicycle robot, the map known",
     "unicycle-unknown": "the unicycle robot, the map unknown",
     "unicycle-noisy": "the unicycle robot, noisy rays, motion and pose",
     "unicycle-moving": "the unicycle robot, moving obstacles",
+    "robots-known": "both robots on the same tasks, the map known",
 }
 DIFFICULTY_TITLES = {
     "open": "open space",
