@@ -77,3 +77,4 @@ nav:
       - The oscillation cost and the training seeds (2026-12-17): experiments/2026-12-17-oscillation-and-seeds.md
       - The replanners (2026-12-17): experiments/2026-12-17-replanners.md
       - Speed (2026-12-17): experiments/2026-12-17-speed.md
+      - The test ranges' reuse (2026-12-24): experiments/2026-12-24-test-range-reuse.md

@@ -208,9 +208,13 @@ def test_a_benchmark_with_conditions_reports_where_each_method_wins(tmp_path, ca
     }
     page = (out / "report.html").read_text()
     assert page.index("Who wins where") < page.index("<h2>Summary</h2>")
-    # The first screen is the figure and the sentences, before any table.
-    assert page.index('<div class="first">') < page.index("data:image/png") < page.index("<table")
-    assert "random tasks, moving" in page[: page.index("<table")]
+    # The first screen: the rule and its family, the compact table of best sets, then the
+    # sentences, then the figure, before any other table.
+    lead = page.index('<table class="lead">')
+    assert page.index("one Holm family") < lead < page.index('<div class="first">')
+    assert page.index('<div class="first">') < page.index("data:image/png")
+    assert page.index("data:image/png") < page.index("<table", lead + 1)
+    assert "random tasks, moving" in page[lead : page.index("<table", lead + 1)]
     assert "<h2>Robustness</h2>" not in page  # conditions of their own are not a sweep
     # The moving condition's rows met moving obstacles: some method's episode differs from
     # the static map's, and reruns give the same rows.

@@ -259,7 +259,22 @@ def test_report_loads_in_chromium_renders_its_images_and_sorts(results, tmp_path
         assert column() == sorted(column())
         header.click()
         assert column() == sorted(column(), reverse=True)
-        driver.set_window_size(1300, 1800)
+        # A first screen a person reads at 1,400 px: nothing scrolls sideways, and the wins
+        # figure is drawn large enough that its smallest text is at least 10 px.
+        from navbench.plots.wins import SMALLEST_FONT_PT
+        from navbench.report.html import REPORT_DPI
+
+        driver.set_window_size(1400, 1800)
+        scroll, inner = driver.execute_script(
+            "return [document.documentElement.scrollWidth, window.innerWidth]"
+        )
+        assert scroll <= inner
+        natural, shown = driver.execute_script(
+            "const i = Array.from(document.images).find(i => i.alt.startsWith('success per "
+            "condition')); return [i.naturalWidth, i.getBoundingClientRect().width]"
+        )
+        assert shown / natural * SMALLEST_FONT_PT * REPORT_DPI / 72 >= 10
+        assert driver.find_element(By.CSS_SELECTOR, "table.lead").is_displayed()
         shot = Path(tmp_path / "report.png")
         driver.save_screenshot(str(shot))
         assert shot.stat().st_size > 10_000

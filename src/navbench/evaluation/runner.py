@@ -22,12 +22,12 @@ from navbench.env.walking import check_pedestrians_fit
 from navbench.errors import InputError, WorkerCrashedError
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
-from navbench.evaluation.measures import barn_score, in_metres, time_ratio
 from navbench.evaluation.pool import WorkerPool, shared_or_own
+from navbench.evaluation.rows import Declared, episode_row
 from navbench.hashing import content_hash
 from navbench.knowledge import knowledge_of, model_card
 from navbench.model_cards import recipe_models, training_seed
-from navbench.planners.lattice import exact_motion, fewest_steps, steps_lower_bound
+from navbench.planners.lattice import exact_motion, fewest_steps
 from navbench.planners.optimal import shortest_path
 from navbench.registry import (
     MethodOptions,
@@ -40,8 +40,6 @@ from navbench.registry import (
     settings_of,
 )
 from navbench.scenarios import Scenario, Suite
-from navbench.scenarios.seeds import seed_family
-from navbench.schema import SOCIAL_COLUMNS, EpisodeRow
 from navbench.validation import check_count
 
 
@@ -423,7 +421,7 @@ def evaluate(
     rows = []
     first = 0  # where an entry's results start in a task's list
     for algorithm, options, count in entries:
-        declared = _Declared(
+        declared = Declared(
             run.config_hash(algorithm, options),
             knowledge_of(algorithm, run.config, options),
             settings_of(make_method(algorithm, options), run.budget),
@@ -435,20 +433,11 @@ def evaluate(
             for repeat in range(count):
                 seed = planner_seed(task.seed, repeat)
                 result = results[first + repeat]
-                rows.append(_row(run, run_id, declared, algorithm, (task, seed), optimum, result))
+                rows.append(
+                    episode_row(run, run_id, declared, algorithm, (task, seed), optimum, result)
+                )
         first += count
     return rows
-
-
-@dataclass(frozen=True)
-class _Declared:
-    """What an entry's rows say of it beside its results."""
-
-    config_hash: str
-    knowledge: str
-    settings: str
-    """The settings the map chose (the grid, the budget, the step)."""
-    training_seed: int | None
 
 
 def _execute(
@@ -483,80 +472,3 @@ def _execute_ray(tasks: Sequence[_Task], address: str | None) -> Iterator[tuple[
     while pending:
         done, pending = ray.wait(pending, num_returns=1)
         yield ray.get(done[0])
-
-
-def _row(
-    run: Evaluation,
-    run_id: str,
-    declared: _Declared,
-    algorithm: str,
-    episode: tuple[_Task, int],
-    optimum: tuple[float | None, float | None, int | None],
-    result: EpisodeResult,
-) -> dict[str, Any]:
-    optimal, lower, fewest = optimum  # shortest length, its lower bound, fewest steps
-    task, seed = episode
-
-    def ratio(length: float | None) -> float | None:
-        if length is None or optimal is None or optimal <= 0 or not math.isfinite(length):
-            return None
-        return length / optimal
-
-    config = run.config
-    row = EpisodeRow(
-        run_id=run_id,
-        suite=run.suite.name,
-        scenario_id=task.scenario.id,
-        scenario_hash=task.scenario.content_hash,
-        seed=seed,
-        algorithm=run.label(algorithm),
-        difficulty=run.difficulty,
-        success=result.success,
-        outcome=result.outcome,
-        path_length=result.path_length,
-        planned_length=result.planned_length,
-        optimal_length=optimal,
-        optimality_ratio=ratio(result.path_length) if result.success else None,
-        steps=result.steps,
-        reward=result.reward,
-        nodes_expanded=result.nodes_expanded,
-        planning_time_s=result.planning_time_s,
-        decision_time_s=result.decision_time_s,
-        min_clearance=result.min_clearance,
-        total_turning=result.total_turning,
-        config_hash=declared.config_hash,
-        navbench_version=__version__,
-        collision_checks=result.collision_checks,
-        planned_ratio=ratio(result.planned_length),
-        optimal_lower_bound=lower,
-        message=result.message,
-        variation=run.variation,
-        replans=result.replans,
-        knowledge=declared.knowledge,
-        method=algorithm,
-        optimal_steps=fewest,
-        steps_ratio=result.steps / fewest if result.success and fewest else None,
-        optimal_steps_lower_bound=(
-            steps_lower_bound(task.scenario, run.config, lower)
-            if optimal is not None and exact_motion(run.config)
-            else None
-        ),
-        seed_family=seed_family(task.seed),
-        final_distance=result.final_distance,
-        extended_success=result.extended_success,
-        extended_steps=result.extended_steps,
-        mean_clearance=result.mean_clearance,
-        angle_over_length=result.angle_over_length,
-        max_turn=result.max_turn,
-        barn_score=barn_score(result, task.scenario, config),
-        min_mover_distance=result.min_mover_distance,
-        near_miss_steps=result.near_miss_steps,
-        time_s=result.steps * config.dt if result.steps is not None else None,
-        time_ratio=time_ratio(result, optimal, config),
-        length_unit="m" if config.unicycle else "px",
-        action=config.action,
-        settings=declared.settings,
-        training_seed=declared.training_seed,
-        **{name: getattr(result, name) for name in SOCIAL_COLUMNS},
-    ).to_dict()
-    return in_metres(row, config.metres_per_px) if config.unicycle else row

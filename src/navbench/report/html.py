@@ -122,7 +122,12 @@ document.querySelectorAll('table.sortable').forEach(function (table) {
 """
 
 
-def figure_png(fig: Any, dpi: int = 110) -> bytes:
+#: The resolution of the figures the report embeds: the wins figure's width is chosen for it
+#: (:data:`navbench.plots.wins.WIDTH_IN`).
+REPORT_DPI = 110
+
+
+def figure_png(fig: Any, dpi: int = REPORT_DPI) -> bytes:
     """A matplotlib figure drawn as PNG."""
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=dpi)
