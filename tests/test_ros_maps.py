@@ -187,6 +187,8 @@ def test_a_sixteen_bit_or_huge_image_and_bad_tasks_are_refused(tmp_path, capsys,
         ("tasks:\n  - {start: [0.0, 0.0, 0], goal: [0.5, 0.5]}\n", "inside an obstacle"),
         ("tasks:\n  - {start: [0.5, 0.5, 0], goal: [1.1, 0.0]}\n", "inside an obstacle"),
         ("tasks:\n  - {start: [0.0, 0.0], goal: [1.0, 1.0]}\n", "must be 3 finite numbers"),
+        # A list where the mapping belongs is named as a tasks file, not a map's YAML.
+        ("- {start: [0.5, 0.5, 0], goal: [1.0, 1.0]}\n", "a tasks file is a mapping with"),
     ]
     for text, message in cases:
         (tmp_path / "tasks.yaml").write_text(text)
@@ -194,6 +196,21 @@ def test_a_sixteen_bit_or_huge_image_and_bad_tasks_are_refused(tmp_path, capsys,
         assert main([*argv, str(tmp_path / "tasks.yaml"), "-o", str(out)]) == 2
         assert message in capsys.readouterr().err
         assert not out.exists()
+
+
+def test_an_image_that_declares_a_huge_size_is_refused_by_its_header(tmp_path, capsys):
+    # 100,000 x 100,000 px in the header and no pixels: Pillow's own guard would raise a
+    # DecompressionBombError (a traceback); navbench's limit names the size and the limit.
+    (tmp_path / "big.pgm").write_bytes(b"P5\n100000 100000\n255\n")
+    (tmp_path / "big.yaml").write_text("image: big.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n")
+    out = tmp_path / "out" / "suite.json"
+    assert main(["scenarios", "from-ros", str(tmp_path / "big.yaml"), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "100000 x 100000 pixels, over the limit of 25,000,000" in err
+    assert "Traceback" not in err and not out.parent.exists()
+    from PIL import Image
+
+    assert Image.MAX_IMAGE_PIXELS is not None  # Pillow's guard is back for everyone else
 
 
 def test_unknown_cells_are_obstacles_unless_read_as_free():

@@ -62,7 +62,7 @@ def wins_figure(standings: Sequence[Any]) -> Figure:
         ax.grid(axis="x", alpha=0.3)
         n = max(s.episodes for s in group)
         ax.set_title(
-            "\n".join(textwrap.wrap(f"{condition_title(condition)} (n = {n})", 40)), fontsize=9
+            "\n".join(textwrap.wrap(f"{condition_title(condition)} (n = {n})", 34)), fontsize=9
         )
         ax.tick_params(axis="x", labelsize=SMALLEST_FONT_PT, labelbottom=True)
     for ax in grid[-1]:

@@ -34,6 +34,9 @@ MODES = ("trinary", "scale", "raw")
 #: The largest image read, in pixels (a 100 m x 100 m map at 2 cm, or 5,000 x 5,000 px):
 #: beyond it the grid, its rectangles and the solver's graph stop fitting a benchmark run.
 MAX_PIXELS = 25_000_000
+#: What each YAML file read here must be, as its errors say.
+MAP_YAML = "a map_server YAML is a mapping of keys (image, resolution, origin, ...)"
+TASKS_YAML = "a tasks file is a mapping with the key 'tasks': a list of {start, goal} entries"
 #: What map_saver writes for a free and an occupied cell (navbench writes no unknown ones).
 FREE_SHADE, OCCUPIED_SHADE = 254, 0
 SAVED_THRESHOLDS = {"occupied_thresh": 0.65, "free_thresh": 0.25}
@@ -142,19 +145,19 @@ def load_ros_map(path: str | Path) -> RosMap:
     return RosMap(free_cells, unknown, resolution, origin, image)
 
 
-def _read_yaml(path: Path) -> dict[str, Any]:
+def _read_yaml(path: Path, expected: str = MAP_YAML) -> dict[str, Any]:
+    """The mapping a YAML file holds; ``expected`` says what the file should be, and so what a
+    file of another shape is told it lacks."""
     import yaml
 
     try:
         meta = yaml.safe_load(path.read_text(encoding="utf-8"))
     except OSError as exc:
-        raise InputError(f"{path}: cannot read the map's YAML: {exc.strerror}") from None
+        raise InputError(f"{path}: cannot read the YAML file: {exc.strerror}") from None
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: not a YAML file: {str(exc).splitlines()[0]}") from None
     if not isinstance(meta, dict):
-        raise InputError(
-            f"{path}: a map_server YAML is a mapping of keys, got {type(meta).__name__}"
-        )
+        raise InputError(f"{path}: {expected}, got a YAML {type(meta).__name__}")
     return meta
 
 
@@ -195,6 +198,10 @@ def _read_image(image: Path, yaml_path: Path) -> tuple[np.ndarray, np.ndarray | 
     """The image's shades (0 to 255, ``(rows, cols)``) and its alpha channel, if any."""
     from PIL import Image, UnidentifiedImageError
 
+    # navbench's own limit, not Pillow's: Pillow refuses an image of over twice its
+    # MAX_IMAGE_PIXELS with a DecompressionBombError before its size can be told, and warns
+    # under that. Opening reads the header alone; the size is checked before any pixel is.
+    limit, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None
     try:
         with Image.open(image) as img:
             if img.width * img.height > MAX_PIXELS:
@@ -210,10 +217,14 @@ def _read_image(image: Path, yaml_path: Path) -> tuple[np.ndarray, np.ndarray | 
             if img.mode == "P":
                 img = img.convert("RGBA")
             data = np.asarray(img)
+    except InputError:
+        raise
     except FileNotFoundError:
         raise InputError(f"{yaml_path}: 'image' {image} does not exist") from None
-    except (OSError, UnidentifiedImageError) as exc:
+    except (OSError, UnidentifiedImageError, ValueError) as exc:
         raise InputError(f"{yaml_path}: 'image' {image} cannot be read: {exc}") from None
+    finally:
+        Image.MAX_IMAGE_PIXELS = limit
     if data.ndim == 2:
         return data.astype(np.float64), None
     colour = data[..., :3] if data.shape[2] >= 3 else data[..., :1]
@@ -297,7 +308,7 @@ def load_tasks(path: str | Path) -> list[Task]:
 
 
 def _yaml_tasks(path: Path) -> list[Task]:
-    meta = _read_yaml(path)
+    meta = _read_yaml(path, TASKS_YAML)
     entries = meta.get("tasks")
     if not isinstance(entries, list):
         raise InputError(f"{path}: the key 'tasks' must be a list of {{start, goal}} entries")
