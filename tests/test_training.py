@@ -65,7 +65,10 @@ def test_the_hard_recipe_is_the_shipped_models_so_one_command_retrains_it():
 
 #: The shipped recipes whose every training seed ships (``recipe_seeds`` on the shipped card):
 #: the shipped model's name, the algorithm, the command's flags and the recipe's overrides.
-RECIPES = (("ppo_hard", "ppo", "--difficulty hard ", (), "primitives"),)
+RECIPES = (
+    ("ppo_hard", "ppo", "--difficulty hard ", (), "primitives"),
+    ("ppo_unicycle", "ppo", "--env action=unicycle ", ("env.action=unicycle",), "unicycle"),
+)
 
 
 @pytest.mark.parametrize(("shipped", "algo", "flags", "overrides", "action"), RECIPES)
