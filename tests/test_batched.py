@@ -106,7 +106,10 @@ def test_sb3_vec_env_matches_single_environments():
         assert np.allclose(reward, expected_rew[t]) and np.array_equal(done, expected_done[t])
         for i in np.flatnonzero(done):
             assert infos[i]["terminal_observation"].shape == (31,)
-            assert infos[i]["outcome"] in {"goal", "collision", "timeout"}
+            # The outcome the info names is the one the episode ended in: the goal is a success.
+            outcome = infos[i]["outcome"]
+            assert outcome in {"goal", "collision", "timeout"}
+            assert (outcome == "goal") == bool(infos[i]["is_success"])
     assert np.array_equal(np.stack(trace), expected_obs)
 
 

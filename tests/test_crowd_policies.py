@@ -148,7 +148,9 @@ def test_a_policy_trained_with_slots_runs_with_them_wherever_it_is_evaluated(tmp
     policy.check_environment(condition)
     assert policy.environment(condition).observed_pedestrians == 4
     result = run_episode(policy, generate_scenario(get_profile("hard"), 3), 0, condition)
-    assert result.outcome in {"goal", "collision", "timeout"} and result.steps > 0
+    assert result.steps > 0
+    # A timeout is the episode that ran to the cap; anything else ended before it.
+    assert (result.outcome == "timeout") == (result.steps == condition.max_steps)
 
 
 def test_each_crowd_policy_declares_what_it_sees_of_the_pedestrians():

@@ -63,7 +63,7 @@ def test_results_schemas_start_with_the_design_columns():
 
 def test_a_policy_runs_through_the_same_loop(hard_suite):
     result = run_episode(GapFollower(), hard_suite[0], 0, EnvConfig())
-    assert result.outcome in {"goal", "collision", "timeout"}
+    assert result.outcome == "goal"
     assert result.decision_time_s > 0 and result.planned_length is None
     assert result.nodes_expanded is None and result.steps > 0
 
@@ -258,5 +258,6 @@ def test_pose_noise_feeds_every_planner_the_same_draws(hard_suite):
     # A planner still drives on noisy poses, through the same loop into the same rows.
     noisy = run_episode(make_method("astar", MethodOptions()), hard_suite[0], 0, config)
     exact = run_episode(make_method("astar", MethodOptions()), hard_suite[0], 0, EnvConfig())
-    assert noisy.outcome in ("goal", "collision", "timeout")
+    # Told a pose 3 px off, the tracker drives off the plan it was given: into a rectangle here.
+    assert exact.outcome == "goal" and noisy.outcome == "collision"
     assert noisy.trail != exact.trail

@@ -96,6 +96,8 @@ def test_the_example_plugin_runs_through_evaluate_into_the_same_rows(plugin_path
     astar = [r for r in rows if r["algorithm"] == "astar"]
     assert len(straight) == len(astar) == 6
     assert [r["scenario_hash"] for r in straight] == [r["scenario_hash"] for r in astar]
+    # Some map has the free straight line (else the check below would check nothing).
+    assert any(row["outcome"] == "goal" for row in straight)
     for row in straight:
         # Either the free straight line, driven to the goal, or no path at all.
         assert row["outcome"] in ("goal", "no_path"), row

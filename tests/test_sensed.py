@@ -212,7 +212,7 @@ def test_sensed_planners_are_not_given_the_map_and_drive_through_the_loop(hard_s
     assert np.array_equal(planner.grid.blocked, ~occupancy_grid(walls_only, 12.0))
     assert planner.options()["map"] == "sensed by its own rays"
     result = run_episode(make_method("astar_replan", MethodOptions()), scenario, 0, EnvConfig())
-    assert result.outcome in ("goal", "collision", "timeout")
+    assert result.outcome == "goal"
     assert result.replans > 1 and result.nodes_expanded > 0 and result.planning_time_s > 0
 
 

@@ -140,7 +140,7 @@ def test_the_shipped_recurrent_model_is_its_recipe_and_runs_with_memory():
     policy = load_learned("recurrent_ppo")
     assert policy.recurrent and policy.frames == 1
     result = run_episode(policy, load_suite_scenario(), 0, EnvConfig())
-    assert result.outcome in {"goal", "collision", "timeout"}
+    assert result.outcome == "goal"
 
 
 def test_unknown_keys_and_wrong_types_are_errors_naming_the_key(tmp_path):
@@ -174,7 +174,8 @@ def test_each_algorithm_trains_briefly_and_evaluates(algo, tmp_path):
         archive.model.predict(observations, deterministic=True)[0],
     )
     result = run_episode(policy, load_suite_scenario(), 0, EnvConfig())
-    assert result.outcome in {"goal", "collision", "timeout"}
+    # A timeout is the episode that ran to the cap; anything else ended before it.
+    assert (result.outcome == "timeout") == (result.steps == EnvConfig().max_steps)
     assert result.decision_time_s > 0
     saved = json.loads((tmp_path / algo / "config.json").read_text())
     assert saved["config"]["algo"] == algo and saved["state"]["timesteps"] >= 256
@@ -777,7 +778,7 @@ def test_each_continuous_learner_trains_resumes_and_loads_on_the_unicycle(algo, 
     assert actions.shape == (200, 2) and np.all(np.abs(actions) <= 1)
     assert np.allclose(actions, archive.model.predict(observations, deterministic=True)[0])
     result = run_episode(policy, load_suite_scenario(), 0, EnvConfig(action="unicycle"))
-    assert result.outcome in {"goal", "collision", "timeout"}
+    assert (result.outcome == "timeout") == (result.steps == EnvConfig().max_steps)
     with pytest.raises(InputError, match="trained for action=unicycle"):
         load_learned(algo, path)  # on the primitives
 

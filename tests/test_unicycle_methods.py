@@ -175,4 +175,4 @@ def test_a_unicycle_failure_is_replayed_with_the_unicycle_s_own_policy():
 
     scenario = generate_suite("hard", 1, 71).scenarios[0]
     replayed = replay(scenario, ("ppo",), MethodOptions(), UNICYCLE)["ppo"]
-    assert replayed.outcome in {"goal", "collision", "timeout"} and len(replayed.trail) > 1
+    assert replayed.outcome == "goal" and len(replayed.trail) > 1
