@@ -302,3 +302,22 @@ def test_a_recipe_runs_each_training_seed_and_its_rows_say_which(tmp_path):
     assert sorted(r["training_seed"] for r in written) == [3, 3, 4, 4, 5, 5]
     with pytest.raises(InputError, match="training_seeds must be one of shipped, all"):
         Evaluation(("ppo",), suite, training_seeds="some")
+
+
+def test_a_results_folder_refuses_rows_of_another_protocol_version(tmp_path, capsys):
+    from navbench.schema import PROTOCOL_VERSION
+
+    out = tmp_path / "out"
+    argv = ["evaluate", "--algo", "astar", "--episodes", "2", "--out", str(out), "--no-progress"]
+    assert main(argv) == 0
+    episodes = out / "episodes.csv"
+    rows = list(csv.DictReader(episodes.open()))
+    assert {r["protocol_version"] for r in rows} == {str(PROTOCOL_VERSION)}
+    # The same folder written by a navbench whose rows were of another protocol.
+    older = episodes.read_text().replace(f",{PROTOCOL_VERSION}\n", ",1\n")
+    episodes.write_text(older)
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "protocol version 1" in err and f"writes protocol version {PROTOCOL_VERSION}" in err
+    assert episodes.read_text() == older  # left untouched

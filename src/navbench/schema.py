@@ -13,6 +13,18 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
+#: The protocol version: bumped whenever the rows of the same command would change (the
+#: dynamics, a metric's definition, a default), so that rows of two versions are never pooled
+#: or compared as if alike. Every row and every manifest carries it; a results folder refuses
+#: rows of another version (:func:`navbench.evaluation.orchestration.check_results_folder`).
+#: ``CHANGELOG.md`` says what each version changed.
+#:
+#: - 1: the rows written before 2026-12-24, which carry no ``protocol_version`` column.
+#: - 2: BARN's score on BARN's worlds only, the closest approach to a pedestrian within each
+#:   step, the pedestrians' delay on every episode, the personal space's share of time and
+#:   entries per second, the rows' training seed.
+PROTOCOL_VERSION = 2
+
 
 @dataclass(frozen=True)
 class EpisodeRow:
@@ -75,6 +87,7 @@ class EpisodeRow:
     training_seed: int | None = None
     personal_space_share: float | None = None
     personal_space_entries_per_s: float | None = None
+    protocol_version: int = PROTOCOL_VERSION
 
     def to_dict(self) -> dict[str, Any]:
         """The row as a mapping of column to value, in column order."""

@@ -51,6 +51,7 @@ from navbench.provenance import machine
 from navbench.registry import MethodOptions, knowledge_conflict, parse_algorithms
 from navbench.scenarios import Suite, generate_suite, load_suite
 from navbench.scenarios.generator import MAX_SCENARIOS
+from navbench.schema import PROTOCOL_VERSION
 from navbench.validation import check_count, from_mapping
 
 DEFAULT_ALGORITHMS = ("ppo", "astar", "optimal", "rrtstar", "rrtconnect")
@@ -371,6 +372,7 @@ def manifest(spec: BenchmarkSpec, runs: list[tuple[str, Evaluation]]) -> dict[st
     return {
         **machine(),
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
+        "protocol_version": PROTOCOL_VERSION,
         "spec": plain(dataclasses.asdict(spec)),
         "runs": {label: run.resolved() for label, run in runs},
         "spec_hash": content_hash(dataclasses.asdict(spec), 16),

@@ -23,7 +23,13 @@ from navbench.evaluation.pool import WorkerPool, shared_or_own
 from navbench.evaluation.records import keep_scenario_columns, merge_rows, read_rows
 from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.io import load_episodes, mark_stale, write_atomic
-from navbench.schema import BASELINE_COLUMNS, BASELINE_KEY, EPISODE_COLUMNS, EPISODE_KEY
+from navbench.schema import (
+    BASELINE_COLUMNS,
+    BASELINE_KEY,
+    EPISODE_COLUMNS,
+    EPISODE_KEY,
+    PROTOCOL_VERSION,
+)
 from navbench.stats import baseline_row
 
 #: Makes the progress display of one run: a context manager yielding a function that takes the
@@ -36,8 +42,19 @@ def no_progress(_run: Evaluation) -> AbstractContextManager[Callable[[int], None
 
 
 def check_results_folder(out: Path, summary_path: Path | None = None) -> None:
-    """Refuse, before any work, results files in ``out`` whose header is not navbench's."""
-    read_rows(out / "episodes.csv", EPISODE_COLUMNS)
+    """Refuse, before any work, results files in ``out`` whose header is not navbench's, or
+    whose rows are of another protocol version than the rows this navbench writes (the same
+    command would not give them: the two cannot stand in one folder)."""
+    episodes = out / "episodes.csv"
+    versions = {row["protocol_version"] for row in read_rows(episodes, EPISODE_COLUMNS)}
+    other = sorted(versions - {str(PROTOCOL_VERSION)})
+    if other:
+        raise InputError(
+            f"{episodes} holds rows of protocol version {', '.join(other)}, and this navbench "
+            f"writes protocol version {PROTOCOL_VERSION} (CHANGELOG.md says what changed): rows "
+            "of two versions are not comparable. Write to another --out; the file was left "
+            "untouched"
+        )
     read_rows(summary_path or out / "baselines.csv", BASELINE_COLUMNS)
 
 
