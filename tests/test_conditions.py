@@ -3,6 +3,8 @@ window, map knowledge, sweeps and conditions of a benchmark file, and the where-
 wins table."""
 
 import csv
+import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -227,3 +229,17 @@ def test_a_benchmark_with_conditions_reports_where_each_method_wins(tmp_path, ca
     ]
     assert first == second
     assert np.isfinite([float(r["path_length"]) for r in rows if r["path_length"]]).all()
+
+
+def test_a_benchmark_moves_to_another_range_of_seeds_whole():
+    from navbench.evaluation.benchmark import with_first_seed
+
+    spec = dataclasses.replace(
+        MAIN_JOB, conditions=(dataclasses.replace(MAIN_JOB.conditions[0], seed=77),)
+    )
+    moved = with_first_seed(spec, 50000)
+    runs = evaluations(moved, Path("."))
+    assert {run.suite[0].seed for _, run in runs} == {50000}
+    assert with_first_seed(MAIN_JOB, 50000).seeds == (50000,)
+    with pytest.raises(InputError, match="--seed"):
+        with_first_seed(MAIN_JOB, -1)

@@ -51,6 +51,12 @@ def add_commands(commands: Any) -> None:
         help="seeds of each sampling planner per scenario, to measure their spread (default: "
         "the file's, 1)",
     )
+    benchmark.add_argument(
+        "--seed",
+        type=int,
+        help="the first seed of every generated suite, in place of the file's seeds (a second, "
+        "independent range of the same conditions: docs/results/replication)",
+    )
     add_training_seeds_option(benchmark, default=None)
     add_cap_option(benchmark, default=None)
     add_margin_options(benchmark)
@@ -65,7 +71,7 @@ def add_commands(commands: Any) -> None:
 
 def run_benchmark_command(args: argparse.Namespace) -> int:
     from navbench.cli.tables import show_summary, show_wins
-    from navbench.evaluation.benchmark import load_spec
+    from navbench.evaluation.benchmark import load_spec, with_first_seed
     from navbench.evaluation.orchestration import run_benchmark
     from navbench.evaluation.pool import WorkerPool
     from navbench.registry import MethodOptions
@@ -82,6 +88,8 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
         spec = dataclasses.replace(spec, cap_multiplier=args.cap_multiplier)
     if args.training_seeds is not None:
         spec = dataclasses.replace(spec, training_seeds=args.training_seeds)
+    if args.seed is not None:
+        spec = with_first_seed(spec, args.seed)
     trusted = trust_model(args)
     workers = args.workers if args.workers is not None else spec.workers
     if workers < 1:

@@ -251,6 +251,15 @@ def load_spec(path: Path | None) -> tuple[BenchmarkSpec, Path]:
     return from_mapping(BenchmarkSpec, data, path.name), path.parent
 
 
+def with_first_seed(spec: BenchmarkSpec, seed: int) -> BenchmarkSpec:
+    """``spec`` with every generated suite drawn from ``seed`` on: the grid's one seed, and each
+    condition's (a condition's own seed is replaced too, so that the whole file moves to the
+    new range at once)."""
+    check_count("--seed", seed, minimum=0)
+    conditions = tuple(dataclasses.replace(c, seed=None) for c in spec.conditions)
+    return dataclasses.replace(spec, seeds=(seed,), conditions=conditions)
+
+
 def evaluations(
     spec: BenchmarkSpec, base: Path, trust_model: bool = False
 ) -> list[tuple[str, Evaluation]]:
