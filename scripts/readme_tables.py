@@ -46,6 +46,7 @@ RESULTS = ROOT / "docs" / "results" / "conditions"
 UNICYCLE = ROOT / "docs" / "results" / "unicycle"
 REAL_MAPS = ROOT / "docs" / "results" / "real_maps"
 CROWDS = ROOT / "docs" / "results" / "crowds"
+REPLICATION = ROOT / "docs" / "results" / "replication"
 README = ROOT / "README.md"
 CONDITIONS_PAGE = ROOT / "docs" / "conditions.md"
 
@@ -238,6 +239,15 @@ def power_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
     )
 
 
+def replication_block(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The share of the claims' verdicts that held on the second range (``scripts/
+    replication.py`` lists each)."""
+    from navbench.report.replication import replicate, replication_sentence
+
+    first = test_rows(load_episodes(str(RESULTS / "episodes.csv.gz")))
+    return replication_sentence(replicate(first, rows))
+
+
 def test_rows(rows: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
     """``rows``, all of test maps: the README quotes nothing tuned or trained on."""
     other = sorted({str(r["seed_family"]) for r in rows} - {"test"})
@@ -255,6 +265,7 @@ TABLES = {
     "real_maps": (REAL_MAPS, real_maps_table, README),
     "crowds": (CROWDS, crowds_table, CONDITIONS_PAGE),
     "social": (CROWDS, social_table, CONDITIONS_PAGE),
+    "replication": (REPLICATION, replication_block, README),
 }
 
 
@@ -264,7 +275,7 @@ def render(
     """``page`` (the text of ``path``) with every marked table of that page rendered anew from
     the ``results`` of its folder."""
     for name, (folder, table, where) in TABLES.items():
-        if where != path:
+        if where != path or folder not in results:
             continue
         pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(<!-- /results:{name} -->)", re.S)
         if not pattern.search(page):
@@ -278,9 +289,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="only say if the README is current")
     args = parser.parse_args(argv)
+    # A second range ships once the claims' range has been run with it (the replication).
     results = {
         folder: test_rows(load_episodes(str(folder / "episodes.csv.gz")))
         for folder in {folder for folder, _, _ in TABLES.values()}
+        if (folder / "episodes.csv.gz").is_file()
     }
     stale = []
     for path in dict.fromkeys(where for _, _, where in TABLES.values()):
