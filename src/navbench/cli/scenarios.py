@@ -1,4 +1,5 @@
-"""``navbench scenarios`` (generate, show, from-movingai, from-ros, to-ros); ``movingai``."""
+"""``navbench scenarios`` (generate, show, from-movingai, from-ros, from-barn, to-ros);
+``movingai``."""
 
 from __future__ import annotations
 
@@ -103,6 +104,27 @@ def _add_ros_commands(scenario_commands: Any) -> None:
     )
     from_ros.add_argument("-o", "--output", type=Path, required=True, help="suite file to write")
     from_ros.set_defaults(run=run_from_ros)
+
+    from_barn = scenario_commands.add_parser(
+        "from-barn",
+        help="turn BARN challenge worlds (Gazebo SDF) into a suite, one scenario each",
+        description="Each world's cylinders (radius 0.075 m on a 0.15 m lattice) become their "
+        "lattice squares, merged into rectangles, in BARN's field at 1 px a cm; the start, "
+        "goal, 1 m goal radius and heading are run.py's; the reference path (path_N.npy "
+        "beside world_N.world, if present) gives each scenario's barn_reference_length_m, "
+        "which BARN's score divides by 2 m/s.",
+    )
+    from_barn.add_argument("worlds", type=Path, nargs="+", help="world_N.world files")
+    from_barn.add_argument(
+        "--robot-radius",
+        type=float,
+        default=0.165,
+        metavar="M",
+        help="the robot's disc, m (default: 0.165, inscribed in the Jackal's footprint)",
+    )
+    from_barn.add_argument("--name", default="barn", help="the suite's name (default: barn)")
+    from_barn.add_argument("-o", "--output", type=Path, required=True, help="suite file to write")
+    from_barn.set_defaults(run=run_from_barn)
 
     to_ros = scenario_commands.add_parser(
         "to-ros",
@@ -213,6 +235,17 @@ def run_from_ros(args: argparse.Namespace) -> int:
         clearance=args.clearance,
     )
     _save_converted(suite, tried, args.output, f", {suite.extras['source']['cell_px']:g} px a cell")
+    return 0
+
+
+def run_from_barn(args: argparse.Namespace) -> int:
+    from navbench.planners.barn_suites import suite_from_barn
+    from navbench.scenarios import save_suite
+
+    check_output_file(args.output, "-o")
+    suite = suite_from_barn(list(args.worlds), args.robot_radius, args.name)
+    save_suite(suite, args.output)
+    print(f"wrote {len(suite)} BARN worlds to {args.output}")
     return 0
 
 

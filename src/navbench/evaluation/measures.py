@@ -8,13 +8,11 @@ from typing import Any
 
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import EpisodeResult
+from navbench.planners.barn_suites import BARN_REFERENCE_KEY
 from navbench.schema import LENGTH_COLUMNS
 
 #: BARN's optimal speed, m/s: ``run.py`` divides the reference path by the Jackal's top speed.
 BARN_OPTIMAL_SPEED_M_S = 2.0
-#: The scenario extra that holds BARN's reference path length, in metres (the path file's
-#: cells in world coordinates, the start and goal included, as ``run.py`` sums them).
-BARN_REFERENCE_KEY = "barn_reference_length_m"
 
 
 def barn_score(result: EpisodeResult, scenario: Any, config: EnvConfig) -> float | None:
