@@ -11,6 +11,7 @@ import pytest
 from navbench.cli import main
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
+from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
 from navbench.geometry import clearance
 from navbench.model_cards import shipped_model
@@ -151,6 +152,17 @@ def test_named_robots_and_lidars_fill_fields_beneath_the_ones_set():
     assert obs.shape == (5 + 1081,) and np.all((obs >= -1) & (obs <= 1))
     with pytest.raises(Exception, match="robot must be one of"):
         NavigationEnv(config={"robot": "tank"})
+
+
+def test_the_jackal_runs_at_barns_dwa_limits_and_is_no_primitives_robot():
+    env = NavigationEnv(config={"robot": "jackal", "lidar": "jackal_lms1xx"})
+    cfg = env.config
+    assert (cfg.action, cfg.v_min, cfg.v_max, cfg.omega_max) == ("unicycle", 0.0, 0.5, 1.57)
+    assert (cfg.a_max, cfg.alpha_max) == (10.0, 20.0)
+    assert cfg.n_rays == 720 and cfg.ray_range == pytest.approx(2000.0)
+    assert cfg.lidar_fov == pytest.approx(math.radians(270))
+    with pytest.raises(InputError, match="robot=jackal is a unicycle robot"):
+        NavigationEnv(config={"robot": "jackal", "action": "primitives"})
 
 
 @pytest.mark.parametrize(

@@ -68,6 +68,27 @@ BARN_REFERENCE_KEY = "barn_reference_length_m"
 CYLINDER_NAME = re.compile(r"unit_cylinder_\d+$")
 
 
+#: The published worlds' split, as the challenge holds out 50 of its 300: of the 250 it
+#: publishes (0 to 249), a fixed permutation (NumPy's default generator, seed 2022) gives 50
+#: test worlds, 50 development worlds (tuning, checkpoints, every choice) and 150 training
+#: worlds. Test worlds are evaluated once, at the end, and the ledger records it.
+SPLIT_SEED = 2022
+PUBLISHED_WORLDS = 250
+
+
+def barn_split(split: str) -> tuple[int, ...]:
+    """The world numbers of ``split`` (``training``, ``development`` or ``test``), ascending.
+
+    Raises:
+        InputError: for another split's name.
+    """
+    order = np.random.default_rng(SPLIT_SEED).permutation(PUBLISHED_WORLDS)
+    parts = {"test": order[:50], "development": order[50:100], "training": order[100:]}
+    if split not in parts:
+        raise InputError(f"a BARN split is one of {', '.join(parts)}, got {split!r}")
+    return tuple(sorted(int(n) for n in parts[split]))
+
+
 @dataclasses.dataclass(frozen=True)
 class BarnFrame:
     """BARN's frame (m, y up) and the arena's (px, y down)."""
