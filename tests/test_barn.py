@@ -144,3 +144,22 @@ def _with_path(folder: Path, cells: np.ndarray) -> Path:
 def test_a_robot_radius_that_is_no_radius_is_refused():
     with pytest.raises(InputError, match="--robot-radius"):
         suite_from_barn(WORLDS[:1], robot_radius_m=0.0)
+
+
+def test_the_split_is_fixed_disjoint_and_its_suites_are_the_shipped_worlds():
+    from navbench.planners.barn_suites import barn_split, worlds_of_split
+
+    parts = {name: set(barn_split(name)) for name in ("training", "development", "test")}
+    assert [len(p) for p in parts.values()] == [150, 50, 50]
+    assert set.union(*parts.values()) == set(range(250))
+    assert parts["test"] & parts["development"] == set()
+    assert barn_split("test")[:5] == (6, 9, 10, 13, 21)  # the permutation never moves
+    # The shipped development suite holds world 0 exactly as from-barn converts it.
+    development = load_suite(DATA / "barn-development.json")
+    assert [s.id for s in development] == [f"barn-{n}" for n in barn_split("development")]
+    assert development[0] == suite_from_barn(WORLDS[:1])[0]
+    assert len(load_suite(DATA / "barn-test.json")) == 50
+    with pytest.raises(InputError, match="50 of 50 missing"):
+        worlds_of_split(WORLDS, "test")
+    with pytest.raises(InputError, match="a BARN split is one of"):
+        barn_split("validation")

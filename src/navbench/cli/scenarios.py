@@ -122,7 +122,14 @@ def _add_ros_commands(scenario_commands: Any) -> None:
         metavar="M",
         help="the robot's disc, m (default: 0.165, inscribed in the Jackal's footprint)",
     )
-    from_barn.add_argument("--name", default="barn", help="the suite's name (default: barn)")
+    from_barn.add_argument(
+        "--split",
+        choices=("training", "development", "test"),
+        help="keep only the worlds of navbench's split of BARN's 250 published worlds (150 "
+        "training, 50 development, 50 test: navbench.planners.barn_suites.barn_split); the "
+        "suite is then named barn-SPLIT",
+    )
+    from_barn.add_argument("--name", help="the suite's name (default: barn, or barn-SPLIT)")
     from_barn.add_argument("-o", "--output", type=Path, required=True, help="suite file to write")
     from_barn.set_defaults(run=run_from_barn)
 
@@ -239,11 +246,15 @@ def run_from_ros(args: argparse.Namespace) -> int:
 
 
 def run_from_barn(args: argparse.Namespace) -> int:
-    from navbench.planners.barn_suites import suite_from_barn
+    from navbench.planners.barn_suites import suite_from_barn, worlds_of_split
     from navbench.scenarios import save_suite
 
     check_output_file(args.output, "-o")
-    suite = suite_from_barn(list(args.worlds), args.robot_radius, args.name)
+    worlds = list(args.worlds)
+    if args.split is not None:
+        worlds = worlds_of_split(worlds, args.split)
+    name = args.name or ("barn" if args.split is None else f"barn-{args.split}")
+    suite = suite_from_barn(worlds, args.robot_radius, name)
     save_suite(suite, args.output)
     print(f"wrote {len(suite)} BARN worlds to {args.output}")
     return 0

@@ -89,6 +89,29 @@ def barn_split(split: str) -> tuple[int, ...]:
     return tuple(sorted(int(n) for n in parts[split]))
 
 
+def world_number(world: Path) -> str:
+    """``N`` of ``world_N.world`` (or ``.world.gz``)."""
+    return world.name.removesuffix(".gz").removesuffix(".world").removeprefix("world_")
+
+
+def worlds_of_split(worlds: list[Path], split: str) -> list[Path]:
+    """The files of ``worlds`` whose numbers are in ``split``, in the split's order.
+
+    Raises:
+        InputError: when a world of the split is missing from ``worlds``.
+    """
+    numbered = {world_number(w): w for w in worlds}
+    wanted = [str(n) for n in barn_split(split)]
+    missing = [n for n in wanted if n not in numbered]
+    if missing:
+        shown = ", ".join(missing[:5]) + (" ..." if len(missing) > 5 else "")
+        raise InputError(
+            f"the {split} split needs worlds {shown} ({len(missing)} of {len(wanted)} missing "
+            "from the files given)"
+        )
+    return [numbered[n] for n in wanted]
+
+
 @dataclasses.dataclass(frozen=True)
 class BarnFrame:
     """BARN's frame (m, y up) and the arena's (px, y down)."""
@@ -217,8 +240,8 @@ def barn_scenario(world: Path, robot_radius_px: float, frame: BarnFrame) -> Scen
     ``path_N.npy`` lies beside ``world_N.world``."""
     centres = read_cylinders(world)
     obstacles = world_obstacles(centres, frame)
-    number = world.name.removesuffix(".gz").removesuffix(".world").removeprefix("world_")
-    extras: dict[str, Any] = {"barn_world": world.name}
+    number = world_number(world)
+    extras: dict[str, Any] = {"barn_world": world.name.removesuffix(".gz")}
     path_file = world.with_name(f"path_{number}.npy")
     if path_file.is_file():
         extras[BARN_REFERENCE_KEY] = reference_length(read_path(path_file))
