@@ -2,13 +2,17 @@
 and step, what the rows say of them, a goal the disc cannot stand on, and real-map suites as a
 benchmark's condition."""
 
+import csv
 import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from helpers import box_scenario
+from navbench.cli import main
 from navbench.env.config import EnvConfig
+from navbench.errors import InputError
 from navbench.evaluation.benchmark import BenchmarkSpec, Condition, evaluations
 from navbench.evaluation.episode import run_episode
 from navbench.evaluation.runner import Evaluation, evaluate
@@ -20,6 +24,7 @@ from navbench.scenarios import generate_suite, load_suite
 
 ROOT = Path(__file__).resolve().parents[1]
 ROOM = ROOT / "examples" / "suites" / "room-32-32-4.json"
+ROS = ROOT / "data" / "ros"
 
 
 def test_defaults_fit_a_grid_born_map_and_leave_generated_maps_as_they_were():
@@ -114,3 +119,36 @@ def test_a_clearance_keeps_only_problems_a_wider_disc_could_solve(tmp_path, caps
     tight = load_suite(out)
     assert has_slack(tight[0], 5.0) and not all(has_slack(s, 5.0) for s in plain)
     assert main([*argv, "--clearance", "-1", "-o", str(out)]) == 2
+
+
+def test_a_warehouse_map_needs_no_flag_for_its_goals_to_be_reachable_in_time(tmp_path, capsys):
+    # Nav2's depot, 3,020 x 1,535 px: its paths run past 1,000 px, where a cap of 400 steps
+    # (2,400 px) turned the longest into timeouts for every method at once.
+    suite_path = tmp_path / "depot.json"
+    argv = ["scenarios", "from-ros", str(ROS / "depot.yaml"), "--count", "10", "--seed", "7"]
+    assert main([*argv, "-o", str(suite_path)]) == 0
+    out = tmp_path / "out"
+    run = ["evaluate", "--algo", "optimal", "--scenarios", str(suite_path), "--out", str(out)]
+    assert main([*run, "--no-progress"]) == 0
+    rows = list(csv.DictReader((out / "episodes.csv").open()))
+    assert sum(r["outcome"] == "goal" for r in rows) >= 0.95 * len(rows)
+    # The cap that applied: four times the optimum's steps at top speed, never under 400.
+    for r in rows:
+        expected = max(400, math.ceil(4 * float(r["optimal_length"]) / 6.0))
+        assert int(r["step_cap"]) == expected
+    assert any(int(r["step_cap"]) > 400 for r in rows)
+
+
+def test_a_generated_map_keeps_its_cap_and_its_run_id():
+    from navbench.evaluation.caps import step_cap
+    from navbench.evaluation.runner import Evaluation
+
+    suite = generate_suite("hard", 2, 123)
+    run = Evaluation(("astar",), suite)
+    assert run.cap_multiple is None
+    assert Evaluation(("astar",), suite, cap_per_optimum=None).run_id() == run.run_id()
+    assert step_cap(EnvConfig(), None, 5000.0) == 400
+    assert step_cap(EnvConfig(), 4.0, 300.0) == 400 and step_cap(EnvConfig(), 4.0, 900.0) == 600
+    for bad in (0, -1.0, float("nan"), True):
+        with pytest.raises(InputError, match="cap_per_optimum must be a number above 0"):
+            Evaluation(("astar",), suite, cap_per_optimum=bad)

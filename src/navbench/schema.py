@@ -22,7 +22,8 @@ from typing import Any
 #: - 1: the rows written before 2026-12-24, which carry no ``protocol_version`` column.
 #: - 2: BARN's score on BARN's worlds only, the closest approach to a pedestrian within each
 #:   step, the pedestrians' delay on every episode, the personal space's share of time and
-#:   entries per second, the rows' training seed.
+#:   entries per second, the rows' training seed, a step cap that scales with the task on maps
+#:   converted from grids (``step_cap``).
 PROTOCOL_VERSION = 2
 
 
@@ -88,6 +89,7 @@ class EpisodeRow:
     personal_space_share: float | None = None
     personal_space_entries_per_s: float | None = None
     protocol_version: int = PROTOCOL_VERSION
+    step_cap: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The row as a mapping of column to value, in column order."""

@@ -88,6 +88,8 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
         spec = dataclasses.replace(spec, cap_multiplier=args.cap_multiplier)
     if args.training_seeds is not None:
         spec = dataclasses.replace(spec, training_seeds=args.training_seeds)
+    if args.cap_per_optimum is not None:
+        spec = dataclasses.replace(spec, cap_per_optimum=args.cap_per_optimum)
     if args.seed is not None:
         spec = with_first_seed(spec, args.seed)
     trusted = trust_model(args)

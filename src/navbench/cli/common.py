@@ -189,6 +189,15 @@ def add_cap_option(parser: argparse.ArgumentParser, default: float | None = 2.0)
         help="an episode still running at the step cap is a timeout, then drives on to M times "
         "the cap for the rows' extended_success: slow, or lost? (default: 2; 1 stops at the cap)",
     )
+    parser.add_argument(
+        "--cap-per-optimum",
+        type=float,
+        default=None,
+        metavar="K",
+        help="the step cap: K times the scenario's exact optimum in steps at top speed, at "
+        "least max_steps (default: 4 on maps converted from grids, max_steps alone on "
+        "generated maps; the rows' step_cap says which applied)",
+    )
 
 
 def add_margin_options(parser: argparse.ArgumentParser) -> None:

@@ -181,6 +181,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
         optimal_steps=args.optimal_steps,
         planner_seeds=args.planner_seeds,
         cap_multiplier=args.cap_multiplier,
+        cap_per_optimum=args.cap_per_optimum,
         training_seeds=args.training_seeds,
     )
     rows, summaries = run_into(

@@ -181,6 +181,9 @@ class BenchmarkSpec:
     """Seeds of each sampling planner per scenario."""
     cap_multiplier: float = 2.0
     """How far past the step cap an unfinished episode drives on, for ``extended_success``."""
+    cap_per_optimum: float | None = None
+    """The step cap as a multiple of each scenario's optimum (default: 4 on maps converted from
+    grids, ``max_steps`` on generated ones: :attr:`Evaluation.cap_per_optimum`)."""
     training_seeds: str = "shipped"
     """Learned methods without a model of the file's: ``shipped`` (the one model navbench
     ships) or ``all`` (every training seed of its recipe, one row each: a recipe judged over
@@ -338,6 +341,7 @@ def _runs(
                 optimal_steps=spec.optimal_steps,
                 planner_seeds=spec.planner_seeds,
                 cap_multiplier=spec.cap_multiplier,
+                cap_per_optimum=spec.cap_per_optimum,
                 training_seeds=spec.training_seeds,
             )
         )

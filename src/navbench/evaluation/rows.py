@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from navbench import __version__
+from navbench.evaluation.caps import step_cap
 from navbench.evaluation.episode import EpisodeResult
 from navbench.evaluation.measures import barn_score, in_metres, time_ratio
 from navbench.planners.lattice import exact_motion, steps_lower_bound
@@ -102,6 +103,7 @@ def episode_row(
         action=config.action,
         settings=declared.settings,
         training_seed=declared.training_seed,
+        step_cap=step_cap(config, run.cap_multiple, optimal),
         **{name: getattr(result, name) for name in SOCIAL_COLUMNS},
     ).to_dict()
     return in_metres(row, config.metres_per_px) if config.unicycle else row

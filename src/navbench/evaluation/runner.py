@@ -20,9 +20,11 @@ from navbench.env.config import NOISE_FIELDS, EnvConfig
 from navbench.env.dynamics import check_moving_obstacles_fit
 from navbench.env.walking import check_pedestrians_fit
 from navbench.errors import InputError, WorkerCrashedError
+from navbench.evaluation.caps import REAL_MAP_CAP_PER_OPTIMUM, step_cap
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
 from navbench.evaluation.pool import WorkerPool, shared_or_own
+from navbench.evaluation.ray_backend import on_ray
 from navbench.evaluation.rows import Declared, episode_row
 from navbench.hashing import content_hash
 from navbench.knowledge import knowledge_of, model_card
@@ -69,6 +71,13 @@ class Evaluation:
     cap_multiplier: float = 2.0
     """An episode still running at the step cap is a timeout; it then drives on to the cap
     times this, for the rows' ``extended_success`` (slow, or lost?). 1: stop at the cap."""
+    cap_per_optimum: float | None = None
+    """The step cap as a multiple of the scenario's exact optimum, in steps at the robot's top
+    speed (never below ``config.max_steps``). ``None``: the default, which is
+    :data:`REAL_MAP_CAP_PER_OPTIMUM` on a map converted from a grid (MovingAI, ROS: the suite
+    carries its ``cell_px``), whose paths run to thousands of px, and ``config.max_steps``
+    alone on a generated map (so its rows, ids and hashes stay as they were). The rows'
+    ``step_cap`` says what applied."""
     training_seeds: str = "shipped"
     """Learned methods without a model file of the user's: ``shipped`` runs the one model
     navbench ships, ``all`` every training seed of its recipe
@@ -90,6 +99,14 @@ class Evaluation:
             raise InputError(
                 f"cap_multiplier must be from 1 to {MAX_CAP_MULTIPLIER}, got {multiplier!r}"
             )
+        per = self.cap_per_optimum
+        if per is not None and (
+            isinstance(per, bool)
+            or not isinstance(per, int | float)
+            or not math.isfinite(per)
+            or per <= 0
+        ):
+            raise InputError(f"cap_per_optimum must be a number above 0, got {per!r}")
         if self.training_seeds not in TRAINING_SEEDS:
             raise InputError(
                 f"training_seeds must be one of {', '.join(TRAINING_SEEDS)}, got "
@@ -137,6 +154,15 @@ class Evaluation:
             for algorithm in self.algorithms
             for options in self.variants(algorithm)
         )
+
+    @property
+    def cap_multiple(self) -> float | None:
+        """The step cap's multiple of the optimum that applies (``None``: ``max_steps``)."""
+        if self.cap_per_optimum is not None:
+            return float(self.cap_per_optimum)
+        source = self.suite.extras.get("source") if isinstance(self.suite.extras, dict) else None
+        grid_born = isinstance(source, dict) and isinstance(source.get("cell_px"), int | float)
+        return REAL_MAP_CAP_PER_OPTIMUM if grid_born else None
 
     def repeats(self, algorithm: str) -> int:
         """How many seeds ``algorithm`` runs per scenario."""
@@ -193,6 +219,8 @@ class Evaluation:
             **({"optimal_steps": True} if self.steps_optimum else {}),
             "cap_multiplier": self.cap_multiplier,
             **({"planner_seeds": self.planner_seeds} if self.planner_seeds > 1 else {}),
+            # Only where it applies: a generated map's run keeps its id.
+            **({"cap_per_optimum": self.cap_multiple} if self.cap_multiple is not None else {}),
         }
         return content_hash(blob, 12)
 
@@ -211,6 +239,7 @@ class Evaluation:
             "budget": self.budget,
             "planner_seeds": self.planner_seeds,
             "cap_multiplier": self.cap_multiplier,
+            "cap_per_optimum": self.cap_multiple,
             **({"training_seeds": self._recipes()} if self.training_seeds == "all" else {}),
             "variation": self.variation,
             "env": dataclasses.asdict(self.config),
@@ -299,6 +328,8 @@ class _Task:
     config: EnvConfig
     steps_optimum: bool
     cap_multiplier: float = 1.0
+    cap_multiple: float | None = None
+    """The step cap's multiple of the optimum (``None``: ``config.max_steps``)."""
 
 
 def _run_task(
@@ -308,9 +339,10 @@ def _run_task(
     every method on it."""
     optimum = shortest_path(task.scenario)
     results = []
+    capped = dataclasses.replace(task, config=capped_config(task, optimum.length))
     for algorithm, options, count in task.entries:
         for repeat in range(count):
-            results.append(_run_one(task, algorithm, options, repeat, optimum.feasible))
+            results.append(_run_one(capped, algorithm, options, repeat, optimum.feasible))
     if not optimum.feasible:
         return task.index, None, None, None, results
     steps = None
@@ -318,6 +350,16 @@ def _run_task(
         fewest = fewest_steps(task.scenario, task.config)
         steps = fewest.actions.shape[0] if fewest.found else None
     return task.index, optimum.length, optimum.lower_bound, steps, results
+
+
+def capped_config(task: _Task, optimal: float | None) -> EnvConfig:
+    """The task's environment with the scenario's step cap."""
+    cap = step_cap(task.config, task.cap_multiple, optimal)
+    return (
+        task.config
+        if cap == task.config.max_steps
+        else dataclasses.replace(task.config, max_steps=cap)
+    )
 
 
 def _run_one(
@@ -400,6 +442,7 @@ def evaluate(
             run.config,
             run.steps_optimum,
             run.cap_multiplier,
+            run.cap_multiple,
         )
         for i, s in enumerate(run.suite.scenarios)
     ]
@@ -410,7 +453,9 @@ def evaluate(
         on_scenario(len(finished))
     with JournalWriter(journal, run_id) as writer:
         results_stream = (
-            _execute_ray(pending, address) if backend == "ray" else _execute(pending, workers, pool)
+            on_ray(_run_task, pending, address)
+            if backend == "ray"
+            else _execute(pending, workers, pool)
         )
         for index, optimal, lower, steps, results in results_stream:
             finished[index] = (optimal, lower, steps, results)
@@ -447,28 +492,3 @@ def _execute(
     ``pool`` or on a pool of ``workers`` started for them."""
     with shared_or_own(pool, workers) as running:
         yield from running.map_unordered(_run_task, tasks)
-
-
-def _execute_ray(tasks: Sequence[_Task], address: str | None) -> Iterator[tuple[Any, ...]]:
-    """Results of ``tasks`` run as Ray tasks, as they finish."""
-    try:
-        import ray
-    except ImportError:
-        raise InputError("--backend ray needs Ray: pip install 'navbench[ray]'") from None
-    if not tasks:
-        return
-    if not ray.is_initialized():
-        try:
-            ray.init(
-                address=address,
-                include_dashboard=False,
-                log_to_driver=False,
-                configure_logging=False,
-            )
-        except ConnectionError as exc:
-            raise InputError(f"cannot reach the Ray cluster at {address}: {exc}") from None
-    remote = ray.remote(_run_task)
-    pending = [remote.remote(task) for task in tasks]
-    while pending:
-        done, pending = ray.wait(pending, num_returns=1)
-        yield ray.get(done[0])
