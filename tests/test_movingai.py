@@ -1,6 +1,7 @@
 """MovingAI maps as suites: blocked cells merged into rectangles, solvable problems kept with
 their exact optima, and the environment's near sets on maps of hundreds of rectangles."""
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -50,10 +51,13 @@ def test_from_movingai_keeps_solvable_problems_with_their_exact_optimum(tmp_path
     out = tmp_path / "room.json"
     argv = ["scenarios", "from-movingai", str(DATA / "room-32-32-4.map")]
     scen = str(DATA / "room-32-32-4-even-10.scen")
-    assert main([*argv, scen, "--cell", "32", "--count", "5", "-o", str(out)]) == 0
+    assert (
+        main([*argv, scen, "--cell", "32", "--count", "5", "--buckets", "0-999", "-o", str(out)])
+        == 0
+    )
     assert "wrote 5 solvable scenarios" in capsys.readouterr().out
     suite = load_suite(out)
-    assert [s.extras["movingai_problem"] for s in suite] == [0, 1, 2, 3, 4]
+    assert [s.extras["movingai_problem"] for s in suite] == [0, 1, 2, 3, 4]  # file order
     first = suite[0]
     assert (first.arena_width, first.arena_height) == (1024.0, 1024.0)
     assert suite.extras["source"]["cell_px"] == 32.0
@@ -63,6 +67,28 @@ def test_from_movingai_keeps_solvable_problems_with_their_exact_optimum(tmp_path
         optimum = shortest_path(scenario)
         assert optimum.feasible
         assert scenario.extras["optimal_length"] == pytest.approx(optimum.length)
+
+
+def test_the_first_problems_are_taken_across_the_buckets_and_trivial_ones_dropped():
+    from navbench.planners.movingai import spread_order
+    from navbench.scenarios.movingai import load_scen
+
+    # Every prefix spans the buckets: 4 of 8 buckets reach the first and the last half.
+    assert spread_order([0, 0, 1, 1, 2, 2, 3, 3]) == [0, 4, 2, 6, 1, 5, 3, 7]
+    scen = DATA / "room-32-32-4-even-10.scen"
+    buckets = [p.bucket for p in load_scen(scen)]
+    suite, _ = suite_from_movingai(DATA / "room-32-32-4.map", scen, count=6)
+    taken = [buckets[s.extras["movingai_problem"]] for s in suite]
+    assert len(set(taken)) == 6 and max(taken) >= 0.75 * max(buckets)
+    assert "across its buckets" in suite.extras["source"]["problems"]
+    # At a cell of 2 px the shortest problems start inside the 18 px goal disc: dropped, counted.
+    tiny, _ = suite_from_movingai(
+        DATA / "room-32-32-4.map", scen, cell=8.0, count=5, robot_radius=2.0, buckets=(0, 1)
+    )
+    assert tiny.extras["source"]["dropped_start_in_goal"] > 0
+    assert all(math.dist(s.start, s.goal) > s.goal_radius for s in tiny)
+    with pytest.raises(InputError, match="no problem lies in the buckets 900 to 901"):
+        suite_from_movingai(DATA / "room-32-32-4.map", scen, count=5, buckets=(900, 901))
 
 
 def test_without_a_scen_file_pairs_are_drawn_from_the_seed_and_a_tiny_cell_is_refused(tmp_path):
@@ -137,5 +163,6 @@ def test_near_sets_give_the_same_rays_collisions_and_clearance_as_every_rectangl
 def test_example_suites_are_the_converter_output():
     for name in ("room-32-32-4", "maze-32-32-2"):
         path = Path(__file__).resolve().parents[1] / "examples" / "suites" / f"{name}.json"
-        made, _ = suite_from_movingai(DATA / f"{name}.map", DATA / f"{name}-even-10.scen", count=8)
+        scen = DATA / f"{name}-even-10.scen"
+        made, _ = suite_from_movingai(DATA / f"{name}.map", scen, count=8, buckets=(0, 999))
         assert [s.content_hash for s in made] == [s.content_hash for s in load_suite(path)]

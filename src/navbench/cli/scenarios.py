@@ -15,6 +15,7 @@ from navbench.cli.common import (
     save_png,
     scenario_at,
 )
+from navbench.errors import InputError
 from navbench.io import check_output_file
 
 
@@ -48,6 +49,12 @@ def add_commands(commands: Any) -> None:
     convert.add_argument("--cell", type=float, default=32.0, help="px per grid cell (default: 32)")
     convert.add_argument("--count", type=int, default=100, help="scenarios to keep (default: 100)")
     convert.add_argument("--seed", type=int, default=0, help="draws pairs without a .scen file")
+    convert.add_argument(
+        "--buckets",
+        metavar="LOW-HIGH",
+        help="take the .scen file's problems of buckets LOW to HIGH, in file order (default: "
+        "across every bucket, so that --count N is not the N easiest)",
+    )
     convert.add_argument(
         "--clearance",
         type=float,
@@ -202,9 +209,20 @@ def run_from_movingai(args: argparse.Namespace) -> int:
         count=args.count,
         seed=args.seed,
         clearance=args.clearance,
+        buckets=bucket_range(args.buckets),
     )
     _save_converted(suite, tried, args.output)
     return 0
+
+
+def bucket_range(text: str | None) -> tuple[int, int] | None:
+    """``--buckets LOW-HIGH`` as two whole numbers, LOW at most HIGH."""
+    if text is None:
+        return None
+    low, _, high = text.partition("-")
+    if not (low.isdigit() and high.isdigit()) or int(low) > int(high):
+        raise InputError(f"--buckets takes LOW-HIGH, two whole numbers, LOW <= HIGH; got {text!r}")
+    return int(low), int(high)
 
 
 def _save_converted(suite: Any, tried: int, output: Path, cell: str = "") -> None:
@@ -213,10 +231,12 @@ def _save_converted(suite: Any, tried: int, output: Path, cell: str = "") -> Non
 
     save_suite(suite, output)
     first = suite.scenarios[0]
+    dropped = suite.extras["source"].get("dropped_start_in_goal")
+    note = f"; {dropped} dropped, their start in the goal disc" if dropped else ""
     print(
         f"wrote {len(suite)} solvable scenarios of {tried} tried ({suite.name}: "
         f"{len(first.obstacles)} rectangles in a {first.arena_width:g} x "
-        f"{first.arena_height:g} px arena{cell}) to {output}"
+        f"{first.arena_height:g} px arena{cell}{note}) to {output}"
     )
 
 

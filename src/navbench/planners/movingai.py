@@ -96,14 +96,19 @@ def suite_from_movingai(
     robot_radius: float = 12.0,
     goal_radius: float = 18.0,
     clearance: float | None = None,
+    buckets: tuple[int, int] | None = None,
 ) -> tuple[Suite, int]:
     """A suite of up to ``count`` solvable problems on the MovingAI map at ``map_path``, and how
     many problems were tried.
 
-    Problems come from ``scen_path`` in file order, or, without one, as pairs of passable cells
-    drawn with ``seed``. Each start and goal is its cell's centre; the start heading faces the
-    goal. A problem is kept when the robot's disc fits at the start and the exact solver finds
-    a path into the goal disc, and a disc ``clearance`` px wider a side has one too (None:
+    Problems come from ``scen_path`` or, without one, as pairs of passable cells drawn with
+    ``seed``. A ``.scen`` file lists its problems from the shortest bucket up, so its first N
+    are the easiest: they are taken across the buckets instead (:func:`spread_order`), or from
+    the ``buckets`` range ``(low, high)`` alone, in file order; the suite's source says which.
+    A problem whose start already lies in the goal disc (nothing to drive) is dropped and
+    counted (the source's ``dropped_start_in_goal``). Each start and goal is its cell's
+    centre; the start heading faces the goal. A problem is kept when the robot's disc fits at
+    the start and the exact solver finds a path into the goal disc, and a disc ``clearance`` px wider a side has one too (None:
     :data:`~navbench.scenarios.movingai.DEFAULT_CLEARANCE`); its length is kept in the scenario
     as ``optimal_length``.
 
@@ -121,17 +126,22 @@ def suite_from_movingai(
         (c * cell, r * cell, w * cell, h * cell) for c, r, w, h in blocked_rectangles(passable)
     )
     candidates = (
-        _scen_pairs(Path(scen_path), passable) if scen_path else drawn_pairs(passable, seed)
+        _scen_pairs(Path(scen_path), passable, buckets)
+        if scen_path
+        else drawn_pairs(passable, seed)
     )
     boxes = boxes_from_rects(np.array(obstacles, dtype=np.float64).reshape(-1, 4))
     arena = (cols * cell, rows * cell)
-    scenarios, tried = [], 0
+    scenarios, tried, in_goal = [], 0, 0
     for index, (start_cell, goal_cell) in candidates:
         if len(scenarios) == count:
             break
         tried += 1
         start = ((start_cell[0] + 0.5) * cell, (start_cell[1] + 0.5) * cell)
         goal = ((goal_cell[0] + 0.5) * cell, (goal_cell[1] + 0.5) * cell)
+        if math.dist(start, goal) <= goal_radius:
+            in_goal += 1  # already at the goal: a one-step episode that tests nothing
+            continue
         if disc_clearance(start, robot_radius, boxes, arena) < 0:
             continue  # the disc does not fit in the start cell
         scenario = Scenario(
@@ -164,9 +174,49 @@ def suite_from_movingai(
             "sha256": digest,
             "cell_px": cell,
             **({"clearance_px": clearance} if clearance > 0 else {}),
+            "problems": _problems_taken(scen_path, buckets, seed),
+            "dropped_start_in_goal": in_goal,
         },
     }
     return Suite(f"movingai-{map_path.stem}", tuple(scenarios), extras), tried
+
+
+def _problems_taken(scen: Any, buckets: tuple[int, int] | None, seed: int) -> str:
+    """How the suite's problems were chosen, as its source says it."""
+    if not scen:
+        return f"pairs of passable cells drawn with seed {seed}"
+    if buckets is not None:
+        return f"the .scen file's buckets {buckets[0]} to {buckets[1]}, in file order"
+    return "the .scen file's problems across its buckets (spread_order), not its first N"
+
+
+def spread_order(bucket_of: list[int]) -> list[int]:
+    """The problems' indices in an order whose every prefix spans the buckets: the first of
+    each bucket, then the second of each, and so on, the buckets in each round in van der
+    Corput order (0, 1/2, 1/4, 3/4, ... of their range), so that even fewer problems than
+    buckets reach from the shortest to the longest."""
+    by_bucket: dict[int, list[int]] = {}
+    for index, bucket in enumerate(bucket_of):
+        by_bucket.setdefault(bucket, []).append(index)
+    keys = sorted(by_bucket)
+    ranks = sorted(range(len(keys)), key=lambda k: _van_der_corput(k))
+    order = []
+    for round_ in range(max((len(v) for v in by_bucket.values()), default=0)):
+        for k in ranks:
+            members = by_bucket[keys[k]]
+            if round_ < len(members):
+                order.append(members[round_])
+    return order
+
+
+def _van_der_corput(k: int) -> float:
+    """The k-th point of the base-2 van der Corput sequence: k's bits mirrored after the point."""
+    value, denominator = 0.0, 1.0
+    while k:
+        denominator *= 2
+        value += (k & 1) / denominator
+        k >>= 1
+    return value
 
 
 def checked_clearance(clearance: float | None) -> float:
@@ -177,9 +227,20 @@ def checked_clearance(clearance: float | None) -> float:
     return clearance
 
 
-def _scen_pairs(path: Path, passable: np.ndarray) -> Iterator[tuple[int, Any]]:
+def _scen_pairs(
+    path: Path, passable: np.ndarray, buckets: tuple[int, int] | None
+) -> Iterator[tuple[int, Any]]:
     rows, cols = passable.shape
-    for index, problem in enumerate(load_scen(path)):
+    problems = load_scen(path)
+    if buckets is None:
+        order = spread_order([p.bucket for p in problems])
+    else:
+        low, high = buckets
+        order = [i for i, p in enumerate(problems) if low <= p.bucket <= high]
+        if not order:
+            raise InputError(f"{path}: no problem lies in the buckets {low} to {high}")
+    for index in order:
+        problem = problems[index]
         for x, y in (problem.start, problem.goal):
             if not (0 <= x < cols and 0 <= y < rows):
                 raise InputError(
