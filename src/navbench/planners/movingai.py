@@ -108,9 +108,9 @@ def suite_from_movingai(
     A problem whose start already lies in the goal disc (nothing to drive) is dropped and
     counted (the source's ``dropped_start_in_goal``). Each start and goal is its cell's
     centre; the start heading faces the goal. A problem is kept when the robot's disc fits at
-    the start and the exact solver finds a path into the goal disc, and a disc ``clearance`` px wider a side has one too (None:
-    :data:`~navbench.scenarios.movingai.DEFAULT_CLEARANCE`); its length is kept in the scenario
-    as ``optimal_length``.
+    the start and the exact solver finds a path into the goal disc, and a disc ``clearance`` px
+    wider a side has one too (None: :data:`~navbench.scenarios.movingai.DEFAULT_CLEARANCE`);
+    its length is kept in the scenario as ``optimal_length``.
 
     Raises:
         InputError: for an unreadable or empty map, a cell size or count out of range, a
