@@ -3,6 +3,11 @@ and what replacing each cylinder by its lattice square changes: the exact optimu
 (to the 1 m goal disc, for the disc robot) against the challenge's reference path's (the start
 and goal included, as ``run.py`` sums it), and the worlds the disc can solve, on every world.
 
+Then what the disc stands for: the Jackal's 0.42 x 0.33 m footprint lies between its inscribed
+disc (0.165 m: a world it cannot solve, the footprint cannot either) and its circumscribed one
+(0.267 m: a world it solves, the footprint does too), and BARN's costmap pads the footprint by
+0.1 m (0.367 m circumscribed). The worlds each disc solves bracket the footprint's.
+
 The worlds are ``../shared/barn/barn-worlds-0-249.tar.gz`` beside the project (250 of the
 challenge's 300, MIT), unpacked into a temporary folder; or a folder of ``world_N.world``
 files given with ``--worlds``.
@@ -22,10 +27,17 @@ from pathlib import Path
 from navbench.evaluation.measures import BARN_REFERENCE_KEY
 from navbench.planners.barn_suites import JACKAL_DISC_M, METRES_PER_PX, suite_from_barn
 from navbench.planners.optimal import shortest_path
+from navbench.scenarios import Suite
 
 ARCHIVE = Path(__file__).resolve().parents[2] / "shared" / "barn" / "barn-worlds-0-249.tar.gz"
 #: The conversion's target for 250 worlds, s.
 TARGET_S = 60.0
+#: The discs that bracket the Jackal's footprint (m).
+FOOTPRINT_DISCS = (
+    ("the inscribed disc", 0.165),
+    ("the circumscribed disc", (0.21**2 + 0.165**2) ** 0.5),
+    ("the circumscribed disc of the padded footprint", (0.31**2 + 0.265**2) ** 0.5),
+)
 
 
 def world_files(folder: Path) -> list[Path]:
@@ -47,10 +59,19 @@ def main() -> None:
         started = time.perf_counter()
         suite = suite_from_barn(worlds, args.robot_radius)
         seconds = time.perf_counter() - started
-    print(
-        f"converted {len(worlds)} worlds in {seconds:.1f} s ({seconds / TARGET_S:.2f} of the "
-        f"{TARGET_S:.0f} s target; {seconds / len(worlds) * 1000:.0f} ms a world)"
-    )
+        print(
+            f"converted {len(worlds)} worlds in {seconds:.1f} s ({seconds / TARGET_S:.2f} of "
+            f"the {TARGET_S:.0f} s target; {seconds / len(worlds) * 1000:.0f} ms a world)"
+        )
+        compare_with_reference(suite, args.robot_radius)
+        for label, radius in FOOTPRINT_DISCS:
+            bracket = suite_from_barn(worlds, radius)
+            solved = sum(shortest_path(s).feasible for s in bracket)
+            print(f"{label} ({radius:.3f} m) solves {solved} of {len(bracket)} worlds")
+
+
+def compare_with_reference(suite: Suite, radius: float) -> None:
+    """The worlds the disc solves, and its exact optimum against the reference path."""
     ratios, unsolved = [], []
     for scenario in suite:
         optimum = shortest_path(scenario)
@@ -60,10 +81,8 @@ def main() -> None:
         reference = scenario.extras.get(BARN_REFERENCE_KEY)
         if reference is not None:
             ratios.append(optimum.length * METRES_PER_PX / reference)
-    print(
-        f"the disc of {args.robot_radius} m solves {len(suite) - len(unsolved)} of {len(suite)} "
-        f"worlds with the cylinders as squares{': not ' + ', '.join(unsolved) if unsolved else ''}"
-    )
+    missing = f": not {', '.join(unsolved)}" if unsolved else ""
+    print(f"the disc of {radius} m solves {len(suite) - len(unsolved)} of {len(suite)}{missing}")
     if ratios:
         quartiles = statistics.quantiles(ratios, n=4)
         print(
