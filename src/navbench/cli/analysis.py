@@ -20,24 +20,47 @@ from navbench.io import check_output_file
 
 
 def add_commands(commands: Any) -> None:
-    report = commands.add_parser("report", help="write a self-contained HTML report")
-    report.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    report = commands.add_parser(
+        "report",
+        help="write a self-contained HTML report",
+        description="The decision rule and who wins where, every method's standing, the "
+        "summary, every pair's tests, the figures, a gallery of failures, the rows and their "
+        "provenance, in one HTML file with everything embedded.",
+    )
+    report.add_argument(
+        "--episodes", type=Path, default=Path("results/episodes.csv"), help="the rows to report"
+    )
     report.add_argument("--scenarios", type=Path, help="the suite file the rows were run on")
     add_model_options(report, "model file of a learned method")
-    report.add_argument("--max-failures", type=int, default=12)
+    report.add_argument(
+        "--max-failures", type=int, default=12, help="failures the gallery draws (default: 12)"
+    )
     report.add_argument(
         "--workers",
         type=int,
         default=1,
         help="processes that re-run the failure gallery's episodes (default 1)",
     )
-    report.add_argument("-o", "--output", type=Path, default=Path("results/report.html"))
+    report.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=Path("results/report.html"),
+        help="the HTML file (default: results/report.html)",
+    )
     add_margin_options(report)
     add_family_option(report)
     report.set_defaults(run=run_report)
 
-    summary = commands.add_parser("summary", help="print the summary table")
-    summary.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    summary = commands.add_parser(
+        "summary",
+        help="print the summary table",
+        description="One row per method, suite and variation: success with its interval, the "
+        "means over solved episodes, SPL, failures by outcome.",
+    )
+    summary.add_argument(
+        "--episodes", type=Path, default=Path("results/episodes.csv"), help="the rows to sum up"
+    )
     summary.add_argument("--difficulty", help="only rows of this difficulty")
     add_family_option(summary)
     add_format_option(summary)
@@ -110,10 +133,12 @@ def add_seed_commands(commands: Any) -> None:
         help="aggregate one recipe over its training seeds (rliable: IQM, bootstrap, profile)",
         description="Aggregate the rows of each method's training seeds, each seed's model "
         "evaluated under a label of its own on the same suite: the interquartile mean and the "
-        "mean of success and SPL over seeds x scenarios with stratified bootstrap 95 %% "
+        "mean of success and SPL over seeds x scenarios with stratified bootstrap 95 % "
         "intervals, the spread across seeds, and a performance profile.",
     )
-    seeds.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    seeds.add_argument(
+        "--episodes", type=Path, default=Path("results/episodes.csv"), help="the seeds' rows"
+    )
     seeds.add_argument(
         "--method",
         action="append",

@@ -30,9 +30,16 @@ def add_commands(commands: Any) -> None:
         "baselines.csv, figures, the report and a manifest, and prints the summary.",
     )
     benchmark.add_argument("file", type=Path, nargs="?", help="a benchmark file (TOML or YAML)")
-    benchmark.add_argument("--out", type=Path, default=Path("results"))
+    benchmark.add_argument(
+        "--out", type=Path, default=Path("results"), help="the results folder (default: results)"
+    )
     benchmark.add_argument("--workers", type=int, help="local processes (default: the file's, 2)")
-    benchmark.add_argument("--backend", choices=("local", "ray"), default="local")
+    benchmark.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="local processes, or Ray tasks (default: local)",
+    )
     benchmark.add_argument("--address", help="Ray cluster address (default: start a local Ray)")
     benchmark.add_argument(
         "--resume",

@@ -20,13 +20,28 @@ from navbench.io import check_output_file, figure_suffixes
 def add_commands(commands: Any) -> None:
     plot = commands.add_parser("plot", help="draw figures from results")
     plots = plot.add_subparsers(title="figures", metavar="FIGURE")
-    comparison = plots.add_parser("comparison", help="bars per method and metric, with intervals")
-    comparison.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    comparison = plots.add_parser(
+        "comparison",
+        help="bars per method and metric, with intervals",
+        description="One panel per metric (success, path, steps, time, planning time, SPL), a bar "
+        "per method with its 95 % interval and the episodes behind it; n/a where a metric does "
+        "not apply, never 0.",
+    )
+    comparison.add_argument(
+        "--episodes", type=Path, default=Path("results/episodes.csv"), help="the rows to draw"
+    )
     comparison.add_argument("--difficulty", help="only rows of this difficulty")
     comparison.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
     comparison.set_defaults(run=run_plot_comparison)
-    training_plot = plots.add_parser("training", help="training curves from TensorBoard logs")
-    training_plot.add_argument("--logdir", type=Path, required=True)
+    training_plot = plots.add_parser(
+        "training",
+        help="training curves from TensorBoard logs",
+        description="Success and reward against the training steps, one line per run found "
+        "under --logdir (or, with --aggregate, their mean and band).",
+    )
+    training_plot.add_argument(
+        "--logdir", type=Path, required=True, help="a folder of TensorBoard event files"
+    )
     training_plot.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
     training_plot.add_argument(
         "--aggregate",
@@ -35,7 +50,12 @@ def add_commands(commands: Any) -> None:
         "confidence band instead of one line per run",
     )
     training_plot.set_defaults(run=run_plot_training)
-    trajectory = plots.add_parser("trajectory", help="methods' paths on scenarios of a suite")
+    trajectory = plots.add_parser(
+        "trajectory",
+        help="methods' paths on scenarios of a suite",
+        description="Each method run on each chosen scenario and drawn on its map: the driven "
+        "path, the plan dashed, a failure crossed out.",
+    )
     trajectory.add_argument("--scenarios", type=Path, required=True, help="suite file")
     trajectory.add_argument("--index", default="0", help="scenario indices, e.g. 0 or 0,3,7")
     trajectory.add_argument("--algo", default="astar,optimal", help=algorithm_help())
@@ -44,15 +64,25 @@ def add_commands(commands: Any) -> None:
         metavar="ALGO",
         help="instead of --index: scenarios where ALGO failed in --episodes",
     )
-    trajectory.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    trajectory.add_argument(
+        "--episodes",
+        type=Path,
+        default=Path("results/episodes.csv"),
+        help="the rows --failures-of reads",
+    )
     trajectory.add_argument("--max", type=int, default=6, help="at most this many scenarios")
     add_model_options(trajectory, "model file of a learned method")
     trajectory.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
     trajectory.set_defaults(run=run_plot_trajectory)
     robustness = plots.add_parser(
-        "robustness", help="success and SPL against the level of one swept condition"
+        "robustness",
+        help="success and SPL against the level of one swept condition",
+        description="Success (Wilson 95 %) and SPL (bootstrap 95 %) against the levels of one "
+        "swept field (a benchmark file's [[sweeps]]), one line per method.",
     )
-    robustness.add_argument("--episodes", type=Path, default=Path("results/episodes.csv"))
+    robustness.add_argument(
+        "--episodes", type=Path, default=Path("results/episodes.csv"), help="the sweep's rows"
+    )
     robustness.add_argument(
         "--x", required=True, metavar="FIELD", help="the environment field, e.g. ray_noise"
     )
@@ -60,12 +90,17 @@ def add_commands(commands: Any) -> None:
     robustness.set_defaults(run=run_plot_robustness)
     plot.set_defaults(run=lambda _args: print_help(plot))
 
-    render = commands.add_parser("render", help="animate one episode into a GIF")
+    render = commands.add_parser(
+        "render",
+        help="animate one episode into a GIF",
+        description="Run one method on one scenario of a suite and write every step as a frame "
+        "of a GIF: the map, the rays, the trail and the plan.",
+    )
     render.add_argument("--algo", required=True, help=f"the method to run, {algorithm_help(1)}")
     render.add_argument("--scenarios", type=Path, required=True, help="suite file")
-    render.add_argument("--index", type=int, default=0)
+    render.add_argument("--index", type=int, default=0, help="the scenario's index (default: 0)")
     add_model_options(render, "model file of a learned method")
-    render.add_argument("--fps", type=int, default=20)
+    render.add_argument("--fps", type=int, default=20, help="frames a second (default: 20)")
     render.add_argument("-o", "--output", type=Path, required=True, help="GIF file")
     render.set_defaults(run=run_render)
 

@@ -35,17 +35,26 @@ def add_commands(commands: Any) -> None:
     )
     demo.set_defaults(run=run_demo)
 
-    watch = commands.add_parser("watch", help="watch a method drive, live in a window")
+    watch = commands.add_parser(
+        "watch",
+        help="watch a method drive, live in a window",
+        description="Run a method on generated maps in a pygame window, episode after episode.",
+    )
     watch.add_argument("--algo", required=True, help=f"the method to watch, {algorithm_help(1)}")
-    watch.add_argument("--difficulty", default="hard")
-    watch.add_argument("--seed", type=int, default=123)
-    watch.add_argument("--episodes", type=int, default=1)
+    watch.add_argument("--difficulty", default="hard", help="the profile (default: hard)")
+    watch.add_argument("--seed", type=int, default=123, help="the first map's seed")
+    watch.add_argument("--episodes", type=int, default=1, help="maps to drive (default: 1)")
     add_model_options(watch, "model file of a learned method")
     watch.set_defaults(run=run_watch)
 
-    play = commands.add_parser("play", help="drive the robot yourself with the arrow keys")
-    play.add_argument("--difficulty", default="hard")
-    play.add_argument("--seed", type=int, default=123)
+    play = commands.add_parser(
+        "play",
+        help="drive the robot yourself with the arrow keys",
+        description="Drive the thesis's robot on a generated map: up steps forward, left and "
+        "right turn; the episode ends as it does for every method.",
+    )
+    play.add_argument("--difficulty", default="hard", help="the profile (default: hard)")
+    play.add_argument("--seed", type=int, default=123, help="the map's seed")
     play.set_defaults(run=run_play)
 
 

@@ -31,7 +31,12 @@ def add_commands(commands: Any) -> None:
     generate.add_argument("-o", "--output", type=Path, required=True, help="suite file to write")
     generate.set_defaults(run=run_generate)
 
-    show = scenario_commands.add_parser("show", help="describe one scenario of a suite and draw it")
+    show = scenario_commands.add_parser(
+        "show",
+        help="describe one scenario of a suite and draw it",
+        description="Print one scenario's start, goal, rectangles and exact optimum, and draw "
+        "its map with -o.",
+    )
     show.add_argument("suite", type=Path, help="suite file (navbench.scenarios/1)")
     show.add_argument("--index", type=int, default=0, help="scenario index (default: 0)")
     show.add_argument("-o", "--output", type=Path, help="PNG file to draw the map into")

@@ -60,10 +60,14 @@ def add_commands(commands: Any) -> None:
     train.set_defaults(run=run_train)
 
     sweep = commands.add_parser(
-        "sweep", help="train one run per seed and hyperparameter combination (local or Ray)"
+        "sweep",
+        help="train one run per seed and hyperparameter combination (local or Ray)",
+        description="Train the recipe of --algo and --difficulty once per training seed and "
+        "per combination of the --grid axes, each run in a folder of its own under --out, and "
+        "gather each run's best development evaluation into a table.",
     )
-    sweep.add_argument("--algo", default="ppo")
-    sweep.add_argument("--difficulty", default="hard")
+    sweep.add_argument("--algo", default="ppo", help="the learner (default: ppo)")
+    sweep.add_argument("--difficulty", default="hard", help="the recipe's section (default: hard)")
     sweep.add_argument("--seeds", default="0,1,2", help="comma-separated training seeds")
     sweep.add_argument(
         "--grid",
@@ -79,8 +83,15 @@ def add_commands(commands: Any) -> None:
         metavar="KEY=VALUE",
         help="a setting shared by every member",
     )
-    sweep.add_argument("--out", type=Path, default=Path("runs/sweep"))
-    sweep.add_argument("--backend", choices=("local", "ray"), default="local")
+    sweep.add_argument(
+        "--out", type=Path, default=Path("runs/sweep"), help="the folder of the runs"
+    )
+    sweep.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="local processes, or Ray tasks (default: local)",
+    )
     sweep.add_argument("--address", help="Ray cluster address (default: a local Ray)")
     sweep.add_argument("--workers", type=int, default=2, help="local processes")
     sweep.set_defaults(run=run_sweep)
