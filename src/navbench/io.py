@@ -1,14 +1,17 @@
 """Reading and writing results: atomic writes of text and figures, and the episodes reader.
 
-Every file navbench writes goes through :func:`write_atomic` or :func:`save_figure`: a reader
-sees the old file or the new one, never half of one, and an interrupted write leaves nothing
-behind.
+Every file navbench writes goes through :func:`atomic_file` (:func:`write_atomic` for text and
+bytes, :func:`save_figure` for figures; the PNG frames, the GIFs and the weights files use it
+directly): a reader sees the old file or the new one, never half of one, and an interrupted
+write leaves nothing behind.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -17,25 +20,37 @@ from navbench.overrides import get_dotted
 from navbench.schema import BOOLEAN_COLUMNS, NUMERIC_COLUMNS, REQUIRED_COLUMNS
 
 
-def write_atomic(path: Path, text: str | bytes) -> Path:
-    """Write ``text`` (or bytes) to ``path`` so that a reader sees the old file or the new,
-    never half."""
+@contextlib.contextmanager
+def atomic_file(path: Path) -> Iterator[Path]:
+    """A temporary file beside ``path``, to write in the block, that replaces ``path`` at once
+    when the block ends and is removed if it fails: a reader sees the old file or the new,
+    never half. Its name ends as ``path``'s does, for the writers that choose a format by it
+    (matplotlib, pygame, Pillow)."""
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
     # mkstemp makes the file private; results are ordinary files, readable as the umask allows.
     umask = os.umask(0)
     os.umask(umask)
     os.fchmod(fd, 0o666 & ~umask)
+    os.close(fd)
     try:
-        binary = isinstance(text, bytes)
-        with os.fdopen(fd, "wb" if binary else "w", encoding=None if binary else "utf-8") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
+        yield Path(tmp)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_atomic(path: Path, text: str | bytes) -> Path:
+    """Write ``text`` (or bytes) to ``path`` so that a reader sees the old file or the new,
+    never half (flushed to the disk before the rename)."""
+    with atomic_file(path) as tmp:
+        binary = isinstance(text, bytes)
+        with open(tmp, "wb" if binary else "w", encoding=None if binary else "utf-8") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
     return path
 
 
@@ -141,13 +156,8 @@ FIGURE_DPI = 120
 
 def save_figure(fig: Any, path: Path) -> None:
     """Write a matplotlib figure atomically; the format follows the file name."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    try:
+    with atomic_file(path) as tmp:
         fig.savefig(tmp, dpi=FIGURE_DPI)
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 def load_episodes(path: str, difficulty: str | None = None) -> list[dict[str, Any]]:

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from navbench.errors import InputError
+from navbench.io import atomic_file
 from navbench.model_cards import WEIGHTS_SUFFIX
 
 FORMAT = "navbench.policy/1"
@@ -143,12 +144,8 @@ def export_policy(model: Any, algo: str, path: Path, observed_pedestrians: int =
         "description": json.dumps(describe(model.policy, algo, observed_pedestrians)),
         "state_dict": {k: v.detach().cpu() for k, v in model.policy.state_dict().items()},
     }
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
+    with atomic_file(path) as tmp:
         torch.save(blob, tmp)
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
     return path
 
 

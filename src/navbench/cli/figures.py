@@ -14,7 +14,7 @@ from navbench.cli.common import (
     scenario_at,
 )
 from navbench.errors import InputError
-from navbench.io import check_output_file, figure_suffixes
+from navbench.io import atomic_file, check_output_file, figure_suffixes
 
 
 def add_commands(commands: Any) -> None:
@@ -89,7 +89,11 @@ def add_commands(commands: Any) -> None:
     robustness.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
     robustness.set_defaults(run=run_plot_robustness)
     plot.set_defaults(run=lambda _args: print_help(plot))
+    add_render_command(commands)
 
+
+def add_render_command(commands: Any) -> None:
+    """``navbench render``: one episode as a GIF."""
     render = commands.add_parser(
         "render",
         help="animate one episode into a GIF",
@@ -208,10 +212,9 @@ def run_render(args: argparse.Namespace) -> int:
         on_frame=frames.append,
     )
     images = [Image.fromarray(f) for f in frames]
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.output.with_name(f".{args.output.stem}.tmp.gif")
-    images[0].save(tmp, save_all=True, append_images=images[1:], duration=1000 // args.fps, loop=0)
-    tmp.replace(args.output)
+    with atomic_file(args.output) as tmp:
+        frame_ms = 1000 // args.fps
+        images[0].save(tmp, save_all=True, append_images=images[1:], duration=frame_ms, loop=0)
     print(
         f"{algorithm} on {scenario.id}: {result.outcome} after {result.steps} steps; "
         f"{len(frames)} frames written to {args.output}"

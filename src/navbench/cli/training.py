@@ -58,7 +58,11 @@ def add_commands(commands: Any) -> None:
     train.add_argument("--resume", action="store_true", help="continue the run in --out")
     train.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     train.set_defaults(run=run_train)
+    add_sweep_command(commands)
 
+
+def add_sweep_command(commands: Any) -> None:
+    """``navbench sweep``: one run per seed and hyperparameter combination."""
     sweep = commands.add_parser(
         "sweep",
         help="train one run per seed and hyperparameter combination (local or Ray)",

@@ -172,13 +172,10 @@ def _dashed(
 
 def save_png(frame: np.ndarray, path: str | os.PathLike[str]) -> Path:
     """Write an ``(H, W, 3)`` frame as a PNG file, atomically (temporary file, then rename)."""
+    from navbench.io import atomic_file
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     surface = pygame.surfarray.make_surface(np.ascontiguousarray(np.transpose(frame, (1, 0, 2))))
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")
-    try:
+    with atomic_file(path) as tmp:
         pygame.image.save(surface, os.fspath(tmp))
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
     return path

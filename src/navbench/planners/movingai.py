@@ -99,18 +99,14 @@ def suite_from_movingai(
     buckets: tuple[int, int] | None = None,
 ) -> tuple[Suite, int]:
     """A suite of up to ``count`` solvable problems on the MovingAI map at ``map_path``, and how
-    many problems were tried.
-
-    Problems come from ``scen_path`` or, without one, as pairs of passable cells drawn with
-    ``seed``. A ``.scen`` file lists its problems from the shortest bucket up, so its first N
-    are the easiest: they are taken across the buckets instead (:func:`spread_order`), or from
-    the ``buckets`` range ``(low, high)`` alone, in file order; the suite's source says which.
-    A problem whose start already lies in the goal disc (nothing to drive) is dropped and
-    counted (the source's ``dropped_start_in_goal``). Each start and goal is its cell's
-    centre; the start heading faces the goal. A problem is kept when the robot's disc fits at
-    the start and the exact solver finds a path into the goal disc, and a disc ``clearance`` px
-    wider a side has one too (None: :data:`~navbench.scenarios.movingai.DEFAULT_CLEARANCE`);
-    its length is kept in the scenario as ``optimal_length``.
+    many problems were tried. Problems come from ``scen_path`` (across its buckets, which it
+    lists from the shortest up, :func:`spread_order`; or the ``buckets`` range ``(low, high)``
+    alone, in file order) or are pairs of passable cells drawn with ``seed``. A problem whose
+    start lies in the goal disc is dropped and counted (``dropped_start_in_goal``). Each start
+    and goal is its cell's centre, the start heading facing the goal. A problem is kept when the
+    robot's disc fits at the start and the exact solver finds a path into the goal disc, and a
+    disc ``clearance`` px wider a side has one too (None: the converters' default); its length
+    is kept in the scenario as ``optimal_length``.
 
     Raises:
         InputError: for an unreadable or empty map, a cell size or count out of range, a
@@ -166,19 +162,29 @@ def suite_from_movingai(
             f"{map_path}: none of the {tried} problems tried is solvable for a robot of radius "
             f"{robot_radius} px at {cell:g} px per cell; use a larger --cell"
         )
-    digest = hashlib.sha256(map_path.read_bytes()).hexdigest()
-    extras = {
-        "difficulty": f"movingai-{map_path.stem}",
-        "source": {
-            "movingai_map": map_path.name,
-            "sha256": digest,
-            "cell_px": cell,
-            **({"clearance_px": clearance} if clearance > 0 else {}),
-            "problems": _problems_taken(scen_path, buckets, seed),
-            "dropped_start_in_goal": in_goal,
-        },
-    }
+    source = _movingai_source(map_path, cell, clearance, scen_path, buckets, seed, in_goal)
+    extras = {"difficulty": f"movingai-{map_path.stem}", "source": source}
     return Suite(f"movingai-{map_path.stem}", tuple(scenarios), extras), tried
+
+
+def _movingai_source(
+    map_path: Path,
+    cell: float,
+    clearance: float,
+    scen: Any,
+    buckets: tuple[int, int] | None,
+    seed: int,
+    in_goal: int,
+) -> dict[str, Any]:
+    """What the suite's ``source`` says of where its scenarios came from."""
+    return {
+        "movingai_map": map_path.name,
+        "sha256": hashlib.sha256(map_path.read_bytes()).hexdigest(),
+        "cell_px": cell,
+        **({"clearance_px": clearance} if clearance > 0 else {}),
+        "problems": _problems_taken(scen, buckets, seed),
+        "dropped_start_in_goal": in_goal,
+    }
 
 
 def _problems_taken(scen: Any, buckets: tuple[int, int] | None, seed: int) -> str:
