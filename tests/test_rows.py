@@ -314,8 +314,12 @@ def test_a_results_folder_refuses_rows_of_another_protocol_version(tmp_path, cap
     rows = list(csv.DictReader(episodes.open()))
     assert {r["protocol_version"] for r in rows} == {str(PROTOCOL_VERSION)}
     # The same folder written by a navbench whose rows were of another protocol.
-    older = episodes.read_text().replace(f",{PROTOCOL_VERSION}\n", ",1\n")
-    episodes.write_text(older)
+    header = list(rows[0])
+    with episodes.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=header, lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(dict(r, protocol_version="1") for r in rows)
+    older = episodes.read_text()
     capsys.readouterr()
     assert main(argv) == 2
     err = capsys.readouterr().err
