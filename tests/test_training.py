@@ -68,6 +68,7 @@ def test_the_hard_recipe_is_the_shipped_models_so_one_command_retrains_it():
 RECIPES = (
     ("ppo_hard", "ppo", "--difficulty hard ", (), "primitives"),
     ("ppo_unicycle", "ppo", "--env action=unicycle ", ("env.action=unicycle",), "unicycle"),
+    ("sac_unicycle", "sac", "--env action=unicycle ", ("env.action=unicycle",), "unicycle"),
 )
 
 
