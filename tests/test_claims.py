@@ -298,3 +298,13 @@ def test_a_success_difference_counts_both_kinds_of_discordant_episode():
     assert success_difference(many, many[::-1], 0.05).detectable == detectable_success(60, 0.05)
     values = list(np.linspace(-1.0, 2.0, 12))
     assert mean_difference(values, 0.1).detectable == detectable_shift(np.asarray(values), 0.05)
+
+
+def test_wilson_holds_the_rate_itself_even_at_one_with_fractional_counts():
+    # Three seeds solving ten scenarios each: a rate of exactly 1 whose interval's rounding
+    # once ended at 1 - 1e-16, so a figure's whisker came out negative.
+    for successes, n in ((10.0, 10), (30.0 / 3, 10), (0.0, 7), (7.0, 7)):
+        low, high = wilson_bounds(successes, n)
+        assert low <= successes / n <= high
+    estimate = success_rate([True] * 30, clusters=[f"s{i // 3}" for i in range(30)])
+    assert estimate.value == 1.0 and estimate.high == 1.0

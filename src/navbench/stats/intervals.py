@@ -95,7 +95,8 @@ def wilson_bounds(successes: float, n: int, confidence: float = CONFIDENCE) -> t
     denominator = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / denominator
     half = z / denominator * math.sqrt(max(0.0, p * (1 - p)) / n + z * z / (4 * n * n))
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # The interval holds p exactly; rounding can leave 1 - 1e-16 above a rate of 1.
+    return max(0.0, min(p, centre - half)), min(1.0, max(p, centre + half))
 
 
 def _grouped(values: Sequence[Any], clusters: Sequence[Any]) -> list[list[Any]]:
