@@ -111,7 +111,8 @@ def _mark(ax: Any, i: int, est: Estimate, key: str, colour: str, hatched: bool) 
         return
     err = None
     if est.low is not None and est.high is not None:
-        err = [[est.value - est.low], [est.high - est.value]]
+        # A percentile interval holds its point up to rounding: no whisker below zero.
+        err = [[max(0.0, est.value - est.low)], [max(0.0, est.high - est.value)]]
     if key in RATIOS:
         ax.errorbar(i, est.value, yerr=err, fmt="o", color=colour, capsize=5, ms=7)
     else:

@@ -77,8 +77,10 @@ def _mark(ax: Any, y: float, standing: Any) -> None:
         ax.text(0.02, y, "n/a", va="center", fontsize=8)
         return
     colour = method_colour(standing.method)
-    low = estimate.value - (estimate.low if estimate.low is not None else estimate.value)
-    high = (estimate.high if estimate.high is not None else estimate.value) - estimate.value
+    low = max(0.0, estimate.value - (estimate.low if estimate.low is not None else estimate.value))
+    high = max(
+        0.0, (estimate.high if estimate.high is not None else estimate.value) - estimate.value
+    )
     ax.errorbar(
         estimate.value,
         y,
