@@ -110,7 +110,7 @@ class BatchedNavigationEnv(VectorEnv):
         for i in range(self.num_envs):
             self._load(i, given[i] if given is not None else None)
         self._started = True
-        return self._observations(range(self.num_envs)), {}
+        return self._told(self.robots.sensing.obs.copy(), range(self.num_envs)), {}
 
     def step(
         self, actions: np.ndarray
@@ -120,7 +120,7 @@ class BatchedNavigationEnv(VectorEnv):
         self.robots.actions[:] = self._checked(np.asarray(actions))
         self.robots.step()
         result = self.robots.result
-        obs = self._observations(range(self.num_envs))
+        obs = self._told(self.robots.sensing.obs.copy(), range(self.num_envs))
         terminated = result.terminated.copy()
         truncated = result.truncated.copy()
         rewards = result.reward.copy()
@@ -143,14 +143,14 @@ class BatchedNavigationEnv(VectorEnv):
             infos["_outcome"] = terminated | truncated
             for i in done:
                 self._load(int(i), None)
-            obs[done] = self._observations(done)[done]
+            obs[done] = self.robots.sensing.obs[done]  # the new episodes' first observations
+            self._told(obs, done)
         return obs, rewards, terminated, truncated, infos
 
-    def _observations(self, which: Any) -> np.ndarray:
-        """A copy of the observations, those of ``which`` made from the pose each robot is
-        told (:mod:`navbench.env.pose`: one draw per step from its scenario's stream, as the
+    def _told(self, obs: np.ndarray, which: Any) -> np.ndarray:
+        """``obs`` with the observations of ``which`` made, in place, from the pose each robot
+        is told (:mod:`navbench.env.pose`: one draw per step from its scenario's stream, as the
         single environment and the episode loop draw)."""
-        obs = self.robots.sensing.obs.copy()
         if self.config.pose_noise == 0:
             return obs
         poses, velocities = self.robots.state.pose, self.robots.state.velocity

@@ -109,7 +109,7 @@ class SocialTrack:
         reach = self.personal_space_px + surface  # between centres
         closest, distances = step_distances(self.pose, end, self.people, people)
         self.closest.append(closest - surface)
-        if distances.ndim == 1:  # a line: the exact share of the step spent inside
+        if on_a_line(self.pose, end):  # the exact share of the step spent inside
             self.inside += line_share_inside(self.pose, end, self.people, people, reach)
         else:  # an arc: the share of its sampled instants inside someone's space
             self.inside += float((distances < reach).any(axis=1).mean())
@@ -142,6 +142,30 @@ class SocialTrack:
         return float(np.mean(delays)) if delays else 0.0
 
 
+def _turn(start: tuple[float, float, float], end: tuple[float, float, float]) -> float:
+    """The step's change of heading, wrapped to [-pi, pi)."""
+    return float((end[2] - start[2] + np.pi) % (2 * np.pi) - np.pi)
+
+
+def on_a_line(start: tuple[float, float, float], end: tuple[float, float, float]) -> bool:
+    """Whether a step from pose ``start`` to ``end`` is straight (or no move at all): the
+    primitives' every step, the unicycle's without a turn."""
+    return (end[0], end[1]) == (start[0], start[1]) or abs(_turn(start, end)) < 1e-9
+
+
+def _relative_motion(
+    start: tuple[float, float, float],
+    end: tuple[float, float, float],
+    people_start: np.ndarray,
+    people_end: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """On a straight step, each pedestrian's offset to the robot at its start ``(P, 2)`` and
+    its change over the step ``(P, 2)``: the offset at fraction t is ``q + t w``."""
+    q = np.asarray(start[:2]) - people_start
+    w = (np.asarray(end[:2]) - np.asarray(start[:2])) - (people_end - people_start)
+    return q, w
+
+
 def robot_positions(
     start: tuple[float, float, float], end: tuple[float, float, float], t: np.ndarray
 ) -> np.ndarray:
@@ -150,11 +174,10 @@ def robot_positions(
     arc's turn is the change of heading, its chord the displacement (``(len(t), 2)``)."""
     x0, y0, heading = start
     dx, dy = end[0] - x0, end[1] - y0
-    turn = (end[2] - heading + np.pi) % (2 * np.pi) - np.pi
-    chord = float(np.hypot(dx, dy))
-    if chord == 0.0 or abs(turn) < 1e-9:
+    if on_a_line(start, end):
         return np.stack([x0 + t * dx, y0 + t * dy], axis=-1)
-    radius = chord / (2 * np.sin(turn / 2))  # signed: positive turns left
+    turn = _turn(start, end)
+    radius = float(np.hypot(dx, dy)) / (2 * np.sin(turn / 2))  # signed: positive turns left
     angle = heading + turn * t
     return np.stack(
         [
@@ -175,11 +198,8 @@ def step_distances(
     constant velocity, the robot on its line or arc), and the distances it is read from: on a
     line, each pedestrian's at its closest approach ``(P,)``; on an arc, every pedestrian's at
     :data:`ARC_SAMPLES` fractions of the step ``(ARC_SAMPLES, P)``."""
-    turn = (end[2] - start[2] + np.pi) % (2 * np.pi) - np.pi
-    moved = float(np.hypot(end[0] - start[0], end[1] - start[1]))
-    if moved == 0.0 or abs(turn) < 1e-9:
-        q = np.asarray(start[:2]) - people_start
-        w = (np.asarray(end[:2]) - np.asarray(start[:2])) - (people_end - people_start)
+    if on_a_line(start, end):
+        q, w = _relative_motion(start, end, people_start, people_end)
         ww = np.einsum("ij,ij->i", w, w)
         t = np.where(
             ww > 0, np.clip(-np.einsum("ij,ij->i", q, w) / np.where(ww > 0, ww, 1), 0, 1), 0
@@ -215,8 +235,7 @@ def line_share_inside(
     """The share of a straight step the robot's centre spends within ``reach`` of some
     pedestrian's: each pedestrian's interval inside solves a quadratic; their union is
     measured."""
-    q = np.asarray(start[:2]) - people_start
-    w = (np.asarray(end[:2]) - np.asarray(start[:2])) - (people_end - people_start)
+    q, w = _relative_motion(start, end, people_start, people_end)
     a = np.einsum("ij,ij->i", w, w)
     b = 2 * np.einsum("ij,ij->i", q, w)
     c = np.einsum("ij,ij->i", q, q) - reach * reach

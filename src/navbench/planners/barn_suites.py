@@ -139,25 +139,34 @@ class BarnFrame:
         }
 
 
-def read_cylinders(world: Path) -> np.ndarray:
+def read_world(world: Path) -> bytes:
+    """A world file's bytes, as they lie on the disk (gzipped or not).
+
+    Raises:
+        InputError: naming the file, when it cannot be read.
+    """
+    try:
+        return world.read_bytes()
+    except OSError as exc:
+        raise InputError(f"{world}: cannot read the world file: {exc.strerror or exc}") from None
+
+
+def read_cylinders(world: Path, content: bytes | None = None) -> np.ndarray:
     """The centres ``(N, 2)`` (m, BARN's frame) of a world file's cylinder models, each once
     (a world lists every cylinder twice: as a model, and in its saved state). A file named
-    ``.world.gz`` is read through gzip.
+    ``.world.gz`` is gzipped. ``content`` is the file's bytes, when the caller has read them.
 
     Raises:
         InputError: naming the file, when it is not SDF, holds no cylinder, or a cylinder's
             pose is not six finite numbers.
     """
+    content = read_world(world) if content is None else content
     try:
         if world.name.endswith(".gz"):
-            with gzip.open(world) as handle:
-                root = ET.parse(handle).getroot()
-        else:
-            root = ET.parse(world).getroot()
+            content = gzip.decompress(content)
+        root = ET.fromstring(content)
     except (ET.ParseError, gzip.BadGzipFile, EOFError) as exc:
         raise InputError(f"{world}: not an SDF world file (XML: {exc})") from None
-    except OSError as exc:
-        raise InputError(f"{world}: cannot read the world file: {exc.strerror or exc}") from None
     if root.tag != "sdf" or root.find("world") is None:
         raise InputError(f"{world}: not an SDF world file (its root is <{root.tag}>, not <sdf>)")
     centres = []
@@ -235,10 +244,13 @@ def world_obstacles(centres: np.ndarray, frame: BarnFrame) -> tuple[tuple[float,
     )
 
 
-def barn_scenario(world: Path, robot_radius_px: float, frame: BarnFrame) -> Scenario:
-    """The scenario of one world file, with its reference path's length where the path file
-    ``path_N.npy`` lies beside ``world_N.world``."""
-    centres = read_cylinders(world)
+def barn_scenario(
+    world: Path, robot_radius_px: float, frame: BarnFrame, content: bytes | None = None
+) -> Scenario:
+    """The scenario of one world file (of bytes ``content``, when the caller has read them),
+    with its reference path's length where the path file ``path_N.npy`` lies beside
+    ``world_N.world``."""
+    centres = read_cylinders(world, content)
     obstacles = world_obstacles(centres, frame)
     number = world_number(world)
     extras: dict[str, Any] = {"barn_world": world.name.removesuffix(".gz")}
@@ -281,10 +293,11 @@ def suite_from_barn(
             f"--robot-radius must be a radius in m above 0 and below 1, got {robot_radius_m!r}"
         )
     frame = BarnFrame()
-    scenarios = tuple(barn_scenario(w, robot_radius_m / frame.metres_per_px, frame) for w in worlds)
-    digest = hashlib.sha256()
+    scenarios, digest = [], hashlib.sha256()
     for world in worlds:
-        digest.update(world.read_bytes())
+        content = read_world(world)  # read once: parsed, and hashed for the source
+        digest.update(content)
+        scenarios.append(barn_scenario(world, robot_radius_m / frame.metres_per_px, frame, content))
     source = {
         "barn_worlds": [w.name for w in worlds],
         "sha256": digest.hexdigest(),
@@ -293,4 +306,4 @@ def suite_from_barn(
         "protocol": "run.py: start (-2.25, 3.0) m heading 1.57, goal (-2.25, 13.0) m, success "
         "within 1 m, 100 s",
     }
-    return Suite(name, scenarios, {"difficulty": "barn", "source": source})
+    return Suite(name, tuple(scenarios), {"difficulty": "barn", "source": source})

@@ -43,7 +43,7 @@ from navbench.stats.differences import (
     shift_difference,
     success_difference,
 )
-from navbench.stats.intervals import CONFIDENCE
+from navbench.stats.intervals import CONFIDENCE, is_nan
 
 #: The metrics compared on the episodes both solved, with the unit the table gives them (a
 #: length is in px on the primitives, in m on the unicycle: its condition's rows say which).
@@ -215,7 +215,7 @@ def scenario_values(episodes: Episodes, keys: Sequence[Any], metric: str) -> lis
             out.append(sum(terms) / len(terms) if len(terms) == len(rows) else None)
         else:
             values = [r.get(metric) for r in rows if r["success"]]
-            values = [float(v) for v in values if v is not None and not _nan(v)]
+            values = [float(v) for v in values if v is not None and not is_nan(v)]
             out.append(sum(values) / len(values) if values else None)
     return out
 
@@ -277,10 +277,6 @@ def _efficiency(ours: Episodes, theirs: Episodes, both: Sequence[Any], level: fl
     mine, yours = scenario_values(ours, both, metric), scenario_values(theirs, both, metric)
     kept = [(x, y) for x, y in zip(mine, yours) if x is not None and y is not None]
     return ratio_difference([x for x, _ in kept], [y for _, y in kept], level)
-
-
-def _nan(value: Any) -> bool:
-    return isinstance(value, float) and math.isnan(value)
 
 
 def _count(value: float) -> str:

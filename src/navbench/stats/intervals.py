@@ -122,7 +122,7 @@ def bootstrap(
     With ``clusters`` (each value's scenario) that repeat, the bootstrap resamples clusters,
     each with all its values (a cluster bootstrap): the planner seeds of one scenario are not
     independent. Clusters of one value each give exactly the ordinary bootstrap."""
-    keep = [i for i, v in enumerate(values) if v is not None and not _nan(v)]
+    keep = [i for i, v in enumerate(values) if v is not None and not is_nan(v)]
     data = np.asarray([values[i] for i in keep], dtype=np.float64)
     fn = {"mean": np.mean, "median": np.median}[statistic]
     if data.size == 0:
@@ -192,7 +192,7 @@ def spl_terms(rows: Sequence[Mapping[str, Any]]) -> list[float]:
     terms = []
     for r in rows:
         optimal = r.get("optimal_length")
-        if optimal is None or _nan(optimal) or not math.isfinite(optimal):
+        if optimal is None or is_nan(optimal) or not math.isfinite(optimal):
             continue
         if not r["success"]:
             terms.append(0.0)
@@ -203,5 +203,6 @@ def spl_terms(rows: Sequence[Mapping[str, Any]]) -> list[float]:
     return terms
 
 
-def _nan(value: Any) -> bool:
+def is_nan(value: Any) -> bool:
+    """Whether a cell read from a results file is NaN (an empty numeric cell)."""
     return isinstance(value, float) and math.isnan(value)
