@@ -8,7 +8,11 @@ matplotlib, OMPL, Ray) is imported until it is used.
 from gymnasium.envs.registration import register
 from gymnasium.envs.registration import registry as gymnasium_registry
 
-__version__ = "0.1.0"
+from navbench.provenance import installed_version
+
+#: The release (a tag vX.Y.Z) or the commit after one (X.Y.(Z+1).devN+g<commit>): setuptools-scm
+#: derives it from the repository when navbench is installed (docs/releasing.md).
+__version__ = installed_version()
 
 ENV_ID = "navbench/Navigation-v0"
 

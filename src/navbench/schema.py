@@ -96,6 +96,18 @@ class EpisodeRow:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
 
+#: Every value of ``outcome`` (docs/results.md says what each means); ``goal`` alone is success.
+OUTCOMES = (
+    "goal",
+    "collision",
+    "timeout",
+    "tracking_timeout",
+    "no_path",
+    "budget",
+    "infeasible",
+    "error",
+)
+
 EPISODE_COLUMNS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(EpisodeRow))
 
 #: Columns that hold numbers (or nothing): a reader refuses any other text in them.

@@ -13,12 +13,21 @@ import sys
 from collections.abc import Sequence
 
 from navbench import __version__, interrupt
-from navbench.cli import analysis, benchmark, evaluate, figures, live, scenarios, training
+from navbench.cli import (
+    analysis,
+    benchmark,
+    evaluate,
+    figures,
+    live,
+    results,
+    scenarios,
+    training,
+)
 from navbench.cli.common import EXIT_BAD_INPUT
 from navbench.errors import InputError, WorkerCrashedError
 
 #: The command groups, in the order ``navbench --help`` lists them; each adds its commands.
-COMMAND_GROUPS = (benchmark, live, scenarios, evaluate, training, figures, analysis)
+COMMAND_GROUPS = (benchmark, live, scenarios, evaluate, training, figures, analysis, results)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

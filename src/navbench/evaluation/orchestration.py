@@ -31,6 +31,7 @@ from navbench.schema import (
     PROTOCOL_VERSION,
 )
 from navbench.stats import baseline_row
+from navbench.store.columnar import write_parquet
 
 #: Makes the progress display of one run: a context manager yielding a function that takes the
 #: number of scenarios finished so far.
@@ -104,6 +105,9 @@ def run_into(
         summaries = [baseline_row([r for r in rows if r["algorithm"] == label]) for label in labels]
         episodes = out / "episodes.csv"
         merge_rows(episodes, EPISODE_COLUMNS, rows, EPISODE_KEY, inherit=keep_scenario_columns)
+        # The columnar copy, under the rows' lock: it is always of the rows last merged.
+        with FileLock(out / ".episodes.csv.lock"):
+            write_parquet(out)
         rebuild_baselines(episodes, summary_path, own=summary_path == out / "baselines.csv")
         mark_stale(out / "report.html", episodes)
         resolved = json.dumps(run.resolved(), indent=2) + "\n"
