@@ -62,11 +62,13 @@ nav:
   - The report: report.md
   - File formats: formats.md
   - The results schema: results.md
+  - Comparing runs: store.md
   - Benchmark files: benchmark-files.md
   - Training and the shipped models: training.md
   - Plug-ins: plugins.md
   - Speed: speed.md
   - Testing: testing.md
+  - Releasing: releasing.md
   - Design: design.md
   - API: api.md
   - Experiments:

@@ -8,11 +8,7 @@ matplotlib, OMPL, Ray) is imported until it is used.
 from gymnasium.envs.registration import register
 from gymnasium.envs.registration import registry as gymnasium_registry
 
-from navbench.provenance import installed_version
-
-#: The release (a tag vX.Y.Z) or the commit after one (X.Y.(Z+1).devN+g<commit>): setuptools-scm
-#: derives it from the repository when navbench is installed (docs/releasing.md).
-__version__ = installed_version()
+from navbench._version import __version__
 
 ENV_ID = "navbench/Navigation-v0"
 

@@ -14,6 +14,8 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
+from navbench._version import __version__
+
 #: The packages whose versions shape the rows.
 PACKAGES = (
     "navbench",
@@ -33,19 +35,10 @@ PACKAGES = (
 )
 
 
-def installed_version() -> str:
-    """navbench's version as installed (its metadata, written from the repository's tags by
-    setuptools-scm at install time), or ``0.0.0+unknown`` where it was never installed."""
-    try:
-        return importlib.metadata.version("navbench")
-    except importlib.metadata.PackageNotFoundError:
-        return "0.0.0+unknown"
-
-
 def machine() -> dict[str, Any]:
     """Versions, commit, host, CPU, threads and load average, now."""
     return {
-        "navbench_version": installed_version(),
+        "navbench_version": __version__,
         "git_commit": git_commit(),
         "packages": package_versions(),
         "python": platform.python_version(),

@@ -93,11 +93,11 @@ def _source(folder: Path) -> tuple[Path, dict[str, Any], list[dict[str, Any]]]:
 
 
 def version_of(manifest: dict[str, Any]) -> str:
-    """navbench's release and commit: the version where it names the commit already (a
-    development version, ``+g<commit>``), else the version and the commit's first 9 digits."""
+    """navbench's release and the commit's first 9 digits (``0.2.0+g1a2b3c4d5``), so that two
+    commits of one development version stay apart."""
     version = str(manifest.get("navbench_version") or "unknown")
     commit = str(manifest.get("git_commit") or "")
-    if "+g" in version or not commit:
+    if not commit:
         return version
     return f"{version}+g{commit[:9]}"
 
