@@ -69,6 +69,8 @@ RECIPES = (
     ("ppo_hard", "ppo", "--difficulty hard ", (), "primitives"),
     ("ppo_unicycle", "ppo", "--env action=unicycle ", ("env.action=unicycle",), "unicycle"),
     ("sac_unicycle", "sac", "--env action=unicycle ", ("env.action=unicycle",), "unicycle"),
+    ("ppo_crowd_hard", "ppo_crowd", "", (), "primitives"),
+    ("ppo_crowd_states_hard", "ppo_crowd_states", "", (), "primitives"),
 )
 
 
