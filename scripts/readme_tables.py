@@ -92,34 +92,41 @@ def thesis_table(rows: Sequence[Mapping[str, Any]]) -> str:
 
 
 def unicycle_table(rows: Sequence[Mapping[str, Any]]) -> str:
-    """The unicycle robot's methods on the same test tasks, beside the discrete policy on the
-    primitives robot (time in seconds: each robot's own top speed would make two clocks),
-    then the sentences of its conditions and of the two robots paired on the same tasks."""
-    header = ("condition", "method", "success (95 % CI)", "time s, solved", "SPL", "failures")
+    """The unicycle robot's methods on the same test tasks, a method a row and a condition a
+    column (success and mean SPL), the discrete policy on the primitives robot beside them in
+    the map-known column; then the sentences of its conditions and of the two robots paired on
+    the same tasks, in seconds (each robot's own top speed would make two clocks)."""
+    conditions = [c for c in dict.fromkeys(str(r.get("variation")) for r in rows) if c != "default"]
+    titles = [condition_title(c).removeprefix("the unicycle robot, ") for c in conditions]
+    # Where each column's rows come from, per robot: the primitives ran the map known only.
+    sources = {
+        "unicycle": {c: c for c in conditions},
+        "primitives": {"unicycle-known": "default"},
+    }
     table = []
-    conditions = dict.fromkeys(str(r.get("variation")) for r in rows)
-    for condition in conditions:
-        subset = [r for r in rows if r.get("variation") == condition]
-        title = "the primitives robot" if condition == "default" else condition_title(condition)
+    for robot, source in sources.items():
+        subset = [r for r in rows if r.get("variation") in source.values()]
         for method in dict.fromkeys(r["algorithm"] for r in subset):
-            s = summarise_method([r for r in subset if r["algorithm"] == method])
-            failures = ", ".join(f"{k.replace('_', ' ')} {n}" for k, n in s["failures"].items())
-            time = s["time_s_mean"]
-            table.append(
-                [
-                    title,
-                    method,
-                    interval_text(s["success"]),
-                    "n/a" if time is None or time.value is None else f"{time.value:.1f}",
-                    f"{s['spl']:.3f}",
-                    failures or "none",
-                ]
-            )
-    robot = [r for r in rows if r.get("variation") != "default"]
+            mine = [r for r in subset if r["algorithm"] == method]
+            cells = [method if robot == "unicycle" else f"{method} (the primitives robot)"]
+            for condition in conditions:
+                own = [r for r in mine if r.get("variation") == source.get(condition)]
+                cells.append(_success_and_spl(own))
+            table.append(cells)
+    robot_rows = [r for r in rows if r.get("variation") != "default"]
     said = "\n".join(
-        f"- {text}" for text in sentences(where_each_wins(robot + both_robots(rows))).values()
+        f"- {text}" for text in sentences(where_each_wins(robot_rows + both_robots(rows))).values()
     )
-    return markdown(header, table) + "\n\n" + said
+    note = "Success / mean SPL, on the same tasks in every column."
+    return markdown(["method", *titles], table) + "\n\n" + note + "\n\n" + said
+
+
+def _success_and_spl(rows: Sequence[Mapping[str, Any]]) -> str:
+    """``success / mean SPL`` of ``rows``, or empty where a method does not run."""
+    if not rows:
+        return ""
+    s = summarise_method(rows)
+    return f"{s['success'].value:.2f} / {s['spl']:.3f}"
 
 
 def both_robots(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
@@ -185,7 +192,8 @@ def social_table(rows: Sequence[Mapping[str, Any]]) -> str:
         "success",
         "pedestrian collisions",
         "min distance, px",
-        "personal-space steps",
+        "personal space, share of time",
+        "personal-space entries per s",
         "time to goal, s",
         "pedestrians' delay, s",
     )
@@ -205,7 +213,8 @@ SOCIAL_SHOWN = (
     "success",
     "pedestrian_collisions",
     "min_pedestrian_distance",
-    "personal_space_steps",
+    "personal_space_share",
+    "personal_space_entries_per_s",
     "time_to_goal",
     "pedestrian_delay_s",
 )

@@ -17,7 +17,13 @@ from typing import Any
 
 from navbench.errors import InputError
 from navbench.overrides import get_dotted
-from navbench.schema import BOOLEAN_COLUMNS, NUMERIC_COLUMNS, REQUIRED_COLUMNS
+from navbench.schema import BOOLEAN_COLUMNS, EPISODE_COLUMNS, NUMERIC_COLUMNS, REQUIRED_COLUMNS
+
+#: The columns read as text whatever their cells look like (an id of digits, a column empty on
+#: most rows), so that pandas neither guesses numbers nor warns of mixed types.
+TEXT_COLUMNS = tuple(
+    c for c in EPISODE_COLUMNS if c not in NUMERIC_COLUMNS and c not in BOOLEAN_COLUMNS
+)
 
 
 @contextlib.contextmanager
@@ -170,7 +176,7 @@ def load_episodes(path: str, difficulty: str | None = None) -> list[dict[str, An
     import pandas as pd
 
     try:
-        frame = pd.read_csv(path, dtype={"scenario_id": str, "algorithm": str, "outcome": str})
+        frame = pd.read_csv(path, dtype=dict.fromkeys(TEXT_COLUMNS, str))
     except FileNotFoundError:
         raise InputError(f"{path}: no such episodes file") from None
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:

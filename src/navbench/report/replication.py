@@ -42,6 +42,8 @@ class Replication:
     verdict: Verdict
     outcome: str
     """One of :data:`OUTCOMES`."""
+    ground_again: str | None = None
+    """The ground of the second range's verdict between the two, where it has one."""
 
 
 def verdicts(standings: Sequence[Standing]) -> list[Verdict]:
@@ -57,19 +59,20 @@ def replicate(
     first: Sequence[Mapping[str, Any]], second: Sequence[Mapping[str, Any]]
 ) -> list[Replication]:
     """Each verdict of the rows ``first``, with what became of it on the rows ``second``."""
-    again = {(v.condition, v.winner, v.loser) for v in verdicts(where_each_wins(second))}
-    present = {(s.condition, s.method) for s in where_each_wins(second)}
+    second_standings = where_each_wins(second)
+    again = {(v.condition, v.winner, v.loser): v.ground for v in verdicts(second_standings)}
+    present = {(s.condition, s.method) for s in second_standings}
     out = []
     for v in verdicts(where_each_wins(first)):
+        forward, backward = (v.condition, v.winner, v.loser), (v.condition, v.loser, v.winner)
         if (v.condition, v.winner) not in present or (v.condition, v.loser) not in present:
-            outcome = "absent"
-        elif (v.condition, v.winner, v.loser) in again:
-            outcome = "held"
-        elif (v.condition, v.loser, v.winner) in again:
-            outcome = "reversed"
+            out.append(Replication(v, "absent"))
+        elif forward in again:
+            out.append(Replication(v, "held", again[forward]))
+        elif backward in again:
+            out.append(Replication(v, "reversed", again[backward]))
         else:
-            outcome = "not significant"
-        out.append(Replication(v, outcome))
+            out.append(Replication(v, "not significant"))
     return out
 
 
@@ -93,10 +96,24 @@ def replication_sentence(replications: Sequence[Replication]) -> str:
     text += f" and {n['reversed']} reversed."
     failed = [r for r in replications if r.outcome in ("reversed", "not significant")]
     if failed:
-        text += " Those that did not hold: " + "; ".join(
-            f"{r.verdict.winner} over {r.verdict.loser} ({condition_title(r.verdict.condition)}, "
-            f"on {'success' if r.verdict.ground == 'success' else 'mean SPL'}: {r.outcome})"
-            for r in failed
-        )
+        text += " Those that did not hold: " + "; ".join(_failed_text(r) for r in failed)
         text += "."
     return text
+
+
+def _ground(ground: str | None) -> str:
+    return "success" if ground == "success" else "mean SPL"
+
+
+def _failed_text(replication: Replication) -> str:
+    """A verdict that did not hold, and what the second range said instead."""
+    v = replication.verdict
+    text = (
+        f"{v.winner} over {v.loser} ({condition_title(v.condition)}, on {_ground(v.ground)}: "
+        f"{replication.outcome}"
+    )
+    if replication.outcome == "reversed":
+        again = replication.ground_again
+        text += f", {v.loser} higher in {_ground(again)} there"
+        text += "" if again == "success" else ", equivalent in success"
+    return text + ")"
