@@ -250,6 +250,11 @@ def test_a_mean_difference_and_its_simultaneous_interval():
     fractional = success_difference([1.0, 2 / 3, 1.0], [1.0, 1.0, 1 / 3], 0.05)
     assert fractional.test == "sign-flip" and fractional.estimate.value == pytest.approx(1 / 9)
     assert success_difference([True, False], [False, False], 0.05).test == "McNemar"
+    # A difference of rates stays within [-1, 1], though a t interval of few pairs does not.
+    wide = success_difference([1.0, 1.0, 2 / 3, 1.0], [0.0, 0.0, 0.0, 1 / 3], 0.05, 0.999)
+    unbounded = mean_difference(np.array([1.0, 1.0, 2 / 3, 2 / 3]), 0.05, 0.999)
+    assert unbounded.estimate.high > 1 and wide.estimate.high == 1.0
+    assert wide.estimate.low == unbounded.estimate.low
 
 
 def test_efficiency_is_the_geometric_mean_ratio_on_episodes_both_solved():
@@ -289,3 +294,8 @@ def test_a_second_range_says_which_verdicts_replicate(review):
     assert again[("astar_replan", "astar", "hard-random / random-noisy")] == "absent"
     sentence = replication_sentence(replicate(rows, swapped))
     assert "reversed" in sentence and "held on the second, independent range" in sentence
+    # A reversal says on what ground the second range reversed it.
+    assert (
+        "dwa over astar (random tasks, moving obstacles, on success: reversed, astar higher in success there)"
+        in sentence
+    )

@@ -27,7 +27,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import stats as scipy_stats
@@ -110,7 +110,15 @@ def success_difference(
     values = np.asarray([*first, *second], dtype=np.float64)
     if values.size and not np.all((values == 0) | (values == 1)):
         d = np.asarray(first, dtype=np.float64) - np.asarray(second, dtype=np.float64)
-        return mean_difference(d, margin, confidence, family)
+        found = mean_difference(d, margin, confidence, family)
+        # The t interval of a mean knows no bounds; a difference of rates lies in [-1, 1].
+        low, high = found.estimate.low, found.estimate.high
+        bounded = replace(
+            found.estimate,
+            low=None if low is None else max(-1.0, low),
+            high=None if high is None else min(1.0, high),
+        )
+        return replace(found, estimate=bounded)
     pairs = list(zip(map(bool, first), map(bool, second)))
     n = len(pairs)
     if n == 0:
