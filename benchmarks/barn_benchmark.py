@@ -67,7 +67,7 @@ def main() -> int:
         )
     for (condition, method), spent in sorted(times.items()):
         mean = statistics.mean(spent)
-        print(f"  {condition:13} {method:13} {mean:6.2f} s deciding, per episode")
+        print(f"  {condition:13} {method:13} {mean:7.3f} s deciding, per episode")
     return 0
 
 
