@@ -295,7 +295,5 @@ def test_a_second_range_says_which_verdicts_replicate(review):
     sentence = replication_sentence(replicate(rows, swapped))
     assert "reversed" in sentence and "held on the second, independent range" in sentence
     # A reversal says on what ground the second range reversed it.
-    assert (
-        "dwa over astar (random tasks, moving obstacles, on success: reversed, astar higher in success there)"
-        in sentence
-    )
+    said = "on success: reversed, astar higher in success there)"
+    assert f"dwa over astar (random tasks, moving obstacles, {said}" in sentence
