@@ -151,3 +151,42 @@ def test_a_plugin_that_keeps_no_protocol_whole_is_refused_naming_what_it_lacks(m
             registry.make_method("halfspec", registry.MethodOptions())
     finally:
         registry.get_method.cache_clear()
+
+
+class TurnInPlace:
+    """Turns left every step: an online plug-in with only the documented methods."""
+
+    def __init__(self, options):
+        self.steps = 0
+
+    def begin(self, scenario, config):
+        self.steps = 0
+
+    def act(self, pose, observation):
+        self.steps += 1
+        return 1
+
+    def options(self):
+        return {"turn": "left"}
+
+
+def test_an_online_plugin_written_to_the_docs_runs_without_statistics(monkeypatch):
+    from navbench.env.config import EnvConfig
+    from navbench.evaluation.episode import run_episode
+    from navbench.scenarios import generate_suite
+
+    monkeypatch.setattr(
+        registry, "entry_points", fake_entry_points(("turner", f"{__name__}:TurnInPlace"))
+    )
+    registry.get_method.cache_clear()
+    try:
+        assert get_method("turner").kind == "online"
+        method = make_method("turner", MethodOptions())
+        config = EnvConfig(max_steps=30)
+        scenario = generate_suite("warmup", 1, seed=3)[0]
+        result = run_episode(method, scenario, scenario.seed, config)
+    finally:
+        registry.get_method.cache_clear()
+    # It turned in place to the cap, and its effort columns are empty, not an AttributeError.
+    assert result.outcome == "timeout" and result.steps == method.steps == 30
+    assert result.nodes_expanded is None and result.replans is None

@@ -42,7 +42,12 @@ class PlannerMethod(Protocol):
 
 @runtime_checkable
 class OnlineMethod(Protocol):
-    """Senses and decides as it goes, from the pose it is told and the observation."""
+    """Senses and decides as it goes, from the pose it is told and the observation.
+
+    It may also report its effort over the episode, ``statistics() -> dict`` with any of
+    ``nodes_expanded``, ``replans`` and ``planning_time_s`` (the built-in planners do); a
+    method without it leaves those columns of its rows empty.
+    """
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
         """Start an episode on ``scenario`` (what it may read of it is its own declaration)."""

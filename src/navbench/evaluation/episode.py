@@ -95,6 +95,14 @@ class EpisodeResult:
 TRACKING_TIMEOUT = "tracking_timeout"
 
 
+def _effort(method: Any) -> dict[str, Any]:
+    """An online method's effort over the episode (``nodes_expanded``, ``replans``,
+    ``planning_time_s``), where it reports one: ``statistics()`` is optional in the online
+    contract, and a method without it leaves those columns empty."""
+    report = getattr(method, "statistics", None)
+    return dict(report()) if callable(report) else {}
+
+
 def run_episode(
     method: Any,
     scenario: Scenario,
@@ -247,7 +255,7 @@ def _result(
     """The episode's result as it stands after ``track.steps`` steps."""
     trail = [(x, y) for x, y, _ in track.poses]
     success = outcome == "goal"
-    effort = method.statistics() if online else {}
+    effort = _effort(method) if online else {}
     path = _driven(trail, success, scenario)
     headings = np.asarray([h for _, _, h in track.poses])
     turned = np.abs((np.diff(headings) + math.pi) % (2 * math.pi) - math.pi)
