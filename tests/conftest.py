@@ -1,6 +1,7 @@
 """Shared fixtures. pygame runs headless in every test."""
 
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -36,6 +37,11 @@ def plugin_path(tmp_path_factory):
     """``examples/plugin`` installed, as pip installs it, into a folder of its own: put it on
     PYTHONPATH and its entry point registers the method ``straight``."""
     target = tmp_path_factory.mktemp("plugin")
+    # Built from a copy: test processes that install it at once would share its build folder.
+    source = tmp_path_factory.mktemp("plugin-source") / "plugin"
+    shutil.copytree(
+        ROOT / "examples" / "plugin", source, ignore=shutil.ignore_patterns("build", "*.egg-info")
+    )
     subprocess.run(
         [
             sys.executable,
@@ -47,7 +53,7 @@ def plugin_path(tmp_path_factory):
             "--no-build-isolation",
             "--target",
             str(target),
-            str(ROOT / "examples" / "plugin"),
+            str(source),
         ],
         check=True,
         capture_output=True,

@@ -190,3 +190,45 @@ def test_an_online_plugin_written_to_the_docs_runs_without_statistics(monkeypatc
     # It turned in place to the cap, and its effort columns are empty, not an AttributeError.
     assert result.outcome == "timeout" and result.steps == method.steps == 30
     assert result.nodes_expanded is None and result.replans is None
+
+
+def test_the_example_plugins_of_every_kind_run_through_evaluate_and_benchmark(
+    plugin_path, tmp_path
+):
+    """examples/plugin's three methods, written to docs/plugins.md's contract: a planner
+    (straight), an online method (compass) and a policy (compass_policy, the same rule read
+    from the observation), through `evaluate` and through a benchmark's pool of workers."""
+    spec = tmp_path / "plugins.toml"
+    spec.write_text(
+        'algorithms = ["straight", "compass", "compass_policy"]\n'
+        'difficulties = ["warmup"]\nseeds = [123]\nepisodes = 4\nworkers = 2\n'
+    )
+    runs = {
+        "evaluate": [
+            "evaluate", "--algo", "straight,compass,compass_policy", "--difficulty", "warmup",
+            "--episodes", "4", "--seed", "123", "--no-progress",
+        ],
+        "benchmark": ["benchmark", str(spec), "--no-progress"],
+    }  # fmt: skip
+    found = {}
+    for name, args in runs.items():
+        out = tmp_path / name
+        result = run_navbench([*args, "--out", str(out)], tmp_path, plugin_path)
+        assert result.returncode == 0, result.stderr
+        with (out / "episodes.csv").open() as handle:
+            found[name] = {(r["algorithm"], r["scenario_hash"]): r for r in csv.DictReader(handle)}
+    assert found["evaluate"].keys() == found["benchmark"].keys()
+    assert len(found["evaluate"]) == 12
+    for name, rows in found.items():
+        compass = {h: r for (a, h), r in rows.items() if a == "compass"}
+        policy = {h: r for (a, h), r in rows.items() if a == "compass_policy"}
+        # One rule, told the pose or reading the observation: the same episodes.
+        assert {h: (r["outcome"], r["steps"]) for h, r in compass.items()} == {
+            h: (r["outcome"], r["steps"]) for h, r in policy.items()
+        }, name
+        assert any(r["outcome"] == "goal" for r in compass.values())
+        assert {r["knowledge"] for r in compass.values()} == {
+            "map: none; pose: told; the goal's position"
+        }
+        # No statistics(): the online method's effort columns are empty.
+        assert all(r["nodes_expanded"] == "" for r in compass.values())
