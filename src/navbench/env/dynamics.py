@@ -33,7 +33,9 @@ from navbench.env.crowd import Crowd
 from navbench.env.culling import refresh_near
 from navbench.env.geodesic import distance_field
 from navbench.env.layout import (
+    FORWARD,
     GOAL_RADIUS,
+    LEFT,
     OBS_COS,
     OBS_GOAL_X,
     OBS_GOAL_Y,
@@ -47,6 +49,7 @@ from navbench.env.layout import (
     PERSON_FIELDS,
     POTENTIAL_AIM,
     POTENTIAL_DISTANCE,
+    RIGHT,
     Movers,
     Noise,
     RobotState,
@@ -86,9 +89,6 @@ from navbench.env.parameters import (
 from navbench.env.unicycle import step_unicycle_batch
 from navbench.errors import InputError
 from navbench.scenarios import Scenario
-
-#: The actions of the three primitives.
-FORWARD, LEFT, RIGHT = 0, 1, 2
 
 N_TERMS = len(REWARD_TERMS)
 

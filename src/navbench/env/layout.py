@@ -26,6 +26,11 @@ from typing import NamedTuple
 
 import numpy as np
 
+#: The primitives robot's three actions, the indices of its ``Discrete(3)`` (the one
+#: definition: the step kernel, the environment, the lattice search and the crowd robots
+#: import it).
+FORWARD, LEFT, RIGHT = 0, 1, 2
+
 #: The observation's leading features, in order, each with its least value (each is at most
 #: 1); the rays follow them (``OBS_RAYS + k``), each in [0, 1].
 OBSERVATION_FEATURES: tuple[tuple[str, float], ...] = (

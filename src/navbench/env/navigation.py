@@ -22,9 +22,6 @@ from navbench.scenarios import Profile, Scenario, generate_scenario, get_profile
 # of a test suite.
 from navbench.scenarios.seeds import TRAIN_SEED_MIN
 
-#: Actions of ``Discrete(3)``.
-FORWARD, LEFT, RIGHT = 0, 1, 2
-
 
 def observation_space(config: EnvConfig) -> spaces.Box:
     """The observation box for ``config``: the pose and goal features, the rays, then the

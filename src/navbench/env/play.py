@@ -6,7 +6,8 @@ Each key press is one environment step, so a person moves exactly as a policy do
 
 from __future__ import annotations
 
-from navbench.env.navigation import FORWARD, LEFT, RIGHT, NavigationEnv
+from navbench.env.layout import FORWARD, LEFT, RIGHT
+from navbench.env.navigation import NavigationEnv
 from navbench.scenarios import Profile
 
 try:

@@ -29,6 +29,7 @@ import numpy as np
 
 from navbench.env.config import EnvConfig
 from navbench.env.geodesic import field_direction, goal_field
+from navbench.env.layout import FORWARD, LEFT, RIGHT
 from navbench.planners.pure_pursuit import velocity_action
 from navbench.scenarios import Scenario
 
@@ -36,8 +37,6 @@ from navbench.scenarios import Scenario
 FIELD_CELL = 8.0
 #: Below this fraction of a forward step the model's velocity means "stand": turn instead.
 STAND_FRACTION = 0.25
-
-FORWARD, LEFT, RIGHT = 0, 1, 2
 
 
 class CrowdRobot:

@@ -42,6 +42,7 @@ import numba
 import numpy as np
 
 from navbench.env.config import EnvConfig
+from navbench.env.layout import FORWARD, LEFT
 from navbench.geometry import SAFETY, disc_box_travel, point_box_distance, ray_exit_box
 from navbench.planners.distance_floor import MAX_RECTANGLES, cell_floor, distance_floor
 from navbench.scenarios import Scenario
@@ -58,8 +59,6 @@ MAX_STATES = 1 << 25
 NEAR_CELL = 16.0
 #: The queue's f values run below this (a step cap above it is not searched further).
 MAX_F = 4096
-
-FORWARD, LEFT, RIGHT = 0, 1, 2
 
 
 @dataclass(frozen=True)

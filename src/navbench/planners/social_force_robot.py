@@ -25,9 +25,10 @@ from typing import Any
 import numpy as np
 
 from navbench.env.crowd import social_force_simulation
+from navbench.env.layout import FORWARD, LEFT, RIGHT
 from navbench.env.parameters import parameter_vector
 from navbench.geometry import SAFETY, disc_travel
-from navbench.planners.crowd_robot import FORWARD, LEFT, RIGHT, CrowdRobot
+from navbench.planners.crowd_robot import CrowdRobot
 from navbench.planners.pure_pursuit import Brakes, observed_velocity, turn_in_place
 
 #: Its goal lies this many metres ahead along the preferred way (past pysocialforce's own
