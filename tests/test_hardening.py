@@ -311,3 +311,24 @@ def test_run_ids_cover_the_scenarios_seeds():
     )
     runs = [Evaluation(("astar",), s) for s in (suite, reseeded)]
     assert runs[0].run_id() != runs[1].run_id()
+
+
+def test_one_reader_of_run_files_keeps_the_unreadable_ones_apart(tmp_path):
+    import json
+
+    from navbench.io import run_configurations, run_files
+
+    (tmp_path / "run-aaa.json").write_text(json.dumps({"run_id": "aaa", "env": {}}))
+    (tmp_path / "run-bbb.json").write_text("[1, 2")  # cut short
+    (tmp_path / "run-ccc.json").write_text("[1, 2]")  # JSON, but no run
+    (tmp_path / "run-ddd.json").write_bytes(b"\xff\xfe\x00")  # not text
+    found = run_files(tmp_path)
+    assert [p.name for p in found] == [
+        "run-aaa.json",
+        "run-bbb.json",
+        "run-ccc.json",
+        "run-ddd.json",
+    ]
+    assert found[tmp_path / "run-aaa.json"] == {"run_id": "aaa", "env": {}}
+    assert [found[tmp_path / f"run-{n}.json"] for n in ("bbb", "ccc", "ddd")] == [None] * 3
+    assert run_configurations(tmp_path) == {"aaa": {"run_id": "aaa", "env": {}}}

@@ -255,20 +255,29 @@ def _check_cells(frame: Any, path: str) -> None:
             )
 
 
-def run_configurations(folder: Path) -> dict[str, dict[str, Any]]:
-    """The resolved configuration of every run in a results folder, by run id (unreadable run
-    files are left out)."""
+def run_files(folder: Path) -> dict[Path, dict[str, Any] | None]:
+    """Every ``run-*.json`` of a results folder, in name order, with what it holds: the one
+    reader of run files (``None`` for a file that cannot be read or holds no JSON object)."""
     import json
 
-    runs = {}
+    found: dict[Path, dict[str, Any] | None] = {}
     for path in sorted(Path(folder).glob("run-*.json")):
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, ValueError, RecursionError):
-            continue
-        if isinstance(data, dict) and isinstance(data.get("run_id"), str):
-            runs[data["run_id"]] = data
-    return runs
+            data = None
+        found[path] = data if isinstance(data, dict) else None
+    return found
+
+
+def run_configurations(folder: Path) -> dict[str, dict[str, Any]]:
+    """The resolved configuration of every run in a results folder, by run id (unreadable run
+    files are left out)."""
+    return {
+        data["run_id"]: data
+        for data in run_files(folder).values()
+        if data is not None and isinstance(data.get("run_id"), str)
+    }
 
 
 def env_level(run: dict[str, Any], field: str) -> Any:

@@ -16,6 +16,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from navbench.io import run_files
 from navbench.model_cards import card_of, model_file, training_privileges
 from navbench.plots.wins import wins_figure
 from navbench.provenance import machine
@@ -298,12 +299,10 @@ def _family_warning(rows: Sequence[Mapping[str, Any]]) -> list[str]:
 
 def provenance(episodes_path: Path) -> dict[str, Any]:
     """Where the rows came from: the file's hash, the run configurations beside it, versions."""
-    runs = {}
-    for path in sorted(episodes_path.parent.glob("run-*.json")):
-        try:
-            runs[path.name] = json.loads(path.read_text())
-        except (OSError, json.JSONDecodeError):
-            runs[path.name] = "unreadable"
+    runs = {
+        path.name: "unreadable" if data is None else data
+        for path, data in run_files(episodes_path.parent).items()
+    }
     return {
         "episodes_file": str(episodes_path),
         "episodes_sha256": hashlib.sha256(episodes_path.read_bytes()).hexdigest(),
