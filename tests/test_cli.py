@@ -226,3 +226,28 @@ def test_every_command_and_argument_has_help_and_a_description():
         assert bare == [], f"{name}: no help for {bare}"
         text = parser.format_help()  # every --help prints, and says no literal %%
         assert "%%" not in text, name
+
+
+def test_the_commands_that_show_an_episode_take_env(tmp_path, monkeypatch, capsys):
+    """watch, render and plot trajectory run under --env as evaluate does: a step cap of 5
+    ends astar's episode there, and the unicycle drives a learned method's unicycle model."""
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    suite = tmp_path / "suite.json"
+    assert main(["scenarios", "generate", "--count", "1", "--seed", "123", "-o", str(suite)]) == 0
+    gif = tmp_path / "episode.gif"
+    render = ["render", "--algo", "astar", "--scenarios", str(suite), "-o", str(gif)]
+    assert main([*render, "--env", "max_steps=5"]) == 0
+    assert "after 5 steps; 6 frames" in capsys.readouterr().out
+    assert main(["watch", "--algo", "astar", "--episodes", "1", "--env", "max_steps=7"]) == 0
+    assert "after 7 steps" in capsys.readouterr().out
+    unicycle = ["render", "--algo", "ppo", "--scenarios", str(suite), "-o", str(gif)]
+    assert main([*unicycle, "--env", "action=unicycle"]) == 0
+    unicycle_said = capsys.readouterr().out
+    assert main(["render", "--algo", "ppo", "--scenarios", str(suite), "-o", str(gif)]) == 0
+    assert capsys.readouterr().out != unicycle_said
+    picture = tmp_path / "paths.png"
+    plot = ["plot", "trajectory", "--scenarios", str(suite), "--algo", "astar", "-o", str(picture)]
+    assert main([*plot, "--env", "max_steps=5"]) == 0 and picture.stat().st_size > 0
+    # An unknown field is named, as evaluate names it.
+    assert main(["watch", "--algo", "astar", "--env", "bogus=1"]) == 2
+    assert "--env: unknown key 'bogus'" in capsys.readouterr().err

@@ -128,6 +128,39 @@ def method_options(args: argparse.Namespace) -> Any:
     )
 
 
+def add_env_option(parser: argparse.ArgumentParser) -> None:
+    """``--env FIELD=VALUE`` (repeatable): one spelling and one meaning in every command that
+    runs an episode."""
+    parser.add_argument(
+        "--env",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="set a field of the environment's configuration for this run (repeatable), "
+        "e.g. --env ray_range=360 --env reward.goal=10; recorded as the rows' variation",
+    )
+
+
+def environment(assignments: list[str]) -> tuple[Any, str]:
+    """The environment configuration that ``--env`` sets, and the variation's name: the
+    assignments themselves, or ``default`` with none."""
+    from navbench.env.config import EnvConfig, env_config
+    from navbench.overrides import assignments as parse
+
+    if not assignments:
+        return EnvConfig(), "default"
+    config = env_config(parse(assignments, "--env"), "--env")
+    return config, ",".join(a.strip() for a in assignments)
+
+
+def robot_options(args: argparse.Namespace, config: Any) -> Any:
+    """:func:`method_options` for the robot of ``config``: a learned method then loads the
+    model of that robot (the unicycle's, or the primitives')."""
+    import dataclasses
+
+    return dataclasses.replace(method_options(args), action=config.action)
+
+
 def algorithm_help(count: int | None = None) -> str:
     """``--algo``'s help: every registered method, plug-ins included (``count=1``: one)."""
     from navbench.registry import method_names

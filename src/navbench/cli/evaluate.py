@@ -9,10 +9,12 @@ from typing import Any
 
 from navbench.cli.common import (
     add_cap_option,
+    add_env_option,
     add_generation_options,
     add_model_options,
     add_training_seeds_option,
     algorithm_help,
+    environment,
     profile_of,
     progress_bar,
     trust_model,
@@ -57,14 +59,7 @@ def add_commands(commands: Any) -> None:
     evaluate.add_argument(
         "--resume", action="store_true", help="continue an interrupted run of the same command"
     )
-    evaluate.add_argument(
-        "--env",
-        action="append",
-        default=[],
-        metavar="FIELD=VALUE",
-        help="set a field of the environment's configuration for this run (repeatable), "
-        "e.g. --env ray_range=360 --env reward.goal=10; recorded as the rows' variation",
-    )
+    add_env_option(evaluate)
     evaluate.add_argument(
         "--optimal-steps",
         action="store_true",
@@ -198,15 +193,3 @@ def run_evaluate(args: argparse.Namespace) -> int:
         f"rows to {summary_path}"
     )
     return 0
-
-
-def environment(assignments: list[str]) -> tuple[Any, str]:
-    """The environment configuration that ``--env`` sets, and the variation's name: the
-    assignments themselves, or ``default`` with none."""
-    from navbench.env.config import EnvConfig, env_config
-    from navbench.overrides import assignments as parse
-
-    if not assignments:
-        return EnvConfig(), "default"
-    config = env_config(parse(assignments, "--env"), "--env")
-    return config, ",".join(a.strip() for a in assignments)

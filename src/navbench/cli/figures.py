@@ -7,10 +7,12 @@ from pathlib import Path
 from typing import Any
 
 from navbench.cli.common import (
+    add_env_option,
     add_model_options,
     algorithm_help,
-    method_options,
+    environment,
     print_help,
+    robot_options,
     scenario_at,
 )
 from navbench.errors import InputError
@@ -72,6 +74,7 @@ def add_commands(commands: Any) -> None:
     )
     trajectory.add_argument("--max", type=int, default=6, help="at most this many scenarios")
     add_model_options(trajectory, "model file of a learned method")
+    add_env_option(trajectory)
     trajectory.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
     trajectory.set_defaults(run=run_plot_trajectory)
     robustness = plots.add_parser(
@@ -104,6 +107,7 @@ def add_render_command(commands: Any) -> None:
     render.add_argument("--scenarios", type=Path, required=True, help="suite file")
     render.add_argument("--index", type=int, default=0, help="the scenario's index (default: 0)")
     add_model_options(render, "model file of a learned method")
+    add_env_option(render)
     render.add_argument("--fps", type=int, default=20, help="frames a second (default: 20)")
     render.add_argument("-o", "--output", type=Path, required=True, help="GIF file")
     render.set_defaults(run=run_render)
@@ -181,7 +185,8 @@ def run_plot_trajectory(args: argparse.Namespace) -> int:
     algorithms = parse_algorithms(args.algo)
     suite = load_suite(args.scenarios)
     chosen = _chosen_scenarios(args, suite)
-    runs = [replay(s, algorithms, method_options(args)) for s in chosen]
+    config, _ = environment(args.env)
+    runs = [replay(s, algorithms, robot_options(args, config), config) for s in chosen]
     fig, _ = trajectory_figure(chosen, runs)
     save_figure(fig, args.output)
     print(f"drew {len(chosen)} scenarios with {', '.join(algorithms)} to {args.output}")
@@ -191,7 +196,6 @@ def run_plot_trajectory(args: argparse.Namespace) -> int:
 def run_render(args: argparse.Namespace) -> int:
     from PIL import Image
 
-    from navbench.env.config import EnvConfig
     from navbench.evaluation.episode import run_episode
     from navbench.registry import make_method, parse_algorithms
     from navbench.scenarios import load_suite
@@ -203,11 +207,12 @@ def run_render(args: argparse.Namespace) -> int:
     suite = load_suite(args.scenarios)
     scenario = scenario_at(suite, args.index, args.scenarios)
     frames: list[Any] = []
+    config, _ = environment(args.env)
     result = run_episode(
-        make_method(algorithm, method_options(args)),
+        make_method(algorithm, robot_options(args, config)),
         scenario,
         scenario.seed or 0,
-        EnvConfig(),
+        config,
         render_mode="rgb_array",
         on_frame=frames.append,
     )

@@ -8,12 +8,14 @@ from pathlib import Path
 from typing import Any
 
 from navbench.cli.common import (
+    add_env_option,
     add_generation_options,
     add_model_options,
     algorithm_help,
     draw,
-    method_options,
+    environment,
     profile_of,
+    robot_options,
     save_png,
 )
 from navbench.io import check_output_folder
@@ -45,6 +47,7 @@ def add_commands(commands: Any) -> None:
     watch.add_argument("--seed", type=int, default=123, help="the first map's seed")
     watch.add_argument("--episodes", type=int, default=1, help="maps to drive (default: 1)")
     add_model_options(watch, "model file of a learned method")
+    add_env_option(watch)
     watch.set_defaults(run=run_watch)
 
     play = commands.add_parser(
@@ -94,15 +97,15 @@ def run_demo(args: argparse.Namespace) -> int:
 
 
 def run_watch(args: argparse.Namespace) -> int:
-    from navbench.env.config import EnvConfig
     from navbench.evaluation.episode import run_episode
     from navbench.registry import make_method, parse_algorithms
     from navbench.scenarios import generate_suite
 
     (algorithm,) = parse_algorithms(args.algo)[:1]
-    method = make_method(algorithm, method_options(args))
+    config, _ = environment(args.env)
+    method = make_method(algorithm, robot_options(args, config))
     for scenario in generate_suite(profile_of(args), args.episodes, args.seed):
-        result = run_episode(method, scenario, scenario.seed or 0, EnvConfig(), render_mode="human")
+        result = run_episode(method, scenario, scenario.seed or 0, config, render_mode="human")
         print(f"{algorithm} on {scenario.id}: {result.outcome} after {result.steps} steps")
     return 0
 
