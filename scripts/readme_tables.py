@@ -79,7 +79,7 @@ def thesis_table(rows: Sequence[Mapping[str, Any]]) -> str:
         failures = ", ".join(f"{k.replace('_', ' ')} {n}" for k, n in s["failures"].items())
         table.append(
             [
-                method,
+                seeds_label(method, thesis),
                 interval_text(s["success"]),
                 f"{s['path_length_mean'].value:.1f}",
                 f"{s['optimality_ratio_mean'].value:.3f}",
@@ -108,7 +108,8 @@ def unicycle_table(rows: Sequence[Mapping[str, Any]]) -> str:
         subset = [r for r in rows if r.get("variation") in source.values()]
         for method in dict.fromkeys(r["algorithm"] for r in subset):
             mine = [r for r in subset if r["algorithm"] == method]
-            cells = [method if robot == "unicycle" else f"{method} (the primitives robot)"]
+            label = seeds_label(method, mine)
+            cells = [label if robot == "unicycle" else f"{label}, the primitives robot"]
             for condition in conditions:
                 own = [r for r in mine if r.get("variation") == source.get(condition)]
                 cells.append(_success_and_spl(own))
@@ -127,6 +128,14 @@ def _success_and_spl(rows: Sequence[Mapping[str, Any]]) -> str:
         return ""
     s = summarise_method(rows)
     return f"{s['success'].value:.2f} / {s['spl']:.3f}"
+
+
+def seeds_label(method: str, rows: Sequence[Mapping[str, Any]]) -> str:
+    """``method``, with the number of training seeds behind its rows where there are several
+    (a recipe's rows: its failures are counted over every seed's episodes)."""
+    seeds = {r.get("training_seed") for r in rows if r["algorithm"] == method}
+    seeds.discard(None)
+    return f"{method} ({len(seeds)} seeds)" if len(seeds) > 1 else method
 
 
 def both_robots(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
