@@ -66,10 +66,16 @@ def package_versions() -> dict[str, str | None]:
 
 def git_commit() -> str | None:
     """The commit navbench runs from, when it runs from a git checkout."""
+    return resolve_commit("HEAD", Path(__file__).resolve().parent)
+
+
+def resolve_commit(reference: str, where: Path | None = None) -> str | None:
+    """The commit a git reference (``HEAD``, a tag, a branch, a commit prefix) names in the
+    checkout at ``where`` (the current folder by default), or ``None`` where it names none."""
     try:
         out = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            cwd=Path(__file__).resolve().parent,
+            ["git", "rev-parse", "--verify", "--quiet", f"{reference}^{{commit}}"],
+            cwd=where,
             capture_output=True,
             text=True,
             timeout=5,

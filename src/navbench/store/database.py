@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import subprocess
 from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -29,6 +28,7 @@ from filelock import FileLock
 
 from navbench.errors import InputError
 from navbench.io import atomic_file, write_atomic
+from navbench.provenance import resolve_commit
 from navbench.schema import EPISODE_COLUMNS, EPISODE_KEY, TIMING_COLUMNS
 from navbench.store.columnar import folder_rows, read_manifest, rows_table
 
@@ -133,7 +133,7 @@ def select_version(
             version (name the commit then).
     """
     held = versions(stored)
-    commit = _resolve_reference(name)
+    commit = resolve_commit(name)
     matches = {
         (v, c)
         for v, c, _ in held
@@ -155,21 +155,6 @@ def select_version(
         for r in stored
         if str(r["navbench_version"]) == version and str(r.get("git_commit") or "") == commit
     ]
-
-
-def _resolve_reference(name: str) -> str | None:
-    """The commit a git reference names in the current checkout, or ``None``."""
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "--verify", "--quiet", f"{name}^{{commit}}"],
-            capture_output=True,
-            text=True,
-            timeout=5,
-            check=False,
-        )
-    except (OSError, subprocess.TimeoutExpired):
-        return None
-    return out.stdout.strip() or None
 
 
 def _incoming(folders: Sequence[Path]) -> list[dict[str, Any]]:
