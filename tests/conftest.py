@@ -61,6 +61,36 @@ def plugin_path(tmp_path_factory):
     return target
 
 
+#: Debian's headless Chromium and its driver (a test tool's own browser download cannot work
+#: here); the browser tests skip without them.
+CHROMIUM = shutil.which("chromium")
+CHROMEDRIVER = shutil.which("chromedriver")
+
+
+def headless_chromium(user_data: Path, capabilities: dict | None = None):
+    """A Selenium driver of Debian's Chromium, headless as root, with a fresh profile in
+    ``user_data`` and no network of its own (updates, sync, first-run pages off)."""
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    for flag in (
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={user_data}",
+    ):
+        options.add_argument(flag)
+    options.binary_location = CHROMIUM
+    for name, value in (capabilities or {}).items():
+        options.set_capability(name, value)
+    return webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+
+
 def run_navbench(args, cwd, extra_path=None, timeout=600):
     """``navbench ARGS`` in a fresh interpreter (optionally with ``extra_path`` importable)."""
     env = dict(os.environ)

@@ -1,18 +1,14 @@
 """The report and the other analysis commands, end to end; the page is checked in Chromium."""
 
 import csv
-import shutil
-import tempfile
 from pathlib import Path
 
 import pytest
 from PIL import Image
 
+from conftest import CHROMEDRIVER, CHROMIUM, headless_chromium
 from navbench.cli import main
 from navbench.scenarios import generate_suite, save_suite
-
-CHROMIUM = shutil.which("chromium")
-CHROMEDRIVER = shutil.which("chromedriver")
 
 
 @pytest.fixture(scope="module")
@@ -211,8 +207,6 @@ def test_watch_runs_headless_and_play_drives_with_keys(capsys):
 
 @pytest.mark.skipif(not (CHROMIUM and CHROMEDRIVER), reason="Debian's chromium is not installed")
 def test_report_loads_in_chromium_renders_its_images_and_sorts(results, tmp_path):
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
     from selenium.webdriver.common.by import By
 
     _, out = results
@@ -220,21 +214,7 @@ def test_report_loads_in_chromium_renders_its_images_and_sorts(results, tmp_path
     assert main(["report", "--episodes", str(out / "episodes.csv"), "-o", str(page)]) == 0
     text = page.read_text()
     assert "http://" not in text and "https://" not in text  # nothing from the network
-    options = webdriver.ChromeOptions()
-    for flag in (
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        f"--user-data-dir={tempfile.mkdtemp()}",
-    ):
-        options.add_argument(flag)
-    options.binary_location = CHROMIUM
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+    driver = headless_chromium(tmp_path / "chromium", {"goog:loggingPrefs": {"browser": "ALL"}})
     try:
         driver.get(page.as_uri())
         assert driver.title == "navbench report"

@@ -9,18 +9,15 @@ import shutil
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import pytest
 
 import navbench
+from conftest import CHROMEDRIVER, CHROMIUM, headless_chromium
 from navbench.cli import main
 from navbench.schema import OUTCOMES
-
-CHROMIUM = shutil.which("chromium")
-CHROMEDRIVER = shutil.which("chromedriver")
 
 SPEC = """
 algorithms = ["astar", "optimal"]
@@ -137,8 +134,6 @@ def _free(port):
 @pytest.mark.skipif(not (CHROMIUM and CHROMEDRIVER), reason="Debian's chromium is not installed")
 @pytest.mark.skipif(not _free(8888), reason="port 8888, Planner Arena's, is taken")
 def test_planner_arena_shows_a_navbench_method_on_its_performance_page(folder, tmp_path):
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
     from selenium.webdriver.support.ui import WebDriverWait
 
     database = tmp_path / "bench.db"
@@ -156,20 +151,7 @@ def test_planner_arena_shows_a_navbench_method_on_its_performance_page(folder, t
         while _free(8888) and time.monotonic() < deadline:
             time.sleep(0.5)
         assert not _free(8888), "Planner Arena did not start"
-        options = webdriver.ChromeOptions()
-        for flag in (
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            f"--user-data-dir={tempfile.mkdtemp()}",
-        ):
-            options.add_argument(flag)
-        options.binary_location = CHROMIUM
-        driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+        driver = headless_chromium(tmp_path / "chromium")
         driver.get("http://127.0.0.1:8888/")
         # The performance page lists the database's planners once the server has read it.
         WebDriverWait(driver, 60).until(
