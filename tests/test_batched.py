@@ -21,9 +21,9 @@ def single_rollouts(seeds, actions):
     for step_actions in actions:
         row_obs, row_rew, row_done = [], [], []
         for i, (env, a) in enumerate(zip(envs, step_actions)):
-            o, r, terminated, truncated, _ = env.step(int(a))
+            o, r, terminated, truncated, info = env.step(int(a))
             if terminated or truncated:
-                final.append((len(rewards), i, o))
+                final.append((len(rewards), i, o, info["outcome"]))
                 o, _ = env.reset()
             row_obs.append(o)
             row_rew.append(r)
@@ -54,7 +54,7 @@ def test_batch_matches_single_environments_step_for_step():
     assert np.array_equal(np.array(rewards), expected_rew)
     assert np.array_equal(np.array(dones), expected_done)
     assert len(final) == len(expected_final)
-    for (t, i, o), (te, ie, oe) in zip(final, expected_final):
+    for (t, i, o), (te, ie, oe, _) in zip(final, expected_final):
         assert (t, i) == (te, ie) and np.array_equal(o, oe)
 
 
@@ -96,7 +96,8 @@ def test_sb3_vec_env_matches_single_environments():
 
     seeds = [5, 6, 7]
     actions = np.random.default_rng(3).integers(0, 3, (150, 3))
-    expected_obs, expected_rew, expected_done, _ = single_rollouts(seeds, actions)
+    expected_obs, expected_rew, expected_done, ended = single_rollouts(seeds, actions)
+    expected_outcome = {(t, i): outcome for t, i, _, outcome in ended}
     venv = NavigationVecEnv(3)
     venv.seed(5)
     trace = [venv.reset()]
@@ -108,7 +109,7 @@ def test_sb3_vec_env_matches_single_environments():
             assert infos[i]["terminal_observation"].shape == (31,)
             # The outcome the info names is the one the episode ended in: the goal is a success.
             outcome = infos[i]["outcome"]
-            assert outcome in {"goal", "collision", "timeout"}
+            assert outcome == expected_outcome[(t, i)]
             assert (outcome == "goal") == bool(infos[i]["is_success"])
     assert np.array_equal(np.stack(trace), expected_obs)
 

@@ -22,6 +22,7 @@ from navbench.registry import load_learned
 from navbench.training.config import load_train_config
 from navbench.training.loop import latest_checkpoint, read_evaluations, train
 
+ROOT = Path(__file__).resolve().parents[1]
 TINY = ["n_envs=4", "eval_freq=200", "eval_episodes=2", "checkpoint_freq=128", "map_pool=20"]
 TINY_HYPER = {
     "ppo": ["hyperparams.n_steps_total=64", "hyperparams.batch_size=32", "hyperparams.n_epochs=1"],
@@ -741,6 +742,82 @@ def test_domains_split_the_environments_demonstrations_and_evaluations(tmp_path)
 def test_bad_domains_are_refused_naming_what_is_wrong(domains, message):
     with pytest.raises(InputError, match=message):
         tiny_config("ppo", extra=[f"domains={domains}"])
+
+
+def test_a_suites_domain_trains_on_its_worlds_and_is_judged_on_the_held_out_ones(
+    tmp_path, monkeypatch
+):
+    """BARN's recipe: every reset draws one of the training suite's worlds, the teacher drives
+    training worlds, and each evaluation runs the development suite's first scenarios."""
+    from navbench.scenarios import load_suite
+    from navbench.training.loop import training_envs
+    from navbench.training.suites import eval_suite
+
+    monkeypatch.chdir(ROOT)  # the recipe's suite paths are the repository's
+    config = load_train_config(
+        "ppo_barn",
+        "barn",
+        overrides=[
+            "env.action=unicycle",
+            "total_timesteps=128",
+            "n_envs=4",
+            "domains=[{name: barn, envs: 4, suite: data/barn/barn-training.json, "
+            "eval_suite: data/barn/barn-development.json}]",
+            "eval_freq=64",
+            "eval_episodes=2",
+            "demonstrations=2",
+            *TINY_HYPER["ppo"],
+        ],
+    )
+    training = load_suite(ROOT / "data" / "barn" / "barn-training.json")
+    development = load_suite(ROOT / "data" / "barn" / "barn-development.json")
+    (group,) = training_envs(config, "barn").groups
+    assert group.batch.pool == training.scenarios  # the 150 worlds, whatever map_pool says
+    group.seed(3)
+    group.reset()
+    assert all(s in training.scenarios for s in group.batch.scenarios)
+    assert eval_suite(config, "barn", config.domains[0]).scenarios == development.scenarios[:2]
+    train(config, tmp_path / "run", progress_bar=False)
+    rows = read_evaluations(tmp_path / "run")
+    assert rows and rows[0]["episodes"] == "2" and rows[0]["difficulty"] == "barn"
+    state = json.loads((tmp_path / "run" / "config.json").read_text())["state"]
+    assert state["cloned"]["episodes"] == 2
+
+
+@pytest.mark.parametrize(
+    ("domain", "message"),
+    [
+        ("{name: b, envs: 4, suite: data/barn/barn-training.json}", "go together"),
+        (
+            "{name: b, envs: 4, suite: data/barn/barn-test.json, "
+            "eval_suite: data/barn/barn-test.json}",
+            "held out",
+        ),
+        (
+            "{name: b, envs: 4, task: random, suite: data/barn/barn-training.json, "
+            "eval_suite: data/barn/barn-development.json}",
+            "drop difficulty and task",
+        ),
+    ],
+)
+def test_bad_suite_domains_are_refused_naming_what_is_wrong(domain, message):
+    with pytest.raises(InputError, match=message):
+        tiny_config("ppo", extra=[f"domains=[{domain}]"])
+
+
+def test_a_missing_suite_file_is_named_with_the_folder_it_was_looked_for_in(tmp_path, monkeypatch):
+    from navbench.training.loop import training_envs
+
+    monkeypatch.chdir(tmp_path)
+    config = tiny_config(
+        "ppo",
+        extra=[
+            "domains=[{name: b, envs: 4, suite: nowhere/training.json, "
+            "eval_suite: nowhere/development.json}]"
+        ],
+    )
+    with pytest.raises(InputError, match=r"domains\[b\]\.suite: nowhere/training.json is not"):
+        training_envs(config, "warmup")
 
 
 def test_demonstrations_are_apportioned_in_whole_episodes_that_add_up():

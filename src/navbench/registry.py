@@ -326,6 +326,8 @@ BUILTIN_METHODS: tuple[MethodSpec, ...] = (
         "PPO",
         "PPO trained among pedestrians, also given their states within its rays' range",
     ),
+    # Trained on BARN's training worlds, the Jackal's scan (training/hyperparams/ppo_barn.yaml).
+    _learned("ppo_barn", "PPO", "PPO trained on BARN's training worlds, the Jackal's 720 beams"),
     _learned("a2c", "A2C", "a Stable-Baselines3 A2C model"),
     _learned("dqn", "DQN", "a Stable-Baselines3 DQN model"),
     _learned("sac", "SAC", "a Stable-Baselines3 SAC model (the unicycle's continuous commands)"),

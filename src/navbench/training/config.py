@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from navbench.env.config import EnvConfig, env_config
+from navbench.env.robots import expand_presets
 from navbench.errors import InputError
 from navbench.hashing import plain
 from navbench.overrides import assignments, get_dotted
@@ -212,6 +213,13 @@ class Domain:
     difficulty: str | None = None
     """The profile of this domain's maps (``open``, ``medium``, ...), in place of the run's
     ``difficulty``: a policy for crowds meets them in open space and among rectangles."""
+    suite: str | None = None
+    """A suite file whose scenarios are this domain's training maps (each reset draws one of
+    them), in place of maps drawn from a profile: BARN's training worlds
+    (``data/barn/barn-training.json``). A path relative to the working directory."""
+    eval_suite: str | None = None
+    """The suite file of this domain's held-out evaluations (its first ``eval_episodes``
+    scenarios), given with ``suite``: the development worlds of the same split."""
 
 
 @dataclass(frozen=True)
@@ -344,6 +352,7 @@ class TrainConfig:
         for domain in self.domains:
             if domain.envs < 1:
                 raise InputError(f"domains[{domain.name}].envs must be at least 1")
+            _check_suites(domain)
             merged = {**base, **domain.env}
             if isinstance(domain.env.get("reward"), dict):  # a reward override keeps the rest
                 merged["reward"] = {**base["reward"], **domain.env["reward"]}
@@ -355,6 +364,11 @@ class TrainConfig:
                 )
             out.append((domain, env))
         return out
+
+    @property
+    def suite_maps(self) -> bool:
+        """Whether every domain trains on a suite's scenarios (no generated profile)."""
+        return bool(self.domains) and all(d.suite for d in self.domains)
 
     @property
     def algo_class(self) -> str:
@@ -369,6 +383,22 @@ class TrainConfig:
         data = dataclasses.asdict(self)
         data["hyperparams"] = dataclasses.asdict(self.algo_params())
         return plain(data)
+
+
+def _check_suites(domain: Domain) -> None:
+    """A domain of a suite's maps is evaluated on a suite, and draws nothing from a profile."""
+    where = f"domains[{domain.name}]"
+    if bool(domain.suite) != bool(domain.eval_suite):
+        raise InputError(
+            f"{where}: suite and eval_suite go together (training maps from one suite file, "
+            "held-out evaluations on another)"
+        )
+    if domain.suite and (domain.difficulty or domain.task != "fixed"):
+        raise InputError(
+            f"{where}: a suite's scenarios carry their own maps and tasks; drop difficulty and task"
+        )
+    if domain.suite and domain.suite == domain.eval_suite:
+        raise InputError(f"{where}: eval_suite must be held out, not the training suite")
 
 
 def default_file(algo: str) -> Path:
@@ -408,6 +438,8 @@ def load_train_config(
     if not isinstance(hyper, dict):
         raise InputError(f"{path}: hyperparams must be a mapping")
     where = f"{path.name}[{key}]"
+    if isinstance(merged.get("env"), dict):  # robot= and lidar= name their fields
+        merged["env"] = expand_presets(merged["env"], f"{where}.env")
     config = from_mapping(TrainConfig, merged, where)
     from_mapping(hyperparams_class(algo), hyper, f"{where}.hyperparams")
     return dataclasses.replace(config, hyperparams=hyper)

@@ -16,6 +16,7 @@ at least :data:`navbench.env.navigation.TRAIN_SEED_MIN`), disjoint from every te
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -26,7 +27,7 @@ from navbench.env.navigation import TRAIN_SEED_MIN, NavigationEnv
 from navbench.errors import InputError
 from navbench.planners.optimal import shortest_path
 from navbench.planners.tracker import PathTracker, RegulatedPurePursuit
-from navbench.scenarios import Profile, generate_scenario
+from navbench.scenarios import Profile, Scenario, generate_scenario
 
 #: Demonstration maps are drawn from seeds this far above the start of training seeds, with
 #: their own generator, so a run's demonstrations never depend on its training maps.
@@ -61,7 +62,7 @@ class Demonstrations:
 
 
 def collect(
-    profile: Profile,
+    profile: Profile | None,
     config: EnvConfig,
     episodes: int,
     seed: int,
@@ -69,8 +70,10 @@ def collect(
     noise: float = 0.2,
     margin: float = 4.0,
     frames: int = 1,
+    scenarios: Sequence[Scenario] | None = None,
 ) -> Demonstrations:
-    """Drive ``episodes`` training maps of ``profile`` with the teacher.
+    """Drive ``episodes`` training maps of ``profile`` with the teacher (or, given
+    ``scenarios``, episodes on scenarios drawn from them: a suite's training worlds).
 
     Args:
         noise: Probability of a random action instead of the teacher's (the label stays the
@@ -80,13 +83,18 @@ def collect(
     """
     from navbench.agents.policies import FrameStack
 
+    if (profile is None) == (scenarios is None):
+        raise InputError("collect needs a profile or scenarios to draw from, not both")
     rng = np.random.default_rng(seed)
     env = NavigationEnv(config=config, profile=profile)
     observations, actions, returns, starts = [], [], [], []
     successes = 0
     for _ in range(episodes):
-        map_seed = int(rng.integers(TRAIN_SEED_MIN + DEMO_SEED_OFFSET, 2**31 - 1))
-        scenario = generate_scenario(profile, map_seed, config.arena)
+        if scenarios is not None:
+            scenario = scenarios[int(rng.integers(len(scenarios)))]
+        else:
+            map_seed = int(rng.integers(TRAIN_SEED_MIN + DEMO_SEED_OFFSET, 2**31 - 1))
+            scenario = generate_scenario(profile, map_seed, config.arena)
         teacher = _teacher(scenario, config, margin)
         if teacher is None:
             continue

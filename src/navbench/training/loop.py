@@ -198,8 +198,9 @@ def training_envs(config: TrainConfig, difficulty: str) -> Any:
 
     groups = []
     for k, (domain, env) in enumerate(config.domain_envs()):
-        profile = stage_profile(config, difficulty, domain)
         pool = map_pool(config, difficulty, k, domain, env)
+        # A suite's domain draws every map from its pool: no profile makes one.
+        profile = None if domain.suite else stage_profile(config, difficulty, domain)
         groups.append(NavigationVecEnv(domain.envs, profile=profile, config=env, pool=pool))
     return groups[0] if not config.domains else MixedVecEnv(groups)
 
@@ -229,12 +230,13 @@ def warm_start(model: Any, config: TrainConfig, difficulty: str) -> dict[str, An
             continue
         parts.append(
             demonstrations.collect(
-                stage_profile(config, difficulty, domain),
+                None if domain.suite else stage_profile(config, difficulty, domain),
                 env,
                 episodes,
                 seed=config.seed + 7919 * k,
                 gamma=config.algo_params().gamma,
                 frames=config.frame_stack,
+                scenarios=map_pool(config, difficulty, k, domain, env) if domain.suite else None,
             )
         )
     demos = demonstrations.Demonstrations.joined(parts)

@@ -4,12 +4,23 @@ profile (with the randomisation bands) and its fixed held-out evaluation suite."
 from __future__ import annotations
 
 import dataclasses
+import functools
+from pathlib import Path
 
 import numpy as np
 
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import new_scenario
-from navbench.scenarios import Profile, Scenario, Suite, generate_suite, get_profile, with_task
+from navbench.errors import InputError
+from navbench.scenarios import (
+    Profile,
+    Scenario,
+    Suite,
+    generate_suite,
+    get_profile,
+    load_suite,
+    with_task,
+)
 from navbench.scenarios.seeds import DEVELOPMENT_SEED_MIN
 from navbench.training.config import Domain, TrainConfig
 
@@ -51,7 +62,11 @@ def map_pool(
     """The ``map_pool`` training maps of domain ``k`` on the stage ``difficulty``, made ahead of
     time (``None`` when the pool is off). Each map is drawn as a reset draws one
     (:func:`navbench.env.navigation.new_scenario`), from a stream of the run's seed, the domain
-    and the stage, so a pool is a sample of the maps training would have met."""
+    and the stage, so a pool is a sample of the maps training would have met. A domain of a
+    suite (BARN's training worlds) has the suite's scenarios as its pool, whatever
+    ``map_pool`` says."""
+    if domain is not None and domain.suite:
+        return suite_file(domain.suite, f"domains[{domain.name}].suite").scenarios
     if config.map_pool == 0:
         return None
     profile = stage_profile(config, difficulty, domain)
@@ -61,7 +76,12 @@ def map_pool(
 
 def eval_suite(config: TrainConfig, difficulty: str, domain: Domain | None = None) -> Suite:
     """The fixed held-out suite of one stage (of one domain: its task; no bands), from the
-    development seeds."""
+    development seeds; a domain's ``eval_suite`` file, if it names one (its first
+    ``eval_episodes`` scenarios)."""
+    if domain is not None and domain.eval_suite:
+        where = f"domains[{domain.name}].eval_suite"
+        held_out = suite_file(domain.eval_suite, where)
+        return Suite(held_out.name, held_out.scenarios[: config.eval_episodes], held_out.extras)
     profile = get_profile(_difficulty(difficulty, domain))
     return generate_suite(_task(profile, config, domain), config.eval_episodes, EVAL_SEED)
 
@@ -76,3 +96,21 @@ def _task(profile: Profile, config: TrainConfig, domain: Domain | None) -> Profi
     if domain is None or not config.domains:
         return profile
     return with_task(profile, domain.task)
+
+
+@functools.lru_cache(maxsize=8)
+def suite_file(path: str, where: str) -> Suite:
+    """The suite in the file ``path`` (relative to the working directory), read once.
+
+    Raises:
+        InputError: naming ``where`` and the path, for a missing or unreadable file.
+    """
+    if not Path(path).is_file():
+        raise InputError(
+            f"{where}: {path} is not a file (suite paths are relative to the working "
+            f"directory, {Path.cwd()})"
+        )
+    try:
+        return load_suite(path)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
