@@ -53,6 +53,9 @@ nav:
       - mppi: methods/mppi.md
       - ppo: methods/ppo.md
       - recurrent_ppo: methods/recurrent_ppo.md
+      - ppo_crowd: methods/ppo_crowd.md
+      - ppo_crowd_states: methods/ppo_crowd_states.md
+      - ppo_barn: methods/ppo_barn.md
       - a2c: methods/a2c.md
       - dqn: methods/dqn.md
       - sac: methods/sac.md

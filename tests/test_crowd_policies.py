@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from navbench.env.config import EnvConfig
-from navbench.env.layout import SLOT_SIZE, observation_size
+from navbench.env.kinds import robot_kind
+from navbench.env.layout import OBSERVATION_FEATURES, SLOT_SIZE, observation_size
 from navbench.env.navigation import NavigationEnv
 from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
@@ -54,7 +55,7 @@ def _expected_slots(env: NavigationEnv, slots: int) -> np.ndarray:
 def test_the_slots_hold_the_nearest_pedestrians_states_in_the_robots_frame(action):
     config = {**CROWD, "observed_pedestrians": 3, "action": action}
     env = NavigationEnv(difficulty="open", config=config)
-    assert env.observation_space.shape == (observation_size(24, action, 3),)
+    assert env.observation_space.shape == (observation_size(24, robot_kind(action).features, 3),)
     rng = np.random.default_rng(4)
     filled = empty = 0
     for seed in range(3):
@@ -139,7 +140,7 @@ def test_a_policy_trained_with_slots_runs_with_them_wherever_it_is_evaluated(tmp
     venv = training_envs(config, "hard")
     profiles = [group.batch.profile.name for group in venv.groups]
     assert profiles == ["open", "open", "medium", "hard-random"]
-    assert venv.observation_space.shape == (observation_size(24, "primitives", 4),)
+    assert venv.observation_space.shape == (observation_size(24, OBSERVATION_FEATURES, 4),)
     path = train(config, tmp_path / "run", progress_bar=False)
     policy = load_learned("ppo_crowd_states", path)
     assert policy.observed_pedestrians == 4

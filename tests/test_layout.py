@@ -67,7 +67,7 @@ def test_each_parameter_index_reads_the_configuration_field_it_names():
         "P_HALF_SIZE": 15.0,
         # The unicycle's limits in px and seconds: 0.5 m/s at 2.5 cm/px is 20 px/s.
         "P_STEP_REACH": 4.0,
-        "P_UNICYCLE": 1.0,
+        "P_ROBOT_FRAME": 1.0,
         "P_V_MIN": -4.0,
         "P_V_MAX": 20.0,
         "P_SPEED": 20.0,

@@ -28,7 +28,7 @@ def _env(**fields) -> NavigationEnv:
 
 
 def _actions(env: NavigationEnv, rng: np.random.Generator) -> object:
-    if env.config.unicycle:
+    if env.config.kind.continuous:
         return rng.uniform((0.0, -0.6), (1.0, 0.6))  # mostly forward: it gets among them
     return int(rng.choice(3, p=(0.6, 0.2, 0.2)))  # mostly forward: it gets among them
 

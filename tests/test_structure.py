@@ -166,3 +166,35 @@ def test_modules_and_functions_stay_small(path):
             )
             length = node.end_lineno - node.lineno + 1
             assert compiled or length <= 80, f"{node.name} has {length} lines"
+
+
+#: The modules that own the robot kinds (navbench.env.kinds) and the named robots' presets.
+ROBOT_MODULES = ("env/kinds.py", "env/robots.py")
+
+
+def kind_comparisons(path: Path, root: Path = PACKAGE) -> list[str]:
+    """Where ``path`` compares something with a robot kind's name (``== "unicycle"``,
+    ``in ("primitives", ...)``): behaviour that belongs to the kind's object."""
+    names = {"primitives", "unicycle"}
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if not isinstance(node, ast.Compare):
+            continue
+        for operand in [node.left, *node.comparators]:
+            values = (
+                operand.elts if isinstance(operand, ast.Tuple | ast.List | ast.Set) else [operand]
+            )
+            if any(isinstance(v, ast.Constant) and v.value in names for v in values):
+                found.append(f"{path.relative_to(root)}:{node.lineno}: {ast.unparse(node)}")
+    return found
+
+
+def test_no_code_outside_the_robot_modules_compares_with_a_kinds_name():
+    outside = [p for p in MODULES if str(p.relative_to(PACKAGE)) not in ROBOT_MODULES]
+    assert [hit for path in outside for hit in kind_comparisons(path)] == []
+
+
+def test_the_kind_check_sees_a_comparison_in_any_spelling(tmp_path):
+    probe = tmp_path / "probe.py"
+    probe.write_text('a = x == "unicycle"\nb = "primitives" != y\nc = z in ("unicycle",)\n')
+    assert len(kind_comparisons(probe, tmp_path)) == 3

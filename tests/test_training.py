@@ -844,7 +844,7 @@ def test_each_continuous_learner_trains_resumes_and_loads_on_the_unicycle(algo, 
     tiny = [t for t in TINY if not t.startswith("n_envs")]
     overrides = ["env.action=unicycle", *tiny, "demonstrations=4", *CONTINUOUS[algo]]
     config = load_train_config(algo, "hard", overrides=["total_timesteps=256", *overrides])
-    assert config.env.unicycle and config.domains  # the hard-unicycle recipe, domains and all
+    assert config.env.kind.continuous and config.domains  # the hard-unicycle recipe, its domains
     train(config, run, progress_bar=False)
     longer = load_train_config(algo, "hard", overrides=["total_timesteps=512", *overrides])
     path = train(longer, run, resume=True, progress_bar=False)

@@ -63,7 +63,7 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
         return str(declared(config) if callable(declared) else declared or "undeclared")
     elif spec.kind == "planner":
         parts = {"map": "full", "pose": pose, "shield": "the map"}
-        if config.unicycle:
+        if config.kind.continuous:
             parts["tracker"] = "regulated pure pursuit"
     elif algorithm == "lattice":
         parts = {"map": "full", "pose": "exact", "shield": "none (it searched exact motion)"}
@@ -97,7 +97,7 @@ def knowledge_of(algorithm: str, config: EnvConfig, options: MethodOptions) -> s
         known = config.map_knowledge == "full"
         shield = f"sensed points, kept {options.shield_margin:g} px off"
         parts = {"map": "full" if known else "sensed", "pose": pose, "shield": shield}
-        if config.unicycle:
+        if config.kind.continuous:
             parts["tracker"] = "regulated pure pursuit"
     return "; ".join(f"{key}: {value}" for key, value in parts.items())
 

@@ -24,12 +24,16 @@ def models_folder() -> Path:
     return Path(str(resources.files("navbench") / "models"))
 
 
+#: The primitives' models are named for the thesis's hard maps they were first trained on;
+#: every other robot kind's by the kind's name.
+MODEL_SUFFIX = {"primitives": "hard"}
+
+
 def shipped_model(algo: str = "ppo", action: str = "primitives") -> Path:
     """The model navbench ships for ``algo`` on the robot of ``action`` (trained by ``navbench
     train``; see its ``.json`` beside it for the command, configuration and training curve):
     ``<algo>_hard`` for the primitives, ``<algo>_unicycle`` for the unicycle."""
-    kind = "unicycle" if action == "unicycle" else "hard"
-    return models_folder() / f"{algo}_{kind}{WEIGHTS_SUFFIX}"
+    return models_folder() / f"{algo}_{MODEL_SUFFIX.get(action, action)}{WEIGHTS_SUFFIX}"
 
 
 def training_seed(card: Mapping[str, Any] | None) -> int | None:

@@ -351,10 +351,10 @@ def knowledge_conflict(name: str, config: Any) -> str | None:
             f"{name} plans on the whole map, so it cannot run with map_knowledge='sensed'; "
             "the methods of sensed maps are astar_replan, dstar_lite, dwa and mppi"
         )
-    unicycle = getattr(config, "action", "primitives") == "unicycle"
-    if name == "mppi" and config is not None and not unicycle:
+    continuous = config is not None and config.kind.continuous
+    if name == "mppi" and config is not None and not continuous:
         return "mppi commands the unicycle's velocities; run it with --env action=unicycle"
-    if name == "lattice" and unicycle:
+    if name == "lattice" and continuous:
         return (
             "lattice searches and replays the three primitives; it has no unicycle variant "
             "(the unicycle's planners are driven by Regulated Pure Pursuit)"

@@ -13,6 +13,7 @@ import numpy as np
 
 from navbench.agents import weights
 from navbench.env.config import EnvConfig
+from navbench.env.kinds import kind_names, robot_kind
 from navbench.env.navigation import action_space, observation_space
 from navbench.errors import InputError
 from navbench.model_cards import model_name, shipped_model
@@ -144,11 +145,11 @@ def load_policy(
     shipped = shipped_model(algo, action)
     path = Path(path) if path is not None else shipped
     if not path.is_file():
-        robot = "" if action == "primitives" else f" on the {action} robot"
-        other = "unicycle" if action == "primitives" else "primitives"
+        robot = "" if action == EnvConfig().action else f" on the {action} robot"
+        others = [k for k in kind_names() if k != action and shipped_model(algo, k).is_file()]
         elsewhere = (
-            f"; its {algo} model is the {other} robot's (--env action={other})"
-            if shipped_model(algo, other).is_file()
+            f"; its {algo} model is the {others[0]} robot's (--env action={others[0]})"
+            if others
             else ""
         )
         hint = "" if path != shipped else f" (navbench ships no {algo} model{robot}{elsewhere})"
@@ -190,10 +191,12 @@ def _load_archive(path: Path, algo: str, model_class: Any, trust: bool) -> Any:
 
 def _check_spaces(model: Any, path: Path | None, config: EnvConfig | None) -> int:
     """The model's frame stack, after checking its spaces against the environment's."""
-    from gymnasium import spaces
 
     config = config or EnvConfig()
-    trained_for = "unicycle" if isinstance(model.action_space, spaces.Box) else "primitives"
+    trained_for = next(
+        (k for k in kind_names() if robot_kind(k).action_space() == model.action_space),
+        "no robot kind navbench knows",
+    )
     if trained_for != config.action:
         raise InputError(
             f"{path}: the model was trained for action={trained_for} "

@@ -160,7 +160,8 @@ class BatchedNavigationEnv(VectorEnv):
             pose = tuple(float(v) for v in poses[i])
             velocity = (float(velocities[i][0]), float(velocities[i][1]))
             told = sensor(pose)  # type: ignore[arg-type]
-            observed(obs[i], told, scenario, self.config.unicycle, velocity, self.robots.params)
+            frame = self.config.kind.robot_frame
+            observed(obs[i], told, scenario, frame, velocity, self.robots.params)
         return obs
 
     def _checked(self, actions: np.ndarray) -> np.ndarray:
@@ -169,11 +170,7 @@ class BatchedNavigationEnv(VectorEnv):
         shape = self.robots.actions.shape
         if actions.shape != shape:
             raise InputError(f"actions must have shape {shape}, got {actions.shape}")
-        if self.config.unicycle:
-            if actions.dtype.kind not in "iuf" or np.isnan(actions).any():
-                raise InputError("unicycle actions must be numbers (a, b), none of them NaN")
-        elif actions.dtype.kind not in "iu" or actions.min() < 0 or actions.max() > 2:
-            raise InputError("actions must be integers 0 (forward), 1 (left) or 2 (right)")
+        self.config.kind.check_batch(actions)
         return actions
 
     def _load(self, i: int, scenario: Scenario | None) -> None:

@@ -15,6 +15,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from navbench.env.kinds import RobotKind, robot_kind
 from navbench.env.layout import observation_size
 from navbench.env.robots import expand_presets
 from navbench.errors import InputError
@@ -108,8 +109,6 @@ NOISE_FIELDS = ("ray_noise", "ray_dropout", "motion_noise_step", "motion_noise_t
 MAX_MOVING_OBSTACLES = 32
 #: The levels of ``EnvConfig.map_knowledge``.
 MAP_KNOWLEDGE = ("auto", "full", "sensed")
-#: The robot's action modes (``EnvConfig.action``).
-ACTION_MODES = ("primitives", "unicycle")
 #: The crowd models (:mod:`navbench.env.crowd`) and where their pedestrians walk.
 PEDESTRIAN_MODELS = ("orca", "social_force")
 PEDESTRIAN_LAYOUTS = ("free", "circle", "square")
@@ -170,10 +169,11 @@ class EnvConfig:
     """The rays' field of view in radians, centred on the heading, in (0, 2 pi]. A full turn
     spaces ``n_rays`` rays ``2 pi / n_rays`` apart from the heading (the thesis's); a
     narrower field puts the first ray at ``-fov / 2`` and the last at ``+fov / 2``."""
-    action: Literal["primitives", "unicycle"] = "primitives"
+    action: str = "primitives"
     """The robot's actions: the thesis's three ``primitives`` (``Discrete(3)``), or a
     ``unicycle``'s velocity command (``Box(-1, 1, (2,))`` scaled to ``(v, omega)``, limited by
-    ``a_max`` and ``alpha_max`` over each control period ``dt``; see the environment's card).
+    ``a_max`` and ``alpha_max`` over each control period ``dt``; see the environment's card),
+    or any kind registered since (:mod:`navbench.env.kinds`; :attr:`kind` is its object).
     The unicycle's defaults are a ROBOTIS TurtleBot3 Burger's (:mod:`navbench.env.robots`)."""
     v_min: float = 0.0
     """The unicycle's least linear velocity, m/s (negative to allow reverse)."""
@@ -295,10 +295,9 @@ class EnvConfig:
 
     def _check_robot(self) -> None:
         """Refuse an action mode, limit, period, scale or field of view that cannot be."""
-        if self.action not in ACTION_MODES:
-            raise InputError(
-                f"action must be one of {', '.join(ACTION_MODES)}, got {self.action!r}"
-            )
+        if not isinstance(self.action, str):
+            raise InputError(f"action must be the name of a robot kind, got {self.action!r}")
+        robot_kind(self.action)  # refuses an unknown kind, naming the known ones
         for name in ("v_max", "omega_max", "a_max", "alpha_max", "dt", "metres_per_px"):
             check_positive(name, getattr(self, name))
         if not (isinstance(self.v_min, int | float) and math.isfinite(self.v_min)):
@@ -388,24 +387,20 @@ class EnvConfig:
         return any(getattr(self, n) > 0 for n in NOISE_FIELDS if n != "pose_noise")
 
     @property
-    def unicycle(self) -> bool:
-        """Whether the robot takes velocity commands (else the three primitives)."""
-        return self.action == "unicycle"
+    def kind(self) -> RobotKind:
+        """The robot's kind (:mod:`navbench.env.kinds`): its actions, features, units, step."""
+        return robot_kind(self.action)
 
     @property
     def speed_px(self) -> float:
         """The robot's greatest speed in px per second: ``v_max`` over the scale for the
         unicycle, a forward primitive per control period for the primitives."""
-        if self.unicycle:
-            return max(self.v_max, -self.v_min) / self.metres_per_px
-        return self.forward_step / self.dt
+        return self.kind.speed_px(self)
 
     @property
     def step_reach(self) -> float:
         """The farthest the robot's centre can move in one step, px (the near set's margin)."""
-        if self.unicycle:
-            return self.speed_px * self.dt
-        return self.forward_step
+        return self.kind.step_reach(self)
 
     @property
     def arena(self) -> Arena:
@@ -416,7 +411,7 @@ class EnvConfig:
     def observation_size(self) -> int:
         """Length of the observation vector: the pose and goal features, the rays, then the
         pedestrians' slots."""
-        return observation_size(self.n_rays, self.action, self.observed_pedestrians)
+        return observation_size(self.n_rays, self.kind.features, self.observed_pedestrians)
 
 
 def resolve_config(config: EnvConfig | Mapping[str, Any] | None) -> EnvConfig:

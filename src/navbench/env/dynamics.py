@@ -32,6 +32,7 @@ from navbench.env.config import REWARD_TERMS, EnvConfig
 from navbench.env.crowd import Crowd
 from navbench.env.culling import refresh_near
 from navbench.env.geodesic import distance_field
+from navbench.env.kinds import bind_step
 from navbench.env.layout import (
     FORWARD,
     GOAL_RADIUS,
@@ -47,8 +48,6 @@ from navbench.env.layout import (
     PED_X,
     PED_Y,
     PERSON_FIELDS,
-    POTENTIAL_AIM,
-    POTENTIAL_DISTANCE,
     RIGHT,
     Movers,
     Noise,
@@ -56,12 +55,10 @@ from navbench.env.layout import (
     Sensing,
     StepResult,
     World,
-    X,
-    Y,
 )
 from navbench.env.motion import drive
 from navbench.env.noise import ENV_NOISE, MOVERS, scenario_key
-from navbench.env.observation import aim, clearance_of, observe, observe_row, potential, ray_table
+from navbench.env.observation import observe, observe_row, ray_table
 from navbench.env.outcome import RUNNING, end_step
 from navbench.env.parameters import (
     T_ALIGNMENT,
@@ -71,21 +68,14 @@ from navbench.env.parameters import (
     T_SAFETY,
     T_TERMINAL,
     T_TIME,
-    W_ALIGNMENT,
-    W_CLEARANCE_MARGIN,
-    W_COLLISION,
     W_DIRECTIONAL,
     W_DIRECTIONAL_THRESHOLD,
-    W_GEODESIC_HEADING,
-    W_GOAL,
     W_OSCILLATION,
-    W_PROGRESS,
-    W_SAFETY,
-    W_SAFETY_THRESHOLD,
     W_TIME_FORWARD,
     W_TIME_TURN,
     parameter_vector,
 )
+from navbench.env.reward import shared_terms, terminal_term
 from navbench.env.unicycle import step_unicycle_batch
 from navbench.errors import InputError
 from navbench.scenarios import Scenario
@@ -130,37 +120,19 @@ def step_batch(actions, state, world, movers, sensing, noise, result, params, we
         refresh_near(i, state.pose, world, params, False)
         counter = state.steps[i] + 1
         collided, moved = drive(i, action, state, world, movers, noise, params, counter)
-        x = state.pose[i, X]
-        y = state.pose[i, Y]
         state.steps[i] += 1
         state.travelled[i] = moved
 
         dist = observe(i, state, world, movers, sensing, noise, params, counter)
         reached = dist <= world.geom[i, GOAL_RADIUS]
 
-        before = state.potential[i, POTENTIAL_DISTANCE]
-        now = potential(i, dist, state.pose, world.fields, params, before)
-        t_progress = weights[W_PROGRESS] * (before - now)
-        aim_before = state.potential[i, POTENTIAL_AIM]
-        heading_aim = aim(i, state.pose, world.fields, params, aim_before)
-        t_time = -(weights[W_TIME_FORWARD] if action == FORWARD else weights[W_TIME_TURN])
         cos_error = 1.0
         if dist > 0.0:
             cos_error = obs[i, OBS_COS] * obs[i, OBS_GOAL_X] + obs[i, OBS_SIN] * obs[i, OBS_GOAL_Y]
-        t_alignment = weights[W_ALIGNMENT] * cos_error
-        t_alignment += weights[W_GEODESIC_HEADING] * (heading_aim - aim_before)
-        nearest = 1.0
-        for k in range(n_rays):
-            nearest = min(nearest, obs[i, OBS_RAYS + k])
-        threshold = weights[W_SAFETY_THRESHOLD]
-        t_safety = 0.0
-        if nearest < threshold:
-            t_safety = -weights[W_SAFETY] * (threshold - nearest) / threshold
-        # The exact clearance sees a corner between two rays, which the rays may not.
-        room = clearance_of(i, x, y, world, movers, params)
-        margin = weights[W_CLEARANCE_MARGIN]
-        if room < margin:
-            t_safety -= weights[W_SAFETY] * (margin - max(room, 0.0)) / margin
+        t_progress, t_alignment, t_safety = shared_terms(
+            i, state, world, movers, obs, OBS_RAYS, n_rays, cos_error, dist, params, weights
+        )
+        t_time = -(weights[W_TIME_FORWARD] if action == FORWARD else weights[W_TIME_TURN])
         t_directional = 0.0
         if front < weights[W_DIRECTIONAL_THRESHOLD]:
             if action == FORWARD:
@@ -172,11 +144,7 @@ def step_batch(actions, state, world, movers, sensing, noise, result, params, we
         previous = state.prev_action[i]
         if (action == LEFT and previous == RIGHT) or (action == RIGHT and previous == LEFT):
             t_oscillation = -weights[W_OSCILLATION]
-        t_terminal = 0.0
-        if reached:
-            t_terminal = weights[W_GOAL]
-        elif collided:
-            t_terminal = -weights[W_COLLISION]
+        t_terminal = terminal_term(reached, collided, weights)
 
         terms = result.terms
         terms[i, T_PROGRESS] = t_progress
@@ -198,9 +166,12 @@ def step_batch(actions, state, world, movers, sensing, noise, result, params, we
 
         end_step(i, result, state.steps, params, reached, collided)
         state.prev_action[i] = action
-        state.potential[i, POTENTIAL_DISTANCE] = now
-        state.potential[i, POTENTIAL_AIM] = heading_aim
-        state.clearance[i] = room
+
+
+# Each built-in kind's step (navbench.env.kinds): the primitives' above, the unicycle's in its
+# own module. A batch runs the step its configuration's kind is bound to.
+bind_step("primitives", step_batch)
+bind_step("unicycle", step_unicycle_batch)
 
 
 class RobotBatch:
@@ -267,10 +238,7 @@ class RobotBatch:
         #: The actions the next :meth:`step` takes when it is given none (an environment writes
         #: its action here and so skips the step's check of a given array): one primitive a
         #: robot, or one velocity command ``(a, b)`` a robot for the unicycle.
-        if config.unicycle:
-            self.actions = np.zeros((n, 2))
-        else:
-            self.actions = np.zeros(n, dtype=np.int64)
+        self.actions = config.kind.action_buffer(n)
         self.result = StepResult(
             reward=np.zeros(n),
             terms=np.zeros((n, N_TERMS)),
@@ -286,7 +254,9 @@ class RobotBatch:
         array is replaced."""
         structures = (self.state, self.world, self.movers, self.sensing, self.noise, self.result)
         self._arguments = (*map(tuple, structures), self.params, self.weights)
-        kernel = step_unicycle_batch if self.config.unicycle else step_batch
+        kernel = self.config.kind.step
+        if kernel is None:
+            raise InputError(f"the robot kind {self.config.action!r} has no step kernel bound")
         self._step = bound(kernel, self.actions, *self._arguments)
 
     def __getstate__(self) -> dict[str, object]:

@@ -127,30 +127,35 @@ PED_DY = PERSON_FIELDS.index("dy")
 PED_RADIUS = PERSON_FIELDS.index("radius")
 
 
-def features_of(action: str = "primitives") -> tuple[tuple[str, float], ...]:
-    """The leading features of an observation in action mode ``action``."""
-    return UNICYCLE_FEATURES if action == "unicycle" else OBSERVATION_FEATURES
+#: An observation's leading features, as a robot kind gives them (name, least value).
+Features = tuple[tuple[str, float], ...]
 
 
-def observation_low(n_rays: int, action: str = "primitives", slots: int = 0) -> np.ndarray:
-    """The least value of each entry of an observation with ``n_rays`` rays and ``slots``
-    pedestrians' states (float32)."""
-    lows = [low for _, low in features_of(action)] + [0.0] * n_rays
+def observation_low(
+    n_rays: int, features: Features = OBSERVATION_FEATURES, slots: int = 0
+) -> np.ndarray:
+    """The least value of each entry of an observation of the leading ``features`` (a robot
+    kind's), ``n_rays`` rays and ``slots`` pedestrians' states (float32)."""
+    lows = [low for _, low in features] + [0.0] * n_rays
     lows += [low for _, low in PERSON_SLOT_FEATURES] * slots
     return np.array(lows, dtype=np.float32)
 
 
-def observation_size(n_rays: int, action: str = "primitives", slots: int = 0) -> int:
-    """Length of an observation with ``n_rays`` rays and ``slots`` pedestrians' states."""
-    return len(features_of(action)) + n_rays + SLOT_SIZE * slots
+def observation_size(n_rays: int, features: Features = OBSERVATION_FEATURES, slots: int = 0) -> int:
+    """Length of an observation of the leading ``features``, ``n_rays`` rays and ``slots``
+    pedestrians' states."""
+    return len(features) + n_rays + SLOT_SIZE * slots
 
 
 def ray_distances(
-    observation: np.ndarray, n_rays: int, ray_range: float, action: str = "primitives"
+    observation: np.ndarray,
+    n_rays: int,
+    ray_range: float,
+    features: Features = OBSERVATION_FEATURES,
 ) -> np.ndarray:
     """An observation's ``n_rays`` ray readings in px (float64), in the order of the rays'
-    angles (:func:`navbench.env.observation.ray_angles`)."""
-    first = len(features_of(action))
+    angles (:func:`navbench.env.observation.ray_angles`), after its leading ``features``."""
+    first = len(features)
     return np.asarray(observation[first : first + n_rays], dtype=np.float64) * ray_range
 
 

@@ -26,32 +26,15 @@ from navbench.scenarios.seeds import TRAIN_SEED_MIN
 def observation_space(config: EnvConfig) -> spaces.Box:
     """The observation box for ``config``: the pose and goal features, the rays, then the
     pedestrians' slots (:mod:`navbench.env.layout`)."""
-    low = observation_low(config.n_rays, config.action, config.observed_pedestrians)
+    low = observation_low(config.n_rays, config.kind.features, config.observed_pedestrians)
     high = np.ones(config.observation_size, dtype=np.float32)
     return spaces.Box(low, high, dtype=np.float32)
 
 
 def action_space(config: EnvConfig) -> spaces.Space:
-    """``Discrete(3)`` for the primitives, ``Box(-1, 1, (2,))`` for the unicycle."""
-    if config.unicycle:
-        return spaces.Box(-1.0, 1.0, (2,), dtype=np.float32)
-    return spaces.Discrete(3)
-
-
-def velocity_command(action: Any) -> np.ndarray:
-    """A unicycle action as the two float64 numbers the step takes.
-
-    Raises:
-        InputError: when it is not two numbers, or one is NaN (out of ``[-1, 1]`` is clipped
-            by the step, Gymnasium's convention).
-    """
-    try:
-        command = np.asarray(action, dtype=np.float64).reshape(2)
-    except (TypeError, ValueError):
-        raise InputError(f"a unicycle action must be two numbers (a, b), got {action!r}") from None
-    if np.isnan(command).any():
-        raise InputError(f"a unicycle action must not be NaN, got {action!r}")
-    return command
+    """The robot kind's: ``Discrete(3)`` for the primitives, ``Box(-1, 1, (2,))`` for the
+    unicycle."""
+    return config.kind.action_space()
 
 
 def new_scenario(profile: Profile, config: EnvConfig, rng: np.random.Generator) -> Scenario:
@@ -286,9 +269,7 @@ class NavigationEnv(gym.Env):
         if self.scenario is None:
             raise RuntimeError("call reset() before step()")
         robots = self._robots
-        robots.actions[0] = (
-            velocity_command(action) if self.config.unicycle else self._primitive(action)
-        )
+        robots.actions[0] = self.config.kind.command(action)
         robots.step()
         pose = robots.state.pose[0]
         self.trail.append((float(pose[0]), float(pose[1])))
@@ -316,20 +297,10 @@ class NavigationEnv(gym.Env):
             obs,
             self.sensed_pose,
             self.scenario,
-            self.config.unicycle,
+            self.config.kind.robot_frame,
             self.velocity,
             self.parameters,
         )
-
-    @staticmethod
-    def _primitive(action: Any) -> int:
-        try:
-            index = int(action)
-        except (TypeError, ValueError):
-            index = -1
-        if index != action or not 0 <= index <= 2:
-            raise InputError(f"action must be 0 (forward), 1 (left) or 2 (right), got {action!r}")
-        return index
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -406,7 +377,8 @@ class NavigationEnv(gym.Env):
     def rays(self) -> np.ndarray:
         """Current ray distances in px."""
         cfg = self.config
-        return ray_distances(self._robots.sensing.obs[0], cfg.n_rays, cfg.ray_range, cfg.action)
+        obs = self._robots.sensing.obs[0]
+        return ray_distances(obs, cfg.n_rays, cfg.ray_range, cfg.kind.features)
 
     @property
     def parameters(self) -> np.ndarray:

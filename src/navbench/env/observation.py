@@ -61,9 +61,9 @@ from navbench.env.parameters import (
     P_OMEGA_MAX,
     P_RANGE,
     P_RAY_NOISE,
+    P_ROBOT_FRAME,
     P_SPEED,
     P_STEP_REACH,
-    P_UNICYCLE,
 )
 from navbench.env.people import cast_rays_people, observe_people, people_clearance
 from navbench.geometry import cast_rays, point_box_distance, ray_exit_box
@@ -127,7 +127,7 @@ def observe(i, state, world, movers, sensing, noise, params, counter):
     width = world.geom[i, ARENA_WIDTH]
     height = world.geom[i, ARENA_HEIGHT]
     gx, gy = world.goal[i, 0], world.goal[i, 1]
-    if params[P_UNICYCLE] != 0.0:
+    if params[P_ROBOT_FRAME] != 0.0:
         v, omega = state.velocity[i, 0], state.velocity[i, 1]
         dist = unicycle_features(obs[i], x, y, heading, v, omega, gx, gy, width, height, params)
         first = UNI_RAYS

@@ -34,7 +34,7 @@ PARAMETERS: tuple[tuple[str, Callable[[EnvConfig], float]], ...] = (
     ("obstacle_half_size", lambda c: 0.5 * c.obstacle_size),
     ("step_reach", lambda c: c.step_reach),
     # The unicycle's limits, in px and seconds (the configuration's are in metres).
-    ("unicycle", lambda c: float(c.unicycle)),
+    ("robot_frame", lambda c: float(c.kind.robot_frame)),
     ("v_min", lambda c: c.v_min / c.metres_per_px),
     ("v_max", lambda c: c.v_max / c.metres_per_px),
     ("speed", lambda c: c.speed_px),
@@ -65,7 +65,7 @@ P_STEP_NOISE = PARAMETER_NAMES.index("motion_noise_step")
 P_TURN_NOISE = PARAMETER_NAMES.index("motion_noise_turn")
 P_HALF_SIZE = PARAMETER_NAMES.index("obstacle_half_size")
 P_STEP_REACH = PARAMETER_NAMES.index("step_reach")
-P_UNICYCLE = PARAMETER_NAMES.index("unicycle")
+P_ROBOT_FRAME = PARAMETER_NAMES.index("robot_frame")
 P_V_MIN = PARAMETER_NAMES.index("v_min")
 P_V_MAX = PARAMETER_NAMES.index("v_max")
 P_SPEED = PARAMETER_NAMES.index("speed")

@@ -42,12 +42,13 @@ def observed(
     obs: np.ndarray,
     pose: Pose,
     scenario: Scenario,
-    unicycle: bool,
+    robot_frame: bool,
     velocity: tuple[float, float],
     params: Any,
 ) -> np.ndarray:
-    """``obs`` with its pose and goal entries as seen from the (noisy) ``pose``, in place."""
-    if unicycle:
+    """``obs`` with its pose and goal entries as seen from the (noisy) ``pose``, in place, in
+    the layout of the robot's kind (``robot_frame``: the unicycle's)."""
+    if robot_frame:
         unicycle_features(obs, *pose, *velocity, *scenario.goal, *scenario.arena, params)
     else:
         pose_features(obs, pose[0], pose[1], pose[2], *scenario.goal, *scenario.arena)

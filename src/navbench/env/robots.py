@@ -63,6 +63,12 @@ LIDARS: dict[str, dict[str, float]] = {
 }
 
 
+def preset_action(robot: Any) -> str | None:
+    """The robot kind of the named robot ``robot`` (``None`` for no name, or one not known)."""
+    preset = ROBOTS.get(robot) if isinstance(robot, str) else None
+    return preset["action"] if preset else None
+
+
 def expand_presets(settings: Mapping[str, Any], where: str) -> dict[str, Any]:
     """``settings`` with its ``robot`` and ``lidar`` names replaced by their fields (the
     mapping's own fields win).

@@ -36,8 +36,6 @@ from navbench.env.layout import (
     ARENA_WIDTH,
     GOAL_RADIUS,
     HEADING,
-    POTENTIAL_AIM,
-    POTENTIAL_DISTANCE,
     ROBOT_RADIUS,
     UNI_GOAL_COS,
     UNI_RAYS,
@@ -51,7 +49,7 @@ from navbench.env.layout import (
     Y,
 )
 from navbench.env.noise import STEP_CHANNEL, TURN_CHANNEL, normal
-from navbench.env.observation import aim, clearance_of, observe, potential
+from navbench.env.observation import observe
 from navbench.env.outcome import end_step
 from navbench.env.parameters import (
     P_A_MAX,
@@ -71,18 +69,11 @@ from navbench.env.parameters import (
     T_SAFETY,
     T_TERMINAL,
     T_TIME,
-    W_ALIGNMENT,
-    W_CLEARANCE_MARGIN,
-    W_COLLISION,
-    W_GEODESIC_HEADING,
-    W_GOAL,
     W_OSCILLATION,
-    W_PROGRESS,
-    W_SAFETY,
-    W_SAFETY_THRESHOLD,
     W_TIME_FORWARD,
 )
 from navbench.env.people import ADVANCE_STEPS, ADVANCE_TOUCH
+from navbench.env.reward import shared_terms, terminal_term
 from navbench.geometry import disc_travel, point_box_distance
 
 #: How far short of a contact (px) the robot is left, as in :mod:`navbench.env.motion`.
@@ -223,11 +214,7 @@ def step_unicycle_batch(actions, state, world, movers, sensing, noise, result, p
         dist = observe(i, state, world, movers, sensing, noise, params, counter)
         reached = dist <= world.geom[i, GOAL_RADIUS]
         _reward(i, state, world, movers, obs, n_rays, result, params, weights, dist, omega0)
-        t_terminal = 0.0
-        if reached:
-            t_terminal = weights[W_GOAL]
-        elif collided:
-            t_terminal = -weights[W_COLLISION]
+        t_terminal = terminal_term(reached, collided, weights)
         result.terms[i, T_TERMINAL] = t_terminal
         result.reward[i] += t_terminal
         end_step(i, result, state.steps, params, reached, collided)
@@ -237,27 +224,14 @@ def step_unicycle_batch(actions, state, world, movers, sensing, noise, result, p
 @kernel
 def _reward(i, state, world, movers, obs, n_rays, result, params, weights, dist, omega0):
     """The unicycle's reward terms but the terminal one (see the environment's card): the
-    primitives' progress, time, alignment and safety; no directional term; the oscillation
-    term charges a change of ``omega`` in proportion to its full range."""
-    before = state.potential[i, POTENTIAL_DISTANCE]
-    now = potential(i, dist, state.pose, world.fields, params, before)
-    aim_before = state.potential[i, POTENTIAL_AIM]
-    heading_aim = aim(i, state.pose, world.fields, params, aim_before)
-    t_progress = weights[W_PROGRESS] * (before - now)
+    shared progress, alignment and safety (:func:`navbench.env.reward.shared_terms`), a time
+    cost per step; no directional term; the oscillation term charges a change of ``omega`` in
+    proportion to its full range."""
+    cos_error = obs[i, UNI_GOAL_COS] if dist > 0.0 else 1.0
+    t_progress, t_alignment, t_safety = shared_terms(
+        i, state, world, movers, obs, UNI_RAYS, n_rays, cos_error, dist, params, weights
+    )
     t_time = -weights[W_TIME_FORWARD]
-    t_alignment = weights[W_ALIGNMENT] * (obs[i, UNI_GOAL_COS] if dist > 0.0 else 1.0)
-    t_alignment += weights[W_GEODESIC_HEADING] * (heading_aim - aim_before)
-    nearest = 1.0
-    for k in range(n_rays):
-        nearest = min(nearest, obs[i, UNI_RAYS + k])
-    threshold = weights[W_SAFETY_THRESHOLD]
-    t_safety = 0.0
-    if nearest < threshold:
-        t_safety = -weights[W_SAFETY] * (threshold - nearest) / threshold
-    room = clearance_of(i, state.pose[i, X], state.pose[i, Y], world, movers, params)
-    margin = weights[W_CLEARANCE_MARGIN]
-    if room < margin:
-        t_safety -= weights[W_SAFETY] * (margin - max(room, 0.0)) / margin
     change = abs(state.velocity[i, 1] - omega0) / (2.0 * params[P_OMEGA_MAX])
     t_oscillation = -weights[W_OSCILLATION] * change
     terms = result.terms
@@ -268,6 +242,3 @@ def _reward(i, state, world, movers, obs, n_rays, result, params, weights, dist,
     terms[i, T_DIRECTIONAL] = 0.0
     terms[i, T_OSCILLATION] = t_oscillation
     result.reward[i] = t_progress + t_time + t_alignment + t_safety + t_oscillation
-    state.potential[i, POTENTIAL_DISTANCE] = now
-    state.potential[i, POTENTIAL_AIM] = heading_aim
-    state.clearance[i] = room

@@ -141,7 +141,7 @@ def run_episode(
     env.plan = plan.path if plan is not None else None
     obs, _ = env.reset(options={"scenario": scenario})
     _show(env, on_frame)
-    track = _Track(env.pose, None if config.unicycle else config.turn_angle)
+    track = _Track(env.pose, config.kind.turn_step(config))
     track.social = SocialTrack.of(env)
     at_cap: EpisodeResult | None = None
     done, info = False, {}
@@ -151,7 +151,7 @@ def run_episode(
         # the pose: the true one, or the environment's noisy draw (the same for every method).
         told = env.sensed_pose
         if plan is not None:
-            action = tracker.act(told, env.velocity) if config.unicycle else tracker.act(told)
+            action = tracker.act(told, env.velocity)
         elif online:
             action = _online_action(method, env, told, obs)
         else:
@@ -205,10 +205,9 @@ def extended_cap(cap: int, multiplier: float) -> int:
 
 
 def _as_action(action: Any, config: EnvConfig) -> Any:
-    """A method's action as the environment takes it: one primitive, or a velocity command."""
-    if config.unicycle:
-        return np.asarray(action, dtype=np.float64).reshape(2)
-    return int(np.asarray(action))
+    """A method's action (a policy's ``predict`` gives an array) as the environment takes it:
+    one primitive, or a velocity command."""
+    return config.kind.from_method(action)
 
 
 class _Track:

@@ -99,11 +99,11 @@ def episode_row(
         near_miss_steps=result.near_miss_steps,
         time_s=result.steps * config.dt if result.steps is not None else None,
         time_ratio=time_ratio(result, optimal, config),
-        length_unit="m" if config.unicycle else "px",
+        length_unit=config.kind.length_unit,
         action=config.action,
         settings=declared.settings,
         training_seed=declared.training_seed,
         step_cap=step_cap(config, run.cap_multiple, optimal),
         **{name: getattr(result, name) for name in SOCIAL_COLUMNS},
     ).to_dict()
-    return in_metres(row, config.metres_per_px) if config.unicycle else row
+    return in_metres(row, config.metres_per_px) if config.kind.length_unit == "m" else row

@@ -102,7 +102,7 @@ class CrowdRobot:
         config = self.config
         assert config is not None
         speed = math.hypot(*velocity)
-        if config.unicycle:
+        if config.kind.continuous:
             if speed == 0.0:
                 return velocity_action(config, 0.0, 0.0)
             error = _wrapped(math.atan2(velocity[1], velocity[0]) - heading)

@@ -90,13 +90,14 @@ class DynamicWindow:
         #: kept the primitives' margin off everything.
         self.window = (
             VelocityWindow(config, scenario.robot_radius + MARGIN, scenario.arena, self._to_goal)
-            if config.unicycle
+            if config.kind.continuous
             else None
         )
         #: On the unicycle without the map, among static obstacles: every point its rays have
         #: hit (one a 2 px cell), since its arcs, longer than a primitive's step, can pass a
         #: corner that the rays of the moment miss between them.
-        self.remembers = config.unicycle and not self.knows_map and config.moving_obstacles == 0
+        static = config.moving_obstacles == 0
+        self.remembers = config.kind.continuous and not self.knows_map and static
         self.seen: dict[tuple[int, int], tuple[float, float]] = {}
         #: Among pedestrians: the hits that move, each with its velocity (constant over the
         #: lookahead).
@@ -120,7 +121,7 @@ class DynamicWindow:
     def _obstacles(self, pose: tuple[float, float, float], observation: np.ndarray) -> np.ndarray:
         """The rectangles it knows and the points its rays hit now, as boxes."""
         cfg = self.config
-        ranges = ray_distances(observation, cfg.n_rays, cfg.ray_range, cfg.action)
+        ranges = ray_distances(observation, cfg.n_rays, cfg.ray_range, cfg.kind.features)
         hit = ranges < cfg.ray_range - 1e-6
         angles = pose[2] + self.offsets[hit]
         points = np.column_stack(

@@ -81,7 +81,7 @@ def exact_motion(config: EnvConfig) -> bool:
     """Whether a replayed action sequence does what was searched: no motion noise, no moving
     obstacles, and headings that close (``turn_angle`` divides the circle); the primitives'
     only (the unicycle's commands are no lattice)."""
-    if config.unicycle:
+    if config.kind.turn_step(config) is None:
         return False
     if config.motion_noise_step > 0 or config.motion_noise_turn > 0 or config.moving_obstacles:
         return False

@@ -43,7 +43,7 @@ from navbench.env.observation import ray_angles
 from navbench.env.parameters import parameter_vector
 from navbench.errors import InputError
 from navbench.geometry import clearance
-from navbench.planners.pure_pursuit import Brakes, observed_velocity, turn_in_place
+from navbench.planners.pure_pursuit import Brakes, observed_velocity
 from navbench.planners.ray_tracks import MoverTracks, unexplained
 from navbench.scenarios import Scenario
 from navbench.validation import check_count, check_positive
@@ -104,7 +104,7 @@ class Mppi:
         import torch
         from pytorch_mppi import MPPI
 
-        if not config.unicycle:
+        if not config.kind.continuous:
             raise InputError(
                 "mppi drives the unicycle's velocity commands; run it with --env action=unicycle"
             )
@@ -143,7 +143,7 @@ class Mppi:
         started = time.perf_counter()
         cfg = self.config
         velocity = observed_velocity(observation, cfg)
-        ranges = ray_distances(observation, cfg.n_rays, cfg.ray_range, cfg.action)
+        ranges = ray_distances(observation, cfg.n_rays, cfg.ray_range, cfg.kind.features)
         hit = ranges < cfg.ray_range - 1e-6
         angles = pose[2] + self.offsets[hit]
         points = np.column_stack(
@@ -229,7 +229,7 @@ class Mppi:
                 return candidate
         gx, gy = self.scenario.goal
         side = math.remainder(math.atan2(gy - pose[1], gx - pose[0]) - pose[2], 2 * math.pi)
-        return turn_in_place(self.config, 1.0 if side > 0 else -1.0)
+        return self.config.kind.turn_action(self.config, 1.0 if side > 0 else -1.0)
 
     def _free(self, pose, velocity, command, obstacles) -> bool:
         return self.brakes.clear(pose, velocity, command, obstacles)

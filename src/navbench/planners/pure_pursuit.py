@@ -306,13 +306,6 @@ def velocity_action(config: EnvConfig, v: float, omega: float) -> np.ndarray:
     return np.array([min(max(a, -1.0), 1.0), min(max(omega / config.omega_max, -1.0), 1.0)])
 
 
-def turn_in_place(config: EnvConfig, side: float = 1.0) -> np.ndarray:
-    """The unicycle's action that stops (as far as ``v_min`` lets it) and turns toward
-    ``side`` (+1: increasing heading) at full rate."""
-    span = config.v_max - config.v_min
-    return np.array([2.0 * (max(config.v_min, 0.0) - config.v_min) / span - 1.0, side])
-
-
 def observed_velocity(observation: np.ndarray, config: EnvConfig) -> tuple[float, float]:
     """The unicycle's ``(v, omega)`` (px/s, rad/s) as its observation gives it (odometry)."""
     return (

@@ -43,7 +43,7 @@ from navbench.env.layout import ray_distances
 from navbench.env.observation import ray_angles
 from navbench.planners.astar import SearchArrays, occupancy_grid
 from navbench.planners.dstar_lite import DStarLite
-from navbench.planners.pure_pursuit import observed_velocity, turn_in_place
+from navbench.planners.pure_pursuit import observed_velocity
 from navbench.planners.tracker import PathTracker, RegulatedPurePursuit, follower
 from navbench.scenarios import Scenario
 
@@ -304,7 +304,7 @@ class SensedPlanner:
         tracker's action."""
         self.decisions += 1
         cfg = self.config
-        ranges = ray_distances(observation, cfg.n_rays, cfg.ray_range, cfg.action)
+        ranges = ray_distances(observation, cfg.n_rays, cfg.ray_range, cfg.kind.features)
         changed = self.grid.sense(pose, ranges, cfg.ray_range, self.ray_offsets)
         cell = self.grid.cell(pose[0], pose[1])
         if cell != self.start:
@@ -322,7 +322,7 @@ class SensedPlanner:
             self._replan(changed.astype(np.int64))
         if self.tracker is None:
             # No way through what is known: turn in place and look again.
-            return turn_in_place(cfg) if cfg.unicycle else 1
+            return cfg.kind.turn_action(cfg)
         shield = self.grid.shield()
         if self.exact_rays:
             # Exact rays never hit a phantom, so the shield takes what they hit now too: a face
@@ -341,7 +341,7 @@ class SensedPlanner:
         grow = points & (away > radius + margin * math.sqrt(2))
         shield[grow] += np.array([-margin, -margin, margin, margin])
         self.tracker.shield(shield)
-        if cfg.unicycle:
+        if cfg.kind.continuous:
             return self.tracker.act(pose, observed_velocity(observation, cfg))
         return self.tracker.act(pose)
 

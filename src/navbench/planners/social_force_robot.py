@@ -25,11 +25,11 @@ from typing import Any
 import numpy as np
 
 from navbench.env.crowd import social_force_simulation
-from navbench.env.layout import FORWARD, LEFT, RIGHT
+from navbench.env.layout import FORWARD
 from navbench.env.parameters import parameter_vector
 from navbench.geometry import SAFETY, disc_travel
 from navbench.planners.crowd_robot import CrowdRobot
-from navbench.planners.pure_pursuit import Brakes, observed_velocity, turn_in_place
+from navbench.planners.pure_pursuit import Brakes, observed_velocity
 
 #: Its goal lies this many metres ahead along the preferred way (past pysocialforce's own
 #: 0.5 m stop rule).
@@ -86,9 +86,7 @@ class SocialForceRobot(CrowdRobot):
         if not self._into_map(heading, chosen):
             return chosen
         toward = math.remainder(math.atan2(preferred[1], preferred[0]) - heading, 2 * math.pi)
-        if config.unicycle:
-            return turn_in_place(config, 1.0 if toward > 0 else -1.0)
-        return LEFT if toward > 0 else RIGHT
+        return config.kind.turn_action(config, 1.0 if toward > 0 else -1.0)
 
     def _into_map(self, heading: float, chosen: Any) -> bool:
         """Whether the step ``chosen`` from the robot's pose would touch a rectangle or a wall:
@@ -97,7 +95,7 @@ class SocialForceRobot(CrowdRobot):
         assert config is not None and self.previous is not None
         x, y = self.previous
         s = self.scenario
-        if config.unicycle:
+        if config.kind.continuous:
             # The unicycle controllers' own check: the arc the base grants from its present
             # velocity, one period and the braking after it, a margin short of everything.
             velocity = observed_velocity(self.observation, config)

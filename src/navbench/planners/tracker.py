@@ -70,8 +70,11 @@ class PathTracker:
         """Check forward steps against ``obstacles`` (boxes) from now on."""
         self._boxes = np.ascontiguousarray(obstacles, dtype=np.float64).reshape(-1, 4)
 
-    def act(self, pose: tuple[float, float, float]) -> int:
-        """The action for the robot at ``pose`` = ``(x, y, heading)``."""
+    def act(
+        self, pose: tuple[float, float, float], velocity: tuple[float, float] | None = None
+    ) -> int:
+        """The action for the robot at ``pose`` = ``(x, y, heading)`` (the primitives have no
+        velocity: ``velocity`` is there for the one signature every tracker shares)."""
         x, y, heading = pose
         tx, ty = self._target(x, y)
         aim = math.atan2(ty - y, tx - x)
@@ -134,7 +137,9 @@ class ReplayTracker:
         self.fallback = fallback
         self.next = 0
 
-    def act(self, pose: tuple[float, float, float]) -> int:
+    def act(
+        self, pose: tuple[float, float, float], velocity: tuple[float, float] | None = None
+    ) -> int:
         i = self.next
         if i < self.actions.shape[0]:
             ex, ey = self.expected[i]
@@ -149,11 +154,12 @@ def follower(
     path: Sequence[tuple[float, float]],
     scenario: Scenario,
     config: EnvConfig,
-    obstacles: np.ndarray,
+    obstacles: np.ndarray | None = None,
 ) -> PathTracker | RegulatedPurePursuit:
-    """The follower of a plan made as the robot goes, its collision check on ``obstacles``:
-    Regulated Pure Pursuit on the unicycle, the pure-pursuit follower on the primitives."""
-    if config.unicycle:
+    """The follower of a plan, its collision check on ``obstacles`` (default: the
+    scenario's): Regulated Pure Pursuit for a robot of velocity commands, the pure-pursuit
+    follower on the primitives."""
+    if config.kind.continuous:
         return RegulatedPurePursuit(path, scenario, config, obstacles=obstacles)
     return PathTracker(path, scenario, config, obstacles=obstacles)
 
@@ -164,7 +170,7 @@ def make_tracker(
     """The tracker of a planner's ``path``: on the unicycle, Regulated Pure Pursuit; on the
     primitives, its lattice refinement replayed where motion is exact, the map static and the
     pose exact, else the pure-pursuit follower."""
-    if config.unicycle:
+    if config.kind.continuous:
         return RegulatedPurePursuit(path, scenario, config)
     pursuit = PathTracker(path, scenario, config)
     if config.pose_noise > 0 or not lattice.exact_motion(config):

@@ -267,7 +267,9 @@ def efficiency_metric(episodes: Episodes) -> str:
     """What efficiency compares: time on the unicycle (its speed varies), path length on the
     primitives (one step, one speed)."""
     rows = next(iter(episodes.values()), [])
-    return "time_s" if any(r.get("action") == "unicycle" for r in rows) else "path_length"
+    # A robot of varying speed (its rows in metres) is efficient in time, the primitives'
+    # constant step in path length.
+    return "time_s" if any(r.get("length_unit") == "m" for r in rows) else "path_length"
 
 
 def _efficiency(ours: Episodes, theirs: Episodes, both: Sequence[Any], level: float) -> Difference:

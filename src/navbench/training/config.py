@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from navbench.env.config import EnvConfig, env_config
-from navbench.env.robots import expand_presets
+from navbench.env.robots import expand_presets, preset_action
 from navbench.errors import InputError
 from navbench.hashing import plain
 from navbench.overrides import assignments, get_dotted
@@ -195,6 +195,10 @@ def hyperparams_class(algo: str) -> type:
 MAX_MAP_POOL = 1_000_000
 
 
+#: Fields of :class:`Domain` added after models shipped, each ``None`` by default.
+DOMAIN_LATER_FIELDS = ("suite", "eval_suite")
+
+
 @dataclass(frozen=True)
 class Domain:
     """Some of the training environments, with a task and conditions of their own: domain
@@ -313,17 +317,17 @@ class TrainConfig:
 
     def _check_action_mode(self) -> None:
         """Refuse an algorithm of the other kind of actions than the robot's."""
-        if self.algo_class in CONTINUOUS_ONLY and not self.env.unicycle:
+        if self.algo_class in CONTINUOUS_ONLY and not self.env.kind.continuous:
             raise InputError(
                 f"{self.algo} learns continuous actions: train it on the unicycle robot "
                 "(--env action=unicycle)"
             )
-        if self.algo_class in DISCRETE_ONLY and self.env.unicycle:
+        if self.algo_class in DISCRETE_ONLY and self.env.kind.continuous:
             raise InputError(
                 f"{self.algo} learns discrete actions: train it on the primitives, not "
                 "action=unicycle"
             )
-        if self.env.unicycle and self.algo_params().features == "goal_frame":
+        if self.env.kind.robot_frame and self.algo_params().features == "goal_frame":
             raise InputError(
                 "hyperparams.features=goal_frame rotates the primitives' observation; the "
                 "unicycle's is in the robot's frame already: use features=observation"
@@ -382,6 +386,12 @@ class TrainConfig:
     def to_dict(self) -> dict[str, Any]:
         data = dataclasses.asdict(self)
         data["hyperparams"] = dataclasses.asdict(self.algo_params())
+        # A domain's fields added since models shipped are left out at their defaults, so
+        # that a shipped card's configuration is still the recipe's.
+        for domain in data["domains"]:
+            for name in DOMAIN_LATER_FIELDS:
+                if domain[name] is None:
+                    del domain[name]
         return plain(data)
 
 
@@ -428,10 +438,13 @@ def load_train_config(
     hyperparams_class(algo)  # refuses an algorithm that cannot be trained
     path = path or default_file(algo)
     data = read_yaml(path)
-    # The unicycle robot has recipes of its own (``<difficulty>-unicycle``), picked when the
-    # command line asks for that robot.
-    action = get_dotted(assignments(overrides, "--set"), "env.action")
-    key = f"{difficulty}-unicycle" if action == "unicycle" else difficulty
+    # Each robot kind but the primitives has recipes of its own (``<difficulty>-unicycle``),
+    # picked when the command line asks for that kind or a robot of it (``robot=jackal``).
+    settings = assignments(overrides, "--set")
+    action = get_dotted(settings, "env.action") or preset_action(get_dotted(settings, "env.robot"))
+    if action == EnvConfig().action:
+        action = None
+    key = difficulty if action is None else f"{difficulty}-{action}"
     section = _section(path, data, key, difficulty, action)
     merged = assignments(overrides, "--set", {"algo": algo, "difficulty": difficulty, **section})
     hyper = merged.pop("hyperparams", {}) or {}
@@ -451,7 +464,7 @@ def _section(
     """The recipe section ``key`` of the file ``path`` (read into ``data``), over the same
     section of the file its ``base`` names (beside it), if any: a recipe that differs from
     another in a few settings says only those."""
-    section = data.get(key, data.get(difficulty, {}) if action != "unicycle" else {})
+    section = data.get(key, data.get(difficulty, {}) if action is None else {})
     if not isinstance(section, dict):
         raise InputError(f"{path}: section {difficulty!r} must be a mapping")
     if "base" not in section:

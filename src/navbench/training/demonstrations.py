@@ -26,7 +26,7 @@ from navbench.env.config import EnvConfig
 from navbench.env.navigation import TRAIN_SEED_MIN, NavigationEnv
 from navbench.errors import InputError
 from navbench.planners.optimal import shortest_path
-from navbench.planners.tracker import PathTracker, RegulatedPurePursuit
+from navbench.planners.tracker import PathTracker, RegulatedPurePursuit, follower
 from navbench.scenarios import Profile, Scenario, generate_scenario
 
 #: Demonstration maps are drawn from seeds this far above the start of training seeds, with
@@ -102,12 +102,8 @@ def collect(
         stack = FrameStack(frames, obs.shape[0])
         rewards = []
         while True:
-            if config.unicycle:
-                label = teacher.act(env.pose, env.velocity)
-                action = rng.uniform(-1.0, 1.0, 2) if rng.random() < noise else label
-            else:
-                label = teacher.act(env.pose)
-                action = int(rng.integers(3)) if rng.random() < noise else label
+            label = teacher.act(env.pose, env.velocity)
+            action = config.kind.random_action(rng) if rng.random() < noise else label
             observations.append(stack.push(obs, not rewards))
             starts.append(not rewards)
             actions.append(label)
@@ -119,7 +115,7 @@ def collect(
         returns.append(_discounted(np.asarray(rewards), gamma))
     return Demonstrations(
         observations=np.asarray(observations, dtype=np.float32),
-        actions=np.asarray(actions, dtype=np.float32 if config.unicycle else np.int64),
+        actions=np.asarray(actions, dtype=np.float32 if config.kind.continuous else np.int64),
         returns=np.concatenate(returns).astype(np.float32),
         starts=np.asarray(starts, dtype=bool),
         episodes=episodes,
@@ -141,9 +137,7 @@ def _teacher(
         except InputError:  # the wider disc does not fit where the robot starts or ends
             continue
         if plan.feasible:
-            if config.unicycle:
-                return RegulatedPurePursuit(plan.path, wider, config)
-            return PathTracker(plan.path, wider, config)
+            return follower(plan.path, wider, config)
     return None
 
 
