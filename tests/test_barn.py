@@ -79,6 +79,9 @@ def test_barn_score_in_the_rows_is_run_py_s_formula(tmp_path):
         barn_formula(row["success"], reference, row["time_s"])
     )
     assert row["success"] and 0 < row["barn_score"] <= 0.5
+    # World 0 is a development world of navbench's split, and its rows say so (its seed, the
+    # world's number, would call it a test map).
+    assert row["seed_family"] == "development"
 
 
 def test_from_barn_writes_a_suite_and_reads_plain_world_files(tmp_path, capsys):
@@ -147,7 +150,7 @@ def test_a_robot_radius_that_is_no_radius_is_refused():
 
 
 def test_the_split_is_fixed_disjoint_and_its_suites_are_the_shipped_worlds():
-    from navbench.planners.barn_suites import barn_split, worlds_of_split
+    from navbench.planners.barn_suites import barn_family, barn_split, worlds_of_split
 
     parts = {name: set(barn_split(name)) for name in ("training", "development", "test")}
     assert [len(p) for p in parts.values()] == [150, 50, 50]
@@ -159,6 +162,10 @@ def test_the_split_is_fixed_disjoint_and_its_suites_are_the_shipped_worlds():
     assert [s.id for s in development] == [f"barn-{n}" for n in barn_split("development")]
     assert development[0] == suite_from_barn(WORLDS[:1])[0]
     assert len(load_suite(DATA / "barn-test.json")) == 50
+    for name in ("training", "development", "test"):
+        suite = load_suite(DATA / f"barn-{name}.json")
+        assert {barn_family(s) for s in suite} == {name}
+        assert [s.id for s in suite] == [f"barn-{n}" for n in barn_split(name)]
     with pytest.raises(InputError, match="50 of 50 missing"):
         worlds_of_split(WORLDS, "test")
     with pytest.raises(InputError, match="a BARN split is one of"):

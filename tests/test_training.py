@@ -337,9 +337,14 @@ def test_bad_model_files_get_clear_errors(tmp_path):
         load_learned("ppo", tmp_path / "junk.pt")
     narrow = tiny_config("ppo", extra=["env.n_rays=12"])
     path = train(narrow, tmp_path / "narrow", progress_bar=False)
+    # Without an environment, a run's model is checked against the run's own (config.json).
+    assert load_learned("ppo", path).model.observation_space.shape == (19,)
     with pytest.raises(
         InputError, match=r"observation Box\(19,\) float32 in \[-1, 1\] vs Box\(31,\)"
     ):
+        load_learned("ppo", path, config=EnvConfig())
+    (tmp_path / "narrow" / "config.json").unlink()  # then its robot kind's defaults
+    with pytest.raises(InputError, match=r"observation Box\(19,\)"):
         load_learned("ppo", path)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -12,11 +13,11 @@ import gymnasium as gym
 import numpy as np
 
 from navbench.agents import weights
-from navbench.env.config import EnvConfig
+from navbench.env.config import EnvConfig, env_config
 from navbench.env.kinds import kind_names, robot_kind
 from navbench.env.navigation import action_space, observation_space
 from navbench.errors import InputError
-from navbench.model_cards import model_name, shipped_model
+from navbench.model_cards import card_of, model_name, shipped_model
 
 
 class FrameStack:
@@ -164,7 +165,9 @@ def load_policy(
             f"{path}: not a model: navbench loads {weights.FORMAT} files ({weights.SUFFIX}) "
             "and, with --trust-model, Stable-Baselines3 archives (.zip)"
         )
-    config = config or EnvConfig(action=action)
+    # Without an environment, the model's own: its card's training environment (BARN's
+    # policy sees the Jackal's 720 beams), else the defaults of its robot kind.
+    config = config or _trained_environment(path) or EnvConfig(action=action)
     # A weights-only file says how many pedestrians' states its observation holds; an SB3
     # archive does not, so it takes the environment's.
     slots = getattr(model, "observed_pedestrians", config.observed_pedestrians)
@@ -189,10 +192,29 @@ def _load_archive(path: Path, algo: str, model_class: Any, trust: bool) -> Any:
         raise InputError(f"{path}: cannot load it as a {algo} model: {exc}") from None
 
 
-def _check_spaces(model: Any, path: Path | None, config: EnvConfig | None) -> int:
-    """The model's frame stack, after checking its spaces against the environment's."""
+def _trained_environment(path: Path) -> EnvConfig | None:
+    """The environment a model was trained in, as its card says (or, for a model in a
+    training run's folder, the run's ``config.json``); ``None`` where neither says it."""
+    record = card_of(path) or _read_json(path.with_name("config.json"))
+    config = record.get("config") if isinstance(record, dict) else None
+    settings = config.get("env") if isinstance(config, dict) else None
+    if not isinstance(settings, dict):
+        return None
+    try:
+        return env_config(settings, f"the training environment of {path}")
+    except InputError:
+        return None
 
-    config = config or EnvConfig()
+
+def _read_json(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+
+
+def _check_action(model: Any, path: Path | None, config: EnvConfig) -> None:
+    """Refuse a model of another robot kind's actions than ``config``'s, naming both."""
     trained_for = next(
         (k for k in kind_names() if robot_kind(k).action_space() == model.action_space),
         "no robot kind navbench knows",
@@ -204,6 +226,13 @@ def _check_spaces(model: Any, path: Path | None, config: EnvConfig | None) -> in
             f"evaluate it with --env action={trained_for}, or train one for action="
             f"{config.action}"
         )
+
+
+def _check_spaces(model: Any, path: Path | None, config: EnvConfig | None) -> int:
+    """The model's frame stack, after checking its spaces against the environment's."""
+
+    config = config or EnvConfig()
+    _check_action(model, path, config)
     single = observation_space(config)
     frames = max(1, model.observation_space.shape[0] // single.shape[0])
     expected_obs = stacked_space(single, frames)

@@ -12,6 +12,7 @@ from navbench import __version__
 from navbench.evaluation.caps import step_cap
 from navbench.evaluation.episode import EpisodeResult
 from navbench.evaluation.measures import barn_score, in_metres, time_ratio
+from navbench.planners.barn_suites import barn_family
 from navbench.planners.lattice import exact_motion, steps_lower_bound
 from navbench.scenarios.seeds import seed_family
 from navbench.schema import SOCIAL_COLUMNS, EpisodeRow
@@ -87,7 +88,7 @@ def episode_row(
             if optimal is not None and exact_motion(run.config)
             else None
         ),
-        seed_family=seed_family(task.seed),
+        seed_family=barn_family(task.scenario) or seed_family(task.seed),
         final_distance=result.final_distance,
         extended_success=result.extended_success,
         extended_steps=result.extended_steps,

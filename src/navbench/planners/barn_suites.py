@@ -25,6 +25,7 @@ gives one scenario per world, as the challenge's ``run.py`` poses it:
 from __future__ import annotations
 
 import dataclasses
+import functools
 import gzip
 import hashlib
 import math
@@ -76,6 +77,7 @@ SPLIT_SEED = 2022
 PUBLISHED_WORLDS = 250
 
 
+@functools.cache
 def barn_split(split: str) -> tuple[int, ...]:
     """The world numbers of ``split`` (``training``, ``development`` or ``test``), ascending.
 
@@ -87,6 +89,20 @@ def barn_split(split: str) -> tuple[int, ...]:
     if split not in parts:
         raise InputError(f"a BARN split is one of {', '.join(parts)}, got {split!r}")
     return tuple(sorted(int(n) for n in parts[split]))
+
+
+def barn_family(scenario: Any) -> str | None:
+    """The family of a BARN world's scenario in navbench's split (``training``,
+    ``development`` or ``test``; the worlds the challenge withholds, 250 to 299, are test
+    worlds), or ``None`` for a scenario that is no BARN world. Its seed is the world's number,
+    so the seed's own family would call every BARN world a test map."""
+    name = scenario.extras.get("barn_world") if isinstance(scenario.extras, dict) else None
+    if not isinstance(name, str):
+        return None
+    number = world_number(Path(name))
+    if not number.isdigit() or int(number) >= PUBLISHED_WORLDS:
+        return "test"
+    return next(s for s in ("training", "development", "test") if int(number) in barn_split(s))
 
 
 def world_number(world: Path) -> str:
