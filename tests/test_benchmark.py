@@ -270,7 +270,7 @@ def test_a_sweep_runs_every_level_and_draws_robustness_curves(tmp_path, capsys):
     page = (out / "report.html").read_text()
     assert "<h2>Robustness</h2>" in page and "Robustness against motion_noise_step" in page
     figure = tmp_path / "rob.png"
-    argv = ["plot", "robustness", "--episodes", str(out / "episodes.csv"), "-o", str(figure)]
+    argv = ["plot", "robustness", "--rows", str(out / "episodes.csv"), "-o", str(figure)]
     assert main([*argv, "--x", "motion_noise_step"]) == 0
     assert figure.stat().st_size > 10_000
     assert main([*argv, "--x", "ray_range"]) == 0  # one level: a curve of one point

@@ -251,3 +251,58 @@ def test_the_commands_that_show_an_episode_take_env(tmp_path, monkeypatch, capsy
     # An unknown field is named, as evaluate names it.
     assert main(["watch", "--algo", "astar", "--env", "bogus=1"]) == 2
     assert "--env: unknown key 'bogus'" in capsys.readouterr().err
+
+
+def _leaves(parser, path=()):
+    """Every leaf command of ``parser``: its words and its parser."""
+    import argparse
+
+    subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    if not subs:
+        yield path, parser
+        return
+    for sub in subs:
+        for name, child in sub.choices.items():
+            yield from _leaves(child, (*path, name))
+
+
+def test_every_command_has_a_description_and_every_argument_help():
+    import argparse
+
+    from navbench.cli import build_parser
+
+    leaves = list(_leaves(build_parser()))
+    assert len(leaves) >= 20
+    for words, parser in leaves:
+        assert parser.description, " ".join(words)
+        for action in parser._actions:
+            shown = action.help != argparse.SUPPRESS
+            assert not shown or action.help, f"{' '.join(words)}: {action.dest} has no help"
+            assert "%%" not in parser.format_help(), " ".join(words)
+
+
+def test_a_count_of_scenarios_is_episodes_and_a_rows_file_is_rows_everywhere():
+    import argparse
+
+    from navbench.cli import build_parser
+
+    for words, parser in _leaves(build_parser()):
+        for action in parser._actions:
+            hidden = action.help == argparse.SUPPRESS
+            if "--episodes" in action.option_strings and not hidden:
+                assert action.type is int and action.metavar == "COUNT", " ".join(words)
+            if "--rows" in action.option_strings:
+                assert action.metavar == "CSV", " ".join(words)
+
+
+def test_an_old_spelling_still_works_and_says_what_to_write_instead(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["evaluate", "--algo", "astar", "--difficulty", "warmup", "--episodes", "2"]
+    assert main([*argv, "--out", str(out), "--no-progress"]) == 0
+    capsys.readouterr()
+    assert main(["summary", "--episodes", str(out / "episodes.csv")]) == 0
+    said = capsys.readouterr()
+    assert "--episodes is deprecated here: write --rows" in said.err
+    assert "astar" in said.out
+    assert main(["summary", "--rows", str(out / "episodes.csv")]) == 0
+    assert "deprecated" not in capsys.readouterr().err

@@ -128,9 +128,9 @@ def commands(inputs: dict[str, Path], out: Path) -> st.SearchStrategy:
             ["evaluate", "--algo", "ppo", "--model", junk, "--episodes", "1", "--out", f"{out}/e"]
         ),
         st.just(["benchmark", junk, "--out", f"{out}/b", "--no-progress"]),
-        st.just(["summary", "--episodes", junk]),
-        st.just(["report", "--episodes", junk, "-o", f"{out}/r.html"]),
-        st.just(["plot", "comparison", "--episodes", junk, "-o", f"{out}/c.png"]),
+        st.just(["summary", "--rows", junk]),
+        st.just(["report", "--rows", junk, "-o", f"{out}/r.html"]),
+        st.just(["plot", "comparison", "--rows", junk, "-o", f"{out}/c.png"]),
         st.tuples(n).map(
             lambda v: [
                 "plot",

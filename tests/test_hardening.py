@@ -82,8 +82,8 @@ def test_every_command_checks_its_output_first(tmp_path, capsys, suite_file):
         ["scenarios", "from-movingai", str(DATA / "empty-8-8.map"), "-o", under],
         ["train", "--out", under],
         ["sweep", "--out", under],
-        ["report", "--episodes", str(tmp_path / "none.csv"), "-o", under],
-        ["plot", "comparison", "--episodes", str(tmp_path / "none.csv"), "-o", under + ".png"],
+        ["report", "--rows", str(tmp_path / "none.csv"), "-o", under],
+        ["plot", "comparison", "--rows", str(tmp_path / "none.csv"), "-o", under + ".png"],
         ["plot", "trajectory", "--scenarios", str(suite_file), "-o", under + ".png"],
         ["render", "--algo", "astar", "--scenarios", str(suite_file), "-o", under + ".gif"],
     ]
@@ -231,9 +231,9 @@ def test_analysis_names_the_row_and_column_of_a_bad_cell(
         writer.writeheader()
         writer.writerows(rows)
     expected = f"line 3, column {column}: '{value}'"
-    refused(["summary", "--episodes", str(episodes_file)], capsys, expected)
+    refused(["summary", "--rows", str(episodes_file)], capsys, expected)
     refused(
-        ["report", "--episodes", str(episodes_file), "-o", str(tmp_path / "r.html")],
+        ["report", "--rows", str(episodes_file), "-o", str(tmp_path / "r.html")],
         capsys,
         expected,
     )
@@ -299,7 +299,7 @@ def test_names_from_inputs_stay_inside_the_output_and_cells_cannot_run(tmp_path,
     assert not list(tmp_path.rglob("ESCAPED*"))
     text = (out / "episodes.csv").read_text()
     assert "'=HYPERLINK" in text and ",=HYPERLINK" not in text
-    assert main(["summary", "--episodes", str(out / "episodes.csv")]) == 0
+    assert main(["summary", "--rows", str(out / "episodes.csv")]) == 0
 
 
 def test_run_ids_cover_the_scenarios_seeds():

@@ -44,7 +44,7 @@ def test_a_label_names_its_own_method_and_a_clash_is_refused(tmp_path, capsys):
     assert {r["method"] for r in rows} == {"astar"}
     assert len({r["config_hash"] for r in rows}) == 2
     capsys.readouterr()
-    assert main(["summary", "--episodes", str(out / "episodes.csv")]) == 0
+    assert main(["summary", "--rows", str(out / "episodes.csv")]) == 0
     table = capsys.readouterr().out
     assert "| astar-6px |" in table and "| astar |" in table
     for bad, message in (

@@ -55,11 +55,10 @@ def test_rows_the_summary_and_the_report_carry_it(tmp_path, capsys):
     run = json.loads(next(out.glob("run-*.json")).read_text())
     assert run["knowledge"] == given
     capsys.readouterr()
-    assert main(["summary", "--episodes", str(out / "episodes.csv")]) == 0
+    assert main(["summary", "--rows", str(out / "episodes.csv")]) == 0
     assert "map: navigation function" in capsys.readouterr().out
     assert (
-        main(["report", "--episodes", str(out / "episodes.csv"), "-o", str(tmp_path / "r.html")])
-        == 0
+        main(["report", "--rows", str(out / "episodes.csv"), "-o", str(tmp_path / "r.html")]) == 0
     )
     page = (tmp_path / "r.html").read_text()
     assert "shield: the map" in page and "policy_training" in page

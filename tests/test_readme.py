@@ -150,13 +150,13 @@ def commands_run() -> list[str]:
 
 def results_folder(command: str) -> str:
     """The results folder a command writes (``--out``, or the default of ``evaluate`` and
-    ``benchmark``) or reads (``--episodes``); for any other command, the command itself."""
+    ``benchmark``) or reads (``--rows``); for any other command, the command itself."""
     words = shlex.split(command)
     value = dict(itertools.pairwise(words))
     if "--out" in value:
         return value["--out"]
-    if value.get("--episodes", "").endswith(".csv"):  # a reader (evaluate's is a count)
-        return str(Path(value["--episodes"]).parent)
+    if value.get("--rows", "").endswith(".csv"):  # a reader of rows
+        return str(Path(value["--rows"]).parent)
     defaults = {"evaluate": "results/evaluate", "benchmark": "results"}
     return defaults.get(words[1], command)
 

@@ -41,7 +41,7 @@ def results(tmp_path_factory):
 
 def test_summary_prints_a_markdown_table(results, capsys):
     _, out = results
-    assert main(["summary", "--episodes", str(out / "episodes.csv")]) == 0
+    assert main(["summary", "--rows", str(out / "episodes.csv")]) == 0
     table = capsys.readouterr().out.splitlines()
     header = "| method | given | settings | difficulty | suite | variation | episodes |"
     assert table[0].startswith(header)
@@ -59,7 +59,7 @@ def test_summary_prints_a_markdown_table(results, capsys):
 
 def test_bad_episode_files_and_empty_selections_get_clear_messages(results, tmp_path, capsys):
     _, out = results
-    assert main(["summary", "--episodes", str(out / "episodes.csv"), "--difficulty", "warmup"]) == 2
+    assert main(["summary", "--rows", str(out / "episodes.csv"), "--difficulty", "warmup"]) == 2
     err = capsys.readouterr().err
     assert "no episode rows for difficulty 'warmup'; it holds hard" in err
     (tmp_path / "thin.csv").write_text("algorithm,success\nastar,true\n")
@@ -68,7 +68,7 @@ def test_bad_episode_files_and_empty_selections_get_clear_messages(results, tmp_
             [
                 "plot",
                 "comparison",
-                "--episodes",
+                "--rows",
                 str(tmp_path / "thin.csv"),
                 "-o",
                 str(tmp_path / "x.png"),
@@ -87,7 +87,7 @@ def test_plot_commands_write_pictures(results, tmp_path, capsys):
             [
                 "plot",
                 "comparison",
-                "--episodes",
+                "--rows",
                 str(out / "episodes.csv"),
                 "--difficulty",
                 "hard",
@@ -123,7 +123,7 @@ def test_plot_commands_write_pictures(results, tmp_path, capsys):
                 str(suite_path),
                 "--failures-of",
                 "rrt",
-                "--episodes",
+                "--rows",
                 str(out / "episodes.csv"),
                 "--algo",
                 "rrt,astar",
@@ -211,7 +211,7 @@ def test_report_loads_in_chromium_renders_its_images_and_sorts(results, tmp_path
 
     _, out = results
     page = tmp_path / "report.html"
-    assert main(["report", "--episodes", str(out / "episodes.csv"), "-o", str(page)]) == 0
+    assert main(["report", "--rows", str(out / "episodes.csv"), "-o", str(page)]) == 0
     text = page.read_text()
     assert "http://" not in text and "https://" not in text  # nothing from the network
     driver = headless_chromium(tmp_path / "chromium", {"goog:loggingPrefs": {"browser": "ALL"}})
@@ -267,14 +267,14 @@ def test_the_failure_gallery_is_the_same_drawn_on_two_workers(results, tmp_path,
     pages = []
     for workers in ("1", "2"):
         page = tmp_path / f"report-{workers}.html"
-        args = ["report", "--episodes", str(out / "episodes.csv"), "--scenarios", str(suite_path)]
+        args = ["report", "--rows", str(out / "episodes.csv"), "--scenarios", str(suite_path)]
         assert main([*args, "--workers", workers, "-o", str(page)]) == 0
         pages.append(page.read_text())
     assert "failures drawn" in capsys.readouterr().out
     gallery = [p[p.index("<h2>Failures</h2>") : p.index("<h2>Episodes</h2>")] for p in pages]
     assert gallery[0].count("data:image/png") >= 1
     assert gallery[0] == gallery[1]
-    bad = ["report", "--episodes", str(out / "episodes.csv"), "--workers", "0"]
+    bad = ["report", "--rows", str(out / "episodes.csv"), "--workers", "0"]
     assert main([*bad, "-o", str(tmp_path / "never.html")]) == 2
     assert "--workers must be at least 1, got 0" in capsys.readouterr().err
     assert not (tmp_path / "never.html").exists()
@@ -283,13 +283,13 @@ def test_the_failure_gallery_is_the_same_drawn_on_two_workers(results, tmp_path,
 def test_a_terminal_gets_tables_that_fit_its_width(results, capsys, monkeypatch):
     _, out = results
     monkeypatch.setenv("COLUMNS", "100")
-    assert main(["summary", "--episodes", str(out / "episodes.csv"), "--format", "table"]) == 0
+    assert main(["summary", "--rows", str(out / "episodes.csv"), "--format", "table"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert max(len(line) for line in lines) <= 100
     text = "\n".join(lines)
     assert "Summary" in text and "optimal" in text and "1.00" in text
     assert "given" not in text  # the long declaration is left to the files
-    markdown = main(["summary", "--episodes", str(out / "episodes.csv"), "--format", "markdown"])
+    markdown = main(["summary", "--rows", str(out / "episodes.csv"), "--format", "markdown"])
     assert markdown == 0 and capsys.readouterr().out.startswith("| method | given |")
 
 

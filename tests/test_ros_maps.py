@@ -104,7 +104,7 @@ def test_to_ros_then_from_ros_gives_the_same_map_and_optimum(tmp_path):
     suite, _ = suite_from_ros(DATA / "tb3_sandbox.yaml", count=2, seed=5)
     save_suite(suite, tmp_path / "s.json")
     out = tmp_path / "nav2"
-    argv = ["scenarios", "to-ros", str(tmp_path / "s.json"), "--index", "1", "-o", str(out)]
+    argv = ["scenarios", "to-ros", str(tmp_path / "s.json"), "--index", "1", "--out", str(out)]
     assert main(argv) == 0
     scenario = suite[1]
     stem = scenario.id
@@ -129,7 +129,7 @@ def test_a_generated_map_goes_out_and_back_within_a_cell(tmp_path):
     save_suite(suite, tmp_path / "hard.json")
     out = tmp_path / "out"
     argv = ["scenarios", "to-ros", str(tmp_path / "hard.json"), "--resolution", "0.04"]
-    assert main([*argv, "-o", str(out)]) == 0
+    assert main([*argv, "-o", str(out)]) == 0  # the folder's old spelling, still accepted
     back, _ = suite_from_ros(out / f"{scenario.id}.yaml", out / f"{scenario.id}.tasks.yaml")
     cell = 4.0
     # The rasterised rectangles cover every original one and reach at most a cell beyond.

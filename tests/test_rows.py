@@ -109,11 +109,11 @@ def test_rows_say_their_seed_family_and_the_summary_flags_development_maps(tmp_p
     rows = load_episodes(str(out / "episodes.csv"))
     assert {r["seed_family"] for r in rows} == {"development"}
     capsys.readouterr()
-    assert main(["summary", "--episodes", str(out / "episodes.csv")]) == 0
+    assert main(["summary", "--rows", str(out / "episodes.csv")]) == 0
     assert "2 on development maps: not test results" in capsys.readouterr().err
-    assert main(["summary", "--episodes", str(out / "episodes.csv"), "--seed-family", "test"]) == 2
+    assert main(["summary", "--rows", str(out / "episodes.csv"), "--seed-family", "test"]) == 2
     with pytest.raises(SystemExit) as stop:
-        main(["summary", "--episodes", str(out / "episodes.csv"), "--seed-family", "holdout"])
+        main(["summary", "--rows", str(out / "episodes.csv"), "--seed-family", "holdout"])
     assert stop.value.code == 2 and "holdout" in capsys.readouterr().err
 
 
@@ -234,7 +234,7 @@ def test_a_replacement_keeps_the_fewest_steps_and_marks_the_report_stale(tmp_pat
     summaries = list(csv.DictReader((out / "baselines.csv").open()))
     assert [s["run_id"] for s in summaries] == [next(iter(after.values()))["run_id"]]
     page = (out / "report.html").read_text()
-    assert page.count(STALE_BANNER) == 1 and "navbench report --episodes" in page
+    assert page.count(STALE_BANNER) == 1 and "navbench report --rows" in page
 
 
 def test_evaluate_does_not_write_into_the_main_jobs_folder_by_default(tmp_path, monkeypatch):

@@ -101,11 +101,11 @@ def test_the_seeds_command_prints_the_table_and_draws_the_profile(tmp_path, caps
                 }
             )
     out = tmp_path / "profile.png"
-    argv = ["seeds", "--episodes", str(episodes), "--method", "p=p-s0,p-s1", "-o", str(out)]
+    argv = ["seeds", "--rows", str(episodes), "--method", "p=p-s0,p-s1", "-o", str(out)]
     assert main(argv) == 0
     printed = capsys.readouterr().out
     assert "| p | 2 | 20 |" in printed and out.stat().st_size > 0
-    assert main(["seeds", "--episodes", str(episodes), "--method", "p"]) == 2
+    assert main(["seeds", "--rows", str(episodes), "--method", "p"]) == 2
     assert "NAME=LABEL" in capsys.readouterr().err
 
 

@@ -4,4 +4,4 @@ A release X.Y.Z is this string and a tag vX.Y.Z; between releases it reads X.Y.(
 that no row written by unreleased code claims a release. docs/releasing.md gives the step.
 """
 
-__version__ = "0.2.0"
+__version__ = "0.2.1.dev0"

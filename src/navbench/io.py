@@ -223,7 +223,7 @@ def mark_stale(report: Path, episodes: Path) -> bool:
         return STALE_BANNER in page
     banner = (
         f"{STALE_BANNER}<strong>This report is stale:</strong> the rows of {episodes.name} "
-        "changed after it was written. Rebuild it with <code>navbench report --episodes "
+        "changed after it was written. Rebuild it with <code>navbench report --rows "
         f"{episodes}</code>.</div>"
     )
     write_atomic(report, page.replace("<body>", "<body>" + banner, 1))

@@ -12,6 +12,7 @@ from navbench.cli.common import (
     add_family_option,
     add_margin_options,
     add_model_options,
+    add_rows_option,
     method_options,
 )
 from navbench.cli.tables import add_format_option, show_summary
@@ -27,9 +28,7 @@ def add_commands(commands: Any) -> None:
         "summary, every pair's tests, the figures, a gallery of failures, the rows and their "
         "provenance, in one HTML file with everything embedded.",
     )
-    report.add_argument(
-        "--episodes", type=Path, default=Path("results/episodes.csv"), help="the rows to report"
-    )
+    add_rows_option(report, "the rows to report")
     report.add_argument("--scenarios", type=Path, help="the suite file the rows were run on")
     add_model_options(report, "model file of a learned method")
     report.add_argument(
@@ -58,9 +57,7 @@ def add_commands(commands: Any) -> None:
         description="One row per method, suite and variation: success with its interval, the "
         "means over solved episodes, SPL, failures by outcome.",
     )
-    summary.add_argument(
-        "--episodes", type=Path, default=Path("results/episodes.csv"), help="the rows to sum up"
-    )
+    add_rows_option(summary, "the rows to sum up")
     summary.add_argument("--difficulty", help="only rows of this difficulty")
     add_family_option(summary)
     add_format_option(summary)
@@ -81,12 +78,12 @@ def run_report(args: argparse.Namespace) -> int:
         raise InputError(f"--max-failures must be 0 or more, got {args.max_failures}")
     if args.workers < 1:
         raise InputError(f"--workers must be at least 1, got {args.workers}")
-    rows = of_family(load_episodes(str(args.episodes)), args.seed_family, args.episodes)
+    rows = of_family(load_episodes(str(args.rows)), args.seed_family, args.rows)
     suite = load_suite(args.scenarios).scenarios if args.scenarios else None
     with WorkerPool(args.workers) as pool:
         drawn = write_report(
             rows,
-            args.episodes,
+            args.rows,
             args.output,
             method_options(args),
             suite,
@@ -101,8 +98,8 @@ def run_report(args: argparse.Namespace) -> int:
 def run_summary(args: argparse.Namespace) -> int:
     from navbench.io import load_episodes
 
-    rows = load_episodes(str(args.episodes), args.difficulty)
-    show_summary(of_family(rows, args.seed_family, args.episodes), args.format)
+    rows = load_episodes(str(args.rows), args.difficulty)
+    show_summary(of_family(rows, args.seed_family, args.rows), args.format)
     return 0
 
 
@@ -136,9 +133,7 @@ def add_seed_commands(commands: Any) -> None:
         "mean of success and SPL over seeds x scenarios with stratified bootstrap 95 % "
         "intervals, the spread across seeds, and a performance profile.",
     )
-    seeds.add_argument(
-        "--episodes", type=Path, default=Path("results/episodes.csv"), help="the seeds' rows"
-    )
+    add_rows_option(seeds, "the seeds' rows")
     seeds.add_argument(
         "--method",
         action="append",
@@ -165,7 +160,7 @@ def run_seeds(args: argparse.Namespace) -> int:
         if not name or not labels:
             raise InputError(f"--method {entry!r} must read NAME=LABEL,LABEL,...")
         groups[name] = [label for label in labels.split(",") if label]
-    rows = load_episodes(str(args.episodes), args.difficulty)
+    rows = load_episodes(str(args.rows), args.difficulty)
     if args.variation is not None:
         rows = [r for r in rows if (r.get("variation") or "default") == args.variation]
     print(aggregate_markdown(aggregate(rows, groups)))

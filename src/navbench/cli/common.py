@@ -39,6 +39,7 @@ def add_generation_options(
         dest="count",
         type=int,
         default=count,
+        metavar="COUNT",
         help=f"number of generated scenarios (default: {count})",
     )
     parser.add_argument(
@@ -266,3 +267,34 @@ def add_training_seeds_option(parser: argparse.ArgumentParser, default: str | No
         "every training seed of its recipe, one row each (all: a recipe judged over its "
         "seeds)" + ("" if default else "; default: the file's, shipped"),
     )
+
+
+#: The release that drops the spellings :class:`Deprecated` still accepts.
+DROPPED_IN = "0.3.0"
+
+
+class Deprecated(argparse.Action):
+    """An old spelling of an option, still accepted for one release: it stores into the new
+    option's ``dest`` and says on stderr what to write instead."""
+
+    def __init__(self, option_strings: list[str], dest: str, new: str, **kwargs: Any) -> None:
+        self.new = new
+        super().__init__(option_strings, dest, help=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser: Any, namespace: Any, values: Any, option: Any = None) -> None:
+        print(
+            f"navbench: {option} is deprecated here: write {self.new} (the old spelling goes "
+            f"in {DROPPED_IN})",
+            file=sys.stderr,
+        )
+        setattr(namespace, self.dest, values)
+
+
+def add_rows_option(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--rows CSV``: the results file a command reads (``--episodes`` counts scenarios
+    elsewhere, so here it is a deprecated alias)."""
+    default = Path("results/episodes.csv")
+    parser.add_argument(
+        "--rows", type=Path, default=default, metavar="CSV", help=f"{what} (default: {default})"
+    )
+    parser.add_argument("--episodes", type=Path, dest="rows", action=Deprecated, new="--rows")

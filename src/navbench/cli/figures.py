@@ -9,6 +9,7 @@ from typing import Any
 from navbench.cli.common import (
     add_env_option,
     add_model_options,
+    add_rows_option,
     algorithm_help,
     environment,
     print_help,
@@ -29,9 +30,7 @@ def add_commands(commands: Any) -> None:
         "per method with its 95 % interval and the episodes behind it; n/a where a metric does "
         "not apply, never 0.",
     )
-    comparison.add_argument(
-        "--episodes", type=Path, default=Path("results/episodes.csv"), help="the rows to draw"
-    )
+    add_rows_option(comparison, "the rows to draw")
     comparison.add_argument("--difficulty", help="only rows of this difficulty")
     comparison.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
     comparison.set_defaults(run=run_plot_comparison)
@@ -64,14 +63,9 @@ def add_commands(commands: Any) -> None:
     trajectory.add_argument(
         "--failures-of",
         metavar="ALGO",
-        help="instead of --index: scenarios where ALGO failed in --episodes",
+        help="instead of --index: scenarios where ALGO failed in --rows",
     )
-    trajectory.add_argument(
-        "--episodes",
-        type=Path,
-        default=Path("results/episodes.csv"),
-        help="the rows --failures-of reads",
-    )
+    add_rows_option(trajectory, "the rows --failures-of reads")
     trajectory.add_argument("--max", type=int, default=6, help="at most this many scenarios")
     add_model_options(trajectory, "model file of a learned method")
     add_env_option(trajectory)
@@ -83,9 +77,7 @@ def add_commands(commands: Any) -> None:
         description="Success (Wilson 95 %) and SPL (bootstrap 95 %) against the levels of one "
         "swept field (a benchmark file's [[sweeps]]), one line per method.",
     )
-    robustness.add_argument(
-        "--episodes", type=Path, default=Path("results/episodes.csv"), help="the sweep's rows"
-    )
+    add_rows_option(robustness, "the sweep's rows")
     robustness.add_argument(
         "--x", required=True, metavar="FIELD", help="the environment field, e.g. ray_noise"
     )
@@ -118,7 +110,7 @@ def run_plot_comparison(args: argparse.Namespace) -> int:
     from navbench.plots.comparison import comparison_figure
 
     check_output_file(args.output, "-o", figure_suffixes())
-    rows = load_episodes(str(args.episodes), args.difficulty)
+    rows = load_episodes(str(args.rows), args.difficulty)
     title = f"navbench comparison — {args.difficulty or 'all difficulties'}"
     fig, _ = comparison_figure(rows, title)
     save_figure(fig, args.output)
@@ -131,8 +123,8 @@ def run_plot_robustness(args: argparse.Namespace) -> int:
     from navbench.report.figures import robustness_figure_of
 
     check_output_file(args.output, "-o", figure_suffixes())
-    rows = load_episodes(str(args.episodes))
-    fig = robustness_figure_of(rows, run_configurations(args.episodes.parent), args.x)
+    rows = load_episodes(str(args.rows))
+    fig = robustness_figure_of(rows, run_configurations(args.rows.parent), args.x)
     save_figure(fig, args.output)
     print(f"drew success and SPL against {args.x} to {args.output}")
     return 0
@@ -160,14 +152,14 @@ def _chosen_scenarios(args: argparse.Namespace, suite: Any) -> list[Any]:
         except ValueError:
             raise InputError(f"--index takes numbers like 0 or 0,3,7, got {args.index!r}") from None
         return [scenario_at(suite, i, args.scenarios) for i in indices][: args.max]
-    rows = load_episodes(str(args.episodes))
+    rows = load_episodes(str(args.rows))
     failed = {
         r["scenario_id"] for r in rows if r["algorithm"] == args.failures_of and not r["success"]
     }
     chosen = [s for s in suite if s.id in failed][: args.max]
     if not chosen:
         raise InputError(
-            f"{args.episodes}: {args.failures_of} failed on no scenario of {args.scenarios}"
+            f"{args.rows}: {args.failures_of} failed on no scenario of {args.scenarios}"
         )
     return chosen
 

@@ -45,7 +45,9 @@ def add_commands(commands: Any) -> None:
     watch.add_argument("--algo", required=True, help=f"the method to watch, {algorithm_help(1)}")
     watch.add_argument("--difficulty", default="hard", help="the profile (default: hard)")
     watch.add_argument("--seed", type=int, default=123, help="the first map's seed")
-    watch.add_argument("--episodes", type=int, default=1, help="maps to drive (default: 1)")
+    watch.add_argument(
+        "--episodes", type=int, default=1, metavar="COUNT", help="maps to drive (default: 1)"
+    )
     add_model_options(watch, "model file of a learned method")
     add_env_option(watch)
     watch.set_defaults(run=run_watch)

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from navbench.cli.common import (
+    Deprecated,
     add_generation_options,
     draw,
     print_help,
@@ -160,7 +161,9 @@ def _add_ros_commands(scenario_commands: Any) -> None:
     to_ros.add_argument(
         "--metres-per-px", type=float, default=0.01, help="scale of a suite not from a ROS map"
     )
-    to_ros.add_argument("-o", "--output", type=Path, required=True, help="folder to write into")
+    to_ros.add_argument("--out", type=Path, help="folder to write into (required)")
+    # -o is a file everywhere else: the folder's old spelling, for one release.
+    to_ros.add_argument("-o", "--output", type=Path, dest="out", action=Deprecated, new="--out")
     to_ros.set_defaults(run=run_to_ros)
 
 
@@ -291,14 +294,16 @@ def run_to_ros(args: argparse.Namespace) -> int:
     from navbench.scenarios import load_suite
     from navbench.validation import check_positive
 
-    check_output_folder(args.output, "-o")
+    if args.out is None:
+        raise InputError("to-ros needs --out, the folder to write into")
+    check_output_folder(args.out, "--out")
     check_positive("--metres-per-px", args.metres_per_px)
     if args.resolution is not None:
         check_positive("--resolution", args.resolution)
     suite = load_suite(args.suite)
     scenario_at(suite, args.index, args.suite)
     written = write_scenario_as_ros(
-        suite, args.index, args.output, args.metres_per_px, args.resolution
+        suite, args.index, args.out, args.metres_per_px, args.resolution
     )
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
