@@ -306,3 +306,18 @@ def test_an_old_spelling_still_works_and_says_what_to_write_instead(tmp_path, ca
     assert "astar" in said.out
     assert main(["summary", "--rows", str(out / "episodes.csv")]) == 0
     assert "deprecated" not in capsys.readouterr().err
+
+
+def test_plot_trajectory_takes_one_index_a_flag_and_the_old_list_with_a_note(tmp_path, capsys):
+    from navbench.scenarios import generate_suite, save_suite
+
+    suite = tmp_path / "s.json"
+    save_suite(generate_suite("warmup", 3, 5), suite)
+    base = ["plot", "trajectory", "--scenarios", str(suite), "--algo", "astar"]
+    assert main([*base, "--index", "0", "--index", "2", "-o", str(tmp_path / "a.png")]) == 0
+    assert "deprecated" not in capsys.readouterr().err
+    assert main([*base, "--index", "0,2", "-o", str(tmp_path / "b.png")]) == 0
+    assert "write --index 0 --index 2" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main([*base, "--index", "two", "-o", str(tmp_path / "c.png")])
+    assert "a scenario's index is a number, got 'two'" in capsys.readouterr().err

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
 from navbench.cli.common import (
+    DROPPED_IN,
     add_env_option,
     add_model_options,
     add_rows_option,
@@ -58,7 +60,13 @@ def add_commands(commands: Any) -> None:
         "path, the plan dashed, a failure crossed out.",
     )
     trajectory.add_argument("--scenarios", type=Path, required=True, help="suite file")
-    trajectory.add_argument("--index", default="0", help="scenario indices, e.g. 0 or 0,3,7")
+    trajectory.add_argument(
+        "--index",
+        action="append",
+        type=_indices,
+        metavar="N",
+        help="a scenario's index, as in every command; repeat it for more (default: 0)",
+    )
     trajectory.add_argument("--algo", default="astar,optimal", help=algorithm_help())
     trajectory.add_argument(
         "--failures-of",
@@ -142,15 +150,27 @@ def run_plot_training(args: argparse.Namespace) -> int:
     return 0
 
 
+def _indices(text: str) -> list[int]:
+    """One ``--index``: a number, or (the old spelling, for one release) a comma list."""
+    try:
+        indices = [int(i) for i in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a scenario's index is a number, got {text!r}") from None
+    if len(indices) > 1:
+        print(
+            f"navbench: --index {text} is deprecated: write --index "
+            f"{' --index '.join(map(str, indices))} (the old spelling goes in {DROPPED_IN})",
+            file=sys.stderr,
+        )
+    return indices
+
+
 def _chosen_scenarios(args: argparse.Namespace, suite: Any) -> list[Any]:
     """The scenarios ``plot trajectory`` draws: by ``--index``, or ``--failures-of``'s."""
     from navbench.io import load_episodes
 
     if not args.failures_of:
-        try:
-            indices = [int(i) for i in args.index.split(",")]
-        except ValueError:
-            raise InputError(f"--index takes numbers like 0 or 0,3,7, got {args.index!r}") from None
+        indices = [i for given in args.index or [[0]] for i in given]
         return [scenario_at(suite, i, args.scenarios) for i in indices][: args.max]
     rows = load_episodes(str(args.rows))
     failed = {
