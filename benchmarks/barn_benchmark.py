@@ -7,8 +7,9 @@ of the whole command (compiling, planning, driving, the report) and its ratio to
 then each method's mean episode time from the rows.
 
 The budget (issue 43): one learned and four classical methods on 50 worlds in each of two
-conditions, in at most 15 minutes on two cores. No BARN policy ships yet (its recipe is still
-to be trained, docs/conditions.md#barns-worlds), so the file runs the classical methods alone.
+conditions, in at most 15 minutes on two cores. The file runs the learned recipe ``ppo_barn``
+over its three training seeds (three policies) beside four classical methods in each
+condition, so it runs more than the budget's five methods.
 
 Usage: ``python benchmarks/barn_benchmark.py [--workers 2]``
 """

@@ -47,6 +47,7 @@ UNICYCLE = ROOT / "docs" / "results" / "unicycle"
 REAL_MAPS = ROOT / "docs" / "results" / "real_maps"
 CROWDS = ROOT / "docs" / "results" / "crowds"
 REPLICATION = ROOT / "docs" / "results" / "replication"
+BARN = ROOT / "docs" / "results" / "barn"
 README = ROOT / "README.md"
 CONDITIONS_PAGE = ROOT / "docs" / "conditions.md"
 
@@ -178,6 +179,49 @@ def real_maps_table(rows: Sequence[Mapping[str, Any]]) -> str:
     return markdown(header, table) + f"\n\nSuccess over 10 problems each. The settings: {said}."
 
 
+#: BARN's published baseline (the challenge's repository): move_base with DWA in Gazebo, on 50
+#: of its own worlds, 10 runs each; its DWA is given no map, a costmap from its laser.
+BARN_PUBLISHED = {"success": 0.880, "score": 0.1693, "time_s": 33.47}
+
+
+def barn_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """BARN's test worlds, a method a row and the map known and unknown a column (success, mean
+    BARN score, mean time of the solved), the published Gazebo baseline beside them."""
+    conditions = {"barn-known": "the map known", "barn-unknown": "the map unknown"}
+    header = ["method", *(f"{title}: success / score / time s" for title in conditions.values())]
+    published = BARN_PUBLISHED
+    table = [
+        [
+            "move_base DWA in Gazebo (BARN's published baseline; its own 50 worlds x 10 runs)",
+            "",
+            f"{published['success']:.3f} / {published['score']:.4f} / {published['time_s']:.1f}",
+        ]
+    ]
+    for method in dict.fromkeys(r["algorithm"] for r in rows):
+        mine = [r for r in rows if r["algorithm"] == method]
+        cells = [seeds_label(method, mine)]
+        for condition in conditions:
+            cells.append(_barn_cell([r for r in mine if r["variation"] == condition]))
+        table.append(cells)
+    return markdown(header, table)
+
+
+def _barn_cell(rows: Sequence[Mapping[str, Any]]) -> str:
+    """``success / mean score / mean time of the solved`` of ``rows`` (empty where the method
+    does not run)."""
+    if not rows:
+        return ""
+    solved = [float(r["time_s"]) for r in rows if r["success"]]
+    score = sum(float(r["barn_score"]) for r in rows) / len(rows)
+    time = f"{sum(solved) / len(solved):.1f}" if solved else "n/a"
+    return f"{summarise_method(rows)['success'].value:.3f} / {score:.4f} / {time}"
+
+
+def barn_verdicts(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The verdicts of each BARN condition, as the README's other conditions have them."""
+    return "\n".join(f"- {text}" for text in sentences(where_each_wins(rows)).values())
+
+
 def crowds_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """Success at each crowd density: a method a row, a layout and count a column."""
     levels = list(dict.fromkeys(str(r["variation"]) for r in rows))
@@ -284,6 +328,8 @@ TABLES = {
     "crowds": (CROWDS, crowds_table, CONDITIONS_PAGE),
     "social": (CROWDS, social_table, CONDITIONS_PAGE),
     "replication": (REPLICATION, replication_block, README),
+    "barn": (BARN, barn_table, README),
+    "barn_verdicts": (BARN, barn_verdicts, CONDITIONS_PAGE),
 }
 
 

@@ -106,7 +106,13 @@ def run_navbench(args, cwd, extra_path=None, timeout=600):
     )
 
 
-def shipped_card(model: str, algo: str, flags: str = "", overrides: tuple[str, ...] = ()):
+def shipped_card(
+    model: str,
+    algo: str,
+    flags: str = "",
+    overrides: tuple[str, ...] = (),
+    difficulty: str = "hard",
+):
     """The card of the shipped ``models/<model>.pt``, checked against what it claims: one
     ``navbench train --algo ALGO FLAGS--seed N`` command retrains it (its configuration is the
     recipe's, with ``overrides``, at that seed), and its weights hash is the file's. Returns the
@@ -126,7 +132,7 @@ def shipped_card(model: str, algo: str, flags: str = "", overrides: tuple[str, .
     assert command, card["trained_with"]  # nothing set beside the section but the seed
     seed = int(command[1])
     assert card["training_seed"] == seed  # the rows' training_seed comes from it
-    config = load_train_config(algo, "hard", overrides=[*overrides, f"seed={seed}"])
+    config = load_train_config(algo, difficulty, overrides=[*overrides, f"seed={seed}"])
     assert config.to_dict() == card["config"]  # every field, the hyperparameters resolved
     weights = (folder / f"{model}.pt").read_bytes()
     assert hashlib.sha256(weights).hexdigest() == card["model_sha256"]

@@ -72,6 +72,13 @@ RECIPES = (
     ("sac_unicycle", "sac", "--env action=unicycle ", ("env.action=unicycle",), "unicycle"),
     ("ppo_crowd_hard", "ppo_crowd", "", (), "primitives"),
     ("ppo_crowd_states_hard", "ppo_crowd_states", "", (), "primitives"),
+    (
+        "ppo_barn_unicycle",
+        "ppo_barn",
+        "--difficulty barn --env action=unicycle ",
+        ("env.action=unicycle",),
+        "unicycle",
+    ),
 )
 
 
@@ -87,8 +94,10 @@ def test_every_seed_of_a_shipped_recipe_ships_with_a_card_that_retrains_it(
     card = json.loads((models_folder() / f"{shipped}.json").read_text())
     seeds = card["recipe_seeds"]
     assert len(seeds) >= 3 and seeds[str(card["training_seed"])] == f"{shipped}.pt"
+    difficulty = "barn" if "--difficulty barn" in flags else "hard"
     for seed, file in seeds.items():
-        own, _, trained = shipped_card(file.removesuffix(".pt"), algo, flags, overrides)
+        name = file.removesuffix(".pt")
+        own, _, trained = shipped_card(name, algo, flags, overrides, difficulty)
         assert trained == int(seed) == own["training_seed"]
     models = recipe_models(algo, action)
     assert [s for s, _ in models] == sorted(int(s) for s in seeds)
