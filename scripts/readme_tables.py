@@ -188,11 +188,11 @@ def barn_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """BARN's test worlds, a method a row and the map known and unknown a column (success, mean
     BARN score, mean time of the solved), the published Gazebo baseline beside them."""
     conditions = {"barn-known": "the map known", "barn-unknown": "the map unknown"}
-    header = ["method", *(f"{title}: success / score / time s" for title in conditions.values())]
+    header = ["method", *conditions.values()]
     published = BARN_PUBLISHED
     table = [
         [
-            "move_base DWA in Gazebo (BARN's published baseline; its own 50 worlds x 10 runs)",
+            "move_base DWA in Gazebo (published: 50 of BARN's own worlds, 10 runs each)",
             "",
             f"{published['success']:.3f} / {published['score']:.4f} / {published['time_s']:.1f}",
         ]

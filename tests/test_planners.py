@@ -9,8 +9,10 @@ import pytest
 from helpers import box_scenario
 from navbench.cli import main
 from navbench.env.config import EnvConfig
+from navbench.env.kinds import kind_names
 from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
+from navbench.model_cards import shipped_model
 from navbench.planners.astar import GridAStar, grid_astar, occupancy_grid
 from navbench.planners.base import length_to_goal_disc
 from navbench.planners.movingai import check_scen
@@ -36,8 +38,9 @@ def test_every_builtin_method_keeps_the_protocol_of_its_kind_and_no_other():
     for spec in BUILTIN_METHODS:
         if spec.name in ("a2c", "dqn", "td3"):
             continue  # no model ships for them; ppo's class is theirs
-        # SAC's shipped model is the unicycle's.
-        robot = "unicycle" if spec.name == "sac" else "primitives"
+        # A learned method's shipped model is of one robot kind (SAC's and BARN's: the unicycle).
+        shipped = [k for k in kind_names() if shipped_model(spec.name, k).is_file()]
+        robot = shipped[0] if spec.kind == "learned" else "primitives"
         method = make_method(spec.name, MethodOptions(action=robot))
         assert missing(type(method), spec.kind) == (), spec.name
         kinds = [k for k, protocol in PROTOCOLS.items() if isinstance(method, protocol)]

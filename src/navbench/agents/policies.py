@@ -165,9 +165,12 @@ def load_policy(
             f"{path}: not a model: navbench loads {weights.FORMAT} files ({weights.SUFFIX}) "
             "and, with --trust-model, Stable-Baselines3 archives (.zip)"
         )
-    # Without an environment, the model's own: its card's training environment (BARN's
-    # policy sees the Jackal's 720 beams), else the defaults of its robot kind.
-    config = config or _trained_environment(path) or EnvConfig(action=action)
+    # Without an environment, the model's own (its card's training environment: BARN's policy
+    # sees the Jackal's 720 beams) where it is of the robot kind asked, else that kind's
+    # defaults, which a model of another kind is refused against.
+    if config is None:
+        trained = _trained_environment(path)
+        config = trained if trained and trained.action == action else EnvConfig(action=action)
     # A weights-only file says how many pedestrians' states its observation holds; an SB3
     # archive does not, so it takes the environment's.
     slots = getattr(model, "observed_pedestrians", config.observed_pedestrians)

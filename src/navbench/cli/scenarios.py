@@ -145,7 +145,10 @@ def _add_ros_commands(scenario_commands: Any) -> None:
     from_barn.add_argument("--name", help="the suite's name (default: barn, or barn-SPLIT)")
     from_barn.add_argument("-o", "--output", type=Path, required=True, help="suite file to write")
     from_barn.set_defaults(run=run_from_barn)
+    _add_to_ros_command(scenario_commands)
 
+
+def _add_to_ros_command(scenario_commands: Any) -> None:
     to_ros = scenario_commands.add_parser(
         "to-ros",
         help="write one scenario as a ROS map_server map with its start and goal",

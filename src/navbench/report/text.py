@@ -36,6 +36,8 @@ VARIATION_TITLES = {
     "unicycle-noisy": "the unicycle robot, noisy rays, motion and pose",
     "unicycle-moving": "the unicycle robot, moving obstacles",
     "robots-known": "both robots on the same tasks, the map known",
+    "barn-known": "the Jackal, the map known",
+    "barn-unknown": "the Jackal, the map unknown",
 }
 DIFFICULTY_TITLES = {
     "open": "open space",
@@ -43,6 +45,7 @@ DIFFICULTY_TITLES = {
     "medium": "medium maps",
     "hard": "the thesis's hard maps",
     "hard-random": "random tasks",
+    "barn": "BARN's worlds",
 }
 
 
