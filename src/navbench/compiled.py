@@ -22,6 +22,11 @@ import numba
 
 #: Compile a function that allocates nothing and returns numbers, without reference counts.
 kernel = numba.njit(cache=True, _nrt=False)
+#: The same, inlined into each caller by Numba itself: a helper that takes the step's
+#: structures (tuples of a dozen arrays) would otherwise receive them by value on every call,
+#: once a robot a step (the reward terms every robot kind shares; benchmarks/env_throughput.py
+#: measures the step).
+inlined_kernel = numba.njit(cache=True, _nrt=False, inline="always")
 
 
 def bound(dispatcher: Any, *args: Any) -> Callable[..., Any]:

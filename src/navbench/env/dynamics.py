@@ -48,6 +48,8 @@ from navbench.env.layout import (
     PED_X,
     PED_Y,
     PERSON_FIELDS,
+    POTENTIAL_AIM,
+    POTENTIAL_DISTANCE,
     RIGHT,
     Movers,
     Noise,
@@ -129,8 +131,11 @@ def step_batch(actions, state, world, movers, sensing, noise, result, params, we
         cos_error = 1.0
         if dist > 0.0:
             cos_error = obs[i, OBS_COS] * obs[i, OBS_GOAL_X] + obs[i, OBS_SIN] * obs[i, OBS_GOAL_Y]
-        t_progress, t_alignment, t_safety = shared_terms(
-            i, state, world, movers, obs, OBS_RAYS, n_rays, cos_error, dist, params, weights
+        nearest = 1.0
+        for k in range(n_rays):
+            nearest = min(nearest, obs[i, OBS_RAYS + k])
+        t_progress, t_alignment, t_safety, now, heading_aim, room = shared_terms(
+            i, state, world, movers, nearest, cos_error, dist, params, weights
         )
         t_time = -(weights[W_TIME_FORWARD] if action == FORWARD else weights[W_TIME_TURN])
         t_directional = 0.0
@@ -166,6 +171,9 @@ def step_batch(actions, state, world, movers, sensing, noise, result, params, we
 
         end_step(i, result, state.steps, params, reached, collided)
         state.prev_action[i] = action
+        state.potential[i, POTENTIAL_DISTANCE] = now
+        state.potential[i, POTENTIAL_AIM] = heading_aim
+        state.clearance[i] = room
 
 
 # Each built-in kind's step (navbench.env.kinds): the primitives' above, the unicycle's in its

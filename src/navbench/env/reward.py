@@ -9,7 +9,7 @@ order. The environment's card gives the formulas.
 
 from __future__ import annotations
 
-from navbench.compiled import kernel
+from navbench.compiled import inlined_kernel
 from navbench.env.layout import POTENTIAL_AIM, POTENTIAL_DISTANCE, X, Y
 from navbench.env.observation import aim, clearance_of, potential
 from navbench.env.parameters import (
@@ -24,16 +24,17 @@ from navbench.env.parameters import (
 )
 
 
-@kernel
-def shared_terms(i, state, world, movers, obs, first_ray, n_rays, cos_error, dist, params, weights):
-    """Robot ``i``'s progress, alignment and safety terms after its step, as a tuple; it then
-    remembers its potentials and clearance for the next step.
+@inlined_kernel
+def shared_terms(i, state, world, movers, nearest, cos_error, dist, params, weights):
+    """Robot ``i``'s progress, alignment and safety terms after its step, then what it is to
+    remember for the next one (its two potentials and its clearance), as one tuple, which the
+    caller stores at the end of its step.
 
-    ``obs`` is the batch's new observation, whose ``n_rays`` rays start at ``first_ray``;
-    ``cos_error`` is the cosine between the heading and the goal's bearing as the kind's
-    features give it (1 at the goal); ``dist`` is the distance to the goal. The safety term
-    charges the nearest ray under its threshold, and the exact clearance under its margin: the
-    clearance sees a corner between two rays, which the rays may not.
+    ``nearest`` is the least of the new observation's ray readings (each kind finds it in its
+    own layout); ``cos_error`` is the cosine between the heading and the goal's bearing as the
+    kind's features give it (1 at the goal); ``dist`` is the distance to the goal. The safety
+    term charges the nearest ray under its threshold, and the exact clearance under its
+    margin: the clearance sees a corner between two rays, which the rays may not.
     """
     before = state.potential[i, POTENTIAL_DISTANCE]
     now = potential(i, dist, state.pose, world.fields, params, before)
@@ -42,9 +43,6 @@ def shared_terms(i, state, world, movers, obs, first_ray, n_rays, cos_error, dis
     heading_aim = aim(i, state.pose, world.fields, params, aim_before)
     t_alignment = weights[W_ALIGNMENT] * cos_error
     t_alignment += weights[W_GEODESIC_HEADING] * (heading_aim - aim_before)
-    nearest = 1.0
-    for k in range(n_rays):
-        nearest = min(nearest, obs[i, first_ray + k])
     threshold = weights[W_SAFETY_THRESHOLD]
     t_safety = 0.0
     if nearest < threshold:
@@ -53,13 +51,10 @@ def shared_terms(i, state, world, movers, obs, first_ray, n_rays, cos_error, dis
     margin = weights[W_CLEARANCE_MARGIN]
     if room < margin:
         t_safety -= weights[W_SAFETY] * (margin - max(room, 0.0)) / margin
-    state.potential[i, POTENTIAL_DISTANCE] = now
-    state.potential[i, POTENTIAL_AIM] = heading_aim
-    state.clearance[i] = room
-    return t_progress, t_alignment, t_safety
+    return t_progress, t_alignment, t_safety, now, heading_aim, room
 
 
-@kernel
+@inlined_kernel
 def terminal_term(reached, collided, weights):
     """The goal's reward, or the collision's penalty, or nothing."""
     if reached:

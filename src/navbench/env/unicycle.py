@@ -36,6 +36,8 @@ from navbench.env.layout import (
     ARENA_WIDTH,
     GOAL_RADIUS,
     HEADING,
+    POTENTIAL_AIM,
+    POTENTIAL_DISTANCE,
     ROBOT_RADIUS,
     UNI_GOAL_COS,
     UNI_RAYS,
@@ -228,8 +230,11 @@ def _reward(i, state, world, movers, obs, n_rays, result, params, weights, dist,
     cost per step; no directional term; the oscillation term charges a change of ``omega`` in
     proportion to its full range."""
     cos_error = obs[i, UNI_GOAL_COS] if dist > 0.0 else 1.0
-    t_progress, t_alignment, t_safety = shared_terms(
-        i, state, world, movers, obs, UNI_RAYS, n_rays, cos_error, dist, params, weights
+    nearest = 1.0
+    for k in range(n_rays):
+        nearest = min(nearest, obs[i, UNI_RAYS + k])
+    t_progress, t_alignment, t_safety, now, heading_aim, room = shared_terms(
+        i, state, world, movers, nearest, cos_error, dist, params, weights
     )
     t_time = -weights[W_TIME_FORWARD]
     change = abs(state.velocity[i, 1] - omega0) / (2.0 * params[P_OMEGA_MAX])
@@ -242,3 +247,6 @@ def _reward(i, state, world, movers, obs, n_rays, result, params, weights, dist,
     terms[i, T_DIRECTIONAL] = 0.0
     terms[i, T_OSCILLATION] = t_oscillation
     result.reward[i] = t_progress + t_time + t_alignment + t_safety + t_oscillation
+    state.potential[i, POTENTIAL_DISTANCE] = now
+    state.potential[i, POTENTIAL_AIM] = heading_aim
+    state.clearance[i] = room
