@@ -86,9 +86,20 @@ def model_file(name: str) -> Path:
 
 def card_of(model: Path) -> dict[str, Any] | None:
     """The card beside the model file ``model``, if it has a readable one."""
-    card = model.with_suffix(".json")
+    return read_record(model.with_suffix(".json"))
+
+
+def run_record(model: Path) -> dict[str, Any] | None:
+    """The record of the training run whose folder holds ``model`` (its ``config.json``: the
+    resolved configuration and the run's state), if it has a readable one."""
+    return read_record(model.with_name("config.json"))
+
+
+def read_record(path: Path) -> dict[str, Any] | None:
+    """The JSON object in ``path`` (``None`` for a missing or unreadable file, or not an
+    object)."""
     try:
-        data = json.loads(card.read_text(encoding="utf-8"))
+        data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
     return data if isinstance(data, dict) else None

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import json
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -17,7 +16,7 @@ from navbench.env.config import EnvConfig, env_config
 from navbench.env.kinds import kind_names, robot_kind
 from navbench.env.navigation import action_space, observation_space
 from navbench.errors import InputError
-from navbench.model_cards import card_of, model_name, shipped_model
+from navbench.model_cards import card_of, model_name, run_record, shipped_model
 
 
 class FrameStack:
@@ -198,21 +197,14 @@ def _load_archive(path: Path, algo: str, model_class: Any, trust: bool) -> Any:
 def _trained_environment(path: Path) -> EnvConfig | None:
     """The environment a model was trained in, as its card says (or, for a model in a
     training run's folder, the run's ``config.json``); ``None`` where neither says it."""
-    record = card_of(path) or _read_json(path.with_name("config.json"))
-    config = record.get("config") if isinstance(record, dict) else None
+    record = card_of(path) or run_record(path)
+    config = record.get("config") if record else None
     settings = config.get("env") if isinstance(config, dict) else None
     if not isinstance(settings, dict):
         return None
     try:
         return env_config(settings, f"the training environment of {path}")
     except InputError:
-        return None
-
-
-def _read_json(path: Path) -> Any:
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
         return None
 
 
@@ -233,7 +225,6 @@ def _check_action(model: Any, path: Path | None, config: EnvConfig) -> None:
 
 def _check_spaces(model: Any, path: Path | None, config: EnvConfig | None) -> int:
     """The model's frame stack, after checking its spaces against the environment's."""
-
     config = config or EnvConfig()
     _check_action(model, path, config)
     single = observation_space(config)
