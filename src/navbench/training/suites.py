@@ -98,7 +98,6 @@ def _task(profile: Profile, config: TrainConfig, domain: Domain | None) -> Profi
     return with_task(profile, domain.task)
 
 
-@functools.lru_cache(maxsize=8)
 def suite_file(path: str, where: str) -> Suite:
     """The suite in the file ``path`` (relative to the working directory), read once.
 
@@ -111,6 +110,12 @@ def suite_file(path: str, where: str) -> Suite:
             f"directory, {Path.cwd()})"
         )
     try:
-        return load_suite(path)
+        return _read_suite(Path(path).resolve())
     except InputError as exc:
         raise InputError(f"{where}: {exc}") from None
+
+
+@functools.lru_cache(maxsize=8)
+def _read_suite(path: Path) -> Suite:
+    # Keyed by the resolved file: a relative path names another file from another folder.
+    return load_suite(path)
