@@ -10,8 +10,8 @@ kind, and ``EnvConfig.kind`` is its object.
 
 A third kind is a subclass of :class:`RobotKind` in a module of its own, with a step kernel of
 the same arguments as the built-in ones, registered by :func:`register_kind` before an
-``EnvConfig`` names it. The built-in kernels are bound by their modules
-(:func:`bind_step`), which sit above this one: this module imports nothing of the environment
+``EnvConfig`` names it. The built-in kernels are bound by :mod:`navbench.env.dynamics`
+(:func:`bind_step`), which sits above this module: this one imports nothing of the environment
 but its observation layout, so that the configuration can ask a kind for its speed.
 """
 
