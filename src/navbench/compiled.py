@@ -3,8 +3,8 @@
 A compiled function that takes arrays counts a reference to each one, with an atomic
 instruction, when it is entered and when it returns; inlining it copies the counting into
 the caller. navbench's kernels call small helpers for every ray, rectangle, neighbour or
-step, so the counting, not the arithmetic, came to dominate them: a D* Lite search on an open
-64 x 48 grid spent 85 % of its time on it.
+step, so the counting, not the arithmetic, came to dominate them (most of a D* Lite search's
+time on an open grid, when it was measured: commit 1d9c00e).
 
 Helpers that only read and write the arrays they are given, and return numbers, need no
 counts: the arrays belong to their callers for the whole call. :data:`kernel` compiles such a

@@ -101,7 +101,8 @@ class LearnedPolicy:
     def _predict(self, observation: np.ndarray) -> np.ndarray:
         """What SB3's ``predict(observation, deterministic=True)`` gives for a discrete action,
         by the same calls, less the walk over the network's modules that puts it in evaluation
-        mode at every step (a network already in that mode): a step takes about 1.4x less."""
+        mode at every step (a network already in that mode), a large share of a step through a
+        network this small."""
         import torch
 
         policy = self.policy

@@ -67,8 +67,9 @@ class RewardWeights:
     or the shortest collision-free path (:mod:`navbench.env.geodesic`), which pays no step
     toward a dead end. Only the reward sees it; the observation is the same either way."""
     geodesic_cell: float = 8.0
-    """Grid spacing in px of the geodesic distance field (within 2 % of the exact shortest
-    path on hard maps at 8 px; one field per scenario, 2 ms at 8 px, 7 ms at 4 px)."""
+    """Grid spacing in px of the geodesic distance field (one field per scenario: a finer grid
+    is nearer the exact shortest path and slower to build; tests/test_geodesic.py bounds its
+    error, benchmarks/env_throughput.py its cost)."""
     clearance_margin: float = 0.0
     """Surface clearance in px under which the safety term also applies, measured exactly (a
     ray can pass a corner by); it ramps from 0 at the margin to ``safety`` at contact. 0 (the

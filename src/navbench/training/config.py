@@ -243,12 +243,13 @@ class TrainConfig:
     small networks, where a second thread only costs."""
     update_threads: int = 2
     """PyTorch threads while updating the policy, which then runs alone: on 2 cores the
-    update, most of a run's time, is 1.2x faster on two (``benchmarks/train_throughput.py``)."""
+    update, most of a run's time, is faster on two (``benchmarks/train_throughput.py``
+    measures by how much)."""
     map_pool: int = 10_000
     """Maps per domain made and proven before training (seeds drawn as a reset draws them),
-    which resets then draw from; 0 makes a fresh map on every reset. Making a hard map costs
-    about 0.1 ms, a tenth of a rollout early in training, when episodes are short; from a pool
-    a reset costs microseconds. 10,000 maps take about a second to make."""
+    which resets then draw from; 0 makes a fresh map on every reset. Making and proving a map
+    is a real share of a rollout early in training, when episodes are short, and a reset from a
+    pool costs next to nothing (``benchmarks/env_throughput.py`` measures both)."""
     eval_freq: int = 50_000
     """Evaluate every this many environment steps (summed over envs)."""
     eval_episodes: int = 50

@@ -153,7 +153,7 @@ def train(
     state = _load_state(config, run_dir, resume)
     torch.set_num_threads(config.torch_threads)
     # PyTorch re-checks a distribution's arguments every time one is built, once a step while
-    # collecting: 8 % of a rollout, for logits the networks cannot make invalid.
+    # collecting: a share of every rollout, for logits the networks cannot make invalid.
     torch.distributions.Distribution.set_default_validate_args(False)
     difficulty = state.difficulty
     base = training_envs(config, difficulty)
