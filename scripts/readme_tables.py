@@ -21,6 +21,7 @@ baselines.csv and manifest.json in, to take new results in).
 from __future__ import annotations
 
 import argparse
+import json
 import re
 import sys
 from collections.abc import Mapping, Sequence
@@ -179,20 +180,18 @@ def real_maps_table(rows: Sequence[Mapping[str, Any]]) -> str:
     return markdown(header, table) + f"\n\nSuccess over 10 problems each. The settings: {said}."
 
 
-#: BARN's published baseline (the challenge's repository): move_base with DWA in Gazebo, on 50
-#: of its own worlds, 10 runs each; its DWA is given no map, a costmap from its laser.
-BARN_PUBLISHED = {"success": 0.880, "score": 0.1693, "time_s": 33.47}
-
-
 def barn_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """BARN's test worlds, a method a row and the map known and unknown a column (success, mean
     BARN score, mean time of the solved), the published Gazebo baseline beside them."""
     conditions = {"barn-known": "the map known", "barn-unknown": "the map unknown"}
     header = ["method", *conditions.values()]
-    published = BARN_PUBLISHED
+    # BARN's published baseline, as the challenge's repository gives it (shipped beside the
+    # rows): its DWA is given no map, a costmap from its laser.
+    published = json.loads((BARN / "published.json").read_text(encoding="utf-8"))
     table = [
         [
-            "move_base DWA in Gazebo (published: 50 of BARN's own worlds, 10 runs each)",
+            f"{published['method']} (published: {published['worlds']} of BARN's own worlds, "
+            f"{published['runs_per_world']} runs each)",
             "",
             f"{published['success']:.3f} / {published['score']:.4f} / {published['time_s']:.1f}",
         ]
