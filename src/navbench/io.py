@@ -255,19 +255,23 @@ def _check_cells(frame: Any, path: str) -> None:
             )
 
 
+def read_json_object(path: Path) -> dict[str, Any] | None:
+    """The JSON object in ``path``, or ``None`` for a file that is missing, unreadable, not
+    JSON or not an object: the one reader of the records navbench keeps beside its files (run
+    files, manifests, model and tuning cards, a training run's ``config.json``)."""
+    import json
+
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):  # UnicodeDecodeError is a ValueError
+        return None
+    return data if isinstance(data, dict) else None
+
+
 def run_files(folder: Path) -> dict[Path, dict[str, Any] | None]:
     """Every ``run-*.json`` of a results folder, in name order, with what it holds: the one
     reader of run files (``None`` for a file that cannot be read or holds no JSON object)."""
-    import json
-
-    found: dict[Path, dict[str, Any] | None] = {}
-    for path in sorted(Path(folder).glob("run-*.json")):
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, ValueError, RecursionError):
-            data = None
-        found[path] = data if isinstance(data, dict) else None
-    return found
+    return {path: read_json_object(path) for path in sorted(Path(folder).glob("run-*.json"))}
 
 
 def run_configurations(folder: Path) -> dict[str, dict[str, Any]]:

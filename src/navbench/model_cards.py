@@ -7,11 +7,12 @@ read them.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 from typing import Any
+
+from navbench.io import read_json_object
 
 #: The suffix of a weights-only policy file (``navbench.policy/1``).
 WEIGHTS_SUFFIX = ".pt"
@@ -86,23 +87,13 @@ def model_file(name: str) -> Path:
 
 def card_of(model: Path) -> dict[str, Any] | None:
     """The card beside the model file ``model``, if it has a readable one."""
-    return read_record(model.with_suffix(".json"))
+    return read_json_object(model.with_suffix(".json"))
 
 
 def run_record(model: Path) -> dict[str, Any] | None:
     """The record of the training run whose folder holds ``model`` (its ``config.json``: the
     resolved configuration and the run's state), if it has a readable one."""
-    return read_record(model.with_name("config.json"))
-
-
-def read_record(path: Path) -> dict[str, Any] | None:
-    """The JSON object in ``path`` (``None`` for a missing or unreadable file, or not an
-    object)."""
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    return data if isinstance(data, dict) else None
+    return read_json_object(model.with_name("config.json"))
 
 
 def training_privileges(card: Mapping[str, Any] | None) -> str:

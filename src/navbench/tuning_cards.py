@@ -4,9 +4,10 @@ them beside the learned policies' model cards)."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
+
+from navbench.io import read_json_object
 
 #: Where the cards live: one ``<method>.json`` each, in the package.
 CARDS = Path(__file__).parent / "tuning"
@@ -15,12 +16,7 @@ CARDS = Path(__file__).parent / "tuning"
 def tuning_card(method: str) -> dict[str, Any] | None:
     """The tuning card of ``method``, or ``None`` when it has none (a learned method has a model
     card instead; a plug-in, its own)."""
-    path = CARDS / f"{method}.json"
-    try:
-        card = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    return card if isinstance(card, dict) else None
+    return read_json_object(CARDS / f"{method}.json")
 
 
 def card_summary(card: dict[str, Any]) -> dict[str, Any]:

@@ -16,7 +16,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from navbench.io import run_files
+from navbench.io import read_json_object, run_files
 from navbench.model_cards import card_of, model_file, training_privileges
 from navbench.plots.wins import wins_figure
 from navbench.provenance import machine
@@ -321,11 +321,8 @@ def provenance(episodes_path: Path) -> dict[str, Any]:
 
 def _benchmark_machine(path: Path) -> dict[str, Any] | None:
     """The machine fields of the benchmark's manifest beside the episodes, if there is one."""
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    if not isinstance(data, dict):
+    data = read_json_object(path)
+    if data is None:
         return None
     return {k: data.get(k) for k in machine() if k in data}
 
