@@ -154,13 +154,13 @@ class BatchedNavigationEnv(VectorEnv):
         if self.config.pose_noise == 0:
             return obs
         poses, velocities = self.robots.state.pose, self.robots.state.velocity
+        frame = self.config.kind.robot_frame
         for i in which:
             sensor, scenario = self._pose_sensors[i], self.scenarios[i]
             assert sensor is not None and scenario is not None
             pose = tuple(float(v) for v in poses[i])
             velocity = (float(velocities[i][0]), float(velocities[i][1]))
             told = sensor(pose)  # type: ignore[arg-type]
-            frame = self.config.kind.robot_frame
             observed(obs[i], told, scenario, frame, velocity, self.robots.params)
         return obs
 

@@ -36,11 +36,9 @@ class RobotKind:
     """Whether an action is a vector of numbers (a learner of continuous actions trains it)
     rather than one of a few choices."""
     features: ClassVar[tuple[tuple[str, float], ...]]
-    """The observation's leading features (name, least value), before the rays."""
-    robot_frame: ClassVar[bool]
-    """Whether those features are the unicycle's (the goal in the robot's frame, and its
-    velocity) rather than the thesis's (the pose and the goal in the arena's frame): the
-    compiled observation writes one of the two layouts of :mod:`navbench.env.layout`."""
+    """The observation's leading features (name, least value), before the rays: one of the two
+    layouts the compiled observation writes (:mod:`navbench.env.layout`), the thesis's (the
+    pose and the goal in the arena's frame) or the unicycle's."""
     length_unit: ClassVar[str] = "px"
     """The unit the rows give lengths in: ``px``, or ``m`` through ``metres_per_px``."""
 
@@ -95,6 +93,12 @@ class RobotKind:
         moving as little as it can (a replanner's way out when it has no path)."""
         raise NotImplementedError
 
+    @property
+    def robot_frame(self) -> bool:
+        """Whether the features are the unicycle's layout (the goal in the robot's frame, and
+        its velocity), which the compiled observation then writes."""
+        return self.features == UNICYCLE_FEATURES
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"
 
@@ -106,7 +110,6 @@ class Primitives(RobotKind):
     name = "primitives"
     continuous = False
     features = OBSERVATION_FEATURES
-    robot_frame = False
 
     def action_space(self) -> Any:
         from gymnasium import spaces
@@ -156,7 +159,6 @@ class Unicycle(RobotKind):
     name = "unicycle"
     continuous = True
     features = UNICYCLE_FEATURES
-    robot_frame = True
     length_unit = "m"
 
     def action_space(self) -> Any:
