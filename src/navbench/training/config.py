@@ -371,11 +371,6 @@ class TrainConfig:
         return out
 
     @property
-    def suite_maps(self) -> bool:
-        """Whether every domain trains on a suite's scenarios (no generated profile)."""
-        return bool(self.domains) and all(d.suite for d in self.domains)
-
-    @property
     def algo_class(self) -> str:
         """The Stable-Baselines3 class that trains ``algo``."""
         return str(get_method(self.algo).sb3_class)

@@ -31,7 +31,7 @@ from navbench.errors import InputError
 from navbench.registry import sb3_class
 from navbench.training.config import CONTINUOUS_ONLY, TrainConfig, is_recurrent
 from navbench.training.state import RunState
-from navbench.training.suites import map_pool, stage_profile, stages
+from navbench.training.suites import map_pool, stage_profile, stages, suite_maps
 
 CHECKPOINT = re.compile(r"model_(\d+)_steps\.zip$")
 #: The hyperparameters of a recurrent policy that are its network's, not the algorithm's.
@@ -199,8 +199,7 @@ def training_envs(config: TrainConfig, difficulty: str) -> Any:
     groups = []
     for k, (domain, env) in enumerate(config.domain_envs()):
         pool = map_pool(config, difficulty, k, domain, env)
-        # A suite's domain draws every map from its pool: no profile makes one.
-        profile = None if domain.suite else stage_profile(config, difficulty, domain)
+        profile = stage_profile(config, difficulty, domain)  # None: a suite's, from its pool
         groups.append(NavigationVecEnv(domain.envs, profile=profile, config=env, pool=pool))
     return groups[0] if not config.domains else MixedVecEnv(groups)
 
@@ -230,13 +229,13 @@ def warm_start(model: Any, config: TrainConfig, difficulty: str) -> dict[str, An
             continue
         parts.append(
             demonstrations.collect(
-                None if domain.suite else stage_profile(config, difficulty, domain),
+                stage_profile(config, difficulty, domain),
                 env,
                 episodes,
                 seed=config.seed + 7919 * k,
                 gamma=config.algo_params().gamma,
                 frames=config.frame_stack,
-                scenarios=map_pool(config, difficulty, k, domain, env) if domain.suite else None,
+                scenarios=suite_maps(domain),
             )
         )
     demos = demonstrations.Demonstrations.joined(parts)

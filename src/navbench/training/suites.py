@@ -42,9 +42,13 @@ def stages(config: TrainConfig) -> list[str]:
     return [*order, config.difficulty]
 
 
-def stage_profile(config: TrainConfig, difficulty: str, domain: Domain | None = None) -> Profile:
+def stage_profile(
+    config: TrainConfig, difficulty: str, domain: Domain | None = None
+) -> Profile | None:
     """The training profile of one stage (in one domain: its task), with the randomisation
-    bands if asked."""
+    bands if asked; ``None`` for a domain of a suite's worlds, which no profile makes."""
+    if domain is not None and domain.suite:
+        return None
     profile = _task(get_profile(_difficulty(difficulty, domain)), config, domain)
     if config.randomise:
         profile = dataclasses.replace(
@@ -66,7 +70,7 @@ def map_pool(
     suite (BARN's training worlds) has the suite's scenarios as its pool, whatever
     ``map_pool`` says."""
     if domain is not None and domain.suite:
-        return suite_file(domain.suite, f"domains[{domain.name}].suite").scenarios
+        return suite_maps(domain)
     if config.map_pool == 0:
         return None
     profile = stage_profile(config, difficulty, domain)
@@ -96,6 +100,13 @@ def _task(profile: Profile, config: TrainConfig, domain: Domain | None) -> Profi
     if domain is None or not config.domains:
         return profile
     return with_task(profile, domain.task)
+
+
+def suite_maps(domain: Domain) -> tuple[Scenario, ...] | None:
+    """The training worlds of a domain of a suite (``None`` for a domain of generated maps)."""
+    if not domain.suite:
+        return None
+    return suite_file(domain.suite, f"domains[{domain.name}].suite").scenarios
 
 
 def suite_file(path: str, where: str) -> Suite:
