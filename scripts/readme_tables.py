@@ -210,10 +210,9 @@ def _barn_cell(rows: Sequence[Mapping[str, Any]]) -> str:
     does not run)."""
     if not rows:
         return ""
-    solved = [float(r["time_s"]) for r in rows if r["success"]]
-    score = sum(float(r["barn_score"]) for r in rows) / len(rows)
-    time = f"{sum(solved) / len(solved):.1f}" if solved else "n/a"
-    return f"{summarise_method(rows)['success'].value:.3f} / {score:.4f} / {time}"
+    s = summarise_method(rows)  # its time_s_mean is over the solved episodes
+    time = "n/a" if s["time_s_mean"] is None else f"{s['time_s_mean'].value:.1f}"
+    return f"{s['success'].value:.3f} / {s['barn_score_mean'].value:.4f} / {time}"
 
 
 def barn_verdicts(rows: Sequence[Mapping[str, Any]]) -> str:
