@@ -282,12 +282,13 @@ class Deprecated(argparse.Action):
         super().__init__(option_strings, dest, help=argparse.SUPPRESS, **kwargs)
 
     def __call__(self, parser: Any, namespace: Any, values: Any, option: Any = None) -> None:
-        print(
-            f"navbench: {option} is deprecated here: write {self.new} (the old spelling goes "
-            f"in {DROPPED_IN})",
-            file=sys.stderr,
-        )
+        say_deprecated(f"{option} is deprecated here", self.new)
         setattr(namespace, self.dest, values)
+
+
+def say_deprecated(what: str, new: str) -> None:
+    """Tell stderr that an old spelling (``what``) still works, and what to write instead."""
+    print(f"navbench: {what}: write {new} (the old spelling goes in {DROPPED_IN})", file=sys.stderr)
 
 
 def add_rows_option(parser: argparse.ArgumentParser, what: str) -> None:

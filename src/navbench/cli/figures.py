@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import Any
 
 from navbench.cli.common import (
-    DROPPED_IN,
     add_env_option,
     add_model_options,
     add_rows_option,
@@ -16,6 +14,7 @@ from navbench.cli.common import (
     environment,
     print_help,
     robot_options,
+    say_deprecated,
     scenario_at,
 )
 from navbench.errors import InputError
@@ -157,11 +156,8 @@ def _indices(text: str) -> list[int]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"a scenario's index is a number, got {text!r}") from None
     if len(indices) > 1:
-        print(
-            f"navbench: --index {text} is deprecated: write --index "
-            f"{' --index '.join(map(str, indices))} (the old spelling goes in {DROPPED_IN})",
-            file=sys.stderr,
-        )
+        spelled = " ".join(f"--index {i}" for i in indices)
+        say_deprecated(f"--index {text} is deprecated", spelled)
     return indices
 
 
