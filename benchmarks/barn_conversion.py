@@ -24,8 +24,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from navbench.converters.barn import JACKAL_DISC_M, METRES_PER_PX, suite_from_barn
 from navbench.evaluation.measures import BARN_REFERENCE_KEY
-from navbench.planners.barn_suites import JACKAL_DISC_M, METRES_PER_PX, suite_from_barn
 from navbench.planners.optimal import shortest_path
 from navbench.scenarios import Suite
 

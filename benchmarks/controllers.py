@@ -17,10 +17,10 @@ import time
 
 import numpy as np
 
+from navbench.controllers.pure_pursuit import RegulatedPurePursuit
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.planners.optimal import shortest_path
-from navbench.planners.pure_pursuit import RegulatedPurePursuit
 from navbench.registry import MethodOptions, make_method
 from navbench.scenarios import generate_suite, get_profile, with_task
 from navbench.scenarios.seeds import DEVELOPMENT_SEED_MIN

@@ -28,8 +28,8 @@ import numpy as np
 import navbench  # noqa: F401 (registers the environment)
 from env_throughput import rate, single_env_runner, vector_runner
 from navbench.env.batched import BatchedNavigationEnv
-from navbench.env.crowd import Crowd
 from navbench.env.navigation import NavigationEnv
+from navbench.env.world.crowd import Crowd
 
 TARGET_RATIO = 0.3
 PEDESTRIANS = 10

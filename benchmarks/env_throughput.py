@@ -28,11 +28,11 @@ import gymnasium as gym
 import numpy as np
 
 import navbench
+from navbench.converters.movingai import blocked_rectangles
 from navbench.env.batched import BatchedNavigationEnv
 from navbench.env.navigation import TRAIN_SEED_MIN
 from navbench.geometry import boxes_from_rects, disc_clearance
 from navbench.scenarios import Scenario, generate_suite
-from navbench.scenarios.movingai import blocked_rectangles
 
 SINGLE_TARGET = 20_000
 BATCH_TARGET = 200_000

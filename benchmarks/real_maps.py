@@ -27,13 +27,13 @@ import statistics
 import time
 from pathlib import Path
 
+from navbench.converters.movingai import suite_from_movingai
+from navbench.converters.ros import suite_from_ros
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import run_episode
-from navbench.planners.movingai import suite_from_movingai
 from navbench.planners.optimal import shortest_path
-from navbench.planners.ros_suites import suite_from_ros
-from navbench.planners.visibility import _cached
 from navbench.registry import MethodOptions, fit_to_suite, make_method
+from navbench.search.visibility import _cached
 
 ROOT = Path(__file__).resolve().parents[1]
 MOVINGAI = ROOT.parent / "shared" / "movingai"

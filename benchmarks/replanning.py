@@ -1,7 +1,7 @@
 """Planning time of D* Lite against A* from scratch over whole episodes on sensed maps.
 
 Both planners drive the same hard random-task episodes (seed 4242) on grids their rays fill
-in, replanning whenever the grid changes (:mod:`navbench.planners.sensed`); what differs is
+in, replanning whenever the grid changes (:mod:`navbench.replanners.sensed`); what differs is
 how: ``dstar_lite`` repairs its previous search, ``astar_replan`` searches again. The figure is
 the planning time summed over an episode, averaged over the episodes, with the cells each
 expanded; the ratio is A*'s time over D* Lite's, measured in the same run at each grid
@@ -49,7 +49,7 @@ def measure(
 
 
 def real_maps(count: int) -> None:
-    from navbench.planners.movingai import suite_from_movingai
+    from navbench.converters.movingai import suite_from_movingai
 
     for name, scen in (
         ("Boston_0_256", "Boston_0_256-even-10.scen"),

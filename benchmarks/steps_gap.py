@@ -18,10 +18,10 @@ import time
 
 import numpy as np
 
+from navbench.controllers.tracker import PathTracker
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.planners import lattice
-from navbench.planners.tracker import PathTracker
 from navbench.registry import MethodOptions, make_method
 from navbench.scenarios import generate_suite
 

@@ -91,7 +91,7 @@ UNTUNED = {
 def method_for(name: str, parameter: str, value: Any) -> Any:
     """The method ``name`` with ``parameter`` set to ``value``."""
     if name == "dwa":
-        from navbench.planners.dwa import DynamicWindow
+        from navbench.controllers.dwa import DynamicWindow
 
         return DynamicWindow(**{parameter: value})
     if parameter == "budget":

@@ -11,11 +11,7 @@ import numpy as np
 import pytest
 
 from navbench.cli import main
-from navbench.env.config import EnvConfig
-from navbench.errors import InputError
-from navbench.evaluation.measures import BARN_REFERENCE_KEY, barn_formula
-from navbench.evaluation.runner import Evaluation, evaluate
-from navbench.planners.barn_suites import (
+from navbench.converters.barn import (
     LATTICE_M,
     PATH_X0_M,
     PATH_Y0_M,
@@ -24,6 +20,10 @@ from navbench.planners.barn_suites import (
     reference_length,
     suite_from_barn,
 )
+from navbench.env.config import EnvConfig
+from navbench.errors import InputError
+from navbench.evaluation.measures import BARN_REFERENCE_KEY, barn_formula
+from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.planners.optimal import shortest_path
 from navbench.scenarios import load_suite
 
@@ -150,7 +150,7 @@ def test_a_robot_radius_that_is_no_radius_is_refused():
 
 
 def test_the_split_is_fixed_disjoint_and_its_suites_are_the_shipped_worlds():
-    from navbench.planners.barn_suites import barn_family, barn_split, worlds_of_split
+    from navbench.converters.barn import barn_family, barn_split, worlds_of_split
 
     parts = {name: set(barn_split(name)) for name in ("training", "development", "test")}
     assert [len(p) for p in parts.values()] == [150, 50, 50]

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from navbench.env.config import EnvConfig
-from navbench.env.kinds import robot_kind
 from navbench.env.layout import OBSERVATION_FEATURES, SLOT_SIZE, observation_size
 from navbench.env.navigation import NavigationEnv
+from navbench.env.robot.kinds import robot_kind
 from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
 from navbench.knowledge import knowledge_of

@@ -325,7 +325,7 @@ NOISY = {"ray_noise": 2.0, "ray_dropout": 0.1, "motion_noise_step": 0.5, "motion
 
 
 def test_noise_draws_come_from_the_scenario_not_from_the_actions():
-    from navbench.env.noise import STEP_CHANNEL, normal, uniform
+    from navbench.env.sensing.noise import STEP_CHANNEL, normal, uniform
     from navbench.geometry import ray_distance
 
     scenario = generate_scenario("hard", 5)
@@ -377,7 +377,7 @@ def test_noise_draws_come_from_the_scenario_not_from_the_actions():
 def test_the_counter_based_draws_are_uniform_and_normal():
     from scipy import stats
 
-    from navbench.env.noise import normal, uniform
+    from navbench.env.sensing.noise import normal, uniform
 
     key = np.uint64(123456789)
     u = np.array([uniform(key, step, channel) for step in range(400) for channel in range(25)])

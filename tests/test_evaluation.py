@@ -246,7 +246,7 @@ def test_env_overrides_set_the_run_environment_and_name_its_variation(tmp_path, 
 
 
 def test_pose_noise_feeds_every_planner_the_same_draws(hard_suite):
-    from navbench.env.pose import PoseSensor
+    from navbench.env.sensing.pose import PoseSensor
 
     config = EnvConfig(pose_noise=3.0)
     sensors = [PoseSensor(hard_suite[0], config.pose_noise) for _ in range(2)]

@@ -7,8 +7,8 @@ import pytest
 
 from helpers import box_scenario
 from navbench.env.config import EnvConfig, RewardWeights, resolve_config
-from navbench.env.geodesic import field_distance, goal_field
 from navbench.env.navigation import NavigationEnv
+from navbench.env.world.geodesic import field_distance, goal_field
 from navbench.errors import InputError
 from navbench.planners.optimal import shortest_path
 from navbench.scenarios import generate_suite

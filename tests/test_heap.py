@@ -4,7 +4,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from navbench.planners.heap import pop, push, remove, set_key
+from navbench.search.heap import pop, push, remove, set_key
 
 KEYS = st.lists(st.integers(0, 6).map(float), min_size=1, max_size=60)
 

@@ -1,13 +1,15 @@
-"""Robot kinds (navbench.env.kinds): each kind owns its actions, features, units and step, and a
-third kind is one class and a registration."""
+"""Robot kinds (navbench.env.robot.kinds): each kind owns its actions, features, units and step,
+and a third kind is one class and a registration."""
 
 import numpy as np
 import pytest
 from gymnasium import spaces
 
 from navbench.env.config import EnvConfig
-from navbench.env.dynamics import step_batch
-from navbench.env.kinds import (
+from navbench.env.layout import FORWARD, OBS_RAYS, UNI_RAYS
+from navbench.env.navigation import NavigationEnv
+from navbench.env.robot.dynamics import step_batch
+from navbench.env.robot.kinds import (
     Primitives,
     Unicycle,
     kind_names,
@@ -15,8 +17,6 @@ from navbench.env.kinds import (
     robot_kind,
     unregister_kind,
 )
-from navbench.env.layout import FORWARD, OBS_RAYS, UNI_RAYS
-from navbench.env.navigation import NavigationEnv
 from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
 from navbench.scenarios import generate_suite, get_profile

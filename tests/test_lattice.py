@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from helpers import box_scenario
+from navbench.controllers.tracker import PathTracker, ReplayTracker, make_tracker
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.errors import InputError
@@ -13,7 +14,6 @@ from navbench.evaluation.episode import run_episode
 from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.planners import lattice, lattice_search
 from navbench.planners.optimal import OptimalPlanner
-from navbench.planners.tracker import PathTracker, ReplayTracker, make_tracker
 from navbench.registry import MethodOptions, knowledge_conflict, make_method
 from navbench.scenarios import Scenario, Suite, generate_suite
 

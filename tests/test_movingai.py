@@ -11,18 +11,17 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from navbench.cli import main
+from navbench.controllers.tracker import PathTracker
+from navbench.converters.movingai import blocked_rectangles, load_map, suite_from_movingai
 from navbench.env.config import EnvConfig
-from navbench.env.culling import CULL_ABOVE
-from navbench.env.dynamics import RobotBatch
 from navbench.env.layout import OBS_RAYS
-from navbench.env.outcome import COLLISION, GOAL
+from navbench.env.robot.dynamics import RobotBatch
+from navbench.env.robot.outcome import COLLISION, GOAL
+from navbench.env.world.culling import CULL_ABOVE
 from navbench.errors import InputError
 from navbench.geometry import clearance, disc_travel, ray_distance
-from navbench.planners.movingai import suite_from_movingai
 from navbench.planners.optimal import shortest_path
-from navbench.planners.tracker import PathTracker
 from navbench.scenarios import load_suite
-from navbench.scenarios.movingai import blocked_rectangles, load_map
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "movingai"
 
@@ -70,8 +69,7 @@ def test_from_movingai_keeps_solvable_problems_with_their_exact_optimum(tmp_path
 
 
 def test_the_first_problems_are_taken_across_the_buckets_and_trivial_ones_dropped():
-    from navbench.planners.movingai import spread_order
-    from navbench.scenarios.movingai import load_scen
+    from navbench.converters.movingai import load_scen, spread_order
 
     # Every prefix spans the buckets: 4 of 8 buckets reach the first and the last half.
     assert spread_order([0, 0, 1, 1, 2, 2, 3, 3]) == [0, 4, 2, 6, 1, 5, 3, 7]

@@ -11,8 +11,8 @@ import pytest
 from helpers import box_scenario
 from navbench.cli import main
 from navbench.env.config import EnvConfig
-from navbench.env.crowd import Crowd
 from navbench.env.navigation import NavigationEnv
+from navbench.env.world.crowd import Crowd
 from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
 from navbench.evaluation.social import SocialTrack, step_without_robot

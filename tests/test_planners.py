@@ -8,17 +8,16 @@ import pytest
 
 from helpers import box_scenario
 from navbench.cli import main
+from navbench.converters.movingai import check_scen, load_scen
 from navbench.env.config import EnvConfig
-from navbench.env.kinds import kind_names
+from navbench.env.robot.kinds import kind_names
 from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
 from navbench.model_cards import shipped_model
 from navbench.planners.astar import GridAStar, grid_astar, occupancy_grid
 from navbench.planners.base import length_to_goal_disc
-from navbench.planners.movingai import check_scen
 from navbench.planners.optimal import OptimalPlanner, shortest_path
 from navbench.registry import MethodOptions, make_method
-from navbench.scenarios.movingai import load_scen
 
 MOVINGAI = Path(__file__).resolve().parents[1] / "data" / "movingai"
 OMPL_NAMES = ["rrt", "rrtconnect", "rrtstar", "informed_rrtstar", "bitstar", "prmstar"]

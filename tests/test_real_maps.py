@@ -100,7 +100,7 @@ def test_a_condition_runs_suite_files_instead_of_its_profile(tmp_path):
 
 def test_a_clearance_keeps_only_problems_a_wider_disc_could_solve(tmp_path, capsys):
     from navbench.cli import main
-    from navbench.planners.movingai import suite_from_movingai
+    from navbench.converters.movingai import suite_from_movingai
     from navbench.planners.optimal import has_slack
 
     data = ROOT / "data" / "movingai"

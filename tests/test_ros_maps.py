@@ -10,10 +10,10 @@ import pytest
 from PIL import Image
 
 from navbench.cli import main
+from navbench.converters.ros import rasterise, suite_from_ros
+from navbench.converters.ros_files import MapFrame, load_ros_map, load_tasks
 from navbench.planners.optimal import shortest_path
-from navbench.planners.ros_suites import rasterise, suite_from_ros
 from navbench.scenarios import generate_suite, load_suite, save_suite
-from navbench.scenarios.ros_maps import MapFrame, load_ros_map, load_tasks
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "ros"
 
@@ -174,7 +174,7 @@ def test_a_sixteen_bit_or_huge_image_and_bad_tasks_are_refused(tmp_path, capsys,
     (tmp_path / "deep.yaml").write_text("image: deep.png\nresolution: 0.05\norigin: [0, 0, 0]\n")
     assert main(["scenarios", "from-ros", str(tmp_path / "deep.yaml"), "-o", "x.json"]) == 2
     assert "8-bit grey or RGB(A)" in capsys.readouterr().err
-    import navbench.scenarios.ros_maps as ros_maps
+    import navbench.converters.ros_files as ros_maps
 
     monkeypatch.setattr(ros_maps, "MAX_PIXELS", 100)
     with pytest.raises(ValueError, match="over the limit of 100"):

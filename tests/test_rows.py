@@ -11,7 +11,7 @@ import pytest
 from navbench.cli import main
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
-from navbench.env.pose import PoseSensor
+from navbench.env.sensing.pose import PoseSensor
 from navbench.errors import InputError
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.orchestration import run_into

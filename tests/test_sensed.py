@@ -10,9 +10,9 @@ from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.evaluation.episode import run_episode
 from navbench.planners.astar import grid_astar, occupancy_grid
-from navbench.planners.dstar_lite import DStarLite
-from navbench.planners.sensed import SensedPlanner
 from navbench.registry import MethodOptions, make_method
+from navbench.replanners.dstar_lite import DStarLite
+from navbench.replanners.sensed import SensedPlanner
 from navbench.scenarios import Scenario, generate_suite
 
 
@@ -220,7 +220,7 @@ def test_of_equally_short_paths_d_star_lite_drives_the_one_a_star_finds():
     # The extraction on exact costs to the goal (an open grid: the octile distance) takes the
     # diagonals first, as A* does; straight moves first was a path the tracker collided on
     # more often.
-    from navbench.planners.dstar_lite import DIAG, UNIT, _extract
+    from navbench.replanners.dstar_lite import DIAG, UNIT, _extract
 
     free = np.ones((8, 14), dtype=bool)
     rows, cols = np.divmod(np.arange(free.size), free.shape[1])

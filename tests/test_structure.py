@@ -168,7 +168,7 @@ def test_modules_and_functions_stay_small(path):
             assert compiled or length <= 80, f"{node.name} has {length} lines"
 
 
-#: The modules that own the robot kinds (navbench.env.kinds) and the named robots' presets.
+#: The modules that own the robot kinds (navbench.env.robot.kinds) and the named robots' presets.
 ROBOT_MODULES = ("env/kinds.py", "env/robots.py")
 
 

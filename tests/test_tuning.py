@@ -2,7 +2,7 @@
 
 import pytest
 
-from navbench.planners.dwa import DynamicWindow
+from navbench.controllers.dwa import DynamicWindow
 from navbench.registry import MethodOptions, make_method
 from navbench.scenarios.seeds import seed_family
 from navbench.tuning_cards import card_summary, tuning_card

@@ -13,7 +13,7 @@ from navbench.env.batched import BatchedNavigationEnv
 from navbench.env.config import EnvConfig
 from navbench.env.layout import UNI_RAYS, UNI_SPEED, UNI_TURN_RATE
 from navbench.env.navigation import NavigationEnv
-from navbench.env.observation import ray_angles
+from navbench.env.sensing.observation import ray_angles
 from navbench.errors import InputError
 from navbench.geometry import clearance
 from navbench.scenarios import Scenario, generate_suite
@@ -255,7 +255,7 @@ def test_impossible_robots_are_refused_by_name(settings, field):
 
 
 def test_a_square_moving_into_a_turning_robot_is_met_where_a_sub_stepped_reference_meets_it():
-    from navbench.env.unicycle import _mover_contact
+    from navbench.env.robot.unicycle import _mover_contact
 
     rng = np.random.default_rng(11)
     met = 0

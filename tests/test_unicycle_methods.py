@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 
 from navbench.cli import main
+from navbench.controllers.dwa_velocity import VelocityWindow
+from navbench.controllers.pure_pursuit import RegulatedPurePursuit
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
 from navbench.geometry import clearance
 from navbench.model_cards import shipped_model
-from navbench.planners.dwa_velocity import VelocityWindow
-from navbench.planners.pure_pursuit import RegulatedPurePursuit
 from navbench.registry import MethodOptions, make_method
 from navbench.scenarios import Scenario, generate_suite
 

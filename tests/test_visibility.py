@@ -11,10 +11,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from helpers import box_scenario
-from navbench.planners.movingai import suite_from_movingai
+from navbench.converters.movingai import suite_from_movingai
 from navbench.planners.optimal import SEGMENTS_PER_CORNER, rounded_box_polygons, shortest_path
-from navbench.planners.visibility import SHRINK, _blocked, build_graph
 from navbench.scenarios import generate_suite
+from navbench.search.visibility import SHRINK, _blocked, build_graph
 from optimal_reference import reference_bounds
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "movingai"

@@ -194,7 +194,7 @@ def _ompl(
 
 def _sensed(name: str, incremental: bool, summary: str) -> MethodSpec:
     def build(options: MethodOptions) -> Any:
-        from navbench.planners.sensed import SensedPlanner
+        from navbench.replanners.sensed import SensedPlanner
 
         resolution = grid_resolution(options)
         return SensedPlanner(name, incremental, resolution, options.shield_margin)
@@ -209,25 +209,25 @@ def _lattice(options: MethodOptions) -> Any:
 
 
 def _orca_robot(options: MethodOptions) -> Any:
-    from navbench.planners.orca_robot import OrcaRobot
+    from navbench.controllers.orca_robot import OrcaRobot
 
     return OrcaRobot()
 
 
 def _social_force_robot(options: MethodOptions) -> Any:
-    from navbench.planners.social_force_robot import SocialForceRobot
+    from navbench.controllers.social_force_robot import SocialForceRobot
 
     return SocialForceRobot()
 
 
 def _dwa(options: MethodOptions) -> Any:
-    from navbench.planners.dwa import DynamicWindow
+    from navbench.controllers.dwa import DynamicWindow
 
     return DynamicWindow()
 
 
 def _mppi(options: MethodOptions) -> Any:
-    from navbench.planners.mppi import Mppi, MppiSettings
+    from navbench.controllers.mppi import Mppi, MppiSettings
 
     settings = MppiSettings(
         samples=options.mppi_samples,

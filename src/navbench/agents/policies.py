@@ -13,8 +13,8 @@ import numpy as np
 
 from navbench.agents import weights
 from navbench.env.config import EnvConfig, env_config
-from navbench.env.kinds import kind_names, robot_kind
 from navbench.env.navigation import action_space, observation_space
+from navbench.env.robot.kinds import kind_names, robot_kind
 from navbench.errors import InputError
 from navbench.model_cards import card_of, model_name, run_record, shipped_model
 

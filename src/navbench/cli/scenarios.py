@@ -139,7 +139,7 @@ def _add_ros_commands(scenario_commands: Any) -> None:
         "--split",
         choices=("training", "development", "test"),
         help="keep only the worlds of navbench's split of BARN's 250 published worlds (150 "
-        "training, 50 development, 50 test: navbench.planners.barn_suites.barn_split); the "
+        "training, 50 development, 50 test: navbench.converters.barn.barn_split); the "
         "suite is then named barn-SPLIT",
     )
     from_barn.add_argument("--name", help="the suite's name (default: barn, or barn-SPLIT)")
@@ -210,7 +210,7 @@ def run_show(args: argparse.Namespace) -> int:
 
 
 def run_from_movingai(args: argparse.Namespace) -> int:
-    from navbench.planners.movingai import suite_from_movingai
+    from navbench.converters.movingai import suite_from_movingai
 
     check_output_file(args.output, "-o")
     suite, tried = suite_from_movingai(
@@ -252,7 +252,7 @@ def _save_converted(suite: Any, tried: int, output: Path, cell: str = "") -> Non
 
 
 def run_movingai_check(args: argparse.Namespace) -> int:
-    from navbench.planners.movingai import check_scen
+    from navbench.converters.movingai import check_scen
 
     result = check_scen(args.scen, args.map)
     print(f"{args.scen.name}: {result.summary()}")
@@ -260,7 +260,7 @@ def run_movingai_check(args: argparse.Namespace) -> int:
 
 
 def run_from_ros(args: argparse.Namespace) -> int:
-    from navbench.planners.ros_suites import suite_from_ros
+    from navbench.converters.ros import suite_from_ros
 
     check_output_file(args.output, "-o")
     suite, tried = suite_from_ros(
@@ -277,7 +277,7 @@ def run_from_ros(args: argparse.Namespace) -> int:
 
 
 def run_from_barn(args: argparse.Namespace) -> int:
-    from navbench.planners.barn_suites import suite_from_barn, worlds_of_split
+    from navbench.converters.barn import suite_from_barn, worlds_of_split
     from navbench.scenarios import save_suite
 
     check_output_file(args.output, "-o")
@@ -292,8 +292,8 @@ def run_from_barn(args: argparse.Namespace) -> int:
 
 
 def run_to_ros(args: argparse.Namespace) -> int:
+    from navbench.converters.ros import write_scenario_as_ros
     from navbench.io import check_output_folder
-    from navbench.planners.ros_suites import write_scenario_as_ros
     from navbench.scenarios import load_suite
     from navbench.validation import check_positive
 

@@ -25,10 +25,10 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
-from navbench.env.dynamics import RobotBatch
 from navbench.env.navigation import action_space, new_scenario, observation_space
-from navbench.env.outcome import GOAL, OUTCOME_NAMES
-from navbench.env.pose import PoseSensor, observed
+from navbench.env.robot.dynamics import RobotBatch
+from navbench.env.robot.outcome import GOAL, OUTCOME_NAMES
+from navbench.env.sensing.pose import PoseSensor, observed
 from navbench.errors import InputError
 from navbench.scenarios import Profile, Scenario, get_profile, with_task
 from navbench.validation import check_count
@@ -149,8 +149,8 @@ class BatchedNavigationEnv(VectorEnv):
 
     def _told(self, obs: np.ndarray, which: Any) -> np.ndarray:
         """``obs`` with the observations of ``which`` made, in place, from the pose each robot
-        is told (:mod:`navbench.env.pose`: one draw per step from its scenario's stream, as the
-        single environment and the episode loop draw)."""
+        is told (:mod:`navbench.env.sensing.pose`: one draw per step from its scenario's stream,
+        as the single environment and the episode loop draw)."""
         if self.config.pose_noise == 0:
             return obs
         poses, velocities = self.robots.state.pose, self.robots.state.velocity

@@ -15,9 +15,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from navbench.env.kinds import RobotKind, robot_kind
 from navbench.env.layout import observation_size
-from navbench.env.robots import expand_presets
+from navbench.env.robot.kinds import RobotKind, robot_kind
+from navbench.env.robot.robots import expand_presets
 from navbench.errors import InputError
 from navbench.scenarios.scenario import Arena
 from navbench.validation import check_count, check_non_negative, check_positive, from_mapping
@@ -64,7 +64,7 @@ class RewardWeights:
     """Terminal penalty on a collision."""
     progress_distance: Literal["euclidean", "geodesic"] = "euclidean"
     """What ``progress`` measures the distance to the goal in: the straight line (the thesis's),
-    or the shortest collision-free path (:mod:`navbench.env.geodesic`), which pays no step
+    or the shortest collision-free path (:mod:`navbench.env.world.geodesic`), which pays no step
     toward a dead end. Only the reward sees it; the observation is the same either way."""
     geodesic_cell: float = 8.0
     """Grid spacing in px of the geodesic distance field (one field per scenario: a finer grid
@@ -110,7 +110,7 @@ NOISE_FIELDS = ("ray_noise", "ray_dropout", "motion_noise_step", "motion_noise_t
 MAX_MOVING_OBSTACLES = 32
 #: The levels of ``EnvConfig.map_knowledge``.
 MAP_KNOWLEDGE = ("auto", "full", "sensed")
-#: The crowd models (:mod:`navbench.env.crowd`) and where their pedestrians walk.
+#: The crowd models (:mod:`navbench.env.world.crowd`) and where their pedestrians walk.
 PEDESTRIAN_MODELS = ("orca", "social_force")
 PEDESTRIAN_LAYOUTS = ("free", "circle", "square")
 #: The most pedestrians a map may hold (each row of the compiled step is sized for them).
@@ -174,8 +174,8 @@ class EnvConfig:
     """The robot's actions: the thesis's three ``primitives`` (``Discrete(3)``), or a
     ``unicycle``'s velocity command (``Box(-1, 1, (2,))`` scaled to ``(v, omega)``, limited by
     ``a_max`` and ``alpha_max`` over each control period ``dt``; see the environment's card),
-    or any kind registered since (:mod:`navbench.env.kinds`; :attr:`kind` is its object).
-    The unicycle's defaults are a ROBOTIS TurtleBot3 Burger's (:mod:`navbench.env.robots`)."""
+    or any kind registered since (:mod:`navbench.env.robot.kinds`; :attr:`kind` is its object).
+    The unicycle's defaults are a ROBOTIS TurtleBot3 Burger's (:mod:`navbench.env.robot.robots`)."""
     v_min: float = 0.0
     """The unicycle's least linear velocity, m/s (negative to allow reverse)."""
     v_max: float = 0.22
@@ -209,7 +209,7 @@ class EnvConfig:
     whose observation's pose and goal entries the loop computes from the same draws. The robot
     itself moves from its true pose, and the environment's own observation stays exact."""
     moving_obstacles: int = 0
-    """Number of moving square obstacles added to every map (:mod:`navbench.env.movers`):
+    """Number of moving square obstacles added to every map (:mod:`navbench.env.world.movers`):
     they glide at ``obstacle_speed`` and bounce off walls and rectangles, their start and
     heading drawn from the scenario. 0: a static map."""
     obstacle_speed: float = 2.0
@@ -217,7 +217,7 @@ class EnvConfig:
     obstacle_size: float = 24.0
     """Side of a moving obstacle in px."""
     pedestrians: int = 0
-    """Number of pedestrians (:mod:`navbench.env.crowd`): discs that walk to goals drawn from
+    """Number of pedestrians (:mod:`navbench.env.world.crowd`): discs that walk to goals drawn from
     the scenario and back, avoiding the rectangles, each other and (if they see it) the
     robot, as ``pedestrian_model`` has them. The rays see them; contact is a collision.
     0: none."""
@@ -313,7 +313,8 @@ class EnvConfig:
 
     def _check_moving_fit(self) -> None:
         """Refuse more moving obstacles than the arena could hold with the room each needs
-        (its side plus ``2 r`` on every side; see :mod:`navbench.env.movers`), before any map."""
+        (its side plus ``2 r`` on every side; see :mod:`navbench.env.world.movers`), before any
+        map."""
         if self.moving_obstacles == 0:
             return
         fit = self._squares_that_fit(self.obstacle_size + 2 * (2 * self.robot_radius + 1))
@@ -328,7 +329,7 @@ class EnvConfig:
     def _check_pedestrians(self) -> None:
         """Refuse a count, model, layout, speed or radius that cannot be, and more
         pedestrians than the arena could hold (each in a square of its diameter), before any
-        map; :mod:`navbench.env.crowd` refuses those a map's free space cannot hold."""
+        map; :mod:`navbench.env.world.crowd` refuses those a map's free space cannot hold."""
         check_count("pedestrians", self.pedestrians, minimum=0)
         if self.pedestrians > MAX_PEDESTRIANS:
             raise InputError(
@@ -389,7 +390,8 @@ class EnvConfig:
 
     @property
     def kind(self) -> RobotKind:
-        """The robot's kind (:mod:`navbench.env.kinds`): its actions, features, units, step."""
+        """The robot's kind (:mod:`navbench.env.robot.kinds`): its actions, features, units,
+        step."""
         return robot_kind(self.action)
 
     @property
@@ -429,5 +431,5 @@ def resolve_config(config: EnvConfig | Mapping[str, Any] | None) -> EnvConfig:
 
 def env_config(settings: Mapping[str, Any], where: str) -> EnvConfig:
     """An :class:`EnvConfig` built strictly from ``settings``, whose ``robot`` and ``lidar``
-    may name presets (:mod:`navbench.env.robots`); ``where`` names the input in messages."""
+    may name presets (:mod:`navbench.env.robot.robots`); ``where`` names the input in messages."""
     return from_mapping(EnvConfig, expand_presets(settings, where), where)

@@ -1,8 +1,8 @@
 """The layouts of the compiled step's arrays: every column has a name, defined here once.
 
-The step (:mod:`navbench.env.dynamics`) works on N robots at once, each robot a row of a
+The step (:mod:`navbench.env.robot.dynamics`) works on N robots at once, each robot a row of a
 handful of arrays. The arrays are grouped into named structures, each built in one place
-(:class:`~navbench.env.dynamics.RobotBatch`), so that a kernel reads ``world.goal`` and
+(:class:`~navbench.env.robot.dynamics.RobotBatch`), so that a kernel reads ``world.goal`` and
 ``pose[i, HEADING]`` rather than its 14th argument's column 2:
 
 | structure | holds, per robot |
@@ -102,7 +102,7 @@ ROBOT_RADIUS = GEOM_FIELDS.index("robot_radius")
 GOAL_RADIUS = GEOM_FIELDS.index("goal_radius")
 
 #: Columns of :attr:`RobotState.potential`: the goal distance that progress is measured in,
-#: and the cosine the geodesic heading term compares (see :mod:`navbench.env.observation`).
+#: and the cosine the geodesic heading term compares (see :mod:`navbench.env.sensing.observation`).
 POTENTIAL_DISTANCE, POTENTIAL_AIM = 0, 1
 
 #: Rows of :attr:`Sensing.rays`: five of scratch for the cast, in the order
@@ -154,7 +154,7 @@ def ray_distances(
     features: Features = OBSERVATION_FEATURES,
 ) -> np.ndarray:
     """An observation's ``n_rays`` ray readings in px (float64), in the order of the rays'
-    angles (:func:`navbench.env.observation.ray_angles`), after its leading ``features``."""
+    angles (:func:`navbench.env.sensing.observation.ray_angles`), after its leading ``features``."""
     first = len(features)
     return np.asarray(observation[first : first + n_rays], dtype=np.float64) * ray_range
 
@@ -188,7 +188,7 @@ class World(NamedTuple):
     """``(N,)`` int: how many rows of ``all_boxes`` are the robot's."""
     boxes: np.ndarray
     """``(N, K, 4)`` float: the near set the kernel tests (every rectangle on small maps; see
-    :mod:`navbench.env.culling`)."""
+    :mod:`navbench.env.world.culling`)."""
     n_boxes: np.ndarray
     """``(N,)`` int: the near set's size."""
     anchor: np.ndarray
@@ -213,7 +213,7 @@ class Sensing(NamedTuple):
 
 
 class Noise(NamedTuple):
-    """Where each robot's noise comes from (see :mod:`navbench.env.noise`)."""
+    """Where each robot's noise comes from (see :mod:`navbench.env.sensing.noise`)."""
 
     keys: np.ndarray
     """``(N,)`` uint64: draw ``s`` of source ``c`` is a hash of ``(key, s, c)``."""
@@ -235,7 +235,7 @@ class Movers(NamedTuple):
     """``(M, 3)`` float: scratch, each obstacle's piece count and final velocity."""
     people: np.ndarray
     """``(N, P, 5)`` float: each pedestrian's row of :data:`PERSON_FIELDS`
-    (:mod:`navbench.env.people`)."""
+    (:mod:`navbench.env.world.people`)."""
     n_people: np.ndarray
     """``(N,)`` int: how many rows of ``people`` are the robot's."""
     hit_person: np.ndarray

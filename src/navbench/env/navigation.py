@@ -10,11 +10,11 @@ import numpy as np
 from gymnasium import spaces
 
 from navbench.env.config import REWARD_TERMS, EnvConfig, resolve_config
-from navbench.env.crowd import Crowd
-from navbench.env.dynamics import RobotBatch
 from navbench.env.layout import PED_DX, PED_DY, PED_X, PED_Y, observation_low, ray_distances
-from navbench.env.outcome import COLLISION, GOAL, OUTCOME_NAMES
-from navbench.env.pose import PoseSensor, observed
+from navbench.env.robot.dynamics import RobotBatch
+from navbench.env.robot.outcome import COLLISION, GOAL, OUTCOME_NAMES
+from navbench.env.sensing.pose import PoseSensor, observed
+from navbench.env.world.crowd import Crowd
 from navbench.errors import InputError
 from navbench.scenarios import Profile, Scenario, generate_scenario, get_profile, with_task
 
@@ -73,8 +73,8 @@ class NavigationEnv(gym.Env):
     command scaled to ``v`` in ``[v_min, v_max]`` and ``omega`` in ``[-omega_max, omega_max]``
     (clipped to the box; NaN is refused), granted within ``a_max`` and ``alpha_max`` over the
     control period ``dt`` and held for it, so the robot drives a circular arc, swept exactly
-    (:mod:`navbench.env.unicycle`). Its defaults are a TurtleBot3 Burger's, in metres at
-    ``metres_per_px`` (:mod:`navbench.env.robots`).
+    (:mod:`navbench.env.robot.unicycle`). Its defaults are a TurtleBot3 Burger's, in metres at
+    ``metres_per_px`` (:mod:`navbench.env.robot.robots`).
 
     ## Observation Space
 
@@ -107,7 +107,7 @@ class NavigationEnv(gym.Env):
 
     - ``progress``: 0.25 per px of distance gained toward the goal (negative when moving away).
       The distance is the straight line's (the thesis's), or with ``progress_distance =
-      "geodesic"`` the shortest collision-free path's (:mod:`navbench.env.geodesic`), which
+      "geodesic"`` the shortest collision-free path's (:mod:`navbench.env.world.geodesic`), which
       pays nothing for driving into a dead end. Only the reward changes; the observation is
       the same either way;
     - ``time``: -0.01 for a forward step, -0.005 for a turn;
@@ -181,7 +181,7 @@ class NavigationEnv(gym.Env):
     pass through one another); where each starts and which way it heads is drawn from the
     scenario, and they never react to the robot, so every method meets the same motions. They
     start clear enough of everything that the map with them frozen is solvable whenever the
-    static map is (:mod:`navbench.env.movers`). The rays see them; contact with one is a
+    static map is (:mod:`navbench.env.world.movers`). The rays see them; contact with one is a
     collision, tested exactly in relative motion (a square that runs into a turning robot hits
     it). ``env.moving_obstacles`` gives their boxes now. The exact optimum of a scenario, the
     denominator of the optimality ratio and of SPL, is still the static map's: with moving
@@ -194,9 +194,9 @@ class NavigationEnv(gym.Env):
     (``pedestrian_layout``: ``free`` among the rectangles, CrowdNav's ``circle`` and ``square``
     crossings), moved each step by a crowd model (``pedestrian_model``: ``orca`` through
     ``pyrvo``, ``social_force`` through ``pysocialforce``) that avoids the rectangles, the
-    others and, with ``pedestrians_see_robot``, the robot (:mod:`navbench.env.crowd`,
-    :mod:`navbench.env.walking`). The step cuts a person short at the static map and tests
-    contact with the robot exactly in relative motion (:mod:`navbench.env.people`): none ever
+    others and, with ``pedestrians_see_robot``, the robot (:mod:`navbench.env.world.crowd`,
+    :mod:`navbench.env.world.walking`). The step cuts a person short at the static map and tests
+    contact with the robot exactly in relative motion (:mod:`navbench.env.world.people`): none ever
     overlaps the robot or a rectangle, and contact is a collision, with
     ``info["collided_with"] == "pedestrian"`` (``"obstacle"`` for anything else). The rays see
     them. ``env.pedestrians`` and ``env.pedestrian_velocities`` give their centres and last
@@ -286,7 +286,7 @@ class NavigationEnv(gym.Env):
 
     def _observation(self) -> np.ndarray:
         """The observation of the step just taken, from the pose the robot is told
-        (:mod:`navbench.env.pose`): one draw per step, the same draws the episode loop's
+        (:mod:`navbench.env.sensing.pose`): one draw per step, the same draws the episode loop's
         trackers are told (:attr:`sensed_pose`)."""
         obs = self._robots.sensing.obs[0].copy()
         assert self._pose_sensor is not None and self.scenario is not None
@@ -365,7 +365,7 @@ class NavigationEnv(gym.Env):
 
     @property
     def crowd(self) -> Crowd | None:
-        """The crowd model moving the pedestrians (:mod:`navbench.env.crowd`), if any."""
+        """The crowd model moving the pedestrians (:mod:`navbench.env.world.crowd`), if any."""
         return self._robots.crowds.get(0)
 
     @property

@@ -1,7 +1,7 @@
 """The one episode loop every method runs through.
 
 A method is either a *planner* (anything with ``plan(scenario, seed, budget)``), whose plan is
-then driven by the :class:`~navbench.planners.tracker.PathTracker`, or a *policy* (anything
+then driven by the :class:`~navbench.controllers.tracker.PathTracker`, or a *policy* (anything
 with ``predict(obs)``, as Stable-Baselines3's ``evaluate_policy`` accepts). Both drive the same
 environment with the same three actions; the loop measures the same things for both.
 """
@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from navbench.controllers.tracker import make_tracker
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.errors import WorkerCrashedError
@@ -24,7 +25,6 @@ from navbench.evaluation.social import SocialTrack
 from navbench.geometry import clearance
 from navbench.methods import OnlineMethod, PlannerMethod
 from navbench.planners.base import PlanResult, length_to_goal_disc
-from navbench.planners.tracker import make_tracker
 from navbench.scenarios import Scenario
 
 

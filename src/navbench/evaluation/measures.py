@@ -6,9 +6,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from navbench.converters.barn import BARN_REFERENCE_KEY
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import EpisodeResult
-from navbench.planners.barn_suites import BARN_REFERENCE_KEY
 from navbench.schema import LENGTH_COLUMNS
 
 #: BARN's optimal speed, m/s: ``run.py`` divides the reference path by the Jackal's top speed.

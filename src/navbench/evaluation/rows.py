@@ -9,10 +9,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from navbench import __version__
+from navbench.converters.barn import barn_family
 from navbench.evaluation.caps import step_cap
 from navbench.evaluation.episode import EpisodeResult
 from navbench.evaluation.measures import barn_score, in_metres, time_ratio
-from navbench.planners.barn_suites import barn_family
 from navbench.planners.lattice import exact_motion, steps_lower_bound
 from navbench.scenarios.seeds import seed_family
 from navbench.schema import SOCIAL_COLUMNS, EpisodeRow

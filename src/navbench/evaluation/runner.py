@@ -17,8 +17,8 @@ from typing import Any
 
 from navbench import __version__, interrupt
 from navbench.env.config import NOISE_FIELDS, EnvConfig
-from navbench.env.dynamics import check_moving_obstacles_fit
-from navbench.env.walking import check_pedestrians_fit
+from navbench.env.robot.dynamics import check_moving_obstacles_fit
+from navbench.env.world.walking import check_pedestrians_fit
 from navbench.errors import InputError, WorkerCrashedError
 from navbench.evaluation.caps import REAL_MAP_CAP_PER_OPTIMUM, step_cap
 from navbench.evaluation.episode import EpisodeResult, run_episode

@@ -30,8 +30,8 @@ from typing import Any
 
 import numpy as np
 
-from navbench.env.crowd import Crowd
-from navbench.env.people import clipped
+from navbench.env.world.crowd import Crowd
+from navbench.env.world.people import clipped
 
 #: Points of a step's arc on which its closest approach is bracketed (then refined) and its
 #: time inside personal space counted.
@@ -263,7 +263,7 @@ def line_share_inside(
 
 def step_without_robot(crowd: Crowd, scenario: Any) -> None:
     """Advance a crowd that does not see the robot by one step, cut short at the static map as
-    the compiled step cuts the environment's (:func:`navbench.env.people.clip_people`)."""
+    the compiled step cuts the environment's (:func:`navbench.env.world.people.clip_people`)."""
     moves = crowd.displacements(np.asarray(scenario.start, dtype=np.float64))
     boxes = scenario.boxes
     width, height = scenario.arena

@@ -1,2 +1,2 @@
-"""Classical planners behind one protocol (:class:`navbench.planners.base.Planner`), one per
-file, plus the exact solver and the path tracker that drives any plan."""
+"""Global planners, one per file: grid A*, the exact shortest path, OMPL's sampling planners,
+the lattice search; ``base`` holds the plan a planner returns."""

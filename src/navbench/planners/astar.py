@@ -13,7 +13,7 @@ once: the start included, the goal (where the search stops) not. ``collision_che
 occupancy look-ups made while generating successors.
 
 The search itself (:func:`grid_astar`) is numba-compiled, on the moves of
-:mod:`navbench.planners.grid` with the queue of :mod:`navbench.planners.heap` and lazy
+:mod:`navbench.search.grid` with the queue of :mod:`navbench.search.heap` and lazy
 deletion; :class:`SearchArrays` keeps its arrays between the searches of a planner that
 replans.
 """
@@ -29,9 +29,9 @@ import numpy as np
 
 from navbench.errors import InputError
 from navbench.planners.base import PlanResult, length_to_goal_disc
-from navbench.planners.grid import FIRST_DIAGONAL, MOVE_COLS, MOVE_ROWS, corners_free, octile
-from navbench.planners.heap import pop, push
 from navbench.scenarios import Scenario
+from navbench.search.grid import FIRST_DIAGONAL, MOVE_COLS, MOVE_ROWS, corners_free, octile
+from navbench.search.heap import pop, push
 from navbench.validation import check_positive
 
 SQRT2 = math.sqrt(2.0)
@@ -94,7 +94,7 @@ class SearchArrays:
         self.g = np.empty(n)
         self.parent = np.empty(n, dtype=np.int64)
         self.marks = np.zeros((2, n), dtype=np.int64)  # reached, closed: the search's number
-        # The queue (navbench.planners.heap): f alone, not indexed. A cell is pushed at most
+        # The queue (navbench.search.heap): f alone, not indexed. A cell is pushed at most
         # once per move into it, so 8 entries a cell are enough.
         self.keys = np.empty(8 * n + 1)
         self.cells = np.empty(8 * n + 1, dtype=np.int64)

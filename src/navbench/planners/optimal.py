@@ -6,7 +6,7 @@ polylines that bend only at obstacle vertices and leave each vertex along a line
 obstacle, so the search runs on a *tangent visibility graph*: nodes are the start and the
 obstacles' vertices, edges are the obstacles' sides and the free segments tangent to the
 obstacles at both ends, and the shortest path to the goal disc, whose last leg heads straight
-for the goal point, is found by A* in :mod:`navbench.planners.visibility` (compiled; it tests
+for the goal point, is found by A* in :mod:`navbench.search.visibility` (compiled; it tests
 an edge only when it would use it, so a street map of 2,000 rectangles takes tens of
 milliseconds a query rather than minutes).
 
@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 
 from navbench.planners.base import PlanResult
-from navbench.planners.visibility import VisibilityGraph, graph_for, search
 from navbench.scenarios import Scenario
+from navbench.search.visibility import VisibilityGraph, graph_for, search
 from navbench.validation import check_count
 
 #: Segments per quarter circle of a rounded corner.

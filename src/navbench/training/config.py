@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from navbench.env.config import EnvConfig, env_config
-from navbench.env.robots import expand_presets, preset_action
+from navbench.env.robot.robots import expand_presets, preset_action
 from navbench.errors import InputError
 from navbench.hashing import plain
 from navbench.overrides import assignments, get_dotted

@@ -22,11 +22,11 @@ from typing import Any
 
 import numpy as np
 
+from navbench.controllers.tracker import PathTracker, RegulatedPurePursuit, follower
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import TRAIN_SEED_MIN, NavigationEnv
 from navbench.errors import InputError
 from navbench.planners.optimal import shortest_path
-from navbench.planners.tracker import PathTracker, RegulatedPurePursuit, follower
 from navbench.scenarios import Profile, Scenario, generate_scenario
 
 #: Demonstration maps are drawn from seeds this far above the start of training seeds, with

@@ -1,0 +1,1 @@
+"""Search structures the planners share: a binary heap, grid cells, the visibility graph."""
