@@ -17,6 +17,7 @@ Usage: ``python scripts/tune_baselines.py [--episodes 100] [--workers 2] [--meth
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import functools
 import json
 import math
@@ -30,7 +31,7 @@ from navbench import __version__
 from navbench.env.config import EnvConfig
 from navbench.evaluation.episode import run_episode
 from navbench.planners.optimal import shortest_path
-from navbench.registry import MethodOptions, make_method
+from navbench.registry import MethodOptions, make_method, with_settings
 from navbench.scenarios import generate_scenario
 from navbench.scenarios.seeds import DEVELOPMENT_SEED_MIN, seed_family
 from navbench.tuning_cards import CARDS
@@ -96,7 +97,11 @@ def method_for(name: str, parameter: str, value: Any) -> Any:
         return DynamicWindow(**{parameter: value})
     if parameter == "budget":
         return make_method(name, MethodOptions())
-    return make_method(name, MethodOptions(**{parameter: value}))
+    if parameter in {f.name for f in dataclasses.fields(MethodOptions)}:
+        return make_method(name, MethodOptions(**{parameter: value}))
+    # A method's own setting; the cards name mppi's temperature "mppi_temperature".
+    field = parameter.removeprefix(f"{name}_")
+    return make_method(name, with_settings(MethodOptions(), name, **{field: value}))
 
 
 @functools.lru_cache(maxsize=1024)

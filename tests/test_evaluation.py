@@ -13,7 +13,7 @@ from navbench.env.config import EnvConfig
 from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
 from navbench.evaluation.runner import Evaluation, evaluate
-from navbench.planners.base import PlanResult
+from navbench.plans import PlanResult
 from navbench.registry import MethodOptions, make_method, parse_algorithms
 from navbench.scenarios import Suite, generate_suite, save_suite
 from navbench.schema import BASELINE_COLUMNS, EPISODE_COLUMNS

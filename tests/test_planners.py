@@ -15,8 +15,8 @@ from navbench.errors import InputError
 from navbench.evaluation.episode import run_episode
 from navbench.model_cards import shipped_model
 from navbench.planners.astar import GridAStar, grid_astar, occupancy_grid
-from navbench.planners.base import length_to_goal_disc
 from navbench.planners.optimal import OptimalPlanner, shortest_path
+from navbench.plans import length_to_goal_disc
 from navbench.registry import MethodOptions, make_method
 
 MOVINGAI = Path(__file__).resolve().parents[1] / "data" / "movingai"
@@ -30,9 +30,9 @@ def test_length_to_goal_disc_stops_at_the_rim():
     assert length_to_goal_disc([(0, 0), (10, 0)], (100, 0), 18) == pytest.approx(10)
 
 
-def test_every_builtin_method_keeps_the_protocol_of_its_kind_and_no_other():
-    from navbench.methods import PROTOCOLS, missing
-    from navbench.registry import BUILTIN_METHODS
+def test_every_builtin_method_subclasses_the_base_of_its_kind_and_no_other():
+    from navbench.methods import BASES, missing
+    from navbench.registry import BUILTIN_METHODS, settings_class
 
     for spec in BUILTIN_METHODS:
         if spec.name in ("a2c", "dqn", "td3"):
@@ -42,8 +42,10 @@ def test_every_builtin_method_keeps_the_protocol_of_its_kind_and_no_other():
         robot = shipped[0] if spec.kind == "learned" else "primitives"
         method = make_method(spec.name, MethodOptions(action=robot))
         assert missing(type(method), spec.kind) == (), spec.name
-        kinds = [k for k, protocol in PROTOCOLS.items() if isinstance(method, protocol)]
+        kinds = [k for k, base in BASES.items() if isinstance(method, base)]
         assert kinds == [spec.kind], spec.name
+        # The registry's settings class is the method's own: --option checks what it builds.
+        assert settings_class(spec) is type(method).settings_type, spec.name
 
 
 def test_grid_astar_costs_and_the_corner_rule():

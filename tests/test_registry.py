@@ -2,6 +2,8 @@
 and clear errors for unknown or broken methods."""
 
 import csv
+import io
+import json
 from importlib.metadata import EntryPoint
 
 import pytest
@@ -9,7 +11,7 @@ import pytest
 from conftest import run_navbench
 from navbench import registry
 from navbench.errors import InputError
-from navbench.registry import MethodOptions, get_method, make_method, method_names
+from navbench.registry import MethodOptions, get_method, make_method, method_names, with_settings
 
 
 def test_builtin_methods_are_listed_once_with_their_kinds():
@@ -21,7 +23,7 @@ def test_builtin_methods_are_listed_once_with_their_kinds():
 
 
 def test_ompl_planners_are_table_rows_with_their_own_budgets_and_names():
-    rrt = make_method("rrt", MethodOptions(simplify=True))
+    rrt = make_method("rrt", with_settings(MethodOptions(), "rrt", simplify=True))
     prm = make_method("prmstar", MethodOptions())
     assert (rrt.name, rrt.ompl_class, rrt.simplify, rrt.default_budget) == (
         "rrt",
@@ -228,7 +230,65 @@ def test_the_example_plugins_of_every_kind_run_through_evaluate_and_benchmark(
         }, name
         assert any(r["outcome"] == "goal" for r in compass.values())
         assert {r["knowledge"] for r in compass.values()} == {
-            "map: none; pose: told; the goal's position"
+            "map: none; pose: told; goal: its position"
         }
+        # PlannerMethod's own declaration, which the straight planner inherits.
+        straight = [r for (a, _), r in rows.items() if a == "straight"]
+        assert {r["knowledge"] for r in straight} == {"map: full; pose: exact; shield: the map"}
         # No statistics(): the online method's effort columns are empty.
         assert all(r["nodes_expanded"] == "" for r in compass.values())
+
+
+def test_option_reaches_a_plugins_settings_and_its_own_check_refuses_a_bad_value(
+    plugin_path, tmp_path
+):
+    args = ["evaluate", "--algo", "compass,astar", "--difficulty", "warmup", "--episodes", "3"]
+    runs = {}
+    for tolerance in ("0.5", "1.0"):
+        out = tmp_path / tolerance
+        option = ["--option", f"compass.tolerance={tolerance}", "--no-progress"]
+        result = run_navbench([*args, *option, "--out", str(out)], tmp_path, plugin_path)
+        assert result.returncode == 0, result.stderr
+        with (out / "episodes.csv").open() as handle:
+            runs[tolerance] = [r for r in csv.DictReader(handle) if r["algorithm"] == "compass"]
+    (record,) = (tmp_path / "1.0").glob("run-*.json")
+    manifest = json.loads(record.read_text())
+    assert manifest["algorithms"]["compass"] == {"tolerance": 1.0}
+    # Another setting is another configuration: its rows carry another hash.
+    hashes = {t: {r["config_hash"] for r in rows} for t, rows in runs.items()}
+    assert len(hashes["0.5"]) == len(hashes["1.0"]) == 1 and hashes["0.5"] != hashes["1.0"]
+    for bad, message in (
+        ("compass.tolerance=2", "--option compass: compass.tolerance must be in (0, 1], got 2"),
+        ("compass.speed=1", "--option compass: unknown key 'speed'; known keys are tolerance"),
+        ("mppi.samples=9", "'mppi' is not among the methods this run runs (compass, astar)"),
+        ("compass=1", "--option takes METHOD.FIELD=VALUE"),
+    ):
+        out = tmp_path / "bad"
+        result = run_navbench([*args, "--option", bad, "--out", str(out)], tmp_path, plugin_path)
+        assert result.returncode == 2 and message in result.stderr, (bad, result.stderr)
+        assert not out.exists()
+
+
+def test_a_builtins_old_flag_is_its_option_with_a_note(tmp_path, capsys):
+    from navbench.cli import main
+
+    found = {}
+    for name, flags in (
+        ("old", ["--inflation", "square", "--corner-cutting"]),
+        ("new", ["--option", "astar.inflation=square", "--option", "astar.corner_cutting=true"]),
+        ("default", []),
+    ):
+        out = tmp_path / name
+        args = ["evaluate", "--algo", "astar", "--episodes", "4", "--out", str(out), *flags]
+        assert main([*args, "--no-progress"]) == 0
+        found[name] = (out / "episodes.csv").read_text(), capsys.readouterr().err
+        (record,) = out.glob("run-*.json")
+        manifest = json.loads(record.read_text())
+        found[name] += (manifest["algorithms"]["astar"],)
+    assert "--inflation is deprecated: write --option astar.inflation=square" in found["old"][1]
+    assert "--corner-cutting is deprecated" in found["old"][1] and found["new"][1] == ""
+    assert found["old"][2] == found["new"][2]
+    assert found["new"][2]["inflation"] == "square" and found["new"][2]["corner_cutting"] is True
+    assert found["default"][2]["inflation"] == "round"
+    rows = {k: [r["outcome"] for r in csv.DictReader(io.StringIO(v[0]))] for k, v in found.items()}
+    assert rows["old"] == rows["new"]

@@ -10,7 +10,7 @@ from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.evaluation.episode import run_episode
 from navbench.planners.astar import grid_astar, occupancy_grid
-from navbench.registry import MethodOptions, make_method
+from navbench.registry import MethodOptions, make_method, with_settings
 from navbench.replanners.dstar_lite import DStarLite
 from navbench.replanners.sensed import SensedPlanner
 from navbench.scenarios import Scenario, generate_suite
@@ -242,7 +242,12 @@ def test_a_corner_between_two_rays_is_kept_off_by_the_shields_margin():
     scenario = generate_scenario("hard-random", 900042)
     config = EnvConfig(map_knowledge="sensed")
     bare = run_episode(
-        make_method("astar_replan", MethodOptions(shield_margin=0.0)), scenario, 900042, config
+        make_method(
+            "astar_replan", with_settings(MethodOptions(), "astar_replan", shield_margin=0.0)
+        ),
+        scenario,
+        900042,
+        config,
     )
     assert bare.outcome == "collision"
     x, y, heading = bare.final_pose

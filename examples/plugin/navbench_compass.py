@@ -1,38 +1,52 @@
 """A navbench plug-in online method: turn toward the goal, then drive at it, blind to
-everything else. Written to docs/plugins.md's online contract (begin, act, options) and no
-more: a floor for any online method to beat."""
+everything else. Written to docs/plugins.md's online contract: a floor for any online method
+to beat."""
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 from navbench.env.config import EnvConfig
-from navbench.registry import MethodOptions
+from navbench.methods import OnlineMethod
 from navbench.scenarios import Scenario
 
 
-def toward(bearing_error: float, turn_angle: float) -> int:
-    """The primitive that closes a bearing error (rad): 0 forward when within half a turn of
-    it, else 1 (left, heading up) or 2 (right)."""
-    if abs(bearing_error) <= turn_angle / 2:
+@dataclass(frozen=True)
+class CompassSettings:
+    """``--option compass.tolerance=0.25`` sets a field."""
+
+    tolerance: float = 0.5
+    """Within this many turns of the goal's bearing it drives forward; beyond, it turns."""
+
+    def __post_init__(self) -> None:
+        if not 0 < self.tolerance <= 1:
+            raise ValueError(f"compass.tolerance must be in (0, 1], got {self.tolerance}")
+
+
+def toward(bearing_error: float, turn_angle: float, tolerance: float = 0.5) -> int:
+    """The primitive that closes a bearing error (rad): 0 forward when within ``tolerance``
+    turns of it, else 1 (left, heading up) or 2 (right)."""
+    if abs(bearing_error) <= turn_angle * tolerance:
         return 0
     return 1 if bearing_error > 0 else 2
 
 
-class Compass:
+class Compass(OnlineMethod):
     """Turns toward the goal and drives straight at it (no sensing: it collides with what
     lies between)."""
 
     name = "compass"
-    knowledge = "map: none; pose: told; the goal's position"
+    settings_type = CompassSettings
 
-    def __init__(self, options: MethodOptions) -> None:
-        self.goal = (0.0, 0.0)
-        self.turn_angle = EnvConfig().turn_angle
+    def knowledge(self, config: EnvConfig) -> dict[str, str]:
+        return {"map": "none", "pose": "told", "goal": "its position"}
 
-    def options(self) -> dict[str, Any]:
-        return {"controller": "compass"}
+    def refuses(self, config: EnvConfig) -> str | None:
+        if config.kind.continuous:
+            return "drives the three primitives; it has no velocity commands"
+        return None
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
         self.goal = scenario.goal
@@ -42,4 +56,4 @@ class Compass:
         x, y, heading = pose
         wanted = math.atan2(self.goal[1] - y, self.goal[0] - x)
         error = (wanted - heading + math.pi) % (2 * math.pi) - math.pi
-        return toward(error, self.turn_angle)
+        return toward(error, self.turn_angle, self.settings.tolerance)

@@ -6,9 +6,9 @@ the one episode loop into the same rows. The built-in methods are the rows of
 :data:`BUILTIN_METHODS`; the OMPL planners among them differ only in the OMPL class they build.
 
 Other packages add methods through the entry-point group ``navbench.methods``: the entry
-point's name is the method's name, and its object is a :class:`MethodSpec`, or a class whose
-instances have ``plan`` (a planner) or ``predict`` (a policy), built as ``cls(options)`` with
-the run's :class:`MethodOptions`. ``examples/plugin`` is a complete plug-in package.
+point's name is the method's name, and its object is a :class:`MethodSpec`, or a subclass of
+one of :mod:`navbench.methods`' bases, built as ``cls(settings)`` with its settings class
+filled from ``--option``. ``examples/plugin`` is a complete plug-in package.
 
 Listing names (:func:`method_names`) reads the installed packages' metadata only; a plug-in's
 code is imported the first time one of its methods is looked up.
@@ -18,188 +18,101 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from collections.abc import Callable
-from dataclasses import dataclass
+import importlib
 from importlib.metadata import EntryPoint, entry_points
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any
 
 from navbench.errors import InputError
-from navbench.methods import kind_of, missing
+from navbench.method_options import (
+    DEFAULT_RESOLUTION,
+    TUNED_BUDGET,
+    MethodKind,
+    MethodOptions,
+    MethodSpec,
+    fit_to_suite,
+    grid_resolution,
+    settings_of,
+    with_settings,
+)
+from navbench.methods import Method, kind_of, missing, refusal
+from navbench.validation import from_mapping
 
 ENTRY_POINT_GROUP = "navbench.methods"
 
-if TYPE_CHECKING:
-    from navbench.scenarios import Suite
-
-MethodKind = Literal["planner", "online", "learned"]
-
-
-#: The iteration budget that RRT* and RRT-Connect's tuning cards chose (the other OMPL
-#: planners keep :data:`navbench.planners.ompl.DEFAULT_BUDGET`).
-TUNED_BUDGET = 1500
-
-
-@dataclass(frozen=True)
-class MethodOptions:
-    """Settings of the methods; each method reads the ones that concern it."""
-
-    resolution: float | None = None
-    """The grid planners' (A*, ``astar_replan``, ``dstar_lite``) cell side in px; ``None``
-    fits the map (:func:`fit_to_suite`)."""
-    inflation: Literal["round", "square"] = "round"
-    """A*: exact rounded inflation of the rectangles, or the thesis's square one."""
-    corner_cutting: bool = False
-    """A*: allow a diagonal move past a blocked cell."""
-    segments: int = 8
-    """Exact solver: polygon segments per quarter circle of a rounded corner."""
-    simplify: bool = False
-    """OMPL planners: shortcut and smooth the path after planning."""
-    shield_margin: float = 2.0
-    """``astar_replan``, ``dstar_lite``: px kept between the robot's surface and every sensed
-    point, in the grid and the shield (chosen on development maps: its tuning card)."""
-    model: str | None = None
-    """Learned policies: the model file (default: the model navbench ships for ``action``)."""
-    mppi_samples: int = 256
-    """``mppi``: command sequences sampled each control period."""
-    mppi_horizon: int = 12
-    """``mppi``: control periods each sequence looks ahead."""
-    mppi_temperature: float = 1.0
-    """``mppi``: the path integral's temperature."""
-    action: str = "primitives"
-    """The robot's action mode (``EnvConfig.action``), which picks a learned method's shipped
-    model; an evaluation sets it from its environment."""
-    extension: float | None = None
-    """The tree-growing sampling planners' longest step in px (OMPL's ``range``); ``None``:
-    OMPL's default, or what :func:`fit_to_suite` chooses for the map."""
-    budget_scale: float = 1.0
-    """The sampling planners' default budgets are multiplied by this (:func:`fit_to_suite`
-    sets it from the map's area); an explicit ``--budget`` is taken as it is."""
-    trust_model: bool = False
-    """Learned policies: also load Stable-Baselines3 archives, which are unpickled and so can
-    run code (the user's ``--trust-model``; a benchmark file cannot set it)."""
+# The options and the spec are the registry's vocabulary: callers import them from here.
+__all__ = [
+    "DEFAULT_RESOLUTION",
+    "MethodOptions",
+    "MethodSpec",
+    "fit_to_suite",
+    "settings_of",
+    "with_settings",
+]
 
 
-@dataclass(frozen=True)
-class MethodSpec:
-    """One registered method."""
-
-    name: str
-    """The name ``--algo`` takes and the results' ``algorithm`` column holds."""
-    kind: MethodKind
-    """``planner`` (plans once on the map it is given, then the tracker drives), ``online``
-    (senses and replans as it goes: ``begin`` and ``act``) or ``learned``. Learned methods run
-    in clean (forkserver) workers, since a forked copy of a process that loaded PyTorch can
-    deadlock on its thread pool."""
-    summary: str
-    """One line for ``--algo``'s help and the documentation."""
-    build: Callable[[MethodOptions], Any]
-    """A fresh method from the run's options."""
-    sb3_class: str | None = None
-    """Learned methods: the Stable-Baselines3 class that trains and loads the model."""
-    source: str = "navbench"
-    """``navbench``, or the entry point a plug-in registered it with."""
-    stochastic: bool = False
-    """Its answer depends on the episode's seed (a sampling planner): ``--planner-seeds K``
-    runs it K times per scenario."""
+def settings_class(spec: MethodSpec) -> type:
+    """The settings dataclass of ``spec`` (importing a built-in's module)."""
+    if isinstance(spec.settings_type, str):
+        module, _, name = spec.settings_type.partition(":")
+        return getattr(importlib.import_module(module), name)
+    return spec.settings_type
 
 
-#: The grid planners' cell on generated maps, the thesis's (its tuning held it there).
-DEFAULT_RESOLUTION = 12.0
-#: The arena the sampling planners' budgets were tuned on (the thesis's, px).
-TUNED_AREA = 768.0 * 576.0
-#: On a grid-born map the sampling planners' budgets are this many times their area's share:
-#: a street or game map's passages are a few px wider than the robot, where the thesis's 8
-#: rectangles leave tens, so the same density of samples finds them less often. Measured
-#: (``benchmarks/real_maps.py``, 20 problems with 1 px to spare): RRT* planned 17 of 20 on
-#: den520d and 18 of 20 on brc202d at the area's share, all 40 at twice it.
-GRID_MAP_BUDGET_FACTOR = 2.0
+def method_settings(name: str, options: MethodOptions) -> Any:
+    """The typed settings of method ``name`` under ``options``: its defaults, with the fields
+    ``--option`` set.
 
-
-def grid_resolution(options: MethodOptions) -> float:
-    """The grid planners' cell: the options' own, or :data:`DEFAULT_RESOLUTION`."""
-    return DEFAULT_RESOLUTION if options.resolution is None else options.resolution
-
-
-def fit_to_suite(options: MethodOptions, suite: Suite) -> MethodOptions:
-    """The options with the settings left to the map resolved for ``suite``.
-
-    - The grid planners' cell, unless set: 12 px on generated maps; on a map converted from a
-      grid (MovingAI, ROS: the suite carries its ``cell_px``), the smaller of its cell and a
-      third of the robot's radius, so that a passage one cell wider than the robot still has
-      grid cells whose centres the robot fits on.
-    - The sampling planners' budgets scale with the arena's area over the thesis arena's
-      (never below 1), so that their samples stay as dense as where they were tuned; on a
-      grid-born map twice that (:data:`GRID_MAP_BUDGET_FACTOR`), and the tree planners step
-      at most the robot's diameter (OMPL's default, a fifth of the arena's diagonal, is almost
-      always blocked in a street or a corridor).
+    Raises:
+        InputError: naming the option, for a field the method lacks or a value it refuses.
     """
-    changes: dict[str, Any] = {}
-    source = suite.extras.get("source") if isinstance(suite.extras, dict) else None
-    cell = source.get("cell_px") if isinstance(source, dict) else None
-    grid_born = isinstance(cell, int | float) and cell > 0
-    if grid_born:
-        radius = min(s.robot_radius for s in suite)
-        if options.resolution is None:
-            changes["resolution"] = float(min(cell, radius / 3))
-        if options.extension is None:
-            changes["extension"] = 2.0 * radius
-    scale = max(max(s.arena_width * s.arena_height for s in suite) / TUNED_AREA, 1.0)
-    if grid_born:
-        scale *= GRID_MAP_BUDGET_FACTOR
-    if options.budget_scale == 1.0 and scale > 1.0:
-        changes["budget_scale"] = scale
-    return dataclasses.replace(options, **changes) if changes else options
-
-
-def settings_of(method: Any, budget: int | None) -> str:
-    """The settings a map may choose, as the rows and the summary say them: the grid
-    planners' cell and the sampling planners' budget (empty for other methods)."""
-    options = method.options() if hasattr(method, "options") else {}
-    parts = []
-    if isinstance(options.get("resolution"), int | float):
-        parts.append(f"grid {options['resolution']:g} px")
-    if isinstance(options.get("default_budget"), int):
-        parts.append(f"budget {budget if budget is not None else options['default_budget']}")
-    if isinstance(options.get("extension"), int | float):
-        parts.append(f"step {options['extension']:g} px")
-    return "; ".join(parts)
+    given = dict(dict(options.settings).get(name, ()))
+    try:
+        return from_mapping(settings_class(get_method(name)), given, f"--option {name}")
+    except InputError:
+        raise
+    except (ValueError, TypeError) as exc:  # a plug-in's own check, named as the option
+        raise InputError(f"--option {name}: {exc}") from None
 
 
 def _astar(options: MethodOptions) -> Any:
     from navbench.planners.astar import GridAStar
 
-    return GridAStar(grid_resolution(options), options.inflation, options.corner_cutting)
+    settings = method_settings("astar", options)
+    return GridAStar(grid_resolution(options), settings.inflation, settings.corner_cutting)
 
 
 def _optimal(options: MethodOptions) -> Any:
     from navbench.planners.optimal import OptimalPlanner
 
-    return OptimalPlanner(options.segments)
+    return OptimalPlanner(method_settings("optimal", options).segments)
 
 
 def _ompl(
     name: str, ompl_class: str, summary: str, budget: int | None = None, roadmap: bool = False
 ) -> MethodSpec:
-    """A row of the OMPL table: ``ompl.geometric.<ompl_class>`` behind the planner protocol."""
+    """A row of the OMPL table: ``ompl.geometric.<ompl_class>`` as a planner."""
 
     def build(options: MethodOptions) -> Any:
         from navbench.planners.ompl import DEFAULT_BUDGET, OmplPlanner
 
         base = DEFAULT_BUDGET if budget is None else budget
         scaled = base if options.budget_scale == 1.0 else round(base * options.budget_scale)
-        return OmplPlanner(name, ompl_class, options.simplify, scaled, roadmap, options.extension)
+        simplify = method_settings(name, options).simplify
+        return OmplPlanner(name, ompl_class, simplify, scaled, roadmap, options.extension)
 
-    return MethodSpec(name, "planner", summary, build, stochastic=True)
+    settings = "navbench.planners.ompl:OmplSettings"
+    return MethodSpec(name, "planner", summary, build, stochastic=True, settings_type=settings)
 
 
 def _sensed(name: str, incremental: bool, summary: str) -> MethodSpec:
     def build(options: MethodOptions) -> Any:
         from navbench.replanners.sensed import SensedPlanner
 
-        resolution = grid_resolution(options)
-        return SensedPlanner(name, incremental, resolution, options.shield_margin)
+        margin = method_settings(name, options).shield_margin
+        return SensedPlanner(name, incremental, grid_resolution(options), margin)
 
-    return MethodSpec(name, "online", summary, build)
+    settings = "navbench.replanners.sensed:SensedSettings"
+    return MethodSpec(name, "online", summary, build, settings_type=settings)
 
 
 def _lattice(options: MethodOptions) -> Any:
@@ -227,14 +140,9 @@ def _dwa(options: MethodOptions) -> Any:
 
 
 def _mppi(options: MethodOptions) -> Any:
-    from navbench.controllers.mppi import Mppi, MppiSettings
+    from navbench.controllers.mppi import Mppi
 
-    settings = MppiSettings(
-        samples=options.mppi_samples,
-        horizon=options.mppi_horizon,
-        temperature=options.mppi_temperature,
-    )
-    return Mppi(settings=settings)
+    return Mppi(settings=method_settings("mppi", options))
 
 
 def _learned(name: str, sb3_class: str, summary: str) -> MethodSpec:
@@ -263,8 +171,20 @@ def load_learned(
 
 #: The built-in methods, in the order summaries list them.
 BUILTIN_METHODS: tuple[MethodSpec, ...] = (
-    MethodSpec("astar", "planner", "8-connected grid A* (the thesis baseline)", _astar),
-    MethodSpec("optimal", "planner", "the exact shortest path (a visibility graph)", _optimal),
+    MethodSpec(
+        "astar",
+        "planner",
+        "8-connected grid A* (the thesis baseline)",
+        _astar,
+        settings_type="navbench.planners.astar:AStarSettings",
+    ),
+    MethodSpec(
+        "optimal",
+        "planner",
+        "the exact shortest path (a visibility graph)",
+        _optimal,
+        settings_type="navbench.planners.optimal:OptimalSettings",
+    ),
     MethodSpec(
         "lattice",
         "online",
@@ -310,7 +230,11 @@ BUILTIN_METHODS: tuple[MethodSpec, ...] = (
         _social_force_robot,
     ),
     MethodSpec(
-        "mppi", "online", "Model Predictive Path Integral control (pytorch-mppi), unicycle", _mppi
+        "mppi",
+        "online",
+        "Model Predictive Path Integral control (pytorch-mppi), unicycle",
+        _mppi,
+        settings_type="navbench.controllers.mppi:MppiSettings",
     ),
     _learned("ppo", "PPO", "a Stable-Baselines3 PPO model (default: the shipped one)"),
     _learned(
@@ -341,36 +265,15 @@ def _plugin_entry_points() -> dict[str, EntryPoint]:
     return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP) if ep.name not in builtin}
 
 
-def knowledge_conflict(name: str, config: Any) -> str | None:
-    """Why method ``name`` cannot run with the environment ``config`` (``None`` if it can): a
-    planner handed the whole map has no sensed-map variant, and the lattice's replayed actions
-    need exact motion among static obstacles."""
-    whole_map = get_method(name).kind == "planner" or name == "lattice"
-    if getattr(config, "map_knowledge", "auto") == "sensed" and whole_map:
-        return (
-            f"{name} plans on the whole map, so it cannot run with map_knowledge='sensed'; "
-            "the methods of sensed maps are astar_replan, dstar_lite, dwa and mppi"
-        )
-    continuous = config is not None and config.kind.continuous
-    if name == "mppi" and config is not None and not continuous:
-        return "mppi commands the unicycle's velocities; run it with --env action=unicycle"
-    if name == "lattice" and continuous:
-        return (
-            "lattice searches and replays the three primitives; it has no unicycle variant "
-            "(the unicycle's planners are driven by Regulated Pure Pursuit)"
-        )
-    if name == "lattice" and config is not None:
-        from navbench.planners.lattice import exact_motion
-
-        if not exact_motion(config):
-            return (
-                "lattice replays the actions it searched, so it needs motion_noise_step = 0, "
-                "motion_noise_turn = 0, moving_obstacles = 0 and a turn_angle that divides "
-                f"the circle; got motion_noise_step={config.motion_noise_step}, "
-                f"motion_noise_turn={config.motion_noise_turn}, "
-                f"moving_obstacles={config.moving_obstacles}, turn_angle={config.turn_angle}"
-            )
-    return None
+def knowledge_conflict(name: str, config: Any, options: MethodOptions | None = None) -> str | None:
+    """Why method ``name`` cannot run with the environment ``config`` (``None`` if it can),
+    as its own ``refuses`` says, after its name. A learned policy's fit to the environment is
+    checked when its model loads (:meth:`navbench.agents.policies.LearnedPolicy.check_environment`),
+    so no model is loaded to ask."""
+    if get_method(name).kind == "learned":
+        return None
+    reason = refusal(make_method(name, options or MethodOptions()), config)
+    return None if reason is None else f"{name} {reason}"
 
 
 def method_names(kind: MethodKind | None = None) -> tuple[str, ...]:
@@ -423,7 +326,16 @@ def _plugin_spec(name: str, entry: EntryPoint, target: Any) -> MethodSpec:
     if kind is None:
         raise InputError(f"{where} keeps no method protocol (navbench.methods): {lacks}")
     summary = (target.__doc__ or "").strip().splitlines()[0:1] or [f"plug-in {kind}"]
-    return MethodSpec(name, kind, summary[0], target, source=entry.value)
+    if not issubclass(target, Method):
+        # navbench 0.2's contract: a class of its own, built with the run's options.
+        return MethodSpec(name, kind, summary[0], target, source=entry.value)
+
+    def build(options: MethodOptions) -> Any:
+        return target(method_settings(name, options))
+
+    return MethodSpec(
+        name, kind, summary[0], build, source=entry.value, settings_type=target.settings_type
+    )
 
 
 def make_method(name: str, options: MethodOptions) -> Any:

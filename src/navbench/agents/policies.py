@@ -16,7 +16,16 @@ from navbench.env.config import EnvConfig, env_config
 from navbench.env.navigation import action_space, observation_space
 from navbench.env.robot.kinds import kind_names, robot_kind
 from navbench.errors import InputError
-from navbench.model_cards import card_of, model_name, run_record, shipped_model
+from navbench.methods import LearnedMethod
+from navbench.model_cards import (
+    card_of,
+    model_name,
+    observed_pedestrians,
+    run_record,
+    shipped_model,
+    training_domain,
+    training_privileges,
+)
 
 
 class FrameStack:
@@ -36,7 +45,7 @@ class FrameStack:
         return self.stacked.copy()
 
 
-class LearnedPolicy:
+class LearnedPolicy(LearnedMethod):
     """A trained model answering ``predict(obs)`` deterministically (stacking the last
     ``frames`` observations first when it was trained on a stack, and carrying a recurrent
     policy's memory from step to step until the next ``episode_start``). A policy trained
@@ -117,6 +126,37 @@ class LearnedPolicy:
     def options(self) -> dict[str, Any]:
         digest = hashlib.sha256(self.path.read_bytes()).hexdigest()[:16]
         return {"model": model_name(self.path), "model_sha256": digest}
+
+    def knowledge(self, config: EnvConfig) -> dict[str, str]:
+        """What the policy sees (its observation alone), and what its card says training
+        gave it that testing does not."""
+        card = card_of(self.path) if self.path is not None else None
+        if config.pose_noise == 0:
+            seen = "exact"
+        else:
+            seen = f"noisy ({config.pose_noise:g} px, the trackers' draws)"
+        given = {
+            "map": "none",
+            "pose": f"{seen}, in its observation",
+            "shield": "none",
+            "trained with": training_privileges(card),
+            "training domain": training_domain(
+                card, dataclasses.asdict(config), dataclasses.asdict(EnvConfig())
+            ),
+        }
+        if config.pedestrians > 0:
+            given["pedestrians"] = pedestrians_seen(observed_pedestrians(card))
+        return given
+
+
+def pedestrians_seen(slots: int) -> str:
+    """What a policy's observation holds of the pedestrians."""
+    if slots == 0:
+        return "through its rays only"
+    return (
+        f"its rays, and the exact positions and velocities of the nearest {slots} within "
+        "their range, through walls (not occluded)"
+    )
 
 
 def load_policy(

@@ -142,6 +142,71 @@ def add_env_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_method_option(parser: argparse.ArgumentParser) -> None:
+    """``--option METHOD.FIELD=VALUE`` (repeatable): a method's own settings, checked by its
+    settings class, in every command that runs methods."""
+    parser.add_argument(
+        "--option",
+        action="append",
+        default=[],
+        metavar="METHOD.FIELD=VALUE",
+        help="set a field of one method's settings (repeatable), e.g. --option "
+        "mppi.samples=512 --option astar.inflation=square; the fields are each method's "
+        "settings class (docs/methods), and the rows record them",
+    )
+
+
+class OldMethodOption(argparse.Action):
+    """A method's setting that once had its own flag (``--mppi-samples 512``), still accepted
+    for one release: it becomes the ``--option`` it names, with a note on stderr."""
+
+    def __init__(self, option_strings: list[str], dest: str, field: str, **kwargs: Any) -> None:
+        self.field = field
+        kwargs.setdefault("nargs", None)
+        super().__init__(option_strings, "option", help=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser: Any, namespace: Any, values: Any, option: Any = None) -> None:
+        value = "true" if values is None or values == [] else values
+        written = f"--option {self.field}={value}"
+        say_deprecated(f"{option} is deprecated", written)
+        namespace.option = [*getattr(namespace, "option", []), f"{self.field}={value}"]
+
+
+def method_settings_of(texts: list[str], algorithms: Any, options: Any) -> Any:
+    """``options`` with the settings ``--option`` gives (``texts``), each checked by its
+    method's settings class. A name among ``algorithms`` only; ``*.FIELD`` (the old family
+    flags) sets it on each of them that has the field.
+
+    Raises:
+        InputError: naming the option, for a method not run, a field it lacks or a bad value.
+    """
+    import dataclasses
+
+    from navbench.overrides import parse_assignment
+    from navbench.registry import get_method, method_settings, settings_class, with_settings
+
+    for text in texts:
+        keys, value = parse_assignment(text, "--option")
+        if len(keys) != 2:
+            raise InputError(f"--option takes METHOD.FIELD=VALUE, got {text!r}")
+        name, field = keys
+        if name == "*":
+            for each in algorithms:
+                fields = [f.name for f in dataclasses.fields(settings_class(get_method(each)))]
+                if field in fields:
+                    options = with_settings(options, each, **{field: value})
+            continue
+        if name not in algorithms:
+            raise InputError(
+                f"--option {text}: {name!r} is not among the methods this run runs "
+                f"({', '.join(algorithms)})"
+            )
+        options = with_settings(options, name, **{field: value})
+    for name in algorithms:
+        method_settings(name, options)  # refuse a bad field or value before any work
+    return options
+
+
 def environment(assignments: list[str]) -> tuple[Any, str]:
     """The environment configuration that ``--env`` sets, and the variation's name: the
     assignments themselves, or ``default`` with none."""

@@ -8,13 +8,16 @@ from pathlib import Path
 from typing import Any
 
 from navbench.cli.common import (
+    OldMethodOption,
     add_cap_option,
     add_env_option,
     add_generation_options,
+    add_method_option,
     add_model_options,
     add_training_seeds_option,
     algorithm_help,
     environment,
+    method_settings_of,
     profile_of,
     progress_bar,
     trust_model,
@@ -54,7 +57,6 @@ def add_commands(commands: Any) -> None:
         help="processes; the rows are identical for any number (default: 1)",
     )
     add_planner_options(evaluate)
-    add_mppi_options(evaluate)
     add_model_options(evaluate, "learned methods: the model file, .pt (default: the shipped model)")
     evaluate.add_argument(
         "--resume", action="store_true", help="continue an interrupted run of the same command"
@@ -98,28 +100,15 @@ def add_planner_options(parser: argparse.ArgumentParser) -> None:
         help="the grid planners' cell in px (default: fit the map: 12 on generated maps, "
         "else the smaller of the map's cell and a third of the robot's radius)",
     )
+    add_method_option(parser)
+    # The methods' own flags of navbench 0.2, now spellings of --option.
+    parser.add_argument("--inflation", action=OldMethodOption, field="astar.inflation")
     parser.add_argument(
-        "--inflation",
-        choices=("round", "square"),
-        default="round",
-        help="A* inflation of the rectangles (default: round)",
+        "--corner-cutting", action=OldMethodOption, field="astar.corner_cutting", nargs=0
     )
-    parser.add_argument(
-        "--corner-cutting", action="store_true", help="A*: allow diagonal moves past a blocked cell"
-    )
-    parser.add_argument(
-        "--simplify", action="store_true", help="OMPL planners: simplify the path after planning"
-    )
-
-
-def add_mppi_options(parser: argparse.ArgumentParser) -> None:
-    """``mppi``'s settings (default: its tuned ones)."""
-    for flag, kind, text in (
-        ("--mppi-samples", int, "command sequences sampled each period (default: 256)"),
-        ("--mppi-horizon", int, "periods each sequence looks ahead (default: 12)"),
-        ("--mppi-temperature", float, "the path integral's temperature (default: 1)"),
-    ):
-        parser.add_argument(flag, type=kind, help=f"mppi: {text}")
+    parser.add_argument("--simplify", action=OldMethodOption, field="*.simplify", nargs=0)
+    for name in ("samples", "horizon", "temperature"):
+        parser.add_argument(f"--mppi-{name}", action=OldMethodOption, field=f"mppi.{name}")
 
 
 def run_evaluate(args: argparse.Namespace) -> int:
@@ -140,17 +129,10 @@ def run_evaluate(args: argparse.Namespace) -> int:
         raise InputError(f"--budget must be a positive number of iterations, got {args.budget}")
     options = MethodOptions(
         resolution=args.resolution,
-        inflation=args.inflation,
-        corner_cutting=args.corner_cutting,
-        simplify=args.simplify,
         model=str(args.model) if args.model is not None else None,
         trust_model=trust_model(args),
-        **{
-            f"mppi_{name}": value
-            for name in ("samples", "horizon", "temperature")
-            if (value := getattr(args, f"mppi_{name}")) is not None
-        },
     )
+    options = method_settings_of(args.option, algorithms, options)
     episodes_path = args.out / "episodes.csv"
     summary_path = args.csv or args.out / "baselines.csv"
     check_results_folder(args.out, summary_path)

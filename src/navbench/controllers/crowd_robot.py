@@ -30,7 +30,9 @@ import numpy as np
 from navbench.controllers.pure_pursuit import velocity_action
 from navbench.env.config import EnvConfig
 from navbench.env.layout import FORWARD, LEFT, RIGHT
+from navbench.env.sensing.pose import pose_declaration
 from navbench.env.world.geodesic import field_direction, goal_field
+from navbench.methods import OnlineMethod
 from navbench.scenarios import Scenario
 
 #: The navigation function's grid, px.
@@ -39,10 +41,26 @@ FIELD_CELL = 8.0
 STAND_FRACTION = 0.25
 
 
-class CrowdRobot:
+def shared_model(model: str, config: EnvConfig) -> str:
+    """What a crowd baseline shares with the pedestrians: CrowdNav makes the robot invisible
+    to them because a robot that runs the crowd's own model among agents that reciprocate it
+    is playing the crowd's game."""
+    if config.pedestrian_model != model:
+        return f"its own ({model}); the pedestrians walk by {config.pedestrian_model}"
+    shared = f"the pedestrians' own ({model}, their parameters)"
+    if config.pedestrians_see_robot:
+        return f"{shared}, and they answer it in kind (they see the robot)"
+    return f"{shared}; they do not see the robot"
+
+
+class CrowdRobot(OnlineMethod):
     """The robot driven by a crowd model's velocity; subclasses make the model."""
 
     name = "crowd_robot"
+    model = "orca"
+    """The crowd model it runs, as ``EnvConfig.pedestrian_model`` names it."""
+    shield = "none (the crowd model's own avoidance)"
+    """What stops it driving into an obstacle."""
 
     def __init__(self) -> None:
         self.config: EnvConfig | None = None
@@ -54,9 +72,14 @@ class CrowdRobot:
     def options(self) -> dict[str, Any]:
         return {"field_cell": FIELD_CELL}
 
-    def statistics(self) -> dict[str, Any]:
-        """The episode's effort: the time its model took to decide (in decision time)."""
-        return {}
+    def knowledge(self, config: EnvConfig) -> dict[str, str]:
+        return {
+            "map": "full, and as a navigation function",
+            "pose": pose_declaration(config),
+            "shield": self.shield,
+            "pedestrians": "every pedestrian's exact position and velocity, through walls",
+            "crowd model": shared_model(self.model, config),
+        }
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
         self.scenario, self.config = scenario, config

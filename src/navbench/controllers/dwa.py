@@ -38,8 +38,10 @@ from navbench.controllers.ray_tracks import MoverTracks, unexplained
 from navbench.env.config import EnvConfig
 from navbench.env.layout import ray_distances
 from navbench.env.sensing.observation import ray_angles
+from navbench.env.sensing.pose import pose_declaration
 from navbench.env.world.geodesic import field_distance, goal_field
 from navbench.geometry import disc_clearance, disc_travel
+from navbench.methods import OnlineMethod
 from navbench.scenarios import Scenario
 
 #: Forward steps of a trajectory after its turns.
@@ -55,7 +57,7 @@ MARGIN = 1.0
 FIELD_CELL = 8.0
 
 
-class DynamicWindow:
+class DynamicWindow(OnlineMethod):
     """The dynamic window approach: ``begin`` a scenario, then ``act`` every step."""
 
     def __init__(
@@ -73,6 +75,14 @@ class DynamicWindow:
             "map": "the static map's navigation function (full) or none (sensed)",
             "lookahead": self.lookahead,
             "clearance_weight": self.clearance_weight,
+        }
+
+    def knowledge(self, config: EnvConfig) -> dict[str, str]:
+        known = config.map_knowledge in ("auto", "full")
+        return {
+            "map": "navigation function" if known else "none",
+            "pose": pose_declaration(config),
+            "shield": "the map and the current rays" if known else "the current rays",
         }
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:

@@ -42,9 +42,11 @@ from navbench.env.layout import ray_distances
 from navbench.env.parameters import parameter_vector
 from navbench.env.sensing.noise import scenario_key
 from navbench.env.sensing.observation import ray_angles
+from navbench.env.sensing.pose import pose_declaration
 from navbench.env.world.geodesic import distance_field, field_distance
 from navbench.errors import InputError
 from navbench.geometry import clearance
+from navbench.methods import OnlineMethod
 from navbench.scenarios import Scenario
 from navbench.validation import check_count, check_positive
 
@@ -82,8 +84,10 @@ class MppiSettings:
             check_positive(f"mppi.{name}", getattr(self, name))
 
 
-class Mppi:
+class Mppi(OnlineMethod):
     """MPPI as an online method: ``begin`` a scenario, then ``act`` every step."""
+
+    settings_type = MppiSettings
 
     def __init__(self, name: str = "mppi", settings: MppiSettings | None = None) -> None:
         self.name = name
@@ -99,6 +103,20 @@ class Mppi:
             "horizon": s.horizon,
             "temperature": s.temperature,
         }
+
+    def knowledge(self, config: EnvConfig) -> dict[str, str]:
+        known = config.map_knowledge in ("auto", "full")
+        return {
+            "map": "navigation function and distance field" if known else "sensed",
+            "pose": pose_declaration(config),
+            "shield": "the map and the current rays" if known else "the current rays",
+            "movers": "predicted at constant velocity from the rays",
+        }
+
+    def refuses(self, config: EnvConfig) -> str | None:
+        if config.kind.continuous:
+            return None
+        return "commands the unicycle's velocities; run it with --env action=unicycle"
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
         import torch

@@ -30,6 +30,7 @@ class OrcaRobot(CrowdRobot):
     """The robot driven by the velocity ORCA gives it among the pedestrians."""
 
     name = "orca_robot"
+    model = "orca"
 
     def start_model(self, robot: tuple[float, float]) -> None:
         config = self.config

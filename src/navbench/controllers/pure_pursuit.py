@@ -39,7 +39,7 @@ from navbench.env.layout import UNI_SPEED, UNI_TURN_RATE
 from navbench.env.parameters import parameter_vector
 from navbench.env.robot.unicycle import command_velocity
 from navbench.geometry import clearance, disc_travel
-from navbench.planners.base import PlanCourse
+from navbench.plans import PlanCourse
 from navbench.scenarios import Scenario
 from navbench.validation import check_non_negative, check_positive
 

@@ -43,6 +43,8 @@ class SocialForceRobot(CrowdRobot):
     """The robot driven by the velocity the social forces give it."""
 
     name = "social_force_robot"
+    model = "social_force"
+    shield = "the map (its model has no obstacles)"
 
     def start_model(self, robot: tuple[float, float]) -> None:
         config = self.config

@@ -33,7 +33,7 @@ from navbench.controllers.pure_pursuit import RegulatedPurePursuit
 from navbench.env.config import EnvConfig
 from navbench.geometry import SAFETY, disc_travel
 from navbench.planners import lattice
-from navbench.planners.base import PlanCourse
+from navbench.plans import PlanCourse
 from navbench.scenarios import Scenario
 
 

@@ -85,6 +85,11 @@ def _entry(method: Method) -> MethodEntry:
     return method if isinstance(method, MethodEntry) else MethodEntry(method)
 
 
+def _runs_under(method: Method, config: EnvConfig, options: MethodOptions) -> bool:
+    """Whether ``method`` runs under ``config``: none of its refusals applies."""
+    return knowledge_conflict(_entry(method).name, config, options) is None
+
+
 def check_methods(methods: tuple[Method, ...], where: str) -> None:
     """Refuse no methods, unknown ones, and two that would carry the same label."""
     if not methods:
@@ -274,7 +279,7 @@ def evaluations(
         config = env_config(variation.env, f"variations[{variation.name}].env")
         # A sweep over map knowledge leaves out, at its sensed level, the methods that need the
         # whole map; every other level keeps them.
-        methods = [m for m in spec.algorithms if knowledge_conflict(_entry(m).name, config) is None]
+        methods = [m for m in spec.algorithms if _runs_under(m, config, options)]
         if not methods:
             continue
         suites = [

@@ -23,8 +23,8 @@ from navbench.env.navigation import NavigationEnv
 from navbench.errors import WorkerCrashedError
 from navbench.evaluation.social import SocialTrack
 from navbench.geometry import clearance
-from navbench.methods import OnlineMethod, PlannerMethod
-from navbench.planners.base import PlanResult, length_to_goal_disc
+from navbench.methods import kind_of
+from navbench.plans import PlanResult, length_to_goal_disc
 from navbench.scenarios import Scenario
 
 
@@ -125,14 +125,15 @@ def run_episode(
     """
     plan: PlanResult | None = None
     decision = 0.0  # wall time spent deciding actions
-    if isinstance(method, PlannerMethod):
+    kind = kind_of(type(method))[0]
+    if kind == "planner":
         plan = _plan(method, scenario, seed, budget)
         if not plan.success:
             return _plan_failure(plan)
         started = time.perf_counter()
         tracker = make_tracker(plan.path, scenario, config)
         decision += time.perf_counter() - started
-    online = isinstance(method, OnlineMethod)
+    online = kind == "online"
     config = _begin(method, scenario, config, online)
     cap, limit = config.max_steps, extended_cap(config.max_steps, cap_multiplier)
     env = NavigationEnv(

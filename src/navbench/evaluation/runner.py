@@ -122,7 +122,7 @@ class Evaluation:
         check_moving_obstacles_fit(self.suite, self.config)
         check_pedestrians_fit(self.suite, self.config)
         for algorithm in self.algorithms:
-            conflict = knowledge_conflict(algorithm, self.config)
+            conflict = knowledge_conflict(algorithm, self.config, self.options)
             if conflict is not None:
                 raise InputError(conflict)
             for options in self.variants(algorithm):

@@ -1,2 +1,2 @@
 """Global planners, one per file: grid A*, the exact shortest path, OMPL's sampling planners,
-the lattice search; ``base`` holds the plan a planner returns."""
+the lattice search."""

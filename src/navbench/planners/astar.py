@@ -22,13 +22,15 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numba
 import numpy as np
 
 from navbench.errors import InputError
-from navbench.planners.base import PlanResult, length_to_goal_disc
+from navbench.methods import PlannerMethod
+from navbench.plans import PlanResult, length_to_goal_disc
 from navbench.scenarios import Scenario
 from navbench.search.grid import FIRST_DIAGONAL, MOVE_COLS, MOVE_ROWS, corners_free, octile
 from navbench.search.heap import pop, push
@@ -205,7 +207,22 @@ def _search(
 MAX_GRID_CELLS = 50_000_000
 
 
-class GridAStar:
+@dataclass(frozen=True)
+class AStarSettings:
+    """``astar``'s settings (``--option astar.FIELD=VALUE``); its cell is the run's
+    ``--resolution``, which the grid planners share."""
+
+    inflation: Inflation = "round"
+    """``round`` grows the rectangles exactly (rounded corners); ``square`` as the thesis did."""
+    corner_cutting: bool = False
+    """Whether a diagonal move may pass between two cells when one is blocked."""
+
+    def __post_init__(self) -> None:
+        if self.inflation not in ("round", "square"):
+            raise InputError(f"astar.inflation must be 'round' or 'square', got {self.inflation!r}")
+
+
+class GridAStar(PlannerMethod):
     """The thesis baseline planner ``astar``.
 
     Args:
@@ -219,6 +236,7 @@ class GridAStar:
     """
 
     name = "astar"
+    settings_type = AStarSettings
 
     def __init__(
         self, resolution: float = 12.0, inflation: Inflation = "round", corner_cutting: bool = False

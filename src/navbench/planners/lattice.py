@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from navbench.env.config import EnvConfig
+from navbench.methods import WHOLE_MAP, OnlineMethod
 from navbench.planners.lattice_search import (
     CORRIDOR_CELL,
     CORRIDOR_WIDTH,
@@ -92,7 +93,7 @@ def exact_motion(config: EnvConfig) -> bool:
     return True
 
 
-class LatticePlanner:
+class LatticePlanner(OnlineMethod):
     """``lattice``: the fewest steps to the goal, searched at the start, then replayed."""
 
     def __init__(self, name: str = "lattice", resolution: float = RESOLUTION) -> None:
@@ -104,6 +105,29 @@ class LatticePlanner:
             "resolution": self.resolution,
             "heuristic": "forward steps around the rectangles (on maps of up to 24), and turns",
         }
+
+    def knowledge(self, config: EnvConfig) -> dict[str, str]:
+        return {"map": "full", "pose": "exact", "shield": "none (it searched exact motion)"}
+
+    def refuses(self, config: EnvConfig) -> str | None:
+        """The lattice replays the actions it searched on the whole map: it needs the map, the
+        primitives, and exact motion among static obstacles."""
+        if config.map_knowledge == "sensed":
+            return WHOLE_MAP
+        if config.kind.continuous:
+            return (
+                "searches and replays the three primitives; it has no unicycle variant "
+                "(the unicycle's planners are driven by Regulated Pure Pursuit)"
+            )
+        if not exact_motion(config):
+            return (
+                "replays the actions it searched, so it needs motion_noise_step = 0, "
+                "motion_noise_turn = 0, moving_obstacles = 0 and a turn_angle that divides "
+                f"the circle; got motion_noise_step={config.motion_noise_step}, "
+                f"motion_noise_turn={config.motion_noise_turn}, "
+                f"moving_obstacles={config.moving_obstacles}, turn_angle={config.turn_angle}"
+            )
+        return None
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
         if self.resolution == RESOLUTION:

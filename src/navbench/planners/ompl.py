@@ -27,20 +27,31 @@ import os
 import pickle
 import signal
 import time
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from navbench.errors import WorkerCrashedError
 from navbench.geometry import clearance, disc_motion_free
-from navbench.planners.base import PlanResult, length_to_goal_disc
+from navbench.methods import PlannerMethod
+from navbench.plans import PlanResult, length_to_goal_disc
 from navbench.scenarios import Scenario
 
 #: Default iteration budget of the sampling planners.
 DEFAULT_BUDGET = 3000
 
 
-class OmplPlanner:
+@dataclass(frozen=True)
+class OmplSettings:
+    """An OMPL planner's settings (``--option rrtstar.simplify=true``, and so on); its budget
+    is the run's ``--budget`` and its step the map's (:func:`navbench.registry.fit_to_suite`)."""
+
+    simplify: bool = False
+    """Shortcut and smooth the path after planning (OMPL's path simplifier)."""
+
+
+class OmplPlanner(PlannerMethod):
     """An OMPL geometric planner behind the planner protocol; the registry's OMPL table names
     the OMPL class of each (``rrt`` is ``ompl.geometric.RRT``, and so on).
 
@@ -48,6 +59,8 @@ class OmplPlanner:
     end of the query; ``collision_checks`` the number of validity tests, each of a state or of a
     motion (a motion's is one exact test of the swept disc).
     """
+
+    settings_type = OmplSettings
 
     def __init__(
         self,

@@ -28,7 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from navbench.planners.base import PlanResult
+from navbench.methods import PlannerMethod
+from navbench.plans import PlanResult
 from navbench.scenarios import Scenario
 from navbench.search.visibility import VisibilityGraph, graph_for, search
 from navbench.validation import check_count
@@ -132,7 +133,18 @@ def _graph(scenario: Scenario, segments: int, circumscribed: bool) -> Visibility
     return graph_for(polygons, scenario.arena, scenario.robot_radius, scenario.goal_radius)
 
 
-class OptimalPlanner:
+@dataclass(frozen=True)
+class OptimalSettings:
+    """``optimal``'s settings (``--option optimal.FIELD=VALUE``)."""
+
+    segments: int = SEGMENTS_PER_CORNER
+    """Polygon segments per quarter circle of a rounded corner."""
+
+    def __post_init__(self) -> None:
+        check_count("optimal.segments", self.segments)
+
+
+class OptimalPlanner(PlannerMethod):
     """The exact solver as a planner (``optimal``): its plan is the shortest path itself.
 
     ``nodes_expanded`` counts the nodes of the visibility graph (the start and the obstacle
@@ -140,6 +152,7 @@ class OptimalPlanner:
     """
 
     name = "optimal"
+    settings_type = OptimalSettings
 
     def __init__(self, segments: int = SEGMENTS_PER_CORNER) -> None:
         check_count("segments", segments)

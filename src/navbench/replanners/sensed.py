@@ -43,9 +43,12 @@ from navbench.controllers.tracker import PathTracker, RegulatedPurePursuit, foll
 from navbench.env.config import EnvConfig
 from navbench.env.layout import ray_distances
 from navbench.env.sensing.observation import ray_angles
+from navbench.env.sensing.pose import pose_declaration
+from navbench.methods import OnlineMethod
 from navbench.planners.astar import SearchArrays, occupancy_grid
 from navbench.replanners.dstar_lite import DStarLite
 from navbench.scenarios import Scenario
+from navbench.validation import check_non_negative
 
 #: Hits are pooled in squares of this side (px): a square blocks the planning grid and shields
 #: the tracker once it has been hit :data:`CONFIRMATIONS` times.
@@ -243,7 +246,20 @@ def _cover_cells(xs, ys, px, py, radius, sign, cover, blocked, base, flipped):
     return n
 
 
-class SensedPlanner:
+@dataclasses.dataclass(frozen=True)
+class SensedSettings:
+    """``astar_replan``'s and ``dstar_lite``'s settings (``--option dstar_lite.FIELD=VALUE``);
+    their cell is the run's ``--resolution``."""
+
+    shield_margin: float = SHIELD_MARGIN
+    """px kept between the robot's surface and every sensed point, in the grid and the shield
+    (chosen on development maps: its tuning card)."""
+
+    def __post_init__(self) -> None:
+        check_non_negative("shield_margin", self.shield_margin)
+
+
+class SensedPlanner(OnlineMethod):
     """A planner on the sensed grid; ``incremental`` chooses D* Lite over A* from scratch."""
 
     def __init__(
@@ -265,6 +281,18 @@ class SensedPlanner:
             "resolution": self.resolution,
             "shield_margin": self.margin,
         }
+
+    settings_type = SensedSettings
+
+    def knowledge(self, config: EnvConfig) -> dict[str, str]:
+        given = {
+            "map": "full" if config.map_knowledge == "full" else "sensed",
+            "pose": pose_declaration(config),
+            "shield": f"sensed points, kept {self.margin:g} px off",
+        }
+        if config.kind.continuous:
+            given["tracker"] = "regulated pure pursuit"
+        return given
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
         """A new episode on ``scenario``, of which only the arena, start and goal are used

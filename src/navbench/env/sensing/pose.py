@@ -53,3 +53,8 @@ def observed(
     else:
         pose_features(obs, pose[0], pose[1], pose[2], *scenario.goal, *scenario.arena)
     return obs
+
+
+def pose_declaration(config: Any) -> str:
+    """What a method is told of the pose under ``config``, as its knowledge says it."""
+    return f"noisy ({config.pose_noise:g} px)" if config.pose_noise > 0 else "exact"
