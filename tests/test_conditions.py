@@ -4,6 +4,8 @@ wins table."""
 
 import csv
 import dataclasses
+import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -13,13 +15,16 @@ from helpers import box_scenario
 from navbench.cli import main
 from navbench.env.config import EnvConfig
 from navbench.errors import InputError
-from navbench.evaluation.benchmark import MAIN_JOB, evaluations, load_spec
+from navbench.evaluation.benchmark import evaluations, load_spec, main_job
 from navbench.evaluation.episode import run_episode
 from navbench.evaluation.runner import Evaluation
+from navbench.hashing import content_hash
 from navbench.registry import MethodOptions, make_method
 from navbench.report.wins import where_each_wins
 from navbench.scenarios import generate_suite
 from navbench.stats import holm
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_dwa_drives_around_a_wall_with_the_map_and_counts_its_work():
@@ -109,7 +114,7 @@ def test_sweeps_and_conditions_of_a_benchmark_file(tmp_path):
 
 def test_the_main_job_adds_the_conditions_with_the_methods_that_fit_them():
     spec, base = load_spec(None)
-    assert spec == MAIN_JOB
+    assert spec == main_job() and spec.training_seeds == "all"
     labels = [label for label, _ in evaluations(spec, base)]
     assert labels[0] == "hard-seed123 / default"
     conditions = {c.name: c for c in spec.conditions}
@@ -235,11 +240,41 @@ def test_a_benchmark_moves_to_another_range_of_seeds_whole():
     from navbench.evaluation.benchmark import with_first_seed
 
     spec = dataclasses.replace(
-        MAIN_JOB, conditions=(dataclasses.replace(MAIN_JOB.conditions[0], seed=77),)
+        main_job(), conditions=(dataclasses.replace(main_job().conditions[0], seed=77),)
     )
     moved = with_first_seed(spec, 50000)
     runs = evaluations(moved, Path("."))
     assert {run.suite[0].seed for _, run in runs} == {50000}
-    assert with_first_seed(MAIN_JOB, 50000).seeds == (50000,)
+    assert with_first_seed(main_job(), 50000).seeds == (50000,)
     with pytest.raises(InputError, match="--seed"):
-        with_first_seed(MAIN_JOB, -1)
+        with_first_seed(main_job(), -1)
+
+
+def test_the_conditions_file_extends_the_main_job_into_the_spec_its_shipped_results_ran():
+    """examples/conditions.toml restates nothing of the main job's file: it names it, and
+    changes the seed, the count and two conditions' methods, and drops three. What that
+    makes is the spec docs/results/conditions ran, to its hash."""
+    spec, _ = load_spec(ROOT / "examples" / "conditions.toml")
+    shipped = json.loads((ROOT / "docs/results/conditions/manifest.json").read_text())
+    assert content_hash(dataclasses.asdict(spec), 16) == shipped["spec_hash"]
+    main = {c.name: c for c in main_job().conditions}
+    for condition in spec.conditions:
+        assert condition.episodes is None and spec.episodes == 300  # all 300, from the file
+        assert condition.env == main[condition.name].env
+    assert [c.name for c in spec.conditions] == [n for n in main if n.startswith("random")]
+
+
+def test_a_file_that_extends_a_shipped_one_is_checked(tmp_path):
+    grid = tmp_path / "grid.toml"
+    for text, message in (
+        ('extends = "thesis"\n', "extends names a shipped benchmark file ('main'), got 'thesis'"),
+        ('extends = "main"\n[[conditions]]\nname = "nowhere"\ndrop = true\n', "drops no"),
+        ('extends = "main"\nconditions = 3\n', "conditions must be a list of tables"),
+    ):
+        grid.write_text(text)
+        with pytest.raises(InputError, match=re.escape(message)):
+            load_spec(grid)
+    grid.write_text('extends = "main"\n[[conditions]]\nname = "mine"\nalgorithms = ["dwa"]\n')
+    spec, _ = load_spec(grid)
+    # A new condition comes after the inherited ones, which keep their own counts.
+    assert spec.conditions[-1].name == "mine" and spec.conditions[0].episodes == 50

@@ -5,6 +5,7 @@ import csv
 import dataclasses
 import hashlib
 import json
+import re
 import subprocess
 import threading
 from pathlib import Path
@@ -12,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from navbench.cli import main
+from navbench.errors import InputError
 from navbench.scenarios import generate_suite, save_suite
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "movingai"
@@ -332,3 +334,32 @@ def test_one_reader_of_run_files_keeps_the_unreadable_ones_apart(tmp_path):
     assert found[tmp_path / "run-aaa.json"] == {"run_id": "aaa", "env": {}}
     assert [found[tmp_path / f"run-{n}.json"] for n in ("bbb", "ccc", "ddd")] == [None] * 3
     assert run_configurations(tmp_path) == {"aaa": {"run_id": "aaa", "env": {}}}
+
+
+def test_one_reader_of_mapping_files_reads_each_format_and_names_each_fault(tmp_path):
+    from navbench.io import read_mapping
+
+    for name, text in (
+        ("a.toml", "episodes = 3\n[env]\nray_range = 2.5\n"),
+        ("a.yaml", "episodes: 3\nenv: {ray_range: 2.5}\n"),
+        ("a.json", '{"episodes": 3, "env": {"ray_range": 2.5}}'),
+        ("a", "episodes = 3\nenv = { ray_range = 2.5 }\n"),  # no suffix: TOML
+    ):
+        (tmp_path / name).write_text(text)
+        assert read_mapping(tmp_path / name) == {"episodes": 3, "env": {"ray_range": 2.5}}
+    (tmp_path / "list.yaml").write_text("- 1\n- 2\n")
+    (tmp_path / "bad.json").write_text("{")
+    (tmp_path / "latin.toml").write_bytes(b"name = '\xe9'\n")
+    for name, message in (
+        ("list.yaml", "list.yaml: recipe holds a mapping of keys to values, got YAML list"),
+        ("bad.json", "bad.json: not a valid recipe (not valid JSON: "),
+        ("latin.toml", "latin.toml: recipe is UTF-8 text"),
+        ("absent.toml", "absent.toml: cannot read recipe: No such file or directory"),
+    ):
+        with pytest.raises(InputError, match=re.escape(message)):
+            read_mapping(tmp_path / name, "recipe")
+    # A ROS map file is YAML whatever its name, and says what it should have held.
+    (tmp_path / "map.txt").write_text("image: map.pgm\nresolution: 0.05\n")
+    assert read_mapping(tmp_path / "map.txt", form="YAML")["resolution"] == 0.05
+    with pytest.raises(InputError, match="a map file lists its keys, got YAML list"):
+        read_mapping(tmp_path / "list.yaml", form="YAML", shape="a map file lists its keys")

@@ -287,3 +287,52 @@ def run_configurations(folder: Path) -> dict[str, dict[str, Any]]:
 def env_level(run: dict[str, Any], field: str) -> Any:
     """The value of the (dotted) environment ``field`` in a run's configuration, or ``None``."""
     return get_dotted(run.get("env", {}), field)
+
+
+#: The mapping files navbench reads, by suffix: a file of another suffix is read as TOML.
+MAPPING_FORMATS = {".toml": "TOML", ".yaml": "YAML", ".yml": "YAML", ".json": "JSON"}
+
+
+def read_mapping(
+    path: Path, what: str = "a settings file", form: str | None = None, shape: str = ""
+) -> dict[str, Any]:
+    """The mapping in the TOML, YAML or JSON file ``path`` (by its suffix, or ``form``): the
+    one reader of the files a user writes (benchmark files, recipes, option files, ROS map
+    files), with one set of errors. ``what`` names the file in them, and ``shape`` says what
+    a file that holds no mapping should have held.
+
+    Raises:
+        InputError: for a file that cannot be read, is not UTF-8 text, does not parse, or
+            holds something other than a mapping, naming the path and the reason.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read {what}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: {what} is UTF-8 text: {exc}") from None
+    kind = form or MAPPING_FORMATS.get(path.suffix.lower(), "TOML")
+    try:
+        data = _parse_mapping(text, kind)
+    except Exception as exc:  # each parser has its own errors: the file is not valid
+        detail = str(exc)[:200]
+        raise InputError(f"{path}: not a valid {what} (not valid {kind}: {detail})") from None
+    if not isinstance(data, dict):
+        shape = shape or f"{what} holds a mapping of keys to values"
+        raise InputError(f"{path}: {shape}, got {kind} {type(data).__name__}")
+    return data
+
+
+def _parse_mapping(text: str, kind: str) -> Any:
+    if kind == "YAML":
+        import yaml
+
+        return yaml.safe_load(text)
+    if kind == "JSON":
+        import json
+
+        return json.loads(text)
+    import tomllib
+
+    return tomllib.loads(text)

@@ -5,9 +5,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import sys
-import tomllib
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -67,20 +65,11 @@ def profile_of(args: argparse.Namespace) -> Any:
 
 
 def read_config_file(path: Path, section: str | None = None) -> dict[str, Any]:
-    """Read a TOML or JSON mapping; with ``section``, the table of that name if present."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{path}: not UTF-8 text: {exc}") from None
-    kind = path.suffix.lstrip(".") or "TOML"
-    try:
-        data = json.loads(text) if path.suffix == ".json" else tomllib.loads(text)
-    except (ValueError, RecursionError) as exc:  # the parsers' errors, deep nesting included
-        raise InputError(f"{path}: not valid {kind}: {str(exc)[:200]}") from None
-    if not isinstance(data, dict):
-        raise InputError(f"{path}: must hold a mapping of keys to values")
+    """Read a TOML, YAML or JSON mapping (:func:`navbench.io.read_mapping`); with
+    ``section``, the table of that name if present."""
+    from navbench.io import read_mapping
+
+    data = read_mapping(path, "settings file")
     if section is not None and isinstance(data.get(section), dict):
         data = data[section]
     return data

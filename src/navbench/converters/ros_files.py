@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from navbench.errors import InputError
-from navbench.io import write_atomic
+from navbench.io import read_mapping, write_atomic
 
 MODES = ("trinary", "scale", "raw")
 #: The largest image read, in pixels (a 100 m x 100 m map at 2 cm, or 5,000 x 5,000 px):
@@ -148,17 +148,7 @@ def load_ros_map(path: str | Path) -> RosMap:
 def _read_yaml(path: Path, expected: str = MAP_YAML) -> dict[str, Any]:
     """The mapping a YAML file holds; ``expected`` says what the file should be, and so what a
     file of another shape is told it lacks."""
-    import yaml
-
-    try:
-        meta = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read the YAML file: {exc.strerror}") from None
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: not a YAML file: {str(exc).splitlines()[0]}") from None
-    if not isinstance(meta, dict):
-        raise InputError(f"{path}: {expected}, got a YAML {type(meta).__name__}")
-    return meta
+    return read_mapping(path, "the YAML file", form="YAML", shape=expected)
 
 
 def _number(meta: dict[str, Any], key: str, path: Path, default: float | None = None) -> float:

@@ -1,11 +1,11 @@
 """The benchmark: a grid of evaluations from a file (or the embedded defaults), one results folder.
 
-With no file, ``navbench benchmark`` runs :data:`MAIN_JOB`: the thesis comparison (the hard
-profile, 100 scenarios from seed 123, the shipped PPO model against A*, the exact optimum, RRT*
-and RRT-Connect), then the conditions where a planner's assumptions break (:data:`CONDITIONS`):
-random tasks with the map known and unknown, noisy sensing and motion, moving obstacles,
-pedestrians, each for the learned policy and the classical methods that fit it. A benchmark
-file (TOML or YAML) describes larger grids, algorithms x profiles x seeds x suite files x
+With no file, ``navbench benchmark`` runs the main job, the shipped file
+:data:`MAIN_JOB_FILE` (``main.toml`` beside this module): the thesis comparison, then the
+conditions where a planner's assumptions break (random tasks with the map known and unknown,
+noisy sensing and motion, moving obstacles, pedestrians, both robots), each for the learned
+policy and the classical methods that fit it. A file may start from it (``extends = "main"``:
+:func:`merged`). A benchmark file (TOML or YAML) describes larger grids, algorithms x profiles x seeds x suite files x
 environment variations, and optionally sweeps and conditions::
 
     algorithms = ["ppo", "astar", "optimal", "rrtstar", "rrtconnect"]
@@ -31,9 +31,11 @@ environment variations, and optionally sweeps and conditions::
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -46,6 +48,7 @@ from navbench.evaluation.runner import (
     check_labels,
 )
 from navbench.hashing import content_hash, plain
+from navbench.io import read_mapping
 from navbench.overrides import set_dotted
 from navbench.provenance import machine
 from navbench.registry import MethodOptions, knowledge_conflict, parse_algorithms
@@ -229,26 +232,8 @@ def load_spec(path: Path | None) -> tuple[BenchmarkSpec, Path]:
     """The spec in ``path`` (TOML or YAML), or the defaults; and the folder suites are
     relative to."""
     if path is None:
-        return MAIN_JOB, Path.cwd()
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read the benchmark file: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{path}: a benchmark file is UTF-8 text: {exc}") from None
-    try:
-        if path.suffix in (".yaml", ".yml"):
-            import yaml
-
-            data = yaml.safe_load(text)
-        else:
-            import tomllib
-
-            data = tomllib.loads(text)
-    except Exception as exc:  # either parser's error: the file is not valid
-        raise InputError(f"{path}: not a valid benchmark file: {exc}") from None
-    if not isinstance(data, dict):
-        raise InputError(f"{path}: a benchmark file holds a mapping of settings")
+        return main_job(), Path.cwd()
+    data = _extended(read_mapping(path, "benchmark file"), path)
     if "sweep" in data:
         # A single [sweep] table is the first of the [[sweeps]].
         sweeps = data.get("sweeps", [])
@@ -257,6 +242,52 @@ def load_spec(path: Path | None) -> tuple[BenchmarkSpec, Path]:
         data = {**data, "sweeps": [data["sweep"], *sweeps]}
         del data["sweep"]
     return from_mapping(BenchmarkSpec, data, path.name), path.parent
+
+
+def _extended(data: dict[str, Any], path: Path) -> dict[str, Any]:
+    """``data`` over the shipped file it ``extends``, if it names one (see :func:`merged`)."""
+    name = data.get("extends")
+    if name is None:
+        return data
+    if name not in SHIPPED_FILES:
+        known = ", ".join(repr(n) for n in SHIPPED_FILES)
+        raise InputError(
+            f"{path.name}: extends names a shipped benchmark file ({known}), got {name!r}"
+        )
+    own = {key: value for key, value in data.items() if key != "extends"}
+    return merged(read_mapping(SHIPPED_FILES[name], "benchmark file"), own, path.name)
+
+
+def merged(base: dict[str, Any], own: dict[str, Any], where: str) -> dict[str, Any]:
+    """A benchmark file's settings over those of the file it extends.
+
+    Its keys replace the base's, but ``conditions``: a condition of a base's name changes the
+    keys it gives (``drop = true`` leaves it out), and one of a new name is added after them.
+    ``episodes`` in the file is the count of everything it inherits: the base's conditions
+    then take it rather than their own (the same conditions, more scenarios).
+    """
+    out = {**base, **{key: value for key, value in own.items() if key != "conditions"}}
+    conditions = [dict(c) for c in base.get("conditions", [])]
+    if "episodes" in own:
+        for condition in conditions:
+            condition.pop("episodes", None)
+    entries = own.get("conditions", [])
+    if not isinstance(entries, list) or not all(isinstance(c, dict) for c in entries):
+        raise InputError(f"{where}: conditions must be a list of tables")
+    names = [c.get("name") for c in conditions]
+    dropped = set()
+    for entry in entries:
+        name = entry.get("name")
+        if entry.get("drop") is True:
+            if name not in names:
+                raise InputError(f"{where}: conditions[{name}] drops no condition of its base")
+            dropped.add(name)
+        elif name in names:
+            conditions[names.index(name)].update(entry)
+        else:
+            conditions.append(entry)
+    out["conditions"] = [c for c in conditions if c.get("name") not in dropped]
+    return out
 
 
 def with_first_seed(spec: BenchmarkSpec, seed: int) -> BenchmarkSpec:
@@ -397,86 +428,14 @@ def manifest(spec: BenchmarkSpec, runs: list[tuple[str, Evaluation]]) -> dict[st
     }
 
 
-#: The main job's conditions on the unicycle robot: the map known, unknown, and 4 moving
-#: obstacles, 10 random tasks each: to be seen, not to decide (examples/unicycle.toml decides).
-#: Its learned policy is the continuous one navbench ships, SAC's (chosen on development maps
-#: among SAC, TD3 and a Gaussian PPO: its card, models/sac_unicycle.json).
-UNICYCLE_CONDITIONS: tuple[Condition, ...] = (
-    Condition(
-        "unicycle-known", ("sac", "astar", "dwa", "mppi"), env={"action": "unicycle"}, episodes=10
-    ),
-    Condition(
-        "unicycle-unknown",
-        ("sac", "astar_replan", "dwa", "mppi"),
-        env={"action": "unicycle", "map_knowledge": "sensed"},
-        episodes=10,
-    ),
-    Condition(
-        "unicycle-moving",
-        ("sac", "astar", "dwa", "mppi"),
-        env={"action": "unicycle", "moving_obstacles": 4, "obstacle_speed": 2.0},
-        episodes=10,
-    ),
-)
+#: The main job's file, shipped with the package: what ``navbench benchmark`` runs with no file
+#: (the thesis comparison, then the conditions where a planner's assumptions break).
+MAIN_JOB_FILE = Path(str(resources.files("navbench.evaluation") / "main.toml"))
+#: The shipped benchmark files a file may extend (``extends = "main"``), by name.
+SHIPPED_FILES = {"main": MAIN_JOB_FILE}
 
-#: Where a planner's assumptions break, in the main job: random tasks with the map known and
-#: unknown, noisy sensing and motion, moving obstacles, pedestrians. Each lists the learned
-#: policy and the classical methods that fit it (a method handed the whole map cannot run on a
-#: sensed one).
-#: The crowd condition's methods: CrowdNav's ORCA baseline (told the pedestrians' states), the
-#: dynamic window (its rays only), and the policies trained without people and among them.
-#: Four, to hold the main job's 3 minutes: ``ppo_crowd_states`` and ``social_force_robot``
-#: (pysocialforce's Python model steps every decision) run with the others in
-#: examples/conditions.toml and examples/crowds.toml.
-CROWD_METHODS = ("ppo", "ppo_crowd", "orca_robot", "dwa")
 
-CONDITIONS: tuple[Condition, ...] = (
-    Condition("random-known", ("ppo", "astar", "optimal", "dwa", "lattice"), episodes=50),
-    Condition(
-        "random-unknown",
-        ("ppo", "astar_replan", "dstar_lite", "dwa"),
-        env={"map_knowledge": "sensed"},
-        episodes=50,
-    ),
-    Condition(
-        "random-noisy",
-        ("ppo", "astar", "astar_replan", "dstar_lite", "dwa"),
-        env={
-            "ray_noise": 2.0,
-            "ray_dropout": 0.02,
-            "motion_noise_step": 0.5,
-            "motion_noise_turn": 0.02,
-            "pose_noise": 1.0,
-        },
-        episodes=50,
-    ),
-    Condition(
-        "random-moving",
-        ("ppo", "astar", "astar_replan", "dstar_lite", "dwa"),
-        env={"moving_obstacles": 4, "obstacle_speed": 2.0},
-        episodes=50,
-    ),
-    # People who react: 5 ORCA pedestrians among the rectangles. 20 tasks, to be seen within
-    # the 3 minutes (examples/conditions.toml decides, at 300).
-    Condition("random-crowd", CROWD_METHODS, env={"pedestrians": 5}, episodes=20),
-    # CrowdNav's setting: the pedestrians do not see the robot, so a robot that runs their
-    # own model is not answered in kind (orca_robot's reciprocity assumption is false).
-    Condition(
-        "random-crowd-invisible",
-        CROWD_METHODS,
-        env={"pedestrians": 5, "pedestrians_see_robot": False},
-        episodes=20,
-    ),
-    # The same questions on the field's robot: velocity commands under acceleration limits
-    # (a TurtleBot3 Burger's), the plans driven by Regulated Pure Pursuit, the continuous
-    # policy (ppo on this robot loads its own model), the velocity-space dwa and mppi.
-    *UNICYCLE_CONDITIONS,
-)
-
-#: What ``navbench benchmark`` runs with no file: the thesis comparison, then the conditions.
-#: ``lattice`` gives the fewest steps wherever motion is exact, so the thesis comparison and the
-#: known-map condition carry a steps ratio. Every learned method runs each training seed of its
-#: recipe: a recipe is judged over its seeds.
-MAIN_JOB = BenchmarkSpec(
-    algorithms=(*DEFAULT_ALGORITHMS, "lattice"), conditions=CONDITIONS, training_seeds="all"
-)
+@functools.cache
+def main_job() -> BenchmarkSpec:
+    """The main job, read from :data:`MAIN_JOB_FILE`."""
+    return load_spec(MAIN_JOB_FILE)[0]

@@ -19,6 +19,7 @@ from navbench.env.config import EnvConfig, env_config
 from navbench.env.robot.robots import expand_presets, preset_action
 from navbench.errors import InputError
 from navbench.hashing import plain
+from navbench.io import read_mapping
 from navbench.overrides import assignments, get_dotted
 from navbench.registry import BUILTIN_METHODS, get_method
 from navbench.validation import from_mapping
@@ -413,17 +414,8 @@ def default_file(algo: str) -> Path:
 
 
 def read_yaml(path: Path) -> dict[str, Any]:
-    import yaml
-
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except (yaml.YAMLError, UnicodeDecodeError, RecursionError) as exc:
-        raise InputError(f"{path}: not valid YAML: {str(exc)[:200]}") from None
-    if not isinstance(data, dict):
-        raise InputError(f"{path}: must hold a mapping")
-    return data
+    """A recipe file's mapping (YAML, or TOML or JSON by its suffix)."""
+    return read_mapping(path, "recipe")
 
 
 def load_train_config(
