@@ -5,8 +5,9 @@ With no file, ``navbench benchmark`` runs the main job, the shipped file
 conditions where a planner's assumptions break (random tasks with the map known and unknown,
 noisy sensing and motion, moving obstacles, pedestrians, both robots), each for the learned
 policy and the classical methods that fit it. A file may start from it (``extends = "main"``:
-:func:`merged`). A benchmark file (TOML or YAML) describes larger grids, algorithms x profiles x seeds x suite files x
-environment variations, and optionally sweeps and conditions::
+:func:`merged`). A benchmark file (TOML or YAML) describes larger grids, algorithms x
+profiles x seeds x suite files x environment variations, and optionally sweeps and
+conditions::
 
     algorithms = ["ppo", "astar", "optimal", "rrtstar", "rrtconnect"]
     difficulties = ["medium", "hard"]

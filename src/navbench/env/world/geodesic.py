@@ -25,6 +25,7 @@ import numpy as np
 
 from navbench.compiled import kernel
 from navbench.geometry import clearance
+from navbench.search.heap import pop, push
 
 #: Grid spacing, px. The hard profile's narrowest passage leaves the robot's centre 32 px.
 DEFAULT_CELL = 4.0
@@ -67,50 +68,13 @@ def _free_cells(boxes, n_boxes, width, height, radius, cell, rows, cols):
 
 
 @numba.njit(cache=True)
-def _push(keys, items, size, key, item):
-    """Push onto the binary min-heap held in ``keys[:size]``/``items[:size]``; the new size."""
-    k = size
-    while k > 0:
-        parent = (k - 1) // 2
-        if keys[parent] <= key:
-            break
-        keys[k] = keys[parent]
-        items[k] = items[parent]
-        k = parent
-    keys[k] = key
-    items[k] = item
-    return size + 1
-
-
-@numba.njit(cache=True)
-def _pop(keys, items, size):
-    """Remove the heap's least entry (read it from ``keys[0]``/``items[0]`` first); the new size."""
-    size -= 1
-    key = keys[size]
-    item = items[size]
-    k = 0
-    while True:
-        child = 2 * k + 1
-        if child >= size:
-            break
-        if child + 1 < size and keys[child + 1] < keys[child]:
-            child += 1
-        if key <= keys[child]:
-            break
-        keys[k] = keys[child]
-        items[k] = items[child]
-        k = child
-    keys[k] = key
-    items[k] = item
-    return size
-
-
-@numba.njit(cache=True)
 def _dijkstra(free, goal_x, goal_y, goal_radius, cell, moves, field):
     rows, cols = free.shape
     field[:, :] = np.inf
-    # A lazy heap (stale entries are skipped when popped) on flat arrays: numba's heapq on a
-    # list of tuples is several times slower. A cell is pushed at most once per move into it.
+    # The grid searches' heap (navbench.search.heap), lazy: a cell is pushed again when a
+    # shorter way reaches it, and stale entries are skipped when popped. A cell is pushed at
+    # most once per move into it. (The field is the least sum over paths whatever the order
+    # equal keys leave the heap in.)
     capacity = rows * cols * (moves.shape[0] + 1)
     keys = np.empty(capacity)
     items = np.empty(capacity, dtype=np.int64)
@@ -128,14 +92,14 @@ def _dijkstra(free, goal_x, goal_y, goal_radius, cell, moves, field):
                 d = math.hypot((c + 0.5) * cell - goal_x, (r + 0.5) * cell - goal_y)
                 if d <= reach:
                     field[r, c] = d
-                    size = _push(keys, items, size, d, r * cols + c)
+                    size = push(keys, None, items, None, size, d, 0.0, r * cols + c)
     lengths = np.empty(moves.shape[0])
     for m in range(moves.shape[0]):
         lengths[m] = cell * math.hypot(moves[m, 0], moves[m, 1])
     while size > 0:
         d = keys[0]
-        r, c = divmod(items[0], cols)
-        size = _pop(keys, items, size)
+        item, size = pop(keys, None, items, None, size)
+        r, c = divmod(item, cols)
         if d > field[r, c]:
             continue
         for m in range(moves.shape[0]):
@@ -150,7 +114,7 @@ def _dijkstra(free, goal_x, goal_y, goal_radius, cell, moves, field):
             nd = d + lengths[m]
             if nd < field[nr, nc]:
                 field[nr, nc] = nd
-                size = _push(keys, items, size, nd, nr * cols + nc)
+                size = push(keys, None, items, None, size, nd, 0.0, nr * cols + nc)
 
 
 @kernel
