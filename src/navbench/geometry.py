@@ -198,11 +198,27 @@ def disc_box_travel(ox, oy, dx, dy, radius, x0, y0, x1, y1):
 
 
 @numba.njit(cache=True, inline="always")
-def point_box_distance(px, py, x0, y0, x1, y1):
-    """Euclidean distance from a point to a closed box (0 inside)."""
+def point_box_gap2(px, py, x0, y0, x1, y1):
+    """The squared Euclidean distance from a point to a closed box (0 inside): the one
+    point-to-box distance, squared for the callers that compare it with a squared radius."""
     gx = max(x0 - px, 0.0, px - x1)
     gy = max(y0 - py, 0.0, py - y1)
-    return math.sqrt(gx * gx + gy * gy)
+    return gx * gx + gy * gy
+
+
+@numba.njit(cache=True, inline="always")
+def point_box_distance(px, py, x0, y0, x1, y1):
+    """Euclidean distance from a point to a closed box (0 inside)."""
+    return math.sqrt(point_box_gap2(px, py, x0, y0, x1, y1))
+
+
+@numba.njit(cache=True, inline="always")
+def box_gap2(ax0, ay0, ax1, ay1, bx0, by0, bx1, by1):
+    """The squared Euclidean distance between two closed boxes (0 when they touch or
+    overlap)."""
+    gx = max(bx0 - ax1, 0.0, ax0 - bx1)
+    gy = max(by0 - ay1, 0.0, ay0 - by1)
+    return gx * gx + gy * gy
 
 
 @kernel

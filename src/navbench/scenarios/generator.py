@@ -19,6 +19,7 @@ import numba
 import numpy as np
 
 from navbench.errors import InputError
+from navbench.geometry import point_box_gap2
 from navbench.scenarios.profiles import Profile, get_profile
 from navbench.scenarios.scenario import Arena, Scenario, Suite
 from navbench.scenarios.solvability import PROOF_RESOLUTION, path_exists
@@ -74,9 +75,8 @@ def _place_boxes(
                     break
             if fits:
                 for j in range(endpoints.shape[0]):
-                    gx = max(x0 - endpoints[j, 0], 0.0, endpoints[j, 0] - x1)
-                    gy = max(y0 - endpoints[j, 1], 0.0, endpoints[j, 1] - y1)
-                    if gx * gx + gy * gy < endpoint_gap * endpoint_gap:
+                    gap2 = point_box_gap2(endpoints[j, 0], endpoints[j, 1], x0, y0, x1, y1)
+                    if gap2 < endpoint_gap * endpoint_gap:
                         fits = False
                         break
             if fits:

@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 from navbench.errors import InputError
-from navbench.geometry import boxes_from_rects
+from navbench.geometry import boxes_from_rects, point_box_gap2
 from navbench.hashing import COMPACT, content_hash, with_floats
 from navbench.io import write_atomic
 from navbench.validation import check_positive
@@ -174,9 +174,7 @@ def _obstacle_problem(rects, width, height, radius, sx, sy, gx, gy):
             return k, 1
         if x < 0 or y < 0 or x + w > width or y + h > height:
             return k, 2
-        dx = max(x - sx, 0.0, sx - x - w)
-        dy = max(y - sy, 0.0, sy - y - h)
-        if dx * dx + dy * dy < radius * radius:
+        if point_box_gap2(sx, sy, x, y, x + w, y + h) < radius * radius:
             return k, 3
         if x < gx < x + w and y < gy < y + h:
             return k, 4

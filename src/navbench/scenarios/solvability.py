@@ -21,6 +21,8 @@ import math
 import numba
 import numpy as np
 
+from navbench.geometry import box_gap2
+
 #: Side of a grid cell in px.
 PROOF_RESOLUTION = 4.0
 
@@ -39,7 +41,7 @@ def _inside(n, cell, radius, length):
 
 
 @numba.njit(cache=True)
-def _free_cells(boxes, n_boxes, width, height, radius, cell):
+def _cells_wholly_free(boxes, n_boxes, width, height, radius, cell):
     """Boolean grid (rows = y) of cells whose every point is a free centre for the disc."""
     n_cols = int(width // cell)
     n_rows = int(height // cell)
@@ -60,11 +62,9 @@ def _free_cells(boxes, n_boxes, width, height, radius, cell):
         row_hi = min(int((by1 + radius) // cell) + 1, n_rows - 1)
         for row in range(row_lo, row_hi + 1):
             y0 = row * cell
-            gy = max(by0 - (y0 + cell), 0.0, y0 - by1)
             for col in range(col_lo, col_hi + 1):
                 x0 = col * cell
-                gx = max(bx0 - (x0 + cell), 0.0, x0 - bx1)
-                if gx * gx + gy * gy <= r2:
+                if box_gap2(x0, y0, x0 + cell, y0 + cell, bx0, by0, bx1, by1) <= r2:
                     free[row, col] = False
     return free
 
@@ -128,7 +128,7 @@ def path_exists(
     boxes, n_boxes, width, height, radius, start_x, start_y, goal_x, goal_y, goal_radius, cell
 ):
     """Compiled core of :func:`proven_solvable`, callable from other compiled code."""
-    free = _free_cells(boxes, n_boxes, width, height, radius, cell)
+    free = _cells_wholly_free(boxes, n_boxes, width, height, radius, cell)
     return _reachable(free, cell, start_x, start_y, goal_x, goal_y, goal_radius) > 0
 
 

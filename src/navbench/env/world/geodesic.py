@@ -57,7 +57,9 @@ _MOVES = np.array(
 
 
 @numba.njit(cache=True)
-def _free_cells(boxes, n_boxes, width, height, radius, cell, rows, cols):
+def _free_centres(boxes, n_boxes, width, height, radius, cell, rows, cols):
+    """Boolean grid (rows = y) of cells whose centre is a free centre for the disc (the
+    solvability proof's cells are free in every point: ``_cells_wholly_free``)."""
     free = np.zeros((rows, cols), dtype=np.bool_)
     for r in range(rows):
         y = (r + 0.5) * cell
@@ -186,7 +188,9 @@ def distance_field(
     boxes = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4)
     width, height = float(arena[0]), float(arena[1])
     rows, cols = int(math.ceil(height / cell)), int(math.ceil(width / cell))
-    free = _free_cells(boxes, boxes.shape[0], width, height, float(robot_radius), cell, rows, cols)
+    free = _free_centres(
+        boxes, boxes.shape[0], width, height, float(robot_radius), cell, rows, cols
+    )
     field = np.empty((rows, cols))
     _dijkstra(free, float(goal[0]), float(goal[1]), float(goal_radius), float(cell), _MOVES, field)
     return field

@@ -32,7 +32,7 @@ import numba
 
 from navbench.compiled import kernel
 from navbench.env.sensing.noise import uniform
-from navbench.geometry import disc_box_travel, point_box_distance
+from navbench.geometry import box_gap2, disc_box_travel, point_box_distance
 
 INF = math.inf
 #: Bounces resolved within one step; a square that would bounce more rests for the step's rest.
@@ -274,12 +274,12 @@ def place(
             continue
         ok = True
         for k in range(n_boxes):
-            if _box_gap(x0, y0, x1, y1, boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3]) < keep:
+            if _box_gap(x0, y0, x1, y1, boxes[k]) < keep:
                 ok = False
                 break
         for k in range(placed):
             b = out_boxes[k]
-            if ok and _box_gap(x0, y0, x1, y1, b[0], b[1], b[2], b[3]) < keep:
+            if ok and _box_gap(x0, y0, x1, y1, b) < keep:
                 ok = False
         if not ok:
             continue
@@ -294,8 +294,6 @@ def place(
 
 
 @numba.njit(cache=True, inline="always")
-def _box_gap(ax0, ay0, ax1, ay1, bx0, by0, bx1, by1):
-    """Euclidean distance between two closed boxes (0 when they touch or overlap)."""
-    gx = max(bx0 - ax1, 0.0, ax0 - bx1)
-    gy = max(by0 - ay1, 0.0, ay0 - by1)
-    return math.sqrt(gx * gx + gy * gy)
+def _box_gap(x0, y0, x1, y1, box):
+    """Euclidean distance between the box ``(x0, y0, x1, y1)`` and ``box``."""
+    return math.sqrt(box_gap2(x0, y0, x1, y1, box[0], box[1], box[2], box[3]))
