@@ -1,13 +1,17 @@
 """The command line: real runs, and bad input ending in exit code 2 with a clear message."""
 
+import argparse
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 from navbench.cli import main
 from navbench.scenarios import load_suite
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_generate_and_show(tmp_path, capsys):
@@ -321,3 +325,23 @@ def test_plot_trajectory_takes_one_index_a_flag_and_the_old_list_with_a_note(tmp
     with pytest.raises(SystemExit):
         main([*base, "--index", "two", "-o", str(tmp_path / "c.png")])
     assert "a scenario's index is a number, got 'two'" in capsys.readouterr().err
+
+
+def test_the_help_lists_every_command_once_by_role_and_the_old_movingai_still_runs(capsys):
+    from navbench.cli import COMMAND_ROLES, DEPRECATED_COMMANDS, build_parser
+
+    parser = build_parser()
+    (commands,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    listed = [name for names in COMMAND_ROLES.values() for name in names]
+    assert sorted(listed) == sorted(set(commands.choices) - set(DEPRECATED_COMMANDS))
+    text = parser.format_help()
+    for role, names in COMMAND_ROLES.items():
+        assert f"\n{role}:\n" in text and all(f"\n  {n} " in text for n in names), role
+    assert "movingai" not in text.replace("check-movingai", "")
+    scen = str(ROOT / "data" / "movingai" / "arena.map.scen")
+    assert main(["scenarios", "check-movingai", scen]) == 0
+    new = capsys.readouterr()
+    assert main(["movingai", scen]) == 0
+    old = capsys.readouterr()
+    assert old.out == new.out and new.err == ""
+    assert "write navbench scenarios check-movingai" in old.err

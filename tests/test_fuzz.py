@@ -93,8 +93,10 @@ def commands(inputs: dict[str, Path], out: Path) -> st.SearchStrategy:
                 f"{out}/m.json",
             ]
         ),
-        st.just(["movingai", junk]),
-        st.just(["movingai", str(DATA / "empty-8-8-even-10.scen"), "--map", junk]),
+        st.just(["scenarios", "check-movingai", junk]),
+        st.just(
+            ["scenarios", "check-movingai", str(DATA / "empty-8-8-even-10.scen"), "--map", junk]
+        ),
         st.tuples(n, n).map(
             lambda v: [
                 "evaluate",

@@ -212,7 +212,11 @@ def test_movingai_optima_must_be_finite_and_not_negative(tmp_path, capsys):
     for optimum in ("-1", "nan", "inf"):
         scen = tmp_path / f"bad{optimum}.scen"
         scen.write_text(f"version 1\n0\ttiny.map\t3\t2\t0\t0\t2\t0\t{optimum}\n")
-        refused(["movingai", str(scen)], capsys, "optimal length must be a finite number")
+        refused(
+            ["scenarios", "check-movingai", str(scen)],
+            capsys,
+            "optimal length must be a finite number",
+        )
 
 
 @pytest.fixture

@@ -114,9 +114,11 @@ def test_from_movingai_refuses_bad_input_and_writes_nothing(tmp_path, capsys):
 def test_a_problem_file_without_problems_is_bad_input_not_a_failed_check(tmp_path, capsys):
     empty = tmp_path / "none.scen"
     empty.write_text("version 1\n")
-    assert main(["movingai", str(empty), "--map", str(DATA / "arena.map")]) == 2
+    assert main(["scenarios", "check-movingai", str(empty), "--map", str(DATA / "arena.map")]) == 2
     assert "none.scen: the problem file holds no problems" in capsys.readouterr().err
-    assert main(["movingai", str(DATA / "arena.map.scen")]) == 0  # a real file still passes
+    assert (
+        main(["scenarios", "check-movingai", str(DATA / "arena.map.scen")]) == 0
+    )  # a real file still passes
 
 
 def test_near_sets_give_the_same_rays_collisions_and_clearance_as_every_rectangle():

@@ -72,7 +72,7 @@ def test_occupancy_grid_inflates_round_or_square():
 
 @pytest.mark.parametrize("scen", sorted(p.name for p in MOVINGAI.glob("*.scen")))
 def test_movingai_command_matches_every_published_length(scen, capsys):
-    assert main(["movingai", str(MOVINGAI / scen)]) == 0
+    assert main(["scenarios", "check-movingai", str(MOVINGAI / scen)]) == 0
     out = capsys.readouterr().out
     problems = len(load_scen(MOVINGAI / scen))
     assert f"{problems} problems, {problems} match" in out
@@ -87,7 +87,7 @@ def test_movingai_refuses_malformed_files_and_reports_mismatches(tmp_path):
     (tmp_path / "wrong.scen").write_text("version 1\n0\ttiny.map\t3\t2\t0\t1\t2\t1\t2.8284271\n")
     result = check_scen(tmp_path / "wrong.scen")
     assert not result.passed and result.max_relative_error > 0.4
-    assert main(["movingai", str(tmp_path / "wrong.scen")]) == 1
+    assert main(["scenarios", "check-movingai", str(tmp_path / "wrong.scen")]) == 1
     (tmp_path / "bad.scen").write_text("version 1\n0\ttiny.map\tthree\n")
     with pytest.raises(InputError, match="line 2"):
         check_scen(tmp_path / "bad.scen")

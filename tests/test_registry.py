@@ -257,6 +257,21 @@ def test_option_reaches_a_plugins_settings_and_its_own_check_refuses_a_bad_value
     # Another setting is another configuration: its rows carry another hash.
     hashes = {t: {r["config_hash"] for r in rows} for t, rows in runs.items()}
     assert len(hashes["0.5"]) == len(hashes["1.0"]) == 1 and hashes["0.5"] != hashes["1.0"]
+    # A benchmark takes the same option into the same rows.
+    spec = tmp_path / "grid.toml"
+    spec.write_text(
+        'algorithms = ["compass", "astar"]\ndifficulties = ["warmup"]\nseeds = [123]\n'
+        "episodes = 3\nworkers = 1\n"
+    )
+    out = tmp_path / "bench"
+    bench = ["benchmark", str(spec), "--option", "compass.tolerance=1.0", "--no-progress"]
+    result = run_navbench([*bench, "--out", str(out)], tmp_path, plugin_path)
+    assert result.returncode == 0, result.stderr
+    with (out / "episodes.csv").open() as handle:
+        benched = [r for r in csv.DictReader(handle) if r["algorithm"] == "compass"]
+    assert [(r["config_hash"], r["outcome"], r["steps"]) for r in benched] == [
+        (r["config_hash"], r["outcome"], r["steps"]) for r in runs["1.0"]
+    ]
     for bad, message in (
         ("compass.tolerance=2", "--option compass: compass.tolerance must be in (0, 1], got 2"),
         ("compass.speed=1", "--option compass: unknown key 'speed'; known keys are tolerance"),

@@ -26,8 +26,20 @@ from navbench.cli import (
 from navbench.cli.common import EXIT_BAD_INPUT
 from navbench.errors import InputError, WorkerCrashedError
 
-#: The command groups, in the order ``navbench --help`` lists them; each adds its commands.
+#: The modules that add the commands, each its own.
 COMMAND_GROUPS = (benchmark, live, scenarios, evaluate, training, figures, analysis, results)
+
+#: The commands by what they are for, as ``navbench --help`` lists them. Every command is in
+#: exactly one (tests/test_cli.py checks it); ``movingai`` is the old spelling of ``scenarios
+#: check-movingai``.
+COMMAND_ROLES: dict[str, tuple[str, ...]] = {
+    "run": ("benchmark", "evaluate", "demo"),
+    "scenarios": ("scenarios",),
+    "train": ("train", "sweep"),
+    "analyse": ("summary", "seeds", "report", "export", "store", "compare"),
+    "view": ("watch", "play", "plot", "render"),
+}
+DEPRECATED_COMMANDS = ("movingai",)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -71,13 +83,28 @@ def _interrupted(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="navbench",
+        usage="navbench [-h] [--version] COMMAND ...",
         description="Benchmark learned navigation policies against classical planners.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"navbench {__version__}")
-    commands = parser.add_subparsers(title="commands", metavar="COMMAND")
+    commands = parser.add_subparsers(metavar="COMMAND", help=argparse.SUPPRESS)
     for group in COMMAND_GROUPS:
         group.add_commands(commands)
+    parser.epilog = _command_list(commands)
     return parser
+
+
+def _command_list(commands: argparse._SubParsersAction) -> str:
+    """The commands by role, each with its one line of help (``navbench COMMAND --help``
+    for its own)."""
+    helps = {action.dest: action.help or "" for action in commands._choices_actions}
+    lines = []
+    for role, names in COMMAND_ROLES.items():
+        lines.append(f"{role}:")
+        lines += [f"  {name:<11} {helps.get(name, '')}" for name in names]
+    lines.append("\nnavbench COMMAND --help describes one.")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":  # pragma: no cover

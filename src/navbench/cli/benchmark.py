@@ -11,7 +11,9 @@ from typing import Any
 from navbench.cli.common import (
     add_cap_option,
     add_margin_options,
+    add_method_option,
     add_training_seeds_option,
+    method_settings_of,
     progress_bar,
     trust_model,
 )
@@ -24,10 +26,12 @@ def add_commands(commands: Any) -> None:
     benchmark = commands.add_parser(
         "benchmark",
         help="run the benchmark (the thesis comparison by default) into results/",
-        description="With no file: the hard profile, 100 scenarios from seed 123, the shipped "
-        "PPO model against A*, the exact optimum, RRT* and RRT-Connect. A benchmark file "
-        "(TOML or YAML, see examples/grid.toml) describes a larger grid. Writes episodes.csv, "
-        "baselines.csv, figures, the report and a manifest, and prints the summary.",
+        description="With no file: the main job (src/navbench/evaluation/main.toml), the "
+        "thesis comparison on 100 hard maps from seed 123, then the conditions where a "
+        "planner's assumptions break, on both robots. A benchmark file (TOML or YAML, see "
+        'examples/grid.toml; extends = "main" starts from the main job) describes another '
+        "grid. Writes episodes.csv, baselines.csv, figures, the report and a manifest, and "
+        "prints the summary.",
     )
     benchmark.add_argument("file", type=Path, nargs="?", help="a benchmark file (TOML or YAML)")
     benchmark.add_argument(
@@ -67,6 +71,7 @@ def add_commands(commands: Any) -> None:
     add_training_seeds_option(benchmark, default=None)
     add_cap_option(benchmark, default=None)
     add_margin_options(benchmark)
+    add_method_option(benchmark)
     benchmark.add_argument(
         "--no-progress",
         action="store_true",
@@ -78,7 +83,7 @@ def add_commands(commands: Any) -> None:
 
 def run_benchmark_command(args: argparse.Namespace) -> int:
     from navbench.cli.tables import show_summary, show_wins
-    from navbench.evaluation.benchmark import load_spec, with_first_seed
+    from navbench.evaluation.benchmark import load_spec, method_names, with_first_seed
     from navbench.evaluation.orchestration import run_benchmark
     from navbench.evaluation.pool import WorkerPool
     from navbench.registry import MethodOptions
@@ -100,6 +105,7 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
     if args.seed is not None:
         spec = with_first_seed(spec, args.seed)
     trusted = trust_model(args)
+    chosen = method_settings_of(args.option, method_names(spec), MethodOptions(model=spec.model))
     workers = args.workers if args.workers is not None else spec.workers
     if workers < 1:
         raise InputError(f"--workers must be at least 1, got {workers}")
@@ -117,6 +123,7 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
             on_skip=lambda label: print(f"{label}: already complete"),
             trust_model=trusted,
             pool=pool,
+            settings=chosen.settings,
         )
         note = family_note(int(r["seed"]) for r in rows)
         if note is not None:
@@ -125,7 +132,7 @@ def run_benchmark_command(args: argparse.Namespace) -> int:
             rows,
             args.out / "episodes.csv",
             args.out / "report.html",
-            MethodOptions(model=spec.model, trust_model=trusted),
+            dataclasses.replace(chosen, trust_model=trusted),
             figures_folder=args.out / "figures",
             title="navbench benchmark",
             pool=pool,

@@ -21,6 +21,19 @@ def print_help(parser: argparse.ArgumentParser) -> int:
     return EXIT_BAD_INPUT
 
 
+#: The seed a command draws from when it is given none and no file gives one: the first
+#: scenario of a generated suite, the maps of ``watch`` and ``play``, the tasks a converter
+#: draws. (``benchmark`` and ``train`` default to their file's seeds.)
+DEFAULT_SEED = 123
+
+
+def add_seed_option(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--seed SEED``: the one spelling and default of a command's seed."""
+    parser.add_argument(
+        "--seed", type=int, default=DEFAULT_SEED, help=f"{what} (default: {DEFAULT_SEED})"
+    )
+
+
 def add_generation_options(
     parser: argparse.ArgumentParser, count: int, count_flag: str = "--count"
 ) -> None:
@@ -40,9 +53,7 @@ def add_generation_options(
         metavar="COUNT",
         help=f"number of generated scenarios (default: {count})",
     )
-    parser.add_argument(
-        "--seed", type=int, default=123, help="seed of the first scenario (default: 123)"
-    )
+    add_seed_option(parser, "seed of the first scenario")
     parser.add_argument(
         "--task",
         choices=("fixed", "random"),

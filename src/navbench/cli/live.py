@@ -11,6 +11,7 @@ from navbench.cli.common import (
     add_env_option,
     add_generation_options,
     add_model_options,
+    add_seed_option,
     algorithm_help,
     draw,
     environment,
@@ -44,7 +45,7 @@ def add_commands(commands: Any) -> None:
     )
     watch.add_argument("--algo", required=True, help=f"the method to watch, {algorithm_help(1)}")
     watch.add_argument("--difficulty", default="hard", help="the profile (default: hard)")
-    watch.add_argument("--seed", type=int, default=123, help="the first map's seed")
+    add_seed_option(watch, "the first map's seed")
     watch.add_argument(
         "--episodes", type=int, default=1, metavar="COUNT", help="maps to drive (default: 1)"
     )
@@ -59,7 +60,7 @@ def add_commands(commands: Any) -> None:
         "right turn; the episode ends as it does for every method.",
     )
     play.add_argument("--difficulty", default="hard", help="the profile (default: hard)")
-    play.add_argument("--seed", type=int, default=123, help="the map's seed")
+    add_seed_option(play, "the map's seed")
     play.set_defaults(run=run_play)
 
 

@@ -10,10 +10,12 @@ from typing import Any
 from navbench.cli.common import (
     Deprecated,
     add_generation_options,
+    add_seed_option,
     draw,
     print_help,
     profile_of,
     save_png,
+    say_deprecated,
     scenario_at,
 )
 from navbench.errors import InputError
@@ -21,7 +23,13 @@ from navbench.io import check_output_file
 
 
 def add_commands(commands: Any) -> None:
-    scenarios = commands.add_parser("scenarios", help="generate, convert and inspect suites")
+    scenarios = commands.add_parser(
+        "scenarios",
+        help="generate, convert and inspect suites",
+        description="Suites of scenarios: generated maps, real maps converted (MovingAI, ROS "
+        "map_server, BARN), one scenario shown or written for Nav2, and grid A* checked "
+        "against MovingAI's published optima.",
+    )
     scenario_commands = scenarios.add_subparsers(title="commands", metavar="COMMAND")
     generate = scenario_commands.add_parser(
         "generate",
@@ -54,7 +62,7 @@ def add_commands(commands: Any) -> None:
     convert.add_argument("scen", type=Path, nargs="?", help="its .scen file of problems")
     convert.add_argument("--cell", type=float, default=32.0, help="px per grid cell (default: 32)")
     convert.add_argument("--count", type=int, default=100, help="scenarios to keep (default: 100)")
-    convert.add_argument("--seed", type=int, default=0, help="draws pairs without a .scen file")
+    add_seed_option(convert, "seed of the drawn pairs, without a .scen file")
     convert.add_argument(
         "--buckets",
         metavar="LOW-HIGH",
@@ -72,16 +80,35 @@ def add_commands(commands: Any) -> None:
     convert.set_defaults(run=run_from_movingai)
     _add_ros_commands(scenario_commands)
     scenarios.set_defaults(run=lambda _args: print_help(scenarios))
-
-    movingai = commands.add_parser(
-        "movingai",
+    check = scenario_commands.add_parser(
+        "check-movingai",
         help="check grid A* against a MovingAI benchmark file",
-        description="Solve every problem of a MovingAI .scen file with corner cutting "
-        "forbidden; exit 0 only if every length matches the published optimum within 1e-4.",
+        description=CHECK_MOVINGAI,
     )
-    movingai.add_argument("scen", type=Path, help="a MovingAI .scen file")
-    movingai.add_argument("--map", type=Path, help="its .map file (default: named in the file)")
-    movingai.set_defaults(run=run_movingai_check)
+    _add_check_arguments(check)
+    # navbench 0.2's spelling, a command of its own beside the scenarios it reads.
+    old = commands.add_parser(
+        "movingai", description=f"{CHECK_MOVINGAI} Deprecated: navbench scenarios check-movingai."
+    )
+    _add_check_arguments(old)
+    old.set_defaults(run=run_old_movingai_check)
+
+
+CHECK_MOVINGAI = (
+    "Solve every problem of a MovingAI .scen file with corner cutting forbidden; exit 0 only "
+    "if every length matches the published optimum within 1e-4."
+)
+
+
+def _add_check_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scen", type=Path, help="a MovingAI .scen file")
+    parser.add_argument("--map", type=Path, help="its .map file (default: named in the file)")
+    parser.set_defaults(run=run_movingai_check)
+
+
+def run_old_movingai_check(args: argparse.Namespace) -> int:
+    say_deprecated("navbench movingai is deprecated", "navbench scenarios check-movingai")
+    return run_movingai_check(args)
 
 
 def _add_ros_commands(scenario_commands: Any) -> None:
@@ -98,7 +125,7 @@ def _add_ros_commands(scenario_commands: Any) -> None:
         "--tasks", type=Path, help="a YAML or CSV file of start poses and goals in the map frame"
     )
     from_ros.add_argument("--count", type=int, default=100, help="tasks to draw (default: 100)")
-    from_ros.add_argument("--seed", type=int, default=0, help="seed of the drawn tasks")
+    add_seed_option(from_ros, "seed of the drawn tasks")
     from_ros.add_argument(
         "--unknown-free", action="store_true", help="unknown cells are free (default: obstacles)"
     )

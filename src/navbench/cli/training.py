@@ -45,7 +45,7 @@ def add_commands(commands: Any) -> None:
     )
     train.add_argument("--timesteps", type=int, help="total environment steps")
     train.add_argument("--n-envs", type=int, help="environments in the batched VecEnv")
-    train.add_argument("--seed", type=int, help="training seed")
+    train.add_argument("--seed", type=int, help="training seed (default: the recipe's)")
     train.add_argument(
         "--curriculum",
         action="store_true",

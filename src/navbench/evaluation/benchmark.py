@@ -300,12 +300,19 @@ def with_first_seed(spec: BenchmarkSpec, seed: int) -> BenchmarkSpec:
     return dataclasses.replace(spec, seeds=(seed,), conditions=conditions)
 
 
+def method_names(spec: BenchmarkSpec) -> tuple[str, ...]:
+    """Every method ``spec`` runs, once each, in the order it names them."""
+    named = [*spec.algorithms, *(m for c in spec.conditions for m in c.algorithms)]
+    return tuple(dict.fromkeys(_entry(m).name for m in named))
+
+
 def evaluations(
-    spec: BenchmarkSpec, base: Path, trust_model: bool = False
+    spec: BenchmarkSpec, base: Path, trust_model: bool = False, settings: tuple[Any, ...] = ()
 ) -> list[tuple[str, Evaluation]]:
     """The grid as ``(label, Evaluation)`` pairs, in a fixed order. ``trust_model`` is the
-    user's, never the file's: a shared benchmark file cannot make navbench unpickle a model."""
-    options = MethodOptions(model=spec.model, trust_model=trust_model)
+    user's, never the file's: a shared benchmark file cannot make navbench unpickle a model.
+    ``settings`` are the methods' own, from ``--option``."""
+    options = MethodOptions(model=spec.model, trust_model=trust_model, settings=settings)
     out = []
     for variation, difficulties in _with_difficulties(spec):
         config = env_config(variation.env, f"variations[{variation.name}].env")

@@ -205,14 +205,16 @@ def run_benchmark(
     on_skip: Callable[[str], None] | None = None,
     trust_model: bool = False,
     pool: WorkerPool | None = None,
+    settings: tuple[Any, ...] = (),
 ) -> list[dict[str, Any]]:
     """Run every evaluation of ``spec`` (suite files relative to ``base``) into ``out`` and
     write its manifest; returns the episode rows of this benchmark's runs (other runs' rows in
     the folder are kept in the files but not returned). With ``resume``, runs already complete
     are skipped (``on_skip`` is told their labels) and interrupted ones continue. The runs
-    share ``pool``'s workers, or one pool of ``workers`` started for them all."""
+    share ``pool``'s workers, or one pool of ``workers`` started for them all. ``settings``
+    are the methods' own (``--option``: :attr:`navbench.registry.MethodOptions.settings`)."""
     check_results_folder(out)
-    runs = evaluations(spec, base, trust_model)
+    runs = evaluations(spec, base, trust_model, settings)
     pending = []
     for label, run in runs:
         done = (out / f"run-{run.run_id()}.json").exists()
