@@ -1,9 +1,12 @@
 """Shared fixtures. pygame runs headless in every test."""
 
+import contextlib
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
@@ -137,3 +140,25 @@ def shipped_card(
     weights = (folder / f"{model}.pt").read_bytes()
     assert hashlib.sha256(weights).hexdigest() == card["model_sha256"]
     return card, config, seed
+
+
+def wait_for(condition, what, timeout=120.0):
+    """Block until ``condition()`` holds, or fail naming ``what``: a test waits for the state
+    it needs (a file, a line in it, a process), never for a length of time. The condition is
+    checked every 10 ms; ``timeout`` only bounds a run that never gets there."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            pytest.fail(f"waited {timeout:g} s for {what}")
+        time.sleep(0.01)
+
+
+@contextlib.contextmanager
+def frozen(process_group):
+    """The process group stopped (SIGSTOP) inside the block and continued after it, so that
+    what a test checks of it cannot change while it checks."""
+    os.killpg(process_group, signal.SIGSTOP)
+    try:
+        yield
+    finally:
+        os.killpg(process_group, signal.SIGCONT)

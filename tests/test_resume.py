@@ -11,6 +11,7 @@ import time
 
 import pytest
 
+from conftest import frozen, wait_for
 from navbench.cli import main
 
 ARGS = [
@@ -70,10 +71,9 @@ def test_killed_run_resumes_to_identical_rows(tmp_path, uninterrupted, sig, work
         start_new_session=True,
         preexec_fn=default_sigint,
     )
-    deadline = time.time() + 120
-    while journal_lines(out) < 4 and time.time() < deadline:  # the header and 3 scenarios
-        time.sleep(0.05)
-    os.killpg(process.pid, sig) if sig == signal.SIGKILL else process.send_signal(sig)
+    wait_for(lambda: journal_lines(out) >= 4, "the header and 3 scenarios in the journal")
+    with frozen(process.pid):  # the signal lands on a run with 3 to 9 scenarios done
+        os.killpg(process.pid, sig) if sig == signal.SIGKILL else process.send_signal(sig)
     process.wait(timeout=60)
     assert process.returncode != 0
     if sig == signal.SIGINT:
@@ -112,20 +112,20 @@ def test_a_second_run_beside_a_live_one_is_refused_without_harming_it(tmp_path):
         env={**os.environ, "SDL_VIDEODRIVER": "dummy"},
         stderr=subprocess.PIPE,
         text=True,
+        start_new_session=True,
     )
-    deadline = time.time() + 120
-    while journal_lines(out) < 2 and time.time() < deadline:
-        time.sleep(0.05)
-    for extra in ([], ["--resume"]):  # neither starting over nor "resuming" a live run
-        second = subprocess.run(
-            [sys.executable, "-m", "navbench.cli", *args, "--out", str(out), *extra],
-            capture_output=True,
-            text=True,
-        )
-        assert first.poll() is None, "the first run ended before the check: lengthen it"
-        assert second.returncode == 2
-        assert "another run of this command is in progress" in second.stderr
-        assert "interrupted" not in second.stderr
+    wait_for(lambda: journal_lines(out) >= 2, "the first run's first scenario in its journal")
+    # Stopped, the first run is live (it holds the folder) however fast the machine is.
+    with frozen(first.pid):
+        for extra in ([], ["--resume"]):  # neither starting over nor "resuming" a live run
+            second = subprocess.run(
+                [sys.executable, "-m", "navbench.cli", *args, "--out", str(out), *extra],
+                capture_output=True,
+                text=True,
+            )
+            assert second.returncode == 2
+            assert "another run of this command is in progress" in second.stderr
+            assert "interrupted" not in second.stderr
     first.wait(timeout=600)
     assert first.returncode == 0, first.stderr.read()
     with open(out / "episodes.csv", newline="") as handle:
@@ -210,12 +210,13 @@ def test_a_killed_worker_ends_the_run_cleanly_and_it_resumes(
     )
     try:
         targets = []
-        deadline = time.time() + 120
-        while not targets and time.time() < deadline:
+
+        def found_victim():
             if journal_lines(out) >= 3:  # the header and 2 scenarios
-                targets = victim(process.pid)
-            time.sleep(0.01)
-        assert targets, "found no process to kill"
+                targets[:] = victim(process.pid)
+            return bool(targets)
+
+        wait_for(found_victim, "2 scenarios done and a process to kill")
         workers = pool_workers(process.pid)
         kill(targets[0])
         # A planner's query lives a fraction of a second and may have ended before the signal
@@ -228,10 +229,7 @@ def test_a_killed_worker_ends_the_run_cleanly_and_it_resumes(
         assert process.returncode == 2, stderr
         assert "killed" in stderr or "died" in stderr
         assert "--resume" in stderr and "Traceback" not in stderr
-        deadline = time.time() + 10
-        while any(map(alive, workers)) and time.time() < deadline:
-            time.sleep(0.05)
-        assert not any(map(alive, workers)), "workers left behind"
+        wait_for(lambda: not any(map(alive, workers)), "the workers to end", timeout=10)
     finally:
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGKILL)

@@ -9,13 +9,12 @@ import shutil
 import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
 import navbench
-from conftest import CHROMEDRIVER, CHROMIUM, headless_chromium
+from conftest import CHROMEDRIVER, CHROMIUM, headless_chromium, wait_for
 from navbench.cli import main
 from navbench.schema import OUTCOMES
 
@@ -147,10 +146,7 @@ def test_planner_arena_shows_a_navbench_method_on_its_performance_page(folder, t
     )
     driver = None
     try:
-        deadline = time.monotonic() + 60
-        while _free(8888) and time.monotonic() < deadline:
-            time.sleep(0.5)
-        assert not _free(8888), "Planner Arena did not start"
+        wait_for(lambda: not _free(8888), "Planner Arena to listen on port 8888", timeout=60)
         driver = headless_chromium(tmp_path / "chromium")
         driver.get("http://127.0.0.1:8888/")
         # The performance page lists the database's planners once the server has read it.

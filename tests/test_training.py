@@ -6,7 +6,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -14,6 +13,7 @@ import numpy as np
 import pytest
 
 import navbench
+from conftest import wait_for
 from navbench.cli import main
 from navbench.env.config import EnvConfig
 from navbench.errors import InputError
@@ -313,6 +313,8 @@ def test_ctrl_c_saves_the_model_before_exiting(tmp_path):
         "hyperparams.n_epochs=1",
         "--set",
         "eval_freq=100000000",
+        "--set",
+        "checkpoint_freq=256",
     ]
     process = subprocess.Popen(
         argv,
@@ -322,10 +324,8 @@ def test_ctrl_c_saves_the_model_before_exiting(tmp_path):
         # A job started in the background ignores SIGINT, and so would this child.
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
-    deadline = time.time() + 120
-    while not (run / "config.json").exists() and time.time() < deadline:
-        time.sleep(0.2)
-    time.sleep(3)  # let it train for a moment
+    # Interrupted once it has trained: its first checkpoint is written.
+    wait_for(lambda: latest_checkpoint(run) is not None, "the run's first checkpoint")
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=120)
     assert process.returncode == 130, err
