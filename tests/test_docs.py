@@ -2,7 +2,9 @@
 navigation, a docstring mkdocstrings cannot read fail it), and every built-in method has its
 page."""
 
+import dataclasses
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -32,7 +34,7 @@ def test_the_docs_site_builds_strictly_and_offline(tmp_path):
 
 
 def test_every_builtin_method_has_a_page_naming_its_kind():
-    from navbench.registry import BUILTIN_METHODS
+    from navbench.registry import BUILTIN_METHODS, settings_class
 
     index = (ROOT / "docs" / "methods" / "index.md").read_text(encoding="utf-8")
     for spec in BUILTIN_METHODS:
@@ -40,3 +42,12 @@ def test_every_builtin_method_has_a_page_naming_its_kind():
         assert page.startswith(f"# `{spec.name}`"), spec.name
         assert f"**Kind**: {spec.kind}" in page and "**Reference**" in page, spec.name
         assert f"[`{spec.name}`]({spec.name}.md)" in index, spec.name
+        # Its settings, as --option sets them: every field of its settings class, and no other.
+        fields = [f.name for f in dataclasses.fields(settings_class(spec))]
+        lines = [line for line in page.splitlines() if line.startswith("**Settings**")]
+        if not fields:
+            assert lines == [], spec.name
+            continue
+        (line,) = lines
+        assert f"`--option {spec.name}.FIELD=VALUE`" in line, spec.name
+        assert re.findall(r"`(\w+)` \(", line) == fields, spec.name
