@@ -37,6 +37,8 @@ def bound(dispatcher: Any, *args: Any) -> Callable[..., Any]:
     arrays, about a microsecond, more than a robot's step itself. A caller that owns its
     arrays, and so knows their types never change, binds once and skips it.
     """
+    if not hasattr(dispatcher, "compile"):  # NUMBA_DISABLE_JIT=1: the Python function itself
+        return dispatcher
     signature = tuple(numba.typeof(arg) for arg in args)
     dispatcher.compile(signature)
     return dispatcher.get_overload(signature)

@@ -24,8 +24,7 @@ from navbench.env.parameters import (
 from navbench.env.sensing.observation import aim, clearance_of, potential
 
 
-@inlined_kernel
-def shared_terms(i, state, world, movers, nearest, cos_error, dist, params, weights):
+def _shared_terms(i, state, world, movers, nearest, cos_error, dist, params, weights):
     """Robot ``i``'s progress, alignment and safety terms after its step, then what it is to
     remember for the next one (its two potentials and its clearance), as one tuple, which the
     caller stores at the end of its step.
@@ -54,11 +53,16 @@ def shared_terms(i, state, world, movers, nearest, cos_error, dist, params, weig
     return t_progress, t_alignment, t_safety, now, heading_aim, room
 
 
-@inlined_kernel
-def terminal_term(reached, collided, weights):
+def _terminal_term(reached, collided, weights):
     """The goal's reward, or the collision's penalty, or nothing."""
     if reached:
         return weights[W_GOAL]
     if collided:
         return -weights[W_COLLISION]
     return 0.0
+
+
+# Compiled by name rather than by decorator, so that mutation testing (mutmut, which leaves
+# decorated functions alone) can change the terms themselves: docs/testing.md.
+shared_terms = inlined_kernel(_shared_terms)
+terminal_term = inlined_kernel(_terminal_term)
