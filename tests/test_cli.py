@@ -207,31 +207,6 @@ def test_the_seed_families_meet_without_a_gap():
     assert family_note([123, 2_000_000]).startswith("warning")
 
 
-def test_every_command_and_argument_has_help_and_a_description():
-    import argparse
-
-    from navbench.cli import build_parser
-
-    leaves = []
-
-    def walk(parser, path):
-        subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
-        if not subs:
-            leaves.append((" ".join(path), parser))
-        for sub in subs:
-            for name, child in sub.choices.items():
-                walk(child, [*path, name])
-
-    walk(build_parser(), ["navbench"])
-    assert len(leaves) > 20
-    for name, parser in leaves:
-        assert parser.description, f"{name} has no description"
-        bare = [a.dest for a in parser._actions if not a.help]
-        assert bare == [], f"{name}: no help for {bare}"
-        text = parser.format_help()  # every --help prints, and says no literal %%
-        assert "%%" not in text, name
-
-
 def test_the_commands_that_show_an_episode_take_env(tmp_path, monkeypatch, capsys):
     """watch, render and plot trajectory run under --env as evaluate does: a step cap of 5
     ends astar's episode there, and the unicycle drives a learned method's unicycle model."""

@@ -34,11 +34,10 @@ import numpy as np
 
 from navbench.controllers.dwa_velocity import VelocityWindow
 from navbench.controllers.pure_pursuit import observed_velocity, velocity_action
-from navbench.controllers.ray_tracks import MoverTracks, unexplained
+from navbench.controllers.ray_tracks import MoverTracks, local_knowledge, unexplained
 from navbench.env.config import EnvConfig
 from navbench.env.layout import ray_distances
 from navbench.env.sensing.observation import ray_angles
-from navbench.env.sensing.pose import pose_declaration
 from navbench.env.world.geodesic import field_distance, goal_field
 from navbench.geometry import disc_clearance, disc_travel
 from navbench.methods import OnlineMethod
@@ -78,12 +77,7 @@ class DynamicWindow(OnlineMethod):
         }
 
     def knowledge(self, config: EnvConfig) -> dict[str, str]:
-        known = config.map_knowledge in ("auto", "full")
-        return {
-            "map": "navigation function" if known else "none",
-            "pose": pose_declaration(config),
-            "shield": "the map and the current rays" if known else "the current rays",
-        }
+        return local_knowledge(config, "navigation function", "none")
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
         self.scenario = scenario

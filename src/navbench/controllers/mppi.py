@@ -36,13 +36,12 @@ import numpy as np
 
 from navbench.compiled import kernel
 from navbench.controllers.pure_pursuit import Brakes, observed_velocity
-from navbench.controllers.ray_tracks import MoverTracks, unexplained
+from navbench.controllers.ray_tracks import MoverTracks, local_knowledge, unexplained
 from navbench.env.config import EnvConfig
 from navbench.env.layout import ray_distances
 from navbench.env.parameters import parameter_vector
 from navbench.env.sensing.noise import scenario_key
 from navbench.env.sensing.observation import ray_angles
-from navbench.env.sensing.pose import pose_declaration
 from navbench.env.world.geodesic import distance_field, field_distance
 from navbench.errors import InputError
 from navbench.geometry import clearance
@@ -105,13 +104,8 @@ class Mppi(OnlineMethod):
         }
 
     def knowledge(self, config: EnvConfig) -> dict[str, str]:
-        known = config.map_knowledge in ("auto", "full")
-        return {
-            "map": "navigation function and distance field" if known else "sensed",
-            "pose": pose_declaration(config),
-            "shield": "the map and the current rays" if known else "the current rays",
-            "movers": "predicted at constant velocity from the rays",
-        }
+        given = local_knowledge(config, "navigation function and distance field", "sensed")
+        return {**given, "movers": "predicted at constant velocity from the rays"}
 
     def refuses(self, config: EnvConfig) -> str | None:
         if config.kind.continuous:

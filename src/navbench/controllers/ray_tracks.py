@@ -7,14 +7,29 @@ anything that moves is, only what its rays hit.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+from navbench.env.sensing.pose import pose_declaration
 from navbench.geometry import disc_clearance
 
 #: How far (px) two of the rays' unexplained hits may lie to belong to one moving obstacle.
 CLUSTER_GAP = 30.0
 #: A hit farther than this (px) from the static map is unexplained by it: something moving.
 UNEXPLAINED = 2.0
+
+
+def local_knowledge(config: Any, known_map: str, unknown_map: str) -> dict[str, str]:
+    """What a local controller of the rays (``dwa``, ``mppi``) is given: the map as
+    ``known_map`` says (``unknown_map`` with ``map_knowledge = "sensed"``), the pose, and a
+    shield of the map and the current rays."""
+    known = config.map_knowledge in ("auto", "full")
+    return {
+        "map": known_map if known else unknown_map,
+        "pose": pose_declaration(config),
+        "shield": "the map and the current rays" if known else "the current rays",
+    }
 
 
 def unexplained(points: np.ndarray, boxes: np.ndarray, arena: tuple[float, float]) -> np.ndarray:
