@@ -288,6 +288,43 @@ def test_clearance_margin_adds_a_penalty_from_the_exact_clearance():
     )
 
 
+def test_the_safety_and_alignment_terms_are_their_formulas_of_the_observation():
+    """Safety is -w (threshold - r) / threshold for the nearest ray's reading r under the
+    threshold; alignment is w cos(error) for the heading's error from the goal's bearing,
+    both read from the observation the step returns."""
+    from navbench.env.layout import ray_distances
+
+    config = EnvConfig()
+    env = NavigationEnv(config=config)
+    env.reset(options={"scenario": box_scenario(obstacles=[(125, 250, 40, 80)])})
+    obs, _, _, _, info = env.step(0)
+    rays = ray_distances(obs, config.n_rays, config.ray_range, config.kind.features)
+    nearest = float(rays.min()) / config.ray_range
+    assert nearest < 0.1  # 19 px from the box's face: under the threshold
+    expected = -0.05 * (0.1 - nearest) / 0.1
+    assert info["reward_terms"]["safety"] == pytest.approx(expected, rel=1e-4)
+    # Heading 0.5 rad off the goal's bearing: the term is the cosine's share, not its inverse.
+    env.reset(options={"scenario": box_scenario(heading=0.5)})
+    _, _, _, _, info = env.step(0)
+    x, y, heading = env.pose
+    error = math.atan2(288.0 - y, 700.0 - x) - heading
+    assert info["reward_terms"]["alignment"] == pytest.approx(0.02 * math.cos(error), rel=1e-4)
+
+
+def test_the_clearance_ramp_charges_a_fraction_of_a_px_as_it_is():
+    # Half a px from the box's top edge: the ramp is 0.1 * (6 - 0.5) / 6 beyond the rays'.
+    scenario = box_scenario(obstacles=[(200, 303, 40, 40)], start=(200.0, 290.5))
+    terms = {}
+    for margin in (6.0, 0.0):
+        config = EnvConfig(reward=RewardWeights(safety=0.1, clearance_margin=margin))
+        env = NavigationEnv(config=config)
+        env.reset(options={"scenario": scenario})
+        _, _, _, _, info = env.step(0)
+        terms[margin] = info["reward_terms"]["safety"]
+    assert info["clearance"] == pytest.approx(0.5, abs=0.01)
+    assert terms[6.0] - terms[0.0] == pytest.approx(-0.1 * (6 - 0.5) / 6, rel=1e-3)
+
+
 def test_reward_weight_indices_follow_the_dataclass_fields():
     from navbench.env import parameters
     from navbench.env.config import WEIGHT_FIELDS, RewardWeights
