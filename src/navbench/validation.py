@@ -50,13 +50,16 @@ def _non_finite(text: str) -> bool:
         return False
 
 
-def from_mapping(cls: type[T], data: Mapping[str, Any], where: str = "") -> T:
+def from_mapping(
+    cls: type[T], data: Mapping[str, Any], where: str = "", own_reader: bool = True
+) -> T:
     """Build the frozen dataclass ``cls`` from ``data``, checking every key and value.
 
     Args:
         cls: A dataclass type whose fields have type annotations.
         data: Keys are field names; nested dataclasses may be given as nested mappings.
         where: A prefix naming the input in error messages, e.g. ``"env.reward"``.
+        own_reader: Let a class with a ``from_settings`` reader read itself.
 
     Raises:
         InputError: naming the first unknown key or ill-typed value.
@@ -64,6 +67,11 @@ def from_mapping(cls: type[T], data: Mapping[str, Any], where: str = "") -> T:
     label = where or cls.__name__
     if not isinstance(data, Mapping):
         raise InputError(f"{label} must be a mapping, got {type(data).__name__}")
+    reader = getattr(cls, "from_settings", None)
+    if own_reader and callable(reader):
+        # A class with a reader of its own (EnvConfig: flat names, groups, presets) reads
+        # itself; ``own_reader=False`` is that reader's own call.
+        return reader(data, label)
     hints = typing.get_type_hints(cls)
     names = [f.name for f in dataclasses.fields(cls) if f.init]
     unknown = sorted(set(data) - set(names))
@@ -133,3 +141,9 @@ def _coerce(hint: Any, value: Any, where: str) -> Any:
             raise InputError(f"{where} must be a string, got {value!r}")
         return value
     return value
+
+
+def coerce(hint: Any, value: Any, where: str) -> Any:
+    """``value`` checked against the annotation ``hint`` (lists become tuples), as
+    :func:`from_mapping` checks each field; ``where`` names it in the message."""
+    return _coerce(hint, value, where)

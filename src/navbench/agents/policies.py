@@ -140,9 +140,7 @@ class LearnedPolicy(LearnedMethod):
             "pose": f"{seen}, in its observation",
             "shield": "none",
             "trained with": training_privileges(card),
-            "training domain": training_domain(
-                card, dataclasses.asdict(config), dataclasses.asdict(EnvConfig())
-            ),
+            "training domain": training_domain(card, config.flat(), EnvConfig().flat()),
         }
         if config.pedestrians > 0:
             given["pedestrians"] = pedestrians_seen(observed_pedestrians(card))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -18,9 +19,27 @@ import numpy as np
 from navbench.env.layout import observation_size
 from navbench.env.robot.kinds import RobotKind, robot_kind
 from navbench.env.robot.robots import expand_presets
+from navbench.env.settings import (
+    FLAT_NAMES,
+    FLAT_ORDER,
+    GROUPS,
+    TOP_FIELDS,
+    ArenaSettings,
+    CrowdSettings,
+    LidarSettings,
+    MoverSettings,
+    NoiseSettings,
+    RobotSettings,
+)
 from navbench.errors import InputError
 from navbench.scenarios.scenario import Arena
-from navbench.validation import check_count, check_non_negative, check_positive, from_mapping
+from navbench.validation import (
+    check_count,
+    check_non_negative,
+    check_positive,
+    coerce,
+    from_mapping,
+)
 
 #: Names of the reward terms, in the order of ``info["reward_terms"]``.
 REWARD_TERMS: tuple[str, ...] = (
@@ -145,48 +164,34 @@ WEIGHT_FIELDS: tuple[str, ...] = tuple(
 )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class EnvConfig:
-    """Everything that defines the environment's dynamics, sensing and reward."""
+    """Everything that defines the environment's dynamics, sensing and reward, in groups
+    (:mod:`navbench.env.settings`, each with its units in its field names) and the few
+    settings that are the whole environment's.
 
-    arena_width: float = 768.0
-    """Arena width in px for generated maps."""
-    arena_height: float = 576.0
-    """Arena height in px for generated maps."""
-    robot_radius: float = 12.0
-    """Radius of the disc robot in px for generated maps."""
-    goal_radius: float = 18.0
-    """The goal is reached when the robot's centre is within this many px of the goal point."""
-    forward_step: float = 6.0
-    """Distance in px travelled by action 0 (forward)."""
-    turn_angle: float = math.pi / 14
-    """Heading change in radians of action 1 (left, +) and action 2 (right, -)."""
-    n_rays: int = 24
-    """Number of range rays (the lidar's beams), evenly spaced over ``lidar_fov``: over a
-    full turn from the heading, or from the right edge of a narrower field to its left."""
-    ray_range: float = 240.0
-    """Maximum range of a ray in px, measured from the robot's centre."""
-    lidar_fov: float = 2 * math.pi
-    """The rays' field of view in radians, centred on the heading, in (0, 2 pi]. A full turn
-    spaces ``n_rays`` rays ``2 pi / n_rays`` apart from the heading (the thesis's); a
-    narrower field puts the first ray at ``-fov / 2`` and the last at ``+fov / 2``."""
-    action: str = "primitives"
-    """The robot's actions: the thesis's three ``primitives`` (``Discrete(3)``), or a
-    ``unicycle``'s velocity command (``Box(-1, 1, (2,))`` scaled to ``(v, omega)``, limited by
-    ``a_max`` and ``alpha_max`` over each control period ``dt``; see the environment's card),
-    or any kind registered since (:mod:`navbench.env.robot.kinds`; :attr:`kind` is its object).
-    The unicycle's defaults are a ROBOTIS TurtleBot3 Burger's (:mod:`navbench.env.robot.robots`)."""
-    v_min: float = 0.0
-    """The unicycle's least linear velocity, m/s (negative to allow reverse)."""
-    v_max: float = 0.22
-    """The unicycle's greatest linear velocity, m/s (the TurtleBot3 Burger's 0.22)."""
-    omega_max: float = 2.84
-    """The unicycle's greatest angular velocity either way, rad/s (the Burger's 2.84)."""
-    a_max: float = 2.5
-    """The unicycle's linear acceleration limit, m/s^2 (the Burger's navigation setting)."""
-    alpha_max: float = 3.2
-    """The unicycle's angular acceleration limit, rad/s^2 (the Burger's navigation setting)."""
-    dt: float = 0.25
+    Every grouped field also answers to its flat name, the configuration's before the groups
+    (:data:`~navbench.env.settings.FLAT_NAMES`): ``config.ray_range`` is
+    ``config.lidar.range_px``, and ``EnvConfig(ray_range=300)``, ``dataclasses.replace(config,
+    ray_range=300)`` and ``--env ray_range=300`` set it as ``--env lidar.range_px=300`` does.
+    """
+
+    area: ArenaSettings = field(default_factory=ArenaSettings)
+    """The arena and goal radius generated maps are made for (:attr:`arena` adds the
+    robot's radius)."""
+    robot: RobotSettings = field(default_factory=RobotSettings)
+    """The robot's kind, disc, step and limits."""
+    lidar: LidarSettings = field(default_factory=LidarSettings)
+    """The range rays."""
+    noise: NoiseSettings = field(default_factory=NoiseSettings)
+    """The noise of sensing, motion and pose."""
+    movers: MoverSettings = field(default_factory=MoverSettings)
+    """Moving obstacles."""
+    crowd: CrowdSettings = field(default_factory=CrowdSettings)
+    """Pedestrians, and the social metrics' personal space."""
+    reward: RewardWeights = field(default_factory=RewardWeights)
+    """Weights of the reward terms (its lengths in px)."""
+    dt_s: float = 0.25
     """The control period in seconds, in (0, 1]: one step of either action mode. It turns
     steps into ``time_s``; at 0.25 s the primitives' 6 px step is 0.24 m/s at 1 cm/px."""
     metres_per_px: float = 0.01
@@ -194,64 +199,63 @@ class EnvConfig:
     metric (at 0.01 the 12 px robot is the Burger's 0.12 m circle, the arena 7.68 x 5.76 m)."""
     max_steps: int = 400
     """Episodes are truncated after this many steps."""
-    ray_noise: float = 0.0
-    """Standard deviation in px of Gaussian noise added to each ray reading (then clipped to
-    [0, range]); what a learned policy sees. 0: exact sensing."""
-    ray_dropout: float = 0.0
-    """Probability that a ray reads its maximum range, whatever is there."""
-    motion_noise_step: float = 0.0
-    """Standard deviation in px of the length of a forward step (never below 0)."""
-    motion_noise_turn: float = 0.0
-    """Standard deviation in radians of a turn."""
-    pose_noise: float = 0.0
-    """Standard deviation in px of the position every method is told each step in navbench's
-    episode loop (per axis): a planner's tracker, an online planner, and a learned policy,
-    whose observation's pose and goal entries the loop computes from the same draws. The robot
-    itself moves from its true pose, and the environment's own observation stays exact."""
-    moving_obstacles: int = 0
-    """Number of moving square obstacles added to every map (:mod:`navbench.env.world.movers`):
-    they glide at ``obstacle_speed`` and bounce off walls and rectangles, their start and
-    heading drawn from the scenario. 0: a static map."""
-    obstacle_speed: float = 2.0
-    """Speed of the moving obstacles in px per step (the robot's forward step is 6)."""
-    obstacle_size: float = 24.0
-    """Side of a moving obstacle in px."""
-    pedestrians: int = 0
-    """Number of pedestrians (:mod:`navbench.env.world.crowd`): discs that walk to goals drawn from
-    the scenario and back, avoiding the rectangles, each other and (if they see it) the
-    robot, as ``pedestrian_model`` has them. The rays see them; contact is a collision.
-    0: none."""
-    pedestrian_model: Literal["orca", "social_force"] = "orca"
-    """``orca`` (reciprocal velocity obstacles, van den Berg et al. 2011, the ``pyrvo``
-    package) or ``social_force`` (Helbing and Molnar 1995, the ``pysocialforce`` package)."""
-    pedestrian_layout: Literal["free", "circle", "square"] = "free"
-    """Where they start and walk to: ``free``, both drawn from the map's free space;
-    ``circle``, CrowdNav's circle crossing (on a circle round the arena's centre, each to the
-    opposite point); ``square``, CrowdNav's square crossing (from one side to the other)."""
-    pedestrian_speed: float = 0.25
-    """Their preferred speed, m/s: by default about the robot's own (a TurtleBot3's 0.22 m/s;
-    the primitives' 0.24), as CrowdNav has people and robot equally fast. People walk at about
-    1.3 m/s; at twice the robot's speed or more, no method here avoids them for long."""
-    pedestrian_radius: float = 0.2
-    """Their radius, m."""
-    pedestrians_see_robot: bool = True
-    """Whether they avoid the robot; false is CrowdNav's invisible robot, where every method
-    meets the same motions."""
-    personal_space: float = 0.5
-    """The social metrics' personal-space radius, m: a step that ends with the robot's surface
-    nearer than this to a pedestrian's counts in ``personal_space_steps``."""
-    observed_pedestrians: int = 0
-    """Slots in the observation, after the rays, for the states of the nearest pedestrians
-    within the rays' range (their exact positions and last motions in the robot's frame, as
-    CrowdNav's policies are given them; :data:`~navbench.env.layout.PERSON_SLOT_FEATURES`).
-    0: the rays alone see them. A policy trained with slots runs with its own count."""
     map_knowledge: Literal["auto", "full", "sensed"] = "auto"
     """What the planners that plan as they go (``astar_replan``, ``dstar_lite``, ``dwa``)
     start from: the whole static map (``full``), or only what their rays reveal
     (``sensed``); ``auto`` is each one's own (``sensed`` for those two, ``full`` for ``dwa``).
     Planners handed the whole map cannot run ``sensed``; policies never see the map."""
-    reward: RewardWeights = field(default_factory=RewardWeights)
-    """Weights of the reward terms."""
+
+    def __init__(
+        self,
+        area: ArenaSettings | None = None,
+        robot: RobotSettings | None = None,
+        lidar: LidarSettings | None = None,
+        noise: NoiseSettings | None = None,
+        movers: MoverSettings | None = None,
+        crowd: CrowdSettings | None = None,
+        reward: RewardWeights | None = None,
+        dt_s: float = 0.25,
+        metres_per_px: float = 0.01,
+        max_steps: int = 400,
+        map_knowledge: str = "auto",
+        **flat: Any,
+    ) -> None:
+        given = {"area": area, "robot": robot, "lidar": lidar, "noise": noise}
+        given.update(movers=movers, crowd=crowd)
+        changes: dict[str, dict[str, Any]] = {name: {} for name in GROUPS}
+        for name, value in flat.items():
+            if name == "dt":
+                dt_s = value
+            elif name in FLAT_NAMES:
+                group, key = FLAT_NAMES[name]
+                changes[group][key] = value
+            else:
+                raise TypeError(f"EnvConfig got an unexpected keyword argument {name!r}")
+        # A flat name wins over its group's field: dataclasses.replace(config, ray_range=r)
+        # passes the old lidar group beside the new range.
+        for name, group_class in GROUPS.items():
+            group = given[name] if given[name] is not None else group_class()
+            if changes[name]:
+                group = dataclasses.replace(group, **changes[name])
+            object.__setattr__(self, name, group)
+        object.__setattr__(self, "reward", RewardWeights() if reward is None else reward)
+        object.__setattr__(self, "dt_s", dt_s)
+        object.__setattr__(self, "metres_per_px", metres_per_px)
+        object.__setattr__(self, "max_steps", max_steps)
+        object.__setattr__(self, "map_knowledge", map_knowledge)
+        self.__post_init__()
+
+    @classmethod
+    def from_settings(cls, settings: Mapping[str, Any], where: str) -> EnvConfig:
+        """:func:`env_config`: a typed configuration read strictly from a mapping."""
+        return env_config(settings, where)
+
+    def flat(self) -> dict[str, Any]:
+        """The fields by their flat names, in the order the configuration had them before the
+        groups: what manifests, model cards and training runs record."""
+        values = {name: getattr(self, name) for name in FLAT_ORDER}
+        values["reward"] = dataclasses.asdict(self.reward)
+        return values
 
     def __post_init__(self) -> None:
         for name in (
@@ -376,8 +380,8 @@ class EnvConfig:
         after results were first published (:data:`LATER_FIELDS`) while they keep their
         defaults: rows made before the fields existed keep their hashes, and a new setting
         changes them."""
-        fields = dataclasses.asdict(self)
-        defaults = dataclasses.asdict(EnvConfig())
+        fields = self.flat()
+        defaults = EnvConfig().flat()
         for name in LATER_FIELDS:
             if fields[name] == defaults[name]:
                 del fields[name]
@@ -417,6 +421,19 @@ class EnvConfig:
         return observation_size(self.n_rays, self.kind.features, self.observed_pedestrians)
 
 
+def _flat_property(group: str, name: str) -> property:
+    def read(config: EnvConfig) -> Any:
+        return getattr(getattr(config, group), name)
+
+    read.__doc__ = f"``{group}.{name}``, by its flat name."
+    return property(read)
+
+
+for _flat, (_group, _name) in FLAT_NAMES.items():
+    setattr(EnvConfig, _flat, _flat_property(_group, _name))
+EnvConfig.dt = property(lambda config: config.dt_s, doc="``dt_s``, by its flat name.")
+
+
 def resolve_config(config: EnvConfig | Mapping[str, Any] | None) -> EnvConfig:
     """``config`` itself, the defaults for ``None``, or an :class:`EnvConfig` built strictly
     from a mapping (as read from a YAML, TOML or JSON file)."""
@@ -430,6 +447,42 @@ def resolve_config(config: EnvConfig | Mapping[str, Any] | None) -> EnvConfig:
 
 
 def env_config(settings: Mapping[str, Any], where: str) -> EnvConfig:
-    """An :class:`EnvConfig` built strictly from ``settings``, whose ``robot`` and ``lidar``
-    may name presets (:mod:`navbench.env.robot.robots`); ``where`` names the input in messages."""
-    return from_mapping(EnvConfig, expand_presets(settings, where), where)
+    """An :class:`EnvConfig` built strictly from ``settings``: flat names, groups (as mappings
+    of their fields: ``{"lidar": {"range_px": 300}}``, which ``--env lidar.range_px=300``
+    makes), and ``robot`` and ``lidar`` presets by name (:mod:`navbench.env.robot.robots`).
+    ``where`` names the input in messages; a field given twice is refused."""
+    data = expand_presets(settings, where)
+    groups: dict[str, dict[str, Any]] = {name: {} for name in GROUPS}
+    top: dict[str, Any] = {}
+    for key, value in data.items():
+        if key in GROUPS:
+            if not isinstance(value, Mapping):
+                raise InputError(
+                    f"{where}.{key} is a group of fields (or, for robot and lidar, a preset's "
+                    f"name), got {value!r}"
+                )
+            for name, item in value.items():
+                _put(groups[key], GROUPS[key], name, item, f"{where}.{key}.{name}")
+        elif key in FLAT_NAMES:
+            group, name = FLAT_NAMES[key]
+            _put(groups[group], GROUPS[group], name, value, f"{where}.{key}")
+        elif key == "dt":
+            top["dt_s"] = value
+        elif key in TOP_FIELDS:
+            top[key] = value
+        else:
+            known = ", ".join([*FLAT_NAMES, "dt", *TOP_FIELDS, *GROUPS])
+            raise InputError(f"{where}: unknown key {key!r}; known keys are {known}")
+    for name, group_class in GROUPS.items():
+        top[name] = group_class(**groups[name])
+    return from_mapping(EnvConfig, top, where, own_reader=False)
+
+
+def _put(into: dict[str, Any], group: type, name: str, value: Any, where: str) -> None:
+    """Set field ``name`` of ``group`` in ``into``, checked against its type."""
+    hints = typing.get_type_hints(group)
+    if name not in hints:
+        raise InputError(f"{where}: unknown field; {group.__name__} has {', '.join(hints)}")
+    if name in into:
+        raise InputError(f"{where}: given twice (by its flat name and in its group)")
+    into[name] = coerce(hints[name], value, where)

@@ -242,7 +242,7 @@ class Evaluation:
             "cap_per_optimum": self.cap_multiple,
             **({"training_seeds": self._recipes()} if self.training_seeds == "all" else {}),
             "variation": self.variation,
-            "env": dataclasses.asdict(self.config),
+            "env": self.config.flat(),
             "knowledge": {a: knowledge_of(a, self.config, self.options) for a in self.algorithms},
             "navbench_version": __version__,
         }

@@ -354,7 +354,7 @@ class TrainConfig:
                 f"up to n_envs ({self.n_envs})"
             )
         out = []
-        base = dataclasses.asdict(self.env)
+        base = self.env.flat()
         for domain in self.domains:
             if domain.envs < 1:
                 raise InputError(f"domains[{domain.name}].envs must be at least 1")
@@ -382,6 +382,7 @@ class TrainConfig:
 
     def to_dict(self) -> dict[str, Any]:
         data = dataclasses.asdict(self)
+        data["env"] = self.env.flat()  # the flat names its files and cards have always had
         data["hyperparams"] = dataclasses.asdict(self.algo_params())
         # A domain's fields added since models shipped are left out at their defaults, so
         # that a shipped card's configuration is still the recipe's.

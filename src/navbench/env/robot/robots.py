@@ -77,8 +77,9 @@ def expand_presets(settings: Mapping[str, Any], where: str) -> dict[str, Any]:
         InputError: naming ``where`` and the unknown name.
     """
     expanded = dict(settings)
-    robot = expanded.pop("robot", None)
-    lidar = expanded.pop("lidar", None)
+    # A name is a preset; a mapping is the configuration's group of that name.
+    robot = expanded.pop("robot") if isinstance(expanded.get("robot"), str) else None
+    lidar = expanded.pop("lidar") if isinstance(expanded.get("lidar"), str) else None
     base: dict[str, Any] = {}
     if robot is not None:
         base.update(_named(ROBOTS, robot, f"{where}.robot"))
