@@ -307,3 +307,21 @@ def test_a_builtins_old_flag_is_its_option_with_a_note(tmp_path, capsys):
     assert found["default"][2]["inflation"] == "round"
     rows = {k: [r["outcome"] for r in csv.DictReader(io.StringIO(v[0]))] for k, v in found.items()}
     assert rows["old"] == rows["new"]
+
+
+def test_a_subclass_of_a_base_must_define_its_kinds_own_methods():
+    from navbench.methods import OnlineMethod, PlannerMethod, kind_of
+
+    class BeginsOnly(OnlineMethod):
+        def begin(self, scenario, config):
+            pass
+
+    class Plans(PlannerMethod):
+        def plan(self, scenario, seed, budget=None):
+            return None
+
+    # The base's own act() raises NotImplementedError: it is not the plug-in's.
+    assert kind_of(BeginsOnly) == (None, "as online it lacks act")
+    assert kind_of(Plans) == ("planner", "")
+    assert Plans().options() == {} and Plans().statistics() == {}
+    assert BeginsOnly().knowledge(None) == "undeclared" and BeginsOnly().refuses(None) is None
