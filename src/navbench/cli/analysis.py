@@ -17,7 +17,7 @@ from navbench.cli.common import (
 )
 from navbench.cli.tables import add_format_option, show_summary
 from navbench.errors import InputError
-from navbench.io import check_output_file
+from navbench.io import atomic_file, check_output_file
 
 
 def add_commands(commands: Any) -> None:
@@ -166,6 +166,7 @@ def run_seeds(args: argparse.Namespace) -> int:
     print(aggregate_markdown(aggregate(rows, groups)))
     if args.output is not None:
         fig = performance_profile_figure(rows, groups)
-        fig.savefig(args.output, dpi=120)
+        with atomic_file(args.output) as tmp:  # as every file navbench writes
+            fig.savefig(tmp, dpi=120)
         print(f"wrote the performance profile to {args.output}")
     return 0

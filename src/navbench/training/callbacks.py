@@ -14,7 +14,7 @@ from navbench import interrupt
 from navbench.agents.policies import LearnedPolicy
 from navbench.agents.weights import export_policy
 from navbench.evaluation.episode import run_episode
-from navbench.io import write_atomic
+from navbench.io import atomic_file, write_atomic
 from navbench.planners.optimal import shortest_path
 from navbench.training.config import TrainConfig
 from navbench.training.state import RunState
@@ -125,7 +125,8 @@ class SuiteEvalCallback(BaseCallback):
                 "success_rate": row["success_rate"],
                 "ratio": ratio,
             }
-            self.model.save(self.run_dir / "best_model.zip")
+            with atomic_file(self.run_dir / "best_model.zip") as tmp:
+                self.model.save(tmp)
             export_policy(
                 self.model,
                 self.config.algo,

@@ -28,6 +28,7 @@ import numpy as np
 
 from navbench.agents.weights import export_policy
 from navbench.errors import InputError
+from navbench.io import atomic_file
 from navbench.registry import sb3_class
 from navbench.training.config import CONTINUOUS_ONLY, TrainConfig, is_recurrent
 from navbench.training.state import RunState
@@ -261,8 +262,12 @@ def _finish(
     seconds: float,
     interrupted: bool,
 ) -> None:
-    model.save(run_dir / "model.zip")
-    model.save(run_dir / "checkpoints" / f"model_{model.num_timesteps}_steps.zip")
+    for path in (
+        run_dir / "model.zip",
+        run_dir / "checkpoints" / f"model_{model.num_timesteps}_steps.zip",
+    ):
+        with atomic_file(path) as tmp:  # an interrupted save leaves the last whole model
+            model.save(tmp)
     export_policy(model, config.algo, run_dir / "model.pt", config.env.observed_pedestrians)
     state.timesteps = int(model.num_timesteps)
     state.wall_clock_s += seconds
