@@ -270,6 +270,32 @@ def test_efficiency_is_the_geometric_mean_ratio_on_episodes_both_solved():
     assert pair.differences["efficiency"].estimate.value == pytest.approx(math.sqrt(1.1 * 1.2))
 
 
+def test_the_efficiency_ratio_is_its_formulas_on_the_pairs_it_keeps():
+    """Only pairs with both values positive and finite enter; the estimate is exp of the mean
+    log ratio, the interval exp of Student's t interval of the logs, the p-value the exact
+    sign flip over the kept pairs, the direction the sign of the mean log."""
+    import itertools
+
+    from scipy import stats as scipy_stats
+
+    a = [90.0, 80.0, 95.0, 0.0, math.inf, 70.0, -5.0, 85.0]
+    b = [100.0, 100.0, 100.0, 100.0, 100.0, 100.0, 100.0, math.nan]
+    logs = np.log(np.array([0.9, 0.8, 0.95, 0.7]))
+    r = ratio_difference(a, b, confidence=0.9)
+    assert r.estimate.n == 4 and r.test == "sign-flip" and r.direction == -1
+    assert r.estimate.value == pytest.approx(math.exp(logs.mean()))
+    half = scipy_stats.t.ppf(0.95, 3) * logs.std(ddof=1) / 2
+    assert r.estimate.low == pytest.approx(math.exp(logs.mean() - half))
+    assert r.estimate.high == pytest.approx(math.exp(logs.mean() + half))
+    sums = [abs(np.dot(s, logs)) for s in itertools.product((1, -1), repeat=4)]
+    assert r.p == pytest.approx(np.mean([s >= abs(logs.sum()) - 1e-12 for s in sums]))
+    assert (r.tost_p, r.margin, r.detectable) == (None, None, None)
+    # Larger first values point up; no pair to keep is no estimate at all.
+    assert ratio_difference([2.0, 3.0], [1.0, 1.0]).direction == 1
+    empty = ratio_difference([0.0, math.inf], [1.0, 1.0])
+    assert (empty.estimate.value, empty.estimate.n, empty.p, empty.direction) == (None, 0, None, 0)
+
+
 def test_a_second_range_says_which_verdicts_replicate(review):
     from navbench.report.replication import counts, replicate, replication_sentence
 
