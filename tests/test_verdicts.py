@@ -292,8 +292,14 @@ def test_the_efficiency_ratio_is_its_formulas_on_the_pairs_it_keeps():
     assert (r.tost_p, r.margin, r.detectable) == (None, None, None)
     # Larger first values point up; no pair to keep is no estimate at all.
     assert ratio_difference([2.0, 3.0], [1.0, 1.0]).direction == 1
-    empty = ratio_difference([0.0, math.inf], [1.0, 1.0])
+    empty = ratio_difference([0.0, math.inf, 3.0], [1.0, 1.0, 0.0])  # b = 0 is no ratio
     assert (empty.estimate.value, empty.estimate.n, empty.p, empty.direction) == (None, 0, None, 0)
+    assert (empty.tost_p, empty.margin, empty.detectable, empty.test) == (
+        None, None, None, "sign-flip",
+    )  # fmt: skip
+    # A value under 1 is kept as any positive one; ratios that cancel point nowhere.
+    assert ratio_difference([0.5, 2.0], [1.0, 1.0]).estimate.n == 2
+    assert ratio_difference([0.5, 2.0], [1.0, 1.0]).direction == 0
 
 
 def test_a_second_range_says_which_verdicts_replicate(review):
