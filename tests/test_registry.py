@@ -325,3 +325,12 @@ def test_a_subclass_of_a_base_must_define_its_kinds_own_methods():
     assert kind_of(Plans) == ("planner", "")
     assert Plans().options() == {} and Plans().statistics() == {}
     assert BeginsOnly().knowledge(None) == "undeclared" and BeginsOnly().refuses(None) is None
+
+
+def test_a_learned_plugins_own_refusal_stops_a_run_before_any_work(plugin_path, tmp_path):
+    out = tmp_path / "out"
+    args = ["evaluate", "--algo", "compass_policy", "--env", "action=unicycle", "--episodes", "2"]
+    result = run_navbench([*args, "--out", str(out)], tmp_path, plugin_path)
+    assert result.returncode == 2, result.stderr
+    assert "compass_policy is a rule for the default primitives" in result.stderr
+    assert not out.exists()

@@ -272,7 +272,13 @@ def knowledge_conflict(name: str, config: Any, options: MethodOptions | None = N
     so no model is loaded to ask."""
     if get_method(name).kind == "learned":
         return None
-    reason = refusal(make_method(name, options or MethodOptions()), config)
+    return refusal_of(name, make_method(name, options or MethodOptions()), config)
+
+
+def refusal_of(name: str, method: Any, config: Any) -> str | None:
+    """Why the built ``method`` (registered as ``name``) refuses ``config``, after its name,
+    or ``None``."""
+    reason = refusal(method, config)
     return None if reason is None else f"{name} {reason}"
 
 

@@ -162,7 +162,6 @@ class OldMethodOption(argparse.Action):
 
     def __init__(self, option_strings: list[str], dest: str, field: str, **kwargs: Any) -> None:
         self.field = field
-        kwargs.setdefault("nargs", None)
         super().__init__(option_strings, "option", help=argparse.SUPPRESS, **kwargs)
 
     def __call__(self, parser: Any, namespace: Any, values: Any, option: Any = None) -> None:

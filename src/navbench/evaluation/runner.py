@@ -37,8 +37,8 @@ from navbench.registry import (
     get_method,
     is_learned,
     is_stochastic,
-    knowledge_conflict,
     make_method,
+    refusal_of,
     settings_of,
 )
 from navbench.scenarios import Scenario, Suite
@@ -122,11 +122,12 @@ class Evaluation:
         check_moving_obstacles_fit(self.suite, self.config)
         check_pedestrians_fit(self.suite, self.config)
         for algorithm in self.algorithms:
-            conflict = knowledge_conflict(algorithm, self.config, self.options)
-            if conflict is not None:
-                raise InputError(conflict)
             for options in self.variants(algorithm):
                 method = make_method(algorithm, options)
+                # Its own refusals, asked of the method built here (a learned one's too).
+                conflict = refusal_of(algorithm, method, self.config)
+                if conflict is not None:
+                    raise InputError(conflict)
                 check = getattr(method, "check_arena", None)
                 if check is not None:
                     check(width, height)
