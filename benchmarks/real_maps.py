@@ -89,11 +89,8 @@ def exact_optimum(suite) -> None:
 def outside_planning(suite, methods: list[str]) -> None:
     options = fit_to_suite(MethodOptions(), suite)
     for name in methods:
-        config = (
-            EnvConfig(map_knowledge="sensed")
-            if name in ("astar_replan", "dstar_lite")
-            else EnvConfig()
-        )
+        # The replanners start from their sensed map (map_knowledge "auto" is theirs).
+        config = EnvConfig()
         method = make_method(name, options)
         run_episode(method, suite[0], suite[0].seed or 0, config)  # warm up: compiles
         outside, planning, successes = [], [], 0

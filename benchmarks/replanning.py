@@ -62,7 +62,7 @@ def real_maps(count: int) -> None:
             MOVINGAI / f"{name}.map", MOVINGAI / scen, cell=3.0, count=count
         )
         scenarios = list(suite)
-        config = EnvConfig(map_knowledge="sensed")
+        config = EnvConfig()  # both start from a sensed map: their map_knowledge "auto"
         dstar = measure("dstar_lite", 3.0, scenarios, config)
         astar = measure("astar_replan", 3.0, scenarios, config)
         ratio = astar[0] / dstar[0]

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from navbench import __version__
-from navbench.env.config import EnvConfig
+from navbench.env.records import condition_settings
 from navbench.evaluation.episode import run_episode
 from navbench.planners.optimal import shortest_path
 from navbench.registry import MethodOptions, make_method, with_settings
@@ -117,10 +117,10 @@ def run_one(task: tuple[str, str, Any, str, dict[str, Any], int]) -> dict[str, A
     name, parameter, value, profile, env, index = task
     scenario, optimum = development_map(profile, index)
     budget = value if parameter == "budget" else None
-    config = EnvConfig(**env)
-    result = run_episode(
-        method_for(name, parameter, value), scenario, scenario.seed, config, budget
-    )
+    config, extras = condition_settings(env, f"{profile}'s env")
+    method = method_for(name, parameter, value)
+    method.map_knowledge = extras["map_knowledge"]  # what the evaluation's registry would set
+    result = run_episode(method, scenario, scenario.seed, config, budget)
     term = 0.0
     if result.success and optimum.feasible:
         term = optimum.length / max(result.path_length, optimum.length)

@@ -10,8 +10,11 @@ from scipy import stats as scipy_stats
 
 from navbench.stats import Estimate, success_rate, summarise_method, wilson_interval
 from navbench.stats.differences import (
+    Difference,
+    _exp,
     detectable_shift,
     detectable_success,
+    fewest_discordant,
     hodges_lehmann,
     mean_difference,
     newcombe_interval,
@@ -21,7 +24,7 @@ from navbench.stats.differences import (
     tost_success,
 )
 from navbench.stats.intervals import _cluster_bootstrap, bootstrap, wilson_bounds
-from navbench.stats.paired import mcnemar
+from navbench.stats.paired import mcnemar, paired_comparison
 
 Z = scipy_stats.norm.ppf(0.975)
 
@@ -137,6 +140,12 @@ def test_the_scenario_is_the_unit_when_planner_seeds_repeat_it():
     ]
     assert summarise_method(rows)["success"] == clustered
     assert summarise_method(rows)["path_length_mean"].n == 5
+    # The median's interval resamples the scenarios too.
+    clusters = [f"{s}" for s in scenarios]
+    median = summarise_method(rows)["path_length_median"]
+    assert median.n == 5
+    assert median == bootstrap([r["path_length"] for r in rows], "median", clusters=clusters)
+    assert median != bootstrap([r["path_length"] for r in rows], "median")
 
 
 def test_a_cluster_bootstrap_of_single_values_is_the_ordinary_bootstrap():
@@ -308,3 +317,64 @@ def test_wilson_holds_the_rate_itself_even_at_one_with_fractional_counts():
         assert low <= successes / n <= high
     estimate = success_rate([True] * 30, clusters=[f"s{i // 3}" for i in range(30)])
     assert estimate.value == 1.0 and estimate.high == 1.0
+
+
+def test_a_shift_difference_is_its_tests_at_each_boundary():
+    """The empty shift's every field; the interval at the confidence asked; any non-zero
+    difference is tested (all of them 1 too); Pratt's p, not Wilcoxon's; zeros count in
+    neither rank sum; equal sums have no direction."""
+    assert shift_difference([]) == Difference(
+        Estimate(None, None, None, 0), None, 0, None, None, None, "Wilcoxon-Pratt"
+    )
+    differences = [0.0, 0.0, 1.0, 2.0, 3.5, -0.5, 1.5]
+    assert shift_difference(differences, 0.8).estimate == hodges_lehmann(differences, 0.8)
+    assert shift_difference(differences, 0.8).estimate != shift_difference(differences).estimate
+    ones = shift_difference([1.0] * 6)
+    assert ones.direction == 1 and ones.p == pytest.approx(
+        scipy_stats.wilcoxon([1.0] * 6, zero_method="pratt").pvalue
+    )
+    zeros = [0.0, 0.0, 0.0, 0.0, 1.0, 2.0, 3.5, -0.5, 1.5, -1.0, 2.5, 0.75]
+    pratt = scipy_stats.wilcoxon(zeros, zero_method="pratt").pvalue
+    assert shift_difference(zeros).p == pytest.approx(pratt) != 0.0625  # Wilcoxon's own
+    # |d| ranks: the three zeros share 2; then 2 has 4 and 3 has 5. Were the zeros' ranks
+    # counted with either sign, the smaller sum would be the larger.
+    assert shift_difference([0.0, 0.0, 0.0, 2.0, -3.0]).direction == -1
+    assert shift_difference([0.0, 0.0, 0.0, 3.0, -2.0]).direction == 1
+    assert shift_difference([1.0, -1.0]).direction == 0
+    assert shift_difference([-1.0, 1.0, 0.0]).direction == 0
+
+
+def test_the_detectable_differences_at_their_smallest_samples():
+    # Two differences have a sample standard deviation: their detectable shift is defined.
+    z = scipy_stats.norm.ppf(0.975) + scipy_stats.norm.ppf(0.8)
+    two = np.asarray([1.0, 3.0])
+    assert detectable_shift(two, 0.05) == pytest.approx(z * np.std(two, ddof=1) / math.sqrt(2))
+    # Exact McNemar at 0.05: 2 x 0.5^6 = 0.031 passes, 2 x 0.5^5 = 0.0625 does not; a family
+    # of two halves alpha, which takes one more.
+    assert fewest_discordant(0.05) == 6 and fewest_discordant(0.05, 2) == 7
+    assert detectable_success(1, 0.05) is None and detectable_success(6, 0.05) == 1.0
+    # Where e^x overflows, a simultaneous interval is unbounded rather than an error.
+    assert _exp(709.0) == math.exp(709.0) and _exp(710.0) == math.inf
+
+
+def test_a_method_of_another_confidence_gets_that_interval():
+    assert wilson_interval(7, 10, 0.8) != wilson_interval(7, 10)
+    lo, hi = scipy_stats.binomtest(7, 10).proportion_ci(0.8, method="wilson")
+    assert wilson_interval(7, 10, 0.8) == (pytest.approx(lo), pytest.approx(hi))
+    outcomes = [True, True, False, True, False, True, True, False, True, True]
+    assert success_rate(outcomes, 0.8) == Estimate(0.7, *wilson_interval(7, 10, 0.8), 10)
+    scenarios = [f"s{i // 2}" for i in range(10)]
+    means = [1.0, 0.5, 0.5, 1.0, 0.5]
+    clustered = success_rate(outcomes, 0.8, clusters=scenarios)
+    assert (clustered.low, clustered.high) == wilson_bounds(sum(means), 5, 0.8)
+    assert (clustered.low, clustered.high) != wilson_bounds(sum(means), 5)
+
+
+def test_a_paired_comparison_counts_a_difference_at_the_tolerance_as_a_tie():
+    rows = [
+        {"algorithm": name, "success": True, "scenario_id": f"s{i}", "path_length": length}
+        for i, (a_length, b_length) in enumerate(((10.0, 10.5), (11.0, 10.5), (9.0, 12.0)))
+        for name, length in (("a", a_length), ("b", b_length))
+    ]
+    paired = paired_comparison(rows, "a", "b", tie_tolerance=0.5)
+    assert (paired.wins, paired.ties, paired.losses) == (1, 2, 0)

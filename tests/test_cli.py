@@ -274,6 +274,33 @@ def test_a_count_of_scenarios_is_episodes_and_a_rows_file_is_rows_everywhere():
                 assert action.metavar == "CSV", " ".join(words)
 
 
+def test_env_option_and_the_results_folder_are_one_shared_flag_each():
+    """--env, --option and a results folder come from one parent parser each: every command
+    that has one has the same help, metavar and kind of value, and the commands that run
+    episodes all take --env."""
+    import argparse
+
+    from navbench.cli import build_parser
+
+    seen: dict[str, set] = {"--env": set(), "--option": set()}
+    having_env = set()
+    for words, parser in _leaves(build_parser()):
+        for action in parser._actions:
+            for flag in seen.keys() & set(action.option_strings):
+                seen[flag].add((action.help, action.metavar, type(action)))
+                having_env |= {" ".join(words)} if flag == "--env" else set()
+    assert all(len(kinds) == 1 for kinds in seen.values()), seen
+    (env_kind,) = seen["--env"]
+    assert env_kind[1] == "FIELD=VALUE" and env_kind[2] is argparse._AppendAction
+    assert {"evaluate", "watch", "render", "plot trajectory", "train"} <= having_env
+    folders = set()
+    for command in ("evaluate", "benchmark"):
+        parser = dict(_leaves(build_parser()))[(command,)]
+        (out,) = [a for a in parser._actions if "--out" in a.option_strings]
+        folders.add((out.help.split(" (default")[0], out.metavar, out.type))
+    assert len(folders) == 1
+
+
 def test_an_old_spelling_still_works_and_says_what_to_write_instead(tmp_path, capsys):
     out = tmp_path / "out"
     argv = ["evaluate", "--algo", "astar", "--difficulty", "warmup", "--episodes", "2"]

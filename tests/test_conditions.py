@@ -13,7 +13,8 @@ import pytest
 
 from helpers import box_scenario
 from navbench.cli import main
-from navbench.env.config import EnvConfig
+from navbench.env.config import EnvConfig, env_config
+from navbench.env.records import condition_record, condition_settings
 from navbench.errors import InputError
 from navbench.evaluation.benchmark import evaluations, load_spec, main_job
 from navbench.evaluation.episode import run_episode
@@ -45,7 +46,7 @@ def test_dwa_without_the_map_is_a_local_method_that_a_trap_can_hold():
     )
     known = run_episode(make_method("dwa", MethodOptions()), cup, 0, EnvConfig())
     sensed = run_episode(
-        make_method("dwa", MethodOptions()), cup, 0, EnvConfig(map_knowledge="sensed")
+        make_method("dwa", MethodOptions(map_knowledge="sensed")), cup, 0, EnvConfig()
     )
     assert known.success
     assert not sensed.success
@@ -54,8 +55,8 @@ def test_dwa_without_the_map_is_a_local_method_that_a_trap_can_hold():
 def test_whole_map_planners_are_refused_on_a_sensed_map(tmp_path, capsys):
     suite = generate_suite("hard-random", 2, 5)
     with pytest.raises(InputError, match="astar plans on the whole map"):
-        Evaluation(("astar",), suite, config=EnvConfig(map_knowledge="sensed"))
-    Evaluation(("dstar_lite", "dwa", "ppo"), suite, config=EnvConfig(map_knowledge="sensed"))
+        Evaluation(("astar",), suite, options=MethodOptions(map_knowledge="sensed"))
+    Evaluation(("dstar_lite", "dwa", "ppo"), suite, options=MethodOptions(map_knowledge="sensed"))
     out = tmp_path / "out"
     argv = ["evaluate", "--algo", "astar", "--episodes", "2", "--no-progress", "--out", str(out)]
     assert main([*argv, "--env", "map_knowledge=sensed"]) == 2
@@ -262,6 +263,38 @@ def test_the_conditions_file_extends_the_main_job_into_the_spec_its_shipped_resu
         assert condition.episodes is None and spec.episodes == 300  # all 300, from the file
         assert condition.env == main[condition.name].env
     assert [c.name for c in spec.conditions] == [n for n in main if n.startswith("random")]
+
+
+def test_the_map_and_the_personal_space_are_the_evaluations_and_every_id_stays():
+    """Neither is the environment's: EnvConfig refuses them, naming where they went. A
+    condition's env table still sets them, and the runs' records and ids hold them where
+    navbench 0.2 had them: examples/conditions.toml's runs get the shipped run ids (each one
+    hashes every method's configuration, environment included) and environment records."""
+    with pytest.raises(TypeError, match="map_knowledge is the evaluation's"):
+        EnvConfig(map_knowledge="sensed")
+    with pytest.raises(InputError, match="x.personal_space: personal_space is the evaluation's"):
+        env_config({"personal_space": 0.8}, "x")
+    with pytest.raises(InputError, match="map_knowledge must be one of auto, full, sensed"):
+        MethodOptions(map_knowledge="psychic")
+    with pytest.raises(InputError, match=r"personal_space must be a positive"):
+        Evaluation(("astar",), generate_suite("hard", 1, 3), personal_space_m=0.0)
+    spec, base = load_spec(ROOT / "examples" / "conditions.toml")
+    shipped = json.loads((ROOT / "docs/results/conditions/manifest.json").read_text())
+    records = {run["run_id"]: run for run in shipped["runs"].values()}
+    runs = [run for _, run in evaluations(spec, base)]
+    assert [run.run_id() for run in runs] == [run["run_id"] for run in shipped["runs"].values()]
+    for run in runs:
+        record = records[run.run_id()]["env"]
+        assert list(run.resolved()["env"].items()) == list(record.items())
+    sensed = next(run for run in runs if run.variation == "random-unknown")
+    assert sensed.options.map_knowledge == "sensed"
+    assert make_method("dstar_lite", sensed.options).map_knowledge == "sensed"
+    # Every shipped record parts into the environment and the evaluation's keys, and back
+    # (an old record lacks the fields that came after it: they hold their defaults).
+    for manifest in sorted((ROOT / "docs" / "results").glob("*/manifest.json")):
+        for run in json.loads(manifest.read_text())["runs"].values():
+            again = condition_record(*condition_settings(run["env"], "env"))
+            assert {name: again[name] for name in run["env"]} == run["env"]
 
 
 def test_a_file_that_extends_a_shipped_one_is_checked(tmp_path):

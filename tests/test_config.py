@@ -70,8 +70,8 @@ def test_env_set_and_grid_read_a_value_alike(tmp_path):
     from navbench.training.config import load_train_config
     from navbench.training.sweep import members
 
-    config, _ = environment(["reward.goal=1e1", "map_knowledge=sensed"])
-    assert config.reward.goal == 10.0 and config.map_knowledge == "sensed"
+    condition = environment(["reward.goal=1e1", "map_knowledge=sensed"])
+    assert condition.config.reward.goal == 10.0 and condition.map_knowledge == "sensed"
     trained = load_train_config("ppo", "hard", overrides=["env.reward.goal=1e1"])
     assert trained.env.reward.goal == 10.0
     (_, grid), *_ = members([0], ["env.reward.goal=1e1,2e1"])

@@ -18,11 +18,10 @@ def test_every_kind_of_method_declares_what_it_is_given():
     )
     assert "pose: noisy (2 px)" in knowledge_of("optimal", EnvConfig(pose_noise=2.0), options)
     assert knowledge_of("dstar_lite", EnvConfig(), options).startswith("map: sensed")
-    assert knowledge_of("dstar_lite", EnvConfig(map_knowledge="full"), options).startswith(
-        "map: full"
-    )
+    full, sensed = MethodOptions(map_knowledge="full"), MethodOptions(map_knowledge="sensed")
+    assert knowledge_of("dstar_lite", EnvConfig(), full).startswith("map: full")
     assert knowledge_of("dwa", EnvConfig(), options).startswith("map: navigation function")
-    assert knowledge_of("dwa", EnvConfig(map_knowledge="sensed"), options).startswith("map: none")
+    assert knowledge_of("dwa", EnvConfig(), sensed).startswith("map: none")
     # The shipped policy's card says what its training had that its test does not.
     ppo = knowledge_of("ppo", EnvConfig(), options)
     assert ppo.startswith(

@@ -166,9 +166,10 @@ def test_lattice_is_refused_where_its_replay_cannot_hold():
         (EnvConfig(motion_noise_turn=0.02), "motion_noise_turn=0.02"),
         (EnvConfig(moving_obstacles=4), "moving_obstacles=4"),
         (EnvConfig(turn_angle=0.3), "turn_angle=0.3"),
-        (EnvConfig(map_knowledge="sensed"), "map_knowledge='sensed'"),
     ):
         assert word in knowledge_conflict("lattice", config)
+    sensed = MethodOptions(map_knowledge="sensed")
+    assert "map_knowledge='sensed'" in knowledge_conflict("lattice", EnvConfig(), sensed)
     suite = Suite("one", (box_scenario(),))
     with pytest.raises(InputError, match="moving_obstacles=4"):
         Evaluation(("lattice",), suite, config=EnvConfig(moving_obstacles=4))

@@ -173,7 +173,6 @@ def test_the_rays_see_moving_obstacles():
         ({"moving_obstacles": 4, "obstacle_speed": -2.0}, "obstacle_speed"),
         ({"moving_obstacles": 4, "obstacle_size": math.inf}, "obstacle_size"),
         ({"moving_obstacles": 30, "obstacle_size": 200.0}, "do not fit"),
-        ({"map_knowledge": "some"}, "map_knowledge"),
     ],
 )
 def test_bad_moving_obstacle_settings_are_refused(fields, named):

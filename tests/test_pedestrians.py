@@ -185,7 +185,6 @@ def test_an_orca_crowd_among_rectangles_walks_round_them_to_its_goals():
         ("pedestrian_speed", math.inf, "pedestrian_speed must be a non-negative finite number"),
         ("pedestrian_model", "boids", "pedestrian_model must be one of orca, social_force"),
         ("pedestrian_layout", "spiral", "pedestrian_layout must be one of free, circle, square"),
-        ("personal_space", 0.0, "personal_space must be a positive finite number"),
         ("pedestrians", 60, "pedestrians=60 do not fit"),
     ],
 )

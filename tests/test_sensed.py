@@ -8,6 +8,7 @@ import pytest
 
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
+from navbench.env.records import condition_settings
 from navbench.evaluation.episode import run_episode
 from navbench.planners.astar import grid_astar, occupancy_grid
 from navbench.registry import MethodOptions, make_method, with_settings
@@ -132,10 +133,11 @@ def test_dstar_lite_keeps_its_plan_when_only_cells_off_it_close():
     ],
 )
 def test_both_sensed_planners_replan_to_equal_costs_on_the_same_sensed_grid(fields):
-    config = EnvConfig(**fields)
+    config, extras = condition_settings(fields, "the condition")
     for scenario in generate_suite("hard-random", 4, 4242):
         planners = [SensedPlanner("astar_replan", False), SensedPlanner("dstar_lite", True)]
         for planner in planners:
+            planner.map_knowledge = extras["map_knowledge"]  # as the registry hands it
             planner.begin(scenario, config)
         env = NavigationEnv(config=config)
         obs, _ = env.reset(options={"scenario": scenario})
@@ -187,7 +189,8 @@ def test_rays_clear_where_a_moving_obstacle_was_seen_and_a_prior_is_the_map():
     assert not static.grid.clears
     # With the prior, the grid starts as the map's occupancy grid.
     known = SensedPlanner("dstar_lite", True)
-    known.begin(scenario, EnvConfig(map_knowledge="full"))
+    known.map_knowledge = "full"
+    known.begin(scenario, EnvConfig())
     assert np.array_equal(known.grid.blocked, ~occupancy_grid(scenario, 12.0))
 
 
@@ -240,11 +243,10 @@ def test_a_corner_between_two_rays_is_kept_off_by_the_shields_margin():
     from navbench.scenarios import generate_scenario
 
     scenario = generate_scenario("hard-random", 900042)
-    config = EnvConfig(map_knowledge="sensed")
+    config = EnvConfig()
+    sensed = MethodOptions(map_knowledge="sensed")
     bare = run_episode(
-        make_method(
-            "astar_replan", with_settings(MethodOptions(), "astar_replan", shield_margin=0.0)
-        ),
+        make_method("astar_replan", with_settings(sensed, "astar_replan", shield_margin=0.0)),
         scenario,
         900042,
         config,
@@ -263,5 +265,5 @@ def test_a_corner_between_two_rays_is_kept_off_by_the_shields_margin():
     corner = (min(max(x, contact[0]), contact[2]), min(max(y, contact[1]), contact[3]))
     bearing = abs(math.remainder(math.atan2(corner[1] - y, corner[0] - x) - heading, 2 * math.pi))
     assert bearing > math.radians(45)
-    kept = run_episode(make_method("astar_replan", MethodOptions()), scenario, 900042, config)
+    kept = run_episode(make_method("astar_replan", sensed), scenario, 900042, config)
     assert kept.outcome == "goal"

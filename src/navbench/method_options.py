@@ -13,7 +13,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
-from navbench.methods import NoSettings
+from navbench.errors import InputError
+from navbench.methods import MAP_KNOWLEDGE, NoSettings
 
 if TYPE_CHECKING:
     from navbench.scenarios import Suite
@@ -50,6 +51,18 @@ class MethodOptions:
     trust_model: bool = False
     """Learned policies: also load Stable-Baselines3 archives, which are unpickled and so can
     run code (the user's ``--trust-model``; a benchmark file cannot set it)."""
+    map_knowledge: str = "auto"
+    """What the evaluation gives the methods of the map (:data:`navbench.methods.MAP_KNOWLEDGE`):
+    the whole static map (``full``), only what their rays reveal (``sensed``), or each one's
+    own (``auto``); the registry hands it to every method it builds (``Method.map_knowledge``).
+    It is the run's, not the environment's, which a policy never sees the map of."""
+
+    def __post_init__(self) -> None:
+        if self.map_knowledge not in MAP_KNOWLEDGE:
+            raise InputError(
+                f"map_knowledge must be one of {', '.join(MAP_KNOWLEDGE)}, "
+                f"got {self.map_knowledge!r}"
+            )
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,8 @@ Every kind also has, from :class:`Method`:
 - ``refuses(config)``: why it cannot run under ``config``, or ``None``;
 - ``statistics()``: its effort over the episode (any of ``nodes_expanded``, ``replans``,
   ``planning_time_s``), ``{}`` by default.
+- ``map_knowledge``: what the evaluation gives it of the map (:data:`MAP_KNOWLEDGE`), set by
+  the registry on every method it builds; a method that can be given the map or not reads it.
 
 A plug-in subclasses its kind's base and overrides what it needs; the registry checks that it
 defines its kind's own methods. A class that subclasses none of them is still accepted when it
@@ -45,6 +47,12 @@ WHOLE_MAP = (
     "the methods of sensed maps are astar_replan, dstar_lite, dwa and mppi"
 )
 
+#: What an evaluation can give a method of the map (``MethodOptions.map_knowledge``): ``auto``
+#: is each method's own (``sensed`` for the replanners, ``full`` for ``dwa`` and ``mppi``),
+#: ``full`` the whole static map, ``sensed`` only what its rays reveal. A policy never sees
+#: the map.
+MAP_KNOWLEDGE = ("auto", "full", "sensed")
+
 #: What ``knowledge`` returns: ``{"map": "full", "pose": "exact", ...}``, or one sentence.
 Knowledge = dict[str, str] | str
 
@@ -59,6 +67,9 @@ class Method:
 
     settings_type: ClassVar[type] = NoSettings
     """The method's settings, a frozen dataclass whose ``__post_init__`` refuses bad values."""
+    map_knowledge: str = "auto"
+    """What the evaluation gives it of the map (:data:`MAP_KNOWLEDGE`); the registry sets it
+    on every method it builds, from the run's ``MethodOptions``."""
 
     def __init__(self, settings: Any = None) -> None:
         self.settings = self.settings_type() if settings is None else settings
@@ -97,7 +108,7 @@ class PlannerMethod(Method):
         return given
 
     def refuses(self, config: EnvConfig) -> str | None:
-        return WHOLE_MAP if config.map_knowledge == "sensed" else None
+        return WHOLE_MAP if self.map_knowledge == "sensed" else None
 
 
 class OnlineMethod(Method):

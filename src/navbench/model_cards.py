@@ -112,10 +112,11 @@ def training_privileges(card: Mapping[str, Any] | None) -> str:
     return ", ".join(found) if found else "nothing beyond its observation"
 
 
-#: Environment fields a policy's training domain is not matched on: the reward shapes training
-#: only, a policy never sees the map, and it runs with the pedestrians' slots it was trained
-#: with.
-DOMAIN_IGNORED = ("reward", "map_knowledge", "observed_pedestrians")
+#: Fields a policy's training domain is not matched on: the reward shapes training only, it
+#: runs with the pedestrians' slots it was trained with, and the evaluation's keys that cards
+#: of navbench 0.2 hold among the environment's do not reach it (a policy never sees the map,
+#: and the social metrics' personal space only measures it).
+DOMAIN_IGNORED = ("reward", "observed_pedestrians", "map_knowledge", "personal_space")
 
 
 def training_domain(

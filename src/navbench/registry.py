@@ -360,6 +360,8 @@ def make_method(name: str, options: MethodOptions) -> Any:
                 f"the plug-in method {name!r} ({spec.source}) builds a {type(method).__name__},"
                 f" which lacks {', '.join(lacking)} for a {spec.kind} method (navbench.methods)"
             )
+    # What the run gives it of the map: the evaluation's, handed to every method alike.
+    method.map_knowledge = options.map_knowledge
     return method
 
 

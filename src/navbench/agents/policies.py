@@ -12,8 +12,9 @@ import gymnasium as gym
 import numpy as np
 
 from navbench.agents import weights
-from navbench.env.config import EnvConfig, env_config
+from navbench.env.config import EnvConfig
 from navbench.env.navigation import action_space, observation_space
+from navbench.env.records import condition_settings
 from navbench.env.robot.kinds import kind_names, robot_kind
 from navbench.errors import InputError
 from navbench.methods import LearnedMethod
@@ -242,7 +243,8 @@ def _trained_environment(path: Path) -> EnvConfig | None:
     if not isinstance(settings, dict):
         return None
     try:
-        return env_config(settings, f"the training environment of {path}")
+        # A card of navbench 0.2 holds the evaluation's keys among the environment's.
+        return condition_settings(settings, f"the training environment of {path}")[0]
     except InputError:
         return None
 

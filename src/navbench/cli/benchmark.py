@@ -11,10 +11,11 @@ from typing import Any
 from navbench.cli.common import (
     add_cap_option,
     add_margin_options,
-    add_method_option,
     add_training_seeds_option,
     method_settings_of,
+    option_parent,
     progress_bar,
+    results_parent,
     trust_model,
 )
 from navbench.cli.tables import add_format_option
@@ -25,6 +26,7 @@ from navbench.io import check_output_folder
 def add_commands(commands: Any) -> None:
     benchmark = commands.add_parser(
         "benchmark",
+        parents=[results_parent(Path("results")), option_parent()],
         help="run the benchmark (the thesis comparison by default) into results/",
         description="With no file: the main job (src/navbench/evaluation/main.toml), the "
         "thesis comparison on 100 hard maps from seed 123, then the conditions where a "
@@ -34,9 +36,6 @@ def add_commands(commands: Any) -> None:
         "prints the summary.",
     )
     benchmark.add_argument("file", type=Path, nargs="?", help="a benchmark file (TOML or YAML)")
-    benchmark.add_argument(
-        "--out", type=Path, default=Path("results"), help="the results folder (default: results)"
-    )
     benchmark.add_argument("--workers", type=int, help="local processes (default: the file's, 2)")
     benchmark.add_argument(
         "--backend",
@@ -71,7 +70,6 @@ def add_commands(commands: Any) -> None:
     add_training_seeds_option(benchmark, default=None)
     add_cap_option(benchmark, default=None)
     add_margin_options(benchmark)
-    add_method_option(benchmark)
     benchmark.add_argument(
         "--no-progress",
         action="store_true",

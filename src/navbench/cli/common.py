@@ -7,6 +7,7 @@ import argparse
 import contextlib
 import sys
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -129,23 +130,26 @@ def method_options(args: argparse.Namespace) -> Any:
     )
 
 
-def add_env_option(parser: argparse.ArgumentParser) -> None:
-    """``--env FIELD=VALUE`` (repeatable): one spelling and one meaning in every command that
-    runs an episode."""
-    parser.add_argument(
+def env_parent() -> argparse.ArgumentParser:
+    """The parent parser of ``--env FIELD=VALUE`` (repeatable), which every command that builds
+    an environment shares: one spelling, one meaning, one help."""
+    parent = argparse.ArgumentParser(add_help=False)
+    parent.add_argument(
         "--env",
         action="append",
         default=[],
         metavar="FIELD=VALUE",
-        help="set a field of the environment's configuration for this run (repeatable), "
-        "e.g. --env ray_range=360 --env reward.goal=10; recorded as the rows' variation",
+        help="set a field of the environment's configuration (repeatable), e.g. --env "
+        "ray_range=360 --env lidar.range_px=360 --env reward.goal=10 (docs/environment.md)",
     )
+    return parent
 
 
-def add_method_option(parser: argparse.ArgumentParser) -> None:
-    """``--option METHOD.FIELD=VALUE`` (repeatable): a method's own settings, checked by its
-    settings class, in every command that runs methods."""
-    parser.add_argument(
+def option_parent() -> argparse.ArgumentParser:
+    """The parent parser of ``--option METHOD.FIELD=VALUE`` (repeatable), a method's own
+    settings checked by its settings class, which every command that runs methods shares."""
+    parent = argparse.ArgumentParser(add_help=False)
+    parent.add_argument(
         "--option",
         action="append",
         default=[],
@@ -154,6 +158,22 @@ def add_method_option(parser: argparse.ArgumentParser) -> None:
         "mppi.samples=512 --option astar.inflation=square; the fields are each method's "
         "settings class (docs/methods), and the rows record them",
     )
+    return parent
+
+
+def results_parent(default: Path) -> argparse.ArgumentParser:
+    """The parent parser of ``--out DIR``, the results folder of a command that writes rows
+    (``episodes.csv``, the summary, the manifest), defaulting to ``default``."""
+    parent = argparse.ArgumentParser(add_help=False)
+    parent.add_argument(
+        "--out",
+        type=Path,
+        default=default,
+        metavar="DIR",
+        help=f"the results folder: episodes.csv, the summary and the run's records "
+        f"(default: {default})",
+    )
+    return parent
 
 
 class OldMethodOption(argparse.Action):
@@ -206,24 +226,44 @@ def method_settings_of(texts: list[str], algorithms: Any, options: Any) -> Any:
     return options
 
 
-def environment(assignments: list[str]) -> tuple[Any, str]:
-    """The environment configuration that ``--env`` sets, and the variation's name: the
-    assignments themselves, or ``default`` with none."""
-    from navbench.env.config import EnvConfig, env_config
+@dataclass(frozen=True)
+class Condition:
+    """What ``--env`` sets: the environment, and beside it what is the evaluation's (the map
+    the methods are given, the social metrics' personal space), which ``--env`` still takes
+    among the environment's fields (:data:`navbench.env.config.EVALUATION_KEYS`)."""
+
+    config: Any
+    """The :class:`~navbench.env.config.EnvConfig`."""
+    name: str
+    """The variation's name: the assignments themselves, or ``default`` with none."""
+    map_knowledge: str
+    personal_space_m: float
+
+
+def environment(assignments: list[str]) -> Condition:
+    """The condition that ``--env`` sets."""
+    from navbench.env.records import condition_settings
     from navbench.overrides import assignments as parse
+    from navbench.validation import check_positive
 
-    if not assignments:
-        return EnvConfig(), "default"
-    config = env_config(parse(assignments, "--env"), "--env")
-    return config, ",".join(a.strip() for a in assignments)
+    config, extras = condition_settings(parse(assignments or [], "--env"), "--env")
+    check_positive("--env personal_space", extras["personal_space"])
+    name = ",".join(a.strip() for a in assignments) if assignments else "default"
+    return Condition(config, name, extras["map_knowledge"], extras["personal_space"])
 
 
-def robot_options(args: argparse.Namespace, config: Any) -> Any:
-    """:func:`method_options` for the robot of ``config``: a learned method then loads the
-    model of that robot (the unicycle's, or the primitives')."""
+def robot_options(args: argparse.Namespace, condition: Condition) -> Any:
+    """:func:`method_options` for the condition's robot and map: a learned method then loads
+    the model of that robot (the unicycle's, or the primitives')."""
     import dataclasses
 
-    return dataclasses.replace(method_options(args), action=config.action)
+    options = method_options(args)
+    try:
+        return dataclasses.replace(
+            options, action=condition.config.action, map_knowledge=condition.map_knowledge
+        )
+    except InputError as exc:
+        raise InputError(f"--env: {exc}") from None
 
 
 def algorithm_help(count: int | None = None) -> str:

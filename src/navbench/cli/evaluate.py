@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 from typing import Any
@@ -10,16 +11,17 @@ from typing import Any
 from navbench.cli.common import (
     OldMethodOption,
     add_cap_option,
-    add_env_option,
     add_generation_options,
-    add_method_option,
     add_model_options,
     add_training_seeds_option,
     algorithm_help,
+    env_parent,
     environment,
     method_settings_of,
+    option_parent,
     profile_of,
     progress_bar,
+    results_parent,
     trust_model,
 )
 from navbench.errors import InputError
@@ -29,10 +31,12 @@ from navbench.io import check_output_file, check_output_folder
 def add_commands(commands: Any) -> None:
     evaluate = commands.add_parser(
         "evaluate",
+        # The results folder apart from the main job's results/.
+        parents=[results_parent(Path("results/evaluate")), env_parent(), option_parent()],
         help="run methods over a suite into episodes.csv and baselines.csv",
         description="Run each algorithm on the same scenarios through one episode loop. "
         "Episode rows go to OUT/episodes.csv, one summary row per algorithm to "
-        "OUT/baselines.csv (or --csv).",
+        "OUT/baselines.csv (or --csv); --env's assignments are the rows' variation.",
     )
     evaluate.add_argument("--algo", required=True, help=algorithm_help())
     evaluate.add_argument(
@@ -43,12 +47,6 @@ def add_commands(commands: Any) -> None:
     )
     add_generation_options(evaluate, count=100, count_flag="--episodes")
     evaluate.add_argument("--scenarios", type=Path, help="a suite file instead of generated maps")
-    evaluate.add_argument(
-        "--out",
-        type=Path,
-        default=Path("results/evaluate"),
-        help="results folder (default: results/evaluate, apart from the main job's results/)",
-    )
     evaluate.add_argument("--csv", type=Path, help="send the summary rows here instead")
     evaluate.add_argument(
         "--workers",
@@ -61,7 +59,6 @@ def add_commands(commands: Any) -> None:
     evaluate.add_argument(
         "--resume", action="store_true", help="continue an interrupted run of the same command"
     )
-    add_env_option(evaluate)
     evaluate.add_argument(
         "--optimal-steps",
         action="store_true",
@@ -100,7 +97,6 @@ def add_planner_options(parser: argparse.ArgumentParser) -> None:
         help="the grid planners' cell in px (default: fit the map: 12 on generated maps, "
         "else the smaller of the map's cell and a third of the robot's radius)",
     )
-    add_method_option(parser)
     # The methods' own flags of navbench 0.2, now spellings of --option.
     parser.add_argument("--inflation", action=OldMethodOption, field="astar.inflation")
     parser.add_argument(
@@ -145,21 +141,26 @@ def run_evaluate(args: argparse.Namespace) -> int:
     note = family_note(s.seed for s in suite.scenarios)
     if note is not None:
         print(f"navbench: {note}", file=sys.stderr)
-    config, variation = environment(args.env)
+    condition = environment(args.env)
+    try:
+        options = dataclasses.replace(options, map_knowledge=condition.map_knowledge)
+    except InputError as exc:
+        raise InputError(f"--env: {exc}") from None
     run = Evaluation(
         algorithms,
         suite,
         seed=args.seed,
         budget=args.budget,
         options=options,
-        config=config,
-        variation=variation,
+        config=condition.config,
+        variation=condition.name,
         labels=tuple(args.label.split(",")) if args.label is not None else None,
         optimal_steps=args.optimal_steps,
         planner_seeds=args.planner_seeds,
         cap_multiplier=args.cap_multiplier,
         cap_per_optimum=args.cap_per_optimum,
         training_seeds=args.training_seeds,
+        personal_space_m=condition.personal_space_m,
     )
     rows, summaries = run_into(
         run,

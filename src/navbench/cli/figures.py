@@ -7,10 +7,10 @@ from pathlib import Path
 from typing import Any
 
 from navbench.cli.common import (
-    add_env_option,
     add_model_options,
     add_rows_option,
     algorithm_help,
+    env_parent,
     environment,
     print_help,
     robot_options,
@@ -54,6 +54,7 @@ def add_commands(commands: Any) -> None:
     training_plot.set_defaults(run=run_plot_training)
     trajectory = plots.add_parser(
         "trajectory",
+        parents=[env_parent()],
         help="methods' paths on scenarios of a suite",
         description="Each method run on each chosen scenario and drawn on its map: the driven "
         "path, the plan dashed, a failure crossed out.",
@@ -75,7 +76,6 @@ def add_commands(commands: Any) -> None:
     add_rows_option(trajectory, "the rows --failures-of reads")
     trajectory.add_argument("--max", type=int, default=6, help="at most this many scenarios")
     add_model_options(trajectory, "model file of a learned method")
-    add_env_option(trajectory)
     trajectory.add_argument("-o", "--output", type=Path, required=True, help="PNG file")
     trajectory.set_defaults(run=run_plot_trajectory)
     robustness = plots.add_parser(
@@ -98,6 +98,7 @@ def add_render_command(commands: Any) -> None:
     """``navbench render``: one episode as a GIF."""
     render = commands.add_parser(
         "render",
+        parents=[env_parent()],
         help="animate one episode into a GIF",
         description="Run one method on one scenario of a suite and write every step as a frame "
         "of a GIF: the map, the rays, the trail and the plan.",
@@ -106,7 +107,6 @@ def add_render_command(commands: Any) -> None:
     render.add_argument("--scenarios", type=Path, required=True, help="suite file")
     render.add_argument("--index", type=int, default=0, help="the scenario's index (default: 0)")
     add_model_options(render, "model file of a learned method")
-    add_env_option(render)
     render.add_argument("--fps", type=int, default=20, help="frames a second (default: 20)")
     render.add_argument("-o", "--output", type=Path, required=True, help="GIF file")
     render.set_defaults(run=run_render)
@@ -193,8 +193,9 @@ def run_plot_trajectory(args: argparse.Namespace) -> int:
     algorithms = parse_algorithms(args.algo)
     suite = load_suite(args.scenarios)
     chosen = _chosen_scenarios(args, suite)
-    config, _ = environment(args.env)
-    runs = [replay(s, algorithms, robot_options(args, config), config) for s in chosen]
+    condition = environment(args.env)
+    options = robot_options(args, condition)
+    runs = [replay(s, algorithms, options, condition.config) for s in chosen]
     fig, _ = trajectory_figure(chosen, runs)
     save_figure(fig, args.output)
     print(f"drew {len(chosen)} scenarios with {', '.join(algorithms)} to {args.output}")
@@ -215,12 +216,12 @@ def run_render(args: argparse.Namespace) -> int:
     suite = load_suite(args.scenarios)
     scenario = scenario_at(suite, args.index, args.scenarios)
     frames: list[Any] = []
-    config, _ = environment(args.env)
+    condition = environment(args.env)
     result = run_episode(
-        make_method(algorithm, robot_options(args, config)),
+        make_method(algorithm, robot_options(args, condition)),
         scenario,
         scenario.seed or 0,
-        config,
+        condition.config,
         render_mode="rgb_array",
         on_frame=frames.append,
     )

@@ -8,12 +8,12 @@ from pathlib import Path
 from typing import Any
 
 from navbench.cli.common import (
-    add_env_option,
     add_generation_options,
     add_model_options,
     add_seed_option,
     algorithm_help,
     draw,
+    env_parent,
     environment,
     profile_of,
     robot_options,
@@ -40,6 +40,7 @@ def add_commands(commands: Any) -> None:
 
     watch = commands.add_parser(
         "watch",
+        parents=[env_parent()],
         help="watch a method drive, live in a window",
         description="Run a method on generated maps in a pygame window, episode after episode.",
     )
@@ -50,7 +51,6 @@ def add_commands(commands: Any) -> None:
         "--episodes", type=int, default=1, metavar="COUNT", help="maps to drive (default: 1)"
     )
     add_model_options(watch, "model file of a learned method")
-    add_env_option(watch)
     watch.set_defaults(run=run_watch)
 
     play = commands.add_parser(
@@ -105,8 +105,9 @@ def run_watch(args: argparse.Namespace) -> int:
     from navbench.scenarios import generate_suite
 
     (algorithm,) = parse_algorithms(args.algo)[:1]
-    config, _ = environment(args.env)
-    method = make_method(algorithm, robot_options(args, config))
+    condition = environment(args.env)
+    config = condition.config
+    method = make_method(algorithm, robot_options(args, condition))
     for scenario in generate_suite(profile_of(args), args.episodes, args.seed):
         result = run_episode(method, scenario, scenario.seed or 0, config, render_mode="human")
         print(f"{algorithm} on {scenario.id}: {result.outcome} after {result.steps} steps")

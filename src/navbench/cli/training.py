@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from navbench.cli.common import env_parent
 from navbench.errors import InputError
 from navbench.io import check_output_folder
 
@@ -14,11 +15,14 @@ from navbench.io import check_output_folder
 def add_commands(commands: Any) -> None:
     train = commands.add_parser(
         "train",
+        parents=[env_parent()],
         help="train a learned policy (Stable-Baselines3) on the batched env",
         description="Train PPO, RecurrentPPO, A2C, DQN, SAC or TD3 with the hyperparameters of "
         "navbench/training/hyperparams/<algo>.yaml for the difficulty, overridden by --config "
         "and --set. The run folder keeps the model, checkpoints, evaluations and the resolved "
-        "configuration; Ctrl-C saves the model first.",
+        "configuration; Ctrl-C saves the model first. --env FIELD=VALUE is --set "
+        "env.FIELD=VALUE: --env action=unicycle trains the unicycle robot, whose recipes are "
+        "the files' <difficulty>-unicycle sections.",
     )
     train.add_argument(
         "--algo",
@@ -34,14 +38,6 @@ def add_commands(commands: Any) -> None:
         default=[],
         metavar="KEY=VALUE",
         help="override one setting, e.g. --set hyperparams.learning_rate=1e-4",
-    )
-    train.add_argument(
-        "--env",
-        action="append",
-        default=[],
-        metavar="FIELD=VALUE",
-        help="an environment setting, e.g. --env action=unicycle (the unicycle robot, whose "
-        "recipes are the files' <difficulty>-unicycle sections); the same as --set env.FIELD",
     )
     train.add_argument("--timesteps", type=int, help="total environment steps")
     train.add_argument("--n-envs", type=int, help="environments in the batched VecEnv")

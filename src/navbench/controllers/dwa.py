@@ -77,12 +77,12 @@ class DynamicWindow(OnlineMethod):
         }
 
     def knowledge(self, config: EnvConfig) -> dict[str, str]:
-        return local_knowledge(config, "navigation function", "none")
+        return local_knowledge(config, self.map_knowledge, "navigation function", "none")
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
         self.scenario = scenario
         self.config = config
-        self.knows_map = config.map_knowledge in ("auto", "full")
+        self.knows_map = self.map_knowledge in ("auto", "full")
         self.field = goal_field(scenario, FIELD_CELL) if self.knows_map else None
         self.static = scenario.boxes if self.knows_map else np.zeros((0, 4))
         self.turns = np.arange(-math.ceil(math.pi / config.turn_angle), 0)

@@ -104,7 +104,9 @@ class Mppi(OnlineMethod):
         }
 
     def knowledge(self, config: EnvConfig) -> dict[str, str]:
-        given = local_knowledge(config, "navigation function and distance field", "sensed")
+        given = local_knowledge(
+            config, self.map_knowledge, "navigation function and distance field", "sensed"
+        )
         return {**given, "movers": "predicted at constant velocity from the rays"}
 
     def refuses(self, config: EnvConfig) -> str | None:
@@ -129,7 +131,7 @@ class Mppi(OnlineMethod):
         self.brakes = Brakes(
             config, scenario, config.a_max / config.metres_per_px, 0.5, self.params
         )
-        self.knows_map = config.map_knowledge in ("auto", "full")
+        self.knows_map = self.map_knowledge in ("auto", "full")
         self.offsets = ray_angles(config.n_rays, config.lidar_fov)
         self.cost_map = CostMap(scenario, config, self.knows_map, torch)
         self.movers = MoverTracks(config.dt)

@@ -20,11 +20,13 @@ CLUSTER_GAP = 30.0
 UNEXPLAINED = 2.0
 
 
-def local_knowledge(config: Any, known_map: str, unknown_map: str) -> dict[str, str]:
+def local_knowledge(
+    config: Any, map_knowledge: str, known_map: str, unknown_map: str
+) -> dict[str, str]:
     """What a local controller of the rays (``dwa``, ``mppi``) is given: the map as
-    ``known_map`` says (``unknown_map`` with ``map_knowledge = "sensed"``), the pose, and a
-    shield of the map and the current rays."""
-    known = config.map_knowledge in ("auto", "full")
+    ``known_map`` says (``unknown_map`` when its ``map_knowledge`` is ``sensed``), the pose,
+    and a shield of the map and the current rays."""
+    known = map_knowledge in ("auto", "full")
     return {
         "map": known_map if known else unknown_map,
         "pose": pose_declaration(config),

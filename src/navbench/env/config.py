@@ -127,8 +127,6 @@ NOISE_FIELDS = ("ray_noise", "ray_dropout", "motion_noise_step", "motion_noise_t
 
 #: The most moving obstacles a map can have.
 MAX_MOVING_OBSTACLES = 32
-#: The levels of ``EnvConfig.map_knowledge``.
-MAP_KNOWLEDGE = ("auto", "full", "sensed")
 #: The crowd models (:mod:`navbench.env.world.crowd`) and where their pedestrians walk.
 PEDESTRIAN_MODELS = ("orca", "social_force")
 PEDESTRIAN_LAYOUTS = ("free", "circle", "square")
@@ -152,7 +150,6 @@ LATER_FIELDS = (
     "pedestrian_speed",
     "pedestrian_radius",
     "pedestrians_see_robot",
-    "personal_space",
     "observed_pedestrians",
 )
 
@@ -188,7 +185,7 @@ class EnvConfig:
     movers: MoverSettings = field(default_factory=MoverSettings)
     """Moving obstacles."""
     crowd: CrowdSettings = field(default_factory=CrowdSettings)
-    """Pedestrians, and the social metrics' personal space."""
+    """Pedestrians."""
     reward: RewardWeights = field(default_factory=RewardWeights)
     """Weights of the reward terms (its lengths in px)."""
     dt_s: float = 0.25
@@ -199,11 +196,6 @@ class EnvConfig:
     metric (at 0.01 the 12 px robot is the Burger's 0.12 m circle, the arena 7.68 x 5.76 m)."""
     max_steps: int = 400
     """Episodes are truncated after this many steps."""
-    map_knowledge: Literal["auto", "full", "sensed"] = "auto"
-    """What the planners that plan as they go (``astar_replan``, ``dstar_lite``, ``dwa``)
-    start from: the whole static map (``full``), or only what their rays reveal
-    (``sensed``); ``auto`` is each one's own (``sensed`` for those two, ``full`` for ``dwa``).
-    Planners handed the whole map cannot run ``sensed``; policies never see the map."""
 
     def __init__(
         self,
@@ -217,7 +209,6 @@ class EnvConfig:
         dt_s: float = 0.25,
         metres_per_px: float = 0.01,
         max_steps: int = 400,
-        map_knowledge: str = "auto",
         **flat: Any,
     ) -> None:
         given = {"area": area, "robot": robot, "lidar": lidar, "noise": noise}
@@ -229,6 +220,8 @@ class EnvConfig:
             elif name in FLAT_NAMES:
                 group, key = FLAT_NAMES[name]
                 changes[group][key] = value
+            elif name in EVALUATION_KEYS:
+                raise TypeError(f"EnvConfig got {name!r}: {not_environment(name)}")
             else:
                 raise TypeError(f"EnvConfig got an unexpected keyword argument {name!r}")
         # A flat name wins over its group's field: dataclasses.replace(config, ray_range=r)
@@ -242,7 +235,6 @@ class EnvConfig:
         object.__setattr__(self, "dt_s", dt_s)
         object.__setattr__(self, "metres_per_px", metres_per_px)
         object.__setattr__(self, "max_steps", max_steps)
-        object.__setattr__(self, "map_knowledge", map_knowledge)
         self.__post_init__()
 
     @classmethod
@@ -287,11 +279,6 @@ class EnvConfig:
         check_positive("obstacle_size", self.obstacle_size)
         self._check_moving_fit()
         self._check_pedestrians()
-        if self.map_knowledge not in MAP_KNOWLEDGE:
-            raise InputError(
-                f"map_knowledge must be one of {', '.join(MAP_KNOWLEDGE)}, "
-                f"got {self.map_knowledge!r}"
-            )
         if 2 * self.robot_radius >= min(self.arena_width, self.arena_height):
             raise InputError(
                 f"robot_radius {self.robot_radius} does not fit in a "
@@ -347,7 +334,6 @@ class EnvConfig:
                 raise InputError(f"{name} must be one of {', '.join(allowed)}, got {value!r}")
         check_non_negative("pedestrian_speed", self.pedestrian_speed)
         check_positive("pedestrian_radius", self.pedestrian_radius)
-        check_positive("personal_space", self.personal_space)
         check_count("observed_pedestrians", self.observed_pedestrians, minimum=0)
         if self.observed_pedestrians > MAX_PEDESTRIANS:
             raise InputError(
@@ -470,6 +456,8 @@ def env_config(settings: Mapping[str, Any], where: str) -> EnvConfig:
             top["dt_s"] = value
         elif key in TOP_FIELDS:
             top[key] = value
+        elif key in EVALUATION_KEYS:
+            raise InputError(f"{where}.{key}: {not_environment(key)}")
         else:
             known = ", ".join([*FLAT_NAMES, "dt", *TOP_FIELDS, *GROUPS])
             raise InputError(f"{where}: unknown key {key!r}; known keys are {known}")
@@ -486,3 +474,20 @@ def _put(into: dict[str, Any], group: type, name: str, value: Any, where: str) -
     if name in into:
         raise InputError(f"{where}: given twice (by its flat name and in its group)")
     into[name] = coerce(hints[name], value, where)
+
+
+#: Keys that a condition's settings (``--env``, a benchmark file's ``env`` table) hold beside
+#: the environment's, as the records of navbench 0.2 (manifests, model and tuning cards) do,
+#: though they are the evaluation's: what the methods are given of the map (the evaluation
+#: hands it to each method: :attr:`navbench.method_options.MethodOptions.map_knowledge`) and
+#: the social metrics' personal-space radius in metres
+#: (:attr:`navbench.evaluation.runner.Evaluation.personal_space_m`). Each with its default.
+EVALUATION_KEYS: dict[str, Any] = {"map_knowledge": "auto", "personal_space": 0.5}
+
+
+def not_environment(key: str) -> str:
+    """Why ``key`` is refused where an environment is built alone."""
+    return (
+        f"{key} is the evaluation's, not the environment's: --env and a benchmark file's env "
+        "table still set it for a run (navbench.env.config.condition_settings)"
+    )

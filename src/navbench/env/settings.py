@@ -135,9 +135,6 @@ class CrowdSettings:
     within the rays' range (their exact positions and last motions in the robot's frame, as
     CrowdNav's policies are given them; :data:`~navbench.env.layout.PERSON_SLOT_FEATURES`).
     0: the rays alone see them. A policy trained with slots runs with its own count."""
-    personal_space_m: float = 0.5
-    """The social metrics' personal-space radius: a step that ends with the robot's surface
-    nearer than this to a pedestrian's counts in ``personal_space_steps``."""
 
 
 #: The groups of :class:`~navbench.env.config.EnvConfig`, by their field names there.
@@ -183,7 +180,6 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "pedestrian_radius": ("crowd", "radius_m"),
     "pedestrians_see_robot": ("crowd", "see_robot"),
     "observed_pedestrians": ("crowd", "observed"),
-    "personal_space": ("crowd", "personal_space_m"),
 }
 
 #: The flat names in the order of the configuration before the groups (its records keep it).
@@ -220,9 +216,7 @@ FLAT_ORDER: tuple[str, ...] = (
     "pedestrian_speed",
     "pedestrian_radius",
     "pedestrians_see_robot",
-    "personal_space",
     "observed_pedestrians",
-    "map_knowledge",
 )
 #: The settings that are the whole environment's, not a group's.
-TOP_FIELDS = ("reward", "dt_s", "metres_per_px", "max_steps", "map_knowledge")
+TOP_FIELDS = ("reward", "dt_s", "metres_per_px", "max_steps")

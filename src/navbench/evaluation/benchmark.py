@@ -33,21 +33,18 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from navbench.env.config import EnvConfig, env_config
+from navbench.env.config import EnvConfig
+from navbench.env.records import condition_settings
 from navbench.errors import InputError
-from navbench.evaluation.runner import (
-    MAX_PLANNER_SEEDS,
-    TRAINING_SEEDS,
-    Evaluation,
-    check_labels,
-)
+from navbench.evaluation.labels import check_labels
+from navbench.evaluation.runner import MAX_PLANNER_SEEDS, TRAINING_SEEDS, Evaluation
 from navbench.hashing import content_hash, plain
 from navbench.io import read_mapping
 from navbench.overrides import set_dotted
@@ -56,7 +53,7 @@ from navbench.registry import MethodOptions, knowledge_conflict, parse_algorithm
 from navbench.scenarios import Suite, generate_suite, load_suite
 from navbench.scenarios.generator import MAX_SCENARIOS
 from navbench.schema import PROTOCOL_VERSION
-from navbench.validation import check_count, from_mapping
+from navbench.validation import check_count, check_positive, from_mapping
 
 DEFAULT_ALGORITHMS = ("ppo", "astar", "optimal", "rrtstar", "rrtconnect")
 
@@ -312,10 +309,11 @@ def evaluations(
     """The grid as ``(label, Evaluation)`` pairs, in a fixed order. ``trust_model`` is the
     user's, never the file's: a shared benchmark file cannot make navbench unpickle a model.
     ``settings`` are the methods' own, from ``--option``."""
-    options = MethodOptions(model=spec.model, trust_model=trust_model, settings=settings)
+    base_options = MethodOptions(model=spec.model, trust_model=trust_model, settings=settings)
     out = []
     for variation, difficulties in _with_difficulties(spec):
-        config = env_config(variation.env, f"variations[{variation.name}].env")
+        where = f"variations[{variation.name}].env"
+        options, config, space = _condition(variation.env, where, base_options)
         # A sweep over map knowledge leaves out, at its sensed level, the methods that need the
         # whole map; every other level keeps them.
         methods = [m for m in spec.algorithms if _runs_under(m, config, options)]
@@ -328,21 +326,36 @@ def evaluations(
         ]
         suites += [load_suite(base / p) for p in spec.suites]
         for suite in suites:
-            setting = (options, config, variation.name)
+            setting = (options, config, variation.name, space)
             runs = _runs(methods, suite, spec.seeds[0], spec, base, setting)
             out += [(f"{suite.name} / {variation.name}", run) for run in runs]
     for condition in spec.conditions:
-        config = env_config(condition.env, f"conditions[{condition.name}].env")
+        where = f"conditions[{condition.name}].env"
+        options, config, space = _condition(condition.env, where, base_options)
         seed = condition.seed if condition.seed is not None else spec.seeds[0]
         episodes = condition.episodes or spec.episodes
         suites = [load_suite(base / p) for p in condition.suites] or [
             generate_suite(condition.difficulty, episodes, seed, config.arena)
         ]
         for suite in suites:
-            setting = (options, config, condition.name)
+            setting = (options, config, condition.name, space)
             runs = _runs(condition.algorithms, suite, seed, spec, base, setting)
             out += [(f"{suite.name} / {condition.name}", run) for run in runs]
     return out
+
+
+def _condition(
+    settings: Mapping[str, Any], where: str, options: MethodOptions
+) -> tuple[MethodOptions, EnvConfig, float]:
+    """What a condition's ``env`` table sets: the methods' options with the map knowledge it
+    gives them, the environment, and the social metrics' personal space (metres)."""
+    config, extras = condition_settings(settings, where)
+    try:
+        options = dataclasses.replace(options, map_knowledge=extras["map_knowledge"])
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
+    check_positive(f"{where}.personal_space", extras["personal_space"])
+    return options, config, extras["personal_space"]
 
 
 def _runs(
@@ -351,11 +364,12 @@ def _runs(
     seed: int,
     spec: BenchmarkSpec,
     base: Path,
-    setting: tuple[MethodOptions, EnvConfig, str],
+    setting: tuple[MethodOptions, EnvConfig, str, float],
 ) -> list[Evaluation]:
     """One evaluation of the methods that share the file's model, and one for each method
-    with a model of its own; ``setting`` is the options, environment and variation name."""
-    options, config, variation = setting
+    with a model of its own; ``setting`` is the options, environment, variation name and
+    personal space."""
+    options, config, variation, space = setting
     # An evaluation runs each algorithm once, with one model: the same algorithm again (under
     # another label) or another model goes to an evaluation of its own.
     groups: list[tuple[str | None, list[MethodEntry]]] = []
@@ -387,6 +401,7 @@ def _runs(
                 cap_multiplier=spec.cap_multiplier,
                 cap_per_optimum=spec.cap_per_optimum,
                 training_seeds=spec.training_seeds,
+                personal_space_m=space,
             )
         )
     return runs

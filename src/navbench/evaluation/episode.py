@@ -21,7 +21,7 @@ from navbench.controllers.tracker import make_tracker
 from navbench.env.config import EnvConfig
 from navbench.env.navigation import NavigationEnv
 from navbench.errors import WorkerCrashedError
-from navbench.evaluation.social import SocialTrack
+from navbench.evaluation.social import PERSONAL_SPACE_M, SocialTrack
 from navbench.geometry import clearance
 from navbench.methods import kind_of
 from navbench.plans import PlanResult, length_to_goal_disc
@@ -112,6 +112,7 @@ def run_episode(
     render_mode: str | None = None,
     on_frame: Callable[[np.ndarray], None] | None = None,
     cap_multiplier: float = 1.0,
+    personal_space_m: float = PERSONAL_SPACE_M,
 ) -> EpisodeResult:
     """Run ``method`` on ``scenario`` once. A planner that raises yields an ``error`` result.
 
@@ -119,6 +120,7 @@ def run_episode(
     is what it was then; with ``cap_multiplier`` above 1 it then drives on, to the cap times
     the multiplier, only for ``extended_success`` and ``extended_steps``. Nothing a method
     sees depends on the cap, so the first ``max_steps`` are those of a run with the cap alone.
+    The social metrics count ``personal_space_m`` metres round each pedestrian as theirs.
 
     With ``render_mode`` the episode is drawn after the reset and after every step (with a
     planner's plan); ``rgb_array`` frames go to ``on_frame``.
@@ -143,7 +145,7 @@ def run_episode(
     obs, _ = env.reset(options={"scenario": scenario})
     _show(env, on_frame)
     track = _Track(env.pose, config.kind.turn_step(config))
-    track.social = SocialTrack.of(env)
+    track.social = SocialTrack.of(env, personal_space_m)
     at_cap: EpisodeResult | None = None
     done, info = False, {}
     while not done:

@@ -17,15 +17,18 @@ from typing import Any
 
 from navbench import __version__, interrupt
 from navbench.env.config import NOISE_FIELDS, EnvConfig
+from navbench.env.records import condition_identity, condition_record
 from navbench.env.robot.dynamics import check_moving_obstacles_fit
 from navbench.env.world.walking import check_pedestrians_fit
 from navbench.errors import InputError, WorkerCrashedError
 from navbench.evaluation.caps import REAL_MAP_CAP_PER_OPTIMUM, step_cap
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
+from navbench.evaluation.labels import check_labels
 from navbench.evaluation.pool import WorkerPool, shared_or_own
 from navbench.evaluation.ray_backend import on_ray
 from navbench.evaluation.rows import Declared, episode_row
+from navbench.evaluation.social import PERSONAL_SPACE_M
 from navbench.hashing import content_hash
 from navbench.knowledge import knowledge_of, model_card
 from navbench.model_cards import recipe_models, training_seed
@@ -42,7 +45,7 @@ from navbench.registry import (
     settings_of,
 )
 from navbench.scenarios import Scenario, Suite
-from navbench.validation import check_count
+from navbench.validation import check_count, check_positive
 
 
 @dataclass(frozen=True)
@@ -83,6 +86,8 @@ class Evaluation:
     navbench ships, ``all`` every training seed of its recipe
     (:func:`navbench.model_cards.recipe_models`), one row per seed and scenario: a recipe is
     judged over its seeds."""
+    personal_space_m: float = PERSONAL_SPACE_M
+    """The social metrics' personal-space radius round each pedestrian, in metres."""
 
     def __post_init__(self) -> None:
         check_labels(self.algorithms, self.labels)
@@ -112,6 +117,7 @@ class Evaluation:
                 f"training_seeds must be one of {', '.join(TRAINING_SEEDS)}, got "
                 f"{self.training_seeds!r}"
             )
+        check_positive("personal_space", self.personal_space_m)
         check_count("planner_seeds", self.planner_seeds)
         if self.planner_seeds > MAX_PLANNER_SEEDS:
             raise InputError(
@@ -199,7 +205,7 @@ class Evaluation:
             # Of navbench's methods only the sampling planners (with a default budget) read
             # the budget; a plug-in's may, for all navbench knows.
             "budget": self.budget if _reads_budget(algorithm, method) else None,
-            "env": self.config.identity(),
+            "env": condition_identity(self.config, self.extras),
         }
         return content_hash(blob, 16)
 
@@ -243,9 +249,17 @@ class Evaluation:
             "cap_per_optimum": self.cap_multiple,
             **({"training_seeds": self._recipes()} if self.training_seeds == "all" else {}),
             "variation": self.variation,
-            "env": self.config.flat(),
+            "env": condition_record(self.config, self.extras),
             "knowledge": {a: knowledge_of(a, self.config, self.options) for a in self.algorithms},
             "navbench_version": __version__,
+        }
+
+    @property
+    def extras(self) -> dict[str, Any]:
+        """What the run sets beside the environment, by the names records give them."""
+        return {
+            "map_knowledge": self.options.map_knowledge,
+            "personal_space": self.personal_space_m,
         }
 
     def _recipes(self) -> dict[str, list[dict[str, Any]]]:
@@ -291,29 +305,6 @@ def _reads_budget(algorithm: str, method: Any) -> bool:
     return get_method(algorithm).source != "navbench" or hasattr(method, "default_budget")
 
 
-#: Characters a label may hold: it names files and figure entries.
-LABEL_CHARACTERS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-+")
-
-
-def check_labels(algorithms: tuple[str, ...], labels: tuple[str, ...] | None) -> None:
-    """Refuse labels that are not one per algorithm, that repeat, or that cannot name a file."""
-    if labels is None:
-        return
-    if len(labels) != len(algorithms):
-        raise InputError(
-            f"--label gives {len(labels)} labels for {len(algorithms)} algorithms; give one "
-            "label per algorithm, in the same order"
-        )
-    for label in labels:
-        if not label or label.startswith(".") or not set(label) <= LABEL_CHARACTERS:
-            raise InputError(
-                f"label {label!r} must be letters, digits, '.', '_', '-' or '+' (it names "
-                "files and figure entries), not starting with '.'"
-            )
-    if len(set(labels)) != len(labels):
-        raise InputError(f"labels must differ from one another, got {', '.join(labels)}")
-
-
 def suite_hash(suite: Suite) -> str:
     return content_hash([s.content_hash for s in suite.scenarios], 16)
 
@@ -331,6 +322,7 @@ class _Task:
     cap_multiplier: float = 1.0
     cap_multiple: float | None = None
     """The step cap's multiple of the optimum (``None``: ``config.max_steps``)."""
+    personal_space_m: float = PERSONAL_SPACE_M
 
 
 def _run_task(
@@ -377,7 +369,13 @@ def _run_one(
     seed = planner_seed(task.seed, repeat)
     _warm_up(algorithm, method, options, task, seed)
     return run_episode(
-        method, task.scenario, seed, task.config, task.budget, cap_multiplier=task.cap_multiplier
+        method,
+        task.scenario,
+        seed,
+        task.config,
+        task.budget,
+        cap_multiplier=task.cap_multiplier,
+        personal_space_m=task.personal_space_m,
     )
 
 
@@ -393,7 +391,7 @@ def _warm_up(algorithm: str, method: Any, options: MethodOptions, task: _Task, s
     scenario caches the run filled are emptied, so that the timed run searches afresh."""
     config = task.config
     noisy = any(getattr(config, name) > 0 for name in NOISE_FIELDS)
-    key = (algorithm, options, config.map_knowledge, config.moving_obstacles > 0, noisy)
+    key = (algorithm, options, config.moving_obstacles > 0, noisy)
     if key in _WARM:
         return
     _WARM.add(key)
@@ -444,6 +442,7 @@ def evaluate(
             run.steps_optimum,
             run.cap_multiplier,
             run.cap_multiple,
+            run.personal_space_m,
         )
         for i, s in enumerate(run.suite.scenarios)
     ]

@@ -8,8 +8,8 @@ Measured step by step by the episode loop, for every method alike:
   line (the primitives) or its arc (the unicycle), so the closest approach is closed-form on a
   line and found by a fine grid and golden-section refinement on an arc;
 - ``personal_space_share``: the share of the episode's time the robot spent nearer than the
-  personal-space radius (``EnvConfig.personal_space``, 0.5 m by default) to a pedestrian
-  (exact on a line, on :data:`ARC_SAMPLES` points of an arc), and
+  personal-space radius (the evaluation's ``personal_space_m``, 0.5 m by default) to a
+  pedestrian (exact on a line, on :data:`ARC_SAMPLES` points of an arc), and
   ``personal_space_entries_per_s``: how often it entered a pedestrian's personal space, per
   second of the episode; ``personal_space_steps`` counts the steps that ended inside it (a raw
   count, which the episode's length confounds);
@@ -33,6 +33,8 @@ import numpy as np
 from navbench.env.world.crowd import Crowd
 from navbench.env.world.people import clipped
 
+#: The personal-space radius in metres by default (Hall's personal distance begins at 0.45 m).
+PERSONAL_SPACE_M = 0.5
 #: Points of a step's arc on which its closest approach is bracketed (then refined) and its
 #: time inside personal space counted.
 ARC_SAMPLES = 65
@@ -65,8 +67,9 @@ class SocialTrack:
     was_inside: bool = False
 
     @classmethod
-    def of(cls, env: Any) -> SocialTrack | None:
-        """The track for ``env``'s episode (just reset); ``None`` without pedestrians."""
+    def of(cls, env: Any, personal_space_m: float = PERSONAL_SPACE_M) -> SocialTrack | None:
+        """The track for ``env``'s episode (just reset), with a personal space of
+        ``personal_space_m`` metres; ``None`` without pedestrians."""
         config = env.config
         crowd = env.crowd
         if crowd is None:
@@ -75,7 +78,7 @@ class SocialTrack:
         track = cls(
             env.scenario.robot_radius,
             config.pedestrian_radius_px,
-            config.personal_space / config.metres_per_px,
+            personal_space_m / config.metres_per_px,
             crowd,
             alone,
             env.pose,

@@ -112,7 +112,7 @@ class LatticePlanner(OnlineMethod):
     def refuses(self, config: EnvConfig) -> str | None:
         """The lattice replays the actions it searched on the whole map: it needs the map, the
         primitives, and exact motion among static obstacles."""
-        if config.map_knowledge == "sensed":
+        if self.map_knowledge == "sensed":
             return WHOLE_MAP
         if config.kind.continuous:
             return (

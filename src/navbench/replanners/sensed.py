@@ -286,7 +286,7 @@ class SensedPlanner(OnlineMethod):
 
     def knowledge(self, config: EnvConfig) -> dict[str, str]:
         given = {
-            "map": "full" if config.map_knowledge == "full" else "sensed",
+            "map": "full" if self.map_knowledge == "full" else "sensed",
             "pose": pose_declaration(config),
             "shield": f"sensed points, kept {self.margin:g} px off",
         }
@@ -296,13 +296,13 @@ class SensedPlanner(OnlineMethod):
 
     def begin(self, scenario: Scenario, config: EnvConfig) -> None:
         """A new episode on ``scenario``, of which only the arena, start and goal are used
-        (and the rectangles with ``map_knowledge = "full"``)."""
+        (and the rectangles when its ``map_knowledge`` is ``full``)."""
         self.scenario = scenario
         self.config = config
         self.grid = SensedGrid(
             scenario,
             self.resolution,
-            prior=config.map_knowledge == "full",
+            prior=self.map_knowledge == "full",
             clears=config.moving_obstacles > 0,
             margin=self.margin,
         )

@@ -3,6 +3,7 @@ the whole report of a results folder assembled from them."""
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -154,11 +155,11 @@ def failure_gallery(
     for row in picked:
         try:
             scenario = scenario_of_row(row, suite)
-            config = _run_config(runs.get(str(row["run_id"])))
+            config, given = _run_config(runs.get(str(row["run_id"])), options)
         except InputError:
             continue  # a scenario or environment that cannot be recovered is left out
         methods = _methods_on(rows, row)
-        items.append((len(items), scenario, methods, options, config))
+        items.append((len(items), scenario, methods, given, config))
         drawn.append((row, scenario))
     with shared_or_own(pool, 1) as running:  # without a pool, one worker: this process
         replays = dict(running.map_unordered(replay_numbered, items))
@@ -204,13 +205,19 @@ def _methods_on(rows: Sequence[Mapping[str, Any]], row: Mapping[str, Any]) -> tu
     )
 
 
-def _run_config(run: Mapping[str, Any] | None) -> Any:
-    """The environment a run was evaluated in (the defaults when its file is not there)."""
-    from navbench.env.config import EnvConfig, env_config
+def _run_config(run: Mapping[str, Any] | None, options: MethodOptions) -> tuple[Any, MethodOptions]:
+    """The environment a run was evaluated in, and ``options`` with the map it gave its
+    methods (the defaults when its file is not there)."""
+    from navbench.env.config import EnvConfig
+    from navbench.env.records import condition_settings
 
     if run is None or not isinstance(run.get("env"), Mapping):
-        return EnvConfig()
-    return env_config(run["env"], f"run {run.get('run_id')}'s env")
+        return EnvConfig(), options
+    config, extras = condition_settings(run["env"], f"run {run.get('run_id')}'s env")
+    try:
+        return config, dataclasses.replace(options, map_knowledge=extras["map_knowledge"])
+    except InputError as exc:
+        raise InputError(f"run {run.get('run_id')}'s env: {exc}") from None
 
 
 def write_report(

@@ -170,9 +170,7 @@ def fewest_discordant(alpha: float, family: int = 1) -> int:
 def detectable_success(n: int, alpha: float, family: int = 1) -> float | None:
     """The smallest success difference that ``n`` paired episodes could ever call significant
     at ``alpha`` / ``family``: :func:`fewest_discordant` over n (``None`` when n is fewer)."""
-    if n == 0:
-        return None
-    k = fewest_discordant(alpha, family)
+    k = fewest_discordant(alpha, family)  # at least 1, so no number of none
     return k / n if k <= n else None
 
 
@@ -289,7 +287,10 @@ def ratio_difference(
 
 def _exp(x: float) -> float:
     """e^x, infinite where it overflows (a simultaneous interval of two episodes can be)."""
-    return math.exp(x) if x < 700 else math.inf
+    try:
+        return math.exp(x)
+    except OverflowError:
+        return math.inf
 
 
 def signed_rank_null(n: int) -> np.ndarray:
@@ -338,6 +339,10 @@ def _signed_rank_quantile(n: int, tail: float) -> int:
     return max(0, int(math.floor(mean + sd * float(scipy_stats.norm.ppf(tail)) + 0.5)))
 
 
+#: The test behind a shift's ``p``.
+WILCOXON = "Wilcoxon-Pratt"
+
+
 def shift_difference(
     differences: Sequence[float],
     confidence: float = CONFIDENCE,
@@ -349,7 +354,7 @@ def shift_difference(
     rank sums."""
     d = np.asarray(differences, dtype=np.float64)
     if d.size == 0:
-        return Difference(Estimate(None, None, None, 0), None, 0, None, None, None, "Wilcoxon")
+        return Difference(Estimate(None, None, None, 0), None, 0, None, None, None, WILCOXON)
     estimate = hodges_lehmann(d, confidence)
     p, direction = 1.0, 0
     if np.any(d != 0):
@@ -357,7 +362,7 @@ def shift_difference(
         ranks = scipy_stats.rankdata(np.abs(d))
         above, below = ranks[d > 0].sum(), ranks[d < 0].sum()
         direction = int(above > below) - int(above < below)
-    return Difference(estimate, p, direction, None, None, None, "Wilcoxon-Pratt")
+    return Difference(estimate, p, direction, None, None, None, WILCOXON)
 
 
 def detectable_shift(differences: np.ndarray, alpha: float, family: int = 1) -> float | None:

@@ -62,8 +62,10 @@ def score_matrix(
         episodes = [by_label[label][h] for h in common]
         if score == "success":
             matrix[i] = [float(bool(r["success"])) for r in episodes]
-        else:
+        elif score == "spl":
             matrix[i] = spl_terms(episodes)
+        else:
+            raise ValueError(f"score must be 'success' or 'spl', got {score!r}")
     return matrix, common
 
 
@@ -118,7 +120,6 @@ def _estimates(scores: Mapping[str, np.ndarray], func: Any, reps: int) -> tuple[
                 reps=reps,
                 confidence_interval_size=CONFIDENCE,
                 task_bootstrap=True,
-                random_state=np.random.RandomState(RANDOM_STATE),
             )
     finally:
         np.random.set_state(saved)

@@ -15,7 +15,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
-from navbench.env.config import EnvConfig, env_config
+from navbench.env.config import EVALUATION_KEYS, EnvConfig, env_config
+from navbench.env.records import condition_record
 from navbench.env.robot.robots import expand_presets, preset_action
 from navbench.errors import InputError
 from navbench.hashing import plain
@@ -382,7 +383,10 @@ class TrainConfig:
 
     def to_dict(self) -> dict[str, Any]:
         data = dataclasses.asdict(self)
-        data["env"] = self.env.flat()  # the flat names its files and cards have always had
+        # The flat names its files and cards have always had, with the evaluation's keys at
+        # their defaults where the records held them (training reads neither), so that a
+        # shipped card's configuration is still the recipe's.
+        data["env"] = condition_record(self.env, EVALUATION_KEYS)
         data["hyperparams"] = dataclasses.asdict(self.algo_params())
         # A domain's fields added since models shipped are left out at their defaults, so
         # that a shipped card's configuration is still the recipe's.
