@@ -284,8 +284,9 @@ def test_the_map_and_the_personal_space_are_the_evaluations_and_every_id_stays()
     runs = [run for _, run in evaluations(spec, base)]
     assert [run.run_id() for run in runs] == [run["run_id"] for run in shipped["runs"].values()]
     for run in runs:
-        record = records[run.run_id()]["env"]
-        assert list(run.resolved()["env"].items()) == list(record.items())
+        record, now = records[run.run_id()]["env"], run.resolved()["env"]
+        assert [(k, v) for k, v in now.items() if k in record] == list(record.items())
+        assert {k: now[k] for k in now.keys() - record.keys()} == {"pedestrian_engine": "auto"}
     sensed = next(run for run in runs if run.variation == "random-unknown")
     assert sensed.options.map_knowledge == "sensed"
     assert make_method("dstar_lite", sensed.options).map_knowledge == "sensed"

@@ -148,3 +148,32 @@ def test_rvo2s_tree_splits_the_edges_that_cross_a_splitting_line():
         assert [sim.get_prev_obstacle_vertex(k) for k in range(count)] == before.tolist()
         assert convex.all()  # rectangles' corners and split points alike
         assert (count > 4 * len(polygons)) == (seed != 3)
+
+
+@pytest.mark.parametrize("see", [True, False], ids=["seen", "unseen"])
+@pytest.mark.parametrize("difficulty, layout", [("open", "circle"), ("hard", "free")])
+def test_the_environment_moves_its_crowd_alike_with_either_engine(difficulty, layout, see):
+    """The compiled kernel is the crowd's engine by default (``pedestrian_engine = auto``);
+    pyrvo, asked for, moves the same pedestrians to the same float over whole episodes, the
+    robot driving among them, their steps cut short at walls and at the robot."""
+    from navbench.env.config import EnvConfig
+    from navbench.env.navigation import NavigationEnv
+    from navbench.env.world.crowd import ORCA, CompiledORCA
+
+    traces = {}
+    for engine in ("auto", "pyrvo"):
+        config = EnvConfig(pedestrians=10, pedestrian_layout=layout, pedestrians_see_robot=see,
+                           pedestrian_engine=engine)  # fmt: skip
+        env = NavigationEnv(difficulty=difficulty, config=config)
+        rng = np.random.default_rng(1)
+        env.reset(seed=0)
+        assert type(env.crowd.model) is (CompiledORCA if engine == "auto" else ORCA)
+        trace = []
+        for _ in range(300):
+            _, _, terminated, truncated, _ = env.step(int(rng.choice(3, p=(0.6, 0.2, 0.2))))
+            trace.append(env.pedestrians.copy())
+            if terminated or truncated:
+                env.reset(seed=int(rng.integers(1000)))
+        traces[engine] = np.array(trace)
+    assert np.abs(np.diff(traces["auto"], axis=0)).max() > 1.0  # they walk
+    assert np.array_equal(traces["auto"], traces["pyrvo"])

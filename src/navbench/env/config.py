@@ -129,6 +129,11 @@ NOISE_FIELDS = ("ray_noise", "ray_dropout", "motion_noise_step", "motion_noise_t
 MAX_MOVING_OBSTACLES = 32
 #: The crowd models (:mod:`navbench.env.world.crowd`) and where their pedestrians walk.
 PEDESTRIAN_MODELS = ("orca", "social_force")
+#: What can step each crowd model (``EnvConfig.pedestrian_engine``; ``auto`` for any).
+PEDESTRIAN_ENGINES = {
+    "orca": ("auto", "compiled", "pyrvo"),
+    "social_force": ("auto", "pysocialforce"),
+}
 PEDESTRIAN_LAYOUTS = ("free", "circle", "square")
 #: The most pedestrians a map may hold (each row of the compiled step is sized for them).
 MAX_PEDESTRIANS = 64
@@ -151,6 +156,7 @@ LATER_FIELDS = (
     "pedestrian_radius",
     "pedestrians_see_robot",
     "observed_pedestrians",
+    "pedestrian_engine",
 )
 
 #: The weights of :class:`RewardWeights`, in the order of the compiled step's vector.
@@ -332,6 +338,12 @@ class EnvConfig:
         ):
             if value not in allowed:
                 raise InputError(f"{name} must be one of {', '.join(allowed)}, got {value!r}")
+        engines = PEDESTRIAN_ENGINES[self.pedestrian_model]
+        if self.pedestrian_engine not in engines:
+            raise InputError(
+                f"pedestrian_engine for pedestrian_model={self.pedestrian_model} must be one of "
+                f"{', '.join(engines)}, got {self.pedestrian_engine!r}"
+            )
         check_non_negative("pedestrian_speed", self.pedestrian_speed)
         check_positive("pedestrian_radius", self.pedestrian_radius)
         check_count("observed_pedestrians", self.observed_pedestrians, minimum=0)

@@ -192,8 +192,9 @@ class NavigationEnv(gym.Env):
     Off by default. ``config.pedestrians`` discs of ``pedestrian_radius`` (0.2 m) walk at
     ``pedestrian_speed`` (0.25 m/s) between a start and a goal drawn from the scenario
     (``pedestrian_layout``: ``free`` among the rectangles, CrowdNav's ``circle`` and ``square``
-    crossings), moved each step by a crowd model (``pedestrian_model``: ``orca`` through
-    ``pyrvo``, ``social_force`` through ``pysocialforce``) that avoids the rectangles, the
+    crossings), moved each step by a crowd model (``pedestrian_model``: ``orca``, compiled, or
+    through ``pyrvo`` with ``pedestrian_engine``; ``social_force`` through ``pysocialforce``)
+    that avoids the rectangles, the
     others and, with ``pedestrians_see_robot``, the robot (:mod:`navbench.env.world.crowd`,
     :mod:`navbench.env.world.walking`). The step cuts a person short at the static map and tests
     contact with the robot exactly in relative motion (:mod:`navbench.env.world.people`): none ever

@@ -115,8 +115,13 @@ class CrowdSettings:
     count: int = 0
     """Number of pedestrians; 0: none."""
     model: Literal["orca", "social_force"] = "orca"
-    """``orca`` (reciprocal velocity obstacles, van den Berg et al. 2011, the ``pyrvo``
-    package) or ``social_force`` (Helbing and Molnar 1995, the ``pysocialforce`` package)."""
+    """``orca`` (optimal reciprocal collision avoidance, van den Berg et al. 2011) or
+    ``social_force`` (Helbing and Molnar 1995)."""
+    engine: Literal["auto", "compiled", "pyrvo", "pysocialforce"] = "auto"
+    """What steps the model: ``compiled``, navbench's own kernel (ORCA's:
+    :mod:`navbench.env.world.orca`, RVO2's algorithm to the bit), or the reference package,
+    ``pyrvo`` for ORCA and ``pysocialforce`` for the social force model; ``auto`` is the
+    compiled kernel where the model has one (ORCA), else the package."""
     layout: Literal["free", "circle", "square"] = "free"
     """Where they start and walk to: ``free``, both drawn from the map's free space;
     ``circle``, CrowdNav's circle crossing (on a circle round the arena's centre, each to the
@@ -175,6 +180,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "obstacle_size": ("movers", "size_px"),
     "pedestrians": ("crowd", "count"),
     "pedestrian_model": ("crowd", "model"),
+    "pedestrian_engine": ("crowd", "engine"),
     "pedestrian_layout": ("crowd", "layout"),
     "pedestrian_speed": ("crowd", "speed_m_s"),
     "pedestrian_radius": ("crowd", "radius_m"),
@@ -217,6 +223,7 @@ FLAT_ORDER: tuple[str, ...] = (
     "pedestrian_radius",
     "pedestrians_see_robot",
     "observed_pedestrians",
+    "pedestrian_engine",
 )
 #: The settings that are the whole environment's, not a group's.
 TOP_FIELDS = ("reward", "dt_s", "metres_per_px", "max_steps")

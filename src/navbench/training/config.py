@@ -199,6 +199,9 @@ MAX_MAP_POOL = 1_000_000
 
 #: Fields of :class:`Domain` added after models shipped, each ``None`` by default.
 DOMAIN_LATER_FIELDS = ("suite", "eval_suite")
+#: Environment fields added since models shipped: a training run's record leaves them out at
+#: their defaults, so that a shipped card's configuration is still the recipe's.
+ENV_LATER_FIELDS = ("pedestrian_engine",)
 
 
 @dataclass(frozen=True)
@@ -387,6 +390,10 @@ class TrainConfig:
         # their defaults where the records held them (training reads neither), so that a
         # shipped card's configuration is still the recipe's.
         data["env"] = condition_record(self.env, EVALUATION_KEYS)
+        defaults = EnvConfig().flat()
+        for name in ENV_LATER_FIELDS:
+            if data["env"][name] == defaults[name]:
+                del data["env"][name]
         data["hyperparams"] = dataclasses.asdict(self.algo_params())
         # A domain's fields added since models shipped are left out at their defaults, so
         # that a shipped card's configuration is still the recipe's.
