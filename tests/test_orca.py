@@ -65,7 +65,7 @@ class Twin:
             sim.add_agent(tuple(self.robot_at), *settings, ORCA_TIME_HORIZON_OBST,
                           ROBOT_RADIUS, ROBOT_SPEED)  # fmt: skip
         self.sim = sim
-        self.vertices = rvo2_vertices(polygons).arrays()
+        self.vertices = rvo2_vertices(polygons)
         self.position = np.array([sim.get_agent_position(k).to_tuple() for k in range(agents)], F)
         self.velocity = np.zeros((agents, 2), F)
         self.new = np.zeros((agents, 2), F)
@@ -142,7 +142,7 @@ def test_rvo2s_tree_splits_the_edges_that_cross_a_splitting_line():
         sim.process_obstacles()
         count = sim.get_num_obstacle_vertices()
         theirs = [sim.get_obstacle_vertex(k).to_tuple() for k in range(count)]
-        point, following, before, _, convex, tree = rvo2_vertices(polygons).arrays()
+        point, following, before, _, convex, tree = rvo2_vertices(polygons)
         assert np.array_equal(point, np.array(theirs, F)) and len(tree) == count
         assert [sim.get_next_obstacle_vertex(k) for k in range(count)] == following.tolist()
         assert [sim.get_prev_obstacle_vertex(k) for k in range(count)] == before.tolist()

@@ -133,7 +133,7 @@ class CompiledORCA:
         self.see_robot = crowd.see_robot
         n = crowd.count
         agents = n + int(self.see_robot)
-        self.vertices = rvo2_vertices(obstacle_polygons(crowd.scenario, self.scale)).arrays()
+        self.vertices = rvo2_vertices(obstacle_polygons(crowd.scenario, self.scale))
         self.position = np.zeros((agents, 2), np.float32)
         self.position[:n] = crowd.positions * self.scale
         self.velocity = np.zeros((agents, 2), np.float32)

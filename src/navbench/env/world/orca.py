@@ -439,7 +439,7 @@ def orca_velocities(position, velocity, preferred, radius, max_speed, chooses, n
     """Every choosing agent's new velocity into ``new_velocity`` (m/s), from the agents'
     ``position`` (m), ``velocity`` and ``preferred`` velocity, ``radius`` and ``max_speed``,
     among the obstacle vertices and their tree
-    (:meth:`~navbench.env.world.orca_obstacles.Vertices.arrays`); every float a float32.
+    (:class:`~navbench.env.world.orca_obstacles.Obstacles`); every float a float32.
 
     An agent that does not choose (``chooses`` false: the robot, whose motion is its own)
     keeps its velocity there. The rest is room: ``lines`` and ``projected`` for as many lines

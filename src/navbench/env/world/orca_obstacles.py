@@ -8,150 +8,190 @@ distances, so both are built here as RVO2 builds them, to agree with ``pyrvo``.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
+import numba
 import numpy as np
 
 #: RVO2's tolerance of its geometric tests (``RVO_EPSILON``).
 EPSILON = 1e-5
+_EPS = np.float32(EPSILON)
 
 
-class Vertices:
-    """The obstacles as RVO2 keeps them: vertices in polygon order, each the start of the edge
-    to its ``next`` (counter-clockwise polygons, metres), with the edge's unit ``direction``
-    and whether the vertex is convex. Split points that the obstacle tree adds come last."""
+class Obstacles(NamedTuple):
+    """The obstacle vertices as the ORCA kernel takes them, splits included (they come last):
+    each vertex starts the edge to its ``following`` one."""
 
-    def __init__(self, polygons: Sequence[Sequence[tuple[float, float]]]) -> None:
-        points: list[np.ndarray] = []
-        self.next: list[int] = []
-        self.previous: list[int] = []
-        self.direction: list[np.ndarray] = []
-        self.convex: list[bool] = []
-        for polygon in polygons:
-            first, count = len(points), len(polygon)
-            if count < 2:
-                continue
-            # RVO2 stores single-precision coordinates: so are these, to split where it does.
-            corners = [np.array(p, dtype=np.float32) for p in polygon]
-            for k, corner in enumerate(corners):
-                before, after = corners[k - 1], corners[(k + 1) % count]
-                points.append(corner)
-                self.next.append(first + (k + 1) % count)
-                self.previous.append(first + (k - 1) % count)
-                edge = after - corner
-                # RVO2 normalises as it divides: times the inverse of the length.
-                length = np.sqrt(edge[0] * edge[0] + edge[1] * edge[1])
-                self.direction.append(edge * (np.float32(1.0) / length))
-                self.convex.append(count == 2 or _left_of(before, corner, after) >= 0)
-        self.point = points
-        #: RVO2's obstacle tree: each node's vertex (its edge) and its left and right subtrees
-        #: (-1: none); node 0 is the root.
-        self.node_vertex: list[int] = []
-        self.node_left: list[int] = []
-        self.node_right: list[int] = []
-
-    def add_split(self, start: int, at: np.ndarray) -> int:
-        """A vertex at ``at`` on the edge from ``start``, which the edge now ends at."""
-        new = len(self.point)
-        end = self.next[start]
-        self.point.append(at)
-        self.next.append(end)
-        self.previous.append(start)
-        self.direction.append(self.direction[start])
-        self.convex.append(True)
-        self.next[start] = new
-        self.previous[end] = new
-        return new
-
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """``(point, next, previous, direction, convex, tree)`` as the kernel takes them, the
-        tree ``(nodes, 3)``: each node's vertex, left and right."""
-        count = len(self.point)
-        point = np.array(self.point, dtype=np.float32).reshape(count, 2)
-        direction = np.array(self.direction, dtype=np.float32).reshape(count, 2)
-        tree = np.array([self.node_vertex, self.node_left, self.node_right], dtype=np.int64)
-        return (
-            point,
-            np.array(self.next, dtype=np.int64),
-            np.array(self.previous, dtype=np.int64),
-            direction,
-            np.array(self.convex, dtype=np.bool_),
-            np.ascontiguousarray(tree.T.reshape(-1, 3)),
-        )
+    point: np.ndarray
+    """``(V, 2)`` float32, metres."""
+    following: np.ndarray
+    """``(V,)``: the vertex that ends its edge."""
+    previous: np.ndarray
+    """``(V,)``: the vertex whose edge ends at it."""
+    direction: np.ndarray
+    """``(V, 2)`` float32: its edge's unit direction."""
+    convex: np.ndarray
+    """``(V,)`` bool."""
+    tree: np.ndarray
+    """``(nodes, 3)``: RVO2's obstacle tree, each node's vertex and its left and right
+    subtrees (-1: none); node 0 is the root."""
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.float32:
-    return a[0] * b[1] - a[1] * b[0]
-
-
-def _left_of(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.float32:
-    """Positive when ``c`` is left of the line from ``a`` to ``b``."""
-    return _cross(a - c, b - a)
-
-
-def rvo2_vertices(polygons: Sequence[Sequence[tuple[float, float]]]) -> Vertices:
-    """The obstacle vertices of ``polygons`` once RVO2's obstacle tree is built: each node
-    takes the edge that splits the rest most evenly, and an edge that crosses its line is
-    split there (RVO2's ``buildObstacleTreeRecursive``)."""
-    vertices = Vertices(polygons)
-    _split_tree(vertices, list(range(len(vertices.point))))
-    return vertices
-
-
-def _sides(vertices: Vertices, i: int, j: int) -> tuple[np.float32, np.float32]:
-    """How far left of edge ``i``'s line edge ``j``'s two ends lie."""
-    a, b = vertices.point[i], vertices.point[vertices.next[i]]
-    return (
-        _left_of(a, b, vertices.point[j]),
-        _left_of(a, b, vertices.point[vertices.next[j]]),
+def rvo2_vertices(polygons: Sequence[Sequence[tuple[float, float]]]) -> Obstacles:
+    """The obstacle vertices of counter-clockwise ``polygons`` (metres) once RVO2's obstacle
+    tree is built over their edges (RVO2's ``addObstacle`` and ``buildObstacleTreeRecursive``):
+    each node takes the edge that splits the rest most evenly, and an edge that crosses its
+    line is split there."""
+    corners = [np.asarray(p, dtype=np.float32).reshape(-1, 2) for p in polygons]
+    corners = [c for c in corners if len(c) >= 2]
+    count = sum(len(c) for c in corners)
+    capacity = 8 * count + 16
+    while True:
+        point = np.zeros((capacity, 2), np.float32)
+        following = np.zeros(capacity, np.int64)
+        previous = np.zeros(capacity, np.int64)
+        direction = np.zeros((capacity, 2), np.float32)
+        convex = np.zeros(capacity, np.bool_)
+        first = 0
+        for polygon in corners:
+            _add_polygon(polygon, first, point, following, previous, direction, convex)
+            first += len(polygon)
+        used = np.array([count, 0])
+        tree = np.full((max(capacity, 1), 3), -1, np.int64)
+        edges = np.arange(count, dtype=np.int64)
+        if _build(edges, point, following, previous, direction, convex, used, tree) != -2:
+            break
+        capacity *= 4  # more splits than room: again, with more
+    size, nodes = used
+    return Obstacles(
+        point[:size].copy(),
+        following[:size].copy(),
+        previous[:size].copy(),
+        direction[:size].copy(),
+        convex[:size].copy(),
+        tree[:nodes].copy(),
     )
 
 
-def _balance(left: int, right: int) -> tuple[int, int]:
-    return max(left, right), min(left, right)
+def _add_polygon(corners, first, point, following, previous, direction, convex) -> None:
+    """A polygon's vertices from index ``first``, as RVO2 adds them: a vertex is convex when
+    its polygon turns left there (a two-point obstacle's both are)."""
+    count = len(corners)
+    for k in range(count):
+        corner, before, after = corners[k], corners[k - 1], corners[(k + 1) % count]
+        point[first + k] = corner
+        following[first + k] = first + (k + 1) % count
+        previous[first + k] = first + (k - 1) % count
+        edge = after - corner
+        # RVO2 normalises as it divides a vector: times the inverse of the length.
+        length = np.sqrt(edge[0] * edge[0] + edge[1] * edge[1])
+        direction[first + k] = edge * (np.float32(1.0) / length)
+        turn = _left_of(before[0], before[1], corner[0], corner[1], after[0], after[1])
+        convex[first + k] = count == 2 or turn >= 0
 
 
-def _split_tree(vertices: Vertices, edges: list[int]) -> int:
-    """The node of the tree of ``edges`` (-1 for none), its subtrees built first."""
-    if not edges:
-        return -1
-    best, fewest = 0, (len(edges), len(edges))
-    for i, edge in enumerate(edges):
+@numba.njit(cache=True)
+def _left_of(ax, ay, bx, by, cx, cy):
+    """How far left of the line from ``a`` to ``b`` the point ``c`` is (RVO2's ``leftOf``)."""
+    return (ax - cx) * (by - ay) - (ay - cy) * (bx - ax)
+
+
+@numba.njit(cache=True)
+def _sides(point, following, edge, other):
+    """How far left of ``edge``'s line ``other``'s two ends lie."""
+    a, b = edge, following[edge]
+    c, d = other, following[other]
+    ax, ay, bx, by = point[a, 0], point[a, 1], point[b, 0], point[b, 1]
+    return (
+        _left_of(ax, ay, bx, by, point[c, 0], point[c, 1]),
+        _left_of(ax, ay, bx, by, point[d, 0], point[d, 1]),
+    )
+
+
+@numba.njit(cache=True)
+def _worse_or_equal(left, right, most, least):
+    """Whether a split into ``left`` and ``right`` is no better than the best so far."""
+    high, low = max(left, right), min(left, right)
+    return high > most or (high == most and low >= least)
+
+
+@numba.njit(cache=True)
+def _splitter(edges, point, following):
+    """The index in ``edges`` of the edge whose line splits the others most evenly (the
+    larger side smallest, then the smaller), the first of equals."""
+    m = len(edges)
+    best, most, least = 0, m, m
+    for i in range(m):
         left = right = 0
-        for j, other in enumerate(edges):
+        for j in range(m):
             if j == i:
                 continue
-            first, second = _sides(vertices, edge, other)
-            if first >= -EPSILON and second >= -EPSILON:
+            first, second = _sides(point, following, edges[i], edges[j])
+            if first >= -_EPS and second >= -_EPS:
                 left += 1
-            elif first <= EPSILON and second <= EPSILON:
+            elif first <= _EPS and second <= _EPS:
                 right += 1
             else:
-                left, right = left + 1, right + 1
-            if _balance(left, right) >= fewest:
-                break
-        if _balance(left, right) < fewest:
-            best, fewest = i, _balance(left, right)
-    splitter = edges[best]
-    a, b = vertices.point[splitter], vertices.point[vertices.next[splitter]]
-    lefts, rights = [], []
-    for j, other in enumerate(edges):
-        if j == best:
+                left += 1
+                right += 1
+            if _worse_or_equal(left, right, most, least):
+                break  # the counts only grow: this edge cannot be the best
+        if not _worse_or_equal(left, right, most, least):
+            best, most, least = i, max(left, right), min(left, right)
+    return best
+
+
+@numba.njit(cache=True)
+def _build(edges, point, following, previous, direction, convex, used, tree):
+    """The node of RVO2's tree over ``edges``, its subtrees built first (-1 for no edges; -2
+    when the arrays have no room for another split). ``used`` holds the vertices and nodes
+    taken so far."""
+    m = len(edges)
+    if m == 0:
+        return -1
+    splitter = edges[_splitter(edges, point, following)]
+    a, b = splitter, following[splitter]
+    lefts = np.empty(m, np.int64)
+    rights = np.empty(m, np.int64)
+    n_left = n_right = 0
+    for other in edges:
+        if other == splitter:
             continue
-        first, second = _sides(vertices, splitter, other)
-        if first >= -EPSILON and second >= -EPSILON:
-            lefts.append(other)
-        elif first <= EPSILON and second <= EPSILON:
-            rights.append(other)
+        first, second = _sides(point, following, splitter, other)
+        if first >= -_EPS and second >= -_EPS:
+            lefts[n_left] = other
+            n_left += 1
+        elif first <= _EPS and second <= _EPS:
+            rights[n_right] = other
+            n_right += 1
         else:
-            start, end = vertices.point[other], vertices.point[vertices.next[other]]
-            t = _cross(b - a, start - a) / _cross(b - a, start - end)
-            new = vertices.add_split(other, start + t * (end - start))
-            (lefts if first > 0 else rights).append(other)
-            (rights if first > 0 else lefts).append(new)
-    node = len(vertices.node_vertex)
-    vertices.node_vertex.append(splitter)
-    vertices.node_left.append(-1)
-    vertices.node_right.append(-1)
-    vertices.node_left[node] = _split_tree(vertices, lefts)
-    vertices.node_right[node] = _split_tree(vertices, rights)
+            new = used[0]
+            if new >= len(point):
+                return -2
+            used[0] += 1
+            c, d = other, following[other]
+            ux, uy = point[b, 0] - point[a, 0], point[b, 1] - point[a, 1]
+            numerator = ux * (point[c, 1] - point[a, 1]) - uy * (point[c, 0] - point[a, 0])
+            denominator = ux * (point[c, 1] - point[d, 1]) - uy * (point[c, 0] - point[d, 0])
+            t = numerator / denominator
+            point[new, 0] = point[c, 0] + t * (point[d, 0] - point[c, 0])
+            point[new, 1] = point[c, 1] + t * (point[d, 1] - point[c, 1])
+            following[new], previous[new] = d, c
+            direction[new] = direction[c]
+            convex[new] = True  # a split point is a vertex of its own, not a corner
+            following[c], previous[d] = new, new
+            if first > 0:
+                lefts[n_left], rights[n_right] = c, new
+            else:
+                rights[n_right], lefts[n_left] = c, new
+            n_left += 1
+            n_right += 1
+    node = used[1]
+    used[1] += 1
+    tree[node, 0] = splitter
+    left = _build(lefts[:n_left], point, following, previous, direction, convex, used, tree)
+    right = _build(rights[:n_right], point, following, previous, direction, convex, used, tree)
+    if left == -2 or right == -2:
+        return -2
+    tree[node, 1], tree[node, 2] = left, right
     return node
