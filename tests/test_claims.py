@@ -19,6 +19,7 @@ from navbench.stats.differences import (
     mean_difference,
     newcombe_interval,
     shift_difference,
+    signed_rank_null,
     success_difference,
     tost_mean,
     tost_success,
@@ -378,3 +379,72 @@ def test_a_paired_comparison_counts_a_difference_at_the_tolerance_as_a_tie():
     ]
     paired = paired_comparison(rows, "a", "b", tie_tolerance=0.5)
     assert (paired.wins, paired.ties, paired.losses) == (1, 2, 0)
+
+
+def test_the_empty_differences_say_their_test_and_margin():
+    nothing = Estimate(None, None, None, 0)
+    assert success_difference([], [], 0.05) == Difference(
+        nothing, None, 0, None, 0.05, None, "McNemar"
+    )
+    assert mean_difference([], 0.1) == Difference(nothing, None, 0, None, 0.1, None, "sign-flip")
+
+
+def test_a_recipes_fractional_success_is_a_mean_difference_bounded_to_rates():
+    # Three scenarios, seeds' means: the t interval of so few spans far past [-1, 1].
+    first, second = [1.0, 0.0, 2 / 3], [0.0, 1.0, 2 / 3]
+    d = np.subtract(first, second)
+    found = success_difference(first, second, 0.05, 0.8, 3)
+    mean = mean_difference(d, 0.05, 0.8, 3)
+    assert mean.estimate.low < -1 and mean.estimate.high > 1
+    assert (found.estimate.low, found.estimate.high) == (-1.0, 1.0)
+    assert found.estimate.value == mean.estimate.value and found.margin == 0.05
+    assert (found.p, found.tost_p, found.detectable) == (mean.p, mean.tost_p, mean.detectable)
+    assert mean.detectable == detectable_shift(d, 0.05, 3) != detectable_shift(d, 0.05)
+
+
+def test_a_mean_difference_of_no_mean_has_no_direction_and_no_margin_no_tost():
+    even = mean_difference([1.0, -1.0, 0.5, -0.5], None)
+    assert even.direction == 0 and even.tost_p is None and even.estimate.n == 4
+    assert mean_difference([0.2, 0.1], 0.5).margin == 0.5
+    # Two differences have a spread: TOST is the two one-sided t tests, not the fallback.
+    d = np.array([0.01, 0.03])
+    se = np.std(d, ddof=1) / math.sqrt(2)
+    lower = scipy_stats.t.sf((d.mean() + 0.1) / se, 1)
+    upper = scipy_stats.t.cdf((d.mean() - 0.1) / se, 1)
+    assert tost_mean(d, 0.1) == pytest.approx(max(lower, upper)) and 0 < tost_mean(d, 0.1) < 1
+
+
+def test_the_signed_rank_quantile_exactly_and_by_the_normal_approximation():
+    """Up to 50 differences the exact null; beyond, the normal approximation with continuity
+    correction, within one rank of the exact (whose distribution is there to check it)."""
+    from navbench.stats.differences import EXACT_SIGNED_RANKS, _signed_rank_quantile
+
+    def exact(n, tail):
+        return int(np.searchsorted(np.cumsum(signed_rank_null(n)), tail, side="right"))
+
+    # n = 3: P[W+ <= 0] is exactly 1/8, so k = 1 has P[W+ <= k - 1] <= 1/8.
+    assert _signed_rank_quantile(3, 0.125) == 1
+    assert _signed_rank_quantile(EXACT_SIGNED_RANKS, 0.025) == exact(EXACT_SIGNED_RANKS, 0.025)
+    assert _signed_rank_quantile(EXACT_SIGNED_RANKS, 0.025) != _normal_quantile(50, 0.025)
+    for n in (51, 60, 80, 100):
+        for tail in (0.025, 0.05, 0.1):
+            assert _signed_rank_quantile(n, tail) == _normal_quantile(n, tail)
+            assert abs(_signed_rank_quantile(n, tail) - exact(n, tail)) <= 1
+
+
+def _normal_quantile(n, tail):
+    """The largest k with Phi((k - 1 + 0.5 - n(n+1)/4) / sd) <= tail."""
+    mean, sd = n * (n + 1) / 4, math.sqrt(n * (n + 1) * (2 * n + 1) / 24)
+    k = math.floor(mean + sd * scipy_stats.norm.ppf(tail) + 0.5)
+    assert scipy_stats.norm.cdf((k - 0.5 - mean) / sd) <= tail
+    assert scipy_stats.norm.cdf((k + 0.5 - mean) / sd) > tail
+    return k
+
+
+def test_students_interval_from_two_differences_on():
+    from navbench.stats.differences import t_interval
+
+    two = np.array([1.0, 3.0])
+    half = scipy_stats.t.ppf(0.975, 1) * np.std(two, ddof=1) / math.sqrt(2)
+    assert t_interval(two, 0.95) == pytest.approx((2.0 - half, 2.0 + half))
+    assert t_interval(np.array([4.0]), 0.95) == (4.0, 4.0)

@@ -33,11 +33,15 @@ def _actions(env: NavigationEnv, rng: np.random.Generator) -> object:
     return int(rng.choice(3, p=(0.6, 0.2, 0.2)))  # mostly forward: it gets among them
 
 
-@pytest.mark.parametrize("model", ["orca", "social_force"])
+@pytest.mark.parametrize(
+    "model, engine", [("orca", "auto"), ("social_force", "auto"), ("social_force", "compiled")]
+)
 @pytest.mark.parametrize("action", ["primitives", "unicycle"])
-def test_a_pedestrian_never_overlaps_the_robot_or_a_rectangle(model, action):
-    # People who do not see the robot walk into it too: contacts from every side.
-    env = _env(pedestrian_model=model, action=action, max_steps=150, pedestrians_see_robot=False)
+def test_a_pedestrian_never_overlaps_the_robot_or_a_rectangle(model, engine, action):
+    # People who do not see the robot walk into it too: contacts from every side. The ORCA
+    # crowd is compiled (auto); the social force model runs in either engine.
+    env = _env(pedestrian_model=model, pedestrian_engine=engine, action=action, max_steps=150,
+               pedestrians_see_robot=False)  # fmt: skip
     rng = np.random.default_rng(1)
     radius = env.pedestrian_radius
     steps = person_hits = 0

@@ -27,6 +27,8 @@ from navbench.report.pairs import (
 from navbench.report.wins import decision_statement, leading_rows, sentences, where_each_wins
 from navbench.stats import holm
 from navbench.stats.differences import (
+    EXACT_SIGN_FLIPS,
+    SEQUENTIAL_HITS,
     SIGN_FLIPS,
     mean_difference,
     newcombe_interval,
@@ -235,7 +237,8 @@ def test_the_sign_flip_test_exactly_and_by_monte_carlo():
     # Far in the tail Hoeffding's bound is the p-value, below what resampling could resolve.
     shifted = rng.normal(0.5, 0.1, 100)
     bound = 2 * math.exp(-(shifted.sum() ** 2) / (2 * np.sum(shifted**2)))
-    assert sign_flip_p(shifted) == pytest.approx(bound) and bound < 1 / (1 + SIGN_FLIPS)
+    assert sign_flip_p(shifted) == pytest.approx(bound, rel=1e-9, abs=0)
+    assert bound < 1 / (1 + SIGN_FLIPS)
     assert sign_flip_p([0.0, 0.0]) == 1.0
 
 
@@ -329,3 +332,38 @@ def test_a_second_range_says_which_verdicts_replicate(review):
     # A reversal says on what ground the second range reversed it.
     said = "on success: reversed, astar higher in success there)"
     assert f"dwa over astar (random tasks, moving obstacles, {said}" in sentence
+
+
+def _besag_clifford(d):
+    """The sequential Monte Carlo p-value of the sign-flip test, drawn all at once: the
+    SEQUENTIAL_HITS-th sum at least as extreme, after l resamples, gives h / l."""
+    from navbench.stats.intervals import RANDOM_STATE
+
+    d = np.sort(np.asarray(d))
+    threshold = abs(d.sum()) - 1e-9 * max(1.0, np.abs(d).sum())
+    rng = np.random.default_rng(RANDOM_STATE)
+    signs = 2.0 * rng.integers(0, 2, size=(SIGN_FLIPS, d.size), dtype=np.int8) - 1
+    extreme = np.flatnonzero(np.abs(signs @ d) >= threshold)
+    if extreme.size >= SEQUENTIAL_HITS:
+        return SEQUENTIAL_HITS / (extreme[SEQUENTIAL_HITS - 1] + 1)
+    return (1 + extreme.size) / (1 + SIGN_FLIPS)
+
+
+def test_the_sign_flip_tests_branches_at_their_boundaries():
+    # As many differences as are enumerated: the exact p, every one of 2^16 assignments.
+    d = np.random.default_rng(3).normal(0.1, 0.3, EXACT_SIGN_FLIPS)
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=EXACT_SIGN_FLIPS)))
+    threshold = abs(d.sum()) - 1e-9 * max(1.0, np.abs(d).sum())
+    assert sign_flip_p(d) == np.mean(np.abs(signs @ np.sort(d)) >= threshold)
+    # More: the sequential Monte Carlo, stopped at its hundredth extreme sum.
+    values = np.random.default_rng(5).normal(0.05, 0.3, 60)
+    assert sign_flip_p(values) == _besag_clifford(values) > 0.01
+    # Hoeffding's bound above what resampling resolves (2.6e-5 here): resampled, not bound.
+    tail = [1.0] * 28 + [-1.0] * 2
+    bound = 2 * math.exp(-(26**2) / (2 * 30))
+    assert 1 / (1 + SIGN_FLIPS) < bound < 2 / (1 + SIGN_FLIPS)
+    assert sign_flip_p(tail) == _besag_clifford(tail) < bound
+    # Sums equal to the observed one but for rounding count as extreme: the tolerance is a
+    # billionth of the differences' total, and of 1 when that is smaller.
+    assert sign_flip_p([1000.0, 2e-7]) == 1.0  # 1000 - 2e-7 ties 1000 + 2e-7
+    assert sign_flip_p([0.5, 0.8e-9]) == 0.5  # 1.6e-9 apart, over a tolerance of 1e-9

@@ -132,7 +132,7 @@ PEDESTRIAN_MODELS = ("orca", "social_force")
 #: What can step each crowd model (``EnvConfig.pedestrian_engine``; ``auto`` for any).
 PEDESTRIAN_ENGINES = {
     "orca": ("auto", "compiled", "pyrvo"),
-    "social_force": ("auto", "pysocialforce"),
+    "social_force": ("auto", "compiled", "pysocialforce"),
 }
 PEDESTRIAN_LAYOUTS = ("free", "circle", "square")
 #: The most pedestrians a map may hold (each row of the compiled step is sized for them).

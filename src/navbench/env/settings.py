@@ -118,10 +118,12 @@ class CrowdSettings:
     """``orca`` (optimal reciprocal collision avoidance, van den Berg et al. 2011) or
     ``social_force`` (Helbing and Molnar 1995)."""
     engine: Literal["auto", "compiled", "pyrvo", "pysocialforce"] = "auto"
-    """What steps the model: ``compiled``, navbench's own kernel (ORCA's:
-    :mod:`navbench.env.world.orca`, RVO2's algorithm to the bit), or the reference package,
-    ``pyrvo`` for ORCA and ``pysocialforce`` for the social force model; ``auto`` is the
-    compiled kernel where the model has one (ORCA), else the package."""
+    """What steps the model: ``compiled``, navbench's own kernel (ORCA's,
+    :mod:`navbench.env.world.orca`, is RVO2's algorithm to the bit; the social force's,
+    :mod:`navbench.env.world.social_force`, agrees with pysocialforce to rounding at each
+    step), or the reference package, ``pyrvo`` for ORCA and ``pysocialforce`` for the social
+    force model. ``auto``: the compiled ORCA, and pysocialforce for the social force model
+    (whose shipped rows it made)."""
     layout: Literal["free", "circle", "square"] = "free"
     """Where they start and walk to: ``free``, both drawn from the map's free space;
     ``circle``, CrowdNav's circle crossing (on a circle round the arena's centre, each to the

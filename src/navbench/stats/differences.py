@@ -113,11 +113,7 @@ def success_difference(
         found = mean_difference(d, margin, confidence, family)
         # The t interval of a mean knows no bounds; a difference of rates lies in [-1, 1].
         low, high = found.estimate.low, found.estimate.high
-        bounded = replace(
-            found.estimate,
-            low=None if low is None else max(-1.0, low),
-            high=None if high is None else min(1.0, high),
-        )
+        bounded = replace(found.estimate, low=max(-1.0, low), high=min(1.0, high))
         return replace(found, estimate=bounded)
     pairs = list(zip(map(bool, first), map(bool, second)))
     n = len(pairs)

@@ -34,6 +34,7 @@ import numpy as np
 from navbench.env.config import EnvConfig
 from navbench.env.world.orca import advance, orca_velocities
 from navbench.env.world.orca_obstacles import rvo2_vertices
+from navbench.env.world.social_force import obstacle_points, social_force_step
 from navbench.env.world.walking import Ways
 from navbench.scenarios import Scenario
 
@@ -116,7 +117,7 @@ class Crowd:
 def crowd_engine(config: EnvConfig) -> type:
     """The class that steps ``config``'s crowd model with its engine."""
     if config.pedestrian_model == "social_force":
-        return SocialForce
+        return CompiledSocialForce if config.pedestrian_engine == "compiled" else SocialForce
     return ORCA if config.pedestrian_engine == "pyrvo" else CompiledORCA
 
 
@@ -253,44 +254,88 @@ class SocialForce:
 
     def __init__(self, crowd: Crowd) -> None:
         self.crowd = crowd
-        config = crowd.config
-        self.scale = config.metres_per_px
-        self.dt = config.dt
-        rows = len(crowd.positions) + (1 if crowd.see_robot else 0)
-        state = np.zeros((rows, 6))
-        state[: crowd.count, 0:2] = crowd.positions * self.scale
-        preferred = crowd.preferred()
-        # pysocialforce takes a pedestrian's first speed as its preferred one (and 1.3 times
-        # it as its most).
-        state[: crowd.count, 2:4] = preferred * self.scale / self.dt
-        state[: crowd.count, 4:6] = (crowd.positions + preferred) * self.scale
-        if crowd.see_robot:
-            state[-1, 0:2] = np.asarray(crowd.scenario.start) * self.scale
-            state[-1, 4:6] = state[-1, 0:2]
+        self.scale = crowd.config.metres_per_px
+        self.dt = crowd.config.dt
+        state = social_force_state(crowd, self.scale, self.dt)
         self.sim = social_force_simulation(
-            state, crowd.scenario, self.scale, self.dt, config.pedestrian_radius
+            state, crowd.scenario, self.scale, self.dt, crowd.config.pedestrian_radius
         )
 
     def step(self, preferred: np.ndarray, robot: np.ndarray, robot_velocity: np.ndarray):
         state = self.sim.peds.state
-        n = self.crowd.count
-        positions = self.crowd.positions
-        # Its goal: a point along the preferred velocity, well past the next waypoint.
-        lengths = np.hypot(preferred[:, 0], preferred[:, 1])
-        safe = np.where(lengths > 0, lengths, 1.0)[:, None]
-        ahead = positions + preferred / safe * self.crowd.arrival * 2
-        state[:n, 4:6] = np.where(lengths[:, None] > 0, ahead, positions) * self.scale
-        if self.crowd.see_robot:
-            state[n, 0:2] = robot * self.scale
-            state[n, 2:4] = robot_velocity * self.scale / self.dt
-            state[n, 4:6] = state[n, 0:2]
+        social_force_goals(self.crowd, state, preferred, robot, robot_velocity, self.scale)
         self.sim.step_once()
-        return self.sim.peds.state[:n, 0:2] / self.scale - positions
+        return self.sim.peds.state[: self.crowd.count, 0:2] / self.scale - self.crowd.positions
 
     def sync(self) -> None:
-        state = self.sim.peds.state
-        n = self.crowd.count
-        state[:n, 0:2] = self.crowd.positions * self.scale
+        self.sim.peds.state[: self.crowd.count, 0:2] = self.crowd.positions * self.scale
+
+
+class CompiledSocialForce:
+    """The crowd as the compiled social force model's agents
+    (:mod:`navbench.env.world.social_force`), in metres and seconds: pysocialforce's forces
+    and settings, agreeing with it to rounding at every step."""
+
+    def __init__(self, crowd: Crowd) -> None:
+        self.crowd = crowd
+        config = crowd.config
+        self.scale, self.dt = config.metres_per_px, config.dt
+        self.state = social_force_state(crowd, self.scale, self.dt)
+        # pysocialforce caps each at 1.3 times its first speed (the robot's row: 0, unmoved).
+        self.max_speed = 1.3 * np.hypot(self.state[:, 2], self.state[:, 3])
+        self.moves = np.arange(len(self.state)) < crowd.count
+        self.points = obstacle_points(obstacle_edges(crowd.scenario, self.scale))
+        self.radius = config.pedestrian_radius
+        self.force = np.zeros((len(self.state), 2))
+
+    def step(self, preferred: np.ndarray, robot: np.ndarray, robot_velocity: np.ndarray):
+        social_force_goals(self.crowd, self.state, preferred, robot, robot_velocity, self.scale)
+        social_force_step(
+            self.state,
+            len(self.state),
+            self.max_speed,
+            self.moves,
+            self.points,
+            self.radius,
+            OBSTACLE_REACH + self.radius,
+            self.dt,
+            self.force,
+        )
+        return self.state[: self.crowd.count, 0:2] / self.scale - self.crowd.positions
+
+    def sync(self) -> None:
+        self.state[: self.crowd.count, 0:2] = self.crowd.positions * self.scale
+
+
+def social_force_state(crowd: Crowd, scale: float, dt: float) -> np.ndarray:
+    """The social force model's first state, ``(agents, 6)``: each pedestrian at its start,
+    moving at its preferred velocity toward it (pysocialforce takes a first speed as the
+    preferred one), and the robot, if they see it, last."""
+    rows = crowd.count + (1 if crowd.see_robot else 0)
+    state = np.zeros((rows, 6))
+    state[: crowd.count, 0:2] = crowd.positions * scale
+    preferred = crowd.preferred()
+    state[: crowd.count, 2:4] = preferred * scale / dt
+    state[: crowd.count, 4:6] = (crowd.positions + preferred) * scale
+    if crowd.see_robot:
+        state[-1, 0:2] = np.asarray(crowd.scenario.start) * scale
+        state[-1, 4:6] = state[-1, 0:2]
+    return state
+
+
+def social_force_goals(crowd, state, preferred, robot, robot_velocity, scale) -> None:
+    """Set each pedestrian's goal in ``state`` to a point along its preferred velocity, well
+    past the next waypoint, and the robot's row (if they see it) to the robot: its position,
+    velocity and, as its goal, its position."""
+    n, positions = crowd.count, crowd.positions
+    lengths = np.hypot(preferred[:, 0], preferred[:, 1])
+    safe = np.where(lengths > 0, lengths, 1.0)[:, None]
+    ahead = positions + preferred / safe * crowd.arrival * 2
+    state[:n, 4:6] = np.where(lengths[:, None] > 0, ahead, positions) * scale
+    if crowd.see_robot:
+        state[n, 0:2] = robot * scale
+        state[n, 2:4] = robot_velocity * scale / crowd.config.dt
+        state[n, 4:6] = state[n, 0:2]
 
 
 def orca_simulator(scenario: Scenario, scale: float, dt: float) -> Any:
