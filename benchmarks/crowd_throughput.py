@@ -4,16 +4,16 @@ same environment without them, measured here in the same process.
 The reference runs are navbench's own: one env (``gymnasium.make``, its wrappers included) and
 a compiled batch of 64 on hard maps with no pedestrians, random actions from a fixed seed,
 resetting whenever an episode ends. The same runs are then made with 10 pedestrians of each
-crowd model (``orca``: the ``pyrvo`` package; ``social_force``: ``pysocialforce``) among the
-rectangles (``pedestrian_layout = "free"``, the default) and in CrowdNav's circle crossing in
-open space (the ``open`` profile).
-Targets (issue 30): one env with 10 ORCA pedestrians at least 0.3x the env without them, and a
-batch of 64 at least 0.3x the batch without them.
+crowd model and engine (``pedestrian_engine``: navbench's compiled kernels, or the reference
+packages ``pyrvo`` and ``pysocialforce``) among the rectangles (``pedestrian_layout =
+"free"``, the default) and in CrowdNav's circle crossing in open space (the ``open`` profile).
+Targets (issue 40), relative to no pedestrians: one env with 10 ORCA pedestrians on hard maps
+at least 0.3x, in open space 0.5x, a batch of 64 with 10 ORCA pedestrians each 0.3x, and the
+social force 0.3x.
 
-Each crowd model is called once a step per environment, from Python: ``pyrvo`` has no call
-that steps several simulations at once, so a batch costs its size times one simulation's step.
-The script also prints one ORCA ``do_step`` alone (the package's own cost) and the rest of a
-crowd's step (navbench's Python around it), which bound what a batch can reach.
+Each crowd is stepped once a step per environment, from Python (its preferred velocities along
+the ways, then its engine). The script also prints one ORCA crowd's step and its engine's own
+share, which bound what removing the Python around the engine could reach.
 
 Usage: ``python benchmarks/crowd_throughput.py [--seconds 3] [--batch 64]``
 """
@@ -48,40 +48,46 @@ def report(label: str, value: float, reference: float) -> None:
     )
 
 
-class TimedSimulator:
-    """Stands in for a crowd's pyrvo simulator, timing its ``do_step`` calls."""
+class TimedModel:
+    """Stands in for a crowd's engine, timing its ``step`` calls (the model's own work, the
+    package's or the kernel's, with the conversions around it)."""
 
-    def __init__(self, sim: object) -> None:
-        self.sim, self.seconds = sim, 0.0
+    def __init__(self, model: object) -> None:
+        self.model, self.seconds = model, 0.0
 
-    def do_step(self) -> None:
+    def step(self, *args: object) -> object:
         started = time.perf_counter()
-        self.sim.do_step()
+        moved = self.model.step(*args)
         self.seconds += time.perf_counter() - started
+        return moved
 
     def __getattr__(self, name: str) -> object:
-        return getattr(self.sim, name)
+        return getattr(self.model, name)
 
 
 def crowd_step_costs(seconds: float) -> None:
-    """One ORCA crowd's step, in open space and on a hard map: the whole of it, and pyrvo's
-    ``do_step`` within it (the package's own cost, the floor of the crowd's)."""
-    for difficulty, layout in (("open", "circle"), ("hard", "free")):
-        env = NavigationEnv(difficulty=difficulty, config=crowd_config("orca", layout))
-        env.reset(seed=0)
-        crowd: Crowd = env.crowd
-        timed = TimedSimulator(crowd.model.sim)
-        crowd.model.sim = timed
-        robot = np.asarray(env.pose[:2])
-        steps, started = 0, time.perf_counter()
-        while time.perf_counter() - started < seconds / 2:
-            crowd.moved_to(crowd.positions + crowd.displacements(robot))
-            steps += 1
-        total = (time.perf_counter() - started) / steps
-        print(
-            f"one ORCA crowd of {PEDESTRIANS} ({difficulty}, {layout}): {total * 1e6:.0f} us a "
-            f"step, of which pyrvo's do_step {timed.seconds / steps * 1e6:.0f} us"
-        )
+    """One ORCA crowd's step with each engine, in open space and on a hard map: the whole of
+    it, and the engine's own step within it (the rest is the preferred velocities along the
+    ways, in Python)."""
+    for engine in ("compiled", "pyrvo"):
+        for difficulty, layout in (("open", "circle"), ("hard", "free")):
+            config = {**crowd_config("orca", layout), "pedestrian_engine": engine}
+            env = NavigationEnv(difficulty=difficulty, config=config)
+            env.reset(seed=0)
+            crowd: Crowd = env.crowd
+            timed = TimedModel(crowd.model)
+            crowd.model = timed
+            robot = np.asarray(env.pose[:2])
+            steps, started = 0, time.perf_counter()
+            while time.perf_counter() - started < seconds / 4:
+                crowd.moved_to(crowd.positions + crowd.displacements(robot))
+                steps += 1
+            total = (time.perf_counter() - started) / steps
+            own = timed.seconds / steps
+            print(
+                f"one ORCA crowd of {PEDESTRIANS} ({difficulty}, {layout}, {engine}): "
+                f"{total * 1e6:.0f} us a step, of which the engine's {own * 1e6:.0f} us"
+            )
 
 
 def main() -> None:
@@ -91,25 +97,29 @@ def main() -> None:
     args = parser.parse_args()
     single = rate(single_env_runner("navbench/Navigation-v0", 3), args.seconds)
     print(f"{'one env, no pedestrians':<44} {single:>10,.0f} steps/s   (the reference)")
-    for model, layout, difficulty in (
-        ("orca", "free", "hard"),
-        ("social_force", "free", "hard"),
-        ("orca", "circle", "open"),
+    for model, engine, layout, difficulty in (
+        ("orca", "compiled", "free", "hard"),
+        ("orca", "pyrvo", "free", "hard"),
+        ("social_force", "compiled", "free", "hard"),
+        ("social_force", "pysocialforce", "free", "hard"),
+        ("orca", "compiled", "circle", "open"),
+        ("orca", "pyrvo", "circle", "open"),
     ):
-        config = crowd_config(model, layout)
+        config = {**crowd_config(model, layout), "pedestrian_engine": engine}
         runner = single_env_runner(
             "navbench/Navigation-v0", 3, difficulty=difficulty, config=config
         )
-        label = f"one env, {PEDESTRIANS} {model} ({layout}, {difficulty})"
+        label = f"one env, {PEDESTRIANS} {model}/{engine} ({layout}, {difficulty})"
         report(label, rate(runner, args.seconds), single)
     batch = rate(vector_runner(BatchedNavigationEnv(args.batch, "hard"), 3), args.seconds)
     print(
         f"{f'batch of {args.batch}, no pedestrians':<44} {batch:>10,.0f} steps/s   (the reference)"
     )
-    for model in ("orca", "social_force"):
-        env = BatchedNavigationEnv(args.batch, "hard", config=crowd_config(model))
+    for model, engine in (("orca", "compiled"), ("orca", "pyrvo"), ("social_force", "compiled")):
+        config = {**crowd_config(model), "pedestrian_engine": engine}
+        env = BatchedNavigationEnv(args.batch, "hard", config=config)
         report(
-            f"batch of {args.batch}, {PEDESTRIANS} {model}",
+            f"batch of {args.batch}, {PEDESTRIANS} {model}/{engine}",
             rate(vector_runner(env, 3), args.seconds),
             batch,
         )
