@@ -38,6 +38,7 @@ def _classes() -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
     from stable_baselines3.td3.policies import TD3Policy
     from torch import nn
 
+    from navbench.agents.crowd_attention import CrowdAttention
     from navbench.agents.features import GoalFrameFeatures
 
     policies = {
@@ -53,7 +54,7 @@ def _classes() -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
     else:
         policies["RecurrentActorCriticPolicy"] = RecurrentActorCriticPolicy
     activations = {c.__name__: c for c in (nn.Tanh, nn.ReLU, nn.LeakyReLU, nn.ELU, nn.SiLU)}
-    extractors = {c.__name__: c for c in (FlattenExtractor, GoalFrameFeatures)}
+    extractors = {c.__name__: c for c in (FlattenExtractor, GoalFrameFeatures, CrowdAttention)}
     return policies, activations, extractors
 
 

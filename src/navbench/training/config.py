@@ -25,7 +25,7 @@ from navbench.overrides import assignments, get_dotted
 from navbench.registry import BUILTIN_METHODS, get_method
 from navbench.validation import from_mapping
 
-Features = Literal["observation", "goal_frame"]
+Features = Literal["observation", "goal_frame", "crowd_attention"]
 Schedule = Literal["constant", "linear"]
 
 
@@ -51,8 +51,10 @@ class PPOHyperparams:
     value_layers: tuple[int, ...] = (128, 128)
     """Hidden layers of the separate value network."""
     features: Features = "observation"
-    """What the networks see: the observation, or ``goal_frame``: the observation plus the goal
-    direction rotated into the robot's frame (see :mod:`navbench.agents.features`)."""
+    """What the networks see: the observation; ``goal_frame``: the observation plus the goal
+    direction rotated into the robot's frame (see :mod:`navbench.agents.features`); or
+    ``crowd_attention``: the robot's observation and the pedestrians' slots pooled by
+    attention (:mod:`navbench.agents.crowd_attention`; the environment needs slots)."""
 
 
 @dataclass(frozen=True)

@@ -65,6 +65,19 @@ def build_model(config: TrainConfig, venv: Any, run_dir: Path) -> Any:
 
         policy_kwargs["features_extractor_class"] = GoalFrameFeatures
         policy_kwargs["features_extractor_kwargs"] = {"frame_size": config.env.observation_size}
+    elif params.features == "crowd_attention":
+        from navbench.agents.crowd_attention import CrowdAttention
+
+        if config.frame_stack != 1 or config.env.observed_pedestrians < 1:
+            raise InputError(
+                "features crowd_attention needs pedestrians' slots (env.observed_pedestrians) "
+                "and one frame (frame_stack: 1)"
+            )
+        policy_kwargs["features_extractor_class"] = CrowdAttention
+        policy_kwargs["features_extractor_kwargs"] = {
+            "slots": config.env.observed_pedestrians,
+            "robot_features": len(config.env.kind.features),
+        }
     structural = (
         "n_steps_total",
         "policy_layers",
