@@ -23,14 +23,24 @@ from navbench.training.loop import train, training_envs
 CROWD = {"pedestrians": 8, "pedestrian_layout": "circle"}
 
 
-def _expected_slots(env: NavigationEnv, slots: int) -> np.ndarray:
-    """The slots as the docs define them, from the env's public state, in plain Python."""
+def _expected_slots(env: NavigationEnv, slots: int, hidden: list | None = None) -> np.ndarray:
+    """The slots as the docs define them, from the env's public state, in plain Python (and
+    shapely's segments: with occlusion, a pedestrian whose centre a rectangle hides is not
+    seen; ``hidden`` collects those that were in range)."""
+    from shapely.geometry import LineString, box
+
     x, y, heading = env.pose
     reach, scale = env.config.ray_range, 2.0 * env.config.step_reach
     radius = env.pedestrian_radius
+    walls = [box(*b) for b in env.scenario.boxes]
     people = []
     for (px, py), (vx, vy) in zip(env.pedestrians, env.pedestrian_velocities):
         distance = math.hypot(px - x, py - y) - radius
+        sight = LineString([(x, y), (px, py)])
+        if env.config.pedestrians_occluded and any(sight.crosses(w) for w in walls):
+            if hidden is not None and distance <= reach:
+                hidden.append((px, py))
+            continue
         if distance <= reach:
             people.append((distance, px - x, py - y, vx, vy))
     people.sort(key=lambda p: p[0])
@@ -71,6 +81,24 @@ def test_the_slots_hold_the_nearest_pedestrians_states_in_the_robots_frame(actio
             obs, _, terminated, truncated, _ = env.step(act)
             done = terminated or truncated
     assert filled > 20 and empty > 0  # people came within range, and some slots stayed empty
+
+
+def test_with_occlusion_the_slots_hold_only_the_pedestrians_in_sight():
+    config = {"pedestrians": 10, "observed_pedestrians": 4, "pedestrians_occluded": True}
+    env = NavigationEnv(difficulty="hard", config=config)
+    rng = np.random.default_rng(2)
+    hidden: list = []
+    filled = 0
+    for seed in range(6):
+        obs, _ = env.reset(seed=seed)
+        done = False
+        while not done:
+            slots = obs[-4 * SLOT_SIZE :]
+            assert np.allclose(slots, _expected_slots(env, 4, hidden), atol=1e-5)
+            filled += int(slots[SLOT_SIZE - 1])
+            obs, _, terminated, truncated, _ = env.step(int(rng.choice(3, p=(0.6, 0.2, 0.2))))
+            done = terminated or truncated
+    assert filled > 20 and len(hidden) > 20  # seen ones, and ones in range a rectangle hid
 
 
 def test_the_slots_leave_the_rays_and_the_pose_as_they_were():

@@ -21,7 +21,6 @@ from navbench.methods import LearnedMethod
 from navbench.model_cards import (
     card_of,
     model_name,
-    observed_pedestrians,
     run_record,
     shipped_model,
     training_domain,
@@ -60,9 +59,11 @@ class LearnedPolicy(LearnedMethod):
         path: Path | None,
         frames: int = 1,
         observed_pedestrians: int = 0,
+        occluded: bool = False,
     ) -> None:
         self.algo = algo
         self.observed_pedestrians = observed_pedestrians
+        self.occluded = occluded
         self.model = model
         self.path = path
         self.name = algo
@@ -83,10 +84,12 @@ class LearnedPolicy(LearnedMethod):
         _check_spaces(self.model, self.path, self.environment(config))
 
     def environment(self, config: EnvConfig) -> EnvConfig:
-        """The environment ``config`` with the pedestrians' slots this policy observes."""
-        if config.observed_pedestrians == self.observed_pedestrians:
+        """The environment ``config`` with the pedestrians' slots this policy observes, and
+        their occlusion as it was trained with."""
+        own = (self.observed_pedestrians, self.occluded)
+        if (config.observed_pedestrians, config.pedestrians_occluded) == own:
             return config
-        return dataclasses.replace(config, observed_pedestrians=self.observed_pedestrians)
+        return dataclasses.replace(config, observed_pedestrians=own[0], pedestrians_occluded=own[1])
 
     def predict(
         self,
@@ -144,17 +147,22 @@ class LearnedPolicy(LearnedMethod):
             "training domain": training_domain(card, config.flat(), EnvConfig().flat()),
         }
         if config.pedestrians > 0:
-            given["pedestrians"] = pedestrians_seen(observed_pedestrians(card))
+            given["pedestrians"] = pedestrians_seen(self.observed_pedestrians, self.occluded)
         return given
 
 
-def pedestrians_seen(slots: int) -> str:
+def pedestrians_seen(slots: int, occluded: bool = False) -> str:
     """What a policy's observation holds of the pedestrians."""
     if slots == 0:
         return "through its rays only"
+    sight = (
+        "those it sees (occluded by the rectangles)"
+        if occluded
+        else ("through walls (not occluded)")
+    )
     return (
         f"its rays, and the exact positions and velocities of the nearest {slots} within "
-        "their range, through walls (not occluded)"
+        f"their range, {sight}"
     )
 
 
@@ -213,9 +221,10 @@ def load_policy(
     # A weights-only file says how many pedestrians' states its observation holds; an SB3
     # archive does not, so it takes the environment's.
     slots = getattr(model, "observed_pedestrians", config.observed_pedestrians)
-    config = dataclasses.replace(config, observed_pedestrians=slots)
+    occluded = getattr(model, "pedestrians_occluded", config.pedestrians_occluded)
+    config = dataclasses.replace(config, observed_pedestrians=slots, pedestrians_occluded=occluded)
     frames = _check_spaces(model, path, config)
-    return LearnedPolicy(algo, model, path, frames, slots)
+    return LearnedPolicy(algo, model, path, frames, slots, occluded)
 
 
 def _load_archive(path: Path, algo: str, model_class: Any, trust: bool) -> Any:

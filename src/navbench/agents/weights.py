@@ -80,9 +80,12 @@ def is_recurrent_policy(policy: Any) -> bool:
     return hasattr(policy, "lstm_actor")
 
 
-def describe(policy: Any, algo: str, observed_pedestrians: int = 0) -> dict[str, Any]:
+def describe(
+    policy: Any, algo: str, observed_pedestrians: int = 0, occluded: bool = False
+) -> dict[str, Any]:
     """The description of an SB3 ``policy`` of the learned method ``algo``, trained with
-    ``observed_pedestrians`` slots in its observation (``EnvConfig.observed_pedestrians``)."""
+    ``observed_pedestrians`` slots in its observation (``EnvConfig.observed_pedestrians``),
+    ``occluded`` or not by the rectangles (``EnvConfig.pedestrians_occluded``)."""
     params = policy._get_constructor_parameters()
     if is_recurrent_policy(policy):
         # sb3-contrib keeps the memory's settings out of the constructor parameters.
@@ -95,6 +98,8 @@ def describe(policy: Any, algo: str, observed_pedestrians: int = 0) -> dict[str,
     space = policy.observation_space
     # Only a policy that was given pedestrians' states says so: older files stay byte for byte.
     slots = {"observed_pedestrians": observed_pedestrians} if observed_pedestrians else {}
+    if observed_pedestrians and occluded:
+        slots["pedestrians_occluded"] = True
     return {
         **slots,
         "format": FORMAT,
@@ -134,15 +139,18 @@ def _action_space(description: dict[str, Any]) -> Any:
     return spaces.Discrete(int(description["actions"]))
 
 
-def export_policy(model: Any, algo: str, path: Path, observed_pedestrians: int = 0) -> Path:
+def export_policy(
+    model: Any, algo: str, path: Path, observed_pedestrians: int = 0, occluded: bool = False
+) -> Path:
     """Write the policy of the SB3 ``model`` as a weights-only file at ``path``, atomically
-    (with the pedestrians' slots its observation was trained with)."""
+    (with the pedestrians' slots its observation was trained with, and whether the rectangles
+    occluded them)."""
     import torch
 
     path = Path(path)
     blob = {
         "format": FORMAT,
-        "description": json.dumps(describe(model.policy, algo, observed_pedestrians)),
+        "description": json.dumps(describe(model.policy, algo, observed_pedestrians, occluded)),
         "state_dict": {k: v.detach().cpu() for k, v in model.policy.state_dict().items()},
     }
     with atomic_file(path) as tmp:
@@ -181,6 +189,10 @@ def load_weights(path: Path, algo: str) -> Any:
     if not isinstance(slots, int) or slots < 0:
         raise InputError(f"{path}: observed_pedestrians must be a count, got {slots!r}")
     policy.observed_pedestrians = slots
+    occluded = description.get("pedestrians_occluded", False)
+    if not isinstance(occluded, bool):
+        raise InputError(f"{path}: pedestrians_occluded must be true or false, got {occluded!r}")
+    policy.pedestrians_occluded = occluded
     return policy
 
 

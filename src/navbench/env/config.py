@@ -157,6 +157,7 @@ LATER_FIELDS = (
     "pedestrians_see_robot",
     "observed_pedestrians",
     "pedestrian_engine",
+    "pedestrians_occluded",
 )
 
 #: The weights of :class:`RewardWeights`, in the order of the compiled step's vector.
@@ -352,10 +353,9 @@ class EnvConfig:
                 f"observed_pedestrians must be at most {MAX_PEDESTRIANS}, "
                 f"got {self.observed_pedestrians}"
             )
-        if not isinstance(self.pedestrians_see_robot, bool):
-            raise InputError(
-                f"pedestrians_see_robot must be true or false, got {self.pedestrians_see_robot!r}"
-            )
+        for name in ("pedestrians_see_robot", "pedestrians_occluded"):
+            if not isinstance(getattr(self, name), bool):
+                raise InputError(f"{name} must be true or false, got {getattr(self, name)!r}")
         fit = self._squares_that_fit(2 * self.pedestrian_radius / self.metres_per_px)
         if self.pedestrians > fit:
             raise InputError(

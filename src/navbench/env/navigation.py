@@ -204,7 +204,8 @@ class NavigationEnv(gym.Env):
     motions. With ``pedestrians_see_robot=False`` every method meets the same motions; with it,
     the same robot trajectory meets the same motions. ``observed_pedestrians = K`` appends K
     slots of five floats to the observation, after the rays: the nearest pedestrians within
-    the rays' range, in the robot's frame (``navbench.env.layout.PERSON_SLOT_FEATURES``).
+    the rays' range, in the robot's frame (``navbench.env.layout.PERSON_SLOT_FEATURES``);
+    with ``pedestrians_occluded`` only those whose centre no rectangle hides.
 
     ## Version History
 

@@ -42,6 +42,7 @@ PARAMETERS: tuple[tuple[str, Callable[[EnvConfig], float]], ...] = (
     ("a_max", lambda c: c.a_max / c.metres_per_px),
     ("alpha_max", lambda c: c.alpha_max),
     ("dt", lambda c: c.dt),
+    ("occluded", lambda c: float(c.crowd.occluded)),
 )
 PARAMETER_NAMES: tuple[str, ...] = tuple(name for name, _ in PARAMETERS)
 
@@ -73,6 +74,7 @@ P_OMEGA_MAX = PARAMETER_NAMES.index("omega_max")
 P_A_MAX = PARAMETER_NAMES.index("a_max")
 P_ALPHA_MAX = PARAMETER_NAMES.index("alpha_max")
 P_DT = PARAMETER_NAMES.index("dt")
+P_OCCLUDED = PARAMETER_NAMES.index("occluded")
 
 # Indices into the reward-weight vector (RewardWeights.as_array()).
 W_PROGRESS = WEIGHT_FIELDS.index("progress")

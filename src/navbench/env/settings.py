@@ -142,6 +142,10 @@ class CrowdSettings:
     within the rays' range (their exact positions and last motions in the robot's frame, as
     CrowdNav's policies are given them; :data:`~navbench.env.layout.PERSON_SLOT_FEATURES`).
     0: the rays alone see them. A policy trained with slots runs with its own count."""
+    occluded: bool = False
+    """Whether the slots hold only the pedestrians whose centre the robot sees, no rectangle
+    between (a sensor's view); false gives them through walls, as the first crowd policies
+    were trained. A policy runs with its own, as its weights file says."""
 
 
 #: The groups of :class:`~navbench.env.config.EnvConfig`, by their field names there.
@@ -188,6 +192,7 @@ FLAT_NAMES: dict[str, tuple[str, str]] = {
     "pedestrian_radius": ("crowd", "radius_m"),
     "pedestrians_see_robot": ("crowd", "see_robot"),
     "observed_pedestrians": ("crowd", "observed"),
+    "pedestrians_occluded": ("crowd", "occluded"),
 }
 
 #: The flat names in the order of the configuration before the groups (its records keep it).
@@ -226,6 +231,7 @@ FLAT_ORDER: tuple[str, ...] = (
     "pedestrians_see_robot",
     "observed_pedestrians",
     "pedestrian_engine",
+    "pedestrians_occluded",
 )
 #: The settings that are the whole environment's, not a group's.
 TOP_FIELDS = ("reward", "dt_s", "metres_per_px", "max_steps")

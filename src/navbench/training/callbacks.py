@@ -67,8 +67,15 @@ class SuiteEvalCallback(BaseCallback):
     def evaluate(self) -> dict[str, Any]:
         stage = self.state.stage
         difficulty = self.state.difficulty
-        slots = self.config.env.observed_pedestrians
-        policy = LearnedPolicy(self.config.algo, self.model, None, self.config.frame_stack, slots)
+        env = self.config.env
+        policy = LearnedPolicy(
+            self.config.algo,
+            self.model,
+            None,
+            self.config.frame_stack,
+            env.observed_pedestrians,
+            env.pedestrians_occluded,
+        )
         results, optima, rates = [], [], {}
         # Each domain on its own development suite and conditions; the success rate kept is
         # the mean over the domains (their suites are of one size).
@@ -132,6 +139,7 @@ class SuiteEvalCallback(BaseCallback):
                 self.config.algo,
                 self.run_dir / "best_model.pt",
                 self.config.env.observed_pedestrians,
+                self.config.env.pedestrians_occluded,
             )
 
     def _promote(self, row: dict[str, Any]) -> None:

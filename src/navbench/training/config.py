@@ -203,7 +203,7 @@ MAX_MAP_POOL = 1_000_000
 DOMAIN_LATER_FIELDS = ("suite", "eval_suite")
 #: Environment fields added since models shipped: a training run's record leaves them out at
 #: their defaults, so that a shipped card's configuration is still the recipe's.
-ENV_LATER_FIELDS = ("pedestrian_engine",)
+ENV_LATER_FIELDS = ("pedestrian_engine", "pedestrians_occluded")
 
 
 @dataclass(frozen=True)

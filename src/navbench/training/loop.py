@@ -281,7 +281,13 @@ def _finish(
     ):
         with atomic_file(path) as tmp:  # an interrupted save leaves the last whole model
             model.save(tmp)
-    export_policy(model, config.algo, run_dir / "model.pt", config.env.observed_pedestrians)
+    export_policy(
+        model,
+        config.algo,
+        run_dir / "model.pt",
+        config.env.observed_pedestrians,
+        config.env.pedestrians_occluded,
+    )
     state.timesteps = int(model.num_timesteps)
     state.wall_clock_s += seconds
     state.interrupted = interrupted

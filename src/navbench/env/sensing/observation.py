@@ -55,6 +55,7 @@ from navbench.env.parameters import (
     P_GEODESIC,
     P_HEADING,
     P_NOISY,
+    P_OCCLUDED,
     P_OMEGA_MAX,
     P_RANGE,
     P_RAY_NOISE,
@@ -138,7 +139,10 @@ def observe(i, state, world, movers, sensing, noise, params, counter):
     slots_from = first + sensing.rays.shape[1]
     if slots_from < obs.shape[1]:
         reach, step_reach = params[P_RANGE], params[P_STEP_REACH]
-        observe_people(i, x, y, heading, movers, obs[i], slots_from, reach, step_reach)
+        occluded = params[P_OCCLUDED] != 0.0
+        boxes, n_boxes = world.all_boxes[i], world.n_all[i]
+        observe_people(i, x, y, heading, movers, obs[i], slots_from, reach, step_reach, boxes,
+                       n_boxes, occluded)  # fmt: skip
     return dist
 
 

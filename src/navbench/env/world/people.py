@@ -41,7 +41,7 @@ from navbench.env.layout import (
     RAY_SIN,
     SLOT_SIZE,
 )
-from navbench.geometry import disc_travel
+from navbench.geometry import disc_travel, ray_boxes
 
 INF = math.inf
 #: A pedestrian cut short by a wall stops this far before it (px), as the robot does.
@@ -202,13 +202,25 @@ def people_clearance(i, x, y, radius, movers):
 
 
 @kernel
-def observe_people(i, x, y, heading, movers, row, first, reach, step_reach):
+def in_sight(x, y, px, py, boxes, n_boxes):
+    """Whether no rectangle stands between ``(x, y)`` and the point ``(px, py)``."""
+    dx, dy = px - x, py - y
+    length = math.sqrt(dx * dx + dy * dy)
+    if length == 0.0:
+        return True
+    return ray_boxes(x, y, dx / length, dy / length, boxes, n_boxes, length) >= length
+
+
+@kernel
+def observe_people(i, x, y, heading, movers, row, first, reach, step_reach, boxes, n_boxes,
+                   occluded):  # fmt: skip
     """Write into ``row`` from column ``first`` the states of robot ``i``'s nearest
-    pedestrians whose surface is within ``reach`` of its centre at ``(x, y)``, nearest first,
-    one slot of :data:`~navbench.env.layout.PERSON_SLOT_FEATURES` each (as many as ``row``
-    has room for; an empty slot is zeros). Offsets are over ``reach``, displacements over
-    twice ``step_reach`` (a pedestrian up to twice the robot's speed keeps its scale), both
-    clipped to [-1, 1] and turned into the robot's frame."""
+    pedestrians whose surface is within ``reach`` of its centre at ``(x, y)`` (and, when
+    ``occluded``, whose centre it sees past ``boxes``), nearest first, one slot of
+    :data:`~navbench.env.layout.PERSON_SLOT_FEATURES` each (as many as ``row`` has room for;
+    an empty slot is zeros). Offsets are over ``reach``, displacements over twice
+    ``step_reach`` (a pedestrian up to twice the robot's speed keeps its scale), both clipped
+    to [-1, 1] and turned into the robot's frame."""
     slots = (row.shape[0] - first) // SLOT_SIZE
     for k in range(first, row.shape[0]):
         row[k] = 0.0
@@ -225,6 +237,9 @@ def observe_people(i, x, y, heading, movers, row, first, reach, step_reach):
             d = math.sqrt(dx * dx + dy * dy) - people[j, PED_RADIUS]
             later = d > taken or (d == taken and j > last)  # ties in index order
             if d <= reach and later and (d < best or (d == best and j < best_j)):
+                if occluded and not in_sight(x, y, people[j, PED_X], people[j, PED_Y], boxes,
+                                             n_boxes):  # fmt: skip
+                    continue
                 best, best_j = d, j
         if best_j < 0:
             return
