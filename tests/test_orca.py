@@ -158,7 +158,8 @@ def test_the_environment_moves_its_crowd_alike_with_either_engine(difficulty, la
     robot driving among them, their steps cut short at walls and at the robot."""
     from navbench.env.config import EnvConfig
     from navbench.env.navigation import NavigationEnv
-    from navbench.env.world.crowd import ORCA, CompiledORCA
+    from navbench.env.world.crowd import ORCA
+    from navbench.env.world.orca_crowd import CompiledORCA
 
     traces = {}
     for engine in ("auto", "pyrvo"):

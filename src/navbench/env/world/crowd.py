@@ -32,8 +32,6 @@ from typing import Any
 import numpy as np
 
 from navbench.env.config import EnvConfig
-from navbench.env.world.orca import advance, orca_velocities
-from navbench.env.world.orca_obstacles import rvo2_vertices
 from navbench.env.world.social_force import obstacle_points, social_force_step
 from navbench.env.world.walking import Ways
 from navbench.scenarios import Scenario
@@ -101,7 +99,11 @@ class Crowd:
         self.steps += 1
         robot_velocity = robot - self.robot_previous
         self.robot_previous = robot
-        self.planned = self.model.step(self.preferred(), robot, robot_velocity)
+        displace = getattr(self.model, "displace", None)
+        if displace is not None:  # an engine that finds the preferred velocities itself
+            self.planned = displace(robot, robot_velocity)
+        else:
+            self.planned = self.model.step(self.preferred(), robot, robot_velocity)
         return self.planned
 
     def moved_to(self, positions: np.ndarray) -> None:
@@ -116,82 +118,11 @@ class Crowd:
 
 def crowd_engine(config: EnvConfig) -> type:
     """The class that steps ``config``'s crowd model with its engine."""
+    from navbench.env.world.orca_crowd import CompiledORCA
+
     if config.pedestrian_model == "social_force":
         return CompiledSocialForce if config.pedestrian_engine == "compiled" else SocialForce
     return ORCA if config.pedestrian_engine == "pyrvo" else CompiledORCA
-
-
-class CompiledORCA:
-    """The crowd as the compiled ORCA's agents (:mod:`navbench.env.world.orca`), in metres
-    and seconds, in single precision as pyrvo's: what it is told and what it reports pass
-    through float32 as pyrvo's do, so the two move the crowd alike."""
-
-    def __init__(self, crowd: Crowd) -> None:
-        self.crowd = crowd
-        config = crowd.config
-        self.scale = config.metres_per_px
-        self.dt = np.float32(config.dt)
-        self.see_robot = crowd.see_robot
-        n = crowd.count
-        agents = n + int(self.see_robot)
-        self.vertices = rvo2_vertices(obstacle_polygons(crowd.scenario, self.scale))
-        self.position = np.zeros((agents, 2), np.float32)
-        self.position[:n] = crowd.positions * self.scale
-        self.velocity = np.zeros((agents, 2), np.float32)
-        self.preferred = np.zeros((agents, 2), np.float32)
-        self.new = np.zeros((agents, 2), np.float32)
-        radius = [config.pedestrian_radius] * n
-        speed = [config.pedestrian_speed] * n
-        if self.see_robot:
-            self.position[n] = np.asarray(crowd.scenario.start) * self.scale
-            radius.append(crowd.scenario.robot_radius * self.scale)
-            speed.append(max(config.speed_px * self.scale, 1e-6))
-        self.radius = np.array(radius, np.float32)
-        self.speed = np.array(speed, np.float32)
-        self.chooses = np.arange(agents) < n
-        room = len(self.vertices[0]) + agents
-        self.scratch = (
-            np.zeros((room, 4), np.float32),
-            np.zeros((room, 4), np.float32),
-            np.zeros(room, np.int64),
-            np.zeros(room, np.float32),
-            np.zeros(2 * len(self.vertices[5]) + 2, np.int64),
-            np.zeros(2, np.float32),
-        )
-
-    def step(self, preferred: np.ndarray, robot: np.ndarray, robot_velocity: np.ndarray):
-        # In double precision until stored, as pyrvo is told its floats.
-        n, scale, per_second = self.crowd.count, self.scale, self.scale / self.crowd.config.dt
-        self.preferred[:n] = preferred * per_second
-        if self.see_robot:
-            velocity = robot_velocity * per_second
-            self.position[n] = robot * scale
-            self.velocity[n] = velocity
-            self.preferred[n] = velocity
-        agents = len(self.position)
-        orca_velocities(
-            self.position,
-            self.velocity,
-            self.preferred,
-            self.radius,
-            self.speed,
-            self.chooses,
-            agents,
-            *self.vertices,
-            np.float32(ORCA_NEIGHBOUR_DIST),
-            ORCA_MAX_NEIGHBOURS,
-            np.float32(ORCA_TIME_HORIZON),
-            np.float32(ORCA_TIME_HORIZON_OBST),
-            self.dt,
-            self.new,
-            *self.scratch,
-        )
-        advance(self.position, self.velocity, self.new, self.chooses, agents, self.dt)
-        return self.position[:n].astype(np.float64) / scale - self.crowd.positions
-
-    def sync(self) -> None:
-        """The agents where the step left them."""
-        self.position[: self.crowd.count] = self.crowd.positions * self.scale
 
 
 class ORCA:

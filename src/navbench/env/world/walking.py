@@ -95,10 +95,16 @@ class Ways:
         round (and stands this step)."""
         out = np.zeros_like(positions)
         arrived = np.zeros(len(positions), dtype=np.bool_)
-        _descend(
+        descend(
             self.fields, self.heading, self.ends, self.cell, positions, stride, arrival,
             self.open, out, arrived,
         )  # fmt: skip
+        self.turn_round(arrived, step)
+        return out
+
+    def turn_round(self, arrived: np.ndarray, step: int) -> None:
+        """Those ``arrived`` at their end turn round to walk to the other (the first arrival
+        at the goal is noted at ``step``), with its field once needed."""
         for k in np.flatnonzero(arrived):
             if self.heading[k] == 1 and self.arrived[k] is None:
                 self.arrived[k] = step
@@ -107,7 +113,6 @@ class Ways:
                 end = self.heading[k]
                 self.fields[k, end] = self._field(tuple(self.ends[k, end]))
                 self._have[k, end] = True
-        return out
 
     def _field(self, end: tuple[float, float]) -> np.ndarray:
         key = (float(end[0]), float(end[1]))
@@ -124,10 +129,13 @@ class Ways:
 
 
 @kernel
-def _descend(fields, heading, ends, cell, positions, stride, arrival, open_space, out, arrived):
+def descend(fields, heading, ends, cell, positions, stride, arrival, open_space, out, arrived):
     """Each pedestrian's step along its way, into ``out``; ``arrived`` marks those at their
-    end. Straight toward the end in open space, or where the field has no value around."""
+    end (whose step is none). Straight toward the end in open space, or where the field has no
+    value around."""
     for k in range(positions.shape[0]):
+        out[k, 0] = out[k, 1] = 0.0
+        arrived[k] = False
         x, y = positions[k, 0], positions[k, 1]
         tx, ty = ends[k, heading[k], 0], ends[k, heading[k], 1]
         straight = math.hypot(tx - x, ty - y)
