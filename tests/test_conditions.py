@@ -286,7 +286,8 @@ def test_the_map_and_the_personal_space_are_the_evaluations_and_every_id_stays()
     for run in runs:
         record, now = records[run.run_id()]["env"], run.resolved()["env"]
         assert [(k, v) for k, v in now.items() if k in record] == list(record.items())
-        assert {k: now[k] for k in now.keys() - record.keys()} == {"pedestrian_engine": "auto"}
+        added = {k: now[k] for k in now.keys() - record.keys()}
+        assert added == {"pedestrian_engine": "auto", "pedestrians_occluded": False}
     sensed = next(run for run in runs if run.variation == "random-unknown")
     assert sensed.options.map_knowledge == "sensed"
     assert make_method("dstar_lite", sensed.options).map_knowledge == "sensed"

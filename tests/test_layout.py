@@ -48,6 +48,7 @@ def test_each_parameter_index_reads_the_configuration_field_it_names():
         alpha_max=3.0,
         dt=0.2,
         metres_per_px=0.025,
+        pedestrians_occluded=True,
     )
     vector = parameters.parameter_vector(config)
     assert vector.shape == (len(parameters.PARAMETERS),)
@@ -75,6 +76,7 @@ def test_each_parameter_index_reads_the_configuration_field_it_names():
         "P_A_MAX": 80.0,
         "P_ALPHA_MAX": 3.0,
         "P_DT": 0.2,
+        "P_OCCLUDED": 1.0,
     }
     indices = {name: getattr(parameters, name) for name in dir(parameters) if name[:2] == "P_"}
     assert indices.keys() == expected.keys()

@@ -20,6 +20,7 @@ from navbench.env.layout import observation_size
 from navbench.env.robot.kinds import RobotKind, robot_kind
 from navbench.env.robot.robots import expand_presets
 from navbench.env.settings import (
+    EVALUATION_KEYS,
     FLAT_NAMES,
     FLAT_ORDER,
     GROUPS,
@@ -30,6 +31,7 @@ from navbench.env.settings import (
     MoverSettings,
     NoiseSettings,
     RobotSettings,
+    not_environment,
 )
 from navbench.errors import InputError
 from navbench.scenarios.scenario import Arena
@@ -486,20 +488,3 @@ def _put(into: dict[str, Any], group: type, name: str, value: Any, where: str) -
     if name in into:
         raise InputError(f"{where}: given twice (by its flat name and in its group)")
     into[name] = coerce(hints[name], value, where)
-
-
-#: Keys that a condition's settings (``--env``, a benchmark file's ``env`` table) hold beside
-#: the environment's, as the records of navbench 0.2 (manifests, model and tuning cards) do,
-#: though they are the evaluation's: what the methods are given of the map (the evaluation
-#: hands it to each method: :attr:`navbench.method_options.MethodOptions.map_knowledge`) and
-#: the social metrics' personal-space radius in metres
-#: (:attr:`navbench.evaluation.runner.Evaluation.personal_space_m`). Each with its default.
-EVALUATION_KEYS: dict[str, Any] = {"map_knowledge": "auto", "personal_space": 0.5}
-
-
-def not_environment(key: str) -> str:
-    """Why ``key`` is refused where an environment is built alone."""
-    return (
-        f"{key} is the evaluation's, not the environment's: --env and a benchmark file's env "
-        "table still set it for a run (navbench.env.config.condition_settings)"
-    )

@@ -2,7 +2,7 @@
 
 A condition (``--env``, a benchmark file's ``env`` table) and the records navbench 0.2 wrote
 (manifests, model and tuning cards) hold two keys among the environment's fields that are the
-evaluation's (:data:`~navbench.env.config.EVALUATION_KEYS`): what the methods are given of the
+evaluation's (:data:`~navbench.env.settings.EVALUATION_KEYS`): what the methods are given of the
 map, and the social metrics' personal space. :func:`condition_settings` parts them from the
 environment; :func:`condition_record` and :func:`condition_identity` put them back where the
 records and configuration hashes have always had them, so that no hash moves.
@@ -13,7 +13,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from navbench.env.config import EVALUATION_KEYS, EnvConfig, env_config
+from navbench.env.config import EnvConfig, env_config
+from navbench.env.settings import EVALUATION_KEYS
 
 
 def condition_settings(settings: Mapping[str, Any], where: str) -> tuple[EnvConfig, dict[str, Any]]:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 
 @dataclass(frozen=True)
@@ -235,3 +235,20 @@ FLAT_ORDER: tuple[str, ...] = (
 )
 #: The settings that are the whole environment's, not a group's.
 TOP_FIELDS = ("reward", "dt_s", "metres_per_px", "max_steps")
+
+
+#: Keys that a condition's settings (``--env``, a benchmark file's ``env`` table) hold beside
+#: the environment's, as the records of navbench 0.2 (manifests, model and tuning cards) do,
+#: though they are the evaluation's: what the methods are given of the map (the evaluation
+#: hands it to each method: :attr:`navbench.method_options.MethodOptions.map_knowledge`) and
+#: the social metrics' personal-space radius in metres
+#: (:attr:`navbench.evaluation.runner.Evaluation.personal_space_m`). Each with its default.
+EVALUATION_KEYS: dict[str, Any] = {"map_knowledge": "auto", "personal_space": 0.5}
+
+
+def not_environment(key: str) -> str:
+    """Why ``key`` is refused where an environment is built alone."""
+    return (
+        f"{key} is the evaluation's, not the environment's: --env and a benchmark file's env "
+        "table still set it for a run (navbench.env.config.condition_settings)"
+    )

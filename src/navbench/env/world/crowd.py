@@ -32,16 +32,18 @@ from typing import Any
 import numpy as np
 
 from navbench.env.config import EnvConfig
+from navbench.env.world.orca_crowd import CompiledORCA
+from navbench.env.world.orca_obstacles import (
+    ORCA_MAX_NEIGHBOURS,
+    ORCA_NEIGHBOUR_DIST,
+    ORCA_TIME_HORIZON,
+    ORCA_TIME_HORIZON_OBST,
+    obstacle_polygons,
+)
 from navbench.env.world.social_force import obstacle_points, social_force_step
 from navbench.env.world.walking import Ways
 from navbench.scenarios import Scenario
 
-#: ORCA's settings (CrowdNav's): neighbours within 10 m, at most 10, a 5 s horizon for agents
-#: and obstacles alike.
-ORCA_NEIGHBOUR_DIST = 10.0
-ORCA_MAX_NEIGHBOURS = 10
-ORCA_TIME_HORIZON = 5.0
-ORCA_TIME_HORIZON_OBST = 5.0
 #: The social force model's obstacle force reaches this far (m) beyond a pedestrian's surface:
 #: 2.5 times its decay length (0.2 m), where a single wall point's push has fallen to 8 %.
 OBSTACLE_REACH = 0.5
@@ -118,8 +120,6 @@ class Crowd:
 
 def crowd_engine(config: EnvConfig) -> type:
     """The class that steps ``config``'s crowd model with its engine."""
-    from navbench.env.world.orca_crowd import CompiledORCA
-
     if config.pedestrian_model == "social_force":
         return CompiledSocialForce if config.pedestrian_engine == "compiled" else SocialForce
     return ORCA if config.pedestrian_engine == "pyrvo" else CompiledORCA
@@ -300,15 +300,6 @@ def social_force_simulation(
     sim.peds.agent_radius = radius
     sim.forces = sim.make_forces(social_force_config(sim.config))
     return sim
-
-
-def obstacle_polygons(scenario: Scenario, scale: float) -> list[list[tuple[float, float]]]:
-    """The rectangles as counter-clockwise polygons in metres (ORCA's)."""
-    return [
-        [(x0 * scale, y0 * scale), (x1 * scale, y0 * scale), (x1 * scale, y1 * scale),
-         (x0 * scale, y1 * scale)]
-        for x0, y0, x1, y1 in scenario.boxes.tolist()
-    ]  # fmt: skip
 
 
 def obstacle_edges(scenario: Scenario, scale: float) -> list[tuple[float, float, float, float]]:

@@ -10,30 +10,27 @@ cut short at a wall or the robot (:meth:`CompiledORCA.sync`).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from navbench.compiled import bound, kernel
-from navbench.env.world.crowd import (
+from navbench.env.world.orca import advance, orca_velocities
+from navbench.env.world.orca_obstacles import (
     ORCA_MAX_NEIGHBOURS,
     ORCA_NEIGHBOUR_DIST,
     ORCA_TIME_HORIZON,
     ORCA_TIME_HORIZON_OBST,
     obstacle_polygons,
+    rvo2_vertices,
 )
-from navbench.env.world.orca import advance, orca_velocities
-from navbench.env.world.orca_obstacles import rvo2_vertices
 from navbench.env.world.walking import descend
-
-if TYPE_CHECKING:
-    from navbench.env.world.crowd import Crowd
 
 
 class CompiledORCA:
     """The crowd as the compiled ORCA's agents, the robot last when they see it."""
 
-    def __init__(self, crowd: Crowd) -> None:
+    def __init__(self, crowd: Any) -> None:  # a navbench.env.world.crowd.Crowd
         self.crowd = crowd
         config = crowd.config
         self.scale = config.metres_per_px

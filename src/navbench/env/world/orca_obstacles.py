@@ -8,14 +8,23 @@ distances, so both are built here as RVO2 builds them, to agree with ``pyrvo``.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numba
 import numpy as np
 
+if TYPE_CHECKING:
+    from navbench.scenarios import Scenario
+
 #: RVO2's tolerance of its geometric tests (``RVO_EPSILON``).
 EPSILON = 1e-5
 _EPS = np.float32(EPSILON)
+#: ORCA's settings for the crowd (CrowdNav's): neighbours within 10 m, at most 10, a 5 s
+#: horizon for agents and obstacles alike.
+ORCA_NEIGHBOUR_DIST = 10.0
+ORCA_MAX_NEIGHBOURS = 10
+ORCA_TIME_HORIZON = 5.0
+ORCA_TIME_HORIZON_OBST = 5.0
 
 
 class Obstacles(NamedTuple):
@@ -35,6 +44,15 @@ class Obstacles(NamedTuple):
     tree: np.ndarray
     """``(nodes, 3)``: RVO2's obstacle tree, each node's vertex and its left and right
     subtrees (-1: none); node 0 is the root."""
+
+
+def obstacle_polygons(scenario: Scenario, scale: float) -> list[list[tuple[float, float]]]:
+    """The rectangles as counter-clockwise polygons in metres (ORCA's)."""
+    return [
+        [(x0 * scale, y0 * scale), (x1 * scale, y0 * scale), (x1 * scale, y1 * scale),
+         (x0 * scale, y1 * scale)]
+        for x0, y0, x1, y1 in scenario.boxes.tolist()
+    ]  # fmt: skip
 
 
 def rvo2_vertices(polygons: Sequence[Sequence[tuple[float, float]]]) -> Obstacles:
