@@ -43,7 +43,7 @@ def report(label: str, value: float, reference: float) -> None:
     ratio = value / reference
     verdict = "meets" if ratio >= TARGET_RATIO else "MISSES"
     print(
-        f"{label:<44} {value:>10,.0f} steps/s   {ratio:5.2f}x without pedestrians "
+        f"{label:<52} {value:>10,.0f} steps/s   {ratio:5.2f}x without pedestrians "
         f"({verdict} the {TARGET_RATIO}x target)"
     )
 
@@ -54,12 +54,19 @@ class TimedModel:
 
     def __init__(self, model: object) -> None:
         self.model, self.seconds = model, 0.0
+        if hasattr(model, "displace"):  # the compiled engine's one call a step
+            self.displace = self._timed(model.displace)
+        else:
+            self.step = self._timed(model.step)
 
-    def step(self, *args: object) -> object:
-        started = time.perf_counter()
-        moved = self.model.step(*args)
-        self.seconds += time.perf_counter() - started
-        return moved
+    def _timed(self, call: object) -> object:
+        def timed(*args: object) -> object:
+            started = time.perf_counter()
+            moved = call(*args)
+            self.seconds += time.perf_counter() - started
+            return moved
+
+        return timed
 
     def __getattr__(self, name: str) -> object:
         return getattr(self.model, name)
@@ -90,13 +97,28 @@ def crowd_step_costs(seconds: float) -> None:
             )
 
 
+def reset_costs(seconds: float) -> None:
+    """A reset on a fresh hard map with and without 10 pedestrians: their starts, goals and
+    geodesic fields (one a pedestrian among rectangles), and the engine's obstacles."""
+    for model in ("none", "orca", "social_force"):
+        config = crowd_config(model) if model != "none" else {}
+        env = NavigationEnv(difficulty="hard", config=config)
+        env.reset(seed=0)
+        resets, started = 0, time.perf_counter()
+        while time.perf_counter() - started < seconds / 3:
+            env.reset(seed=1 + resets)
+            resets += 1
+        each = (time.perf_counter() - started) / resets
+        print(f"a reset on a fresh hard map, pedestrians: {model:<12} {each * 1e3:6.2f} ms")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=3.0, help="time per measurement")
     parser.add_argument("--batch", type=int, default=64, help="environments in the batch")
     args = parser.parse_args()
     single = rate(single_env_runner("navbench/Navigation-v0", 3), args.seconds)
-    print(f"{'one env, no pedestrians':<44} {single:>10,.0f} steps/s   (the reference)")
+    print(f"{'one env, no pedestrians':<52} {single:>10,.0f} steps/s   (the reference)")
     for model, engine, layout, difficulty in (
         ("orca", "compiled", "free", "hard"),
         ("orca", "pyrvo", "free", "hard"),
@@ -113,7 +135,7 @@ def main() -> None:
         report(label, rate(runner, args.seconds), single)
     batch = rate(vector_runner(BatchedNavigationEnv(args.batch, "hard"), 3), args.seconds)
     print(
-        f"{f'batch of {args.batch}, no pedestrians':<44} {batch:>10,.0f} steps/s   (the reference)"
+        f"{f'batch of {args.batch}, no pedestrians':<52} {batch:>10,.0f} steps/s   (the reference)"
     )
     for model, engine in (("orca", "compiled"), ("orca", "pyrvo"), ("social_force", "compiled")):
         config = {**crowd_config(model), "pedestrian_engine": engine}
@@ -124,6 +146,7 @@ def main() -> None:
             batch,
         )
     crowd_step_costs(args.seconds)
+    reset_costs(args.seconds)
 
 
 if __name__ == "__main__":
