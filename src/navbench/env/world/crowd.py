@@ -10,9 +10,10 @@ position and its last step's velocity):
   the bit) or by the ``pyrvo`` package (``pedestrian_engine = "pyrvo"``), which move them
   alike; the rectangles are its obstacles; the robot is one more agent whose position and
   velocity are set each step to the robot's own, as CrowdNav does.
-- ``social_force``: the social force model (Helbing and Molnar 1995), the ``pysocialforce``
-  package; the rectangles' edges are its obstacles; the robot is one more pedestrian, set the
-  same way.
+- ``social_force``: the social force model (Helbing and Molnar 1995), stepped by the
+  ``pysocialforce`` package or, with ``pedestrian_engine = "compiled"``, by navbench's kernel
+  of its forces (:mod:`navbench.env.world.social_force`, which agrees with it to rounding); the
+  rectangles' edges are its obstacles; the robot is one more pedestrian, set the same way.
 
 Neither model is given the arena's walls (ORCA's long wall edges would triple its step's time,
 and the social force's 3 m reach would push on everyone everywhere): the step fences the
@@ -254,7 +255,14 @@ def social_force_state(crowd: Crowd, scale: float, dt: float) -> np.ndarray:
     return state
 
 
-def social_force_goals(crowd, state, preferred, robot, robot_velocity, scale) -> None:
+def social_force_goals(
+    crowd: Crowd,
+    state: np.ndarray,
+    preferred: np.ndarray,
+    robot: np.ndarray,
+    robot_velocity: np.ndarray,
+    scale: float,
+) -> None:
     """Set each pedestrian's goal in ``state`` to a point along its preferred velocity, well
     past the next waypoint, and the robot's row (if they see it) to the robot: its position,
     velocity and, as its goal, its position."""
