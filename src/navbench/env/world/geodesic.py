@@ -174,6 +174,19 @@ def field_direction(field, cell, x, y):
     return -gx / norm, -gy / norm
 
 
+def free_cells(
+    boxes: np.ndarray, arena: tuple[float, float], robot_radius: float, cell: float
+) -> np.ndarray:
+    """Which cells of the grid a disc of ``robot_radius`` centred on them fits in: the grid a
+    field is searched on, the same for every goal of one map."""
+    boxes = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4)
+    width, height = float(arena[0]), float(arena[1])
+    rows, cols = int(math.ceil(height / cell)), int(math.ceil(width / cell))
+    return _free_centres(
+        boxes, boxes.shape[0], width, height, float(robot_radius), cell, rows, cols
+    )
+
+
 def distance_field(
     boxes: np.ndarray,
     arena: tuple[float, float],
@@ -181,16 +194,15 @@ def distance_field(
     robot_radius: float,
     goal_radius: float,
     cell: float = DEFAULT_CELL,
+    free: np.ndarray | None = None,
 ) -> np.ndarray:
     """The ``(rows, cols)`` grid of geodesic distances to ``goal`` (``inf`` where blocked or cut
     off); the value of row ``r``, column ``c`` belongs to the point ``((c + .5) cell, (r + .5)
-    cell)``."""
-    boxes = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4)
-    width, height = float(arena[0]), float(arena[1])
-    rows, cols = int(math.ceil(height / cell)), int(math.ceil(width / cell))
-    free = _free_centres(
-        boxes, boxes.shape[0], width, height, float(robot_radius), cell, rows, cols
-    )
+    cell)``. ``free`` is :func:`free_cells` of the same map, disc and cell, when the caller
+    keeps it for several goals."""
+    if free is None:
+        free = free_cells(boxes, arena, robot_radius, cell)
+    rows, cols = free.shape
     field = np.empty((rows, cols))
     _dijkstra(free, float(goal[0]), float(goal[1]), float(goal_radius), float(cell), _MOVES, field)
     return field

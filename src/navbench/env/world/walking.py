@@ -34,7 +34,12 @@ import numpy as np
 from navbench.compiled import kernel
 from navbench.env.config import EnvConfig
 from navbench.env.sensing.noise import PEDESTRIANS, noise_streams
-from navbench.env.world.geodesic import distance_field, field_direction, field_distance
+from navbench.env.world.geodesic import (
+    distance_field,
+    field_direction,
+    field_distance,
+    free_cells,
+)
 from navbench.errors import InputError
 from navbench.geometry import disc_clearance
 from navbench.scenarios import Scenario
@@ -68,6 +73,7 @@ class Ways:
         self.margin = 1.5 * self.radius
         self.open = not scenario.obstacles
         self._fields: dict[tuple[float, float], np.ndarray] = {}
+        self._free: np.ndarray | None = None
         starts, goals = place(scenario, config, self._reachable)
         n = len(starts)
         #: ``(P, 2, 2)``: each one's start and goal.
@@ -118,7 +124,11 @@ class Ways:
         key = (float(end[0]), float(end[1]))
         if key not in self._fields:
             s = self.scenario
-            field = distance_field(s.boxes, s.arena, key, self.margin, self.cell, self.cell)
+            if self._free is None:  # one grid of free cells serves every pedestrian's goals
+                self._free = free_cells(s.boxes, s.arena, self.margin, self.cell)
+            field = distance_field(
+                s.boxes, s.arena, key, self.margin, self.cell, self.cell, self._free
+            )
             self._fields[key] = field
         return self._fields[key]
 
