@@ -448,3 +448,17 @@ def test_students_interval_from_two_differences_on():
     half = scipy_stats.t.ppf(0.975, 1) * np.std(two, ddof=1) / math.sqrt(2)
     assert t_interval(two, 0.95) == pytest.approx((2.0 - half, 2.0 + half))
     assert t_interval(np.array([4.0]), 0.95) == (4.0, 4.0)
+
+
+def test_newcombe_at_another_confidence_and_with_no_pairs():
+    assert newcombe_interval(20, 6, 2, 12, 0.8) != newcombe_interval(20, 6, 2, 12)
+    low, high = newcombe_interval(20, 6, 2, 12, 0.8)
+    wide_low, wide_high = newcombe_interval(20, 6, 2, 12)
+    assert wide_low < low < 0.1 < high < wide_high  # the difference is 4 / 40
+    with pytest.raises(ValueError, match="a paired difference needs at least one pair"):
+        newcombe_interval(0, 0, 0, 0)
+
+
+def test_tost_of_one_difference_at_the_margin_is_not_inside():
+    assert tost_mean(np.array([0.1]), 0.1) == 1.0
+    assert tost_mean(np.array([0.09]), 0.1) == 0.0

@@ -363,6 +363,10 @@ def test_the_sign_flip_tests_branches_at_their_boundaries():
     bound = 2 * math.exp(-(26**2) / (2 * 30))
     assert 1 / (1 + SIGN_FLIPS) < bound < 2 / (1 + SIGN_FLIPS)
     assert sign_flip_p(tail) == _besag_clifford(tail) < bound
+    # Between: p about 3e-4, fewer extreme sums than the sequential stop in all 50,000
+    # resamples, so (1 + hits) / (1 + resamples), with hits.
+    middle = [1.0] * 25 + [-1.0] * 5
+    assert 2 / (1 + SIGN_FLIPS) < sign_flip_p(middle) == _besag_clifford(middle) < 0.002
     # Sums equal to the observed one but for rounding count as extreme: the tolerance is a
     # billionth of the differences' total, and of 1 when that is smaller.
     assert sign_flip_p([1000.0, 2e-7]) == 1.0  # 1000 - 2e-7 ties 1000 + 2e-7
