@@ -13,8 +13,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
+from navbench.env.settings import MAP_KNOWLEDGE
 from navbench.errors import InputError
-from navbench.methods import MAP_KNOWLEDGE, NoSettings
+from navbench.methods import NoSettings
 
 if TYPE_CHECKING:
     from navbench.scenarios import Suite
@@ -52,9 +53,10 @@ class MethodOptions:
     """Learned policies: also load Stable-Baselines3 archives, which are unpickled and so can
     run code (the user's ``--trust-model``; a benchmark file cannot set it)."""
     map_knowledge: str = "auto"
-    """What the evaluation gives the methods of the map (:data:`navbench.methods.MAP_KNOWLEDGE`):
-    the whole static map (``full``), only what their rays reveal (``sensed``), or each one's
-    own (``auto``); the registry hands it to every method it builds (``Method.map_knowledge``).
+    """What the evaluation gives the methods of the map
+    (:data:`navbench.env.settings.MAP_KNOWLEDGE`): the whole static map (``full``), only what
+    their rays reveal (``sensed``), or each one's own (``auto``); the registry hands it to
+    every method it builds (``Method.map_knowledge``).
     It is the run's, not the environment's, which a policy never sees the map of."""
 
     def __post_init__(self) -> None:

@@ -47,12 +47,6 @@ WHOLE_MAP = (
     "the methods of sensed maps are astar_replan, dstar_lite, dwa and mppi"
 )
 
-#: What an evaluation can give a method of the map (``MethodOptions.map_knowledge``): ``auto``
-#: is each method's own (``sensed`` for the replanners, ``full`` for ``dwa`` and ``mppi``),
-#: ``full`` the whole static map, ``sensed`` only what its rays reveal. A policy never sees
-#: the map.
-MAP_KNOWLEDGE = ("auto", "full", "sensed")
-
 #: What ``knowledge`` returns: ``{"map": "full", "pose": "exact", ...}``, or one sentence.
 Knowledge = dict[str, str] | str
 

@@ -230,7 +230,7 @@ def method_settings_of(texts: list[str], algorithms: Any, options: Any) -> Any:
 class Condition:
     """What ``--env`` sets: the environment, and beside it what is the evaluation's (the map
     the methods are given, the social metrics' personal space), which ``--env`` still takes
-    among the environment's fields (:data:`navbench.env.config.EVALUATION_KEYS`)."""
+    among the environment's fields (:data:`navbench.env.settings.EVALUATION_KEYS`)."""
 
     config: Any
     """The :class:`~navbench.env.config.EnvConfig`."""
@@ -244,10 +244,8 @@ def environment(assignments: list[str]) -> Condition:
     """The condition that ``--env`` sets."""
     from navbench.env.records import condition_settings
     from navbench.overrides import assignments as parse
-    from navbench.validation import check_positive
 
     config, extras = condition_settings(parse(assignments or [], "--env"), "--env")
-    check_positive("--env personal_space", extras["personal_space"])
     name = ",".join(a.strip() for a in assignments) if assignments else "default"
     return Condition(config, name, extras["map_knowledge"], extras["personal_space"])
 
@@ -257,13 +255,9 @@ def robot_options(args: argparse.Namespace, condition: Condition) -> Any:
     the model of that robot (the unicycle's, or the primitives')."""
     import dataclasses
 
-    options = method_options(args)
-    try:
-        return dataclasses.replace(
-            options, action=condition.config.action, map_knowledge=condition.map_knowledge
-        )
-    except InputError as exc:
-        raise InputError(f"--env: {exc}") from None
+    return dataclasses.replace(
+        method_options(args), action=condition.config.action, map_knowledge=condition.map_knowledge
+    )
 
 
 def algorithm_help(count: int | None = None) -> str:

@@ -142,10 +142,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
     if note is not None:
         print(f"navbench: {note}", file=sys.stderr)
     condition = environment(args.env)
-    try:
-        options = dataclasses.replace(options, map_knowledge=condition.map_knowledge)
-    except InputError as exc:
-        raise InputError(f"--env: {exc}") from None
+    options = dataclasses.replace(options, map_knowledge=condition.map_knowledge)
     run = Evaluation(
         algorithms,
         suite,

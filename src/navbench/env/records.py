@@ -14,14 +14,23 @@ from collections.abc import Mapping
 from typing import Any
 
 from navbench.env.config import EnvConfig, env_config
-from navbench.env.settings import EVALUATION_KEYS
+from navbench.env.settings import EVALUATION_KEYS, MAP_KNOWLEDGE
+from navbench.errors import InputError
+from navbench.validation import check_positive
 
 
 def condition_settings(settings: Mapping[str, Any], where: str) -> tuple[EnvConfig, dict[str, Any]]:
     """The environment that ``settings`` describe (:func:`env_config`), and the evaluation's
-    keys among them (:data:`EVALUATION_KEYS`, each at its default where not given), which
-    whoever runs the condition checks."""
+    keys among them (:data:`EVALUATION_KEYS`, each at its default where not given), checked
+    here for every reader: a map knowledge of :data:`MAP_KNOWLEDGE`, a positive personal
+    space."""
     extras = {key: settings.get(key, default) for key, default in EVALUATION_KEYS.items()}
+    if extras["map_knowledge"] not in MAP_KNOWLEDGE:
+        raise InputError(
+            f"{where}.map_knowledge must be one of {', '.join(MAP_KNOWLEDGE)}, "
+            f"got {extras['map_knowledge']!r}"
+        )
+    check_positive(f"{where}.personal_space", extras["personal_space"])
     rest = {key: value for key, value in settings.items() if key not in EVALUATION_KEYS}
     return env_config(rest, where), extras
 

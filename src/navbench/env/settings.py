@@ -244,11 +244,15 @@ TOP_FIELDS = ("reward", "dt_s", "metres_per_px", "max_steps")
 #: the social metrics' personal-space radius in metres
 #: (:attr:`navbench.evaluation.runner.Evaluation.personal_space_m`). Each with its default.
 EVALUATION_KEYS: dict[str, Any] = {"map_knowledge": "auto", "personal_space": 0.5}
+#: What an evaluation can give a method of the map (``map_knowledge``): ``auto`` is each
+#: method's own (``sensed`` for the replanners, ``full`` for ``dwa`` and ``mppi``), ``full``
+#: the whole static map, ``sensed`` only what its rays reveal. A policy never sees the map.
+MAP_KNOWLEDGE = ("auto", "full", "sensed")
 
 
 def not_environment(key: str) -> str:
     """Why ``key`` is refused where an environment is built alone."""
     return (
         f"{key} is the evaluation's, not the environment's: --env and a benchmark file's env "
-        "table still set it for a run (navbench.env.config.condition_settings)"
+        "table still set it for a run (navbench.env.records.condition_settings)"
     )

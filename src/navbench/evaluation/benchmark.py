@@ -53,7 +53,7 @@ from navbench.registry import MethodOptions, knowledge_conflict, parse_algorithm
 from navbench.scenarios import Suite, generate_suite, load_suite
 from navbench.scenarios.generator import MAX_SCENARIOS
 from navbench.schema import PROTOCOL_VERSION
-from navbench.validation import check_count, check_positive, from_mapping
+from navbench.validation import check_count, from_mapping
 
 DEFAULT_ALGORITHMS = ("ppo", "astar", "optimal", "rrtstar", "rrtconnect")
 
@@ -350,11 +350,7 @@ def _condition(
     """What a condition's ``env`` table sets: the methods' options with the map knowledge it
     gives them, the environment, and the social metrics' personal space (metres)."""
     config, extras = condition_settings(settings, where)
-    try:
-        options = dataclasses.replace(options, map_knowledge=extras["map_knowledge"])
-    except InputError as exc:
-        raise InputError(f"{where}: {exc}") from None
-    check_positive(f"{where}.personal_space", extras["personal_space"])
+    options = dataclasses.replace(options, map_knowledge=extras["map_knowledge"])
     return options, config, extras["personal_space"]
 
 

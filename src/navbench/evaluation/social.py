@@ -30,11 +30,12 @@ from typing import Any
 
 import numpy as np
 
+from navbench.env.settings import EVALUATION_KEYS
 from navbench.env.world.crowd import Crowd
 from navbench.env.world.people import clipped
 
 #: The personal-space radius in metres by default (Hall's personal distance begins at 0.45 m).
-PERSONAL_SPACE_M = 0.5
+PERSONAL_SPACE_M = EVALUATION_KEYS["personal_space"]
 #: Points of a step's arc on which its closest approach is bracketed (then refined) and its
 #: time inside personal space counted.
 ARC_SAMPLES = 65

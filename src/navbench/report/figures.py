@@ -214,10 +214,7 @@ def _run_config(run: Mapping[str, Any] | None, options: MethodOptions) -> tuple[
     if run is None or not isinstance(run.get("env"), Mapping):
         return EnvConfig(), options
     config, extras = condition_settings(run["env"], f"run {run.get('run_id')}'s env")
-    try:
-        return config, dataclasses.replace(options, map_knowledge=extras["map_knowledge"])
-    except InputError as exc:
-        raise InputError(f"run {run.get('run_id')}'s env: {exc}") from None
+    return config, dataclasses.replace(options, map_knowledge=extras["map_knowledge"])
 
 
 def write_report(
