@@ -66,10 +66,9 @@ def test_the_crowd_is_a_set_of_who_is_seen(env):
     assert torch.equal(extractor(alone)[:, robot:], torch.zeros(len(obs), 64))
 
 
-def test_ppo_trains_with_it_and_a_weights_file_rebuilds_it(env, tmp_path):
+@pytest.fixture(scope="module")
+def trained(env):
     from stable_baselines3 import PPO
-
-    from navbench.agents.weights import export_policy, load_weights
 
     kwargs = {"slots": SLOTS, "robot_features": len(env.config.kind.features)}
     extractor = {"features_extractor_class": CrowdAttention, "features_extractor_kwargs": kwargs}
@@ -85,6 +84,13 @@ def test_ppo_trains_with_it_and_a_weights_file_rebuilds_it(env, tmp_path):
     )
     before = {k: v.clone() for k, v in model.policy.state_dict().items() if "score" in k}
     model.learn(256)
+    return model, before
+
+
+def test_ppo_trains_with_it_and_a_weights_file_rebuilds_it(env, trained, tmp_path):
+    from navbench.agents.weights import export_policy, load_weights
+
+    model, before = trained
     after = model.policy.state_dict()
     assert any(not torch.equal(before[k], after[k]) for k in before)  # attention learned
     path = export_policy(model, "ppo", tmp_path / "policy.pt", SLOTS)
@@ -114,6 +120,47 @@ def test_a_recipe_asks_for_it_by_name_and_needs_slots(tmp_path):
     model = build_model(config, NavigationVecEnv(2, config=config.env), tmp_path / "a")
     assert isinstance(model.policy.features_extractor, CrowdAttention)
     assert model.policy.features_extractor.slots == SLOTS
-    without = load_train_config("ppo", "warmup", overrides=base)
+    # The recipe is refused as it is read, before any run folder is made.
     with pytest.raises(InputError, match="needs pedestrians' slots"):
-        build_model(without, NavigationVecEnv(2), tmp_path / "b")
+        load_train_config("ppo", "warmup", overrides=base)
+    with pytest.raises(InputError, match="needs pedestrians' slots"):
+        load_train_config("ppo", "warmup", overrides=[*base, "frame_stack=2"])
+    crowded = [*base, f"env.observed_pedestrians={SLOTS}", f"env.pedestrians={SLOTS + 1}"]
+    with pytest.raises(InputError, match=rf"pedestrians={SLOTS + 1} is more than .* holds"):
+        load_train_config("ppo", "warmup", overrides=crowded)
+
+
+def test_the_attention_recipe_holds_every_domains_pedestrians():
+    from navbench.training.config import load_train_config
+
+    config = load_train_config("ppo_crowd_attention", "hard")
+    assert config.algo_params().features == "crowd_attention"
+    assert config.frame_stack == 1 and config.env.pedestrians_occluded
+    counts = [env.pedestrians for _, env in config.domain_envs()]
+    assert max(counts) == config.env.observed_pedestrians and min(counts) == 2
+    models = {env.pedestrian_model for _, env in config.domain_envs()}
+    seen = {env.pedestrians_see_robot for _, env in config.domain_envs()}
+    assert models == {"orca", "social_force"} and seen == {True, False}
+
+
+def test_evaluate_refuses_a_crowd_larger_than_its_set_or_a_file_of_another_layout(
+    trained, tmp_path, capsys
+):
+    from navbench.agents.weights import export_policy
+    from navbench.cli import main
+
+    model, _ = trained
+    path = export_policy(model, "ppo", tmp_path / "policy.pt", SLOTS)
+    out = tmp_path / "rows.csv"
+    argv = ["evaluate", "--algo", "ppo", "--model", str(path), "--episodes", "1", "--csv", str(out)]
+    assert main([*argv, "--env", f"pedestrians={SLOTS}"]) == 0 and out.is_file()
+    out.unlink()
+    assert main([*argv, "--env", f"pedestrians={SLOTS + 2}"]) == 2
+    assert f"pedestrians={SLOTS + 2}: more than the {SLOTS} slots" in capsys.readouterr().err
+    # A file that says its observation holds 2 slots, about an extractor of 4.
+    wrong = export_policy(model, "ppo", tmp_path / "wrong.pt", 2)
+    bad = ["evaluate", "--algo", "ppo", "--model", str(wrong), "--episodes", "1"]
+    assert main([*bad, "--csv", str(out), "--env", "pedestrians=2"]) == 2
+    err = capsys.readouterr().err
+    assert "observation layout does not match" in err and "observed_pedestrians=2" in err
+    assert not out.exists()

@@ -250,6 +250,11 @@ BUILTIN_METHODS: tuple[MethodSpec, ...] = (
         "PPO",
         "PPO trained among pedestrians, also given their states within its rays' range",
     ),
+    _learned(
+        "ppo_crowd_attention",
+        "PPO",
+        "PPO with attention over the pedestrians it sees (a set of their states, occluded)",
+    ),
     # Trained on BARN's training worlds, the Jackal's scan (training/hyperparams/ppo_barn.yaml).
     _learned("ppo_barn", "PPO", "PPO trained on BARN's training worlds, the Jackal's 720 beams"),
     _learned("a2c", "A2C", "a Stable-Baselines3 A2C model"),

@@ -81,7 +81,9 @@ class LearnedPolicy(LearnedMethod):
         Raises:
             InputError: naming the model file, its action mode and the environment's.
         """
-        _check_spaces(self.model, self.path, self.environment(config))
+        config = self.environment(config)
+        _check_set(self.policy, self.path, config)
+        _check_spaces(self.model, self.path, config)
 
     def environment(self, config: EnvConfig) -> EnvConfig:
         """The environment ``config`` with the pedestrians' slots this policy observes, and
@@ -223,6 +225,7 @@ def load_policy(
     slots = getattr(model, "observed_pedestrians", config.observed_pedestrians)
     occluded = getattr(model, "pedestrians_occluded", config.pedestrians_occluded)
     config = dataclasses.replace(config, observed_pedestrians=slots, pedestrians_occluded=occluded)
+    _check_set(getattr(model, "policy", model), path, config)
     frames = _check_spaces(model, path, config)
     return LearnedPolicy(algo, model, path, frames, slots, occluded)
 
@@ -288,6 +291,32 @@ def _check_spaces(model: Any, path: Path | None, config: EnvConfig | None) -> in
             f"{_brief(model.action_space)} vs {_brief(expected_act)}"
         )
     return frames
+
+
+def _check_set(policy: Any, path: Path | None, config: EnvConfig) -> None:
+    """Refuse an attention policy (:class:`~navbench.agents.crowd_attention.CrowdAttention`)
+    whose set of pedestrians is not laid out as the environment's observation, or which would
+    meet more pedestrians than its set holds: the set is meant to hold everyone in range, and
+    a crowd larger than it would be seen only in part, nearest first, which it was not trained
+    for."""
+    from navbench.agents.crowd_attention import CrowdAttention
+
+    extractor = getattr(policy, "features_extractor", None)
+    if not isinstance(extractor, CrowdAttention):
+        return
+    robot = len(config.kind.features)
+    if (extractor.slots, extractor.robot_features) != (config.observed_pedestrians, robot):
+        raise InputError(
+            f"{path}: the attention policy's observation layout does not match the "
+            f"environment's: {extractor.slots} pedestrians' slots after {extractor.robot_features} "
+            f"robot features, against observed_pedestrians={config.observed_pedestrians} after "
+            f"{robot}"
+        )
+    if config.pedestrians > extractor.slots:
+        raise InputError(
+            f"pedestrians={config.pedestrians}: more than the {extractor.slots} slots of the "
+            f"attention policy {path}'s set of pedestrians (observed_pedestrians) hold"
+        )
 
 
 #: Objects of a saved model that only training uses, replaced on loading for evaluation.

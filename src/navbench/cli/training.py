@@ -27,7 +27,8 @@ def add_commands(commands: Any) -> None:
     train.add_argument(
         "--algo",
         default="ppo",
-        help="ppo, recurrent_ppo, a2c, dqn, the crowd recipes ppo_crowd and ppo_crowd_states, "
+        help="ppo, recurrent_ppo, a2c, dqn, the crowd recipes ppo_crowd, ppo_crowd_states and "
+        "ppo_crowd_attention, "
         "or on the unicycle sac and td3 (default: ppo)",
     )
     train.add_argument("--difficulty", default="hard", help="warmup, medium or hard")

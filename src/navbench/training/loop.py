@@ -30,7 +30,8 @@ from navbench.agents.weights import export_policy
 from navbench.errors import InputError
 from navbench.io import atomic_file
 from navbench.registry import sb3_class
-from navbench.training.config import CONTINUOUS_ONLY, TrainConfig, is_recurrent
+from navbench.training.algorithms import CONTINUOUS_ONLY, is_recurrent
+from navbench.training.config import TrainConfig
 from navbench.training.state import RunState
 from navbench.training.suites import map_pool, stage_profile, stages, suite_maps
 
@@ -68,11 +69,6 @@ def build_model(config: TrainConfig, venv: Any, run_dir: Path) -> Any:
     elif params.features == "crowd_attention":
         from navbench.agents.crowd_attention import CrowdAttention
 
-        if config.frame_stack != 1 or config.env.observed_pedestrians < 1:
-            raise InputError(
-                "features crowd_attention needs pedestrians' slots (env.observed_pedestrians) "
-                "and one frame (frame_stack: 1)"
-            )
         policy_kwargs["features_extractor_class"] = CrowdAttention
         policy_kwargs["features_extractor_kwargs"] = {
             "slots": config.env.observed_pedestrians,
