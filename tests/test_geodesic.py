@@ -1,17 +1,28 @@
 """The geodesic progress option: the distance field against the exact solver, and the reward."""
 
 import math
+from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
 
 from helpers import box_scenario
 from navbench.env.config import EnvConfig, RewardWeights, resolve_config
 from navbench.env.navigation import NavigationEnv
-from navbench.env.world.geodesic import field_distance, goal_field
+from navbench.env.world.geodesic import (
+    _MOVES,
+    distance_field,
+    field_distance,
+    free_cells,
+    goal_field,
+)
 from navbench.errors import InputError
 from navbench.planners.optimal import shortest_path
 from navbench.scenarios import generate_suite
+from navbench.search.heap import pop, push
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "movingai"
 
 GEODESIC = EnvConfig(reward=RewardWeights(progress_distance="geodesic"))
 
@@ -101,3 +112,89 @@ def test_geodesic_heading_pays_for_turning_toward_the_shortest_path():
     )
     plain.reset(options={"scenario": scenario})
     assert plain.step(1)[4]["reward_terms"]["alignment"] == 0.0  # off unless geodesic
+
+
+@numba.njit(cache=True)
+def _heap_dijkstra(free, goal_x, goal_y, goal_radius, cell, moves, field):
+    """The reference: the field's search before its bucket queue (commit d2c09d5), Dijkstra on
+    the grid searches' binary heap."""
+    rows, cols = free.shape
+    field[:, :] = np.inf
+    capacity = rows * cols * (moves.shape[0] + 1)
+    keys = np.empty(capacity)
+    items = np.empty(capacity, dtype=np.int64)
+    size = 0
+    reach = goal_radius + 1.5 * cell
+    r0 = max(0, int((goal_y - reach) / cell))
+    r1 = min(rows - 1, int((goal_y + reach) / cell))
+    c0 = max(0, int((goal_x - reach) / cell))
+    c1 = min(cols - 1, int((goal_x + reach) / cell))
+    for r in range(r0, r1 + 1):
+        for c in range(c0, c1 + 1):
+            if free[r, c]:
+                d = math.hypot((c + 0.5) * cell - goal_x, (r + 0.5) * cell - goal_y)
+                if d <= reach:
+                    field[r, c] = d
+                    size = push(keys, None, items, None, size, d, 0.0, r * cols + c)
+    lengths = np.empty(moves.shape[0])
+    for m in range(moves.shape[0]):
+        lengths[m] = cell * math.hypot(moves[m, 0], moves[m, 1])
+    while size > 0:
+        d = keys[0]
+        item, size = pop(keys, None, items, None, size)
+        r, c = divmod(item, cols)
+        if d > field[r, c]:
+            continue
+        for m in range(moves.shape[0]):
+            nr = r + moves[m, 0]
+            nc = c + moves[m, 1]
+            if nr < 0 or nr >= rows or nc < 0 or nc >= cols or not free[nr, nc]:
+                continue
+            if not free[r + moves[m, 2], c + moves[m, 3]]:
+                continue
+            if not free[r + moves[m, 4], c + moves[m, 5]]:
+                continue
+            nd = d + lengths[m]
+            if nd < field[nr, nc]:
+                field[nr, nc] = nd
+                size = push(keys, None, items, None, size, nd, 0.0, nr * cols + nc)
+
+
+def _both(scenario, goal, radius, goal_radius, cell):
+    free = free_cells(scenario.boxes, scenario.arena, radius, cell)
+    ours = distance_field(scenario.boxes, scenario.arena, goal, radius, goal_radius, cell, free)
+    theirs = np.empty_like(ours)
+    _heap_dijkstra(free, float(goal[0]), float(goal[1]), float(goal_radius), float(cell),
+                   _MOVES, theirs)  # fmt: skip
+    return ours, theirs
+
+
+@pytest.mark.parametrize("difficulty", ["medium", "hard"])
+def test_the_bucket_queue_finds_the_heaps_field_to_the_bit(difficulty):
+    """The robot's fields (4 px cells, its goal disc) and pedestrians' (half a radius, a
+    point goal; goals drawn anywhere, some walled in), and a goal disc wider than the queue's
+    circle of buckets (its seeds out of order)."""
+    rng = np.random.default_rng(11)
+    for scenario in generate_suite(difficulty, 12, seed=5):
+        ours, theirs = _both(scenario, scenario.goal, scenario.robot_radius,
+                             scenario.goal_radius, 4.0)  # fmt: skip
+        assert np.array_equal(ours, theirs) and np.isfinite(ours).sum() > 1000
+        for _ in range(4):
+            goal = tuple(rng.uniform((0, 0), scenario.arena))
+            ours, theirs = _both(scenario, goal, 15.0, 10.0, 10.0)
+            assert np.array_equal(ours, theirs)
+        ours, theirs = _both(scenario, scenario.goal, scenario.robot_radius, 60.0, 4.0)
+        assert np.array_equal(ours, theirs)
+
+
+def test_the_bucket_queue_on_a_real_maps_mazes():
+    from navbench.converters.movingai import suite_from_movingai
+
+    for name in ("maze-32-32-2", "room-32-32-4"):
+        suite, _ = suite_from_movingai(
+            DATA / f"{name}.map", DATA / f"{name}-even-10.scen", cell=32.0, count=3
+        )
+        for scenario in suite.scenarios:
+            ours, theirs = _both(scenario, scenario.goal, scenario.robot_radius,
+                                 scenario.goal_radius, 4.0)  # fmt: skip
+            assert np.array_equal(ours, theirs) and np.isfinite(ours).any()

@@ -19,6 +19,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numba
+import numpy as np
 
 #: Compile a function that allocates nothing and returns numbers, without reference counts.
 kernel = numba.njit(cache=True, _nrt=False)
@@ -35,10 +36,35 @@ def bound(dispatcher: Any, *args: Any) -> Callable[..., Any]:
 
     A call through the dispatcher types every argument first: for the step's six tuples of
     arrays, about a microsecond, more than a robot's step itself. A caller that owns its
-    arrays, and so knows their types never change, binds once and skips it.
+    arrays, and so knows their types never change, binds once and skips it. Binding types
+    them once (Numba's ``typeof``: about 10 microseconds an array), so the overload found is
+    kept by a cheaper key of what decides the types (:func:`_type_key`): the crowd binds its
+    step at every reset, with some forty arguments.
     """
     if not hasattr(dispatcher, "compile"):  # NUMBA_DISABLE_JIT=1: the Python function itself
         return dispatcher
-    signature = tuple(numba.typeof(arg) for arg in args)
-    dispatcher.compile(signature)
-    return dispatcher.get_overload(signature)
+    key = (dispatcher, tuple(map(_type_key, args)))
+    overload = _BOUND.get(key)
+    if overload is None:
+        signature = tuple(numba.typeof(arg) for arg in args)
+        dispatcher.compile(signature)
+        overload = _BOUND[key] = dispatcher.get_overload(signature)
+    return overload
+
+
+#: The overloads :func:`bound` found, by dispatcher and the arguments' type keys.
+_BOUND: dict[tuple[Any, ...], Callable[..., Any]] = {}
+
+
+def _type_key(arg: Any) -> Any:
+    """What of ``arg`` Numba's type of it depends on: an array's dtype, dimensions, layout
+    and writability, a tuple's items, an integer's range (``uint64`` past ``int64``'s), else
+    the Python type."""
+    if isinstance(arg, np.ndarray):
+        flags = arg.flags
+        return (arg.dtype.str, arg.ndim, flags.c_contiguous, flags.f_contiguous, flags.writeable)
+    if isinstance(arg, tuple):
+        return (type(arg), tuple(map(_type_key, arg)))
+    if type(arg) is int:
+        return (int, -(2**63) <= arg < 2**63)
+    return type(arg)

@@ -25,7 +25,6 @@ import numpy as np
 
 from navbench.compiled import kernel
 from navbench.geometry import clearance
-from navbench.search.heap import pop, push
 
 #: Grid spacing, px. The hard profile's narrowest passage leaves the robot's centre 32 px.
 DEFAULT_CELL = 4.0
@@ -69,18 +68,35 @@ def _free_centres(boxes, n_boxes, width, height, radius, cell, rows, cols):
     return free
 
 
+#: Buckets of the search's circular queue: more than the widest move (the knight's, sqrt(5)
+#: cells) spans in bucket widths, with room for a key rounded into the bucket below.
+_BUCKETS = 8
+
+
 @numba.njit(cache=True)
 def _dijkstra(free, goal_x, goal_y, goal_radius, cell, moves, field):
+    """Fill ``field`` with the geodesic distance of every free cell to the goal disc.
+
+    The field is the one solution of its equations: each cell's value is the least of its seed
+    (a cell at the goal) and, over the moves into it, the source's value plus the move's
+    length, in floating point. Any search that relaxes every move out of every cell at its
+    final value, and again whenever a value falls, ends at that solution, whatever its order
+    (a test holds it to the binary heap's Dijkstra, bit for bit). This one is Dial's: a
+    circular queue of buckets one cell's length wide, the shortest move, so that a cell is
+    almost always taken out once, at its final value, without a heap's sifting. Entries are
+    lazy, as the heap's were: a cell is queued again when a shorter way reaches it, and an
+    entry whose key is above the cell's value is skipped."""
     rows, cols = free.shape
     field[:, :] = np.inf
-    # The grid searches' heap (navbench.search.heap), lazy: a cell is pushed again when a
-    # shorter way reaches it, and stale entries are skipped when popped. A cell is pushed at
-    # most once per move into it. (The field is the least sum over paths whatever the order
-    # equal keys leave the heap in.)
+    # A cell is queued at most once per move into it and once as a seed.
     capacity = rows * cols * (moves.shape[0] + 1)
     keys = np.empty(capacity)
-    items = np.empty(capacity, dtype=np.int64)
+    cells = np.empty(capacity, dtype=np.int64)
+    after = np.empty(capacity, dtype=np.int64)  # the next entry of the same bucket
+    head = np.full(_BUCKETS, -1, dtype=np.int64)
     size = 0
+    queued = 0
+    lowest = np.iinfo(np.int64).max  # the lowest bucket (absolute) that may hold entries
     # Seed every free cell whose centre lies within the goal disc plus one diagonal, at its
     # straight distance from the goal point: the field is zero at the goal, as it should be.
     reach = goal_radius + 1.5 * cell
@@ -94,14 +110,26 @@ def _dijkstra(free, goal_x, goal_y, goal_radius, cell, moves, field):
                 d = math.hypot((c + 0.5) * cell - goal_x, (r + 0.5) * cell - goal_y)
                 if d <= reach:
                     field[r, c] = d
-                    size = push(keys, None, items, None, size, d, 0.0, r * cols + c)
+                    b = int(d / cell)
+                    lowest = min(lowest, b)
+                    keys[size], cells[size], after[size] = d, r * cols + c, head[b % _BUCKETS]
+                    head[b % _BUCKETS] = size
+                    size += 1
+                    queued += 1
     lengths = np.empty(moves.shape[0])
     for m in range(moves.shape[0]):
         lengths[m] = cell * math.hypot(moves[m, 0], moves[m, 1])
-    while size > 0:
-        d = keys[0]
-        item, size = pop(keys, None, items, None, size)
-        r, c = divmod(item, cols)
+    bucket = lowest
+    while queued > 0:
+        slot = bucket % _BUCKETS
+        entry = head[slot]
+        if entry < 0:
+            bucket += 1
+            continue
+        head[slot] = after[entry]
+        queued -= 1
+        d = keys[entry]
+        r, c = divmod(cells[entry], cols)
         if d > field[r, c]:
             continue
         for m in range(moves.shape[0]):
@@ -116,7 +144,13 @@ def _dijkstra(free, goal_x, goal_y, goal_radius, cell, moves, field):
             nd = d + lengths[m]
             if nd < field[nr, nc]:
                 field[nr, nc] = nd
-                size = push(keys, None, items, None, size, nd, 0.0, nr * cols + nc)
+                # At or above this bucket (a key rounded below it goes in this one), and
+                # within the widest move above: inside the circle.
+                b = max(int(nd / cell), bucket)
+                keys[size], cells[size], after[size] = nd, nr * cols + nc, head[b % _BUCKETS]
+                head[b % _BUCKETS] = size
+                size += 1
+                queued += 1
 
 
 @kernel

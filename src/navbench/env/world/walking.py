@@ -40,14 +40,21 @@ from navbench.env.world.geodesic import (
     field_distance,
     free_cells,
 )
+from navbench.env.world import placement
+from navbench.env.world.placement import (
+    BLOCK_ATTEMPTS,
+    DRAWS,
+    EXHAUSTED,
+    LAYOUTS,
+    UNSURE,
+    Doubles,
+    next_pair,
+)
 from navbench.errors import InputError
-from navbench.geometry import disc_clearance
 from navbench.scenarios import Scenario
 
 #: Attempts at placing one pedestrian before the map is declared too full for the count.
 PLACE_ATTEMPTS = 500
-#: Goals drawn at once for a start in the free layout (the first far enough is kept).
-FREE_GOAL_DRAWS = 16
 #: Free space (px) a pedestrian's start keeps from the static map and from other pedestrians.
 PLACE_GAP = 1.0
 
@@ -166,7 +173,8 @@ def descend(fields, heading, ends, cell, positions, stride, arrival, open_space,
 
 def place(scenario: Scenario, config: EnvConfig, reachable: Any = None) -> tuple[list, list]:
     """The pedestrians' starts and goals (px) for ``scenario``, from its own stream; a pair is
-    kept only if ``reachable(start, goal)`` (when given).
+    kept only if ``reachable(start, goal)`` (when given). The attempts are drawn and tested in
+    compiled code (:mod:`navbench.env.world.placement`), on the numbers Python would draw.
 
     Raises:
         InputError: when the free space cannot hold ``config.pedestrians`` of them.
@@ -175,21 +183,40 @@ def place(scenario: Scenario, config: EnvConfig, reachable: Any = None) -> tuple
     radius = config.pedestrian_radius_px
     stride = config.pedestrian_speed * config.dt / config.metres_per_px
     keep_off = scenario.robot_radius + 2 * radius + 2 * stride
+    apart = 2 * radius + PLACE_GAP
+    layout = LAYOUTS[config.pedestrian_layout]
+    doubles = Doubles(rng, DRAWS[layout])
+    width, height = float(scenario.arena[0]), float(scenario.arena[1])
+    far = math.hypot(width, height) / 3
+    boxes = np.ascontiguousarray(scenario.boxes, dtype=np.float64).reshape(-1, 4)
+    robot = np.asarray(scenario.start, dtype=np.float64)
+    kept = np.zeros((config.pedestrians, 2))
+    out = np.empty(4)
     starts: list[tuple[float, float]] = []
     goals: list[tuple[float, float]] = []
-    draw = _LAYOUTS[config.pedestrian_layout]
-    for _ in range(config.pedestrians):
-        for _attempt in range(PLACE_ATTEMPTS):
-            start, goal = draw(rng, scenario, radius)
-            if (
-                _clear(scenario, start, radius, PLACE_GAP)
-                and _clear(scenario, goal, radius, radius)
-                and math.dist(start, scenario.start) >= keep_off
-                and all(math.dist(start, s) >= 2 * radius + PLACE_GAP for s in starts)
-                and (reachable is None or reachable(start, goal))
+    attempt = 0  # the attempts drawn so far, every pedestrian's: the stream's position
+    for n in range(config.pedestrians):
+        last = attempt + PLACE_ATTEMPTS
+        while attempt < last:
+            stop = min(last, attempt + BLOCK_ATTEMPTS)
+            attempt, status = next_pair(
+                doubles.take(stop), attempt, stop, layout, width, height, radius, far,
+                PLACE_GAP, boxes, boxes.shape[0], robot, keep_off, kept, n, apart,
+                placement.UNSURE_BAND, out,
+            )  # fmt: skip
+            if status == EXHAUSTED:
+                continue
+            attempt += 1
+            start, goal = (float(out[0]), float(out[1])), (float(out[2]), float(out[3]))
+            if status == UNSURE and not (
+                math.dist(start, scenario.start) >= keep_off
+                and all(math.dist(start, s) >= apart for s in starts)
             ):
+                continue
+            if reachable is None or reachable(start, goal):
                 starts.append(start)
                 goals.append(goal)
+                kept[n] = start
                 break
         else:
             raise InputError(
@@ -211,44 +238,3 @@ def check_pedestrians_fit(scenarios: Any, config: EnvConfig) -> None:
         return
     for scenario in scenarios:
         place(scenario, config)
-
-
-def _circle(rng: np.random.Generator, scenario: Scenario, radius: float):
-    width, height = scenario.arena
-    ring = 0.5 * min(width, height) - 2 * radius
-    angle = rng.uniform(0, 2 * math.pi)
-    jitter = rng.uniform(-radius, radius, 4)
-    cx, cy = width / 2, height / 2
-    start = (cx + ring * math.cos(angle) + jitter[0], cy + ring * math.sin(angle) + jitter[1])
-    goal = (cx - ring * math.cos(angle) + jitter[2], cy - ring * math.sin(angle) + jitter[3])
-    return start, goal
-
-
-def _square(rng: np.random.Generator, scenario: Scenario, radius: float):
-    width, height = scenario.arena
-    side = 1 if rng.random() < 0.5 else -1
-    quarter = width / 4
-    x0 = rng.uniform(0, quarter)
-    x1 = rng.uniform(0, quarter)
-    y0, y1 = rng.uniform(radius, height - radius, 2)
-    start = (x0 if side > 0 else width - x0, y0)
-    goal = (width - x1 if side > 0 else x1, y1)
-    return start, goal
-
-
-def _free(rng: np.random.Generator, scenario: Scenario, radius: float):
-    width, height = scenario.arena
-    apart = math.hypot(width, height) / 3
-    low, high = (radius, radius), (width - radius, height - radius)
-    start = tuple(rng.uniform(low, high).tolist())
-    goals = rng.uniform(low, high, (FREE_GOAL_DRAWS, 2))
-    far = np.flatnonzero(np.hypot(*(goals - start).T) >= apart)
-    goal = tuple(goals[far[0]].tolist()) if len(far) else start
-    return start, goal
-
-
-_LAYOUTS = {"circle": _circle, "square": _square, "free": _free}
-
-
-def _clear(scenario: Scenario, point: tuple[float, float], radius: float, gap: float) -> bool:
-    return disc_clearance(point, radius, scenario.boxes, scenario.arena) > gap
