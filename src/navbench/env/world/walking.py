@@ -34,13 +34,13 @@ import numpy as np
 from navbench.compiled import kernel
 from navbench.env.config import EnvConfig
 from navbench.env.sensing.noise import PEDESTRIANS, noise_streams
+from navbench.env.world import placement
 from navbench.env.world.geodesic import (
     distance_field,
     field_direction,
     field_distance,
     free_cells,
 )
-from navbench.env.world import placement
 from navbench.env.world.placement import (
     BLOCK_ATTEMPTS,
     DRAWS,
