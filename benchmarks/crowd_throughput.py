@@ -31,7 +31,9 @@ from navbench.env.batched import BatchedNavigationEnv
 from navbench.env.navigation import NavigationEnv
 from navbench.env.world.crowd import Crowd
 
+#: The targets of issue 40, relative to no pedestrians; open space's is higher.
 TARGET_RATIO = 0.3
+OPEN_TARGET_RATIO = 0.5
 PEDESTRIANS = 10
 
 
@@ -39,13 +41,13 @@ def crowd_config(model: str, layout: str = "free") -> dict:
     return {"pedestrians": PEDESTRIANS, "pedestrian_model": model, "pedestrian_layout": layout}
 
 
-def report(label: str, value: float, reference: float) -> None:
+def report(label: str, value: float, reference: float, target: float | None = TARGET_RATIO):
     ratio = value / reference
-    verdict = "meets" if ratio >= TARGET_RATIO else "MISSES"
-    print(
-        f"{label:<52} {value:>10,.0f} steps/s   {ratio:5.2f}x without pedestrians "
-        f"({verdict} the {TARGET_RATIO}x target)"
-    )
+    line = f"{label:<52} {value:>10,.0f} steps/s   {ratio:5.2f}x without pedestrians"
+    if target is not None:
+        verdict = "meets" if ratio >= target else "MISSES"
+        line += f" ({verdict} the {target}x target)"
+    print(line)
 
 
 class TimedModel:
@@ -97,6 +99,43 @@ def crowd_step_costs(seconds: float) -> None:
             )
 
 
+def training_envs_rate(seconds: float) -> None:
+    """The attention recipe's training environments (training/hyperparams/
+    ppo_crowd_attention.yaml: 32 envs in seven domains of 2 to 20 pedestrians, a pool of maps
+    for each) under random actions, against the same batch with the pedestrians taken out: the
+    rate PPO's rollouts draw on, beside which the learner's own cost is printed by
+    benchmarks/train_throughput.py."""
+    import dataclasses
+
+    from navbench.training.config import load_train_config
+    from navbench.training.loop import training_envs
+
+    config = load_train_config("ppo_crowd_attention", "hard")
+    config = dataclasses.replace(config, map_pool=50)  # a smaller pool: less to make first
+    bare = dataclasses.replace(
+        config,
+        domains=tuple(
+            dataclasses.replace(d, env={**d.env, "pedestrians": 0}) for d in config.domains
+        ),
+        env=dataclasses.replace(config.env, pedestrians=0),
+    )
+    rates = []
+    for each in (bare, config):
+        venv = training_envs(each, "hard")
+        venv.seed(1_000_000)
+        venv.reset()
+        rng = np.random.default_rng(0)
+        steps, started = 0, time.process_time()
+        while time.process_time() - started < seconds:
+            venv.step_async(rng.integers(3, size=venv.num_envs))
+            venv.step_wait()
+            steps += venv.num_envs
+        rates.append(steps / (time.process_time() - started))
+    label = "the attention recipe's 32 training envs, no pedestrians"
+    print(f"{label:<52} {rates[0]:>10,.0f} steps/s")
+    report("the same with its pedestrians (2 to 20)", rates[1], rates[0], None)
+
+
 def reset_costs(seconds: float) -> None:
     """A reset on a fresh hard map with and without 10 pedestrians: their starts, goals and
     geodesic fields (one a pedestrian among rectangles), and the engine's obstacles."""
@@ -132,7 +171,8 @@ def main() -> None:
             "navbench/Navigation-v0", 3, difficulty=difficulty, config=config
         )
         label = f"one env, {PEDESTRIANS} {model}/{engine} ({layout}, {difficulty})"
-        report(label, rate(runner, args.seconds), single)
+        target = OPEN_TARGET_RATIO if difficulty == "open" else TARGET_RATIO
+        report(label, rate(runner, args.seconds), single, target)
     batch = rate(vector_runner(BatchedNavigationEnv(args.batch, "hard"), 3), args.seconds)
     print(
         f"{f'batch of {args.batch}, no pedestrians':<52} {batch:>10,.0f} steps/s   (the reference)"
@@ -145,6 +185,7 @@ def main() -> None:
             rate(vector_runner(env, 3), args.seconds),
             batch,
         )
+    training_envs_rate(args.seconds)
     crowd_step_costs(args.seconds)
     reset_costs(args.seconds)
 
