@@ -55,6 +55,7 @@ nav:
       - recurrent_ppo: methods/recurrent_ppo.md
       - ppo_crowd: methods/ppo_crowd.md
       - ppo_crowd_states: methods/ppo_crowd_states.md
+      - ppo_crowd_attention: methods/ppo_crowd_attention.md
       - ppo_barn: methods/ppo_barn.md
       - a2c: methods/a2c.md
       - dqn: methods/dqn.md

@@ -8,7 +8,13 @@ decision time in both runs and the ratio of the means (first over warm); a compi
 timing shows as a ratio
 in the thousands (D* Lite's first episode took 8 s against 1 ms before the warm-up).
 
+With ``--main-job`` it times the main job itself instead (``navbench benchmark``, its
+embedded defaults, on 2 workers) from an empty cache and then warm, in the same two
+subprocesses' way, and prints the wall times and their ratio against the target of issue 40:
+the first run at most 1.25x the warm one.
+
 Usage: ``python benchmarks/first_run.py [--episodes 10] [--algo dstar_lite,lattice,astar]``
+or ``python benchmarks/first_run.py --main-job``
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 
@@ -59,11 +66,41 @@ def compare(algorithms: str, episodes: int, env: list[str]) -> dict[str, dict[st
     return out
 
 
+#: The first run's wall time may be this much of the warm run's (issue 40).
+MAIN_JOB_TARGET = 1.25
+
+
+def main_job(cache: Path, out: Path) -> float:
+    """Seconds of wall time for ``navbench benchmark`` with Numba's cache in ``cache``."""
+    command = [sys.executable, "-m", "navbench.cli", "benchmark", "--out", str(out)]
+    environment = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
+    started = time.perf_counter()
+    subprocess.run(command, check=True, env=environment, capture_output=True)
+    return time.perf_counter() - started
+
+
+def compare_main_job() -> None:
+    with tempfile.TemporaryDirectory() as folder:
+        root = Path(folder)
+        first = main_job(root / "cache", root / "first")
+        warm = main_job(root / "cache", root / "warm")
+    ratio = first / warm
+    verdict = "meets" if ratio <= MAIN_JOB_TARGET else "MISSES"
+    print(
+        f"the main job from an empty compile cache {first:6.1f} s, warm {warm:6.1f} s: "
+        f"{ratio:.2f}x ({verdict} the {MAIN_JOB_TARGET}x target)"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=10)
     parser.add_argument("--algo", default="dstar_lite,astar_replan,lattice,astar")
+    parser.add_argument("--main-job", action="store_true", help="time the main job instead")
     args = parser.parse_args()
+    if args.main_job:
+        compare_main_job()
+        return
     for column, methods in compare(args.algo, args.episodes, []).items():
         print(column)
         for method, (first, warm) in methods.items():

@@ -358,3 +358,32 @@ def test_the_report_says_that_pairs_among_reacting_pedestrians_pair_scenarios():
     # Without pedestrians, or where they do not see the robot (no delay at all), nothing.
     assert _crowd_note([{"pedestrian_delay_s": None}, {"pedestrian_delay_s": float("nan")}]) == []
     assert _crowd_note([{"pedestrian_delay_s": 0.0}, {"pedestrian_delay_s": 0.0}]) == []
+
+
+@pytest.mark.parametrize(
+    ("model", "engine"),
+    [("orca", "compiled"), ("orca", "pyrvo"), ("social_force", "compiled"),
+     ("social_force", "pysocialforce")],
+)  # fmt: skip
+def test_a_batch_among_pedestrians_pickles_and_steps_on_as_the_original(model, engine):
+    """A pool of workers takes a RobotBatch by pickling it: the copy, stepped with the same
+    actions, moves robots and pedestrians exactly as the original does."""
+    import pickle
+
+    from navbench.env.batched import BatchedNavigationEnv
+
+    config = {"pedestrians": 5, "pedestrian_model": model, "pedestrian_engine": engine}
+    env = BatchedNavigationEnv(4, "medium", config=config)
+    env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(15):
+        env.robots.step(rng.integers(3, size=4))
+    copy = pickle.loads(pickle.dumps(env.robots))
+    for _ in range(40):
+        actions = rng.integers(3, size=4)
+        env.robots.step(actions)
+        copy.step(actions)
+        assert np.array_equal(copy.movers.people, env.robots.movers.people)
+        assert np.array_equal(copy.sensing.obs, env.robots.sensing.obs)
+        assert np.array_equal(copy.state.pose, env.robots.state.pose)
+    assert np.abs(env.robots.movers.people[:, :, 2:4]).sum() > 0  # they walked

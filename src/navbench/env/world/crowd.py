@@ -87,6 +87,14 @@ class Crowd:
         self.arrival = SOCIAL_FORCE_ARRIVAL / config.metres_per_px if social else self.radius
         self.model = crowd_engine(config)(self)
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        # The engine was unpickled first, with this crowd half made (they refer to each other):
+        # what does not pickle in it (a simulator, a bound step) is made again now.
+        self.__dict__.update(state)
+        restore = getattr(self.model, "restore", None)
+        if restore is not None:
+            restore()
+
     @property
     def count(self) -> int:
         return len(self.positions)
@@ -127,10 +135,36 @@ def crowd_engine(config: EnvConfig) -> type:
 
 
 class ORCA:
-    """The crowd as ``pyrvo`` agents, in metres and seconds."""
+    """The crowd as ``pyrvo`` agents, in metres and seconds.
+
+    A simulator does not pickle; what of it lasts from step to step (each agent's position and
+    velocity: its neighbours and half-planes are found afresh every step) does, and a copy
+    unpickled is built again from it, to step on as the original would."""
 
     def __init__(self, crowd: Crowd) -> None:
         self.crowd = crowd
+        self._build()
+
+    def __getstate__(self) -> dict[str, Any]:
+        sim = self.sim
+        agents = range(sim.get_num_agents())
+        moving = [(sim.get_agent_position(k).to_tuple(), sim.get_agent_velocity(k).to_tuple())
+                  for k in agents]  # fmt: skip
+        return {"crowd": self.crowd, "agents": moving}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.crowd, self._agents = state["crowd"], state["agents"]
+
+    def restore(self) -> None:
+        """Build the simulator again, after unpickling (the crowd's state back)."""
+        self._build()
+        for k, (position, velocity) in enumerate(self._agents):
+            self.sim.set_agent_position(k, position)
+            self.sim.set_agent_velocity(k, velocity)
+        del self._agents
+
+    def _build(self) -> None:
+        crowd = self.crowd
         config = crowd.config
         self.scale = config.metres_per_px
         self.dt = config.dt

@@ -89,8 +89,20 @@ class CompiledORCA:
             np.zeros(2, np.float32),
             self.moved,
         )
+        self._bind()
+
+    def _bind(self) -> None:
         robot = np.zeros(2)
-        self._step = bound(crowd_step, crowd.positions, robot, robot, *self.fixed)
+        self._step = bound(crowd_step, self.crowd.positions, robot, robot, *self.fixed)
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The bound step is compiled code, which does not pickle: the crowd unpickled binds it
+        # again (restore), once its own state is back.
+        return {k: v for k, v in self.__dict__.items() if k != "_step"}
+
+    def restore(self) -> None:
+        """Bind the step again, after unpickling."""
+        self._bind()
 
     def displace(self, robot: np.ndarray, robot_velocity: np.ndarray) -> np.ndarray:
         """Where ORCA moves each pedestrian over the coming step (px), the robot at ``robot``
