@@ -87,6 +87,7 @@ class BatchedNavigationEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.robots = RobotBatch(num_envs, self.config)
+        self._pose_noise = self.config.pose_noise  # read once: a reset asks it
         self.scenarios: list[Scenario | None] = [None] * num_envs
         self._pose_sensors: list[PoseSensor | None] = [None] * num_envs
         self._generators = [seeding.np_random()[0] for _ in range(num_envs)]
@@ -182,7 +183,7 @@ class BatchedNavigationEnv(VectorEnv):
             raise InputError(f"scenario {i} must be a Scenario, got {type(scenario).__name__}")
         self.scenarios[i] = scenario
         self.robots.load(i, scenario)
-        self._pose_sensors[i] = PoseSensor(scenario, self.config.pose_noise)
+        self._pose_sensors[i] = PoseSensor(scenario, self._pose_noise)
 
     def _seeds(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
         if seed is None:

@@ -203,6 +203,10 @@ class RobotBatch:
         n = num_robots
         m = max(config.moving_obstacles, 1)
         self.config = config
+        # What every reset asks of the configuration, read once (a grouped field's read goes
+        # through its group: a share of a reset from a pool of maps).
+        self._geodesic, self._noisy = config.reward.geodesic, config.noisy
+        self._movers_count, self._people_count = config.moving_obstacles, config.pedestrians
         self.params = parameter_vector(config)
         self.weights = config.reward.as_array()
         self.state = RobotState(
@@ -322,9 +326,9 @@ class RobotBatch:
         result.outcome[row] = RUNNING
         result.terms[row] = 0.0
         result.reward[row] = 0.0
-        if self.config.reward.geodesic:
+        if self._geodesic:
             self._load_field(row, scenario)
-        if self.config.noisy:
+        if self._noisy:
             # Keyed by the scenario's seed, else its content hash (a hash of every rectangle,
             # too dear to take on a large map where nothing is drawn).
             self.noise.keys[row] = scenario_key(scenario, ENV_NOISE)
@@ -350,7 +354,7 @@ class RobotBatch:
 
     def _place_movers(self, row: int, scenario: Scenario) -> None:
         """Robot ``row``'s moving obstacles where ``scenario``'s key puts them."""
-        count = self.config.moving_obstacles
+        count = self._movers_count
         self.movers.count[row] = 0
         if count == 0:
             return
@@ -384,7 +388,7 @@ class RobotBatch:
         that will move them (:mod:`navbench.env.world.crowd`)."""
         self.movers.n_people[row] = 0
         self.crowds.pop(row, None)
-        if self.config.pedestrians == 0:
+        if self._people_count == 0:
             return
         crowd = Crowd(scenario, self.config)
         self.crowds[row] = crowd

@@ -78,7 +78,9 @@ def drive(i, action, state, world, movers, noise, params, counter):
         elif heading < -math.pi:
             heading += TWO_PI
     half = params[P_HALF_SIZE]
-    moving.advance(i, movers, world, half, width, height)
+    movers_here = movers.count[i] > 0  # no calls (structures by value) without them
+    if movers_here:
+        moving.advance(i, movers, world, half, width, height)
     seg = movers.segments
     for j in range(movers.count[i]):
         count = int(movers.ends[j, 0])
@@ -90,10 +92,15 @@ def drive(i, action, state, world, movers, noise, params, counter):
             # Stop a hair short of the contact, in the relative motion's own units.
             stop = max(when - CONTACT_GAP / speed, 0.0) if speed > 0.0 else when
             moved = intended * stop
-    moving.place_at(i, movers, half, stop)
-    contact, stop = people.first_contact(
-        i, x, y, dx, dy, 0.0, intended, radius, movers, world, contact, stop
-    )
+    if movers_here:
+        moving.place_at(i, movers, half, stop)
+    movers.hit_person[i] = False
+    # Only with pedestrians: the call takes two structures by value, which robots without them
+    # paid at every step (half the batch's rate: benchmarks/env_throughput.py).
+    if movers.n_people[i] > 0:
+        contact, stop = people.first_contact(
+            i, x, y, dx, dy, 0.0, intended, radius, movers, world, contact, stop
+        )
     if movers.hit_person[i]:
         moved = intended * stop
     pose[i, X] = x + moved * dx

@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from navbench.arcs import arc_end, arc_travel
-from navbench.compiled import kernel
+from navbench.compiled import inlined_kernel, kernel
 from navbench.env.layout import (
     ARENA_HEIGHT,
     ARENA_WIDTH,
@@ -132,7 +132,7 @@ def _mover_contact(ox, oy, mx, my, kappa, length, radius, half, seg, count):
     return s, bound
 
 
-@kernel
+@inlined_kernel
 def drive_arc(i, v, omega, state, world, movers, noise, params, counter):
     """Drive robot ``i`` at ``(v, omega)`` for one period and its moving obstacles with it,
     everything stopped at the first contact; returns ``(collided, distance driven)``."""
@@ -162,7 +162,9 @@ def drive_arc(i, v, omega, state, world, movers, noise, params, counter):
             contact = free / length
             stop = max(free - CONTACT_GAP, 0.0) / length
     half = params[P_HALF_SIZE]
-    moving.advance(i, movers, world, half, width, height)
+    movers_here = movers.count[i] > 0  # no calls (structures by value) without them
+    if movers_here:
+        moving.advance(i, movers, world, half, width, height)
     seg, ends = movers.segments, movers.ends
     for j in range(movers.count[i]):
         count = int(ends[j, 0])
@@ -175,10 +177,13 @@ def drive_arc(i, v, omega, state, world, movers, noise, params, counter):
         if when < contact:
             contact = when
             stop = max(when - CONTACT_GAP / rate, 0.0) if rate > 0.0 else when
-    moving.place_at(i, movers, half, stop)
-    contact, stop = people.first_contact(
-        i, x, y, mx, my, kappa, length, radius, movers, world, contact, stop
-    )
+    if movers_here:
+        moving.place_at(i, movers, half, stop)
+    movers.hit_person[i] = False
+    if movers.n_people[i] > 0:  # as the primitives' drive: no call for robots without them
+        contact, stop = people.first_contact(
+            i, x, y, mx, my, kappa, length, radius, movers, world, contact, stop
+        )
     moved = length * stop
     ex, ey, _, _ = arc_end(x, y, mx, my, kappa, moved)
     heading += turn * stop
@@ -223,7 +228,7 @@ def step_unicycle_batch(actions, state, world, movers, sensing, noise, result, p
         state.prev_action[i] = 0
 
 
-@kernel
+@inlined_kernel
 def _reward(i, state, world, movers, obs, n_rays, result, params, weights, dist, omega0):
     """The unicycle's reward terms but the terminal one (see the environment's card): the
     shared progress, alignment and safety (:func:`navbench.env.robot.reward.shared_terms`), a time

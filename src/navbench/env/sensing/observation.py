@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from navbench.compiled import kernel
+from navbench.compiled import inlined_kernel, kernel
 from navbench.env.layout import (
     ARENA_HEIGHT,
     ARENA_WIDTH,
@@ -115,7 +115,7 @@ def unicycle_features(row, x, y, heading, v, omega, goal_x, goal_y, width, heigh
     return dist
 
 
-@kernel
+@inlined_kernel
 def observe(i, state, world, movers, sensing, noise, params, counter):
     """Write robot ``i``'s observation row: its pose and goal features (the primitives') or
     its goal and velocity features (the unicycle's), then its rays (:func:`sense`), then the
@@ -146,7 +146,7 @@ def observe(i, state, world, movers, sensing, noise, params, counter):
     return dist
 
 
-@kernel
+@inlined_kernel
 def sense(i, state, world, movers, sensing, noise, params, counter, first):
     """Write robot ``i``'s rays into its observation row from column ``first``: they see the
     rectangles, the walls and the moving obstacles, noisy when the configuration says so
@@ -235,7 +235,7 @@ def aim(i, pose, fields, params, previous):
     return math.cos(pose[i, HEADING]) * dx + math.sin(pose[i, HEADING]) * dy
 
 
-@kernel
+@inlined_kernel
 def clearance_of(i, x, y, world, movers, params):
     """Free distance from robot ``i``'s surface at ``(x, y)`` to the nearest rectangle, wall,
     moving obstacle or pedestrian."""
@@ -244,7 +244,9 @@ def clearance_of(i, x, y, world, movers, params):
     for j in range(movers.count[i]):
         b = movers.boxes[i, j]
         room = min(room, point_box_distance(x, y, b[0], b[1], b[2], b[3]) - radius)
-    return min(room, people_clearance(i, x, y, radius, movers))
+    if movers.n_people[i] > 0:  # no call (a structure by value) for robots without them
+        room = min(room, people_clearance(i, x, y, radius, movers))
+    return room
 
 
 @kernel
