@@ -49,6 +49,7 @@ REAL_MAPS = ROOT / "docs" / "results" / "real_maps"
 CROWDS = ROOT / "docs" / "results" / "crowds"
 REPLICATION = ROOT / "docs" / "results" / "replication"
 BARN = ROOT / "docs" / "results" / "barn"
+QUESTION = ROOT / "docs" / "results" / "crowd_question"
 README = ROOT / "README.md"
 CONDITIONS_PAGE = ROOT / "docs" / "conditions.md"
 
@@ -259,6 +260,42 @@ def social_table(rows: Sequence[Mapping[str, Any]]) -> str:
     return markdown(header, table) + "\n\n" + said
 
 
+def question_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Issue 40's question (examples/crowd_question.toml): each condition's methods with their
+    success, collisions, time to the goal and social metrics (means over the episodes, every
+    training seed's for a recipe), then the paired tests' verdicts of each condition."""
+    header = (
+        "condition",
+        "method",
+        "success",
+        "collisions",
+        "pedestrian collisions",
+        "time to goal, s",
+        "min distance, px",
+        "personal space, share of time",
+        "pedestrians' delay, s",
+    )
+    shown = (
+        "success",
+        "collision",
+        "pedestrian_collisions",
+        "time_to_goal",
+        "min_pedestrian_distance",
+        "personal_space_share",
+        "pedestrian_delay_s",
+    )
+    table = []
+    for level in dict.fromkeys(str(r["variation"]) for r in rows):
+        subset = [r for r in rows if r["variation"] == level]
+        for method in dict.fromkeys(r["algorithm"] for r in subset):
+            own = [dict(r, collision=float(r["outcome"] == "collision")) for r in subset
+                   if r["algorithm"] == method]  # fmt: skip
+            cells = [_mean(own, name) for name in shown]
+            table.append([level, seeds_label(method, subset), *cells])
+    said = "\n".join(f"- {text}" for text in sentences(where_each_wins(rows)).values())
+    return markdown(header, table) + "\n\n" + said
+
+
 #: The social table's columns after the method, as the rows name them.
 SOCIAL_SHOWN = (
     "success",
@@ -328,6 +365,7 @@ TABLES = {
     "replication": (REPLICATION, replication_block, README),
     "barn": (BARN, barn_table, README),
     "barn_verdicts": (BARN, barn_verdicts, CONDITIONS_PAGE),
+    "crowd_question": (QUESTION, question_table, CONDITIONS_PAGE),
 }
 
 
