@@ -387,3 +387,17 @@ def test_a_batch_among_pedestrians_pickles_and_steps_on_as_the_original(model, e
         assert np.array_equal(copy.sensing.obs, env.robots.sensing.obs)
         assert np.array_equal(copy.state.pose, env.robots.state.pose)
     assert np.abs(env.robots.movers.people[:, :, 2:4]).sum() > 0  # they walked
+
+
+@pytest.mark.parametrize(
+    ("engine", "said"),
+    [("bogus", "pedestrian_engine must be one of"),
+     ("pysocialforce", "pedestrian_engine for pedestrian_model=orca must be one of")],
+)  # fmt: skip
+def test_an_unknown_pedestrian_engine_exits_2_naming_it_and_writes_nothing(
+    engine, said, tmp_path, capsys
+):
+    out = tmp_path / "results"
+    argv = ["evaluate", "--algo", "astar", "--episodes", "1", "--out", str(out)]
+    assert main([*argv, "--env", "pedestrians=2", "--env", f"pedestrian_engine={engine}"]) == 2
+    assert said in capsys.readouterr().err and not out.exists()
