@@ -151,16 +151,17 @@ def test_evaluate_refuses_a_crowd_larger_than_its_set_or_a_file_of_another_layou
 
     model, _ = trained
     path = export_policy(model, "ppo", tmp_path / "policy.pt", SLOTS)
-    out = tmp_path / "rows.csv"
-    argv = ["evaluate", "--algo", "ppo", "--model", str(path), "--episodes", "1", "--csv", str(out)]
-    assert main([*argv, "--env", f"pedestrians={SLOTS}"]) == 0 and out.is_file()
-    out.unlink()
-    assert main([*argv, "--env", f"pedestrians={SLOTS + 2}"]) == 2
+    out = tmp_path / "results"
+    argv = ["evaluate", "--algo", "ppo", "--model", str(path), "--episodes", "1", "--out", str(out)]
+    assert main([*argv, "--env", f"pedestrians={SLOTS}"]) == 0 and out.is_dir()
+    out = tmp_path / "crowded"
+    argv[-1] = str(out)
+    assert main([*argv, "--env", f"pedestrians={SLOTS + 2}"]) == 2 and not out.exists()
     assert f"pedestrians={SLOTS + 2}: more than the {SLOTS} slots" in capsys.readouterr().err
     # A file that says its observation holds 2 slots, about an extractor of 4.
     wrong = export_policy(model, "ppo", tmp_path / "wrong.pt", 2)
     bad = ["evaluate", "--algo", "ppo", "--model", str(wrong), "--episodes", "1"]
-    assert main([*bad, "--csv", str(out), "--env", "pedestrians=2"]) == 2
+    assert main([*bad, "--out", str(out), "--env", "pedestrians=2"]) == 2
     err = capsys.readouterr().err
     assert "observation layout does not match" in err and "observed_pedestrians=2" in err
     assert not out.exists()

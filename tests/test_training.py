@@ -72,6 +72,7 @@ RECIPES = (
     ("sac_unicycle", "sac", "--env action=unicycle ", ("env.action=unicycle",), "unicycle"),
     ("ppo_crowd_hard", "ppo_crowd", "", (), "primitives"),
     ("ppo_crowd_states_hard", "ppo_crowd_states", "", (), "primitives"),
+    ("ppo_crowd_attention_hard", "ppo_crowd_attention", "", (), "primitives"),
     (
         "ppo_barn_unicycle",
         "ppo_barn",
