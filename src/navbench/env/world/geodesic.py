@@ -88,7 +88,9 @@ def _dijkstra(free, goal_x, goal_y, goal_radius, cell, moves, field):
     entry whose key is above the cell's value is skipped."""
     rows, cols = free.shape
     field[:, :] = np.inf
-    # A cell is queued at most once per move into it and once as a seed.
+    # A cell is queued about once per move into it and once as a seed (in order of the keys:
+    # a bucket is one cell wide); a search out of order could queue more, which is refused
+    # below rather than written past the end.
     capacity = rows * cols * (moves.shape[0] + 1)
     keys = np.empty(capacity)
     cells = np.empty(capacity, dtype=np.int64)
@@ -147,6 +149,8 @@ def _dijkstra(free, goal_x, goal_y, goal_radius, cell, moves, field):
                 # At or above this bucket (a key rounded below it goes in this one), and
                 # within the widest move above: inside the circle.
                 b = max(int(nd / cell), bucket)
+                if size == capacity:
+                    raise RuntimeError("the geodesic search queued more cells than it has room for")
                 keys[size], cells[size], after[size] = nd, nr * cols + nc, head[b % _BUCKETS]
                 head[b % _BUCKETS] = size
                 size += 1
