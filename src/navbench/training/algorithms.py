@@ -169,7 +169,8 @@ def trainable() -> tuple[str, ...]:
     )
 
 
-def _has_policy_network(algo: str) -> bool:
+def has_policy_network(algo: str) -> bool:
+    """Whether ``algo`` trains a policy network (which demonstrations can warm-start)."""
     return "policy_layers" in {f.name for f in dataclasses.fields(hyperparams_class(algo))}
 
 

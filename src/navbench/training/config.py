@@ -26,7 +26,7 @@ from navbench.registry import get_method
 from navbench.training.algorithms import (
     CONTINUOUS_ONLY,
     DISCRETE_ONLY,
-    _has_policy_network,
+    has_policy_network,
     hyperparams_class,
     trainable,
 )
@@ -146,7 +146,7 @@ class TrainConfig:
             raise InputError(f"map_pool must be in [0, {MAX_MAP_POOL}], got {self.map_pool}")
         if self.demonstrations < 0:
             raise InputError(f"demonstrations must be at least 0, got {self.demonstrations}")
-        with_policy = [n for n in trainable() if _has_policy_network(n)]
+        with_policy = [n for n in trainable() if has_policy_network(n)]
         if self.demonstrations and self.algo not in with_policy:
             raise InputError(
                 f"demonstrations warm-start a policy network: {' or '.join(with_policy)}, "

@@ -95,8 +95,8 @@ def drive(i, action, state, world, movers, noise, params, counter):
     if movers_here:
         moving.place_at(i, movers, half, stop)
     movers.hit_person[i] = False
-    # Only with pedestrians: the call takes two structures by value, which robots without them
-    # paid at every step (half the batch's rate: benchmarks/env_throughput.py).
+    # Only with pedestrians: without them the call would do nothing but take two structures
+    # by value.
     if movers.n_people[i] > 0:
         contact, stop = people.first_contact(
             i, x, y, dx, dy, 0.0, intended, radius, movers, world, contact, stop
