@@ -89,6 +89,8 @@ def test_batch_refuses_bad_actions():
         batch.step(np.zeros(3, dtype=int))
     with pytest.raises(InputError, match="0 \\(forward\\)"):
         batch.step(np.array([0, 5]))
+    with pytest.raises(InputError, match="0 \\(forward\\)"):
+        batch.step(np.array([-1, 0]))  # a negative action, read as unsigned, is large
 
 
 def test_sb3_vec_env_matches_single_environments():
@@ -167,3 +169,42 @@ def test_a_pool_of_scenarios_replaces_map_making_on_reset():
     assert set(runs[0]) <= {s.id for s in pool} and len(set(runs[0])) > 1
     with pytest.raises(InputError, match="pool"):
         BatchedNavigationEnv(2, "hard", pool=[])
+
+
+@pytest.mark.parametrize(
+    "config",
+    [{}, {"action": "unicycle"}, {"ray_noise": 0.05, "motion_noise_step": 0.3}],
+    ids=["primitives", "unicycle", "noisy"],
+)
+def test_resets_from_a_packed_pool_write_what_a_row_by_row_load_writes(config):
+    from navbench.env.config import resolve_config
+    from navbench.env.robot.dynamics import RobotBatch
+
+    pool = generate_suite("hard", 40, 1_000_000).scenarios
+    cfg = resolve_config(config)
+    packed, by_row = RobotBatch(8, cfg), RobotBatch(8, cfg)
+    packed.use_pool(pool)
+    rng = np.random.default_rng(4)
+    for step in range(30):
+        size = 8 if step == 0 else int(rng.integers(1, 9))  # every robot placed first
+        rows = np.sort(rng.choice(8, size=size, replace=False))
+        picks = rng.integers(0, len(pool), rows.size)
+        packed.load_from_pool(rows, picks)
+        for row, pick in zip(rows, picks, strict=True):
+            by_row.load(int(row), pool[int(pick)])
+        assert_same_robots(packed, by_row)
+        actions = packed.config.kind.action_buffer(8)
+        actions[:] = (
+            rng.uniform(-1, 1, actions.shape) if actions.ndim == 2 else rng.integers(0, 3, 8)
+        )
+        for robots in (packed, by_row):
+            robots.step(actions)
+        assert_same_robots(packed, by_row)
+
+
+def assert_same_robots(mine, theirs):
+    """Every array of two batches' structures equal (NaN where NaN)."""
+    for name in ("state", "world", "movers", "sensing", "noise", "result"):
+        ours, others = getattr(mine, name), getattr(theirs, name)
+        for field, a, b in zip(ours._fields, ours, others, strict=True):
+            assert np.array_equal(a, b, equal_nan=True), f"{name}.{field}"

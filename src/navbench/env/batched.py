@@ -16,7 +16,7 @@ the finished episode is in ``infos["final_obs"]``.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -87,6 +87,8 @@ class BatchedNavigationEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.robots = RobotBatch(num_envs, self.config)
+        if pool is not None:
+            self.robots.use_pool(pool)
         self._pose_noise = self.config.pose_noise  # read once: a reset asks it
         self.scenarios: list[Scenario | None] = [None] * num_envs
         self._pose_sensors: list[PoseSensor | None] = [None] * num_envs
@@ -108,8 +110,11 @@ class BatchedNavigationEnv(VectorEnv):
             raise InputError(
                 f"options['scenarios'] must hold {self.num_envs} scenarios, got {len(given)}"
             )
-        for i in range(self.num_envs):
-            self._load(i, given[i] if given is not None else None)
+        if given is None and self.pool is not None:
+            self._load_pooled(np.arange(self.num_envs))
+        else:
+            for i in range(self.num_envs):
+                self._load(i, given[i] if given is not None else None)
         self._started = True
         return self._told(self.robots.sensing.obs.copy(), range(self.num_envs)), {}
 
@@ -127,11 +132,11 @@ class BatchedNavigationEnv(VectorEnv):
         rewards = result.reward.copy()
         terms = result.terms.copy()
         infos: dict[str, Any] = {
-            "reward_terms": {name: terms[:, k] for k, name in enumerate(REWARD_TERMS)},
+            "reward_terms": TermColumns(terms),
             "is_success": result.outcome == GOAL,
             "clearance": self.robots.state.clearance.copy(),
         }
-        done = np.flatnonzero(terminated | truncated)
+        done = np.nonzero(terminated | truncated)[0]
         if done.size:
             final_obs = np.full(self.num_envs, None, dtype=object)
             outcome = np.full(self.num_envs, None, dtype=object)
@@ -142,8 +147,11 @@ class BatchedNavigationEnv(VectorEnv):
             infos["_final_obs"] = terminated | truncated
             infos["outcome"] = outcome
             infos["_outcome"] = terminated | truncated
-            for i in done:
-                self._load(int(i), None)
+            if self.pool is not None:
+                self._load_pooled(done)
+            else:
+                for i in done:
+                    self._load(int(i), None)
             obs[done] = self.robots.sensing.obs[done]  # the new episodes' first observations
             self._told(obs, done)
         return obs, rewards, terminated, truncated, infos
@@ -185,6 +193,17 @@ class BatchedNavigationEnv(VectorEnv):
         self.robots.load(i, scenario)
         self._pose_sensors[i] = PoseSensor(scenario, self._pose_noise)
 
+    def _load_pooled(self, rows: np.ndarray) -> None:
+        """Reset ``rows`` on maps of the pool, each drawn by its sub-environment's generator
+        as :meth:`_load` draws it, in one call (:meth:`RobotBatch.load_from_pool`)."""
+        assert self.pool is not None
+        picks = np.array([self._generators[i].integers(len(self.pool)) for i in rows.tolist()])
+        for i, k in zip(rows.tolist(), picks.tolist(), strict=True):
+            scenario = self.scenarios[i] = self.pool[k]
+            if self._pose_noise:
+                self._pose_sensors[i] = PoseSensor(scenario, self._pose_noise)
+        self.robots.load_from_pool(rows.astype(np.int64), picks.astype(np.int64))
+
     def _seeds(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
         if seed is None:
             return [None] * self.num_envs
@@ -194,3 +213,28 @@ class BatchedNavigationEnv(VectorEnv):
         if len(seeds) != self.num_envs:
             raise InputError(f"seed must hold {self.num_envs} seeds, got {len(seeds)}")
         return seeds
+
+
+class TermColumns(Mapping[str, np.ndarray]):
+    """Each reward term's column of a batch step's terms, by name (``infos["reward_terms"]``).
+
+    The columns are sliced when read: the infos are built at every step and read rarely, and
+    a dict of the seven columns cost a tenth of a batch step from a pool.
+    """
+
+    __slots__ = ("_terms",)
+
+    def __init__(self, terms: np.ndarray) -> None:
+        self._terms = terms
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self._terms[:, _TERM_COLUMN[name]]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(REWARD_TERMS)
+
+    def __len__(self) -> int:
+        return len(REWARD_TERMS)
+
+
+_TERM_COLUMN = {name: k for k, name in enumerate(REWARD_TERMS)}

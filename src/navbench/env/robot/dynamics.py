@@ -21,7 +21,6 @@ the same structures: :class:`RobotBatch` binds one or the other.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -71,6 +70,7 @@ from navbench.env.parameters import (
 from navbench.env.robot.kinds import bind_step
 from navbench.env.robot.motion import drive
 from navbench.env.robot.outcome import RUNNING, end_step
+from navbench.env.robot.pool import load_rows, pack, start_heading
 from navbench.env.robot.reward import shared_terms, terminal_term
 from navbench.env.robot.unicycle import step_unicycle_batch
 from navbench.env.sensing.noise import ENV_NOISE, MOVERS, scenario_key
@@ -258,6 +258,9 @@ class RobotBatch:
             truncated=np.zeros(n, dtype=np.bool_),
             outcome=np.zeros(n, dtype=np.int8),
         )
+        #: The maps resets draw from (:meth:`use_pool`), and their table where packed.
+        self._pool: tuple[Scenario, ...] = ()
+        self._table: tuple[np.ndarray, ...] | None = None
         self._bind()
 
     def _bind(self) -> None:
@@ -270,10 +273,17 @@ class RobotBatch:
         if kernel is None:
             raise InputError(f"the robot kind {self.config.action!r} has no step kernel bound")
         self._step = bound(kernel, self.actions, *self._arguments)
+        if self._table is not None:
+            rows = np.zeros(1, dtype=np.int64)
+            self._load_rows = bound(
+                load_rows, rows, rows, self._table, *self._arguments[:6], self.params
+            )
 
     def __getstate__(self) -> dict[str, object]:
-        # The bound step is compiled code, which does not pickle: it is bound again on load.
-        return {k: v for k, v in self.__dict__.items() if k not in ("_arguments", "_step")}
+        # The bound kernels are compiled code, which does not pickle: they are bound again on
+        # load.
+        unbound = ("_arguments", "_step", "_load_rows")
+        return {k: v for k, v in self.__dict__.items() if k not in unbound}
 
     def __setstate__(self, state: dict[str, object]) -> None:
         self.__dict__.update(state)
@@ -305,11 +315,8 @@ class RobotBatch:
     def load(self, row: int, scenario: Scenario) -> None:
         """Place robot ``row`` at the start of ``scenario`` and compute its first observation."""
         self._load_boxes(row, scenario)
-        heading = math.remainder(scenario.start_heading, 2 * math.pi)
-        if heading >= math.pi:
-            heading -= 2 * math.pi
         state, world, result = self.state, self.world, self.result
-        state.pose[row] = (scenario.start[0], scenario.start[1], heading)
+        state.pose[row] = (scenario.start[0], scenario.start[1], start_heading(scenario))
         world.goal[row] = scenario.goal
         world.geom[row] = (
             scenario.arena_width,
@@ -336,6 +343,31 @@ class RobotBatch:
         self._place_people(row, scenario)
         # The step's arguments as far as the noise keys: state, world, movers, sensing, noise.
         observe_row(row, *self._arguments[:5], self.params)
+
+    def use_pool(self, scenarios: Sequence[Scenario]) -> None:
+        """Take resets from ``scenarios`` (:meth:`load_from_pool`), packed once where the
+        configuration lets a reset be a copy (:mod:`navbench.env.robot.pool`)."""
+        self._pool, self._table = tuple(scenarios), None
+        if self._geodesic or self._movers_count or self._people_count:
+            return
+        table = pack(self._pool, self._noisy)
+        self._table = tuple(table)  # the plain tuple the kernel is bound for
+        largest = table.boxes.shape[1]
+        if largest > self.world.all_boxes.shape[1]:
+            self.world = self.world._replace(
+                all_boxes=_grown(self.world.all_boxes, largest),
+                boxes=_grown(self.world.boxes, largest),
+            )
+        self._bind()
+
+    def load_from_pool(self, rows: np.ndarray, picks: np.ndarray) -> None:
+        """Place robot ``rows[j]`` at the start of the pool's scenario ``picks[j]`` (int64
+        arrays), as :meth:`load` would, in one compiled call where the pool is packed."""
+        if self._table is None:
+            for row, pick in zip(rows.tolist(), picks.tolist(), strict=True):
+                self.load(row, self._pool[pick])
+            return
+        self._load_rows(rows, picks, self._table, *self._arguments[:6], self.params)
 
     def _load_boxes(self, row: int, scenario: Scenario) -> None:
         """Robot ``row``'s rectangles (its near set starts as all of them)."""

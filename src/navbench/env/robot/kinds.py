@@ -130,7 +130,9 @@ class Primitives(RobotKind):
         return index
 
     def check_batch(self, actions: np.ndarray) -> None:
-        if actions.dtype.kind not in "iu" or actions.min() < 0 or actions.max() > 2:
+        # Read as unsigned, a negative action is larger than any valid one: one pass, not two
+        # (each a tenth of a batch step of 64 from a pool).
+        if actions.dtype.kind not in "iu" or actions.view(f"u{actions.dtype.itemsize}").max() > 2:
             raise InputError("actions must be integers 0 (forward), 1 (left) or 2 (right)")
 
     def from_method(self, action: Any) -> int:
