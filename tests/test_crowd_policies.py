@@ -3,6 +3,7 @@ the robot's frame, a policy trained with them runs with its own slots wherever i
 evaluated, the crowd recipes train across their own profiles, and each variant declares what
 it sees."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -189,3 +190,19 @@ def test_each_crowd_policy_declares_what_it_sees_of_the_pedestrians():
     assert "pedestrians: through its rays only" in rays
     assert "exact positions and velocities of the nearest 4 within their range" in states
     assert "(trained in this environment)" in states  # random-crowd is one of its domains
+
+
+def test_the_attention_policy_is_matched_to_its_domains_as_it_runs():
+    # It was trained on the compiled engine with occlusion; an evaluation's condition names
+    # neither (`auto` is the compiled ORCA, and the policy brings its own occlusion), so the
+    # question's two conditions are two of its domains.
+    reacting = EnvConfig(pedestrians=5)
+    invisible = EnvConfig(pedestrians=5, pedestrian_layout="circle", pedestrians_see_robot=False)
+    for condition, domain in ((reacting, "random-crowd"), (invisible, "circle-invisible")):
+        given = knowledge_of("ppo_crowd_attention", condition, MethodOptions())
+        assert f"training domain: {domain} (trained in this environment)" in given
+        assert "those it sees (occluded by the rectangles)" in given
+    # pyrvo steps the same ORCA, but it is another engine than the one it trained on.
+    other = dataclasses.replace(invisible, pedestrian_engine="pyrvo")
+    given = knowledge_of("ppo_crowd_attention", other, MethodOptions())
+    assert "nearest: circle-invisible, which differs in pedestrian_engine" in given

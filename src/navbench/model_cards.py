@@ -7,7 +7,7 @@ read them.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -123,21 +123,23 @@ def training_domain(
     card: Mapping[str, Any] | None,
     env: Mapping[str, Any],
     defaults: Mapping[str, Any] | None = None,
+    as_run: Callable[[dict[str, Any]], dict[str, Any]] = dict,
 ) -> str:
     """Whether the environment ``env`` (an ``EnvConfig`` as a mapping) is one of the training
     domains on the card: ``NAME (trained in this environment)``, ``none (nearest:
     NAME, which differs in FIELDS)``, or ``undeclared``. ``defaults`` are the configuration's
-    defaults, which a field the card does not name had (it came after the model)."""
+    defaults, which a field the card does not name had (it came after the model); ``as_run``
+    makes a mapping's choices as the environment makes them (``auto``'s engine), for both."""
     config = card.get("config") if isinstance(card, Mapping) else None
     if not isinstance(config, Mapping) or not isinstance(config.get("env"), Mapping):
         return "undeclared (no model card)"
     domains = config.get("domains") or [{"name": "its environment", "env": {}}]
-    seen = {k: v for k, v in env.items() if k not in DOMAIN_IGNORED}
+    seen = as_run({k: v for k, v in env.items() if k not in DOMAIN_IGNORED})
     # A field the card does not name came after the model: it was trained at its default
     # (every field was added with the default that keeps what came before).
     differences = []
     for domain in domains:
-        trained = {**(defaults or {}), **config["env"], **(domain.get("env") or {})}
+        trained = as_run({**(defaults or {}), **config["env"], **(domain.get("env") or {})})
         differ = sorted(k for k, v in seen.items() if trained.get(k, v) != v)
         differences.append((len(differ), str(domain.get("name")), differ))
     count, name, fields = min(differences)

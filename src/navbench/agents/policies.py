@@ -16,6 +16,7 @@ from navbench.env.config import EnvConfig
 from navbench.env.navigation import action_space, observation_space
 from navbench.env.records import condition_settings
 from navbench.env.robot.kinds import kind_names, robot_kind
+from navbench.env.settings import engine_as_run
 from navbench.errors import InputError
 from navbench.methods import LearnedMethod
 from navbench.model_cards import (
@@ -146,7 +147,10 @@ class LearnedPolicy(LearnedMethod):
             "pose": f"{seen}, in its observation",
             "shield": "none",
             "trained with": training_privileges(card),
-            "training domain": training_domain(card, config.flat(), EnvConfig().flat()),
+            # Matched as it runs: with the pedestrians' slots and occlusion it was trained with.
+            "training domain": training_domain(
+                card, self.environment(config).flat(), EnvConfig().flat(), engine_as_run
+            ),
         }
         if config.pedestrians > 0:
             given["pedestrians"] = pedestrians_seen(self.observed_pedestrians, self.occluded)

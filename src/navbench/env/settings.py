@@ -256,3 +256,21 @@ def not_environment(key: str) -> str:
         f"{key} is the evaluation's, not the environment's: --env and a benchmark file's env "
         "table still set it for a run (navbench.env.records.condition_settings)"
     )
+
+
+#: The engine ``auto`` picks for each model: the compiled ORCA, pysocialforce's social force.
+AUTO_ENGINE = {"orca": "compiled", "social_force": "pysocialforce"}
+
+
+def engine_run(model: str, engine: str) -> str:
+    """The engine that steps crowd ``model`` when ``pedestrian_engine`` is ``engine``."""
+    return AUTO_ENGINE.get(model, engine) if engine == "auto" else engine
+
+
+def engine_as_run(fields: dict[str, Any]) -> dict[str, Any]:
+    """A configuration's ``fields`` (:meth:`EnvConfig.flat`'s keys) with the crowd's engine
+    as the one that runs: a domain trained on ``compiled`` ORCA is the world ``auto`` steps."""
+    if "pedestrian_engine" in fields and "pedestrian_model" in fields:
+        model, engine = fields["pedestrian_model"], fields["pedestrian_engine"]
+        fields["pedestrian_engine"] = engine_run(model, engine)
+    return fields

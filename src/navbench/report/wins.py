@@ -313,7 +313,8 @@ def _given_words(knowledge: str) -> str:
     if "exact" in seen and "nearest" not in seen:
         told = "every pedestrian's exact state"
     elif "nearest" in seen:
-        told = "its rays and the nearest pedestrians' states, through walls"
+        sight = "those it sees" if "those it sees" in seen else "through walls"
+        told = f"its rays and the nearest pedestrians' states, {sight}"
     else:
         told = "pedestrians by its rays"
     if "pedestrians' own" in parts.get("crowd model", ""):

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from navbench.env.config import EnvConfig
+from navbench.env.settings import engine_run
 from navbench.env.world.orca_crowd import CompiledORCA
 from navbench.env.world.orca_obstacles import (
     ORCA_MAX_NEIGHBOURS,
@@ -129,9 +130,10 @@ class Crowd:
 
 def crowd_engine(config: EnvConfig) -> type:
     """The class that steps ``config``'s crowd model with its engine."""
+    engine = engine_run(config.pedestrian_model, config.pedestrian_engine)
     if config.pedestrian_model == "social_force":
-        return CompiledSocialForce if config.pedestrian_engine == "compiled" else SocialForce
-    return ORCA if config.pedestrian_engine == "pyrvo" else CompiledORCA
+        return CompiledSocialForce if engine == "compiled" else SocialForce
+    return ORCA if engine == "pyrvo" else CompiledORCA
 
 
 class ORCA:
