@@ -62,6 +62,13 @@ def wins_table(rows: Sequence[Mapping[str, Any]]) -> str:
     return markdown(LEADING_HEADER, leading_rows(standings)) + "\n\n" + said
 
 
+def question_best(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The question's best set in its two settings, judged in the family of all its rows (the
+    unicycle twins' and every verdict's sentence are on the conditions page)."""
+    table = leading_rows(where_each_wins(rows))
+    return markdown(LEADING_HEADER, [row for row in table if "unicycle" not in str(row[0])])
+
+
 def thesis_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """The thesis comparison: the thesis's methods on 300 hard maps, the map known."""
     thesis = [r for r in rows if r["difficulty"] == "hard" and r.get("variation") == "default"]
@@ -271,7 +278,7 @@ def question_table(rows: Sequence[Mapping[str, Any]]) -> str:
         "collisions",
         "pedestrian collisions",
         "time to goal, s",
-        "min distance, px",
+        "min distance, px (m on the unicycle)",
         "personal space, share of time",
         "pedestrians' delay, s",
     )
@@ -366,6 +373,7 @@ TABLES = {
     "barn": (BARN, barn_table, README),
     "barn_verdicts": (BARN, barn_verdicts, CONDITIONS_PAGE),
     "crowd_question": (QUESTION, question_table, CONDITIONS_PAGE),
+    "crowd_question_best": (QUESTION, question_best, README),
 }
 
 
