@@ -89,7 +89,8 @@ class BatchedNavigationEnv(VectorEnv):
         self.robots = RobotBatch(num_envs, self.config)
         if pool is not None:
             self.robots.use_pool(pool)
-        self._pose_noise = self.config.pose_noise  # read once: a reset asks it
+        # Read once: every step asks them (a grouped field's read goes through its group).
+        self._pose_noise, self._kind = self.config.pose_noise, self.config.kind
         self.scenarios: list[Scenario | None] = [None] * num_envs
         self._pose_sensors: list[PoseSensor | None] = [None] * num_envs
         self._generators = [seeding.np_random()[0] for _ in range(num_envs)]
@@ -136,17 +137,18 @@ class BatchedNavigationEnv(VectorEnv):
             "is_success": result.outcome == GOAL,
             "clearance": self.robots.state.clearance.copy(),
         }
-        done = np.nonzero(terminated | truncated)[0]
+        ended = terminated | truncated
+        done = ended.nonzero()[0]
         if done.size:
-            final_obs = np.full(self.num_envs, None, dtype=object)
-            outcome = np.full(self.num_envs, None, dtype=object)
+            final_obs = np.empty(self.num_envs, dtype=object)  # None where not ended
+            outcome = np.empty(self.num_envs, dtype=object)
             for i in done:
                 final_obs[i] = obs[i].copy()
                 outcome[i] = OUTCOME_NAMES[int(result.outcome[i])]
             infos["final_obs"] = final_obs
-            infos["_final_obs"] = terminated | truncated
+            infos["_final_obs"] = ended
             infos["outcome"] = outcome
-            infos["_outcome"] = terminated | truncated
+            infos["_outcome"] = ended.copy()
             if self.pool is not None:
                 self._load_pooled(done)
             else:
@@ -160,10 +162,10 @@ class BatchedNavigationEnv(VectorEnv):
         """``obs`` with the observations of ``which`` made, in place, from the pose each robot
         is told (:mod:`navbench.env.sensing.pose`: one draw per step from its scenario's stream,
         as the single environment and the episode loop draw)."""
-        if self.config.pose_noise == 0:
+        if self._pose_noise == 0:
             return obs
         poses, velocities = self.robots.state.pose, self.robots.state.velocity
-        frame = self.config.kind.robot_frame
+        frame = self._kind.robot_frame
         for i in which:
             sensor, scenario = self._pose_sensors[i], self.scenarios[i]
             assert sensor is not None and scenario is not None
@@ -179,7 +181,7 @@ class BatchedNavigationEnv(VectorEnv):
         shape = self.robots.actions.shape
         if actions.shape != shape:
             raise InputError(f"actions must have shape {shape}, got {actions.shape}")
-        self.config.kind.check_batch(actions)
+        self._kind.check_batch(actions)
         return actions
 
     def _load(self, i: int, scenario: Scenario | None) -> None:
