@@ -261,3 +261,14 @@ def test_pose_noise_feeds_every_planner_the_same_draws(hard_suite):
     # Told a pose 3 px off, the tracker drives off the plan it was given: into a rectangle here.
     assert exact.outcome == "goal" and noisy.outcome == "collision"
     assert noisy.trail != exact.trail
+
+
+def test_the_first_tasks_of_a_run_start_at_different_methods_and_run_them_all():
+    from navbench.evaluation.warming import entry_order
+
+    assert entry_order(0, 7, 1) == entry_order(5, 7, 1) == list(range(7))  # one process
+    starts = [entry_order(i, 7, 2)[0] for i in range(4)]
+    assert starts == [0, 3, 0, 3]  # two processes begin with different methods
+    for i in range(6):
+        assert sorted(entry_order(i, 7, 3)) == list(range(7))  # every method, once
+    assert entry_order(4, 1, 2) == [0] and entry_order(0, 0, 2) == []

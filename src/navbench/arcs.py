@@ -24,15 +24,15 @@ As in the straight test, a box grown by the radius is two crossed boxes (entered
 edge: a line root whose point lies on the edge) and four corner circles; the walls are four
 lines. ``e`` grows with ``s`` while the swept angle is under pi, so longer arcs are taken in
 quarter turns. The roots are found with the numerically stable form of the quadratic formula.
-The per-box and wall tests are compiled functions of their own, not inlined into every caller:
-inlined, they made the unicycle's step take 25 s to compile.
+Every helper is a compiled function of its own, which LLVM inlines where it pays. Numba's own
+inlining (``inline="always"``) of the per-box and wall tests made the unicycle's step take
+25 s to compile; of the small helpers, it made the unicycle's first step take 31 s against
+22 s now, and the step was no faster for it (benchmarks/env_throughput.py).
 """
 
 from __future__ import annotations
 
 import math
-
-import numba
 
 from navbench.compiled import kernel
 from navbench.geometry import point_box_distance
@@ -47,7 +47,7 @@ PIECE_TURN = 0.5 * math.pi
 EDGE_SLACK = 1e-9
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def _roots(a, b, c):
     """The real roots ``(r1 <= r2)`` of ``a e^2 + b e + c`` (``inf`` for none), stably."""
     if a == 0.0:
@@ -68,7 +68,7 @@ def _roots(a, b, c):
     return r1, r2
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def arc_point(ox, oy, mx, my, kappa, e):
     """The point at parameter ``e`` of the arc from ``(ox, oy)`` along ``(mx, my)`` with
     curvature ``kappa`` (see the module's note)."""
@@ -79,7 +79,7 @@ def arc_point(ox, oy, mx, my, kappa, e):
     return ox + (e * mx + bend * lx) * scale, oy + (e * my + bend * ly) * scale
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def parameter_of(kappa, s):
     """The parameter ``e`` of arc length ``s`` (swept angle under pi)."""
     if kappa == 0.0:
@@ -87,7 +87,7 @@ def parameter_of(kappa, s):
     return 2.0 * math.tan(0.5 * kappa * s) / kappa
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def length_of(kappa, e):
     """The arc length of parameter ``e``."""
     if kappa == 0.0:
@@ -95,7 +95,7 @@ def length_of(kappa, e):
     return 2.0 * math.atan(0.5 * kappa * e) / kappa
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def _line_entry(ox, oy, mx, my, kappa, nx, ny, offset, lo, hi, limit, spanned):
     """Least ``e`` in ``[0, limit]`` at which the arc crosses the line ``n . p = offset`` into
     its negative side (``n . p < offset``), at a point whose coordinate along the line lies in
@@ -120,7 +120,7 @@ def _line_entry(ox, oy, mx, my, kappa, nx, ny, offset, lo, hi, limit, spanned):
     return best
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def _box_entry(ox, oy, mx, my, kappa, x0, y0, x1, y1, limit):
     """Least ``e`` in ``[0, limit]`` at which the arc enters the box through an edge."""
     e = _line_entry(ox, oy, mx, my, kappa, -1.0, 0.0, -x0, y0, y1, limit, True)
@@ -129,7 +129,7 @@ def _box_entry(ox, oy, mx, my, kappa, x0, y0, x1, y1, limit):
     return min(e, _line_entry(ox, oy, mx, my, kappa, 0.0, 1.0, y1, x0, x1, limit, True))
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def _circle_entry(ox, oy, mx, my, kappa, cx, cy, radius, limit):
     """Least ``e`` in ``[0, limit]`` at which the arc, starting outside, enters the disc."""
     wx = ox - cx
@@ -167,7 +167,7 @@ def _walls_exit(ox, oy, mx, my, kappa, radius, width, height, limit):
     return min(e, _line_entry(ox, oy, mx, my, kappa, 0.0, -1.0, far, 0.0, 0.0, limit, False))
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def _pressing(ox, oy, mx, my, radius, x0, y0, x1, y1):
     """Whether the disc at ``(ox, oy)`` touches (or overlaps) the box and its motion along
     ``(mx, my)`` does not lead away from it: a contact at the arc's very start."""

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
 from navbench.compiled import kernel
@@ -38,7 +37,7 @@ def boxes_from_rects(rects: np.ndarray) -> np.ndarray:
     )
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def _slab(origin, direction, lo, hi, t_near, t_far):
     """Clip the ray's parameter interval ``[t_near, t_far]`` to one axis slab ``[lo, hi]``."""
     if direction == 0.0:
@@ -52,7 +51,7 @@ def _slab(origin, direction, lo, hi, t_near, t_far):
     return max(t_near, ta), min(t_far, tb)
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def _slab_reciprocal(origin, direction, inverse, lo, hi, t_near, t_far):
     """:func:`_slab` with ``inverse = 1 / direction`` computed once per ray rather than once per
     box. A parallel axis is tested on the origin, as in :func:`_slab`: multiplying by a huge
@@ -67,7 +66,7 @@ def _slab_reciprocal(origin, direction, inverse, lo, hi, t_near, t_far):
     return max(t_near, min(ta, tb)), min(t_far, max(ta, tb))
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def ray_box_entry(ox, oy, dx, dy, x0, y0, x1, y1):
     """Distance along the unit direction ``(dx, dy)`` at which the ray from ``(ox, oy)`` enters
     the closed box; 0 if the origin is inside it, ``inf`` if the ray misses."""
@@ -78,7 +77,7 @@ def ray_box_entry(ox, oy, dx, dy, x0, y0, x1, y1):
     return t_near
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def ray_circle_entry(ox, oy, dx, dy, cx, cy, r):
     """Distance along the unit direction at which the ray enters the closed disc; 0 if the
     origin is inside, ``inf`` if the ray misses or the disc is behind."""
@@ -96,7 +95,7 @@ def ray_circle_entry(ox, oy, dx, dy, cx, cy, r):
     return -b - math.sqrt(disc)
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def ray_exit_box(ox, oy, dx, dy, x0, y0, x1, y1):
     """Distance along the unit direction at which a ray starting inside the box leaves it."""
     t = INF
@@ -154,7 +153,7 @@ def cast_rays(ox, oy, rays, boxes, n_boxes):
                 t[r] = near_y
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def ray_boxes(ox, oy, dx, dy, boxes, n_boxes, t):
     """``t``, or the distance along the unit direction at which the ray enters the nearest of
     ``boxes`` if that is shorter (walls not included)."""
@@ -184,7 +183,7 @@ def disc_travel(ox, oy, dx, dy, radius, boxes, n_boxes, width, height):
     return t
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def disc_box_travel(ox, oy, dx, dy, radius, x0, y0, x1, y1):
     """How far the disc can translate along the unit direction before it touches one box
     (``inf`` if never, 0 if in contact): the ray test against the box grown by the radius with
@@ -197,7 +196,7 @@ def disc_box_travel(ox, oy, dx, dy, radius, x0, y0, x1, y1):
     return min(t, ray_circle_entry(ox, oy, dx, dy, x1, y1, radius))
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def point_box_gap2(px, py, x0, y0, x1, y1):
     """The squared Euclidean distance from a point to a closed box (0 inside): the one
     point-to-box distance, squared for the callers that compare it with a squared radius."""
@@ -206,13 +205,13 @@ def point_box_gap2(px, py, x0, y0, x1, y1):
     return gx * gx + gy * gy
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def point_box_distance(px, py, x0, y0, x1, y1):
     """Euclidean distance from a point to a closed box (0 inside)."""
     return math.sqrt(point_box_gap2(px, py, x0, y0, x1, y1))
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def box_gap2(ax0, ay0, ax1, ay1, bx0, by0, bx1, by1):
     """The squared Euclidean distance between two closed boxes (0 when they touch or
     overlap)."""

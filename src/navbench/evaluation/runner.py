@@ -9,6 +9,7 @@ order whatever the number of workers.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -16,11 +17,11 @@ from pathlib import Path
 from typing import Any
 
 from navbench import __version__, interrupt
-from navbench.env.config import NOISE_FIELDS, EnvConfig
+from navbench.env.config import EnvConfig
 from navbench.env.records import condition_identity, condition_record
 from navbench.env.robot.dynamics import check_moving_obstacles_fit
 from navbench.env.world.walking import check_pedestrians_fit
-from navbench.errors import InputError, WorkerCrashedError
+from navbench.errors import InputError
 from navbench.evaluation.caps import REAL_MAP_CAP_PER_OPTIMUM, step_cap
 from navbench.evaluation.episode import EpisodeResult, run_episode
 from navbench.evaluation.journal import JournalWriter, read_journal
@@ -29,6 +30,7 @@ from navbench.evaluation.pool import WorkerPool, shared_or_own
 from navbench.evaluation.ray_backend import on_ray
 from navbench.evaluation.rows import Declared, episode_row
 from navbench.evaluation.social import PERSONAL_SPACE_M
+from navbench.evaluation.warming import entry_order, warm_up
 from navbench.hashing import content_hash
 from navbench.knowledge import knowledge_of, model_card
 from navbench.model_cards import recipe_models, training_seed
@@ -323,6 +325,9 @@ class _Task:
     cap_multiple: float | None = None
     """The step cap's multiple of the optimum (``None``: ``config.max_steps``)."""
     personal_space_m: float = PERSONAL_SPACE_M
+    stagger: int = 1
+    """The processes the run's tasks are spread over: each of the first of them starts at
+    another method (:func:`~navbench.evaluation.warming.entry_order`)."""
 
 
 def _run_task(
@@ -331,11 +336,14 @@ def _run_task(
     """Solve one scenario exactly (its shortest path, and its fewest steps if asked), then run
     every method on it."""
     optimum = shortest_path(task.scenario)
-    results = []
     capped = dataclasses.replace(task, config=capped_config(task, optimum.length))
-    for algorithm, options, count in task.entries:
+    starts = list(itertools.accumulate((count for *_, count in task.entries), initial=0))
+    results: list[Any] = [None] * starts[-1]
+    for e in entry_order(task.index, len(task.entries), task.stagger):
+        algorithm, options, count = task.entries[e]
         for repeat in range(count):
-            results.append(_run_one(capped, algorithm, options, repeat, optimum.feasible))
+            result = _run_one(capped, algorithm, options, repeat, optimum.feasible)
+            results[starts[e] + repeat] = result
     if not optimum.feasible:
         return task.index, None, None, None, results
     steps = None
@@ -367,7 +375,7 @@ def _run_one(
     except Exception as exc:  # a method that cannot be built is an error row
         return EpisodeResult("error", message=f"{type(exc).__name__}: {exc}")
     seed = planner_seed(task.seed, repeat)
-    _warm_up(algorithm, method, options, task, seed)
+    warm_up(algorithm, method, options, task, seed)
     return run_episode(
         method,
         task.scenario,
@@ -377,31 +385,6 @@ def _run_one(
         cap_multiplier=task.cap_multiplier,
         personal_space_m=task.personal_space_m,
     )
-
-
-#: The methods this process has run once already, with what of the environment chooses which
-#: compiled code runs (a kernel compiles at its first call, whatever the values).
-_WARM: set[tuple[Any, ...]] = set()
-
-
-def _warm_up(algorithm: str, method: Any, options: MethodOptions, task: _Task, seed: int) -> None:
-    """Run ``algorithm`` once, untimed, the first time this process meets it under this
-    environment: Numba compiles a kernel at its first call (seconds, for D* Lite and the
-    lattice), and that compile must not land in the first row's timing columns. The per-
-    scenario caches the run filled are emptied, so that the timed run searches afresh."""
-    config = task.config
-    noisy = any(getattr(config, name) > 0 for name in NOISE_FIELDS)
-    key = (algorithm, options, config.moving_obstacles > 0, noisy)
-    if key in _WARM:
-        return
-    _WARM.add(key)
-    try:
-        run_episode(make_method(algorithm, options), task.scenario, seed, task.config, task.budget)
-    except WorkerCrashedError:
-        raise
-    except Exception:  # the timed run meets (and records) the same failure
-        pass
-    fewest_steps.cache_clear()
 
 
 def evaluate(
@@ -443,6 +426,7 @@ def evaluate(
             run.cap_multiplier,
             run.cap_multiple,
             run.personal_space_m,
+            stagger=(pool.workers if pool is not None else workers) if backend == "local" else 1,
         )
         for i, s in enumerate(run.suite.scenarios)
     ]

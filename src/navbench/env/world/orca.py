@@ -456,7 +456,9 @@ def orca_velocities(position, velocity, preferred, radius, max_speed, chooses, n
         reach = time_horizon_obst * max_speed[a] + radius[a]
         found = _obstacle_neighbours(x, y, reach * reach, point, following, tree, order, dist,
                                      stack)  # fmt: skip
-        k = 0
+        # Typed from the start: from a literal 0, Numba would compile every callee of ``k``
+        # twice, once for the literal (its first pass, before the loop's type is known).
+        k = np.int64(0)
         for n in range(found):
             k = _obstacle_line(lines, k, x, y, vx, vy, radius[a], inv_tau_obst, order[n], point,
                                following, before, direction, convex)  # fmt: skip
