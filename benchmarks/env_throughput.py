@@ -21,6 +21,7 @@ Usage: ``python benchmarks/env_throughput.py [--seconds 3] [--batch 64]``
 from __future__ import annotations
 
 import argparse
+import statistics
 import time
 from collections.abc import Callable
 
@@ -57,6 +58,18 @@ def rate(run: Callable[[int], int], seconds: float) -> float:
     while time.perf_counter() - start < seconds:
         steps += run(2_000)
     return steps / (time.perf_counter() - start)
+
+
+def interleaved_ratio(
+    run: Callable[[int], int], reference: Callable[[int], int], seconds: float, rounds: int = 5
+) -> tuple[float, float, float]:
+    """The median, least and largest of ``rounds`` ratios of ``run``'s rate to
+    ``reference``'s, each round measuring both in turn: on a machine whose speed drifts by
+    the minute (a shared VM), one pair measured minutes apart can be off by a quarter."""
+    ratios = sorted(
+        rate(run, seconds / rounds) / rate(reference, seconds / rounds) for _ in range(rounds)
+    )
+    return statistics.median(ratios), ratios[0], ratios[-1]
 
 
 def random_actions(rng: np.random.Generator, n_actions: int, shape: tuple[int, ...]) -> np.ndarray:
@@ -221,6 +234,17 @@ def main() -> None:
         POOL_TARGET,
     )
     print(f"{'  against fresh maps on every reset':<34} {pooled_static / batch:5.2f}x")
+    # Issue 40's target for this line is CartPole's vectorised rate itself, measured in turn.
+    cartpole_runner = vector_runner(
+        gym.make_vec("CartPole-v1", args.batch, vectorization_mode="vector_entry_point"), 2
+    )
+    pool_runner = vector_runner(BatchedNavigationEnv(args.batch, "hard", pool=pool), 3)
+    middle, low, high = interleaved_ratio(pool_runner, cartpole_runner, 2 * args.seconds)
+    verdict = "meets" if middle >= 1.0 else "MISSES"
+    print(
+        f"{'  the same against CartPole, in turn':<34} {middle:5.2f}x (median of 5 rounds, "
+        f"{low:.2f} to {high:.2f}; {verdict} the 1.0x target)"
+    )
     street_map = street_scenario()
     street = rate(scenario_runner(street_map), args.seconds)
     report(

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from navbench.compiled import kernel
 from navbench.env.config import EnvConfig
 from navbench.env.layout import FORWARD, LEFT
 from navbench.geometry import SAFETY, disc_box_travel, point_box_distance, ray_exit_box
@@ -97,7 +98,7 @@ def heading_count(turn_angle: float) -> int:
     return whole
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def _lower_bound(x, y, dx, dy, goal, step, turn, togo, around):
     """Steps still needed at least from ``(x, y)`` facing ``(dx, dy)``: forward steps to the
     goal disc, plus turns to face it. ``around`` (px) is a floor under the way to the disc
@@ -120,7 +121,7 @@ def _lower_bound(x, y, dx, dy, goal, step, turn, togo, around):
     return int(math.ceil(gap / step - 1e-12)) + turns
 
 
-@numba.njit(cache=True, inline="always")
+@kernel
 def _slot(keys, key):
     """Where ``key`` is, or the empty slot where it goes, in the open-addressing table
     ``keys`` (a power-of-two size, -1 marks an empty slot); ``key`` itself when the table is
