@@ -13,6 +13,9 @@ Two questions are answered exactly, in closed form, rather than by marching:
   the ray test against the box grown by ``r`` with rounded corners (two crossed boxes and four
   corner circles). This is what makes a forward move *swept*: no step length can tunnel through
   an obstacle.
+
+The small helpers are plain kernels, which LLVM inlines into their callers where it pays;
+Numba's own inlining of them only lengthened every caller's compile (docs/speed.md).
 """
 
 from __future__ import annotations

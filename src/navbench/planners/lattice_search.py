@@ -98,6 +98,8 @@ def heading_count(turn_angle: float) -> int:
     return whole
 
 
+# The bound and the slot are plain kernels, which LLVM inlines where it pays: inlined by Numba
+# itself, they made the first search compile in 15 s against 11 s, and search no faster.
 @kernel
 def _lower_bound(x, y, dx, dy, goal, step, turn, togo, around):
     """Steps still needed at least from ``(x, y)`` facing ``(dx, dy)``: forward steps to the
