@@ -76,6 +76,10 @@ def test_killed_run_resumes_to_identical_rows(tmp_path, uninterrupted, sig, work
         os.killpg(process.pid, sig) if sig == signal.SIGKILL else process.send_signal(sig)
     process.wait(timeout=60)
     assert process.returncode != 0
+    # Under load a process of the run's group has once outlived it, stopped, holding the
+    # stderr pipe open, so that reading it never ended: the group goes before the pipe is read.
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(process.pid, signal.SIGKILL)
     if sig == signal.SIGINT:
         assert "run the same command with --resume" in process.stderr.read()
     assert not (out / "episodes.csv").exists()  # nothing half-written
