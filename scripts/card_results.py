@@ -16,27 +16,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
-import tempfile
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-from navbench.io import load_episodes
+from navbench.io import load_episodes, write_atomic
+from navbench.model_cards import recipe_models
 from navbench.store.columnar import episodes_file
-
-MODELS = Path(__file__).resolve().parents[1] / "src" / "navbench" / "models"
-
-
-def seed_cards(algo: str) -> dict[int, Path]:
-    """Each training seed's card of ``algo``, by the shipped card's ``seeds``."""
-    shipped = MODELS / f"{algo}_hard.json"
-    card = json.loads(shipped.read_text())
-    seeds = card.get("recipe_seeds")
-    if not isinstance(seeds, dict) or not seeds:
-        raise SystemExit(f"{shipped}: no recipe_seeds to find the other seeds' cards by")
-    return {int(s): MODELS / Path(model).with_suffix(".json").name for s, model in seeds.items()}
 
 
 def results_by_seed(rows: list[dict[str, Any]], algo: str) -> dict[int, dict[str, dict]]:
@@ -60,14 +47,6 @@ def results_by_seed(rows: list[dict[str, Any]], algo: str) -> dict[int, dict[str
     return out
 
 
-def write_atomically(path: Path, data: dict) -> None:
-    handle, name = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(handle, "w") as out:
-        json.dump(data, out, indent=2)
-        out.write("\n")
-    os.replace(name, path)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("results", type=Path, help="a results folder (episodes.csv[.gz])")
@@ -76,16 +55,25 @@ def main() -> None:
     args = parser.parse_args()
     rows = load_episodes(str(episodes_file(args.results)))
     found = results_by_seed(rows, args.algo)
-    for seed, path in seed_cards(args.algo).items():
-        if seed not in found:
-            raise SystemExit(f"no rows of {args.algo} training seed {seed} in {args.results}")
+    models = recipe_models(args.algo)
+    missing = [seed for seed, _ in models if seed not in found]
+    if missing:
+        raise SystemExit(f"no rows of {args.algo} training seeds {missing} in {args.results}")
+    # Every card also gives the recipe's spread: each seed's success, condition by condition.
+    spread = {
+        condition: {str(seed): found[seed][condition]["success"] for seed, _ in models}
+        for condition in found[models[0][0]]
+    }
+    for seed, model in models:
+        path = model.with_suffix(".json")
         card = json.loads(path.read_text())
         card["test_results"] = {
             "command": f"{args.command} (run once, at the end; per condition, success and "
             "the share of episodes that ended in contact with a pedestrian)",
             **found[seed],
+            "success_by_training_seed": spread,
         }
-        write_atomically(path, card)
+        write_atomic(path, json.dumps(card, indent=2) + "\n")
         print(f"{path.name}: seed {seed}: {json.dumps(found[seed])}")
 
 
