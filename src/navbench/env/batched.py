@@ -111,11 +111,11 @@ class BatchedNavigationEnv(VectorEnv):
             raise InputError(
                 f"options['scenarios'] must hold {self.num_envs} scenarios, got {len(given)}"
             )
-        if given is None and self.pool is not None:
-            self._load_pooled(np.arange(self.num_envs))
+        if given is None:
+            self._reset_rows(np.arange(self.num_envs))
         else:
             for i in range(self.num_envs):
-                self._load(i, given[i] if given is not None else None)
+                self._load(i, given[i])
         self._started = True
         return self._told(self.robots.sensing.obs.copy(), range(self.num_envs)), {}
 
@@ -149,11 +149,7 @@ class BatchedNavigationEnv(VectorEnv):
             infos["_final_obs"] = ended
             infos["outcome"] = outcome
             infos["_outcome"] = ended.copy()
-            if self.pool is not None:
-                self._load_pooled(done)
-            else:
-                for i in done:
-                    self._load(int(i), None)
+            self._reset_rows(done)
             obs[done] = self.robots.sensing.obs[done]  # the new episodes' first observations
             self._told(obs, done)
         return obs, rewards, terminated, truncated, infos
@@ -184,10 +180,17 @@ class BatchedNavigationEnv(VectorEnv):
         self._kind.check_batch(actions)
         return actions
 
+    def _reset_rows(self, rows: np.ndarray) -> None:
+        """Start a new episode in each sub-environment of ``rows``: on a map of the pool, or
+        on a fresh one made by its generator."""
+        if self.pool is not None:
+            self._load_pooled(rows)
+            return
+        for i in rows.tolist():
+            self._load(i, None)
+
     def _load(self, i: int, scenario: Scenario | None) -> None:
-        if scenario is None and self.pool is not None:
-            scenario = self.pool[int(self._generators[i].integers(len(self.pool)))]
-        elif scenario is None:
+        if scenario is None:
             scenario = new_scenario(self.profile, self.config, self._generators[i])
         elif not isinstance(scenario, Scenario):
             raise InputError(f"scenario {i} must be a Scenario, got {type(scenario).__name__}")
@@ -196,15 +199,18 @@ class BatchedNavigationEnv(VectorEnv):
         self._pose_sensors[i] = PoseSensor(scenario, self._pose_noise)
 
     def _load_pooled(self, rows: np.ndarray) -> None:
-        """Reset ``rows`` on maps of the pool, each drawn by its sub-environment's generator
-        as :meth:`_load` draws it, in one call (:meth:`RobotBatch.load_from_pool`)."""
+        """Reset ``rows`` on maps of the pool, each drawn by its sub-environment's generator,
+        in one call (:meth:`RobotBatch.load_from_pool`)."""
         assert self.pool is not None
-        picks = np.array([self._generators[i].integers(len(self.pool)) for i in rows.tolist()])
+        rows = rows.astype(np.int64, copy=False)
+        picks = np.array(
+            [self._generators[i].integers(len(self.pool)) for i in rows.tolist()], dtype=np.int64
+        )
         for i, k in zip(rows.tolist(), picks.tolist(), strict=True):
             scenario = self.scenarios[i] = self.pool[k]
             if self._pose_noise:
                 self._pose_sensors[i] = PoseSensor(scenario, self._pose_noise)
-        self.robots.load_from_pool(rows.astype(np.int64), picks.astype(np.int64))
+        self.robots.load_from_pool(rows, picks)
 
     def _seeds(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
         if seed is None:
