@@ -173,10 +173,11 @@ def main() -> None:
 
     cartpole = rate(single_env_runner("CartPole-v1", 2), args.seconds)
     single = rate(single_env_runner(navbench.ENV_ID, 3, difficulty="hard"), args.seconds)
+    cartpole_vec_runner = vector_runner(
+        gym.make_vec("CartPole-v1", args.batch, vectorization_mode="vector_entry_point"), 2
+    )
     cartpole_vec = rate(
-        vector_runner(
-            gym.make_vec("CartPole-v1", args.batch, vectorization_mode="vector_entry_point"), 2
-        ),
+        cartpole_vec_runner,
         args.seconds,
     )
     batch = rate(vector_runner(BatchedNavigationEnv(args.batch, "hard"), 3), args.seconds)
@@ -222,9 +223,8 @@ def main() -> None:
         vector_runner(BatchedNavigationEnv(args.batch, "hard", config=MOVING, pool=pool), 3),
         args.seconds,
     )
-    pooled_static = rate(
-        vector_runner(BatchedNavigationEnv(args.batch, "hard", pool=pool), 3), args.seconds
-    )
+    pool_runner = vector_runner(BatchedNavigationEnv(args.batch, "hard", pool=pool), 3)
+    pooled_static = rate(pool_runner, args.seconds)
     report(f"  the same from a pool of {len(pool)} maps", pooled, cartpole_vec, MOVING_BATCH_TARGET)
     print(f"{'    against the static, exact pool':<34} {pooled / pooled_static:5.2f}x")
     report(
@@ -235,11 +235,7 @@ def main() -> None:
     )
     print(f"{'  against fresh maps on every reset':<34} {pooled_static / batch:5.2f}x")
     # Issue 40's target for this line is CartPole's vectorised rate itself, measured in turn.
-    cartpole_runner = vector_runner(
-        gym.make_vec("CartPole-v1", args.batch, vectorization_mode="vector_entry_point"), 2
-    )
-    pool_runner = vector_runner(BatchedNavigationEnv(args.batch, "hard", pool=pool), 3)
-    middle, low, high = interleaved_ratio(pool_runner, cartpole_runner, 2 * args.seconds)
+    middle, low, high = interleaved_ratio(pool_runner, cartpole_vec_runner, 2 * args.seconds)
     verdict = "meets" if middle >= 1.0 else "MISSES"
     print(
         f"{'  the same against CartPole, in turn':<34} {middle:5.2f}x (median of 5 rounds, "

@@ -414,6 +414,8 @@ def evaluate(
     if backend not in ("local", "ray"):
         raise InputError(f"backend must be 'local' or 'ray', got {backend!r}")
     entries = run.entries()
+    # Ray places tasks itself: only a local pool's first tasks are staggered.
+    stagger = 1 if backend == "ray" else (pool.workers if pool is not None else workers)
     tasks = [
         _Task(
             i,
@@ -426,7 +428,7 @@ def evaluate(
             run.cap_multiplier,
             run.cap_multiple,
             run.personal_space_m,
-            stagger=(pool.workers if pool is not None else workers) if backend == "local" else 1,
+            stagger=stagger,
         )
         for i, s in enumerate(run.suite.scenarios)
     ]

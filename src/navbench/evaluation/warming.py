@@ -28,8 +28,8 @@ def entry_order(task_index: int, entries: int, stagger: int) -> list[int]:
     in the cache, instead of compiling the same ones side by side. The results go where
     the entries' order puts them, so the rows are the same whatever the order.
     """
-    first = (task_index % stagger) * entries // stagger if stagger > 1 else 0
-    return [(first + k) % entries for k in range(entries)] if entries else []
+    first = (task_index % stagger) * entries // stagger
+    return [(first + k) % entries for k in range(entries)]
 
 
 #: The methods this process has run once already, with what of the environment chooses which
