@@ -326,8 +326,9 @@ class _Task:
     """The step cap's multiple of the optimum (``None``: ``config.max_steps``)."""
     personal_space_m: float = PERSONAL_SPACE_M
     stagger: int = 1
-    """The processes the run's tasks are spread over: each of the first of them starts at
-    another method (:func:`~navbench.evaluation.warming.entry_order`)."""
+    """The processes the run's tasks are spread over (1 on Ray, which places tasks itself):
+    each of the first of them starts at another method
+    (:func:`~navbench.evaluation.warming.entry_order`)."""
 
 
 def _run_task(
@@ -414,8 +415,6 @@ def evaluate(
     if backend not in ("local", "ray"):
         raise InputError(f"backend must be 'local' or 'ray', got {backend!r}")
     entries = run.entries()
-    # Ray places tasks itself: only a local pool's first tasks are staggered.
-    stagger = 1 if backend == "ray" else (pool.workers if pool is not None else workers)
     tasks = [
         _Task(
             i,
@@ -428,7 +427,7 @@ def evaluate(
             run.cap_multiplier,
             run.cap_multiple,
             run.personal_space_m,
-            stagger=stagger,
+            stagger=1 if backend == "ray" else (pool.workers if pool is not None else workers),
         )
         for i, s in enumerate(run.suite.scenarios)
     ]
