@@ -162,3 +162,33 @@ def frozen(process_group):
         yield
     finally:
         os.killpg(process_group, signal.SIGCONT)
+        _continue_stragglers(process_group)
+
+
+def _continue_stragglers(process_group):
+    """Continue any member of the group still stopped. A process forked as the group was
+    stopped (an OMPL planner's child, which its parent then waits for) has been seen to miss
+    the group's SIGCONT and stay stopped, its parent blocked on it for ever."""
+    for _ in range(100):
+        stopped = [
+            pid for pid, group, state in _processes() if group == process_group and state == "T"
+        ]
+        if not stopped:
+            return
+        for pid in stopped:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGCONT)
+        time.sleep(0.01)
+
+
+def _processes():
+    """``(pid, process group, state)`` of every process, from /proc."""
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2 :].split()  # after the command's name
+        yield int(entry.name), int(fields[2]), fields[0]
