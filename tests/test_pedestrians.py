@@ -128,6 +128,53 @@ def test_reacting_pedestrians_move_as_the_robots_trajectory_has_them():
     assert any(not np.array_equal(a, b) for a, b in zip(first, turning, strict=False))
 
 
+class _ToldRobot:
+    """Stands in for a crowd's engine, keeping the robot velocity each step tells it."""
+
+    def __init__(self, engine: object) -> None:
+        self.engine, self.told = engine, []
+        if hasattr(engine, "displace"):
+            self.displace = lambda robot, velocity: self._tell(engine.displace, robot, velocity)
+        else:
+            self.step = lambda preferred, robot, velocity: self._tell(
+                lambda r, v: engine.step(preferred, r, v), robot, velocity
+            )
+
+    def _tell(self, call, robot, velocity):
+        self.told.append(np.array(velocity))
+        return call(robot, velocity)
+
+    def __getattr__(self, name):
+        return getattr(self.engine, name)
+
+
+@pytest.mark.parametrize(
+    "model, engine",
+    [("orca", "compiled"), ("orca", "pyrvo"), ("social_force", "compiled"),
+     ("social_force", "pysocialforce")],
+)  # fmt: skip
+def test_the_crowd_is_told_the_robots_last_step_as_its_velocity(model, engine):
+    # The robot's pose is a row the step writes in place: a crowd that kept a view of it as
+    # the previous position was told, at every step, a robot standing still.
+    env = NavigationEnv(
+        difficulty="open",
+        config={"pedestrians": 3, "pedestrian_model": model, "pedestrian_engine": engine,
+                "pedestrian_layout": "circle"},
+    )  # fmt: skip
+    env.reset(seed=4)
+    crowd = env._robots.crowds[0]
+    spy = crowd.model = _ToldRobot(crowd.model)
+    poses = [np.array(env.pose[:2])]
+    for action in (0, 0, 1, 0, 0):
+        env.step(action)
+        poses.append(np.array(env.pose[:2]))
+    steps = np.diff(poses, axis=0)
+    assert np.abs(steps).max() > 0  # it moved
+    # Each step tells the step before it: none before the first.
+    np.testing.assert_array_equal(spy.told[0], 0.0)
+    np.testing.assert_allclose(spy.told[1:], steps[:-1], atol=1e-12)
+
+
 @pytest.mark.parametrize("layout", ["circle", "square"])
 def test_an_orca_crowd_reaches_its_goals_in_an_empty_arena(layout):
     scenario = box_scenario([])

@@ -107,7 +107,9 @@ class Crowd:
     def displacements(self, robot: np.ndarray) -> np.ndarray:
         """Where the model moves each pedestrian over the coming step (px), the robot being
         at ``robot`` (px) after a step from where it was before."""
-        robot = np.asarray(robot, dtype=np.float64)
+        # A copy: the robot's pose is a row the step writes in place, so a view kept as the
+        # previous position would always equal the current one (a robot told standing still).
+        robot = np.array(robot, dtype=np.float64)
         self.steps += 1
         robot_velocity = robot - self.robot_previous
         self.robot_previous = robot
