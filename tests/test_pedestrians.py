@@ -268,14 +268,22 @@ def test_more_pedestrians_than_a_map_holds_is_refused_before_any_row(tmp_path, c
     assert not (out / "episodes.csv").exists()
 
 
-def test_the_orca_robot_avoids_a_pedestrian_walking_head_on():
+# Not the primitives among pedestrians who see the robot: told its velocity, the pedestrian
+# takes half the avoidance and leaves the robot the other half, which, stood turning in place
+# as they meet, it does not take (they touch). Until the crowd was told the robot's velocity
+# (it had been told a robot standing still) that case passed too.
+@pytest.mark.parametrize(
+    "action, seen", [("unicycle", True), ("unicycle", False), ("primitives", False)]
+)
+def test_the_orca_robot_avoids_a_pedestrian_walking_head_on(action, seen):
     # Open space: the robot drives from the left to the right, a pedestrian walks the other way
-    # on the same line (who sees the robot; the square layout's draw is replaced by hand), a
-    # little slower than the robot, so that it does not catch the robot up on its way back.
+    # on the same line (the square layout's draw is replaced by hand), a little slower than
+    # the robot, so that it does not catch the robot up on its way back.
     scenario = box_scenario([], start=(100.0, 288.0), goal=(700.0, 288.0))
     config = EnvConfig(
-        pedestrians=1, pedestrian_layout="square", pedestrian_speed=0.2, max_steps=400
-    )
+        pedestrians=1, pedestrian_layout="square", pedestrian_speed=0.2, max_steps=400,
+        action=action, pedestrians_see_robot=seen,
+    )  # fmt: skip
     method = make_method("orca_robot", MethodOptions())
     env = NavigationEnv(config=config)
     env.reset(options={"scenario": scenario})
