@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from navbench.compiled import kernel
 from navbench.env.config import EnvConfig
 from navbench.env.settings import engine_run
 from navbench.env.world.orca_crowd import CompiledORCA
@@ -78,6 +79,8 @@ class Crowd:
         #: Their starts, goals and ways (:mod:`navbench.env.world.walking`).
         self.ways = Ways(scenario, config)
         self.positions = self.ways.ends[:, 0].copy()
+        #: How many they are.
+        self.count = len(self.positions)
         self.robot_previous = np.asarray(scenario.start, dtype=np.float64)
         #: The model's displacements for the step under way.
         self.planned = np.zeros_like(self.positions)
@@ -96,17 +99,14 @@ class Crowd:
         if restore is not None:
             restore()
 
-    @property
-    def count(self) -> int:
-        return len(self.positions)
-
     def preferred(self) -> np.ndarray:
         """Each pedestrian's preferred velocity (px per step): along its way at its stride."""
         return self.ways.preferred(self.positions, self.stride, self.arrival, self.steps)
 
     def displacements(self, robot: np.ndarray) -> np.ndarray:
         """Where the model moves each pedestrian over the coming step (px), the robot being
-        at ``robot`` (px) after a step from where it was before."""
+        at ``robot`` (px) after a step from where it was before; the engine may write the
+        next step's into the same array."""
         # A copy: the robot's pose is a row the step writes in place, so a view kept as the
         # previous position would always equal the current one (a robot told standing still).
         robot = np.array(robot, dtype=np.float64)
@@ -122,12 +122,23 @@ class Crowd:
 
     def moved_to(self, positions: np.ndarray) -> None:
         """Where the step left them (cut short at a wall or at the robot's contact)."""
-        positions = np.array(positions, dtype=np.float64).reshape(-1, 2)
+        positions = np.array(positions, dtype=np.float64)  # (count, 2), its own
         # The model is told only when the step did not move them as it had them move.
-        exact = np.array_equal(positions, self.positions + self.planned)
+        exact = as_planned(positions, self.positions, self.planned)
         self.positions = positions
         if not exact:
             self.model.sync()
+
+
+@kernel
+def as_planned(positions, before, planned):
+    """Whether every pedestrian is at ``before`` plus ``planned``, to the bit: the step's own
+    arithmetic (``np.array_equal`` of the sum, without its four array operations)."""
+    for k in range(positions.shape[0]):
+        for c in range(2):
+            if positions[k, c] != before[k, c] + planned[k, c]:
+                return False
+    return True
 
 
 def crowd_engine(config: EnvConfig) -> type:

@@ -107,13 +107,10 @@ class CompiledORCA:
     def displace(self, robot: np.ndarray, robot_velocity: np.ndarray) -> np.ndarray:
         """Where ORCA moves each pedestrian over the coming step (px), the robot at ``robot``
         after a step of ``robot_velocity`` (px)."""
-        # The bound call skips the type checks: every array as it was bound, C-ordered.
-        robot = np.ascontiguousarray(robot, dtype=np.float64)
-        robot_velocity = np.ascontiguousarray(robot_velocity, dtype=np.float64)
-        self._step(self.crowd.positions, robot, robot_velocity, *self.fixed)
-        if self.arrived.any():
+        # The bound call skips the type checks: the crowd passes its own float64 vectors.
+        if self._step(self.crowd.positions, robot, robot_velocity, *self.fixed):
             self.crowd.ways.turn_round(self.arrived, self.crowd.steps)
-        return self.moved.copy()
+        return self.moved  # overwritten by the next step only: the crowd is done with it then
 
     def sync(self) -> None:
         """The agents where the step left them."""
@@ -129,7 +126,7 @@ def crowd_step(positions, robot, robot_velocity, fields, heading, ends, cell, st
                result, moved):  # fmt: skip
     """One step of the crowd: the preferred steps along the ways (px, into ``preferred_px``;
     ``arrived`` marks those at an end), the robot told (px), ORCA's new velocities, the moves;
-    each pedestrian's displacement (px) into ``moved``."""
+    each pedestrian's displacement (px) into ``moved``. Returns whether any is at an end."""
     descend(fields, heading, ends, cell, positions, stride, arrival, open_space, preferred_px,
             arrived)  # fmt: skip
     n = positions.shape[0]
@@ -148,6 +145,9 @@ def crowd_step(positions, robot, robot_velocity, fields, heading, ends, cell, st
                     time_horizon, time_horizon_obst, dt, new_velocity, lines, projected, order,
                     dist, stack, result)  # fmt: skip
     advance(position, velocity, new_velocity, chooses, agents, dt)
+    at_end = False
     for k in range(n):
         moved[k, 0] = np.float64(position[k, 0]) / scale - positions[k, 0]
         moved[k, 1] = np.float64(position[k, 1]) / scale - positions[k, 1]
+        at_end = at_end or arrived[k]
+    return at_end
