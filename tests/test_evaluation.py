@@ -15,7 +15,7 @@ from navbench.evaluation.episode import run_episode
 from navbench.evaluation.runner import Evaluation, evaluate
 from navbench.plans import PlanResult
 from navbench.registry import MethodOptions, make_method, parse_algorithms
-from navbench.scenarios import Suite, generate_suite, save_suite
+from navbench.scenarios import Suite, generate_suite, get_profile, save_suite
 from navbench.schema import BASELINE_COLUMNS, EPISODE_COLUMNS
 from navbench.stats import baseline_row as summarise
 
@@ -272,3 +272,36 @@ def test_the_first_tasks_of_a_run_start_at_different_methods_and_run_them_all():
     for i in range(6):
         assert sorted(entry_order(i, 7, 3)) == list(range(7))  # every method, once
     assert entry_order(4, 1, 2) == [0] and entry_order(0, 0, 2) == []
+
+
+def test_before_a_run_its_workers_each_compile_another_group_of_the_kernels_it_needs():
+    from types import SimpleNamespace
+
+    from navbench.evaluation.pool import WorkerPool
+    from navbench.evaluation.warming import warm_apart, warm_group
+    from navbench.planners.lattice import fewest_steps
+
+    class Recording(WorkerPool):
+        def map_unordered(self, function, items):
+            self.asked.append([group for group, _ in items])
+            return iter([function(item) for item in items])
+
+    scenario = generate_suite(get_profile("hard"), 1, 11).scenarios[0]
+    task = SimpleNamespace(scenario=scenario, seed=11, config=EnvConfig(), steps_optimum=True)
+    pool = Recording(2)
+    pool.asked = []
+    warm_apart(pool, [task, task])
+    assert pool.asked == [["environment", "shortest path, fewest steps"]]
+    assert fewest_steps.cache_info().currsize == 0  # no task finds a warm-up's results
+    warm_apart(pool, [task, task])  # compiled already: nothing to share
+    unicycle = SimpleNamespace(**{**vars(task), "config": EnvConfig(action="unicycle")})
+    warm_apart(pool, [unicycle, unicycle])
+    assert len(pool.asked) == 2 and len(pool.compiled) == 4
+    alone = Recording(1)
+    alone.asked = []
+    warm_apart(alone, [task, task])
+    assert alone.asked == []
+    # A group that fails (a scenario the solver refuses) leaves it to the tasks to record.
+    broken = SimpleNamespace(**{**vars(task), "scenario": None})
+    for group in ("environment", "shortest path, fewest steps"):
+        warm_group((group, broken))

@@ -38,6 +38,9 @@ class WorkerPool:
     def __init__(self, workers: int) -> None:
         check_count("workers", workers)
         self.workers = workers
+        #: What its workers have compiled before a run (:mod:`navbench.evaluation.warming`),
+        #: which the Numba cache on disk now holds for any worker started later.
+        self.compiled: set[tuple[str, object]] = set()
         self._executors: dict[str, ProcessPoolExecutor] = {}
 
     def map_unordered(self, function: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:

@@ -30,7 +30,7 @@ from navbench.evaluation.pool import WorkerPool, shared_or_own
 from navbench.evaluation.ray_backend import on_ray
 from navbench.evaluation.rows import Declared, episode_row
 from navbench.evaluation.social import PERSONAL_SPACE_M
-from navbench.evaluation.warming import entry_order, warm_up
+from navbench.evaluation.warming import entry_order, warm_apart, warm_up
 from navbench.hashing import content_hash
 from navbench.knowledge import knowledge_of, model_card
 from navbench.model_cards import recipe_models, training_seed
@@ -476,4 +476,5 @@ def _execute(
     """Results of ``tasks`` as they finish (any order: rows are assembled by index), on
     ``pool`` or on a pool of ``workers`` started for them."""
     with shared_or_own(pool, workers) as running:
+        warm_apart(running, tasks)
         yield from running.map_unordered(_run_task, tasks)

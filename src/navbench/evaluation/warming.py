@@ -2,19 +2,27 @@
 workers do not compile the same kernels side by side.
 
 A Numba kernel compiles at its first call: seconds, from an empty cache (docs/speed.md). Each
-process runs a method once, untimed, before its first timed episode (:func:`warm_up`), and
-the first tasks of a run, which start on different processes at once, each start at another
-method (:func:`entry_order`), so that what one compiles the other finds in the cache.
+process runs a method once, untimed, before its first timed episode (:func:`warm_up`). Every
+task of a run solves its scenario exactly and steps the same environment, so before a run's
+first task the pool's workers each compile one of those groups of kernels
+(:func:`warm_apart`), and the first tasks, which start on different processes at once, each
+start at another method (:func:`entry_order`): what one compiles the other finds in the cache.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
-from navbench.env.config import NOISE_FIELDS
+import numpy as np
+
+from navbench.env.config import NOISE_FIELDS, EnvConfig
 from navbench.errors import WorkerCrashedError
 from navbench.evaluation.episode import run_episode
+from navbench.evaluation.pool import WorkerPool
+from navbench.methods import LearnedMethod
 from navbench.planners.lattice import fewest_steps
+from navbench.planners.optimal import shortest_path
 from navbench.registry import MethodOptions, make_method
 
 
@@ -56,3 +64,67 @@ def warm_up(algorithm: str, method: Any, options: MethodOptions, task: Any, seed
     except Exception:  # the timed run meets (and records) the same failure
         pass
     fewest_steps.cache_clear()
+
+
+class _Wanderer(LearnedMethod):
+    """Random actions from a fixed seed, whatever it sees: an episode of it runs what every
+    method's episode runs (the environment's kernels, for its configuration) and nothing of
+    any method's own."""
+
+    def __init__(self, config: EnvConfig) -> None:
+        self.kind = config.kind
+        self.rng = np.random.default_rng(0)
+
+    def options(self) -> dict[str, Any]:
+        return {}
+
+    def predict(self, observation: Any, state: Any = None, **_: Any) -> tuple[Any, Any]:
+        return self.kind.random_action(self.rng), None
+
+
+def compile_groups(task: Any) -> list[str]:
+    """The groups of kernels every task of a run compiles at its first call, whichever its
+    methods: the scenario's exact solution (and its fewest steps, when the rows ask for them)
+    and the environment's episode. ``task`` is the runner's."""
+    solvers = "shortest path, fewest steps" if task.steps_optimum else "shortest path"
+    return ["environment", solvers]
+
+
+def warm_group(item: tuple[str, Any]) -> None:
+    """Compile the group ``item[0]`` names (:func:`compile_groups`) on the runner's task
+    ``item[1]``, untimed; the caches it filled are emptied, so that no task finds its results.
+    """
+    group, task = item
+    try:
+        if group == "environment":
+            config = task.config
+            run_episode(_Wanderer(config), task.scenario, task.seed, config, None)
+            return
+        shortest_path(task.scenario)
+        if "fewest steps" in group:
+            fewest_steps(task.scenario, task.config)
+    except WorkerCrashedError:
+        raise
+    except Exception:  # the tasks meet (and record) the same failure
+        pass
+    finally:
+        fewest_steps.cache_clear()
+
+
+def warm_apart(pool: WorkerPool, tasks: Sequence[Any]) -> None:
+    """Before ``tasks`` (a run's) start, each of ``pool``'s workers compiles another of the
+    groups of kernels every task needs at its first call, and all wait for the last: two
+    workers that both began with a task would each compile all of them, side by side. The
+    groups the pool has compiled already (for the same environment) are not compiled again;
+    with fewer than two groups left, or fewer than two workers, there is nothing to share."""
+    if pool.workers < 2 or len(tasks) < 2:
+        return
+    task = tasks[0]
+    groups = [g for g in compile_groups(task) if (g, task.config) not in pool.compiled][
+        : pool.workers
+    ]
+    if len(groups) < 2:
+        return
+    pool.compiled.update((g, task.config) for g in groups)
+    for _ in pool.map_unordered(warm_group, [(g, task) for g in groups]):
+        pass
