@@ -24,7 +24,9 @@ from typing import Any
 #:   step, the pedestrians' delay on every episode, the personal space's share of time and
 #:   entries per second, the rows' training seed, a step cap that scales with the task on maps
 #:   converted from grids (``step_cap``).
-PROTOCOL_VERSION = 2
+#: - 3: pedestrians who see the robot are told its last step as its velocity (they had been
+#:   told a robot standing still), so every row among them moves.
+PROTOCOL_VERSION = 3
 
 
 @dataclass(frozen=True)
