@@ -52,6 +52,9 @@ def main() -> None:
     parser.add_argument("results", type=Path, help="a results folder (episodes.csv[.gz])")
     parser.add_argument("--algo", required=True, help="the learned method")
     parser.add_argument("--command", required=True, help="the command that made the folder")
+    parser.add_argument(
+        "--when", default="run once, at the end", help="when the folder was run, and why"
+    )
     args = parser.parse_args()
     rows = load_episodes(str(episodes_file(args.results)))
     found = results_by_seed(rows, args.algo)
@@ -68,8 +71,8 @@ def main() -> None:
         path = model.with_suffix(".json")
         card = json.loads(path.read_text())
         card["test_results"] = {
-            "command": f"{args.command} (run once, at the end; per condition, success and "
-            "the share of episodes that ended in contact with a pedestrian)",
+            "command": f"{args.command} ({args.when}; per condition, success and the share "
+            "of episodes that ended in contact with a pedestrian)",
             **found[seed],
             "success_by_training_seed": spread,
         }
