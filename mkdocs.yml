@@ -84,3 +84,4 @@ nav:
       - The replanners (2026-12-17): experiments/2026-12-17-replanners.md
       - Speed (2026-12-17): experiments/2026-12-17-speed.md
       - The test ranges' reuse (2026-12-24): experiments/2026-12-24-test-range-reuse.md
+      - The robot's velocity, told to the crowd (2026-12-25): experiments/2026-12-25-robot-velocity.md
