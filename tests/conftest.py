@@ -171,7 +171,7 @@ def _continue_stragglers(process_group):
     the group's SIGCONT and stay stopped, its parent blocked on it for ever."""
     for _ in range(100):
         stopped = [
-            pid for pid, group, state in _processes() if group == process_group and state == "T"
+            pid for pid, group, state in processes() if group == process_group and state == "T"
         ]
         if not stopped:
             return
@@ -181,7 +181,7 @@ def _continue_stragglers(process_group):
         time.sleep(0.01)
 
 
-def _processes():
+def processes():
     """``(pid, process group, state)`` of every process, from /proc."""
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():

@@ -269,7 +269,8 @@ def test_the_map_and_the_personal_space_are_the_evaluations_and_every_id_stays()
     """Neither is the environment's: EnvConfig refuses them, naming where they went. A
     condition's env table still sets them, and the runs' records and ids hold them where
     navbench 0.2 had them: examples/conditions.toml's runs get the shipped run ids (each one
-    hashes every method's configuration, environment included) and environment records."""
+    hashes every method's configuration, environment included; the rows shipped in 0.2 and
+    those run again after the robot-velocity fix have the same) and environment records."""
     with pytest.raises(TypeError, match="map_knowledge is the evaluation's"):
         EnvConfig(map_knowledge="sensed")
     with pytest.raises(InputError, match="x.personal_space: personal_space is the evaluation's"):
@@ -285,9 +286,7 @@ def test_the_map_and_the_personal_space_are_the_evaluations_and_every_id_stays()
     assert [run.run_id() for run in runs] == [run["run_id"] for run in shipped["runs"].values()]
     for run in runs:
         record, now = records[run.run_id()]["env"], run.resolved()["env"]
-        assert [(k, v) for k, v in now.items() if k in record] == list(record.items())
-        added = {k: now[k] for k in now.keys() - record.keys()}
-        assert added == {"pedestrian_engine": "auto", "pedestrians_occluded": False}
+        assert list(now.items()) == list(record.items())
     sensed = next(run for run in runs if run.variation == "random-unknown")
     assert sensed.options.map_knowledge == "sensed"
     assert make_method("dstar_lite", sensed.options).map_knowledge == "sensed"

@@ -8,10 +8,11 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
-from conftest import frozen, wait_for
+from conftest import frozen, processes, wait_for
 from navbench.cli import main
 
 ARGS = [
@@ -52,6 +53,21 @@ def default_sigint():
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
+def stuck(process, errors):
+    """What the run's group was doing when it did not end: each member's state and kernel wait
+    channel, then the Python stacks of the run's threads (faulthandler, on SIGABRT)."""
+    members = []
+    for pid, group, state in processes():
+        if group == process.pid:
+            with contextlib.suppress(OSError):
+                wchan = Path(f"/proc/{pid}/wchan").read_text()
+                members.append(f"{pid} {state} {wchan}")
+    with contextlib.suppress(ProcessLookupError, subprocess.TimeoutExpired):
+        os.kill(process.pid, signal.SIGABRT)
+        process.wait(timeout=10)
+    return f"members {members}; stderr:\n{errors.read_text()[-6000:]}"
+
+
 def journal_lines(out):
     journals = list(out.glob(".journal-*.jsonl"))
     return len(journals[0].read_text().splitlines()) if journals else 0
@@ -63,25 +79,30 @@ def journal_lines(out):
 )
 def test_killed_run_resumes_to_identical_rows(tmp_path, uninterrupted, sig, workers):
     out = tmp_path / "out"
-    process = subprocess.Popen(
-        [sys.executable, "-m", "navbench.cli", *ARGS, "--out", str(out), "--workers", workers],
-        env={**os.environ, "SDL_VIDEODRIVER": "dummy"},
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        preexec_fn=default_sigint,
-    )
+    # stderr goes to a file, not a pipe: a pipe nobody reads until the run ends blocks the run
+    # once it fills, and a process of the group that outlives the run would hold it open.
+    errors = tmp_path / "stderr.txt"
+    with errors.open("w") as stderr:
+        process = subprocess.Popen(
+            [sys.executable, "-m", "navbench.cli", *ARGS, "--out", str(out), "--workers", workers],
+            env={**os.environ, "SDL_VIDEODRIVER": "dummy", "PYTHONFAULTHANDLER": "1"},
+            stderr=stderr,
+            start_new_session=True,
+            preexec_fn=default_sigint,
+        )
     wait_for(lambda: journal_lines(out) >= 4, "the header and 3 scenarios in the journal")
     with frozen(process.pid):  # the signal lands on a run with 3 to 9 scenarios done
         os.killpg(process.pid, sig) if sig == signal.SIGKILL else process.send_signal(sig)
-    process.wait(timeout=60)
+    try:
+        process.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"the run did not end within 60 s of its signal: {stuck(process, errors)}")
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(process.pid, signal.SIGKILL)  # whatever of the group outlived the run
     assert process.returncode != 0
-    # Under load a process of the run's group has once outlived it, stopped, holding the
-    # stderr pipe open, so that reading it never ended: the group goes before the pipe is read.
-    with contextlib.suppress(ProcessLookupError):
-        os.killpg(process.pid, signal.SIGKILL)
     if sig == signal.SIGINT:
-        assert "run the same command with --resume" in process.stderr.read()
+        assert "run the same command with --resume" in errors.read_text()
     assert not (out / "episodes.csv").exists()  # nothing half-written
     done = journal_lines(out) - 1
     assert 3 <= done < 10
