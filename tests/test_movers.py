@@ -195,3 +195,20 @@ def test_a_suite_too_crowded_for_its_moving_obstacles_is_refused_before_any_work
     assert main([*argv, *crowded]) == 2
     assert "moving_obstacles=32: only" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_the_check_before_any_work_places_the_movers_as_a_stepping_batch_does():
+    # The check builds a batch that only places (its step is never compiled): it must place
+    # every mover where the episode's own batch does, so that what it refuses is what fails.
+    from navbench.env.robot.dynamics import RobotBatch
+
+    config = EnvConfig(moving_obstacles=6, obstacle_size=24.0)
+    placing, stepping = RobotBatch(1, config, stepping=False), RobotBatch(1, config)
+    assert not hasattr(placing, "_step") and hasattr(stepping, "_step")
+    for seed in range(5):
+        scenario = generate_scenario("hard", seed)
+        for robots in (placing, stepping):
+            robots._load_boxes(0, scenario)
+            robots._place_movers(0, scenario)
+        np.testing.assert_array_equal(placing.movers.boxes, stepping.movers.boxes)
+        assert placing.movers.count[0] == stepping.movers.count[0] == 6

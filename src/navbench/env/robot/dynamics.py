@@ -199,8 +199,11 @@ class RobotBatch:
         weights: the reward weights (:meth:`RewardWeights.as_array`).
     """
 
-    def __init__(self, num_robots: int, config: EnvConfig) -> None:
+    def __init__(self, num_robots: int, config: EnvConfig, stepping: bool = True) -> None:
         n = num_robots
+        # A batch that only places (a check before any work) never steps: its step is not
+        # compiled, which in a fresh process is seconds of a run's serial start.
+        self._stepping = stepping
         m = max(config.moving_obstacles, 1)
         self.config = config
         # What every reset asks of the configuration, read once (a grouped field's read goes
@@ -272,6 +275,8 @@ class RobotBatch:
         kernel = self.config.kind.step
         if kernel is None:
             raise InputError(f"the robot kind {self.config.action!r} has no step kernel bound")
+        if not self._stepping:
+            return
         self._step = bound(kernel, self.actions, *self._arguments)
         if self._table is not None:
             rows = np.zeros(1, dtype=np.int64)
@@ -464,7 +469,7 @@ def check_moving_obstacles_fit(scenarios: Sequence[Scenario], config: EnvConfig)
     """
     if config.moving_obstacles == 0:
         return
-    robots = RobotBatch(1, config)
+    robots = RobotBatch(1, config, stepping=False)
     for scenario in scenarios:
         robots._load_boxes(0, scenario)
         robots._place_movers(0, scenario)
