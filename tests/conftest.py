@@ -165,6 +165,23 @@ def frozen(process_group):
         _continue_stragglers(process_group)
 
 
+def wait_continuing(process, timeout):
+    """Wait for ``process`` (a group's leader) to end, continuing any member of its group
+    still stopped: a child forked as the group stopped may take its SIGSTOP after the group's
+    SIGCONT, and stay stopped with its parent waiting on it.
+
+    Raises:
+        subprocess.TimeoutExpired: when it has not ended within ``timeout`` seconds.
+    """
+    deadline = time.monotonic() + timeout
+    while process.poll() is None:
+        if time.monotonic() > deadline:
+            raise subprocess.TimeoutExpired(process.args, timeout)
+        _continue_stragglers(process.pid)
+        time.sleep(0.1)
+    return process.returncode
+
+
 def _continue_stragglers(process_group):
     """Continue any member of the group still stopped. A process forked as the group was
     stopped (an OMPL planner's child, which its parent then waits for) has been seen to miss

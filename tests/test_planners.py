@@ -213,3 +213,20 @@ def test_tracker_drives_plans_to_the_goal_without_collisions(planner, suite_and_
         assert result.outcome == "goal" and result.min_clearance >= 0
         assert result.path_length >= opt.lower_bound
         assert result.planned_length is not None and result.decision_time_s > 0
+
+
+def test_a_ctrl_c_lost_during_the_planners_fork_stops_the_query_at_once():
+    # Ctrl-C during os.fork raises inside an at-fork hook, where CPython prints it as ignored;
+    # the handler's flag still says so, and the parent must not then wait on the query.
+    import time
+
+    from navbench import interrupt
+    from navbench.planners.ompl import run_forked
+
+    interrupt.REQUESTED.set()
+    try:
+        with pytest.raises(KeyboardInterrupt):  # a query waited on would return None
+            run_forked(time.sleep, 5.0)
+    finally:
+        interrupt.REQUESTED.clear()
+    assert run_forked(sum, [1, 2, 3]) == 6  # and with no Ctrl-C, a query answers

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import frozen, processes, wait_for
+from conftest import frozen, processes, wait_continuing, wait_for
 from navbench.cli import main
 
 ARGS = [
@@ -94,7 +94,7 @@ def test_killed_run_resumes_to_identical_rows(tmp_path, uninterrupted, sig, work
     with frozen(process.pid):  # the signal lands on a run with 3 to 9 scenarios done
         os.killpg(process.pid, sig) if sig == signal.SIGKILL else process.send_signal(sig)
     try:
-        process.wait(timeout=60)
+        wait_continuing(process, timeout=60)
     except subprocess.TimeoutExpired:
         pytest.fail(f"the run did not end within 60 s of its signal: {stuck(process, errors)}")
     finally:

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from navbench import interrupt
 from navbench.errors import WorkerCrashedError
 from navbench.geometry import clearance, disc_motion_free
 from navbench.methods import PlannerMethod
@@ -138,6 +139,13 @@ def run_forked(fn: Any, *args: Any) -> Any:
         finally:
             os._exit(0)
     os.close(write_end)
+    if interrupt.REQUESTED.is_set():
+        # A Ctrl-C that lands during the fork raises inside an at-fork hook (logging's), where
+        # it is printed as "ignored" and lost: stop here rather than wait on the query.
+        os.close(read_end)
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        raise KeyboardInterrupt
     with os.fdopen(read_end, "rb") as incoming:
         data = incoming.read()
     _, status = os.waitpid(pid, 0)
