@@ -13,38 +13,40 @@ commit had them), so a change's effect is one command:
 from __future__ import annotations
 
 import argparse
-import csv
-import gzip
-import io
 import subprocess
+import tempfile
 from collections import defaultdict
 from pathlib import Path
+from typing import Any
+
+from navbench.io import load_episodes
 
 KEY = ("run_id", "scenario_id", "algorithm", "training_seed", "seed")
 
 
-def read_rows(source: str) -> list[dict[str, str]]:
-    """The episode rows of ``source``: a path, or ``REV:PATH`` in this repository's history."""
+def read_rows(source: str) -> list[dict[str, Any]]:
+    """The typed episode rows (:func:`navbench.io.load_episodes`) of ``source``: a path, or
+    ``REV:PATH`` in this repository's history."""
     revision, _, inside = source.partition(":")
-    if inside and not Path(source).exists():
-        data = subprocess.run(
-            ["git", "show", f"{revision}:{inside}"], capture_output=True, check=True
-        ).stdout
-    else:
-        data = Path(source).read_bytes()
-    if data[:2] == b"\x1f\x8b":
-        data = gzip.decompress(data)
-    return list(csv.DictReader(io.StringIO(data.decode("utf-8"))))
+    if not inside or Path(source).exists():
+        return load_episodes(source)
+    data = subprocess.run(
+        ["git", "show", f"{revision}:{inside}"], capture_output=True, check=True
+    ).stdout
+    with tempfile.TemporaryDirectory() as folder:
+        copy = Path(folder) / Path(inside).name  # its name says whether it is gzipped
+        copy.write_bytes(data)
+        return load_episodes(str(copy))
 
 
-def shares(rows: list[dict[str, str]]) -> dict[tuple[str, str], tuple[int, float, float]]:
+def shares(rows: list[dict[str, Any]]) -> dict[tuple[str, str], tuple[int, float, float]]:
     """Per (condition, method): episodes, success, share with a pedestrian collision."""
     counts: dict[tuple[str, str], list[int]] = defaultdict(lambda: [0, 0, 0])
     for row in rows:
         entry = counts[(row["variation"], row["algorithm"])]
         entry[0] += 1
-        entry[1] += row["success"] in ("True", "true", "1")
-        entry[2] += float(row.get("pedestrian_collisions") or 0) > 0
+        entry[1] += row["success"]
+        entry[2] += (row["pedestrian_collisions"] or 0) > 0
     return {k: (n, won / n, hit / n) for k, (n, won, hit) in counts.items()}
 
 
